@@ -1,0 +1,8 @@
+//! # ntnsim
+//!
+//! The user-facing crate: benchmarks and the command line, on top of the kernel
+//! ([`ntnsim_engine`]).
+
+pub mod bench;
+
+pub use ntnsim_engine as engine;
