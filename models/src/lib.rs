@@ -1,1 +1,24 @@
+//! # ntnsim-models: the physics of MODEL.md
+//!
+//! One module per part of the model, each citing the paper's equation it implements:
+//! [`units`] (dB, noise, constants), [`ids`], [`geometry`], [`mobility`] (users),
+//! [`kinematics`] (UAVs; C1, C2), [`channel`] (`(channel gain)`), [`csi`] (C7 and robust
+//! rates), [`noma`] (`(userdatarate)`), [`backhaul`] (`(rateU2U)`, C4), [`compute`] (C5, C6),
+//! [`tasks`], [`aoi`] (`(aooi)`), and [`counters`] of constraint projections.
+//!
+//! Models know nothing of neural networks or files; randomness comes in as the kernel's
+//! [`ntnsim_engine::StreamRng`] streams.
 
+pub mod aoi;
+pub mod backhaul;
+pub mod channel;
+pub mod compute;
+pub mod counters;
+pub mod csi;
+pub mod geometry;
+pub mod ids;
+pub mod kinematics;
+pub mod mobility;
+pub mod noma;
+pub mod tasks;
+pub mod units;

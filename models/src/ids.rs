@@ -1,0 +1,62 @@
+//! Small typed ids for the entities of the world, so that a user index can never be passed
+//! where a UAV index is expected.
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+macro_rules! id_type {
+    ($(#[$doc:meta])* $name:ident($inner:ty), $prefix:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+        #[serde(transparent)]
+        pub struct $name(pub $inner);
+
+        impl $name {
+            /// The id as an index into a dense array.
+            #[inline]
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+
+            /// The id of the entity at `index`; `None` if it does not fit the id's range.
+            pub fn from_index(index: usize) -> Option<Self> {
+                <$inner>::try_from(index).ok().map($name)
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, concat!($prefix, "{}"), self.0)
+            }
+        }
+    };
+}
+
+id_type!(
+    /// A ground user.
+    UserId(u32), "user"
+);
+id_type!(
+    /// A UAV base station.
+    UavId(u16), "uav"
+);
+id_type!(
+    /// A subchannel index (the same index at every UAV: the source of inter-cell interference).
+    SubchannelId(u16), "sub"
+);
+
+/// The `index`-th task of a user (`s = 0..S` in the paper's notation, from zero here).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct TaskId {
+    /// Its owner.
+    pub user: UserId,
+    /// Its number among its owner's tasks.
+    pub index: u32,
+}
+
+impl fmt::Display for TaskId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.task{}", self.user, self.index)
+    }
+}
