@@ -6,3 +6,4 @@
 pub mod bench;
 
 pub use ntnsim_engine as engine;
+pub use ntnsim_models as models;

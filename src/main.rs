@@ -25,6 +25,33 @@ enum BenchCommand {
     ///
     /// Example: ntnsim bench hold --pending 100000 --events 20000000 --runs 5 --json
     Hold(HoldArgs),
+    /// The uplink NOMA rate computation (SIC, intra- and inter-cell interference), all users
+    /// scheduled up to the caps (2 subchannels per user, 4 users per subchannel).
+    ///
+    /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
+    Noma(NomaArgs),
+}
+
+#[derive(Args, Debug)]
+struct NomaArgs {
+    /// Ground users.
+    #[arg(long, default_value_t = 40)]
+    users: usize,
+    /// UAV base stations.
+    #[arg(long, default_value_t = 2)]
+    uavs: usize,
+    /// Subchannels per UAV.
+    #[arg(long, default_value_t = 8)]
+    subchannels: usize,
+    /// Solver calls per timed run.
+    #[arg(long, default_value_t = 200_000)]
+    calls: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -77,8 +104,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 },
             )?;
             if a.json {
-                let line = serde_json::to_string(&report).map_err(|e| Failure::Failed(e.into()))?;
-                println!("{line}");
+                print_json(&report)?;
             } else {
                 println!(
                     "hold: {} pending, {} events x {} runs: median {:.3} s, {:.2} M events/s ({} CPUs, {})",
@@ -93,5 +119,35 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Command::Bench(BenchCommand::Noma(a)) => {
+            use ntnsim::bench::noma::{NomaBenchError, run};
+            let report =
+                run(a.users, a.uavs, a.subchannels, a.calls, a.runs).map_err(|e| match e {
+                    NomaBenchError::Argument(_) => Failure::BadInput(e.into()),
+                    other => Failure::Failed(other.into()),
+                })?;
+            if a.json {
+                print_json(&report)?;
+            } else {
+                println!(
+                    "noma: {} users, {} UAVs, {} subchannels, {} links: median {:.0} ns/call, {:.0} calls/s ({} CPUs, {})",
+                    report.users,
+                    report.uavs,
+                    report.subchannels,
+                    report.links,
+                    report.ns_per_call,
+                    report.calls_per_sec,
+                    report.machine.cpus,
+                    report.machine.arch,
+                );
+            }
+            Ok(())
+        }
     }
+}
+
+fn print_json(value: &impl serde::Serialize) -> Result<(), Failure> {
+    let line = serde_json::to_string(value).map_err(|e| Failure::Failed(e.into()))?;
+    println!("{line}");
+    Ok(())
 }

@@ -73,7 +73,8 @@ impl Default for ContinuousAge {
 impl ContinuousAge {
     /// `Δ(now)`; `now` must not lie before the last update.
     pub fn at(&self, now: SimTime) -> SimDuration {
-        now.duration_since(self.newest_generated).unwrap_or(SimDuration::ZERO)
+        now.duration_since(self.newest_generated)
+            .unwrap_or(SimDuration::ZERO)
     }
 
     /// Accumulates the area up to `now` (times before the last update are ignored).

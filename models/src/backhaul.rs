@@ -42,7 +42,8 @@ impl Default for BackhaulLink {
 impl BackhaulLink {
     /// The free-space loss factor `L_s = (c / (4π d f))²` over `distance_m`.
     pub fn free_space_factor(&self, distance_m: f64) -> f64 {
-        let r = SPEED_OF_LIGHT_M_PER_S / (4.0 * std::f64::consts::PI * distance_m.max(1.0) * self.carrier_hz);
+        let r = SPEED_OF_LIGHT_M_PER_S
+            / (4.0 * std::f64::consts::PI * distance_m.max(1.0) * self.carrier_hz);
         r * r
     }
 
@@ -70,7 +71,11 @@ mod tests {
         // Received = 0.5 × 31.6228 × 2.57210e-13 = 4.06684e-12 W; noise k_B T B_h = 2.761298e-13 W;
         // SNR = 14.7280; R = 20e6 × log2(15.7280) = 20e6 × 3.97526 = 79.505 Mbit/s.
         let link = BackhaulLink::default();
-        let r = link.rate_bps(0.5, &Aerial::new(0.0, 0.0, 400.0), &Aerial::new(0.0, 0.0, 20_000.0));
+        let r = link.rate_bps(
+            0.5,
+            &Aerial::new(0.0, 0.0, 400.0),
+            &Aerial::new(0.0, 0.0, 20_000.0),
+        );
         assert!((r / 1e6 - 79.505).abs() < 0.001, "{r}");
     }
 
@@ -79,7 +84,11 @@ mod tests {
         // d = √(10 000² + 19 600²) = 22 003.6 m: L_s scales by (19 600 / 22 003.6)² = 0.793457,
         // SNR = 14.7280 × 0.793457 = 11.6860; R = 20e6 × log2(12.6860) = 20e6 × 3.66517 = 73.303 Mbit/s.
         let link = BackhaulLink::default();
-        let r = link.rate_bps(0.5, &Aerial::new(10_000.0, 0.0, 400.0), &Aerial::new(0.0, 0.0, 20_000.0));
+        let r = link.rate_bps(
+            0.5,
+            &Aerial::new(10_000.0, 0.0, 400.0),
+            &Aerial::new(0.0, 0.0, 20_000.0),
+        );
         assert!((r / 1e6 - 73.303).abs() < 0.001, "{r}");
     }
 }

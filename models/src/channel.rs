@@ -124,7 +124,11 @@ impl ChannelModel for AirToGround {
 
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
         let (los, nlos) = self.conditional_gains(ground, aerial);
-        if rng.random::<f64>() < self.los_probability(ground, aerial) { los } else { nlos }
+        if rng.random::<f64>() < self.los_probability(ground, aerial) {
+            los
+        } else {
+            nlos
+        }
     }
 }
 
@@ -202,7 +206,10 @@ pub struct ChannelConfig {
 impl Default for ChannelConfig {
     /// The paper scenario: `β0/d²` with `β0 = −60 dB` and Rayleigh fading.
     fn default() -> Self {
-        ChannelConfig { path_loss: PathLossConfig::FreeSpace(FreeSpace::default()), fading: Fading::Rayleigh }
+        ChannelConfig {
+            path_loss: PathLossConfig::FreeSpace(FreeSpace::default()),
+            fading: Fading::Rayleigh,
+        }
     }
 }
 
@@ -210,8 +217,14 @@ impl ChannelConfig {
     /// The model this configuration names.
     pub fn build(&self) -> Box<dyn ChannelModel> {
         match self.path_loss {
-            PathLossConfig::FreeSpace(m) => Box::new(Faded { base: m, fading: self.fading }),
-            PathLossConfig::AirToGround(m) => Box::new(Faded { base: m, fading: self.fading }),
+            PathLossConfig::FreeSpace(m) => Box::new(Faded {
+                base: m,
+                fading: self.fading,
+            }),
+            PathLossConfig::AirToGround(m) => Box::new(Faded {
+                base: m,
+                fading: self.fading,
+            }),
         }
     }
 
@@ -221,19 +234,28 @@ impl ChannelConfig {
         match self.path_loss {
             PathLossConfig::FreeSpace(m) => {
                 if !(m.beta0.0.is_finite() && m.beta0.0 <= 0.0) {
-                    bad.push(("path_loss.beta0", format!("must be a finite gain ≤ 0 dB, got {}", m.beta0.0)));
+                    bad.push((
+                        "path_loss.beta0",
+                        format!("must be a finite gain ≤ 0 dB, got {}", m.beta0.0),
+                    ));
                 }
             }
             PathLossConfig::AirToGround(m) => {
                 if !(m.carrier_hz.is_finite() && m.carrier_hz > 0.0) {
-                    bad.push(("path_loss.carrier_hz", format!("must be > 0 Hz, got {}", m.carrier_hz)));
+                    bad.push((
+                        "path_loss.carrier_hz",
+                        format!("must be > 0 Hz, got {}", m.carrier_hz),
+                    ));
                 }
             }
         }
         if let Fading::Rician { k_factor } = self.fading
             && !(k_factor.is_finite() && k_factor >= 0.0)
         {
-            bad.push(("fading.k_factor", format!("must be a finite number ≥ 0, got {k_factor}")));
+            bad.push((
+                "fading.k_factor",
+                format!("must be a finite number ≥ 0, got {k_factor}"),
+            ));
         }
         bad
     }
@@ -246,7 +268,8 @@ mod tests {
     #[test]
     fn free_space_gain_at_the_paper_altitude() {
         // β0 = 1e-6, d = 400 m straight down: g = 1e-6 / 160 000 = 6.25e-12.
-        let g = FreeSpace::default().mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(0.0, 0.0, 400.0));
+        let g =
+            FreeSpace::default().mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(0.0, 0.0, 400.0));
         assert!((g - 6.25e-12).abs() < 1e-24);
     }
 
@@ -254,12 +277,18 @@ mod tests {
     fn al_hourani_los_probability_by_hand() {
         // Urban at 45°: 1 / (1 + 9.61·exp(−0.16·(45 − 9.61))) = 1 / (1 + 9.61·exp(−5.6624))
         //             = 1 / (1 + 9.61·0.0034744) = 1 / 1.033388 = 0.967692.
-        let m = AirToGround { environment: Environment::Urban, carrier_hz: 2e9 };
+        let m = AirToGround {
+            environment: Environment::Urban,
+            carrier_hz: 2e9,
+        };
         let p = m.los_probability(&Ground::new(0.0, 0.0), &Aerial::new(300.0, 0.0, 300.0));
         assert!((p - 0.967_692).abs() < 1e-5, "{p}");
         // High-rise urban at 10°: 1 / (1 + 27.23·exp(−0.08·(10 − 27.23))) = 1 / (1 + 27.23·3.9684)
         //                      = 1 / 109.06 = 0.009169.
-        let m = AirToGround { environment: Environment::HighRiseUrban, carrier_hz: 2e9 };
+        let m = AirToGround {
+            environment: Environment::HighRiseUrban,
+            carrier_hz: 2e9,
+        };
         let x = 100.0 / 10f64.to_radians().tan();
         let p = m.los_probability(&Ground::new(0.0, 0.0), &Aerial::new(x, 0.0, 100.0));
         assert!((p - 0.009_169).abs() < 2e-6, "{p}");
@@ -269,16 +298,27 @@ mod tests {
     fn air_to_ground_losses_by_hand() {
         // d = 1000 m, f = 2 GHz: FSPL = 20 log10(4π·1000·2e9 / 299 792 458) = 98.4684 dB.
         // Suburban LoS adds 0.1 dB: gain = 10^(−9.85684) = 1.3904e-10.
-        let m = AirToGround { environment: Environment::Suburban, carrier_hz: 2e9 };
-        let (los, nlos) = m.conditional_gains(&Ground::new(0.0, 0.0), &Aerial::new(0.0, 0.0, 1000.0));
-        assert!((Db::from_linear(los).0 + 98.5684).abs() < 1e-3, "{}", Db::from_linear(los).0);
+        let m = AirToGround {
+            environment: Environment::Suburban,
+            carrier_hz: 2e9,
+        };
+        let (los, nlos) =
+            m.conditional_gains(&Ground::new(0.0, 0.0), &Aerial::new(0.0, 0.0, 1000.0));
+        assert!(
+            (Db::from_linear(los).0 + 98.5684).abs() < 1e-3,
+            "{}",
+            Db::from_linear(los).0
+        );
         assert!((Db::from_linear(nlos).0 + 119.4684).abs() < 1e-3);
     }
 
     #[test]
     fn bad_channel_parameters_are_named() {
         let c = ChannelConfig {
-            path_loss: PathLossConfig::AirToGround(AirToGround { environment: Environment::Urban, carrier_hz: 0.0 }),
+            path_loss: PathLossConfig::AirToGround(AirToGround {
+                environment: Environment::Urban,
+                carrier_hz: 0.0,
+            }),
             fading: Fading::Rician { k_factor: -1.0 },
         };
         let fields: Vec<_> = c.validate().into_iter().map(|(f, _)| f).collect();

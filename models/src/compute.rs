@@ -30,9 +30,15 @@ pub struct Cpu {
 
 impl Cpu {
     /// The paper's UAV: 1e9 cycles per slot, 200 cycles per bit.
-    pub const PAPER_UAV: Cpu = Cpu { cycles_per_slot: 1e9, cycles_per_bit: 200.0 };
+    pub const PAPER_UAV: Cpu = Cpu {
+        cycles_per_slot: 1e9,
+        cycles_per_bit: 200.0,
+    };
     /// The paper's HAP: 5e9 cycles per slot, 500 cycles per bit.
-    pub const PAPER_HAP: Cpu = Cpu { cycles_per_slot: 5e9, cycles_per_bit: 500.0 };
+    pub const PAPER_HAP: Cpu = Cpu {
+        cycles_per_slot: 5e9,
+        cycles_per_bit: 500.0,
+    };
 
     /// Bits it can compute in one slot.
     pub fn bits_per_slot(&self) -> f64 {
@@ -84,7 +90,11 @@ pub fn uav_compute(
     debug_assert!(arrived.len() == shares.len() && shares.len() == computed.len());
     match mode {
         TransmissionMode::Elastic => {
-            let wanted: f64 = arrived.iter().zip(shares).map(|(&a, &s)| s * a as f64).sum();
+            let wanted: f64 = arrived
+                .iter()
+                .zip(shares)
+                .map(|(&a, &s)| s * a as f64)
+                .sum();
             let capacity = cpu.bits_per_slot();
             let scale = if wanted * cpu.cycles_per_bit > cpu.cycles_per_slot {
                 counters.record(Constraint::UavCpu);
@@ -168,7 +178,14 @@ mod tests {
         // and 1 666 666 bits (rounded down); 9.99999e8 cycles used.
         let mut counters = ConstraintCounters::default();
         let mut computed = [0; 2];
-        uav_compute(&Cpu::PAPER_UAV, TransmissionMode::Elastic, &[4_000_000, 4_000_000], &[1.0, 0.5], &mut computed, &mut counters);
+        uav_compute(
+            &Cpu::PAPER_UAV,
+            TransmissionMode::Elastic,
+            &[4_000_000, 4_000_000],
+            &[1.0, 0.5],
+            &mut computed,
+            &mut counters,
+        );
         assert_eq!(computed, [3_333_333, 1_666_666]);
         assert_eq!(counters.get(Constraint::UavCpu), 1);
     }
@@ -179,7 +196,14 @@ mod tests {
         // 5e6 bits each, but task 0 has only 2e6 queued.
         let mut counters = ConstraintCounters::default();
         let mut computed = [0; 2];
-        hap_compute(&Cpu::PAPER_HAP, TransmissionMode::Elastic, &[2_000_000, 9_000_000], &[0.8, 0.8], &mut computed, &mut counters);
+        hap_compute(
+            &Cpu::PAPER_HAP,
+            TransmissionMode::Elastic,
+            &[2_000_000, 9_000_000],
+            &[0.8, 0.8],
+            &mut computed,
+            &mut counters,
+        );
         assert_eq!(computed, [2_000_000, 5_000_000]);
         assert_eq!(counters.get(Constraint::HapCpu), 1);
     }
@@ -189,10 +213,24 @@ mod tests {
         let mut counters = ConstraintCounters::default();
         let mut computed = [0; 3];
         // UAV: 5e6 bits per slot. Task 0 (3e6) fits, task 1 (3e6) no longer does, task 2 has θ = 0.
-        uav_compute(&Cpu::PAPER_UAV, TransmissionMode::Fixed, &[3_000_000, 3_000_000, 1_000], &[1.0, 1.0, 0.0], &mut computed, &mut counters);
+        uav_compute(
+            &Cpu::PAPER_UAV,
+            TransmissionMode::Fixed,
+            &[3_000_000, 3_000_000, 1_000],
+            &[1.0, 1.0, 0.0],
+            &mut computed,
+            &mut counters,
+        );
         assert_eq!(computed, [3_000_000, 0, 0]);
         // HAP: only the first task with η = 1 is served, with the whole CPU (1e7 bits).
-        hap_compute(&Cpu::PAPER_HAP, TransmissionMode::Fixed, &[10_000_000, 10_000_000], &[1.0, 1.0], &mut computed[..2], &mut counters);
+        hap_compute(
+            &Cpu::PAPER_HAP,
+            TransmissionMode::Fixed,
+            &[10_000_000, 10_000_000],
+            &[1.0, 1.0],
+            &mut computed[..2],
+            &mut counters,
+        );
         assert_eq!(&computed[..2], &[10_000_000, 0]);
         assert_eq!(counters.get(Constraint::UavCpu), 1);
         assert_eq!(counters.get(Constraint::HapCpu), 1);

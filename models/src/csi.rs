@@ -28,7 +28,10 @@ pub struct CsiModel {
 impl Default for CsiModel {
     /// Perfect CSI; `ε = 0.05` (**Decision**: the paper gives none) once `σ_e > 0`.
     fn default() -> Self {
-        CsiModel { sigma_e: 0.0, outage_probability: 0.05 }
+        CsiModel {
+            sigma_e: 0.0,
+            outage_probability: 0.05,
+        }
     }
 }
 
@@ -41,10 +44,16 @@ impl CsiModel {
     pub fn validate(&self) -> Vec<(&'static str, String)> {
         let mut bad = Vec::new();
         if !(self.sigma_e.is_finite() && self.sigma_e >= 0.0) {
-            bad.push(("sigma_e", format!("must be a finite number ≥ 0, got {}", self.sigma_e)));
+            bad.push((
+                "sigma_e",
+                format!("must be a finite number ≥ 0, got {}", self.sigma_e),
+            ));
         }
         if !(self.outage_probability > 0.0 && self.outage_probability < 1.0) {
-            bad.push(("outage_probability", format!("must lie in (0, 1), got {}", self.outage_probability)));
+            bad.push((
+                "outage_probability",
+                format!("must lie in (0, 1), got {}", self.outage_probability),
+            ));
         }
         bad
     }
@@ -103,13 +112,20 @@ mod tests {
     fn truncation_matters_for_large_errors() {
         // σ_e = 1, ε = 0.1: a = −1, Φ(−1) = 0.158655; target Φ(z) = 0.158655 + 0.1·0.841345
         // = 0.242790, z = −0.697; q = 1 − 0.697 = 0.303 (untruncated it would be −0.28).
-        let q = CsiModel { sigma_e: 1.0, outage_probability: 0.1 }.robust_factor();
+        let q = CsiModel {
+            sigma_e: 1.0,
+            outage_probability: 0.1,
+        }
+        .robust_factor();
         assert!((q - 0.3026).abs() < 5e-4, "{q}");
     }
 
     #[test]
     fn true_gains_are_never_negative() {
-        let m = CsiModel { sigma_e: 2.0, outage_probability: 0.1 };
+        let m = CsiModel {
+            sigma_e: 2.0,
+            outage_probability: 0.1,
+        };
         let mut rng = RandomStreams::new(5).stream("csi");
         for _ in 0..10_000 {
             assert!(m.draw_true_gain(3.0, &mut rng) >= 0.0);

@@ -36,7 +36,10 @@ pub fn horizontal_distance_m(ground: &Ground, aerial: &Aerial) -> f64 {
 /// The elevation angle of `aerial` seen from `ground`, degrees in `[0, 90]`.
 #[inline]
 pub fn elevation_deg(ground: &Ground, aerial: &Aerial) -> f64 {
-    aerial.z.atan2(horizontal_distance_m(ground, aerial)).to_degrees()
+    aerial
+        .z
+        .atan2(horizontal_distance_m(ground, aerial))
+        .to_degrees()
 }
 
 /// The rectangle `[0, width] × [0, height]` in which users move.
@@ -79,7 +82,11 @@ fn reflect_1d(x: f64, len: f64) -> (f64, bool) {
     }
     let period = 2.0 * len;
     let m = x.rem_euclid(period);
-    if m <= len { (m, false) } else { (period - m, true) }
+    if m <= len {
+        (m, false)
+    } else {
+        (period - m, true)
+    }
 }
 
 /// The axis-aligned bounding box of a set of ground points (C2's box for the UAVs).
@@ -96,7 +103,10 @@ impl BoundingBox {
     pub fn of<'a>(points: impl IntoIterator<Item = &'a Ground>) -> Option<Self> {
         let mut it = points.into_iter();
         let first = *it.next()?;
-        let mut b = BoundingBox { min: first, max: first };
+        let mut b = BoundingBox {
+            min: first,
+            max: first,
+        };
         for p in it {
             b.min.x = b.min.x.min(p.x);
             b.min.y = b.min.y.min(p.y);
@@ -123,7 +133,10 @@ mod tests {
         assert_eq!(reflect_1d(-1.0, 10.0), (1.0, true));
         assert_eq!(reflect_1d(25.0, 10.0), (5.0, false));
         assert_eq!(reflect_1d(3.0, 10.0), (3.0, false));
-        let area = Area { width_m: 10.0, height_m: 10.0 };
+        let area = Area {
+            width_m: 10.0,
+            height_m: 10.0,
+        };
         let mut p = Ground::new(11.0, 4.0);
         let mut v = Vector2::new(2.0, 1.0);
         area.reflect(&mut p, &mut v);

@@ -49,7 +49,11 @@ const SEPARATION_SLACK: f64 = 1e-9;
 
 impl UavKinematics {
     /// Clips `velocity` to `v_max`; counts a clip.
-    pub fn clip_velocity(&self, velocity: Vector3<f64>, counters: &mut ConstraintCounters) -> Vector3<f64> {
+    pub fn clip_velocity(
+        &self,
+        velocity: Vector3<f64>,
+        counters: &mut ConstraintCounters,
+    ) -> Vector3<f64> {
         let speed = velocity.norm();
         if speed > self.v_max_m_per_s {
             counters.record(Constraint::Speed);
@@ -112,7 +116,11 @@ impl UavKinematics {
         }
         if rel.norm_squared() < d2 {
             // Starting inside: allow only moves that do not reduce the distance.
-            return if end.norm_squared() >= rel.norm_squared() { 1.0 } else { 0.0 };
+            return if end.norm_squared() >= rel.norm_squared() {
+                1.0
+            } else {
+                0.0
+            };
         }
         // |rel + λ mv|² = d²: a λ² + b λ + c = 0, with c > 0 (outside) and the end inside,
         // so there is a root in (0, 1): the first entry.
@@ -137,7 +145,13 @@ mod tests {
         let mut p = [Aerial::new(0.0, 0.0, 480.0)];
         // 30-40-120 m/s: speed 130 m/s is clipped to 50 (×5/13): (11.54, 15.38, 46.15);
         // the altitude 480 + 46.15 is clipped to 500.
-        k.step(&mut p, &[Vector3::new(30.0, 40.0, 120.0)], 1.0, None, &mut c);
+        k.step(
+            &mut p,
+            &[Vector3::new(30.0, 40.0, 120.0)],
+            1.0,
+            None,
+            &mut c,
+        );
         assert!((p[0].x - 30.0 * 50.0 / 130.0).abs() < 1e-12);
         assert!((p[0].y - 40.0 * 50.0 / 130.0).abs() < 1e-12);
         assert_eq!(p[0].z, 500.0);
@@ -149,9 +163,18 @@ mod tests {
     fn the_users_box_bounds_x_and_y() {
         let k = UavKinematics::default();
         let mut c = ConstraintCounters::default();
-        let b = BoundingBox { min: Ground::new(0.0, 0.0), max: Ground::new(20.0, 20.0) };
+        let b = BoundingBox {
+            min: Ground::new(0.0, 0.0),
+            max: Ground::new(20.0, 20.0),
+        };
         let mut p = [Aerial::new(10.0, 10.0, 400.0)];
-        k.step(&mut p, &[Vector3::new(40.0, -40.0, 0.0)], 1.0, Some(&b), &mut c);
+        k.step(
+            &mut p,
+            &[Vector3::new(40.0, -40.0, 0.0)],
+            1.0,
+            Some(&b),
+            &mut c,
+        );
         assert_eq!(p[0], Aerial::new(20.0, 0.0, 400.0));
         assert_eq!(c.get(Constraint::Area), 1);
     }
@@ -162,7 +185,13 @@ mod tests {
         let k = UavKinematics::default();
         let mut c = ConstraintCounters::default();
         let mut p = [Aerial::new(0.0, 0.0, 400.0), Aerial::new(25.0, 0.0, 400.0)];
-        k.step(&mut p, &[Vector3::new(30.0, 0.0, 0.0), Vector3::zeros()], 1.0, None, &mut c);
+        k.step(
+            &mut p,
+            &[Vector3::new(30.0, 0.0, 0.0), Vector3::zeros()],
+            1.0,
+            None,
+            &mut c,
+        );
         assert!((p[0].x - 15.0).abs() < 1e-6, "stopped at {}", p[0].x);
         assert!((p[1] - p[0]).norm() >= 10.0);
         assert_eq!(c.get(Constraint::Separation), 1);

@@ -22,3 +22,6 @@ pub mod mobility;
 pub mod noma;
 pub mod tasks;
 pub mod units;
+
+/// The linear algebra crate positions are expressed in.
+pub use nalgebra;

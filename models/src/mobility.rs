@@ -33,7 +33,12 @@ pub struct MobilityState {
 impl MobilityState {
     /// A user standing still at `position`.
     pub fn at(position: Ground) -> Self {
-        MobilityState { position, velocity: Vector2::zeros(), waypoint: None, pause_left_s: 0.0 }
+        MobilityState {
+            position,
+            velocity: Vector2::zeros(),
+            waypoint: None,
+            pause_left_s: 0.0,
+        }
     }
 }
 
@@ -109,7 +114,11 @@ impl UserMobility for RandomWaypoint {
                         + rng.random::<f64>() * (self.speed_max_m_per_s - self.speed_min_m_per_s);
                     let to = w - state.position;
                     let norm = to.norm();
-                    state.velocity = if norm > 0.0 { to / norm * speed } else { Vector2::zeros() };
+                    state.velocity = if norm > 0.0 {
+                        to / norm * speed
+                    } else {
+                        Vector2::zeros()
+                    };
                     state.waypoint = Some(w);
                     w
                 }
@@ -151,14 +160,20 @@ pub struct GaussMarkov {
 impl UserMobility for GaussMarkov {
     fn step(&self, state: &mut MobilityState, area: &Area, dt_s: f64, rng: &mut StreamRng) {
         let speed = state.velocity.norm();
-        let heading = if speed > 0.0 { state.velocity.y.atan2(state.velocity.x) } else { 0.0 };
+        let heading = if speed > 0.0 {
+            state.velocity.y.atan2(state.velocity.x)
+        } else {
+            0.0
+        };
         let a = self.alpha;
         let innovation = (1.0 - a * a).max(0.0).sqrt();
         let w1: f64 = StandardNormal.sample(rng);
         let w2: f64 = StandardNormal.sample(rng);
         // The mean heading is the current one: the walk has no preferred direction.
-        let new_speed =
-            (a * speed + (1.0 - a) * self.mean_speed_m_per_s + innovation * self.speed_std_m_per_s * w1).max(0.0);
+        let new_speed = (a * speed
+            + (1.0 - a) * self.mean_speed_m_per_s
+            + innovation * self.speed_std_m_per_s * w1)
+            .max(0.0);
         let new_heading = heading + innovation * self.heading_std_rad * w2;
         state.velocity = Vector2::new(new_heading.cos(), new_heading.sin()) * new_speed;
         state.position += state.velocity * dt_s;
@@ -213,7 +228,10 @@ impl MobilityConfig {
                 nonneg("speed_max_m_per_s", m.speed_max_m_per_s);
                 nonneg("pause_s", m.pause_s);
                 if m.speed_max_m_per_s < m.speed_min_m_per_s {
-                    bad.push(("speed_max_m_per_s", "must be at least speed_min_m_per_s".into()));
+                    bad.push((
+                        "speed_max_m_per_s",
+                        "must be at least speed_min_m_per_s".into(),
+                    ));
                 }
             }
             MobilityConfig::GaussMarkov(m) => {
@@ -235,7 +253,10 @@ mod tests {
     use ntnsim_engine::RandomStreams;
 
     fn area() -> Area {
-        Area { width_m: 100.0, height_m: 50.0 }
+        Area {
+            width_m: 100.0,
+            height_m: 50.0,
+        }
     }
 
     #[test]
@@ -251,9 +272,20 @@ mod tests {
     fn every_model_stays_inside_the_area() {
         let models = [
             MobilityConfig::Static,
-            MobilityConfig::RandomWalk(RandomWalk { speed_m_per_s: 37.0 }),
-            MobilityConfig::RandomWaypoint(RandomWaypoint { speed_min_m_per_s: 1.0, speed_max_m_per_s: 80.0, pause_s: 2.0 }),
-            MobilityConfig::GaussMarkov(GaussMarkov { alpha: 0.7, mean_speed_m_per_s: 20.0, speed_std_m_per_s: 10.0, heading_std_rad: 1.0 }),
+            MobilityConfig::RandomWalk(RandomWalk {
+                speed_m_per_s: 37.0,
+            }),
+            MobilityConfig::RandomWaypoint(RandomWaypoint {
+                speed_min_m_per_s: 1.0,
+                speed_max_m_per_s: 80.0,
+                pause_s: 2.0,
+            }),
+            MobilityConfig::GaussMarkov(GaussMarkov {
+                alpha: 0.7,
+                mean_speed_m_per_s: 20.0,
+                speed_std_m_per_s: 10.0,
+                heading_std_rad: 1.0,
+            }),
         ];
         for (i, m) in models.iter().enumerate() {
             assert!(m.validate().is_empty());
@@ -262,14 +294,22 @@ mod tests {
             let mut s = MobilityState::at(Ground::new(1.0, 49.0));
             for _ in 0..2_000 {
                 model.step(&mut s, &area(), 1.0, &mut rng);
-                assert!(area().contains(&s.position), "{m:?} left the area at {:?}", s.position);
+                assert!(
+                    area().contains(&s.position),
+                    "{m:?} left the area at {:?}",
+                    s.position
+                );
             }
         }
     }
 
     #[test]
     fn random_waypoint_reaches_its_waypoints() {
-        let m = RandomWaypoint { speed_min_m_per_s: 5.0, speed_max_m_per_s: 5.0, pause_s: 0.0 };
+        let m = RandomWaypoint {
+            speed_min_m_per_s: 5.0,
+            speed_max_m_per_s: 5.0,
+            pause_s: 0.0,
+        };
         let mut rng = RandomStreams::new(1).stream("mobility");
         let mut s = MobilityState::at(Ground::new(0.0, 0.0));
         let mut arrivals = 0;
@@ -286,7 +326,12 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let bad = MobilityConfig::GaussMarkov(GaussMarkov { alpha: 1.5, mean_speed_m_per_s: -1.0, speed_std_m_per_s: 0.0, heading_std_rad: 0.0 });
+        let bad = MobilityConfig::GaussMarkov(GaussMarkov {
+            alpha: 1.5,
+            mean_speed_m_per_s: -1.0,
+            speed_std_m_per_s: 0.0,
+            heading_std_rad: 0.0,
+        });
         let fields: Vec<_> = bad.validate().into_iter().map(|(f, _)| f).collect();
         assert_eq!(fields, ["mean_speed_m_per_s", "alpha"]);
     }

@@ -126,7 +126,13 @@ impl NomaGrid {
             return Err(GridError::Cap { cap });
         }
         let slots = uavs * subchannels * cap;
-        let empty = Transmission { user: UserId(0), power_w: 0.0, gain_est: 0.0, gain_plan: 0.0, gain_true: 0.0 };
+        let empty = Transmission {
+            user: UserId(0),
+            power_w: 0.0,
+            gain_est: 0.0,
+            gain_plan: 0.0,
+            gain_true: 0.0,
+        };
         Ok(NomaGrid {
             uavs,
             subchannels,
@@ -173,19 +179,30 @@ impl NomaGrid {
     ) -> Result<usize, GridError> {
         let (u, n) = (uav.index(), subchannel.index());
         if u >= self.uavs || n >= self.subchannels {
-            return Err(GridError::OutOfRange { uav, subchannel, uavs: self.uavs, subchannels: self.subchannels });
+            return Err(GridError::OutOfRange {
+                uav,
+                subchannel,
+                uavs: self.uavs,
+                subchannels: self.subchannels,
+            });
         }
         let cell = n * self.uavs + u;
         let k = usize::from(self.counts[cell]);
         if k >= self.cap {
-            return Err(GridError::CellFull { uav, subchannel, cap: self.cap });
+            return Err(GridError::CellFull {
+                uav,
+                subchannel,
+                cap: self.cap,
+            });
         }
         let slot = cell * self.cap + k;
         self.tx[slot] = tx;
         let base = slot * self.uavs;
         for v in 0..self.uavs {
+            // A user does not interfere with its own cell from outside: zero, so the solver
+            // can sum over every UAV without a branch.
             let (est, tru) = if v == u {
-                (tx.gain_est, tx.gain_true)
+                (0.0, 0.0)
             } else {
                 cross(UavId(v as u16))
             };
@@ -250,17 +267,19 @@ impl NomaSolver {
             self.inter_est.fill(0.0);
             self.inter_true.fill(0.0);
             if params.inter_cell_interference && uavs > 1 {
-                // What each UAV receives on n from the users other UAVs serve there.
+                // What each UAV receives on n from the users other UAVs serve there (the
+                // serving UAV's own entries are zero).
                 for (src, &count) in counts.iter().enumerate() {
                     let first = (cells.start + src) * cap;
                     for slot in first..first + usize::from(count) {
                         let p = grid.tx[slot].power_w;
-                        let base = slot * uavs;
-                        for dst in 0..uavs {
-                            if dst != src {
-                                self.inter_est[dst] += grid.cross_est[base + dst] * p;
-                                self.inter_true[dst] += grid.cross_true[base + dst] * p;
-                            }
+                        let row = slot * uavs..(slot + 1) * uavs;
+                        let (est, tru) = (&grid.cross_est[row.clone()], &grid.cross_true[row]);
+                        let (acc_est, acc_true) =
+                            (&mut self.inter_est[..uavs], &mut self.inter_true[..uavs]);
+                        for d in 0..uavs {
+                            acc_est[d] += est[d] * p;
+                            acc_true[d] += tru[d] * p;
                         }
                     }
                 }
@@ -281,14 +300,24 @@ impl NomaSolver {
             }
         }
         self.ordered.clear();
-        self.ordered.extend(grid.inserted.iter().map(|&slot| self.by_slot[slot as usize]));
+        self.ordered.extend(
+            grid.inserted
+                .iter()
+                .map(|&slot| self.by_slot[slot as usize]),
+        );
         &self.ordered
     }
 }
 
 /// The SIC rates of one cell; `out[k]` is the rate of `cell[k]`.
 #[inline]
-fn solve_cell(cell: &[Transmission], params: &NomaParams, inter_est: f64, inter_true: f64, out: &mut [LinkRate]) {
+fn solve_cell(
+    cell: &[Transmission],
+    params: &NomaParams,
+    inter_est: f64,
+    inter_true: f64,
+    out: &mut [LinkRate],
+) {
     // Decoding order: at most a handful of users, so an insertion sort of indices.
     let mut order = [0usize; MAX_USERS_PER_CELL];
     let len = cell.len();
@@ -324,7 +353,9 @@ fn solve_cell(cell: &[Transmission], params: &NomaParams, inter_est: f64, inter_
 fn decoded_before(a: &Transmission, b: &Transmission, order: SicOrder) -> bool {
     match order {
         SicOrder::AscendingGain => (a.gain_est, a.user) < (b.gain_est, b.user),
-        SicOrder::DescendingGain => a.gain_est > b.gain_est || (a.gain_est == b.gain_est && a.user < b.user),
+        SicOrder::DescendingGain => {
+            a.gain_est > b.gain_est || (a.gain_est == b.gain_est && a.user < b.user)
+        }
     }
 }
 
@@ -363,7 +394,11 @@ pub struct LinkRequest {
 ///
 /// Ties go to the lower user, UAV and subchannel ids, so the result does not depend on the
 /// order of `requests`; it comes out sorted by `(user, subchannel)`.
-pub fn project_requests(requests: &mut Vec<LinkRequest>, caps: &NomaCaps, counters: &mut ConstraintCounters) {
+pub fn project_requests(
+    requests: &mut Vec<LinkRequest>,
+    caps: &NomaCaps,
+    counters: &mut ConstraintCounters,
+) {
     for r in requests.iter_mut() {
         if !(r.power_w.is_finite() && r.power_w > 0.0) {
             r.power_w = 0.0;
@@ -411,12 +446,19 @@ pub fn project_requests(requests: &mut Vec<LinkRequest>, caps: &NomaCaps, counte
     }
     requests.truncate(kept);
     // Per cell: strongest first.
-    requests.sort_by(|a, b| a.uav.cmp(&b.uav).then(a.subchannel.cmp(&b.subchannel)).then_with(|| by_strength(a, b)));
+    requests.sort_by(|a, b| {
+        a.uav
+            .cmp(&b.uav)
+            .then(a.subchannel.cmp(&b.subchannel))
+            .then_with(|| by_strength(a, b))
+    });
     let mut kept = 0;
     let mut in_cell = 0;
     for i in 0..requests.len() {
         let r = requests[i];
-        let same = kept > 0 && requests[kept - 1].uav == r.uav && requests[kept - 1].subchannel == r.subchannel;
+        let same = kept > 0
+            && requests[kept - 1].uav == r.uav
+            && requests[kept - 1].subchannel == r.subchannel;
         in_cell = if same { in_cell + 1 } else { 1 };
         if in_cell > caps.max_users_per_subchannel {
             counters.record(Constraint::UsersPerSubchannel);

@@ -79,7 +79,13 @@ pub struct Task {
 
 impl Task {
     /// A new task of `size_bits`, all at the user, in a world of `uavs` UAVs.
-    pub fn new(id: TaskId, size_bits: u64, generated_at: SimTime, generated_slot: u64, uavs: usize) -> Self {
+    pub fn new(
+        id: TaskId,
+        size_bits: u64,
+        generated_at: SimTime,
+        generated_slot: u64,
+        uavs: usize,
+    ) -> Self {
         Task {
             id,
             size_bits,
@@ -122,29 +128,57 @@ impl Task {
 
     fn check_whole(&self, mode: TransmissionMode, asked: u64) -> Result<(), TaskError> {
         if mode == TransmissionMode::Fixed && asked != 0 && asked != self.size_bits {
-            return Err(TaskError::SplitInFixedMode { task: self.id, size: self.size_bits, asked });
+            return Err(TaskError::SplitInFixedMode {
+                task: self.id,
+                size: self.size_bits,
+                asked,
+            });
         }
         Ok(())
     }
 
     fn uav_index(&self, uav: UavId) -> Result<usize, TaskError> {
         let u = uav.index();
-        if u < self.buffered_bits.len() { Ok(u) } else { Err(TaskError::NoSuchUav { task: self.id, uav }) }
+        if u < self.buffered_bits.len() {
+            Ok(u)
+        } else {
+            Err(TaskError::NoSuchUav { task: self.id, uav })
+        }
     }
 
     /// `bits` arrive at `uav` over the uplink; `computed` of them are computed there at once
     /// and the rest join its buffer as fresh bits.
-    pub fn upload(&mut self, mode: TransmissionMode, uav: UavId, bits: u64, computed: u64) -> Result<(), TaskError> {
+    pub fn upload(
+        &mut self,
+        mode: TransmissionMode,
+        uav: UavId,
+        bits: u64,
+        computed: u64,
+    ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         self.check_whole(mode, bits)?;
         if bits > self.at_user_bits {
-            return Err(TaskError::NotEnoughBits { task: self.id, place: "the user", asked: bits, held: self.at_user_bits });
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the user",
+                asked: bits,
+                held: self.at_user_bits,
+            });
         }
         if computed > bits {
-            return Err(TaskError::NotEnoughBits { task: self.id, place: "the arrived bits", asked: computed, held: bits });
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the arrived bits",
+                asked: computed,
+                held: bits,
+            });
         }
         if mode == TransmissionMode::Fixed && computed != 0 && computed != bits {
-            return Err(TaskError::SplitInFixedMode { task: self.id, size: self.size_bits, asked: computed });
+            return Err(TaskError::SplitInFixedMode {
+                task: self.id,
+                size: self.size_bits,
+                asked: computed,
+            });
         }
         self.at_user_bits -= bits;
         self.computed_uav_bits += computed;
@@ -153,11 +187,21 @@ impl Task {
     }
 
     /// `uav` forwards `bits` of its (not fresh) buffer to the HAP.
-    pub fn forward(&mut self, mode: TransmissionMode, uav: UavId, bits: u64) -> Result<(), TaskError> {
+    pub fn forward(
+        &mut self,
+        mode: TransmissionMode,
+        uav: UavId,
+        bits: u64,
+    ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         self.check_whole(mode, bits)?;
         if bits > self.buffered_bits[u] {
-            return Err(TaskError::NotEnoughBits { task: self.id, place: "the UAV buffer", asked: bits, held: self.buffered_bits[u] });
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the UAV buffer",
+                asked: bits,
+                held: self.buffered_bits[u],
+            });
         }
         self.buffered_bits[u] -= bits;
         self.at_hap_bits += bits;
@@ -168,7 +212,12 @@ impl Task {
     pub fn compute_buffered_at_uav(&mut self, uav: UavId, bits: u64) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         if bits > self.buffered_bits[u] {
-            return Err(TaskError::NotEnoughBits { task: self.id, place: "the UAV buffer", asked: bits, held: self.buffered_bits[u] });
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the UAV buffer",
+                asked: bits,
+                held: self.buffered_bits[u],
+            });
         }
         self.buffered_bits[u] -= bits;
         self.computed_uav_bits += bits;
@@ -178,7 +227,12 @@ impl Task {
     /// The HAP computes `bits` of its queue.
     pub fn compute_at_hap(&mut self, bits: u64) -> Result<(), TaskError> {
         if bits > self.at_hap_bits {
-            return Err(TaskError::NotEnoughBits { task: self.id, place: "the HAP queue", asked: bits, held: self.at_hap_bits });
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the HAP queue",
+                asked: bits,
+                held: self.at_hap_bits,
+            });
         }
         self.at_hap_bits -= bits;
         self.computed_hap_bits += bits;
@@ -187,7 +241,11 @@ impl Task {
 
     /// The slot ends: this slot's fresh bits may be forwarded from the next one.
     pub fn settle(&mut self) {
-        for (b, f) in self.buffered_bits.iter_mut().zip(self.fresh_bits.iter_mut()) {
+        for (b, f) in self
+            .buffered_bits
+            .iter_mut()
+            .zip(self.fresh_bits.iter_mut())
+        {
             *b += std::mem::take(f);
         }
     }
@@ -209,7 +267,16 @@ mod tests {
     use crate::ids::UserId;
 
     fn task(mode_uavs: usize) -> Task {
-        Task::new(TaskId { user: UserId(0), index: 0 }, 10_000_000, SimTime::ZERO, 0, mode_uavs)
+        Task::new(
+            TaskId {
+                user: UserId(0),
+                index: 0,
+            },
+            10_000_000,
+            SimTime::ZERO,
+            0,
+            mode_uavs,
+        )
     }
 
     #[test]
@@ -227,7 +294,10 @@ mod tests {
         t.compute_at_hap(9_000_000).unwrap();
         assert!(t.mark_if_complete(SimTime::from_nanos(7)));
         assert!(!t.mark_if_complete(SimTime::from_nanos(8)));
-        assert_eq!((t.computed_uav_bits, t.computed_hap_bits), (1_000_000, 9_000_000));
+        assert_eq!(
+            (t.computed_uav_bits, t.computed_hap_bits),
+            (1_000_000, 9_000_000)
+        );
         assert_eq!(t.accounted_bits(), t.size_bits);
     }
 
@@ -235,8 +305,14 @@ mod tests {
     fn fixed_mode_refuses_to_split() {
         use TransmissionMode::Fixed;
         let mut t = task(1);
-        assert!(matches!(t.upload(Fixed, UavId(0), 5, 0), Err(TaskError::SplitInFixedMode { .. })));
-        assert!(matches!(t.upload(Fixed, UavId(0), 10_000_000, 3), Err(TaskError::SplitInFixedMode { .. })));
+        assert!(matches!(
+            t.upload(Fixed, UavId(0), 5, 0),
+            Err(TaskError::SplitInFixedMode { .. })
+        ));
+        assert!(matches!(
+            t.upload(Fixed, UavId(0), 10_000_000, 3),
+            Err(TaskError::SplitInFixedMode { .. })
+        ));
         t.upload(Fixed, UavId(0), 10_000_000, 0).unwrap();
         t.settle();
         assert!(t.forward(Fixed, UavId(0), 1).is_err());
@@ -248,7 +324,10 @@ mod tests {
     fn over_drawing_is_refused_and_changes_nothing() {
         let mut t = task(1);
         let before = t.clone();
-        assert!(t.upload(TransmissionMode::Elastic, UavId(0), 10_000_001, 0).is_err());
+        assert!(
+            t.upload(TransmissionMode::Elastic, UavId(0), 10_000_001, 0)
+                .is_err()
+        );
         assert!(t.upload(TransmissionMode::Elastic, UavId(3), 1, 0).is_err());
         assert!(t.compute_at_hap(1).is_err());
         assert_eq!(t, before);

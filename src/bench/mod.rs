@@ -4,6 +4,7 @@
 //! result.
 
 pub mod hold;
+pub mod noma;
 
 use serde::Serialize;
 
