@@ -1,1 +1,34 @@
+//! # ntnsim-agents: policies
+//!
+//! One [`Policy`] trait: given the environment at a decision epoch, write one action vector per
+//! agent. Baselines live in [`baselines`]: [`baselines::RandomPolicy`],
+//! [`baselines::GreedyPolicy`] (MODEL.md's age-aware heuristic) and
+//! [`baselines::FullPower`] (the paper's Baseline 1, wrapping any policy). The paper's Baseline
+//! 2 (the Fixed transmission mode) is a world setting, usable with any policy.
 
+pub mod baselines;
+pub mod episode;
+
+use ntnsim_models::world::Env;
+
+/// A policy for every agent of an environment.
+pub trait Policy {
+    /// A short name for reports (`"greedy"`).
+    fn name(&self) -> &str;
+
+    /// Called at the start of each episode with the episode's seed.
+    fn reset(&mut self, seed: u64) {
+        let _ = seed;
+    }
+
+    /// Writes one action vector per agent into `actions` (sized by [`action_buffers`]).
+    fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]);
+}
+
+/// Action vectors of the right sizes for `env`'s agents, filled with zeros.
+pub fn action_buffers(env: &Env) -> Vec<Vec<f32>> {
+    env.agents()
+        .iter()
+        .map(|a| vec![0.0; a.action_size])
+        .collect()
+}

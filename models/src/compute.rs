@@ -105,6 +105,9 @@ pub fn uav_compute(
             for ((c, &a), &s) in computed.iter_mut().zip(arrived).zip(shares) {
                 *c = ((s * scale * a as f64).floor() as u64).min(a);
             }
+            // Rounding each share down can leave whole bits of capacity unused; never more
+            // than the capacity is spent.
+            debug_assert!(computed.iter().sum::<u64>() as f64 <= capacity.max(wanted) + 1.0);
         }
         TransmissionMode::Fixed => {
             let mut left = cpu.cycles_per_slot;

@@ -37,11 +37,13 @@ pub enum Constraint {
     UsersPerUav,
     /// The Fixed mode's all-or-nothing rule rounded a share or refused a partial transfer.
     FixedMode,
+    /// A finite action value outside `[-1, 1]` was clipped into it.
+    ActionRange,
 }
 
 impl Constraint {
     /// Every constraint, in report order.
-    pub const ALL: [Constraint; 13] = [
+    pub const ALL: [Constraint; 14] = [
         Constraint::Separation,
         Constraint::Area,
         Constraint::Speed,
@@ -55,6 +57,7 @@ impl Constraint {
         Constraint::UsersPerSubchannel,
         Constraint::UsersPerUav,
         Constraint::FixedMode,
+        Constraint::ActionRange,
     ];
 
     /// The name used in reports and result files.
@@ -73,6 +76,7 @@ impl Constraint {
             Constraint::UsersPerSubchannel => "users_per_subchannel",
             Constraint::UsersPerUav => "users_per_uav",
             Constraint::FixedMode => "fixed_mode",
+            Constraint::ActionRange => "action_range",
         }
     }
 }
@@ -94,6 +98,15 @@ impl ConstraintCounters {
     #[inline]
     pub fn record(&mut self, c: Constraint) {
         self.counts[c as usize] += 1;
+    }
+
+    /// The counts of `self` minus those of `earlier` (for the projections of one step).
+    pub fn since(&self, earlier: &ConstraintCounters) -> ConstraintCounters {
+        let mut d = *self;
+        for (a, b) in d.counts.iter_mut().zip(earlier.counts) {
+            *a = a.saturating_sub(b);
+        }
+        d
     }
 
     /// The count of `c`.
@@ -143,7 +156,7 @@ mod tests {
             }
         }
         assert_eq!(c.get(Constraint::Separation), 1);
-        assert_eq!(c.get(Constraint::FixedMode), 13);
-        assert_eq!(c.total(), (1..=13).sum::<u64>());
+        assert_eq!(c.get(Constraint::ActionRange), 14);
+        assert_eq!(c.total(), (1..=14).sum::<u64>());
     }
 }

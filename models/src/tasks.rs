@@ -186,6 +186,34 @@ impl Task {
         Ok(())
     }
 
+    /// `uav` computes `bits` of what arrived from this task this slot (its fresh bits).
+    pub fn compute_fresh_at_uav(
+        &mut self,
+        mode: TransmissionMode,
+        uav: UavId,
+        bits: u64,
+    ) -> Result<(), TaskError> {
+        let u = self.uav_index(uav)?;
+        if mode == TransmissionMode::Fixed && bits != 0 && bits != self.fresh_bits[u] {
+            return Err(TaskError::SplitInFixedMode {
+                task: self.id,
+                size: self.size_bits,
+                asked: bits,
+            });
+        }
+        if bits > self.fresh_bits[u] {
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place: "the UAV's fresh bits",
+                asked: bits,
+                held: self.fresh_bits[u],
+            });
+        }
+        self.fresh_bits[u] -= bits;
+        self.computed_uav_bits += bits;
+        Ok(())
+    }
+
     /// `uav` forwards `bits` of its (not fresh) buffer to the HAP.
     pub fn forward(
         &mut self,

@@ -1,0 +1,270 @@
+//! Baseline policies (MODEL.md, "Agents").
+
+use ntnsim_engine::{RandomStreams, StreamRng};
+use ntnsim_models::compute::TransmissionMode;
+use ntnsim_models::world::{Env, World};
+use rand::RngExt;
+
+use crate::Policy;
+
+/// Every action value uniform in `[-1, 1]`, from the `"policy"` stream of the episode's seed.
+#[derive(Debug, Clone)]
+pub struct RandomPolicy {
+    rng: StreamRng,
+}
+
+impl Default for RandomPolicy {
+    fn default() -> Self {
+        RandomPolicy {
+            rng: RandomStreams::new(0).stream("policy"),
+        }
+    }
+}
+
+impl Policy for RandomPolicy {
+    fn name(&self) -> &str {
+        "random"
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng = RandomStreams::new(seed).stream("policy");
+    }
+
+    fn act(&mut self, _env: &Env, actions: &mut [Vec<f32>]) {
+        for a in actions.iter_mut() {
+            for v in a.iter_mut() {
+                *v = self.rng.random::<f32>() * 2.0 - 1.0;
+            }
+        }
+    }
+}
+
+/// The paper's Baseline 1: full transmit power for users and UAVs, everything else as the
+/// inner policy chooses.
+#[derive(Debug, Clone, Default)]
+pub struct FullPower<P> {
+    /// The policy whose other decisions are kept.
+    pub inner: P,
+}
+
+impl<P: Policy> Policy for FullPower<P> {
+    fn name(&self) -> &str {
+        "full_power"
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+    }
+
+    fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
+        self.inner.act(env, actions);
+        let layout = env.layout();
+        let cfg = env.config();
+        let uavs = cfg.uavs.count;
+        for a in actions.iter_mut().take(uavs) {
+            for m in 0..cfg.users.count {
+                for n in 0..cfg.radio.subchannels {
+                    a[layout.power(m, n)] = 1.0;
+                }
+            }
+        }
+        for u in 0..uavs {
+            actions[uavs][layout.backhaul_power(u)] = 1.0;
+        }
+    }
+}
+
+/// MODEL.md's age-aware heuristic, the bar a learned policy must clear:
+/// - the users with the largest AoI are served first; orthogonal subchannels first (a second
+///   free one for the oldest users while some remain), NOMA sharing once a UAV has more
+///   waiting users than subchannels, each user on its best estimated subchannel, at full power;
+/// - UAV and HAP CPU go to the oldest task first (earliest generation), each as far as its
+///   expected bits fill the capacity, rather than in proportion;
+/// - full backhaul power;
+/// - each UAV flies toward the AoI-weighted centroid of its waiting users and descends toward
+///   its lowest altitude (a shorter link).
+#[derive(Debug, Clone, Default)]
+pub struct GreedyPolicy {
+    waiting: Vec<usize>,
+    load: Vec<usize>,
+    chosen: Vec<Vec<usize>>,
+    order: Vec<usize>,
+}
+
+/// The action value that decodes to `share ∈ [0, 1]`.
+fn share_action(share: f64) -> f32 {
+    (2.0 * share.clamp(0.0, 1.0) - 1.0) as f32
+}
+
+impl GreedyPolicy {
+    fn plan_uav(&mut self, world: &World, u: usize, env: &Env, a: &mut [f32]) {
+        let cfg = world.config();
+        let layout = env.layout();
+        let (n_sub, cap) = (cfg.radio.subchannels, cfg.radio.max_users_per_subchannel);
+        a.fill(-1.0);
+        let users = world.users();
+        self.waiting.clear();
+        self.waiting.extend((0..users.len()).filter(|&m| {
+            users[m].serving.map(|s| s.index()) == Some(u)
+                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits > 0)
+        }));
+        self.waiting.sort_by_key(|&m| {
+            let t = users[m].task.as_ref().map(|t| t.generated_at);
+            (std::cmp::Reverse(users[m].slot_age.get()), t, m)
+        });
+        self.load.clear();
+        self.load.resize(n_sub, 0);
+        self.chosen.resize(users.len(), Vec::new());
+        for &m in &self.waiting {
+            self.chosen[m].clear();
+        }
+        let best_free = |gains: &[f64], load: &[usize], limit: usize, taken: &[usize]| {
+            (0..gains.len())
+                .filter(|&n| load[n] < limit && !taken.contains(&n))
+                .max_by(|&x, &y| gains[x].total_cmp(&gains[y]).then(y.cmp(&x)))
+        };
+        if self.waiting.len() <= n_sub {
+            for pass in 0..cfg.radio.max_subchannels_per_user {
+                for &m in &self.waiting {
+                    if pass > 0 && self.load.iter().all(|&l| l > 0) {
+                        break;
+                    }
+                    if let Some(n) = best_free(&users[m].gains_est, &self.load, 1, &self.chosen[m])
+                    {
+                        self.load[n] += 1;
+                        self.chosen[m].push(n);
+                    }
+                }
+            }
+        } else {
+            for &m in &self.waiting {
+                if let Some(n) = best_free(&users[m].gains_est, &self.load, cap, &self.chosen[m]) {
+                    self.load[n] += 1;
+                    self.chosen[m].push(n);
+                }
+            }
+        }
+        // Full power split over the chosen subchannels; the expected bits for the CPU plan.
+        let p_max = cfg.users.max_power_w;
+        let b_n = world.subchannel_bandwidth_hz();
+        let q = world.robust_factor();
+        self.order.clear();
+        for &m in &self.waiting {
+            let k = self.chosen[m].len();
+            for &n in &self.chosen[m] {
+                a[layout.subchannel_choice(m, n)] = 1.0;
+                a[layout.power(m, n)] = share_action(1.0 / k as f64);
+            }
+            if k > 0 {
+                self.order.push(m);
+            }
+        }
+        // UAV CPU, oldest task first.
+        self.order
+            .sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at), m));
+        let mut capacity = cfg.uavs.cpu.bits_per_slot();
+        let fixed = cfg.mode == TransmissionMode::Fixed;
+        for &m in &self.order {
+            let Some(task) = users[m].task.as_ref() else {
+                continue;
+            };
+            let k = self.chosen[m].len() as f64;
+            let rate: f64 = self.chosen[m]
+                .iter()
+                .map(|&n| b_n * (1.0 + q * users[m].gains_est[n] * p_max / k).log2())
+                .sum();
+            let expected = (rate * cfg.slot_s).min(task.at_user_bits as f64);
+            let s = (task.id.index as usize).min(cfg.tasks.tasks_per_user as usize - 1);
+            let theta = if expected <= 0.0 {
+                0.0
+            } else if fixed {
+                if expected <= capacity { 1.0 } else { 0.0 }
+            } else {
+                ((capacity / expected) * (1.0 - 1e-5)).min(1.0)
+            };
+            capacity -= theta * expected;
+            a[layout.uav_share(m, s)] = share_action(theta);
+        }
+        // Fly toward the AoI-weighted centroid of the waiting users, and down.
+        let me = world.uavs()[u].position;
+        let (mut wx, mut wy, mut wsum) = (0.0, 0.0, 0.0);
+        for &m in &self.waiting {
+            let w = users[m].slot_age.get() as f64 + 1.0;
+            wx += w * users[m].mobility.position.x;
+            wy += w * users[m].mobility.position.y;
+            wsum += w;
+        }
+        let v_max = cfg.uavs.kinematics.v_max_m_per_s;
+        let step = (v_max * cfg.slot_s).max(f64::MIN_POSITIVE);
+        if wsum > 0.0 {
+            let (dx, dy) = (wx / wsum - me.x, wy / wsum - me.y);
+            let dist = (dx * dx + dy * dy).sqrt();
+            if dist > 0.0 {
+                let speed = (dist / step).min(1.0);
+                a[layout.velocity(0)] = (dx / dist * speed) as f32;
+                a[layout.velocity(1)] = (dy / dist * speed) as f32;
+            }
+        } else {
+            a[layout.velocity(0)] = 0.0;
+            a[layout.velocity(1)] = 0.0;
+        }
+        a[layout.velocity(2)] =
+            ((cfg.uavs.kinematics.altitude_min_m - me.z) / step).clamp(-1.0, 1.0) as f32;
+    }
+
+    fn plan_hap(&mut self, world: &World, env: &Env, a: &mut [f32]) {
+        let cfg = world.config();
+        let layout = env.layout();
+        a.fill(-1.0);
+        for u in 0..cfg.uavs.count {
+            a[layout.backhaul_power(u)] = 1.0;
+        }
+        let users = world.users();
+        self.order.clear();
+        self.order
+            .extend((0..users.len()).filter(|&m| users[m].task.is_some()));
+        self.order
+            .sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at), m));
+        let capacity = cfg.hap.cpu.bits_per_slot();
+        let mut left = capacity;
+        let fixed = cfg.mode == TransmissionMode::Fixed;
+        for &m in &self.order {
+            let Some(task) = users[m].task.as_ref() else {
+                continue;
+            };
+            // What can reach the HAP's queue this slot: its queue plus the UAV buffers.
+            let expected = (task.at_hap_bits + task.buffered_bits.iter().sum::<u64>()) as f64;
+            if expected <= 0.0 || left <= 0.0 {
+                continue;
+            }
+            let s = (task.id.index as usize).min(cfg.tasks.tasks_per_user as usize - 1);
+            // A little slack: an action is an f32, whose share resolves ~1e-7 of the CPU, and
+            // a task left one bit short would wait for a share too small to express.
+            let eta = if fixed {
+                1.0
+            } else {
+                ((expected + 1e-5 * capacity).min(left) / capacity).min(1.0)
+            };
+            left -= eta * capacity;
+            a[layout.hap_share(m, s)] = share_action(eta);
+            if fixed {
+                break;
+            }
+        }
+    }
+}
+
+impl Policy for GreedyPolicy {
+    fn name(&self) -> &str {
+        "greedy"
+    }
+
+    fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
+        let world = env.world();
+        let uavs = world.uavs().len();
+        for (u, a) in actions.iter_mut().enumerate().take(uavs) {
+            self.plan_uav(world, u, env, a);
+        }
+        self.plan_hap(world, env, &mut actions[uavs]);
+    }
+}

@@ -1,0 +1,56 @@
+//! Running one episode of a policy in an environment.
+
+use ntnsim_models::world::{Env, EnvError, StepResult};
+use serde::Serialize;
+
+use crate::{Policy, action_buffers};
+
+/// The outcome of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpisodeSummary {
+    /// The policy's name.
+    pub policy: String,
+    /// The episode's seed.
+    pub seed: u64,
+    /// Slots played.
+    pub slots: u64,
+    /// The average over slots of the mean slot AoI (the paper's objective), slots.
+    pub mean_slot_aoi: f64,
+    /// The sum of rewards.
+    pub total_reward: f64,
+    /// Tasks completed.
+    pub tasks_completed: u64,
+    /// Whether every user completed every task before the horizon.
+    pub terminated: bool,
+}
+
+/// Plays one episode of `policy` in `env` from `seed`; `on_step` sees every step's result.
+pub fn run_episode(
+    env: &mut Env,
+    policy: &mut dyn Policy,
+    seed: u64,
+    mut on_step: impl FnMut(&Env, &StepResult),
+) -> Result<EpisodeSummary, EnvError> {
+    env.reset(seed)?;
+    policy.reset(seed);
+    let mut actions = action_buffers(env);
+    let mut total_reward = 0.0;
+    let mut terminated = false;
+    while !env.is_done() {
+        policy.act(env, &mut actions);
+        let step = env.step(&actions)?;
+        total_reward += f64::from(step.rewards[0]);
+        terminated = step.terminated;
+        on_step(env, &step);
+    }
+    let stats = env.world().stats();
+    Ok(EpisodeSummary {
+        policy: policy.name().to_owned(),
+        seed,
+        slots: stats.slots,
+        mean_slot_aoi: stats.sum_mean_slot_aoi / stats.slots.max(1) as f64,
+        total_reward,
+        tasks_completed: stats.tasks_completed,
+        terminated,
+    })
+}

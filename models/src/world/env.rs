@@ -1,0 +1,396 @@
+//! The multi-agent environment, in the shape of PettingZoo's parallel API.
+//!
+//! Agents are named `uav0`, `uav1`, …, `hap`; their observation and action sizes are known
+//! from the configuration before the first step. `reset(seed)` starts an episode and returns
+//! the first observations; `step(actions)` applies one action vector per agent, runs the world
+//! to the next decision epoch and returns the rewards, the `terminated` / `truncated` flags and
+//! an info record; the new observations are then in [`Env::observations`].
+//!
+//! Actions are checked before anything changes: a wrong number of agents or values, a NaN or
+//! an infinity is an [`ActionError`] naming the agent and the index. Finite values outside
+//! `[-1, 1]` are clipped into it and counted ([`Constraint::ActionRange`]).
+//!
+//! ```
+//! use ntnsim_models::world::{Env, WorldConfig};
+//! let mut cfg = WorldConfig::default();
+//! cfg.users.count = 4;
+//! cfg.horizon_slots = 3;
+//! let mut env = Env::new(cfg).unwrap();
+//! assert_eq!(env.agents().iter().map(|a| a.name.as_str()).collect::<Vec<_>>(), ["uav0", "uav1", "hap"]);
+//! env.reset(7).unwrap();
+//! let actions: Vec<Vec<f32>> = env.agents().iter().map(|a| vec![0.0; a.action_size]).collect();
+//! let step = env.step(&actions).unwrap();
+//! assert_eq!(step.rewards.len(), 3);
+//! assert_eq!(env.world().slot(), 2);
+//! ```
+
+use ntnsim_engine::{Fingerprint, SimTime, Simulation};
+use serde::Serialize;
+
+use super::observe::{ActionLayout, AgentSizes};
+use super::{ConfigIssue, World, WorldConfig, WorldError, WorldEvent};
+use crate::compute::{TransmissionMode, decode_binary, decode_share};
+use crate::counters::{Constraint, ConstraintCounters};
+use crate::ids::{SubchannelId, UavId, UserId};
+use crate::noma::LinkRequest;
+
+/// One agent's name and sizes.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct AgentSpec {
+    /// `uav0`, `uav1`, …, or `hap`.
+    pub name: String,
+    /// Values in its observation.
+    pub observation_size: usize,
+    /// Values in its action.
+    pub action_size: usize,
+}
+
+/// A bad action, named precisely.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ActionError {
+    /// Not one action vector per agent.
+    #[error("expected one action vector per agent ({expected}), got {got}")]
+    AgentCount {
+        /// Agents.
+        expected: usize,
+        /// Vectors given.
+        got: usize,
+    },
+    /// An action vector of the wrong length.
+    #[error("agent {agent}: expected {expected} action values, got {got}")]
+    Length {
+        /// The agent's name.
+        agent: String,
+        /// Its action size.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A NaN or infinite value.
+    #[error("agent {agent}: action value {index} is {value}, not a finite number")]
+    NotFinite {
+        /// The agent's name.
+        agent: String,
+        /// The index in its vector.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
+}
+
+/// What can go wrong with the environment.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// The configuration is invalid; every issue is listed.
+    #[error("invalid world configuration: {}", .0.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
+    Config(Vec<ConfigIssue>),
+    /// A bad action.
+    #[error(transparent)]
+    Action(#[from] ActionError),
+    /// `step` before `reset`, or after the episode ended.
+    #[error("{0}")]
+    State(&'static str),
+    /// The world failed (a bug, reported).
+    #[error("the world failed: {0}")]
+    World(#[from] WorldError),
+}
+
+/// What happened in one step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepInfo {
+    /// The slot that was played.
+    pub slot: u64,
+    /// The mean slot AoI at its end.
+    pub mean_slot_aoi: f64,
+    /// Tasks completed in it.
+    pub completions: u64,
+    /// Link outages in it.
+    pub outages: u64,
+    /// Constraint projections in it, per constraint.
+    pub clips: ConstraintCounters,
+}
+
+/// The result of one step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepResult {
+    /// One reward per agent (shared: `−(1/M) Σ A_m`).
+    pub rewards: Vec<f32>,
+    /// Every user has completed all its tasks.
+    pub terminated: bool,
+    /// The horizon was reached first.
+    pub truncated: bool,
+    /// Details.
+    pub info: StepInfo,
+}
+
+/// The multi-agent environment.
+pub struct Env {
+    cfg: WorldConfig,
+    agents: Vec<AgentSpec>,
+    layout: ActionLayout,
+    sim: Option<Simulation<World, Fingerprint>>,
+    observations: Vec<Vec<f32>>,
+}
+
+impl Env {
+    /// An environment for `cfg`, which is validated here.
+    pub fn new(cfg: WorldConfig) -> Result<Env, EnvError> {
+        let issues = cfg.validate();
+        if !issues.is_empty() {
+            return Err(EnvError::Config(issues));
+        }
+        let sizes = AgentSizes::of(&cfg);
+        let mut agents: Vec<AgentSpec> = (0..cfg.uavs.count)
+            .map(|u| AgentSpec {
+                name: format!("uav{u}"),
+                observation_size: sizes.uav_observation,
+                action_size: sizes.uav_action,
+            })
+            .collect();
+        agents.push(AgentSpec {
+            name: "hap".into(),
+            observation_size: sizes.hap_observation,
+            action_size: sizes.hap_action,
+        });
+        let observations = agents
+            .iter()
+            .map(|a| Vec::with_capacity(a.observation_size))
+            .collect();
+        Ok(Env {
+            layout: ActionLayout::of(&cfg),
+            cfg,
+            agents,
+            sim: None,
+            observations,
+        })
+    }
+
+    /// The agents, UAVs first then the HAP.
+    pub fn agents(&self) -> &[AgentSpec] {
+        &self.agents
+    }
+
+    /// Where each decision sits in the action vectors.
+    pub fn layout(&self) -> ActionLayout {
+        self.layout
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &WorldConfig {
+        &self.cfg
+    }
+
+    /// Starts an episode seeded with `seed` and returns the first observations.
+    pub fn reset(&mut self, seed: u64) -> Result<&[Vec<f32>], EnvError> {
+        let world = World::new(self.cfg.clone(), seed).map_err(EnvError::Config)?;
+        let mut sim = Simulation::with_observer(world, Fingerprint::new());
+        for m in 0..self.cfg.users.count {
+            sim.schedule(
+                SimTime::ZERO,
+                WorldEvent::TaskArrival {
+                    user: UserId(m as u32),
+                },
+            )
+            .map_err(WorldError::from)?;
+        }
+        sim.schedule(SimTime::ZERO, WorldEvent::SlotStart { slot: 1 })
+            .map_err(WorldError::from)?;
+        sim.run_while(|w, _| !w.awaiting_actions() && !w.is_done())?;
+        self.sim = Some(sim);
+        self.observe();
+        Ok(&self.observations)
+    }
+
+    /// The observations at the current decision epoch, one per agent.
+    pub fn observations(&self) -> &[Vec<f32>] {
+        &self.observations
+    }
+
+    /// The world (for heuristic policies, records and tests). Panics before the first reset.
+    pub fn world(&self) -> &World {
+        self.sim
+            .as_ref()
+            .expect("Env::world called before Env::reset")
+            .model()
+    }
+
+    /// The world, if an episode was started.
+    pub fn try_world(&self) -> Option<&World> {
+        self.sim.as_ref().map(|s| s.model())
+    }
+
+    /// The fingerprint of every event delivered since the reset.
+    pub fn fingerprint(&self) -> Option<Fingerprint> {
+        self.sim.as_ref().map(|s| *s.observer())
+    }
+
+    /// The current simulated time.
+    pub fn now(&self) -> SimTime {
+        self.sim.as_ref().map_or(SimTime::ZERO, |s| s.now())
+    }
+
+    /// Whether the episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.sim.as_ref().is_none_or(|s| s.model().is_done())
+    }
+
+    fn observe(&mut self) {
+        let Some(sim) = self.sim.as_ref() else { return };
+        let world = sim.model();
+        let uavs = self.cfg.uavs.count;
+        for (i, obs) in self.observations.iter_mut().enumerate() {
+            if i < uavs {
+                world.observe_uav(i, obs);
+            } else {
+                world.observe_hap(obs);
+            }
+        }
+    }
+
+    fn check(&self, actions: &[Vec<f32>]) -> Result<(), ActionError> {
+        if actions.len() != self.agents.len() {
+            return Err(ActionError::AgentCount {
+                expected: self.agents.len(),
+                got: actions.len(),
+            });
+        }
+        for (agent, a) in self.agents.iter().zip(actions) {
+            if a.len() != agent.action_size {
+                return Err(ActionError::Length {
+                    agent: agent.name.clone(),
+                    expected: agent.action_size,
+                    got: a.len(),
+                });
+            }
+            if let Some((index, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(ActionError::NotFinite {
+                    agent: agent.name.clone(),
+                    index,
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies one action vector per agent and runs the world to the next decision epoch.
+    pub fn step(&mut self, actions: &[Vec<f32>]) -> Result<StepResult, EnvError> {
+        self.check(actions)?;
+        let layout = self.layout;
+        let sim = self
+            .sim
+            .as_mut()
+            .ok_or(EnvError::State("step called before reset"))?;
+        if sim.model().is_done() {
+            return Err(EnvError::State(
+                "step called after the episode ended: call reset",
+            ));
+        }
+        let before = *sim.model().counters();
+        let stats_before = *sim.model().stats();
+        let slot = sim.model().slot();
+        sim.model_mut().decode(actions, &layout);
+        let now = sim.now();
+        sim.schedule(now, WorldEvent::Decide { slot })
+            .map_err(WorldError::from)?;
+        sim.run_while(|w, _| !w.awaiting_actions() && !w.is_done())?;
+        let world = sim.model();
+        let clips = world.counters().since(&before);
+        let stats = world.stats();
+        let reward = world.reward() as f32;
+        let terminated = world.all_tasks_completed();
+        let truncated = world.is_done() && !terminated;
+        let info = StepInfo {
+            slot,
+            mean_slot_aoi: -world.reward(),
+            completions: stats.tasks_completed - stats_before.tasks_completed,
+            outages: stats.outages - stats_before.outages,
+            clips,
+        };
+        self.observe();
+        Ok(StepResult {
+            rewards: vec![reward; self.agents.len()],
+            terminated,
+            truncated,
+            info,
+        })
+    }
+}
+
+/// Clips an action value into `[-1, 1]`, counting a clip.
+fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
+    let v = f64::from(v);
+    if !(-1.0..=1.0).contains(&v) {
+        counters.record(Constraint::ActionRange);
+        return v.clamp(-1.0, 1.0);
+    }
+    v
+}
+
+impl World {
+    /// Decodes the agents' actions into the slot's plan (checked by [`Env::step`] already).
+    fn decode(&mut self, actions: &[Vec<f32>], layout: &ActionLayout) {
+        let uavs = self.uavs.len();
+        let n_sub = self.cfg.radio.subchannels;
+        let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
+        let p_max = self.cfg.users.max_power_w;
+        let fixed = self.cfg.mode == TransmissionMode::Fixed;
+        let share = |a: f64| {
+            if fixed {
+                f64::from(u8::from(decode_binary(a)))
+            } else {
+                decode_share(a)
+            }
+        };
+        self.plan.requests.clear();
+        self.plan.uav_share.iter_mut().for_each(|s| *s = 0.0);
+        self.plan.hap_share.iter_mut().for_each(|s| *s = 0.0);
+        for (u, a) in actions.iter().enumerate().take(uavs) {
+            for axis in 0..3 {
+                self.plan.uav_velocity[u][axis] =
+                    clip(a[layout.velocity(axis)], &mut self.counters) * v_max;
+            }
+            for m in 0..self.users.len() {
+                let user = &self.users[m];
+                if user.serving.map(|s| s.index()) != Some(u) {
+                    continue;
+                }
+                let Some(task) = user.task.as_ref() else {
+                    continue;
+                };
+                let s = (task.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1);
+                self.plan.uav_share[m] = share(clip(a[layout.uav_share(m, s)], &mut self.counters));
+                if task.at_user_bits == 0 {
+                    continue;
+                }
+                for n in 0..n_sub {
+                    if !decode_binary(clip(a[layout.subchannel_choice(m, n)], &mut self.counters)) {
+                        continue;
+                    }
+                    let power_w =
+                        decode_share(clip(a[layout.power(m, n)], &mut self.counters)) * p_max;
+                    self.plan.requests.push(LinkRequest {
+                        user: UserId(m as u32),
+                        uav: UavId(u as u16),
+                        subchannel: SubchannelId(n as u16),
+                        power_w,
+                    });
+                }
+            }
+        }
+        let hap = &actions[uavs];
+        let max_w = self.cfg.hap.backhaul.max_power_w;
+        for u in 0..uavs {
+            self.plan.backhaul_power_w[u] =
+                decode_share(clip(hap[layout.backhaul_power(u)], &mut self.counters)) * max_w;
+        }
+        for m in 0..self.users.len() {
+            if let Some(task) = self.users[m].task.as_ref() {
+                let s = (task.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1);
+                self.plan.hap_share[m] =
+                    share(clip(hap[layout.hap_share(m, s)], &mut self.counters));
+            }
+        }
+        self.awaiting_actions = false;
+    }
+}

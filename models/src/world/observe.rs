@@ -1,0 +1,211 @@
+//! Observation and action vectors (the paper's `(uavstate)`, `(hapstate)`, `(uavhapaction)`).
+//!
+//! Observations are `f32`, scaled to moderate ranges: positions by the area (altitudes by
+//! `h_max`), bits by the task size `α`, cycles by the CPU's capacity, AoI by 10 slots.
+//!
+//! UAV `u` sees, in this order: every UAV's position (3U), every user's position (2M), and
+//! per user task (M·S each) the task indicator `I_{m,s}`, this UAV's cycles spent on it in
+//! the last slot `C_usage^u`, its bits left at the user `α^rem`, its bits in this UAV's buffer
+//! `O^u`; then every user's AoI (M) — the paper's set — and, as an addition the paper lacks,
+//! whether each user is associated with this UAV (M), without which a UAV cannot tell whom it
+//! serves.
+//!
+//! The HAP sees every UAV's position (3U), per user task `I_{m,s}`, the HAP's cycles on it in
+//! the last slot `C_usage^HAP`, its bits queued at the HAP `O^HAP` (M·S each), every user's
+//! AoI (M), and every UAV's buffered bits per user task `O^u(t−1)` (U·M·S).
+//!
+//! Actions lie in `[-1, 1]`. UAV `u`: velocity `(vx, vy, vh)` as fractions of `v_max` (3),
+//! subchannel choices `K_m^{u,n}` (M·N, binary: 1 where `≥ 0`), powers `p_m^{u,n}` as
+//! fractions of `p_max` (M·N), computing shares `θ_{m,s}` (M·S). HAP: backhaul power per UAV
+//! as a fraction of its maximum (U), computing shares `η_{m,s}` (M·S).
+
+use serde::Serialize;
+
+use super::{World, WorldConfig};
+
+/// The sizes of every agent's vectors, known before the first step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct AgentSizes {
+    /// Values in a UAV's observation.
+    pub uav_observation: usize,
+    /// Values in a UAV's action.
+    pub uav_action: usize,
+    /// Values in the HAP's observation.
+    pub hap_observation: usize,
+    /// Values in the HAP's action.
+    pub hap_action: usize,
+}
+
+impl AgentSizes {
+    /// The sizes for a configuration.
+    pub fn of(cfg: &WorldConfig) -> AgentSizes {
+        let (u, m, n, s) = (
+            cfg.uavs.count,
+            cfg.users.count,
+            cfg.radio.subchannels,
+            cfg.tasks.tasks_per_user as usize,
+        );
+        let ms = m.saturating_mul(s);
+        AgentSizes {
+            uav_observation: 3 * u + 2 * m + 4 * ms + m + m,
+            uav_action: 3 + 2 * m.saturating_mul(n) + ms,
+            hap_observation: 3 * u + 3 * ms + m + u.saturating_mul(ms),
+            hap_action: u + ms,
+        }
+    }
+}
+
+/// Where each decision sits in the action vectors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActionLayout {
+    users: usize,
+    subchannels: usize,
+    tasks_per_user: usize,
+    uavs: usize,
+}
+
+impl ActionLayout {
+    /// The layout for a configuration.
+    pub fn of(cfg: &WorldConfig) -> ActionLayout {
+        ActionLayout {
+            users: cfg.users.count,
+            subchannels: cfg.radio.subchannels,
+            tasks_per_user: cfg.tasks.tasks_per_user as usize,
+            uavs: cfg.uavs.count,
+        }
+    }
+
+    /// UAV action: velocity component `axis` (0 = x, 1 = y, 2 = altitude).
+    pub fn velocity(&self, axis: usize) -> usize {
+        axis
+    }
+
+    /// UAV action: the subchannel choice `K` of user `m` on subchannel `n`.
+    pub fn subchannel_choice(&self, m: usize, n: usize) -> usize {
+        3 + m * self.subchannels + n
+    }
+
+    /// UAV action: the power of user `m` on subchannel `n`.
+    pub fn power(&self, m: usize, n: usize) -> usize {
+        3 + self.users * self.subchannels + m * self.subchannels + n
+    }
+
+    /// UAV action: the share `θ` of user `m`'s task `s`.
+    pub fn uav_share(&self, m: usize, s: usize) -> usize {
+        3 + 2 * self.users * self.subchannels + m * self.tasks_per_user + s
+    }
+
+    /// HAP action: the backhaul power of UAV `u`.
+    pub fn backhaul_power(&self, u: usize) -> usize {
+        u
+    }
+
+    /// HAP action: the share `η` of user `m`'s task `s`.
+    pub fn hap_share(&self, m: usize, s: usize) -> usize {
+        self.uavs + m * self.tasks_per_user + s
+    }
+}
+
+const AOI_SCALE: f32 = 10.0;
+
+impl World {
+    /// The index `s` of user `m`'s current task among its `S`.
+    fn task_slot(&self, m: usize) -> Option<usize> {
+        let u = &self.users[m];
+        u.task
+            .as_ref()
+            .map(|t| (t.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1))
+    }
+
+    fn push_positions(&self, out: &mut Vec<f32>) {
+        let (w, h, z) = (
+            self.cfg.area.width_m,
+            self.cfg.area.height_m,
+            self.cfg.uavs.kinematics.altitude_max_m,
+        );
+        for uav in &self.uavs {
+            out.extend([
+                (uav.position.x / w) as f32,
+                (uav.position.y / h) as f32,
+                (uav.position.z / z) as f32,
+            ]);
+        }
+    }
+
+    /// UAV `u`'s observation, written into `out` (cleared first).
+    pub fn observe_uav(&self, u: usize, out: &mut Vec<f32>) {
+        out.clear();
+        let (m_count, s_count) = (self.users.len(), self.cfg.tasks.tasks_per_user as usize);
+        let alpha = self.cfg.tasks.size_bits as f64;
+        self.push_positions(out);
+        let (w, h) = (self.cfg.area.width_m, self.cfg.area.height_m);
+        for user in &self.users {
+            out.extend([
+                (user.mobility.position.x / w) as f32,
+                (user.mobility.position.y / h) as f32,
+            ]);
+        }
+        let base = out.len();
+        out.resize(base + 4 * m_count * s_count, 0.0);
+        let ms = m_count * s_count;
+        for m in 0..m_count {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+                continue;
+            };
+            let i = m * s_count + s;
+            out[base + i] = 1.0;
+            let cycles = task.computed_uav_bits as f64 * self.cfg.uavs.cpu.cycles_per_bit;
+            out[base + ms + i] = (cycles / self.cfg.uavs.cpu.cycles_per_slot) as f32;
+            out[base + 2 * ms + i] = (task.at_user_bits as f64 / alpha) as f32;
+            out[base + 3 * ms + i] =
+                ((task.buffered_bits[u] + task.fresh_bits[u]) as f64 / alpha) as f32;
+        }
+        for user in &self.users {
+            out.push(user.slot_age.get() as f32 / AOI_SCALE);
+        }
+        for user in &self.users {
+            out.push(f32::from(u8::from(
+                user.serving.is_some_and(|s| s.index() == u),
+            )));
+        }
+    }
+
+    /// The HAP's observation, written into `out` (cleared first).
+    pub fn observe_hap(&self, out: &mut Vec<f32>) {
+        out.clear();
+        let (m_count, s_count, u_count) = (
+            self.users.len(),
+            self.cfg.tasks.tasks_per_user as usize,
+            self.uavs.len(),
+        );
+        let alpha = self.cfg.tasks.size_bits as f64;
+        let ms = m_count * s_count;
+        self.push_positions(out);
+        let base = out.len();
+        out.resize(base + 3 * ms, 0.0);
+        for m in 0..m_count {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+                continue;
+            };
+            let i = m * s_count + s;
+            out[base + i] = 1.0;
+            let cycles = task.computed_hap_bits as f64 * self.cfg.hap.cpu.cycles_per_bit;
+            out[base + ms + i] = (cycles / self.cfg.hap.cpu.cycles_per_slot) as f32;
+            out[base + 2 * ms + i] = (task.at_hap_bits as f64 / alpha) as f32;
+        }
+        for user in &self.users {
+            out.push(user.slot_age.get() as f32 / AOI_SCALE);
+        }
+        let base = out.len();
+        out.resize(base + u_count * ms, 0.0);
+        for m in 0..m_count {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+                continue;
+            };
+            for u in 0..u_count {
+                out[base + u * ms + m * s_count + s] =
+                    ((task.buffered_bits[u] + task.fresh_bits[u]) as f64 / alpha) as f32;
+            }
+        }
+    }
+}
