@@ -5,5 +5,6 @@
 
 pub mod bench;
 
+pub use ntnsim_agents as agents;
 pub use ntnsim_engine as engine;
 pub use ntnsim_models as models;

@@ -4,14 +4,15 @@
 //! 1. the speed is clipped to `v_max` (the direction kept);
 //! 2. the altitude is clipped to `[h_min, h_max]`;
 //! 3. C2: `x`, `y` are clipped to the bounding box of the users' positions;
-//! 4. C1: UAVs move in id order; a move that would end closer than `d_min` to another UAV
-//!    (at its new position if it has moved, else its old one) is shortened along its segment
-//!    to the first point at distance `d_min`. A UAV that starts too close may still move away.
+//! 4. C1: UAVs move in id order; a move whose straight path would come closer than `d_min`
+//!    to another UAV (at its new position if it has moved, else its old one) is shortened to
+//!    the first point at distance `d_min`. A UAV that starts too close may still move, as long
+//!    as it does not get closer.
 //!
-//! Only end points are constrained: a UAV is at one waypoint per slot. Shortening a move keeps
-//! the altitude bounds (the segment lies between two points within them), but when the users'
-//! box has moved away from a UAV's start, a shortened move can end outside it: C1 (safety)
-//! wins over C2 then.
+//! Shortening a move keeps the altitude bounds (the segment lies between two points within
+//! them). When the users' box has moved away from a UAV, the UAV heads for it at `v_max` and
+//! may need several slots to get in: the speed limit is physics, C2 is not; and a shortened
+//! move can end outside the box: C1 (safety) wins over C2.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -88,6 +89,13 @@ impl UavKinematics {
                 counters.record(Constraint::Area);
                 end.x = end.x.clamp(b.min.x, b.max.x);
                 end.y = end.y.clamp(b.min.y, b.max.y);
+                // From outside the box, the clipped point may be farther than one slot's
+                // flight: head for it at top speed instead (speed is physics, C2 a wish).
+                let reach = self.v_max_m_per_s * dt_s;
+                let mv = end - start;
+                if mv.norm() > reach {
+                    end = start + mv * (reach / mv.norm());
+                }
             }
             let mv = end - start;
             let mut fraction: f64 = 1.0;
@@ -104,31 +112,31 @@ impl UavKinematics {
         }
     }
 
-    /// The largest `λ ∈ [0, 1]` such that `start + λ·mv` is at least `d_min` from `other`,
-    /// taking the first entry into the forbidden ball; a start already inside the ball may
-    /// move as long as it does not get closer.
+    /// The largest `λ ∈ [0, 1]` such that the path `start + [0, λ]·mv` stays at least
+    /// `d_min` from `other` (the first entry into the forbidden ball). A start already inside
+    /// the ball may move only if the distance does not shrink along the way.
     fn allowed_fraction(&self, start: &Aerial, mv: &Vector3<f64>, other: &Aerial) -> f64 {
         let d2 = self.separation_min_m * self.separation_min_m;
         let rel = start - other;
-        let end = rel + mv;
-        if end.norm_squared() >= d2 {
-            return 1.0;
-        }
-        if rel.norm_squared() < d2 {
-            // Starting inside: allow only moves that do not reduce the distance.
-            return if end.norm_squared() >= rel.norm_squared() {
-                1.0
-            } else {
-                0.0
-            };
-        }
-        // |rel + λ mv|² = d²: a λ² + b λ + c = 0, with c > 0 (outside) and the end inside,
-        // so there is a root in (0, 1): the first entry.
+        // |rel + λ mv|² − d² = a λ² + b λ + c.
         let a = mv.norm_squared();
         let b = 2.0 * rel.dot(mv);
         let c = rel.norm_squared() - d2;
-        let disc = (b * b - 4.0 * a * c).max(0.0);
+        if a == 0.0 {
+            return 1.0;
+        }
+        if c < 0.0 {
+            // Inside: the squared distance is convex in λ, so it never shrinks iff b ≥ 0.
+            return if b >= 0.0 { 1.0 } else { 0.0 };
+        }
+        let disc = b * b - 4.0 * a * c;
+        if b >= 0.0 || disc <= 0.0 {
+            return 1.0; // moving away, or passing by without entering
+        }
         let lambda = (-b - disc.sqrt()) / (2.0 * a);
+        if lambda >= 1.0 {
+            return 1.0;
+        }
         (lambda * (1.0 - SEPARATION_SLACK) - SEPARATION_SLACK).clamp(0.0, 1.0)
     }
 }

@@ -275,6 +275,9 @@ impl Env {
 
     /// Applies one action vector per agent and runs the world to the next decision epoch.
     pub fn step(&mut self, actions: &[Vec<f32>]) -> Result<StepResult, EnvError> {
+        if self.sim.is_none() {
+            return Err(EnvError::State("step called before reset"));
+        }
         self.check(actions)?;
         let layout = self.layout;
         let sim = self
