@@ -30,6 +30,38 @@ enum BenchCommand {
     ///
     /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
     Noma(NomaArgs),
+    /// Environment slots per second on the paper scenario at a given size, policy included.
+    ///
+    /// Example: ntnsim bench slots --users 1000 --uavs 8 --subchannels 32 --policy greedy --json
+    Slots(SlotsArgs),
+}
+
+#[derive(Args, Debug)]
+struct SlotsArgs {
+    /// Ground users.
+    #[arg(long, default_value_t = 40)]
+    users: usize,
+    /// UAV base stations.
+    #[arg(long, default_value_t = 2)]
+    uavs: usize,
+    /// Subchannels per UAV.
+    #[arg(long, default_value_t = 8)]
+    subchannels: usize,
+    /// greedy, random or full_power.
+    #[arg(long, default_value = "greedy")]
+    policy: String,
+    /// Event timing instead of the paper's slotted one.
+    #[arg(long)]
+    event: bool,
+    /// Slots per timed run.
+    #[arg(long, default_value_t = 20_000)]
+    slots: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -119,6 +151,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Command::Bench(BenchCommand::Slots(a)) => bench_slots(a),
         Command::Bench(BenchCommand::Noma(a)) => {
             use ntnsim::bench::noma::{NomaBenchError, run};
             let report =
@@ -144,6 +177,47 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+fn bench_slots(a: SlotsArgs) -> Result<(), Failure> {
+    use ntnsim::bench::slots::{SlotsBenchError, run};
+    use ntnsim::models::world::Timing;
+    let timing = if a.event {
+        Timing::Event
+    } else {
+        Timing::Slotted
+    };
+    let report = run(
+        a.users,
+        a.uavs,
+        a.subchannels,
+        &a.policy,
+        timing,
+        a.slots,
+        a.runs,
+    )
+    .map_err(|e| match e {
+        SlotsBenchError::Argument(_) => Failure::BadInput(e.into()),
+        SlotsBenchError::Env(ntnsim::models::world::EnvError::Config(_)) => {
+            Failure::BadInput(e.into())
+        }
+        other => Failure::Failed(other.into()),
+    })?;
+    if a.json {
+        return print_json(&report);
+    }
+    println!(
+        "slots: {} users, {} UAVs, {} subchannels, {} policy, {} timing: median {:.0} slots/s ({} CPUs, {})",
+        report.users,
+        report.uavs,
+        report.subchannels,
+        report.policy,
+        report.timing,
+        report.slots_per_sec,
+        report.machine.cpus,
+        report.machine.arch,
+    );
+    Ok(())
 }
 
 fn print_json(value: &impl serde::Serialize) -> Result<(), Failure> {

@@ -44,14 +44,40 @@ impl Default for FreeSpace {
     }
 }
 
-impl ChannelModel for FreeSpace {
+/// [`FreeSpace`] with `β0` already linear: what a scenario's channel is built into, so the
+/// hot path never converts decibels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeSpaceGain {
+    beta0: f64,
+}
+
+impl From<FreeSpace> for FreeSpaceGain {
+    fn from(m: FreeSpace) -> Self {
+        FreeSpaceGain {
+            beta0: m.beta0.linear(),
+        }
+    }
+}
+
+impl ChannelModel for FreeSpaceGain {
+    #[inline]
     fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
         let d = distance_m(ground, aerial).max(1.0);
-        self.beta0.linear() / (d * d)
+        self.beta0 / (d * d)
     }
 
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, _: &mut StreamRng) -> f64 {
         self.mean_gain(ground, aerial)
+    }
+}
+
+impl ChannelModel for FreeSpace {
+    fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
+        FreeSpaceGain::from(*self).mean_gain(ground, aerial)
+    }
+
+    fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
+        FreeSpaceGain::from(*self).sample_gain(ground, aerial, rng)
     }
 }
 
@@ -218,7 +244,7 @@ impl ChannelConfig {
     pub fn build(&self) -> Box<dyn ChannelModel> {
         match self.path_loss {
             PathLossConfig::FreeSpace(m) => Box::new(Faded {
-                base: m,
+                base: FreeSpaceGain::from(m),
                 fading: self.fading,
             }),
             PathLossConfig::AirToGround(m) => Box::new(Faded {

@@ -262,6 +262,10 @@ impl Env {
                     got: a.len(),
                 });
             }
+            // The common case, all finite, in one vectorizable pass; the index only on failure.
+            if a.iter().fold(true, |ok, v| ok & v.is_finite()) {
+                continue;
+            }
             if let Some((index, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                 return Err(ActionError::NotFinite {
                     agent: agent.name.clone(),

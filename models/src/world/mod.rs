@@ -313,6 +313,11 @@ struct Scratch {
     shares: Vec<f64>,
     computed: Vec<u64>,
     order: Vec<usize>,
+    ranked: Vec<(f64, usize)>,
+    /// Estimated gains of one user to each other UAV on every subchannel (`[v][n]`), drawn
+    /// once per user and slot however many of its links need them.
+    cross: Vec<Vec<f64>>,
+    pairs: Vec<(f64, f64)>,
 }
 
 impl World {
@@ -601,12 +606,14 @@ impl World {
             self.users[m].outage = false;
         }
         let order = std::mem::take(&mut self.scratch.order);
+        let mut ranked = std::mem::take(&mut self.scratch.ranked);
         for &m in &order {
             let ground = self.users[m].mobility.position;
             let mut best: Option<(f64, usize)> = None;
-            let mut ranked: Vec<(f64, usize)> = (0..uavs)
-                .map(|u| (self.channel.mean_gain(&ground, &self.uavs[u].position), u))
-                .collect();
+            ranked.clear();
+            ranked.extend(
+                (0..uavs).map(|u| (self.channel.mean_gain(&ground, &self.uavs[u].position), u)),
+            );
             ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
             for (rank, &(g, u)) in ranked.iter().enumerate() {
                 if load[u] < cap {
@@ -624,6 +631,7 @@ impl World {
             }
         }
         self.scratch.order = order;
+        self.scratch.ranked = ranked;
         self.awaiting_actions = true;
     }
 
@@ -661,7 +669,10 @@ impl World {
         let inter = self.cfg.radio.inter_cell_interference && self.uavs.len() > 1;
         self.grid.clear();
         self.plan.links.clear();
-        let mut cross = Vec::new();
+        let mut cross = std::mem::take(&mut self.scratch.cross);
+        cross.resize(self.uavs.len(), Vec::new());
+        let mut pairs = std::mem::take(&mut self.scratch.pairs);
+        let mut cross_of = None;
         for r in requests {
             let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
             if self.users[m].serving != Some(r.uav) || r.power_w <= 0.0 {
@@ -677,15 +688,22 @@ impl World {
             let tru = self.draw_true(&csi, m, u, n, slot, est);
             // Gains of this user to the other UAVs on subchannel n: drawn at their own
             // coordinates, so they are the same whoever else transmits.
-            let mut pairs = Vec::with_capacity(if inter { self.uavs.len() } else { 0 });
+            pairs.clear();
             if inter {
+                if cross_of != Some(m) {
+                    for (v, gains) in cross.iter_mut().enumerate() {
+                        if v != u {
+                            self.draw_estimates(m, v, slot, Some(gains));
+                        }
+                    }
+                    cross_of = Some(m);
+                }
                 for v in 0..self.uavs.len() {
                     if v == u {
                         pairs.push((0.0, 0.0));
                         continue;
                     }
-                    self.draw_estimates(m, v, slot, Some(&mut cross));
-                    let e = cross[n];
+                    let e = cross[v][n];
                     let t = self.draw_true(&csi, m, v, n, slot, e);
                     pairs.push((e, t));
                 }
@@ -714,6 +732,8 @@ impl World {
                 outage: false,
             });
         }
+        self.scratch.cross = cross;
+        self.scratch.pairs = pairs;
         let params = NomaParams {
             subchannel_bandwidth_hz: b_n,
             order: self.cfg.radio.sic_order,
