@@ -698,12 +698,12 @@ impl World {
                     }
                     cross_of = Some(m);
                 }
-                for v in 0..self.uavs.len() {
+                for (v, gains) in cross.iter().enumerate() {
                     if v == u {
                         pairs.push((0.0, 0.0));
                         continue;
                     }
-                    let e = cross[v][n];
+                    let e = gains[n];
                     let t = self.draw_true(&csi, m, v, n, slot, e);
                     pairs.push((e, t));
                 }
