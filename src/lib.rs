@@ -1,9 +1,17 @@
 //! # ntnsim
 //!
-//! The user-facing crate: benchmarks and the command line, on top of the kernel
-//! ([`ntnsim_engine`]).
+//! The user-facing crate: scenario files ([`scenario`]), runs ([`run`]), sweeps ([`sweep`]),
+//! result folders ([`output`]), plots ([`plot`]), benchmarks ([`bench`]), and the `ntnsim`
+//! command line on top of them. The kernel, the physics and the policies are re-exported as
+//! [`engine`], [`models`] and [`agents`].
 
 pub mod bench;
+pub mod output;
+pub mod plot;
+pub mod report;
+pub mod run;
+pub mod scenario;
+pub mod sweep;
 
 pub use ntnsim_agents as agents;
 pub use ntnsim_engine as engine;

@@ -2,21 +2,125 @@
 
 use std::process::ExitCode;
 
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
 use clap::{Args, Parser, Subcommand};
+use ntnsim::scenario::{PolicySpec, Scenario, ScenarioError};
 
 /// Deterministic discrete-event simulator of hierarchical NOMA non-terrestrial networks.
+///
+/// Exit codes: 0 success, 2 bad input (scenario, arguments, an existing result folder),
+/// 1 failure.
 #[derive(Parser, Debug)]
 #[command(name = "ntnsim", version, about, long_about = None)]
 struct Cli {
+    /// Print nothing but errors.
+    #[arg(long, short, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Run one scenario and write its result folder.
+    ///
+    /// Examples:
+    ///   ntnsim run scenarios/paper.ron
+    ///   ntnsim run scenarios/paper.ron --seed 7 --set world.uavs.count=3 --out results/three
+    Run(RunArgs),
+    /// Run a scenario's sweep (its axes × replications) in parallel, resumably.
+    ///
+    /// Examples:
+    ///   ntnsim sweep scenarios/fig_hap_cpu.ron --threads 2
+    ///   ntnsim sweep scenarios/fig_hap_cpu.ron --shard 0/4 --out shards/0   (one of 4 machines)
+    Sweep(SweepArgs),
+    /// Join shard folders of one sweep into one folder.
+    ///
+    /// Example: ntnsim merge shards/0 shards/1 shards/2 shards/3 --out results/fig_hap_cpu
+    Merge(MergeArgs),
+    /// Validate a scenario and print it with every default filled in.
+    ///
+    /// Example: ntnsim check scenarios/paper.ron --set world.timing=Event
+    Check(CheckArgs),
+    /// Redraw the plots of a result folder (a run's or a sweep's).
+    ///
+    /// Example: ntnsim plot results/paper
+    Plot(PlotArgs),
     /// Measure speed (events, rates, slots per second).
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Args, Debug)]
+struct ScenarioArgs {
+    /// The scenario file (RON).
+    scenario: PathBuf,
+    /// Override any field: --set world.users.count=20 (JSON values; bare words are strings).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Override the master seed.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// The result folder (default: results/<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace an existing result folder.
+    #[arg(long)]
+    force: bool,
+    /// Override the policy: greedy, random or full_power.
+    #[arg(long)]
+    policy: Option<String>,
+}
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// The sweep folder (default: results/<scenario name>); an unfinished one is resumed.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only shard i of n (runs whose index is i mod n), e.g. 0/4.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Replace a folder that holds another sweep.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The shard folders.
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// The merged folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing folder.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
+struct CheckArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// A result folder.
+    results: PathBuf,
 }
 
 #[derive(Subcommand, Debug)]
@@ -127,7 +231,13 @@ enum Failure {
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
+    let quiet = cli.quiet;
     match cli.command {
+        Command::Run(a) => run_scenario(a, quiet),
+        Command::Sweep(a) => sweep(a, quiet),
+        Command::Merge(a) => merge(a, quiet),
+        Command::Check(a) => check(a),
+        Command::Plot(a) => plot(a, quiet),
         Command::Bench(BenchCommand::Hold(a)) => {
             let report = ntnsim::bench::hold::run(a.pending, a.events, a.runs, a.seed).map_err(
                 |e| match e {
@@ -223,5 +333,166 @@ fn bench_slots(a: SlotsArgs) -> Result<(), Failure> {
 fn print_json(value: &impl serde::Serialize) -> Result<(), Failure> {
     let line = serde_json::to_string(value).map_err(|e| Failure::Failed(e.into()))?;
     println!("{line}");
+    Ok(())
+}
+
+fn bad(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::BadInput(e.into())
+}
+
+fn failed(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Failed(e.into())
+}
+
+fn output_failure(e: ntnsim::output::OutputError) -> Failure {
+    match e {
+        ntnsim::output::OutputError::Exists(_) => bad(e),
+        other => failed(other),
+    }
+}
+
+/// Loads, overrides and validates a scenario.
+fn load(a: &ScenarioArgs) -> Result<Scenario, Failure> {
+    let file = a.scenario.display().to_string();
+    let mut s = Scenario::load(&a.scenario).map_err(bad)?;
+    s = s.apply_sets(&a.sets).map_err(|e| match e {
+        ScenarioError::Override(m) => bad(anyhow::anyhow!("{file}: --set {m}")),
+        other => bad(other),
+    })?;
+    if let Some(seed) = a.seed {
+        s.seed = seed;
+    }
+    s.validate(&file).map_err(bad)?;
+    Ok(s)
+}
+
+fn default_out(s: &Scenario) -> PathBuf {
+    Path::new("results").join(&s.name)
+}
+
+fn run_scenario(a: RunArgs, quiet: bool) -> Result<(), Failure> {
+    let mut s = load(&a.scenario)?;
+    if let Some(p) = &a.policy {
+        s.policy = PolicySpec::from_name(p).ok_or_else(|| {
+            bad(anyhow::anyhow!(
+                "--policy must be greedy, random or full_power, got {p:?}"
+            ))
+        })?;
+    }
+    let out = a.out.clone().unwrap_or_else(|| default_out(&s));
+    if out.exists() && !a.force {
+        return Err(output_failure(ntnsim::output::OutputError::Exists(out)));
+    }
+    let start = Instant::now();
+    let result =
+        ntnsim::run::run(&s, s.seed, s.record.per_slot || s.record.plots).map_err(|e| match e {
+            ntnsim::models::world::EnvError::Config(_) => bad(e),
+            other => failed(other),
+        })?;
+    let folder = ntnsim::report::write_run(&out, a.force, &s, &result).map_err(output_failure)?;
+    if !quiet {
+        let m = &result.summary;
+        println!(
+            "{}: {} slots with the {} policy, seed {}",
+            s.name, m.slots, m.policy, m.seed
+        );
+        println!("  mean slot AoI        {:.3} slots", m.mean_slot_aoi);
+        println!("  mean continuous AoI  {:.3} s", m.mean_continuous_aoi_s);
+        println!(
+            "  tasks completed      {} of {}",
+            m.tasks_completed, m.tasks_generated
+        );
+        println!("  fingerprint          {}", m.fingerprint);
+        println!(
+            "  wall time            {:.2} s",
+            start.elapsed().as_secs_f64()
+        );
+        println!(
+            "results in {}/ (summary.json, slots.csv, scenario.ron)",
+            folder.display()
+        );
+        if s.record.plots {
+            println!(
+                "plots in {0}/aoi.png and {0}/trajectories.png (and .svg)",
+                folder.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn sweep_failure(e: ntnsim::sweep::SweepError) -> Failure {
+    use ntnsim::sweep::SweepError;
+    match e {
+        SweepError::Scenario(_) | SweepError::Mismatch(_) => bad(e),
+        SweepError::Output(o) => output_failure(o),
+        other => failed(other),
+    }
+}
+
+fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Failure> {
+    let s = load(&a.scenario)?;
+    if s.sweep.is_none() {
+        return Err(bad(anyhow::anyhow!(
+            "{}: has no sweep section; use `ntnsim run`",
+            a.scenario.scenario.display()
+        )));
+    }
+    let shard = a
+        .shard
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(|e: String| bad(anyhow::anyhow!(e)))?;
+    if a.threads == Some(0) {
+        return Err(bad(anyhow::anyhow!("--threads must be at least 1")));
+    }
+    let out = a.out.clone().unwrap_or_else(|| default_out(&s));
+    let start = Instant::now();
+    let (done, found) = ntnsim::sweep::run_sweep(&s, &out, shard, a.threads, quiet, a.force)
+        .map_err(sweep_failure)?;
+    if !quiet {
+        if found > 0 {
+            println!("resumed: {found} runs were already done");
+        }
+        println!(
+            "{}: {done} runs in {:.1} s",
+            s.name,
+            start.elapsed().as_secs_f64()
+        );
+        println!(
+            "results in {}/sweep.csv (one row per run), plot in {}/sweep.png",
+            out.display(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn merge(a: MergeArgs, quiet: bool) -> Result<(), Failure> {
+    let total = ntnsim::sweep::merge(&a.shards, &a.out, a.force).map_err(sweep_failure)?;
+    if !quiet {
+        println!(
+            "merged {total} runs from {} shards into {}/",
+            a.shards.len(),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn check(a: CheckArgs) -> Result<(), Failure> {
+    let s = load(&a.scenario)?;
+    print!("{}", s.to_ron());
+    Ok(())
+}
+
+fn plot(a: PlotArgs, quiet: bool) -> Result<(), Failure> {
+    let files = ntnsim::report::replot(&a.results).map_err(output_failure)?;
+    if !quiet {
+        for f in files {
+            println!("{}", f.display());
+        }
+    }
     Ok(())
 }

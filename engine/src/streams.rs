@@ -53,6 +53,20 @@ pub(crate) fn splitmix64(state: &mut u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The master seed of run `index` of a sweep whose master seed is `master`: the SplitMix64
+/// output after seeding with `master` and skipping `index` steps (SplitMix64 can jump: its state
+/// advances by a constant). Stable: a sweep's runs keep their seeds across versions.
+///
+/// ```
+/// use ntnsim_engine::streams::derive_seed;
+/// assert_ne!(derive_seed(1, 0), derive_seed(1, 1));
+/// assert_eq!(derive_seed(1, 5), derive_seed(1, 5));
+/// ```
+pub fn derive_seed(master: u64, index: u64) -> u64 {
+    let mut state = master.wrapping_add(index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    splitmix64(&mut state)
+}
+
 /// The stream number of a plain named stream.
 pub fn stream_number(name: &str) -> u64 {
     fnv1a(FNV_OFFSET, name.as_bytes())

@@ -600,10 +600,8 @@ impl World {
                 .as_ref()
                 .is_some_and(|t| t.at_user_bits > 0)
         }));
-        for m in 0..users {
-            self.users[m].serving = None;
-            self.users[m].sent_bits = 0;
-            self.users[m].outage = false;
+        for user in &mut self.users {
+            user.serving = None;
         }
         let order = std::mem::take(&mut self.scratch.order);
         let mut ranked = std::mem::take(&mut self.scratch.ranked);
@@ -644,6 +642,10 @@ impl World {
             max_users_per_subchannel: self.cfg.radio.max_users_per_subchannel,
             max_power_w: self.cfg.users.max_power_w,
         };
+        for user in &mut self.users {
+            user.sent_bits = 0;
+            user.outage = false;
+        }
         let mut requests = std::mem::take(&mut self.plan.requests);
         project_requests(&mut requests, &caps, &mut self.counters);
         self.compute_rates(&requests, slot, true)?;

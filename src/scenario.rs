@@ -1,0 +1,397 @@
+//! Scenario files: one RON file describes a whole experiment.
+//!
+//! A [`Scenario`] holds a seed, the world (every field defaulting to MODEL.md's paper scenario),
+//! the policy, what to record and, optionally, a sweep. Loading reports a syntax error with the
+//! file, line and column; validation reports every bad value at once with its path and the
+//! allowed range. `--set path=value` overrides any field before validation.
+
+use std::fmt;
+use std::path::Path;
+
+use ntnsim_models::world::WorldConfig;
+use serde::{Deserialize, Serialize};
+
+/// Which policy drives the agents.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum PolicySpec {
+    /// MODEL.md's age-aware heuristic.
+    #[default]
+    Greedy,
+    /// Uniform random actions.
+    Random,
+    /// Baseline 1: full power, other decisions random.
+    FullPower,
+}
+
+impl PolicySpec {
+    /// The name used in reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PolicySpec::Greedy => "greedy",
+            PolicySpec::Random => "random",
+            PolicySpec::FullPower => "full_power",
+        }
+    }
+
+    /// The policy by its report name.
+    pub fn from_name(name: &str) -> Option<PolicySpec> {
+        match name {
+            "greedy" => Some(PolicySpec::Greedy),
+            "random" => Some(PolicySpec::Random),
+            "full_power" => Some(PolicySpec::FullPower),
+            _ => None,
+        }
+    }
+}
+
+/// What a run writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordConfig {
+    /// The per-slot CSV (one row per slot and entity).
+    pub per_slot: bool,
+    /// PNG and SVG plots.
+    pub plots: bool,
+}
+
+impl Default for RecordConfig {
+    fn default() -> Self {
+        RecordConfig {
+            per_slot: true,
+            plots: true,
+        }
+    }
+}
+
+/// One swept parameter: a path into the scenario and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// A dotted path, e.g. `"world.uavs.cpu.cycles_per_slot"`.
+    pub path: String,
+    /// The values it takes (numbers, booleans, or strings for enum variants like `"Fixed"`).
+    pub values: Vec<serde_json::Value>,
+}
+
+/// A parameter sweep: the Cartesian product of the axes, each point replicated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The axes, outermost first.
+    pub axes: Vec<Axis>,
+    /// Runs per point, each with its own seed.
+    pub replications: u32,
+}
+
+impl Default for SweepSpec {
+    fn default() -> Self {
+        SweepSpec {
+            axes: Vec::new(),
+            replications: 1,
+        }
+    }
+}
+
+/// A whole experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name, used for the default result folder.
+    pub name: String,
+    /// What it is for.
+    pub description: String,
+    /// The master seed.
+    pub seed: u64,
+    /// The world (defaults: MODEL.md's paper scenario).
+    pub world: WorldConfig,
+    /// The policy.
+    pub policy: PolicySpec,
+    /// What to record.
+    pub record: RecordConfig,
+    /// A sweep, for `ntnsim sweep`.
+    pub sweep: Option<SweepSpec>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: "scenario".into(),
+            description: String::new(),
+            seed: 1,
+            world: WorldConfig::default(),
+            policy: PolicySpec::default(),
+            record: RecordConfig::default(),
+            sweep: None,
+        }
+    }
+}
+
+/// Why a scenario could not be used. Every variant is bad input (exit code 2).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {reason}")]
+    Read {
+        /// The file.
+        file: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// A syntax or type error, with its position.
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser said.
+        message: String,
+    },
+    /// Values out of range (all of them).
+    #[error("{file}: invalid scenario:\n{}", .issues.iter().map(|i| format!("  {i}")).collect::<Vec<_>>().join("\n"))]
+    Invalid {
+        /// The file.
+        file: String,
+        /// Every problem, with its path.
+        issues: Vec<Issue>,
+    },
+    /// A `--set` or sweep override that does not fit.
+    #[error("{0}")]
+    Override(String),
+}
+
+/// One bad value, with its path.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Issue {
+    /// Path from the scenario's root (`world.uavs.count`).
+    pub path: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+/// The most runs one sweep may expand to.
+pub const MAX_SWEEP_RUNS: usize = 1_000_000;
+
+impl Scenario {
+    /// Parses RON `text`; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+        ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str(text)
+            .map_err(|e: ron::error::SpannedError| ScenarioError::Syntax {
+                file: file.to_owned(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })
+    }
+
+    /// Reads and parses a scenario file (not yet validated).
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        Scenario::parse(&text, &file)
+    }
+
+    /// Every bad value, each with its path; empty if the scenario can run.
+    pub fn issues(&self) -> Vec<Issue> {
+        let mut issues: Vec<Issue> = self
+            .world
+            .validate()
+            .into_iter()
+            .map(|i| Issue {
+                path: format!("world.{}", i.path),
+                message: i.message,
+            })
+            .collect();
+        if let Some(sweep) = &self.sweep {
+            if sweep.replications == 0 {
+                issues.push(Issue {
+                    path: "sweep.replications".into(),
+                    message: "must be at least 1, got 0".into(),
+                });
+            }
+            let mut runs: usize = sweep.replications.max(1) as usize;
+            for (i, axis) in sweep.axes.iter().enumerate() {
+                if axis.values.is_empty() {
+                    issues.push(Issue {
+                        path: format!("sweep.axes[{i}].values"),
+                        message: "must list at least one value".into(),
+                    });
+                }
+                if axis.path.starts_with("sweep") || axis.path == "seed" {
+                    issues.push(Issue {
+                        path: format!("sweep.axes[{i}].path"),
+                        message: format!("cannot sweep {:?}", axis.path),
+                    });
+                    continue;
+                }
+                for (j, v) in axis.values.iter().enumerate() {
+                    if let Err(e) = self.with_override(&axis.path, v.clone()) {
+                        issues.push(Issue {
+                            path: format!("sweep.axes[{i}].values[{j}]"),
+                            message: e.to_string(),
+                        });
+                    }
+                }
+                runs = runs.saturating_mul(axis.values.len().max(1));
+            }
+            if runs > MAX_SWEEP_RUNS {
+                issues.push(Issue {
+                    path: "sweep".into(),
+                    message: format!("expands to {runs} runs, more than {MAX_SWEEP_RUNS}"),
+                });
+            }
+        }
+        issues
+    }
+
+    /// Checks the scenario; `file` names it in the error.
+    pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
+        let issues = self.issues();
+        if issues.is_empty() {
+            Ok(())
+        } else {
+            Err(ScenarioError::Invalid {
+                file: file.to_owned(),
+                issues,
+            })
+        }
+    }
+
+    /// A copy with the field at dotted `path` set to `value` (a JSON value: enum variants are
+    /// strings). The path must exist; the result must still be a valid scenario type.
+    pub fn with_override(
+        &self,
+        path: &str,
+        value: serde_json::Value,
+    ) -> Result<Scenario, ScenarioError> {
+        let mut tree =
+            serde_json::to_value(self).map_err(|e| ScenarioError::Override(e.to_string()))?;
+        let mut node = &mut tree;
+        let parts: Vec<&str> = path.split('.').collect();
+        for (depth, part) in parts.iter().enumerate() {
+            let at = parts[..depth].join(".");
+            if let serde_json::Value::Object(map) = &*node
+                && !map.contains_key(*part)
+            {
+                let mut fields: Vec<&str> = map.keys().map(String::as_str).collect();
+                fields.sort_unstable();
+                return Err(ScenarioError::Override(format!(
+                    "{path}: no field {part:?}{} (fields: {})",
+                    if at.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" in {at}")
+                    },
+                    fields.join(", ")
+                )));
+            }
+            node = match node {
+                serde_json::Value::Object(map) => map
+                    .get_mut(*part)
+                    .ok_or_else(|| ScenarioError::Override(format!("{path}: no field {part:?}")))?,
+                serde_json::Value::Array(items) => {
+                    let index: usize = part.parse().map_err(|_| {
+                        ScenarioError::Override(format!(
+                            "{path}: {at} is a list: expected an index, got {part:?}"
+                        ))
+                    })?;
+                    let len = items.len();
+                    items.get_mut(index).ok_or_else(|| {
+                        ScenarioError::Override(format!(
+                            "{path}: index {index} out of range (the list has {len})"
+                        ))
+                    })?
+                }
+                _ => {
+                    return Err(ScenarioError::Override(format!(
+                        "{path}: {at} has no fields"
+                    )));
+                }
+            };
+        }
+        *node = value;
+        serde_json::from_value(tree).map_err(|e| ScenarioError::Override(format!("{path}: {e}")))
+    }
+
+    /// Applies `--set path=value` overrides in order. The value is JSON (`3`, `true`, `0.5`,
+    /// `[1, 2]`, `"text"`); a bare word is taken as a string (`timing=Event`).
+    pub fn apply_sets(&self, sets: &[String]) -> Result<Scenario, ScenarioError> {
+        let mut s = self.clone();
+        for set in sets {
+            let (path, raw) = set.split_once('=').ok_or_else(|| {
+                ScenarioError::Override(format!("--set {set:?}: expected path=value"))
+            })?;
+            let value = serde_json::from_str(raw.trim())
+                .unwrap_or_else(|_| serde_json::Value::String(raw.trim().to_owned()));
+            s = s.with_override(path.trim(), value)?;
+        }
+        Ok(s)
+    }
+
+    /// The scenario as RON with every default filled in.
+    pub fn to_ron(&self) -> String {
+        let config = ron::ser::PrettyConfig::new()
+            .struct_names(false)
+            .indentor("  ".to_owned());
+        ron::ser::to_string_pretty(self, config)
+            .unwrap_or_else(|e| format!("// cannot serialize: {e}\n"))
+    }
+
+    /// A 64-bit digest (FNV-1a over the resolved RON), naming the exact experiment.
+    pub fn digest(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in self.to_ron().bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_reach_nested_fields_and_enums() {
+        let s = Scenario::default()
+            .apply_sets(&[
+                "world.uavs.count=3".into(),
+                "world.timing=Event".into(),
+                "policy=Random".into(),
+            ])
+            .unwrap();
+        assert_eq!(s.world.uavs.count, 3);
+        assert_eq!(s.world.timing, ntnsim_models::world::Timing::Event);
+        assert_eq!(s.policy, PolicySpec::Random);
+        let e = Scenario::default()
+            .apply_sets(&["world.uavs.cont=3".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no field \"cont\" in world.uavs"), "{e}");
+        let e = Scenario::default()
+            .apply_sets(&["world.uavs.count=-1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("world.uavs.count:"), "{e}");
+    }
+
+    #[test]
+    fn the_resolved_scenario_parses_back_to_itself() {
+        let s = Scenario::default();
+        assert_eq!(Scenario::parse(&s.to_ron(), "resolved").unwrap(), s);
+    }
+}

@@ -1,0 +1,485 @@
+//! Parameter sweeps: the Cartesian product of a scenario's axes, replicated, run in
+//! parallel, resumable, and splittable into shards that `merge` joins.
+//!
+//! Run `i`'s seed is `derive_seed(master, i)` and its results go to `runs/run-<i>.json`
+//! (atomically), so the results are the same bytes whatever the thread count, the shard or
+//! the number of interruptions. `sweep.csv` is always rebuilt from the run files, in index
+//! order.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use ntnsim_engine::derive_seed;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::output::{OutputError, io_at, write_atomic};
+use crate::plot::{Chart, PALETTE, Series, range, save};
+use crate::run::run;
+use crate::scenario::{Scenario, ScenarioError};
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// Its index in the sweep (axes outermost first, replications innermost).
+    pub index: usize,
+    /// Its replication number.
+    pub replication: u32,
+    /// Its seed.
+    pub seed: u64,
+    /// The value of each axis.
+    pub values: Vec<serde_json::Value>,
+}
+
+/// What a run of a sweep leaves in `runs/`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRecord {
+    /// The point.
+    pub point: SweepPoint,
+    /// The digest of the sweep's base scenario, so that runs of another sweep are never mixed in.
+    pub sweep_digest: String,
+    /// The run's summary, as JSON.
+    pub summary: serde_json::Value,
+}
+
+/// Which part of a sweep to run: runs whose index is `index (mod count)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `0..count`.
+    pub index: usize,
+    /// The number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("--shard must look like i/n (e.g. 0/4), got {s:?}"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard: {i:?} is not a number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard: {n:?} is not a number"))?;
+        if count == 0 || index >= count {
+            return Err(format!("--shard i/n needs 0 ≤ i < n, got {index}/{count}"));
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+/// Errors of a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The scenario is unusable (bad input).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The folder holds another sweep, or shards do not fit together (bad input).
+    #[error("{0}")]
+    Mismatch(String),
+    /// Writing failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A run failed.
+    #[error("run {index}: {message}")]
+    Run {
+        /// Which run.
+        index: usize,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Every run of `scenario`'s sweep, in index order.
+pub fn expand(scenario: &Scenario) -> Vec<SweepPoint> {
+    let Some(sweep) = &scenario.sweep else {
+        return vec![SweepPoint {
+            index: 0,
+            replication: 0,
+            seed: derive_seed(scenario.seed, 0),
+            values: vec![],
+        }];
+    };
+    let mut combos: Vec<Vec<serde_json::Value>> = vec![vec![]];
+    for axis in &sweep.axes {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                axis.values.iter().map(move |v| {
+                    c.iter()
+                        .cloned()
+                        .chain(std::iter::once(v.clone()))
+                        .collect()
+                })
+            })
+            .collect();
+    }
+    let mut points = Vec::new();
+    for values in combos {
+        for replication in 0..sweep.replications.max(1) {
+            let index = points.len();
+            points.push(SweepPoint {
+                index,
+                replication,
+                seed: derive_seed(scenario.seed, index as u64),
+                values: values.clone(),
+            });
+        }
+    }
+    points
+}
+
+/// The scenario of one point: the base with each axis set to the point's value.
+pub fn point_scenario(base: &Scenario, point: &SweepPoint) -> Result<Scenario, ScenarioError> {
+    let mut s = base.clone();
+    if let Some(sweep) = &base.sweep {
+        for (axis, v) in sweep.axes.iter().zip(&point.values) {
+            s = s.with_override(&axis.path, v.clone())?;
+        }
+    }
+    s.sweep = None;
+    Ok(s)
+}
+
+fn run_file(folder: &Path, index: usize) -> PathBuf {
+    folder.join("runs").join(format!("run-{index:07}.json"))
+}
+
+/// Runs the sweep (or one shard of it) into `folder`, skipping runs already there.
+/// Returns the number of runs done now and the number found done.
+pub fn run_sweep(
+    base: &Scenario,
+    folder: &Path,
+    shard: Option<Shard>,
+    threads: Option<usize>,
+    quiet: bool,
+    force: bool,
+) -> Result<(usize, usize), SweepError> {
+    let digest = base.digest();
+    let stamp = folder.join("sweep.ron");
+    if folder.exists() {
+        match std::fs::read_to_string(&stamp) {
+            Ok(text)
+                if Scenario::parse(&text, "sweep.ron")
+                    .map(|s| s.digest())
+                    .ok()
+                    .as_deref()
+                    == Some(&digest) => {}
+            _ if force => std::fs::remove_dir_all(folder).map_err(io_at(folder))?,
+            Ok(_) => {
+                return Err(SweepError::Mismatch(format!(
+                    "{}: holds a different sweep; pass --force to replace it, or --out another folder",
+                    folder.display()
+                )));
+            }
+            Err(_) => {
+                return Err(SweepError::Mismatch(format!(
+                    "{}: exists and is not a sweep folder; pass --force to replace it",
+                    folder.display()
+                )));
+            }
+        }
+    }
+    let runs = folder.join("runs");
+    std::fs::create_dir_all(&runs).map_err(io_at(&runs))?;
+    write_atomic(&stamp, base.to_ron().as_bytes())?;
+    let points: Vec<SweepPoint> = expand(base)
+        .into_iter()
+        .filter(|p| shard.is_none_or(|s| p.index % s.count == s.index))
+        .collect();
+    let todo: Vec<&SweepPoint> = points
+        .iter()
+        .filter(|p| !run_file(folder, p.index).exists())
+        .collect();
+    let already = points.len() - todo.len();
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(points.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(already as u64);
+    let work = || {
+        todo.par_iter().try_for_each(|p| -> Result<(), SweepError> {
+            let scenario = point_scenario(base, p)?;
+            let out = run(&scenario, p.seed, false).map_err(|e| SweepError::Run {
+                index: p.index,
+                message: e.to_string(),
+            })?;
+            let record = SweepRecord {
+                point: (*p).clone(),
+                sweep_digest: digest.clone(),
+                summary: serde_json::to_value(&out.summary).map_err(|e| SweepError::Run {
+                    index: p.index,
+                    message: e.to_string(),
+                })?,
+            };
+            let bytes = serde_json::to_vec_pretty(&record).map_err(|e| SweepError::Run {
+                index: p.index,
+                message: e.to_string(),
+            })?;
+            write_atomic(&run_file(folder, p.index), &bytes)?;
+            bar.inc(1);
+            Ok(())
+        })
+    };
+    match threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| SweepError::Mismatch(format!("--threads {n}: {e}")))?
+            .install(work)?,
+        None => work()?,
+    }
+    bar.finish_and_clear();
+    finish(base, folder, shard)?;
+    Ok((todo.len(), already))
+}
+
+fn read_records(folder: &Path) -> Result<Vec<SweepRecord>, SweepError> {
+    let runs = folder.join("runs");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&runs)
+        .map_err(io_at(&runs))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    names.sort();
+    names
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(io_at(p))?;
+            serde_json::from_str(&text).map_err(|e| {
+                SweepError::Mismatch(format!("{}: not a run record: {e}", p.display()))
+            })
+        })
+        .collect()
+}
+
+/// Writes `sweep.csv` and the sweep plot from the run files.
+fn finish(base: &Scenario, folder: &Path, shard: Option<Shard>) -> Result<(), SweepError> {
+    let records = read_records(folder)?;
+    let total = expand(base).len();
+    let expected = (0..total)
+        .filter(|i| shard.is_none_or(|s| i % s.count == s.index))
+        .count();
+    if records.len() != expected {
+        return Err(SweepError::Mismatch(format!(
+            "{}: {} of {} runs present",
+            folder.display(),
+            records.len(),
+            expected
+        )));
+    }
+    write_table(base, folder, &records)?;
+    Ok(())
+}
+
+fn number(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+const COLUMNS: [&str; 10] = [
+    "mean_slot_aoi",
+    "mean_continuous_aoi_s",
+    "mean_peak_aoi_s",
+    "tasks_generated",
+    "tasks_completed",
+    "terminated",
+    "outages",
+    "fixed_failures",
+    "slots",
+    "fingerprint",
+];
+
+fn write_table(base: &Scenario, folder: &Path, records: &[SweepRecord]) -> Result<(), SweepError> {
+    let axes: Vec<String> = base
+        .sweep
+        .as_ref()
+        .map(|s| s.axes.iter().map(|a| a.path.clone()).collect())
+        .unwrap_or_default();
+    let path = folder.join("sweep.csv");
+    let csv_err = |source| OutputError::Csv {
+        path: path.clone(),
+        source,
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["index".to_owned(), "replication".into(), "seed".into()];
+    header.extend(axes.iter().cloned());
+    header.extend(COLUMNS.iter().map(|c| (*c).to_owned()));
+    w.write_record(&header).map_err(csv_err)?;
+    for r in records {
+        let mut row = vec![
+            r.point.index.to_string(),
+            r.point.replication.to_string(),
+            r.point.seed.to_string(),
+        ];
+        row.extend(r.point.values.iter().map(number));
+        row.extend(
+            COLUMNS
+                .iter()
+                .map(|c| r.summary.get(*c).map(number).unwrap_or_default()),
+        );
+        w.write_record(&row).map_err(csv_err)?;
+    }
+    let bytes = w.into_inner().map_err(|e| OutputError::Io {
+        path: path.clone(),
+        source: e.into_error(),
+    })?;
+    write_atomic(&path, &bytes)?;
+    if base.record.plots && !axes.is_empty() {
+        plot_sweep(&axes, records, folder)?;
+    }
+    Ok(())
+}
+
+/// Mean and 95 % confidence half-width (Student's t) of `xs`.
+pub fn mean_ci95(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len();
+    let mean = xs.iter().sum::<f64>() / n.max(1) as f64;
+    if n < 2 {
+        return (mean, 0.0);
+    }
+    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;
+    let t = statrs::distribution::StudentsT::new(0.0, 1.0, (n - 1) as f64)
+        .map(|d| statrs::distribution::ContinuousCDF::inverse_cdf(&d, 0.975))
+        .unwrap_or(1.96);
+    (mean, t * (var / n as f64).sqrt())
+}
+
+/// AoI against the first axis, one line per combination of the others, with 95 % intervals
+/// over replications.
+fn plot_sweep(axes: &[String], records: &[SweepRecord], folder: &Path) -> Result<(), SweepError> {
+    let mut groups: BTreeMap<String, BTreeMap<String, (f64, Vec<f64>)>> = BTreeMap::new();
+    for (i, r) in records.iter().enumerate() {
+        let x_value = &r.point.values[0];
+        let x = x_value.as_f64().unwrap_or(i as f64);
+        let label: Vec<String> = axes
+            .iter()
+            .zip(&r.point.values)
+            .skip(1)
+            .map(|(a, v)| format!("{a} = {}", number(v)))
+            .collect();
+        let aoi = r
+            .summary
+            .get("mean_slot_aoi")
+            .and_then(|v| v.as_f64())
+            .unwrap_or(f64::NAN);
+        let e = groups
+            .entry(label.join(", "))
+            .or_default()
+            .entry(number(x_value))
+            .or_insert((x, vec![]));
+        e.1.push(aoi);
+    }
+    let mut series = Vec::new();
+    for (k, (label, pts)) in groups.iter().enumerate() {
+        let mut points: Vec<(f64, f64, f64)> = pts
+            .values()
+            .map(|(x, ys)| {
+                let (m, h) = mean_ci95(ys);
+                (*x, m, h)
+            })
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(Series {
+            label: if label.is_empty() {
+                "mean slot AoI".into()
+            } else {
+                label.clone()
+            },
+            points: points.iter().map(|p| (p.0, p.1)).collect(),
+            color: PALETTE[k % PALETTE.len()],
+            width: 2,
+            error_bars: points.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect(),
+        });
+    }
+    let ys = series
+        .iter()
+        .flat_map(|s| s.error_bars.iter().flat_map(|e| [e.1, e.2]));
+    let (lo, hi) = range(ys);
+    let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let pad = (xs.1 - xs.0).abs() * 0.05;
+    let chart = Chart {
+        title: format!("AoI against {}", axes[0]),
+        x_label: axes[0].clone(),
+        y_label: "mean slot AoI (slots), 95 % CI".into(),
+        x_range: (xs.0 - pad, xs.1 + pad),
+        y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
+        series,
+        square: false,
+    };
+    save(&chart, &folder.join("sweep"))?;
+    Ok(())
+}
+
+/// Joins shard folders into `out`: every run exactly once, all of one sweep.
+pub fn merge(shards: &[PathBuf], out: &Path, force: bool) -> Result<usize, SweepError> {
+    let mut base: Option<Scenario> = None;
+    let mut all: BTreeMap<usize, SweepRecord> = BTreeMap::new();
+    for folder in shards {
+        let stamp = folder.join("sweep.ron");
+        let text = std::fs::read_to_string(&stamp).map_err(io_at(&stamp))?;
+        let s = Scenario::parse(&text, &stamp.display().to_string())?;
+        if let Some(b) = &base
+            && b.digest() != s.digest()
+        {
+            return Err(SweepError::Mismatch(format!(
+                "{}: belongs to another sweep than {}",
+                folder.display(),
+                shards[0].display()
+            )));
+        }
+        base.get_or_insert(s);
+        for r in read_records(folder)? {
+            if let Some(prev) = all.get(&r.point.index)
+                && prev != &r
+            {
+                return Err(SweepError::Mismatch(format!(
+                    "run {} differs between shards",
+                    r.point.index
+                )));
+            }
+            all.insert(r.point.index, r);
+        }
+    }
+    let base =
+        base.ok_or_else(|| SweepError::Mismatch("merge needs at least one shard folder".into()))?;
+    let total = expand(&base).len();
+    let missing: Vec<usize> = (0..total).filter(|i| !all.contains_key(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        return Err(SweepError::Mismatch(format!(
+            "{} of {total} runs missing (first: {})",
+            missing.len(),
+            shown.join(", ")
+        )));
+    }
+    if out.exists() {
+        if !force {
+            return Err(OutputError::Exists(out.to_owned()).into());
+        }
+        std::fs::remove_dir_all(out).map_err(io_at(out))?;
+    }
+    let runs = out.join("runs");
+    std::fs::create_dir_all(&runs).map_err(io_at(&runs))?;
+    write_atomic(&out.join("sweep.ron"), base.to_ron().as_bytes())?;
+    for r in all.values() {
+        let bytes =
+            serde_json::to_vec_pretty(r).map_err(|e| SweepError::Mismatch(e.to_string()))?;
+        write_atomic(&run_file(out, r.point.index), &bytes)?;
+    }
+    let records: Vec<SweepRecord> = all.into_values().collect();
+    write_table(&base, out, &records)?;
+    Ok(total)
+}
