@@ -488,7 +488,11 @@ fn check(a: CheckArgs) -> Result<(), Failure> {
 }
 
 fn plot(a: PlotArgs, quiet: bool) -> Result<(), Failure> {
-    let files = ntnsim::report::replot(&a.results).map_err(output_failure)?;
+    let files = if a.results.join("sweep.ron").exists() {
+        ntnsim::sweep::refresh(&a.results).map_err(sweep_failure)?
+    } else {
+        ntnsim::report::replot(&a.results).map_err(output_failure)?
+    };
     if !quiet {
         for f in files {
             println!("{}", f.display());

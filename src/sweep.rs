@@ -423,6 +423,19 @@ fn plot_sweep(axes: &[String], records: &[SweepRecord], folder: &Path) -> Result
     Ok(())
 }
 
+/// Rebuilds `sweep.csv` and the sweep plot of a sweep folder from its run files.
+pub fn refresh(folder: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    let stamp = folder.join("sweep.ron");
+    let text = std::fs::read_to_string(&stamp).map_err(io_at(&stamp))?;
+    let base = Scenario::parse(&text, &stamp.display().to_string())?;
+    let records = read_records(folder)?;
+    write_table(&base, folder, &records)?;
+    Ok(["sweep.csv", "sweep.png", "sweep.svg"]
+        .iter()
+        .map(|n| folder.join(n))
+        .collect())
+}
+
 /// Joins shard folders into `out`: every run exactly once, all of one sweep.
 pub fn merge(shards: &[PathBuf], out: &Path, force: bool) -> Result<usize, SweepError> {
     let mut base: Option<Scenario> = None;

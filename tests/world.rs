@@ -489,3 +489,31 @@ fn trajectory_snapshots() {
         }
     });
 }
+
+#[test]
+fn a_uav_may_compute_its_buffer_when_allowed() {
+    // As in the hand-worked case, 5 Mbit wait at the UAV after slot 1. With compute_buffered
+    // the UAV's 5 Mbit of capacity in slot 2 (no new arrivals) computes them at once, before
+    // the backhaul could forward them: the task completes at the UAV alone.
+    let mut cfg = below_one_uav();
+    cfg.tasks.tasks_per_user = 1;
+    cfg.uavs.compute_buffered = true;
+    // A HAP too slow to finish anything in slot 2 (2 000 bits a slot): only the UAV can.
+    cfg.hap.cpu.cycles_per_slot = 1e6;
+    let mut without = cfg.clone();
+    without.uavs.compute_buffered = false;
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(3).unwrap();
+    let a = full_shares(&env);
+    env.step(&a).unwrap();
+    let s = env.step(&a).unwrap();
+    assert_eq!(s.info.completions, 1);
+    let u = &env.world().users()[0];
+    assert_eq!(u.completed_tasks, 1);
+    assert_eq!(env.world().bits_breakdown().computed, 10_000_000);
+    // Without the option the same slots leave the task unfinished.
+    let mut env = Env::new(without).unwrap();
+    env.reset(3).unwrap();
+    env.step(&a).unwrap();
+    assert_eq!(env.step(&a).unwrap().info.completions, 0);
+}

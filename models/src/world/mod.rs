@@ -873,10 +873,51 @@ impl World {
             }
             cycles += bits as f64 * self.cfg.uavs.cpu.cycles_per_bit;
         }
+        if self.cfg.uavs.compute_buffered {
+            cycles += self.compute_buffered(uav, cycles)?;
+        }
         self.uavs[u].cycles_used = cycles;
         arrivals.clear();
         self.uavs[u].arrivals = arrivals;
         Ok(())
+    }
+
+    /// The option beyond the paper: cycles a UAV has left after this slot's arrivals go to
+    /// its buffered bits of earlier slots, oldest task first (whole tasks only in Fixed mode).
+    /// Returns the cycles spent.
+    fn compute_buffered(&mut self, uav: UavId, used: f64) -> Result<f64, WorldError> {
+        let u = uav.index();
+        let cpu = self.cfg.uavs.cpu;
+        let mut left_bits = ((cpu.cycles_per_slot - used) / cpu.cycles_per_bit)
+            .floor()
+            .max(0.0) as u64;
+        let mut order: Vec<usize> = (0..self.users.len())
+            .filter(|&m| {
+                self.users[m]
+                    .task
+                    .as_ref()
+                    .is_some_and(|t| t.buffered_bits[u] > 0)
+            })
+            .collect();
+        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+        let mut spent = 0u64;
+        for m in order {
+            let Some(task) = self.users[m].task.as_mut() else {
+                continue;
+            };
+            let held = task.buffered_bits[u];
+            let bits = match self.cfg.mode {
+                TransmissionMode::Elastic => held.min(left_bits),
+                TransmissionMode::Fixed if held <= left_bits => held,
+                TransmissionMode::Fixed => 0,
+            };
+            if bits > 0 {
+                task.compute_buffered_at_uav(uav, bits)?;
+                left_bits -= bits;
+                spent += bits;
+            }
+        }
+        Ok(spent as f64 * cpu.cycles_per_bit)
     }
 
     /// Step 5 at one UAV: forward earlier slots' buffered bits, oldest task first (C4).

@@ -1,0 +1,317 @@
+//! The command line, run as a user runs it: every scenario checks, the smoke scenario writes
+//! every output, results are byte-identical across runs, thread counts and shards, an
+//! interrupted sweep resumes, and bad input gets exit code 2 with a message that says where.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn ntnsim(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ntnsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A scratch folder inside the target directory, emptied first.
+fn scratch(name: &str) -> PathBuf {
+    let dir = root().join("target").join("cli-tests").join(name);
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scenario(name: &str) -> String {
+    root().join("scenarios").join(name).display().to_string()
+}
+
+#[test]
+fn every_scenario_file_passes_check() {
+    let mut seen = 0;
+    for entry in fs::read_dir(root().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let text = fs::read_to_string(&path).unwrap();
+            assert!(
+                text.starts_with("//"),
+                "{} must begin with a comment saying what it reproduces",
+                path.display()
+            );
+            let o = ntnsim(&["check", path.to_str().unwrap()], &root());
+            assert!(o.status.success(), "{}: {}", path.display(), stderr(&o));
+            seen += 1;
+        }
+    }
+    assert!(
+        seen >= 10,
+        "expected the paper's scenario, its figures and smoke.ron, found {seen}"
+    );
+}
+
+#[test]
+fn check_prints_the_resolved_paper_scenario() {
+    let o = ntnsim(&["check", &scenario("paper.ron")], &root());
+    assert!(o.status.success(), "{}", stderr(&o));
+    insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
+        insta::assert_snapshot!("check_paper", String::from_utf8_lossy(&o.stdout));
+    });
+}
+
+fn read(dir: &Path, name: &str) -> Vec<u8> {
+    fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+#[test]
+fn smoke_runs_writes_every_output_and_repeats_byte_for_byte() {
+    let dir = scratch("smoke");
+    let o = ntnsim(&["run", &scenario("smoke.ron"), "--out", "a"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("results in a/"), "{stdout}");
+    for f in [
+        "scenario.ron",
+        "summary.json",
+        "slots.csv",
+        "aoi.png",
+        "aoi.svg",
+        "trajectories.png",
+        "trajectories.svg",
+    ] {
+        assert!(
+            dir.join("a")
+                .join(f)
+                .metadata()
+                .map(|m| m.len() > 0)
+                .unwrap_or(false),
+            "{f} missing or empty"
+        );
+    }
+    let o = ntnsim(&["run", &scenario("smoke.ron"), "--out", "b", "-q"], &dir);
+    assert!(o.status.success() && o.stdout.is_empty(), "{}", stderr(&o));
+    for f in [
+        "scenario.ron",
+        "summary.json",
+        "slots.csv",
+        "aoi.svg",
+        "trajectories.svg",
+        "aoi.png",
+    ] {
+        assert_eq!(
+            read(&dir.join("a"), f),
+            read(&dir.join("b"), f),
+            "{f} differs between two runs"
+        );
+    }
+    // The resolved scenario runs again to the same result.
+    let o = ntnsim(&["run", "a/scenario.ron", "--out", "c", "-q"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        read(&dir.join("a"), "summary.json"),
+        read(&dir.join("c"), "summary.json")
+    );
+    // Another seed, another run.
+    let o = ntnsim(
+        &[
+            "run",
+            &scenario("smoke.ron"),
+            "--out",
+            "d",
+            "-q",
+            "--seed",
+            "43",
+        ],
+        &dir,
+    );
+    assert!(o.status.success());
+    assert_ne!(
+        read(&dir.join("a"), "slots.csv"),
+        read(&dir.join("d"), "slots.csv")
+    );
+    // `plot` redraws from the files.
+    let o = ntnsim(&["plot", "a"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        read(&dir.join("a"), "aoi.svg"),
+        read(&dir.join("b"), "aoi.svg")
+    );
+}
+
+#[test]
+fn an_existing_result_folder_is_kept_without_force() {
+    let dir = scratch("exists");
+    assert!(
+        ntnsim(&["run", &scenario("smoke.ron"), "--out", "r", "-q"], &dir)
+            .status
+            .success()
+    );
+    let before = read(&dir.join("r"), "summary.json");
+    let o = ntnsim(
+        &["run", &scenario("smoke.ron"), "--out", "r", "--seed", "5"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("r: the result folder exists; pass --force"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(read(&dir.join("r"), "summary.json"), before);
+    let o = ntnsim(
+        &[
+            "run",
+            &scenario("smoke.ron"),
+            "--out",
+            "r",
+            "--seed",
+            "5",
+            "--force",
+            "-q",
+        ],
+        &dir,
+    );
+    assert!(o.status.success());
+    assert_ne!(read(&dir.join("r"), "summary.json"), before);
+}
+
+fn sweep(dir: &Path, out: &str, extra: &[&str]) {
+    let mut args = vec!["sweep", "SMOKE", "--out", out, "-q"];
+    let s = scenario("smoke.ron");
+    args[1] = &s;
+    args.extend_from_slice(extra);
+    let o = ntnsim(&args, dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn sweeps_are_identical_across_threads_shards_and_interruptions() {
+    let dir = scratch("sweep");
+    sweep(&dir, "t1", &["--threads", "1"]);
+    sweep(&dir, "t2", &["--threads", "2"]);
+    let table = read(&dir.join("t1"), "sweep.csv");
+    assert_eq!(
+        String::from_utf8_lossy(&table).lines().count(),
+        1 + 4,
+        "2 values × 2 replications"
+    );
+    assert_eq!(
+        table,
+        read(&dir.join("t2"), "sweep.csv"),
+        "thread count changed the results"
+    );
+    // Two shards, merged, equal the whole.
+    sweep(&dir, "s0", &["--shard", "0/2"]);
+    sweep(&dir, "s1", &["--shard", "1/2"]);
+    let o = ntnsim(&["merge", "s0", "s1", "--out", "merged", "-q"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(table, read(&dir.join("merged"), "sweep.csv"));
+    // A shard alone is not the whole sweep.
+    let o = ntnsim(&["merge", "s0", "--out", "partial"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("2 of 4 runs missing"), "{}", stderr(&o));
+    // Interrupted: two runs' files gone (runs are written whole, so this is what a kill leaves).
+    let runs = dir.join("t1").join("runs");
+    fs::remove_file(runs.join("run-0000001.json")).unwrap();
+    fs::remove_file(runs.join("run-0000003.json")).unwrap();
+    fs::remove_file(dir.join("t1").join("sweep.csv")).unwrap();
+    let s = scenario("smoke.ron");
+    let o = ntnsim(&["sweep", &s, "--out", "t1"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("resumed: 2 runs were already done"));
+    assert_eq!(table, read(&dir.join("t1"), "sweep.csv"));
+    // A folder of another sweep is not reused.
+    let o = ntnsim(&["sweep", &s, "--out", "t1", "--set", "seed=9"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("holds a different sweep"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+fn bad_input(name: &str, text: &str, expected: &str) {
+    let dir = scratch(&format!("bad-{name}"));
+    fs::write(dir.join("s.ron"), text).unwrap();
+    let o = ntnsim(&["check", "s.ron"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    assert!(
+        stderr(&o).contains(expected),
+        "{name}: expected {expected:?} in:\n{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn bad_input_is_named_precisely() {
+    bad_input(
+        "syntax",
+        "(\n  name: \"x\",\n  seed: ,\n)",
+        "s.ron:3:8: Expected integer",
+    );
+    bad_input(
+        "unknown field",
+        "(\n  world: (\n    uavs: (cont: 3),\n  ),\n)",
+        "s.ron:3:12",
+    );
+    bad_input(
+        "unknown field message",
+        "(world: (uavs: (cont: 3)))",
+        "Unexpected field named `cont`",
+    );
+    bad_input(
+        "negative power",
+        "(world: (users: (max_power_w: -0.2)))",
+        "world.users.max_power_w: must be a finite number > 0, got -0.2",
+    );
+    bad_input(
+        "zero uavs",
+        "(world: (uavs: (count: 0)))",
+        "world.uavs.count: must be at least 1 and at most 1024, got 0",
+    );
+    bad_input(
+        "users per subchannel",
+        "(world: (radio: (max_users_per_subchannel: 17)))",
+        "world.radio.max_users_per_subchannel: must be at least 1 and at most 16, got 17",
+    );
+    bad_input(
+        "every issue at once",
+        "(world: (uavs: (count: 0), users: (count: 0)))",
+        "world.users.count: must be at least 1",
+    );
+    bad_input(
+        "too big",
+        "(world: (users: (count: 100000), tasks: (tasks_per_user: 10000)))",
+        "would hold",
+    );
+    let dir = scratch("bad-missing");
+    let o = ntnsim(&["run", "nope.ron"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("nope.ron: cannot read"),
+        "{}",
+        stderr(&o)
+    );
+    let o = ntnsim(
+        &[
+            "check",
+            &scenario("smoke.ron"),
+            "--set",
+            "world.uavs.cont=2",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no field \"cont\" in world.uavs"),
+        "{}",
+        stderr(&o)
+    );
+}
