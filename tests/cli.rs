@@ -315,3 +315,14 @@ fn bad_input_is_named_precisely() {
         stderr(&o)
     );
 }
+
+#[test]
+fn the_readme_tour_is_a_valid_scenario() {
+    let readme = fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme.find("```ron\n").expect("the README has a RON tour") + "```ron\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let dir = scratch("tour");
+    fs::write(dir.join("tour.ron"), &readme[start..end]).unwrap();
+    let o = ntnsim(&["check", "tour.ron"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
