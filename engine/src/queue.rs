@@ -1,18 +1,26 @@
-//! The pending-event set: a min-heap keyed by `(time, rank, seq)`.
+//! The pending-event set, ordered by `(time, rank, seq)`.
 //!
 //! `rank` orders kinds of event that fall on one instant (a model gives, for example, task
 //! completions a lower rank than the decision epoch), and `seq` is the insertion counter, so
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
-//! Payloads live in a slab; the heap holds only 24-byte keys, so sifting never moves a
-//! model's event. Cancellation is O(1): the slab slot is vacated and its heap key becomes
-//! stale, to be dropped when it reaches the top (lazy deletion). A handle carries the `seq` of
-//! the event it names, so a stale handle can never cancel a later event that reuses the slot.
-//! When stale keys outnumber live ones the heap is rebuilt, so memory stays bounded by the
-//! live events even under heavy rescheduling.
+//! The structure is a radix heap (Ahuja, Mehlhorn, Orlin & Tarjan 1990) on the time, with a
+//! small binary heap for the events at the current instant. A discrete-event simulation never
+//! schedules into the past, so every key is at least the last one taken out: a key lives in
+//! the bucket of the highest bit in which it differs from that last time, a push is O(1), and
+//! a pop moves the keys of the lowest non-empty bucket down, each key moving at most 64 times
+//! in its life, sequentially through memory. Ties at one instant come out of the small heap by
+//! `(rank, seq)`. A key earlier than the last one (possible through the public API, never
+//! through the kernel) is still correct: the buckets are rebuilt around it.
 //!
-//! The heap is 4-ary: shallower than a binary heap and with a node's children on one cache
-//! line, which matters once the set no longer fits in cache (see the hold benchmark).
+//! Payloads live in a slab; buckets hold only 24-byte keys. Cancellation is O(1): the slab
+//! slot is vacated and its key becomes stale, dropped when it is next moved or reached. A
+//! handle carries the `seq` of the event it names, so a stale handle can never cancel a later
+//! event that reuses the slot. When stale keys outnumber live ones everything is rebuilt, so
+//! memory stays bounded by the live events even under heavy rescheduling.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 use crate::time::SimTime;
 
@@ -47,34 +55,16 @@ pub enum QueueError {
 
 const SEQ_BITS: u32 = 48;
 const SEQ_MASK: u64 = (1 << SEQ_BITS) - 1;
-const ARITY: usize = 4;
-/// Below this many stale keys the heap is never rebuilt: a rebuild must pay for itself.
+const BUCKETS: usize = 64;
+/// Below this many stale keys nothing is rebuilt: a rebuild must pay for itself.
 const MIN_STALE_FOR_COMPACTION: usize = 1024;
 
-/// A heap key: `(time, rank << 48 | seq)` compares as `(time, rank, seq)`.
+/// A key: the time, `rank << 48 | seq` (which orders ties), and the payload's slot.
 #[derive(Debug, Clone, Copy)]
 struct Key {
     time: u64,
     rank_seq: u64,
     slot: u32,
-}
-
-impl Key {
-    /// The key as one 128-bit number: a single wide comparison instead of two branches.
-    #[inline(always)]
-    fn ordinal(&self) -> u128 {
-        (u128::from(self.time) << 64) | u128::from(self.rank_seq)
-    }
-
-    #[inline(always)]
-    fn before(&self, other: &Key) -> bool {
-        self.ordinal() < other.ordinal()
-    }
-
-    #[inline(always)]
-    fn seq(&self) -> u64 {
-        self.rank_seq & SEQ_MASK
-    }
 }
 
 #[derive(Debug)]
@@ -113,11 +103,20 @@ pub struct Popped<E> {
 /// ```
 #[derive(Debug)]
 pub struct EventQueue<E> {
-    heap: Vec<Key>,
+    /// Every stored key is at least this time (the last one taken out).
+    last: u64,
+    /// Keys at time `last`, by `(rank_seq, slot)`.
+    ties: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Bucket `b`: keys whose time differs from `last` first in bit `b`.
+    buckets: Vec<Vec<Key>>,
+    /// Bit `b` set when bucket `b` may be non-empty.
+    occupied: u64,
     slots: Vec<Slot<E>>,
     free: Vec<u32>,
     next_seq: u64,
     live: usize,
+    /// Keys stored, live or stale.
+    stored: usize,
 }
 
 impl<E> Default for EventQueue<E> {
@@ -132,14 +131,18 @@ impl<E> EventQueue<E> {
         Self::with_capacity(0)
     }
 
-    /// An empty queue with room for `n` pending events before it reallocates.
+    /// An empty queue with room for `n` pending events before its slab reallocates.
     pub fn with_capacity(n: usize) -> Self {
         EventQueue {
-            heap: Vec::with_capacity(n),
+            last: 0,
+            ties: BinaryHeap::new(),
+            buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
+            occupied: 0,
             slots: Vec::with_capacity(n),
             free: Vec::new(),
             next_seq: 0,
             live: 0,
+            stored: 0,
         }
     }
 
@@ -158,7 +161,8 @@ impl<E> EventQueue<E> {
         self.next_seq
     }
 
-    /// Schedules `event` at `time` with `rank`. O(log n).
+    /// Schedules `event` at `time` with `rank`. O(1) (amortised O(n) for a time earlier than
+    /// the last one taken out, which a simulation never asks for).
     pub fn push(&mut self, time: SimTime, rank: Rank, event: E) -> Result<EventHandle, QueueError> {
         let seq = self.next_seq;
         if seq > SEQ_MASK {
@@ -188,8 +192,11 @@ impl<E> EventQueue<E> {
             rank_seq: (u64::from(rank.0) << SEQ_BITS) | seq,
             slot,
         };
-        self.heap.push(key);
-        self.sift_up(self.heap.len() - 1);
+        if key.time < self.last {
+            self.rebuild(key.time);
+        }
+        self.place(key);
+        self.stored += 1;
         Ok(EventHandle { slot, seq })
     }
 
@@ -205,9 +212,9 @@ impl<E> EventQueue<E> {
         slot.event = None;
         self.free.push(handle.slot);
         self.live -= 1;
-        let stale = self.heap.len() - self.live;
+        let stale = self.stored - self.live;
         if stale >= MIN_STALE_FOR_COMPACTION && stale > self.live {
-            self.compact();
+            self.rebuild(self.last);
         }
         true
     }
@@ -221,159 +228,108 @@ impl<E> EventQueue<E> {
 
     /// The earliest pending event, without removing it.
     pub fn peek(&mut self) -> Option<(SimTime, Rank, &E)> {
-        self.drop_stale_top();
-        let key = *self.heap.first()?;
-        let event = self.slots[key.slot as usize].event.as_ref()?;
+        if !self.refill() {
+            return None;
+        }
+        let &Reverse((rank_seq, slot)) = self.ties.peek()?;
+        let event = self.slots[slot as usize].event.as_ref()?;
         Some((
-            SimTime::from_nanos(key.time),
-            Rank((key.rank_seq >> SEQ_BITS) as u16),
+            SimTime::from_nanos(self.last),
+            Rank((rank_seq >> SEQ_BITS) as u16),
             event,
         ))
     }
 
     /// The time of the earliest pending event.
     pub fn peek_time(&mut self) -> Option<SimTime> {
-        self.drop_stale_top();
-        self.heap.first().map(|k| SimTime::from_nanos(k.time))
+        self.refill().then_some(SimTime::from_nanos(self.last))
     }
 
-    /// Removes and returns the earliest pending event. O(log n).
+    /// Removes and returns the earliest pending event.
     pub fn pop(&mut self) -> Option<Popped<E>> {
-        loop {
-            let key = self.pop_key()?;
-            let slot = &mut self.slots[key.slot as usize];
-            if slot.seq != key.seq() {
-                continue; // the slot was cancelled and reused: this key is stale
-            }
-            let Some(event) = slot.event.take() else {
-                continue; // cancelled
-            };
-            self.free.push(key.slot);
-            self.live -= 1;
-            return Some(Popped {
-                time: SimTime::from_nanos(key.time),
-                rank: Rank((key.rank_seq >> SEQ_BITS) as u16),
-                seq: key.seq(),
-                event,
-            });
+        if !self.refill() {
+            return None;
         }
-    }
-
-    fn is_stale(&self, key: &Key) -> bool {
-        let slot = &self.slots[key.slot as usize];
-        slot.seq != key.seq() || slot.event.is_none()
-    }
-
-    fn drop_stale_top(&mut self) {
-        while let Some(top) = self.heap.first() {
-            if !self.is_stale(top) {
-                return;
-            }
-            self.pop_key();
-        }
-    }
-
-    /// Rebuilds the heap from its live keys only (Floyd's bottom-up heapify, O(n)).
-    fn compact(&mut self) {
-        let mut heap = std::mem::take(&mut self.heap);
-        heap.retain(|k| !self.is_stale(k));
-        self.heap = heap;
-        for i in (0..self.heap.len() / ARITY + 1).rev() {
-            self.sift_down(i);
-        }
-    }
-
-    /// Removes the top key. The hole left at the root walks down to a leaf along the smallest
-    /// children, and the last key fills it from there (Wegener's bottom-up heapsort trick, as
-    /// in std's `BinaryHeap`): the last key nearly always belongs near the bottom, so this
-    /// saves the comparison against it at every level.
-    fn pop_key(&mut self) -> Option<Key> {
-        let last = self.heap.pop()?;
-        if self.heap.is_empty() {
-            return Some(last);
-        }
-        let top = self.heap[0];
-        let n = self.heap.len();
-        let mut hole = 0;
-        loop {
-            let first = hole * ARITY + 1;
-            if first >= n {
-                break;
-            }
-            let best = if first + ARITY <= n {
-                self.min_of_full_family(first)
-            } else {
-                let mut best = first;
-                for c in first + 1..n {
-                    if self.heap[c].before(&self.heap[best]) {
-                        best = c;
-                    }
-                }
-                best
-            };
-            self.heap[hole] = self.heap[best];
-            hole = best;
-        }
-        self.heap[hole] = last;
-        self.sift_up(hole);
-        Some(top)
-    }
-
-    /// The index of the smallest of the `ARITY` children starting at `first`. The loop is
-    /// unrolled at compile time and its selects compile to conditional moves.
-    #[inline(always)]
-    fn min_of_full_family(&self, first: usize) -> usize {
-        let family: &[Key; ARITY] = self.heap[first..first + ARITY]
-            .try_into()
-            .expect("a full family has ARITY children");
-        let mut best = 0;
-        let mut best_ordinal = family[0].ordinal();
-        for (i, key) in family.iter().enumerate().skip(1) {
-            let o = key.ordinal();
-            let smaller = o < best_ordinal;
-            best = if smaller { i } else { best };
-            best_ordinal = if smaller { o } else { best_ordinal };
-        }
-        first + best
+        let Reverse((rank_seq, slot)) = self.ties.pop()?;
+        self.stored -= 1;
+        let event = self.slots[slot as usize].event.take()?;
+        self.free.push(slot);
+        self.live -= 1;
+        Some(Popped {
+            time: SimTime::from_nanos(self.last),
+            rank: Rank((rank_seq >> SEQ_BITS) as u16),
+            seq: rank_seq & SEQ_MASK,
+            event,
+        })
     }
 
     #[inline]
-    fn sift_up(&mut self, mut i: usize) {
-        let key = self.heap[i];
-        while i > 0 {
-            let parent = (i - 1) / ARITY;
-            if !key.before(&self.heap[parent]) {
-                break;
-            }
-            self.heap[i] = self.heap[parent];
-            i = parent;
-        }
-        self.heap[i] = key;
+    fn is_stale(&self, rank_seq: u64, slot: u32) -> bool {
+        let s = &self.slots[slot as usize];
+        s.seq != (rank_seq & SEQ_MASK) || s.event.is_none()
     }
 
     #[inline]
-    fn sift_down(&mut self, mut i: usize) {
-        let n = self.heap.len();
-        let key = self.heap[i];
+    fn place(&mut self, key: Key) {
+        let diff = key.time ^ self.last;
+        if diff == 0 {
+            self.ties.push(Reverse((key.rank_seq, key.slot)));
+        } else {
+            let b = (63 - diff.leading_zeros()) as usize;
+            self.buckets[b].push(key);
+            self.occupied |= 1 << b;
+        }
+    }
+
+    /// Makes the top of `ties` the earliest live key, moving `last` forward if needed.
+    /// Returns whether any live key exists.
+    fn refill(&mut self) -> bool {
         loop {
-            let first = i * ARITY + 1;
-            if first >= n {
-                break;
+            while let Some(&Reverse((rank_seq, slot))) = self.ties.peek() {
+                if !self.is_stale(rank_seq, slot) {
+                    return true;
+                }
+                self.ties.pop();
+                self.stored -= 1;
             }
-            let last = (first + ARITY).min(n);
-            let mut best = first;
-            for c in first + 1..last {
-                if self.heap[c].before(&self.heap[best]) {
-                    best = c;
+            if self.occupied == 0 {
+                return false;
+            }
+            let b = self.occupied.trailing_zeros() as usize;
+            self.occupied &= !(1 << b);
+            let mut keys = std::mem::take(&mut self.buckets[b]);
+            // Stale keys move along (checking each would touch the slab at random); they are
+            // dropped when they reach the top, or by a rebuild.
+            if let Some(min) = keys.iter().map(|k| k.time).min() {
+                // Every key of the lowest bucket now differs from `last` below bit b.
+                self.last = min;
+                for k in keys.drain(..) {
+                    self.place(k);
                 }
             }
-            if !self.heap[best].before(&key) {
-                break;
-            }
-            self.heap[i] = self.heap[best];
-            i = best;
+            self.buckets[b] = keys;
         }
-        self.heap[i] = key;
+    }
+
+    /// Re-files every live key around `last = min(last, floor)`, dropping stale ones.
+    fn rebuild(&mut self, floor: u64) {
+        let mut keys: Vec<Key> = Vec::with_capacity(self.live + 1);
+        let last = self.last;
+        keys.extend(self.ties.drain().map(|Reverse((rank_seq, slot))| Key {
+            time: last,
+            rank_seq,
+            slot,
+        }));
+        for bucket in &mut self.buckets {
+            keys.append(bucket);
+        }
+        self.occupied = 0;
+        keys.retain(|k| !self.is_stale(k.rank_seq, k.slot));
+        self.stored = keys.len();
+        self.last = floor.min(self.last);
+        for k in keys {
+            self.place(k);
+        }
     }
 }
 
@@ -422,7 +378,7 @@ mod tests {
         for h in handles.iter().skip(1).step_by(2) {
             assert!(q.cancel(*h));
         }
-        assert!(q.heap.len() <= 2 * q.len() + MIN_STALE_FOR_COMPACTION);
+        assert!(q.stored <= 2 * q.len() + MIN_STALE_FOR_COMPACTION);
         assert_eq!(q.len(), 5_000);
         let mut last = 0;
         let mut count = 0;
