@@ -517,3 +517,29 @@ fn a_uav_may_compute_its_buffer_when_allowed() {
     env.step(&a).unwrap();
     assert_eq!(env.step(&a).unwrap().info.completions, 0);
 }
+
+#[test]
+fn event_timing_completes_at_the_hap_mid_slot() {
+    // Event timing, one user below one UAV. Slot 1 (0–1 s): the 10 Mbit go up; the UAV
+    // computes 5 Mbit, 5 Mbit wait. Slot 2 (1–2 s): from 1 s the backhaul, at
+    // R = 79.505 Mbit/s, carries the 5 Mbit in 5e6 / 79.505e6 = 0.062889 s; the HAP then
+    // computes them at 1e7 bit/s in 0.5 s: the task completes at 1 + 0.062889 + 0.5 =
+    // 1.562889 s, inside slot 2, so A(2) = 2 − 0 = 2 as in the slotted timing, while the
+    // continuous AoI drops at 1.562889 s instead of 2 s.
+    let mut cfg = below_one_uav();
+    cfg.timing = Timing::Event;
+    cfg.tasks.tasks_per_user = 1;
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(3).unwrap();
+    let a = full_shares(&env);
+    env.step(&a).unwrap();
+    let s = env.step(&a).unwrap();
+    assert_eq!(s.info.completions, 1);
+    assert_eq!(s.rewards[0], -2.0);
+    // Area: ∫0^1.562889 t dt + ∫1.562889^2 (t − 0) dt = 2²/2 = 2 — the first task was
+    // generated at 0, so the drop is to 1.562889 − 0: the sawtooth is unchanged until the
+    // next task; check the peak instead: Δ just before the drop = 1.562889 s.
+    let age = env.world().users()[0].continuous_age;
+    let peak = age.mean_peak_s().unwrap();
+    assert!((peak - 1.562_889).abs() < 2e-6, "{peak}");
+}

@@ -7,8 +7,19 @@
 //! draws) and their ends rescheduled. At the slot's end every flow is cut and what it sent
 //! is delivered (in Fixed mode an unfinished task is a transmission failure instead).
 //!
-//! The UAV computing, the backhaul and the HAP keep their per-slot amounts at the slot's
-//! end, as in the slotted timing.
+//! The HAP's CPU is a fluid too: from the decision epoch, each task queued at the HAP is
+//! computed at `η_k C_HAP / c_HAP` bits per slot (shares scaled to sum to at most one, as in
+//! C6); the instant its last bit is computed the task completes — its AoI drops then, not at
+//! the slot's end — and the CPU share it held goes to the other tasks in proportion to their
+//! shares, whose ends are rescheduled. In Fixed mode the whole CPU goes to one task.
+//!
+//! The backhaul is a fluid as well: from the decision epoch each UAV sends the bits buffered in
+//! earlier slots, oldest task first, at its rate (within the slot's budget, as in the slotted
+//! timing), and each task's part joins the HAP's queue the instant it has crossed
+//! ([`WorldEvent::ForwardEnd`]); the HAP's shares are then recomputed.
+//!
+//! The UAVs compute their share of a slot's arrivals at the slot's end, as in the slotted
+//! timing.
 
 use ntnsim_engine::{EventHandle, Rounding, Scheduler, SimDuration, SimTime};
 
@@ -29,11 +40,27 @@ pub(super) struct Flow {
     handle: Option<EventHandle>,
 }
 
+/// One task being computed at the HAP.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct HapFlow {
+    user: UserId,
+    rate_bps: f64,
+    last: SimTime,
+    handle: Option<EventHandle>,
+}
+
 /// The flows of the current slot.
 #[derive(Debug, Clone, Default)]
 pub(super) struct FlowState {
     flows: Vec<Flow>,
     finished: Vec<bool>,
+    hap: Vec<HapFlow>,
+    /// The tasks holding a share of the HAP's CPU this slot, with their shares.
+    hap_candidates: Vec<(UserId, f64)>,
+    /// The fraction of the HAP's CPU the shares use (at most one).
+    hap_used: f64,
+    /// Backhaul transfers under way: `(uav, user, bits)`.
+    forwards: Vec<(UavId, UserId, u64)>,
 }
 
 impl World {
@@ -85,8 +112,180 @@ impl World {
             }
         }
         self.reschedule_flows(sched)?;
+        self.start_hap_flows(sched)?;
         let end = self.slot_end_time(self.slot)?;
         self.schedule_slot_tail(sched, end)
+    }
+
+    /// The HAP's CPU, in bits per second.
+    fn hap_bits_per_second(&self) -> f64 {
+        self.cfg.hap.cpu.bits_per_slot() / self.cfg.slot_s
+    }
+
+    /// At the decision epoch: the backhaul's FIFO transfers and the HAP's shares.
+    fn start_hap_flows(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
+        let now = sched.now();
+        // Each UAV sends its tasks one after the other at its backhaul rate; a task's bits
+        // join the HAP's queue the instant its last bit has crossed.
+        self.event.forwards.clear();
+        for u in 0..self.uavs.len() {
+            let uav = UavId(u as u16);
+            self.uavs[u].forwarded_bits = 0;
+            let plan = self.forward_plan(uav);
+            let rate = self.uavs[u].backhaul_rate_bps;
+            let mut sent = 0u64;
+            for (m, bits) in plan {
+                sent += bits;
+                // The budget is the rate times the slot: rounding up never leaves the slot.
+                let end = self.slot_end_time(self.slot)?;
+                let at = SimDuration::from_secs(sent as f64 / rate, Rounding::Up)
+                    .ok()
+                    .and_then(|d| now.checked_add(d).ok())
+                    .ok_or(WorldError::Time(self.slot))?
+                    .min(end);
+                let user = UserId(m as u32);
+                self.event.forwards.push((uav, user, bits));
+                sched.at(at, WorldEvent::ForwardEnd { uav, user })?;
+            }
+        }
+        // Who holds a share of the HAP's CPU this slot, oldest task first.
+        let mut order: Vec<usize> = (0..self.users.len())
+            .filter(|&m| self.users[m].task.is_some() && self.plan.hap_share[m] > 0.0)
+            .collect();
+        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+        let fixed = self.cfg.mode == TransmissionMode::Fixed;
+        if fixed && order.len() > 1 {
+            // All of the CPU to the first task with a share of one.
+            for _ in 1..order.len() {
+                self.counters.record(Constraint::HapCpu);
+            }
+            order.truncate(1);
+        }
+        let total: f64 = order.iter().map(|&m| self.plan.hap_share[m]).sum();
+        if !fixed && total > 1.0 {
+            self.counters.record(Constraint::HapCpu);
+        }
+        self.event.hap_used = if fixed { 1.0 } else { total.min(1.0) };
+        self.event.hap_candidates = order
+            .iter()
+            .map(|&m| (UserId(m as u32), self.plan.hap_share[m]))
+            .collect();
+        self.event.hap.clear();
+        self.refresh_hap(sched)
+    }
+
+    /// Settles the HAP's flows to now, then gives the used CPU to the candidates that have
+    /// bits queued, in proportion to their shares, and reschedules their ends.
+    fn refresh_hap(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
+        let now = sched.now();
+        self.settle_hap_flows(now, false)?;
+        for f in &self.event.hap {
+            if let Some(h) = f.handle {
+                sched.cancel(h);
+            }
+        }
+        self.event.hap.clear();
+        let users = &self.users;
+        let active: Vec<(UserId, f64)> = self
+            .event
+            .hap_candidates
+            .iter()
+            .copied()
+            .filter(|(u, _)| {
+                users[u.index()]
+                    .task
+                    .as_ref()
+                    .is_some_and(|t| t.at_hap_bits > 0)
+            })
+            .collect();
+        let weights: f64 = active.iter().map(|a| a.1).sum();
+        let capacity = self.hap_bits_per_second() * self.event.hap_used;
+        let end = self.slot_end_time(self.slot)?;
+        for (user, share) in active {
+            let rate_bps = capacity * share / weights.max(f64::MIN_POSITIVE);
+            let left = self.users[user.index()]
+                .task
+                .as_ref()
+                .map_or(0, |t| t.at_hap_bits);
+            let at = SimDuration::from_secs(left as f64 / rate_bps, Rounding::Up)
+                .ok()
+                .and_then(|d| now.checked_add(d).ok());
+            let handle = match at {
+                Some(at) if at < end && rate_bps > 0.0 => {
+                    Some(sched.at(at, WorldEvent::HapTaskDone { user })?)
+                }
+                _ => None,
+            };
+            self.event.hap.push(HapFlow {
+                user,
+                rate_bps,
+                last: now,
+                handle,
+            });
+        }
+        Ok(())
+    }
+
+    /// Computes every HAP flow forward to `now`; at the slot's end (`stop`) the flows end.
+    pub(super) fn settle_hap_flows(&mut self, now: SimTime, stop: bool) -> Result<(), WorldError> {
+        for i in 0..self.event.hap.len() {
+            let f = self.event.hap[i];
+            let elapsed = now
+                .duration_since(f.last)
+                .map_or(0.0, SimDuration::as_secs_f64);
+            self.event.hap[i].last = now;
+            if let Some(task) = self.users[f.user.index()].task.as_mut() {
+                let bits = ((f.rate_bps * elapsed).floor() as u64).min(task.at_hap_bits);
+                task.compute_at_hap(bits)?;
+            }
+        }
+        if stop {
+            self.event.hap.clear();
+            self.event.hap_candidates.clear();
+        }
+        Ok(())
+    }
+
+    /// A task's last queued bit at the HAP: computed now (and the task complete, if that was
+    /// its last bit anywhere); its CPU share goes to the others.
+    pub(super) fn hap_task_done(
+        &mut self,
+        user: UserId,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let now = sched.now();
+        self.settle_hap_flows(now, false)?;
+        if let Some(task) = self.users[user.index()].task.as_mut() {
+            let rest = task.at_hap_bits;
+            task.compute_at_hap(rest)?;
+            task.mark_if_complete(now);
+        }
+        self.refresh_hap(sched)
+    }
+
+    /// A UAV's transfer of one task's bits reached the HAP: they join its queue.
+    pub(super) fn forward_end(
+        &mut self,
+        uav: UavId,
+        user: UserId,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let Some(i) = self
+            .event
+            .forwards
+            .iter()
+            .position(|f| f.0 == uav && f.1 == user)
+        else {
+            return Ok(());
+        };
+        let (_, _, bits) = self.event.forwards.swap_remove(i);
+        self.settle_hap_flows(sched.now(), false)?;
+        let mode = self.cfg.mode;
+        if let Some(task) = self.users[user.index()].task.as_mut() {
+            task.forward(mode, uav, bits)?;
+            self.uavs[uav.index()].forwarded_bits += bits;
+        }
+        self.refresh_hap(sched)
     }
 
     /// Schedules (again) the end of every running flow that finishes within the slot.

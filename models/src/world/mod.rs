@@ -8,15 +8,18 @@
 //! | 0 | [`WorldEvent::TransmissionEnd`] | 3: a user's uplink bits reach its UAV |
 //! | 1 | [`WorldEvent::UavCompute`] | 4: the UAV computes its share of this slot's arrivals |
 //! | 2 | [`WorldEvent::Forward`] | 5: the UAV forwards earlier slots' bits to the HAP |
-//! | 3 | [`WorldEvent::HapCompute`] | 6: the HAP computes with its shares |
-//! | 4 | [`WorldEvent::SlotEnd`] | 7–8: AoI and reward; UAVs and users move |
-//! | 5 | [`WorldEvent::TaskArrival`] | 1: a new task appears |
-//! | 6 | [`WorldEvent::SlotStart`] | 1: association, channel draws; the agents observe |
-//! | 7 | [`WorldEvent::Decide`] | 2: the agents' actions, decoded and projected, take effect |
+//! | 2 | [`WorldEvent::ForwardEnd`] | 5 (event timing): one task's bits reach the HAP |
+//! | 3 | [`WorldEvent::HapTaskDone`] | 6 (event timing): the HAP finished a task |
+//! | 4 | [`WorldEvent::HapCompute`] | 6: the HAP computes with its shares |
+//! | 5 | [`WorldEvent::SlotEnd`] | 7–8: AoI and reward; UAVs and users move |
+//! | 6 | [`WorldEvent::TaskArrival`] | 1: a new task appears |
+//! | 7 | [`WorldEvent::SlotStart`] | 1: association, channel draws; the agents observe |
+//! | 8 | [`WorldEvent::Decide`] | 2: the agents' actions, decoded and projected, take effect |
 //!
 //! In [`Timing::Slotted`] the events of steps 3–8 all fall on the slot's last instant. In
-//! [`Timing::Event`] each uplink is a fluid flow whose end is an event at its exact instant,
-//! and the remaining flows' rates are recomputed when one ends (see [`event`]).
+//! [`Timing::Event`] each uplink and each task's computation at the HAP is a fluid flow whose
+//! end is an event at its exact instant, and the flows that shared the subchannels or the CPU
+//! get new rates when one ends (see the `event` module).
 //!
 //! Randomness is addressed by coordinates: the channel draws of user `m` towards UAV `u` in
 //! slot `t` come from user `m`'s own substream, sought to the block of `(t, u)`, so a draw
@@ -79,7 +82,19 @@ pub enum WorldEvent {
         /// The UAV.
         uav: UavId,
     },
-    /// The HAP computes.
+    /// In event timing: a UAV finished forwarding its part of a user's task to the HAP.
+    ForwardEnd {
+        /// The UAV.
+        uav: UavId,
+        /// The user.
+        user: UserId,
+    },
+    /// In event timing: the HAP computed the last bit of a user's task.
+    HapTaskDone {
+        /// The user.
+        user: UserId,
+    },
+    /// The HAP computes (in event timing: its flows are settled at the slot's end).
     HapCompute,
     /// The slot ends: AoI, reward, motion.
     SlotEnd {
@@ -109,11 +124,13 @@ impl Event for WorldEvent {
             WorldEvent::TransmissionEnd { .. } => 0,
             WorldEvent::UavCompute { .. } => 1,
             WorldEvent::Forward { .. } => 2,
-            WorldEvent::HapCompute => 3,
-            WorldEvent::SlotEnd { .. } => 4,
-            WorldEvent::TaskArrival { .. } => 5,
-            WorldEvent::SlotStart { .. } => 6,
-            WorldEvent::Decide { .. } => 7,
+            WorldEvent::ForwardEnd { .. } => 2,
+            WorldEvent::HapTaskDone { .. } => 3,
+            WorldEvent::HapCompute => 4,
+            WorldEvent::SlotEnd { .. } => 5,
+            WorldEvent::TaskArrival { .. } => 6,
+            WorldEvent::SlotStart { .. } => 7,
+            WorldEvent::Decide { .. } => 8,
         })
     }
 
@@ -122,6 +139,8 @@ impl Event for WorldEvent {
             WorldEvent::TransmissionEnd { .. } => "transmission_end",
             WorldEvent::UavCompute { .. } => "uav_compute",
             WorldEvent::Forward { .. } => "forward",
+            WorldEvent::ForwardEnd { .. } => "forward_end",
+            WorldEvent::HapTaskDone { .. } => "hap_task_done",
             WorldEvent::HapCompute => "hap_compute",
             WorldEvent::SlotEnd { .. } => "slot_end",
             WorldEvent::TaskArrival { .. } => "task_arrival",
@@ -132,7 +151,7 @@ impl Event for WorldEvent {
 
     fn visit_fields(&self, v: &mut dyn FieldVisitor) {
         match *self {
-            WorldEvent::TransmissionEnd { user, uav } => {
+            WorldEvent::TransmissionEnd { user, uav } | WorldEvent::ForwardEnd { uav, user } => {
                 v.field("user", FieldValue::U64(u64::from(user.0)));
                 v.field("uav", FieldValue::U64(u64::from(uav.0)));
             }
@@ -143,7 +162,9 @@ impl Event for WorldEvent {
             WorldEvent::SlotEnd { slot }
             | WorldEvent::SlotStart { slot }
             | WorldEvent::Decide { slot } => v.field("slot", FieldValue::U64(slot)),
-            WorldEvent::TaskArrival { user } => v.field("user", FieldValue::U64(u64::from(user.0))),
+            WorldEvent::TaskArrival { user } | WorldEvent::HapTaskDone { user } => {
+                v.field("user", FieldValue::U64(u64::from(user.0)))
+            }
         }
     }
 }
@@ -778,7 +799,9 @@ impl World {
         for u in 0..self.uavs.len() {
             let uav = UavId(u as u16);
             sched.at(end, WorldEvent::UavCompute { uav })?;
-            sched.at(end, WorldEvent::Forward { uav })?;
+            if self.cfg.timing == Timing::Slotted {
+                sched.at(end, WorldEvent::Forward { uav })?;
+            }
         }
         sched.at(end, WorldEvent::HapCompute)?;
         sched.at(end, WorldEvent::SlotEnd { slot: self.slot })?;
@@ -922,6 +945,21 @@ impl World {
 
     /// Step 5 at one UAV: forward earlier slots' buffered bits, oldest task first (C4).
     fn forward(&mut self, uav: UavId) -> Result<(), WorldError> {
+        let mode = self.cfg.mode;
+        let mut forwarded = 0;
+        for (m, bits) in self.forward_plan(uav) {
+            if let Some(task) = self.users[m].task.as_mut() {
+                task.forward(mode, uav, bits)?;
+                forwarded += bits;
+            }
+        }
+        self.uavs[uav.index()].forwarded_bits = forwarded;
+        Ok(())
+    }
+
+    /// What `uav` forwards this slot, oldest task first within the backhaul's per-slot budget
+    /// (whole tasks only in Fixed mode), as `(user, bits)`; sets its backhaul rate.
+    fn forward_plan(&mut self, uav: UavId) -> Vec<(usize, u64)> {
         let u = uav.index();
         let power = self.plan.backhaul_power_w[u];
         let rate = self
@@ -941,12 +979,12 @@ impl World {
             })
             .collect();
         order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
-        let mut forwarded = 0;
+        let mut plan = Vec::new();
         for m in order {
             if budget == 0 {
                 break;
             }
-            let Some(task) = self.users[m].task.as_mut() else {
+            let Some(task) = self.users[m].task.as_ref() else {
                 continue;
             };
             let held = task.buffered_bits[u];
@@ -958,12 +996,10 @@ impl World {
                     continue;
                 }
             };
-            task.forward(mode, uav, bits)?;
             budget -= bits;
-            forwarded += bits;
+            plan.push((m, bits));
         }
-        self.uavs[u].forwarded_bits = forwarded;
-        Ok(())
+        plan
     }
 
     /// Step 6: the HAP computes with its shares over its queue (C6).
@@ -1019,9 +1055,11 @@ impl World {
             let mut newest = None;
             if let Some(task) = user.task.as_mut() {
                 task.settle();
-                if task.mark_if_complete(now) {
+                // In event timing the HAP may have finished the task earlier in the slot.
+                task.mark_if_complete(now);
+                if let Some(at) = task.completed_at {
                     newest = Some(task.generated_slot);
-                    user.continuous_age.complete(now, task.generated_at);
+                    user.continuous_age.complete(at, task.generated_at);
                     user.completed_tasks += 1;
                     self.stats.tasks_completed += 1;
                     self.stats.completed_bits += task.size_bits;
@@ -1109,7 +1147,12 @@ impl Model for World {
                 self.uav_compute(uav)?
             }
             WorldEvent::Forward { uav } => self.forward(uav)?,
-            WorldEvent::HapCompute => self.hap_compute()?,
+            WorldEvent::HapCompute => match self.cfg.timing {
+                Timing::Slotted => self.hap_compute()?,
+                Timing::Event => self.settle_hap_flows(sched.now(), true)?,
+            },
+            WorldEvent::HapTaskDone { user } => self.hap_task_done(user, sched)?,
+            WorldEvent::ForwardEnd { uav, user } => self.forward_end(uav, user, sched)?,
             WorldEvent::SlotEnd { slot } => self.end_slot(slot, sched)?,
         }
         Ok(())
