@@ -8,6 +8,7 @@
 
 pub mod baselines;
 pub mod episode;
+pub mod learned;
 
 use ntnsim_models::world::Env;
 

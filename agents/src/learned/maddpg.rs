@@ -1,0 +1,553 @@
+//! MADDPG (Lowe et al. 2017) and P2P-VFRL (the paper's Algorithm 1) for the NTN agents.
+//!
+//! Each agent `i` has an actor `μ_i(o_i)` (decentralised: its own observation) and a critic
+//! `Q_i(o_1..o_N, a_1..a_N)` (centralised), with target copies. One update samples a
+//! mini-batch from the shared replay buffer and, for every agent:
+//! - critic: `y = r + γ (1 − d) Q'_i(o', μ'_1(o'_1), …, μ'_N(o'_N))`, loss `mean((Q_i − y)²)`;
+//! - actor: loss `−mean Q_i(o, a_1, …, μ_i(o_i), …, a_N)` (the others' actions as stored);
+//! - every `T_up` updates the targets move `θ' ← τθ + (1 − τ)θ'`.
+//!
+//! P2P-VFRL adds, every `T_FL` updates, the peer averaging of the actors: each actor becomes
+//! `ω_i θ_i + Σ_{j≠i} ω'_j θ_j` with `ω_i = 1/K`, `ω' = (1 − ω_i)/(K − 1)` over the `K` agents
+//! whose layer has the same shape (**Decision**, MODEL.md: UAV and HAP actors differ in their
+//! outer layers, so only layers of identical shape are averaged, among the agents that share
+//! that shape).
+//!
+//! Randomness: weights from `"init"`, mini-batches from `"replay"`, exploration noise from
+//! `"exploration"`, all substreams of the run's seed, so training is bit-for-bit repeatable.
+
+use candle_core::{Device, Result, Tensor};
+use ntnsim_engine::{RandomStreams, StreamRng};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use super::adam::Adam;
+use super::nets::Mlp;
+
+/// The learning algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// Centralised critics, decentralised actors.
+    Maddpg,
+    /// MADDPG with peer-to-peer averaging of the actors every `T_FL` updates.
+    Vfrl,
+}
+
+/// Hyperparameters (defaults: the paper's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearnConfig {
+    /// Hidden sizes of each actor (the paper: 1024, 512).
+    pub actor_hidden: Vec<usize>,
+    /// Hidden sizes of each critic (the paper: 512, 256).
+    pub critic_hidden: Vec<usize>,
+    /// Actor learning rate (the paper: 1e-5).
+    pub actor_lr: f64,
+    /// Critic learning rate (the paper: 1e-4).
+    pub critic_lr: f64,
+    /// Discount `γ` (the paper: 0.99).
+    pub gamma: f64,
+    /// Soft-update rate `τ` (the paper: 5e-4).
+    pub tau: f64,
+    /// Updates between soft target updates `T_up`.
+    pub target_every: u64,
+    /// Replay buffer capacity (the paper: 50 000).
+    pub buffer: usize,
+    /// Mini-batch size (the paper: 8).
+    pub batch: usize,
+    /// Environment steps before learning starts.
+    pub warmup: usize,
+    /// Initial exploration noise standard deviation (in action units).
+    pub noise_std: f64,
+    /// Per-episode decay of the noise.
+    pub noise_decay: f64,
+    /// Floor of the noise.
+    pub noise_min: f64,
+    /// Updates between P2P averagings `T_FL` (P2P-VFRL only).
+    pub fl_every: u64,
+    /// Clip each network's gradient norm to this, if set.
+    pub max_grad_norm: Option<f64>,
+    /// Reward scale applied before learning (rewards are `−mean AoI`, tens of slots).
+    pub reward_scale: f64,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        LearnConfig {
+            actor_hidden: vec![1024, 512],
+            critic_hidden: vec![512, 256],
+            actor_lr: 1e-5,
+            critic_lr: 1e-4,
+            gamma: 0.99,
+            tau: 5e-4,
+            target_every: 1,
+            buffer: 50_000,
+            batch: 8,
+            warmup: 64,
+            noise_std: 0.3,
+            noise_decay: 0.995,
+            noise_min: 0.02,
+            fl_every: 100,
+            max_grad_norm: Some(10.0),
+            reward_scale: 0.1,
+        }
+    }
+}
+
+/// One agent's networks and optimisers.
+pub struct Learner {
+    /// The actor.
+    pub actor: Mlp,
+    /// The critic.
+    pub critic: Mlp,
+    target_actor: Mlp,
+    target_critic: Mlp,
+    actor_opt: Adam,
+    critic_opt: Adam,
+}
+
+/// A ring buffer of joint transitions, stored flat per agent.
+pub struct Replay {
+    capacity: usize,
+    len: usize,
+    next: usize,
+    obs: Vec<Vec<f32>>,
+    act: Vec<Vec<f32>>,
+    next_obs: Vec<Vec<f32>>,
+    reward: Vec<f32>,
+    done: Vec<f32>,
+    obs_sizes: Vec<usize>,
+    act_sizes: Vec<usize>,
+}
+
+impl Replay {
+    fn new(capacity: usize, obs_sizes: &[usize], act_sizes: &[usize]) -> Replay {
+        Replay {
+            capacity,
+            len: 0,
+            next: 0,
+            obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
+            act: act_sizes.iter().map(|&a| vec![0.0; capacity * a]).collect(),
+            next_obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
+            reward: vec![0.0; capacity],
+            done: vec![0.0; capacity],
+            obs_sizes: obs_sizes.to_vec(),
+            act_sizes: act_sizes.to_vec(),
+        }
+    }
+
+    /// Transitions stored.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether none is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    fn push(
+        &mut self,
+        obs: &[Vec<f32>],
+        act: &[Vec<f32>],
+        reward: f32,
+        next_obs: &[Vec<f32>],
+        done: bool,
+    ) {
+        let k = self.next;
+        for i in 0..obs.len() {
+            let (o, a) = (self.obs_sizes[i], self.act_sizes[i]);
+            self.obs[i][k * o..(k + 1) * o].copy_from_slice(&obs[i]);
+            self.next_obs[i][k * o..(k + 1) * o].copy_from_slice(&next_obs[i]);
+            self.act[i][k * a..(k + 1) * a].copy_from_slice(&act[i]);
+        }
+        self.reward[k] = reward;
+        self.done[k] = f32::from(u8::from(done));
+        self.next = (k + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    fn gather(data: &[f32], width: usize, idx: &[usize]) -> Result<Tensor> {
+        let mut out = Vec::with_capacity(idx.len() * width);
+        for &k in idx {
+            out.extend_from_slice(&data[k * width..(k + 1) * width]);
+        }
+        Tensor::from_vec(out, (idx.len(), width), &Device::Cpu)
+    }
+}
+
+/// The batch tensors of one update.
+struct Batch {
+    obs: Vec<Tensor>,
+    act: Vec<Tensor>,
+    next_obs: Vec<Tensor>,
+    reward: Tensor,
+    not_done: Tensor,
+}
+
+/// Every agent's learner, the replay buffer and the random streams of a training run.
+pub struct Maddpg {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// The hyperparameters.
+    pub config: LearnConfig,
+    /// One learner per agent.
+    pub learners: Vec<Learner>,
+    /// The replay buffer.
+    pub replay: Replay,
+    replay_rng: StreamRng,
+    noise_rng: StreamRng,
+    /// The current exploration noise.
+    pub noise_std: f64,
+    /// Updates done.
+    pub updates: u64,
+    obs_sizes: Vec<usize>,
+    act_sizes: Vec<usize>,
+}
+
+/// The losses of one update, averaged over agents.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Losses {
+    /// Critic loss.
+    pub critic: f64,
+    /// Actor loss.
+    pub actor: f64,
+}
+
+/// The critic's target `y = r + γ (1 − d) Q'` (detached: no gradient flows into it).
+pub fn td_target(
+    reward: &Tensor,
+    q_next: &Tensor,
+    not_done: &Tensor,
+    gamma: f64,
+) -> Result<Tensor> {
+    Ok((reward + (q_next * gamma)?.mul(not_done)?)?.detach())
+}
+
+fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
+    let mut s = vec![input];
+    s.extend_from_slice(hidden);
+    s.push(output);
+    s
+}
+
+impl Maddpg {
+    /// Learners for agents with the given observation and action sizes, seeded with `seed`.
+    pub fn new(
+        algorithm: Algorithm,
+        config: LearnConfig,
+        obs_sizes: &[usize],
+        act_sizes: &[usize],
+        seed: u64,
+    ) -> Result<Maddpg> {
+        let streams = RandomStreams::new(seed);
+        let mut init = streams.stream("init");
+        let joint = obs_sizes.iter().sum::<usize>() + act_sizes.iter().sum::<usize>();
+        let mut learners = Vec::with_capacity(obs_sizes.len());
+        for (&o, &a) in obs_sizes.iter().zip(act_sizes) {
+            let actor = Mlp::new(&sizes(o, &config.actor_hidden, a), true, &mut init)?;
+            let critic = Mlp::new(&sizes(joint, &config.critic_hidden, 1), false, &mut init)?;
+            let mut actor_opt = Adam::new(config.actor_lr);
+            let mut critic_opt = Adam::new(config.critic_lr);
+            actor_opt.max_grad_norm = config.max_grad_norm;
+            critic_opt.max_grad_norm = config.max_grad_norm;
+            learners.push(Learner {
+                target_actor: actor.duplicate()?,
+                target_critic: critic.duplicate()?,
+                actor,
+                critic,
+                actor_opt,
+                critic_opt,
+            });
+        }
+        Ok(Maddpg {
+            algorithm,
+            replay: Replay::new(config.buffer.max(1), obs_sizes, act_sizes),
+            noise_std: config.noise_std,
+            config,
+            learners,
+            replay_rng: streams.stream("replay"),
+            noise_rng: streams.stream("exploration"),
+            updates: 0,
+            obs_sizes: obs_sizes.to_vec(),
+            act_sizes: act_sizes.to_vec(),
+        })
+    }
+
+    /// The agents' deterministic actions for their observations.
+    pub fn act(&self, observations: &[Vec<f32>], out: &mut [Vec<f32>]) -> Result<()> {
+        for (i, l) in self.learners.iter().enumerate() {
+            let x = Tensor::from_vec(
+                observations[i].clone(),
+                (1, self.obs_sizes[i]),
+                &Device::Cpu,
+            )?;
+            out[i] = l.actor.forward(&x)?.flatten_all()?.to_vec1::<f32>()?;
+        }
+        Ok(())
+    }
+
+    /// The actions plus Gaussian exploration noise, clipped to `[-1, 1]`.
+    pub fn explore(&mut self, observations: &[Vec<f32>], out: &mut [Vec<f32>]) -> Result<()> {
+        self.act(observations, out)?;
+        let std = self.noise_std as f32;
+        for a in out.iter_mut() {
+            for v in a.iter_mut() {
+                let n: f32 = StandardNormal.sample(&mut self.noise_rng);
+                *v = (*v + std * n).clamp(-1.0, 1.0);
+            }
+        }
+        Ok(())
+    }
+
+    /// Stores one transition (the reward is the shared one, scaled here).
+    pub fn remember(
+        &mut self,
+        obs: &[Vec<f32>],
+        act: &[Vec<f32>],
+        reward: f32,
+        next_obs: &[Vec<f32>],
+        done: bool,
+    ) {
+        let r = reward * self.config.reward_scale as f32;
+        self.replay.push(obs, act, r, next_obs, done);
+    }
+
+    /// Decays the exploration noise (once per episode).
+    pub fn end_episode(&mut self) {
+        self.noise_std = (self.noise_std * self.config.noise_decay).max(self.config.noise_min);
+    }
+
+    fn sample(&mut self) -> Result<Batch> {
+        let b = self.config.batch;
+        let idx: Vec<usize> = (0..b)
+            .map(|_| self.replay_rng.random_range(0..self.replay.len))
+            .collect();
+        let r = &self.replay;
+        let obs = (0..self.obs_sizes.len())
+            .map(|i| Replay::gather(&r.obs[i], r.obs_sizes[i], &idx))
+            .collect::<Result<_>>()?;
+        let next_obs = (0..self.obs_sizes.len())
+            .map(|i| Replay::gather(&r.next_obs[i], r.obs_sizes[i], &idx))
+            .collect::<Result<_>>()?;
+        let act = (0..self.act_sizes.len())
+            .map(|i| Replay::gather(&r.act[i], r.act_sizes[i], &idx))
+            .collect::<Result<_>>()?;
+        let reward = Replay::gather(&r.reward, 1, &idx)?;
+        let not_done = Replay::gather(&r.done, 1, &idx)?.affine(-1.0, 1.0)?;
+        Ok(Batch {
+            obs,
+            act,
+            next_obs,
+            reward,
+            not_done,
+        })
+    }
+
+    /// One MADDPG update of every agent, if the buffer holds enough; returns the losses.
+    pub fn update(&mut self) -> Result<Option<Losses>> {
+        if self.replay.len() < self.config.warmup.max(self.config.batch) {
+            return Ok(None);
+        }
+        let batch = self.sample()?;
+        let target_actions: Vec<Tensor> = self
+            .learners
+            .iter()
+            .zip(&batch.next_obs)
+            .map(|(l, o)| l.target_actor.forward(o).map(|a| a.detach()))
+            .collect::<Result<_>>()?;
+        let mut next_joint: Vec<&Tensor> = batch.next_obs.iter().collect();
+        next_joint.extend(target_actions.iter());
+        let next_joint = Tensor::cat(&next_joint, 1)?;
+        let mut joint: Vec<&Tensor> = batch.obs.iter().collect();
+        joint.extend(batch.act.iter());
+        let joint = Tensor::cat(&joint, 1)?;
+        let mut losses = Losses::default();
+        let n = self.learners.len();
+        let gamma = self.config.gamma;
+        for i in 0..n {
+            // Critic.
+            let l = &mut self.learners[i];
+            let q_next = l.target_critic.forward(&next_joint)?.detach();
+            let y = td_target(&batch.reward, &q_next, &batch.not_done, gamma)?;
+            let q = l.critic.forward(&joint)?;
+            let critic_loss = (q - y)?.sqr()?.mean_all()?;
+            let grads = critic_loss.backward()?;
+            l.critic_opt.step(&l.critic.vars(), &grads)?;
+            losses.critic += f64::from(critic_loss.to_scalar::<f32>()?) / n as f64;
+            // Actor, through the updated critic.
+            let mine = l.actor.forward(&batch.obs[i])?;
+            let mut parts: Vec<&Tensor> = batch.obs.iter().collect();
+            for (j, a) in batch.act.iter().enumerate() {
+                parts.push(if j == i { &mine } else { a });
+            }
+            let x = Tensor::cat(&parts, 1)?;
+            let actor_loss = l.critic.forward(&x)?.mean_all()?.neg()?;
+            let grads = actor_loss.backward()?;
+            l.actor_opt.step(&l.actor.vars(), &grads)?;
+            losses.actor += f64::from(actor_loss.to_scalar::<f32>()?) / n as f64;
+        }
+        self.updates += 1;
+        if self.updates.is_multiple_of(self.config.target_every.max(1)) {
+            for l in &self.learners {
+                l.target_actor.soft_update_from(&l.actor, self.config.tau)?;
+                l.target_critic
+                    .soft_update_from(&l.critic, self.config.tau)?;
+            }
+        }
+        if self.algorithm == Algorithm::Vfrl
+            && self.updates.is_multiple_of(self.config.fl_every.max(1))
+        {
+            self.average_actors()?;
+        }
+        Ok(Some(losses))
+    }
+
+    /// P2P-VFRL: every actor variable becomes the average over the agents whose variable at
+    /// the same position has the same shape (weights `1/K` each for a group of `K`).
+    pub fn average_actors(&self) -> Result<()> {
+        let vars: Vec<Vec<&candle_core::Var>> =
+            self.learners.iter().map(|l| l.actor.vars()).collect();
+        let positions = vars.iter().map(Vec::len).max().unwrap_or(0);
+        for p in 0..positions {
+            let mut done = vec![false; vars.len()];
+            for i in 0..vars.len() {
+                if done[i] || p >= vars[i].len() {
+                    continue;
+                }
+                let shape = vars[i][p].as_tensor().dims().to_vec();
+                let group: Vec<usize> = (0..vars.len())
+                    .filter(|&j| {
+                        p < vars[j].len() && vars[j][p].as_tensor().dims() == shape.as_slice()
+                    })
+                    .collect();
+                for &j in &group {
+                    done[j] = true;
+                }
+                if group.len() < 2 {
+                    continue;
+                }
+                // Summed in agent order, so the average is the same bits on every run.
+                let mut sum = vars[group[0]][p].as_tensor().copy()?;
+                for &j in &group[1..] {
+                    sum = (sum + vars[j][p].as_tensor())?;
+                }
+                let mean = (sum / group.len() as f64)?;
+                for &j in &group {
+                    vars[j][p].set(&mean)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(v: &[f32]) -> Tensor {
+        Tensor::from_vec(v.to_vec(), (v.len(), 1), &Device::Cpu).unwrap()
+    }
+
+    #[test]
+    fn td_target_by_hand() {
+        // r = (1, −2), Q' = (4, 10), γ = 0.5, done = (0, 1):
+        // y = (1 + 0.5·4·1, −2 + 0.5·10·0) = (3, −2).
+        let y = td_target(&t(&[1.0, -2.0]), &t(&[4.0, 10.0]), &t(&[1.0, 0.0]), 0.5).unwrap();
+        assert_eq!(
+            y.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
+            vec![3.0, -2.0]
+        );
+    }
+
+    #[test]
+    fn soft_update_by_hand() {
+        let mut rng = RandomStreams::new(1).stream("init");
+        let target = Mlp::new(&[2, 3, 1], false, &mut rng).unwrap();
+        let source = Mlp::new(&[2, 3, 1], false, &mut rng).unwrap();
+        let (t0, s0) = (target.flat_values().unwrap(), source.flat_values().unwrap());
+        target.soft_update_from(&source, 0.25).unwrap();
+        // Each value: 0.25·s + 0.75·t.
+        for ((after, t), s) in target.flat_values().unwrap().iter().zip(&t0).zip(&s0) {
+            assert!((after - (0.25 * s + 0.75 * t)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn peer_averaging_weights_by_hand() {
+        // Two UAV-like agents (obs 4, act 2) and a HAP-like one (obs 6, act 3), hidden (5, 5):
+        // the middle layer 5→5 has one shape for all three, so it becomes the mean of three
+        // (ω_i = ω' = 1/3); the outer layers are shared by the two UAVs only (1/2 each); the
+        // HAP's outer layers stay its own.
+        let config = LearnConfig {
+            actor_hidden: vec![5, 5],
+            critic_hidden: vec![4],
+            ..LearnConfig::default()
+        };
+        let m = Maddpg::new(Algorithm::Vfrl, config, &[4, 4, 6], &[2, 2, 3], 3).unwrap();
+        let before: Vec<Vec<Vec<f32>>> = m
+            .learners
+            .iter()
+            .map(|l| {
+                l.actor
+                    .vars()
+                    .iter()
+                    .map(|v| {
+                        v.as_tensor()
+                            .flatten_all()
+                            .unwrap()
+                            .to_vec1::<f32>()
+                            .unwrap()
+                    })
+                    .collect()
+            })
+            .collect();
+        m.average_actors().unwrap();
+        let after: Vec<Vec<Vec<f32>>> = m
+            .learners
+            .iter()
+            .map(|l| {
+                l.actor
+                    .vars()
+                    .iter()
+                    .map(|v| {
+                        v.as_tensor()
+                            .flatten_all()
+                            .unwrap()
+                            .to_vec1::<f32>()
+                            .unwrap()
+                    })
+                    .collect()
+            })
+            .collect();
+        // Variable 2 is the middle layer's weight.
+        for k in 0..25 {
+            let mean = (before[0][2][k] + before[1][2][k] + before[2][2][k]) / 3.0;
+            for agent in &after {
+                assert!((agent[2][k] - mean).abs() < 1e-6);
+            }
+        }
+        // Variable 0 is the first layer's weight: the UAVs share it, the HAP keeps its own.
+        for k in 0..20 {
+            let mean = (before[0][0][k] + before[1][0][k]) / 2.0;
+            assert!((after[0][0][k] - mean).abs() < 1e-6 && (after[1][0][k] - mean).abs() < 1e-6);
+        }
+        assert_eq!(after[2][0], before[2][0]);
+    }
+
+    #[test]
+    fn adam_first_step_by_hand() {
+        // g = 2, lr = 0.1: m = 0.2, v = 0.004; step size 0.1·√(1 − 0.999)/(1 − 0.9) = 0.0316228;
+        // Δ = 0.0316228 · 0.2 / √0.004 = 0.1: Adam's first step moves by the learning rate.
+        let w =
+            candle_core::Var::from_tensor(&Tensor::new(&[1.0f32], &Device::Cpu).unwrap()).unwrap();
+        let loss = (w.as_tensor() * 2.0).unwrap().sum_all().unwrap();
+        let grads = loss.backward().unwrap();
+        let mut adam = Adam::new(0.1);
+        adam.step(&[&w], &grads).unwrap();
+        let v = w.as_tensor().to_vec1::<f32>().unwrap()[0];
+        assert!((v - 0.9).abs() < 1e-6, "{v}");
+    }
+}

@@ -1,0 +1,6 @@
+//! Learned agents on candle (CPU): [`nets`] (seeded MLPs), [`adam`] (an in-place Adam),
+//! [`maddpg`] (MADDPG and P2P-VFRL).
+
+pub mod adam;
+pub mod maddpg;
+pub mod nets;

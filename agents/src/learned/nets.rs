@@ -1,0 +1,136 @@
+//! Multi-layer perceptrons on candle, initialised from a seeded stream.
+//!
+//! candle's CPU random initialisers cannot be seeded, so every weight is drawn here, from the
+//! `"init"` stream, layer after layer in order (weights, then biases): PyTorch's default for a
+//! linear layer, uniform in `±1/√fan_in`. The variables are kept in that order (never in a
+//! `HashMap`), so every traversal — updates, averaging, saving — is deterministic.
+
+use candle_core::{DType, Device, Result, Tensor, Var};
+use ntnsim_engine::StreamRng;
+use rand::RngExt;
+
+/// A fully connected network: ReLU between layers, `tanh` on the output of an actor.
+#[derive(Debug, Clone)]
+pub struct Mlp {
+    /// `(weight [out, in], bias [out])` per layer.
+    layers: Vec<(Var, Var)>,
+    tanh_output: bool,
+}
+
+fn uniform(rng: &mut StreamRng, n: usize, bound: f32) -> Vec<f32> {
+    (0..n)
+        .map(|_| (rng.random::<f32>() * 2.0 - 1.0) * bound)
+        .collect()
+}
+
+impl Mlp {
+    /// A network with layer sizes `sizes` (input first), weights drawn from `rng`.
+    pub fn new(sizes: &[usize], tanh_output: bool, rng: &mut StreamRng) -> Result<Mlp> {
+        let mut layers = Vec::with_capacity(sizes.len().saturating_sub(1));
+        for w in sizes.windows(2) {
+            let (fan_in, fan_out) = (w[0], w[1]);
+            let bound = 1.0 / (fan_in.max(1) as f32).sqrt();
+            let weight = Tensor::from_vec(
+                uniform(rng, fan_in * fan_out, bound),
+                (fan_out, fan_in),
+                &Device::Cpu,
+            )?;
+            let bias = Tensor::from_vec(uniform(rng, fan_out, bound), fan_out, &Device::Cpu)?;
+            layers.push((Var::from_tensor(&weight)?, Var::from_tensor(&bias)?));
+        }
+        Ok(Mlp {
+            layers,
+            tanh_output,
+        })
+    }
+
+    /// The network applied to a batch `[batch, in]`.
+    pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
+        let mut h = x.clone();
+        let last = self.layers.len().saturating_sub(1);
+        for (i, (w, b)) in self.layers.iter().enumerate() {
+            h = h
+                .matmul(&w.as_tensor().t()?)?
+                .broadcast_add(b.as_tensor())?;
+            h = if i < last {
+                h.relu()?
+            } else if self.tanh_output {
+                h.tanh()?
+            } else {
+                h
+            };
+        }
+        Ok(h)
+    }
+
+    /// Every variable, layer by layer, weight before bias.
+    pub fn vars(&self) -> Vec<&Var> {
+        self.layers.iter().flat_map(|(w, b)| [w, b]).collect()
+    }
+
+    /// Variables with names `"{prefix}.{layer}.weight"` / `".bias"`, in order.
+    pub fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
+        self.layers
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (w, b))| {
+                [
+                    (format!("{prefix}.{i}.weight"), w),
+                    (format!("{prefix}.{i}.bias"), b),
+                ]
+            })
+            .collect()
+    }
+
+    /// A deep copy (new variables with the same values), e.g. a target network.
+    pub fn duplicate(&self) -> Result<Mlp> {
+        let layers = self
+            .layers
+            .iter()
+            .map(|(w, b)| {
+                Ok((
+                    Var::from_tensor(&w.as_tensor().copy()?)?,
+                    Var::from_tensor(&b.as_tensor().copy()?)?,
+                ))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Mlp {
+            layers,
+            tanh_output: self.tanh_output,
+        })
+    }
+
+    /// `self ← τ·source + (1 − τ)·self`, variable by variable (the soft target update).
+    pub fn soft_update_from(&self, source: &Mlp, tau: f64) -> Result<()> {
+        for (t, s) in self.vars().into_iter().zip(source.vars()) {
+            let mixed = ((s.as_tensor() * tau)? + (t.as_tensor() * (1.0 - tau))?)?;
+            t.set(&mixed)?;
+        }
+        Ok(())
+    }
+
+    /// The sizes of the layers' inputs and outputs.
+    pub fn sizes(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .layers
+            .first()
+            .map(|(w, _)| vec![w.as_tensor().dims()[1]])
+            .unwrap_or_default();
+        s.extend(self.layers.iter().map(|(w, _)| w.as_tensor().dims()[0]));
+        s
+    }
+
+    /// Every value, in variable order (for tests and fingerprints of weights).
+    pub fn flat_values(&self) -> Result<Vec<f32>> {
+        let mut out = Vec::new();
+        for v in self.vars() {
+            out.extend(
+                v.as_tensor()
+                    .flatten_all()?
+                    .to_dtype(DType::F32)?
+                    .to_vec1::<f32>()?,
+            );
+        }
+        Ok(out)
+    }
+}

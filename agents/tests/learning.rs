@@ -1,0 +1,92 @@
+//! MADDPG learns a trivially learnable task, and does so bit for bit reproducibly.
+
+use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg};
+use ntnsim_engine::RandomStreams;
+use rand::RngExt;
+
+/// A one-step task: observe x ∈ [−1, 1]², act a, reward −(a − x₀)². The best action is x₀.
+fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
+    let config = LearnConfig {
+        actor_hidden: vec![32, 32],
+        critic_hidden: vec![32, 32],
+        actor_lr: 3e-3,
+        critic_lr: 3e-3,
+        tau: 0.05,
+        batch: 32,
+        warmup: 64,
+        noise_std: 0.5,
+        reward_scale: 1.0,
+        ..LearnConfig::default()
+    };
+    let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[1], seed).unwrap();
+    let mut rng = RandomStreams::new(seed).stream("task");
+    let error = |m: &Maddpg, rng: &mut ntnsim_engine::StreamRng| {
+        let mut total = 0.0;
+        for _ in 0..200 {
+            let x = vec![
+                rng.random::<f32>() * 2.0 - 1.0,
+                rng.random::<f32>() * 2.0 - 1.0,
+            ];
+            let mut a = vec![vec![0.0]];
+            m.act(&[x.clone()], &mut a).unwrap();
+            total += f64::from((a[0][0] - x[0]).powi(2));
+        }
+        total / 200.0
+    };
+    let before = error(&m, &mut rng);
+    let mut actions = vec![vec![0.0f32]];
+    for _ in 0..updates {
+        let x = vec![
+            rng.random::<f32>() * 2.0 - 1.0,
+            rng.random::<f32>() * 2.0 - 1.0,
+        ];
+        m.explore(&[x.clone()], &mut actions).unwrap();
+        let reward = -(actions[0][0] - x[0]).powi(2);
+        m.remember(&[x.clone()], &actions, reward, &[x], true);
+        m.update().unwrap();
+    }
+    let after = error(&m, &mut rng);
+    (m, before, after)
+}
+
+#[test]
+fn maddpg_learns_a_trivial_task_markedly() {
+    let (_, before, after) = train(1, 1500);
+    // An untrained actor is off by about the spread of x₀ (mean square ≈ 1/3 + its bias);
+    // a trained one must be several times closer.
+    assert!(
+        after < before / 4.0,
+        "mean squared error {before:.4} → {after:.4}"
+    );
+    assert!(after < 0.05, "mean squared error after training {after:.4}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_weights_bit_for_bit() {
+    let (a, _, _) = train(7, 300);
+    let (b, _, _) = train(7, 300);
+    let (c, _, _) = train(8, 300);
+    let wa: Vec<u32> = a.learners[0]
+        .actor
+        .flat_values()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    let wb: Vec<u32> = b.learners[0]
+        .actor
+        .flat_values()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    let wc: Vec<u32> = c.learners[0]
+        .actor
+        .flat_values()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    assert_eq!(wa, wb);
+    assert_ne!(wa, wc);
+}
