@@ -28,7 +28,7 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
                 rng.random::<f32>() * 2.0 - 1.0,
             ];
             let mut a = vec![vec![0.0]];
-            m.act(&[x.clone()], &mut a).unwrap();
+            m.act(std::slice::from_ref(&x), &mut a).unwrap();
             total += f64::from((a[0][0] - x[0]).powi(2));
         }
         total / 200.0
@@ -40,9 +40,9 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
             rng.random::<f32>() * 2.0 - 1.0,
             rng.random::<f32>() * 2.0 - 1.0,
         ];
-        m.explore(&[x.clone()], &mut actions).unwrap();
+        m.explore(std::slice::from_ref(&x), &mut actions).unwrap();
         let reward = -(actions[0][0] - x[0]).powi(2);
-        m.remember(&[x.clone()], &actions, reward, &[x], true);
+        m.remember(std::slice::from_ref(&x), &actions, reward, &[x], true);
         m.update().unwrap();
     }
     let after = error(&m, &mut rng);
