@@ -42,7 +42,8 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
         ];
         m.explore(std::slice::from_ref(&x), &mut actions).unwrap();
         let reward = -(actions[0][0] - x[0]).powi(2);
-        m.remember(std::slice::from_ref(&x), &actions, reward, &[x], true);
+        let next = std::slice::from_ref(&x);
+        m.remember(next, &actions, reward, next, true);
         m.update().unwrap();
     }
     let after = error(&m, &mut rng);
