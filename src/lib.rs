@@ -12,6 +12,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod train;
 
 pub use ntnsim_agents as agents;
 pub use ntnsim_engine as engine;

@@ -44,6 +44,13 @@ enum Command {
     ///
     /// Example: ntnsim check scenarios/paper.ron --set world.timing=Event
     Check(CheckArgs),
+    /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.
+    ///
+    /// Examples:
+    ///   ntnsim train scenarios/train_small.ron --algo maddpg --episodes 200 --out runs/maddpg
+    ///   ntnsim train scenarios/train_small.ron --episodes 400 --out runs/maddpg --resume runs/maddpg/final
+    ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/final
+    Train(TrainArgs),
     /// Redraw the plots of a result folder (a run's or a sweep's).
     ///
     /// Example: ntnsim plot results/paper
@@ -75,7 +82,7 @@ struct RunArgs {
     /// Replace an existing result folder.
     #[arg(long)]
     force: bool,
-    /// Override the policy: greedy, random or full_power.
+    /// Override the policy: greedy, random, full_power, or a checkpoint folder.
     #[arg(long)]
     policy: Option<String>,
 }
@@ -112,6 +119,33 @@ struct MergeArgs {
 }
 
 #[derive(Args, Debug)]
+struct TrainArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// maddpg or vfrl (P2P-VFRL).
+    #[arg(long, default_value = "maddpg")]
+    algo: String,
+    /// Episodes to train in all (a resumed run continues up to this number).
+    #[arg(long, default_value_t = 100)]
+    episodes: u64,
+    /// The output folder (default: results/<scenario name>-<algo>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// A checkpoint every this many episodes (0: only the final one).
+    #[arg(long, default_value_t = 10)]
+    checkpoint_every: u64,
+    /// Continue from a checkpoint folder.
+    #[arg(long)]
+    resume: Option<PathBuf>,
+    /// Episodes for the final evaluation against the baselines.
+    #[arg(long, default_value_t = 3)]
+    eval_episodes: u64,
+    /// Train into an existing folder.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
 struct CheckArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
@@ -134,10 +168,40 @@ enum BenchCommand {
     ///
     /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
     Noma(NomaArgs),
+    /// Milliseconds per full MADDPG update (every agent's critic and actor, soft updates).
+    ///
+    /// Example: ntnsim bench train --batch 8 --json   (the paper scenario's shapes)
+    ///          ntnsim bench train --batch 256 --obs 64 --act 16 --agents 1
+    Train(TrainBenchArgs),
     /// Environment slots per second on the paper scenario at a given size, policy included.
     ///
     /// Example: ntnsim bench slots --users 1000 --uavs 8 --subchannels 32 --policy greedy --json
     Slots(SlotsArgs),
+}
+
+#[derive(Args, Debug)]
+struct TrainBenchArgs {
+    /// Mini-batch size.
+    #[arg(long, default_value_t = 8)]
+    batch: usize,
+    /// Observation size of every agent (with --act and --agents; default: the paper's agents).
+    #[arg(long, requires_all = ["act", "agents"])]
+    obs: Option<usize>,
+    /// Action size of every agent.
+    #[arg(long, requires_all = ["obs", "agents"])]
+    act: Option<usize>,
+    /// Number of agents.
+    #[arg(long, requires_all = ["obs", "act"])]
+    agents: Option<usize>,
+    /// Updates per timed run.
+    #[arg(long, default_value_t = 20)]
+    updates: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -238,6 +302,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Merge(a) => merge(a, quiet),
         Command::Check(a) => check(a),
         Command::Plot(a) => plot(a, quiet),
+        Command::Train(a) => train(a, quiet),
         Command::Bench(BenchCommand::Hold(a)) => {
             let report = ntnsim::bench::hold::run(a.pending, a.events, a.runs, a.seed).map_err(
                 |e| match e {
@@ -262,6 +327,27 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Bench(BenchCommand::Slots(a)) => bench_slots(a),
+        Command::Bench(BenchCommand::Train(a)) => {
+            let shapes = a.obs.zip(a.act).zip(a.agents).map(|((o, x), k)| (o, x, k));
+            let report = ntnsim::bench::train::run(a.batch, shapes, a.updates, a.runs)
+                .map_err(|e| bad(anyhow::anyhow!(e)))?;
+            if a.json {
+                return print_json(&report);
+            }
+            println!(
+                "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {} ({} CPUs)",
+                report.batch,
+                report
+                    .obs_sizes
+                    .iter()
+                    .zip(&report.act_sizes)
+                    .collect::<Vec<_>>(),
+                report.ms_per_update,
+                report.weights_digest,
+                report.machine.cpus
+            );
+            Ok(())
+        }
         Command::Bench(BenchCommand::Noma(a)) => {
             use ntnsim::bench::noma::{NomaBenchError, run};
             let report =
@@ -373,11 +459,7 @@ fn default_out(s: &Scenario) -> PathBuf {
 fn run_scenario(a: RunArgs, quiet: bool) -> Result<(), Failure> {
     let mut s = load(&a.scenario)?;
     if let Some(p) = &a.policy {
-        s.policy = PolicySpec::from_name(p).ok_or_else(|| {
-            bad(anyhow::anyhow!(
-                "--policy must be greedy, random or full_power, got {p:?}"
-            ))
-        })?;
+        s.policy = PolicySpec::from_arg(p);
     }
     let out = a.out.clone().unwrap_or_else(|| default_out(&s));
     if out.exists() && !a.force {
@@ -385,10 +467,7 @@ fn run_scenario(a: RunArgs, quiet: bool) -> Result<(), Failure> {
     }
     let start = Instant::now();
     let result =
-        ntnsim::run::run(&s, s.seed, s.record.per_slot || s.record.plots).map_err(|e| match e {
-            ntnsim::models::world::EnvError::Config(_) => bad(e),
-            other => failed(other),
-        })?;
+        ntnsim::run::run(&s, s.seed, s.record.per_slot || s.record.plots).map_err(run_failure)?;
     let folder = ntnsim::report::write_run(&out, a.force, &s, &result).map_err(output_failure)?;
     if !quiet {
         let m = &result.summary;
@@ -497,6 +576,80 @@ fn plot(a: PlotArgs, quiet: bool) -> Result<(), Failure> {
         for f in files {
             println!("{}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn run_failure(e: ntnsim::run::RunError) -> Failure {
+    use ntnsim::run::RunError;
+    match e {
+        RunError::Env(ntnsim::models::world::EnvError::Config(_)) | RunError::Checkpoint(_) => {
+            bad(e)
+        }
+        other => failed(other),
+    }
+}
+
+fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
+    use ntnsim::agents::learned::maddpg::Algorithm;
+    use ntnsim::train::{TrainError, TrainOptions};
+    let s = load(&a.scenario)?;
+    let algorithm = match a.algo.as_str() {
+        "maddpg" => Algorithm::Maddpg,
+        "vfrl" => Algorithm::Vfrl,
+        other => {
+            return Err(bad(anyhow::anyhow!(
+                "--algo must be maddpg or vfrl, got {other:?}"
+            )));
+        }
+    };
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(format!("{}-{}", s.name, a.algo)));
+    if out.exists() && !a.force && a.resume.is_none() {
+        return Err(output_failure(ntnsim::output::OutputError::Exists(out)));
+    }
+    let opts = TrainOptions {
+        algorithm,
+        episodes: a.episodes,
+        out: out.clone(),
+        checkpoint_every: a.checkpoint_every,
+        resume: a.resume.clone(),
+        eval_episodes: a.eval_episodes,
+        quiet,
+    };
+    let start = Instant::now();
+    let report = ntnsim::train::train(&s, &opts).map_err(|e| match e {
+        TrainError::Input(_) | TrainError::Checkpoint(_) => bad(e),
+        TrainError::Env(ntnsim::models::world::EnvError::Config(_)) => bad(e),
+        TrainError::Output(o) => output_failure(o),
+        other => failed(other),
+    })?;
+    if !quiet {
+        println!(
+            "{:?}: {} episodes in {:.1} s ({:.0} steps/s)",
+            report.algorithm,
+            report.episodes,
+            start.elapsed().as_secs_f64(),
+            report.steps_per_sec
+        );
+        println!(
+            "  mean slot AoI, trained policy  {:.3}",
+            report.learned_mean_slot_aoi
+        );
+        println!(
+            "  greedy                         {:.3}",
+            report.greedy_mean_slot_aoi
+        );
+        println!(
+            "  random                         {:.3}",
+            report.random_mean_slot_aoi
+        );
+        println!(
+            "results in {0}/ (episodes.csv, learning_curve.png, evaluation.json); policy in {0}/final",
+            out.display()
+        );
     }
     Ok(())
 }

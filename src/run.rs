@@ -3,6 +3,7 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::{FullPower, GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::learned::checkpoint::{self, CheckpointError};
 use ntnsim_engine::SimTime;
 use ntnsim_models::counters::ConstraintCounters;
 use ntnsim_models::world::{Env, EnvError, World};
@@ -10,15 +11,31 @@ use serde::Serialize;
 
 use crate::scenario::{PolicySpec, Scenario};
 
-/// The policy a scenario names.
-pub fn build_policy(spec: &PolicySpec) -> Box<dyn Policy> {
-    match spec {
+/// Why a run could not happen.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The environment refused (an invalid world is bad input).
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// The policy's checkpoint is unusable (bad input).
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+}
+
+/// The policy a scenario names, checked against the environment's agents.
+pub fn build_policy(spec: &PolicySpec, env: &Env) -> Result<Box<dyn Policy>, CheckpointError> {
+    Ok(match spec {
         PolicySpec::Greedy => Box::new(GreedyPolicy::default()),
         PolicySpec::Random => Box::new(RandomPolicy::default()),
         PolicySpec::FullPower => Box::new(FullPower {
             inner: RandomPolicy::default(),
         }),
-    }
+        PolicySpec::Checkpoint(path) => {
+            let loaded = checkpoint::load(std::path::Path::new(path))?;
+            loaded.check_agents(env.agents())?;
+            Box::new(loaded.policy()?)
+        }
+    })
 }
 
 /// What a run reports (`summary.json`). No wall-clock time: equal inputs, equal bytes.
@@ -164,9 +181,9 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
 }
 
 /// Runs `scenario`'s episode from `seed` with its policy; keeps per-slot rows if asked.
-pub fn run(scenario: &Scenario, seed: u64, keep_rows: bool) -> Result<RunOutput, EnvError> {
+pub fn run(scenario: &Scenario, seed: u64, keep_rows: bool) -> Result<RunOutput, RunError> {
     let mut env = Env::new(scenario.world.clone())?;
-    let mut policy = build_policy(&scenario.policy);
+    let mut policy = build_policy(&scenario.policy, &env)?;
     let mut rows = Vec::new();
     let mut mean_aoi = Vec::new();
     let episode = run_episode(&mut env, policy.as_mut(), seed, |env, step| {
@@ -200,7 +217,7 @@ pub fn run(scenario: &Scenario, seed: u64, keep_rows: bool) -> Result<RunOutput,
         scenario: scenario.name.clone(),
         scenario_digest: scenario.digest(),
         seed,
-        policy: scenario.policy.name().to_owned(),
+        policy: policy.name().to_owned(),
         slots: episode.slots,
         simulated_s: env.now().as_secs_f64(),
         mean_slot_aoi: episode.mean_slot_aoi,

@@ -21,6 +21,8 @@ pub enum PolicySpec {
     Random,
     /// Baseline 1: full power, other decisions random.
     FullPower,
+    /// A trained checkpoint folder (from `ntnsim train`).
+    Checkpoint(String),
 }
 
 impl PolicySpec {
@@ -30,16 +32,17 @@ impl PolicySpec {
             PolicySpec::Greedy => "greedy",
             PolicySpec::Random => "random",
             PolicySpec::FullPower => "full_power",
+            PolicySpec::Checkpoint(_) => "checkpoint",
         }
     }
 
-    /// The policy by its report name.
-    pub fn from_name(name: &str) -> Option<PolicySpec> {
-        match name {
-            "greedy" => Some(PolicySpec::Greedy),
-            "random" => Some(PolicySpec::Random),
-            "full_power" => Some(PolicySpec::FullPower),
-            _ => None,
+    /// A baseline by its report name, or else a checkpoint path.
+    pub fn from_arg(arg: &str) -> PolicySpec {
+        match arg {
+            "greedy" => PolicySpec::Greedy,
+            "random" => PolicySpec::Random,
+            "full_power" => PolicySpec::FullPower,
+            path => PolicySpec::Checkpoint(path.to_owned()),
         }
     }
 }
@@ -110,6 +113,8 @@ pub struct Scenario {
     pub record: RecordConfig,
     /// A sweep, for `ntnsim sweep`.
     pub sweep: Option<SweepSpec>,
+    /// Hyperparameters of the learned agents, for `ntnsim train` (defaults: the paper's).
+    pub learn: ntnsim_agents::learned::maddpg::LearnConfig,
 }
 
 impl Default for Scenario {
@@ -122,6 +127,7 @@ impl Default for Scenario {
             policy: PolicySpec::default(),
             record: RecordConfig::default(),
             sweep: None,
+            learn: ntnsim_agents::learned::maddpg::LearnConfig::default(),
         }
     }
 }

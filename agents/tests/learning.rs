@@ -91,3 +91,64 @@ fn the_same_seed_gives_the_same_weights_bit_for_bit() {
     assert_eq!(wa, wb);
     assert_ne!(wa, wc);
 }
+
+#[test]
+fn a_checkpoint_round_trips_bit_for_bit() {
+    use ntnsim_agents::learned::checkpoint;
+    let (m, _, _) = train(3, 200);
+    let dir = std::env::temp_dir().join(format!("ntnsim-ckpt-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    checkpoint::save(&dir, &m, "digest", 5, 3).unwrap();
+    let loaded = checkpoint::load(&dir).unwrap();
+    assert_eq!(loaded.meta.episode, 5);
+    let back = loaded.trainer().unwrap();
+    for (a, b) in m.learners.iter().zip(&back.learners) {
+        for (x, y) in [
+            (&a.actor, &b.actor),
+            (&a.critic, &b.critic),
+            (&a.target_actor, &b.target_actor),
+            (&a.target_critic, &b.target_critic),
+        ] {
+            let xs: Vec<u32> = x
+                .flat_values()
+                .unwrap()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            let ys: Vec<u32> = y
+                .flat_values()
+                .unwrap()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            assert_eq!(xs, ys);
+        }
+        assert_eq!(a.actor_opt.state().1, b.actor_opt.state().1);
+        assert_eq!(a.critic_opt.state().2, b.critic_opt.state().2);
+    }
+    assert_eq!(back.updates, m.updates);
+    assert_eq!(back.replay_rng.get_word_pos(), m.replay_rng.get_word_pos());
+    // A truncated weights file is an error naming the file, not a panic.
+    let weights = dir.join(checkpoint::WEIGHTS_FILE);
+    let bytes = std::fs::read(&weights).unwrap();
+    std::fs::write(&weights, &bytes[..bytes.len() / 2]).unwrap();
+    let e = checkpoint::load(&dir)
+        .err()
+        .expect("a truncated file must not load")
+        .to_string();
+    assert!(
+        e.contains("weights.safetensors: not a valid checkpoint file"),
+        "{e}"
+    );
+    // A corrupt metadata file too.
+    std::fs::write(dir.join(checkpoint::META_FILE), "{ not json").unwrap();
+    let e = checkpoint::load(&dir)
+        .err()
+        .expect("corrupt metadata must not load")
+        .to_string();
+    assert!(
+        e.contains("checkpoint.json: not a valid checkpoint file"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -6,6 +6,7 @@
 pub mod hold;
 pub mod noma;
 pub mod slots;
+pub mod train;
 
 use serde::Serialize;
 

@@ -100,8 +100,15 @@ impl Adam {
         Ok(())
     }
 
-    /// The moments, for checkpoints: `(m, v)` per variable.
-    pub fn moments(&self) -> (&[Vec<f32>], &[Vec<f32>]) {
-        (&self.m, &self.v)
+    /// The state, for checkpoints: steps and `(m, v)` per variable.
+    pub fn state(&self) -> (u64, &[Vec<f32>], &[Vec<f32>]) {
+        (self.steps, &self.m, &self.v)
+    }
+
+    /// Restores a state saved by [`Adam::state`].
+    pub fn restore(&mut self, steps: u64, m: Vec<Vec<f32>>, v: Vec<Vec<f32>>) {
+        self.steps = steps;
+        self.m = m;
+        self.v = v;
     }
 }

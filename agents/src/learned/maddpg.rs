@@ -101,10 +101,14 @@ pub struct Learner {
     pub actor: Mlp,
     /// The critic.
     pub critic: Mlp,
-    target_actor: Mlp,
-    target_critic: Mlp,
-    actor_opt: Adam,
-    critic_opt: Adam,
+    /// The target actor.
+    pub target_actor: Mlp,
+    /// The target critic.
+    pub target_critic: Mlp,
+    /// The actor's optimiser.
+    pub actor_opt: Adam,
+    /// The critic's optimiser.
+    pub critic_opt: Adam,
 }
 
 /// A ring buffer of joint transitions, stored flat per agent.
@@ -196,14 +200,18 @@ pub struct Maddpg {
     pub learners: Vec<Learner>,
     /// The replay buffer.
     pub replay: Replay,
-    replay_rng: StreamRng,
-    noise_rng: StreamRng,
+    /// The mini-batch stream.
+    pub replay_rng: StreamRng,
+    /// The exploration stream.
+    pub noise_rng: StreamRng,
     /// The current exploration noise.
     pub noise_std: f64,
     /// Updates done.
     pub updates: u64,
-    obs_sizes: Vec<usize>,
-    act_sizes: Vec<usize>,
+    /// Observation size of each agent.
+    pub obs_sizes: Vec<usize>,
+    /// Action size of each agent.
+    pub act_sizes: Vec<usize>,
 }
 
 /// The losses of one update, averaged over agents.

@@ -2,5 +2,6 @@
 //! [`maddpg`] (MADDPG and P2P-VFRL).
 
 pub mod adam;
+pub mod checkpoint;
 pub mod maddpg;
 pub mod nets;

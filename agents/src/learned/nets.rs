@@ -63,6 +63,23 @@ impl Mlp {
         Ok(h)
     }
 
+    /// A network from saved tensors `(weight, bias)` per layer.
+    pub fn from_tensors(layers: Vec<(Tensor, Tensor)>, tanh_output: bool) -> Result<Mlp> {
+        let layers = layers
+            .into_iter()
+            .map(|(w, b)| Ok((Var::from_tensor(&w)?, Var::from_tensor(&b)?)))
+            .collect::<Result<_>>()?;
+        Ok(Mlp {
+            layers,
+            tanh_output,
+        })
+    }
+
+    /// Whether the output goes through `tanh`.
+    pub fn tanh_output(&self) -> bool {
+        self.tanh_output
+    }
+
     /// Every variable, layer by layer, weight before bias.
     pub fn vars(&self) -> Vec<&Var> {
         self.layers.iter().flat_map(|(w, b)| [w, b]).collect()

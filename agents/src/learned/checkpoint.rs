@@ -1,0 +1,360 @@
+//! Checkpoints: the networks as safetensors (readable from PyTorch) and a small JSON file of
+//! metadata. A checkpoint is a policy wherever a baseline is, and a training run resumes from
+//! one with its weights, optimiser moments, update count, noise level and random-stream
+//! positions restored. Not restored: the replay buffer (up to 50 000 joint transitions; it is
+//! refilled), so a resumed run is not bit-identical to an uninterrupted one.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use candle_core::{Device, Tensor};
+use ntnsim_models::world::AgentSpec;
+use serde::{Deserialize, Serialize};
+
+use super::maddpg::{Algorithm, LearnConfig, Maddpg};
+use super::nets::Mlp;
+use crate::Policy;
+
+/// The metadata file's name inside a checkpoint folder.
+pub const META_FILE: &str = "checkpoint.json";
+/// The weights file's name inside a checkpoint folder.
+pub const WEIGHTS_FILE: &str = "weights.safetensors";
+
+/// What a checkpoint says about itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Meta {
+    /// Format version (1).
+    pub format: u32,
+    /// MADDPG or P2P-VFRL.
+    pub algorithm: Algorithm,
+    /// The hyperparameters.
+    pub config: LearnConfig,
+    /// Observation size per agent.
+    pub obs_sizes: Vec<usize>,
+    /// Action size per agent.
+    pub act_sizes: Vec<usize>,
+    /// The digest of the scenario it was trained on.
+    pub scenario_digest: String,
+    /// Episodes trained.
+    pub episode: u64,
+    /// The training seed.
+    pub seed: u64,
+    /// Updates done.
+    pub updates: u64,
+    /// The exploration noise at save time.
+    pub noise_std: f64,
+    /// Word positions of the replay and exploration streams (decimal, they are 68-bit).
+    pub stream_positions: [String; 2],
+}
+
+/// Why a checkpoint could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// A file is missing or unreadable.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The reason.
+        reason: String,
+    },
+    /// A file is truncated or corrupt.
+    #[error("{path}: not a valid checkpoint file: {reason}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The checkpoint's agents do not match the scenario's.
+    #[error("{path}: the checkpoint's agents do not match the scenario: {detail}")]
+    Mismatch {
+        /// The checkpoint.
+        path: PathBuf,
+        /// Both sizes.
+        detail: String,
+    },
+}
+
+fn names(i: usize, net: &str) -> String {
+    format!("agent{i}.{net}")
+}
+
+/// Saves `m` into the folder `dir` (created; files written whole through a temporary name).
+pub fn save(
+    dir: &Path,
+    m: &Maddpg,
+    scenario_digest: &str,
+    episode: u64,
+    seed: u64,
+) -> Result<(), CheckpointError> {
+    let io = |path: &Path, e: &dyn std::fmt::Display| CheckpointError::Io {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
+    let mut tensors: Vec<(String, Tensor)> = Vec::new();
+    for (i, l) in m.learners.iter().enumerate() {
+        for (net, mlp) in [
+            ("actor", &l.actor),
+            ("critic", &l.critic),
+            ("target_actor", &l.target_actor),
+            ("target_critic", &l.target_critic),
+        ] {
+            for (name, var) in mlp.named_vars(&names(i, net)) {
+                tensors.push((name, var.as_tensor().clone()));
+            }
+        }
+        for (net, opt, mlp) in [
+            ("actor", &l.actor_opt, &l.actor),
+            ("critic", &l.critic_opt, &l.critic),
+        ] {
+            let (_, ms, vs) = opt.state();
+            for (k, ((mm, vv), var)) in ms.iter().zip(vs).zip(mlp.vars()).enumerate() {
+                let shape = var.as_tensor().shape().clone();
+                let t = |x: &Vec<f32>| Tensor::from_vec(x.clone(), shape.clone(), &Device::Cpu);
+                tensors.push((
+                    format!("{}.adam_m.{k}", names(i, net)),
+                    t(mm).map_err(|e| io(dir, &e))?,
+                ));
+                tensors.push((
+                    format!("{}.adam_v.{k}", names(i, net)),
+                    t(vv).map_err(|e| io(dir, &e))?,
+                ));
+            }
+        }
+    }
+    let map: HashMap<String, Tensor> = tensors.into_iter().collect();
+    let weights = dir.join(WEIGHTS_FILE);
+    let tmp = dir.join(format!(".{WEIGHTS_FILE}.tmp"));
+    candle_core::safetensors::save(&map, &tmp).map_err(|e| io(&tmp, &e))?;
+    std::fs::rename(&tmp, &weights).map_err(|e| io(&weights, &e))?;
+    let meta = Meta {
+        format: 1,
+        algorithm: m.algorithm,
+        config: m.config.clone(),
+        obs_sizes: m.obs_sizes.clone(),
+        act_sizes: m.act_sizes.clone(),
+        scenario_digest: scenario_digest.to_owned(),
+        episode,
+        seed,
+        updates: m.updates,
+        noise_std: m.noise_std,
+        stream_positions: [
+            m.replay_rng.get_word_pos().to_string(),
+            m.noise_rng.get_word_pos().to_string(),
+        ],
+    };
+    let path = dir.join(META_FILE);
+    let tmp = dir.join(format!(".{META_FILE}.tmp"));
+    let mut text = serde_json::to_string_pretty(&meta).map_err(|e| io(&path, &e))?;
+    text.push('\n');
+    std::fs::write(&tmp, text).map_err(|e| io(&tmp, &e))?;
+    std::fs::rename(&tmp, &path).map_err(|e| io(&path, &e))?;
+    Ok(())
+}
+
+/// A checkpoint read from disk.
+pub struct Loaded {
+    /// Its metadata.
+    pub meta: Meta,
+    tensors: HashMap<String, Tensor>,
+    dir: PathBuf,
+}
+
+/// Reads a checkpoint folder (or the `checkpoint.json` inside it).
+pub fn load(path: &Path) -> Result<Loaded, CheckpointError> {
+    let dir = if path.is_file() {
+        path.parent().unwrap_or(Path::new(".")).to_owned()
+    } else {
+        path.to_owned()
+    };
+    let meta_path = dir.join(META_FILE);
+    let text = std::fs::read_to_string(&meta_path).map_err(|e| CheckpointError::Io {
+        path: meta_path.clone(),
+        reason: e.to_string(),
+    })?;
+    let meta: Meta = serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
+        path: meta_path.clone(),
+        reason: e.to_string(),
+    })?;
+    let weights = dir.join(WEIGHTS_FILE);
+    let bytes = std::fs::read(&weights).map_err(|e| CheckpointError::Io {
+        path: weights.clone(),
+        reason: e.to_string(),
+    })?;
+    // Parse with safetensors first: it reports a truncated or corrupt file as an error.
+    safetensors::SafeTensors::deserialize(&bytes).map_err(|e| CheckpointError::Corrupt {
+        path: weights.clone(),
+        reason: e.to_string(),
+    })?;
+    let tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu).map_err(|e| {
+        CheckpointError::Corrupt {
+            path: weights.clone(),
+            reason: e.to_string(),
+        }
+    })?;
+    Ok(Loaded { meta, tensors, dir })
+}
+
+impl Loaded {
+    fn corrupt(&self, reason: String) -> CheckpointError {
+        CheckpointError::Corrupt {
+            path: self.dir.join(WEIGHTS_FILE),
+            reason,
+        }
+    }
+
+    /// Checks the checkpoint's sizes against the environment's agents.
+    pub fn check_agents(&self, agents: &[AgentSpec]) -> Result<(), CheckpointError> {
+        let want: Vec<(usize, usize)> = agents
+            .iter()
+            .map(|a| (a.observation_size, a.action_size))
+            .collect();
+        let have: Vec<(usize, usize)> = self
+            .meta
+            .obs_sizes
+            .iter()
+            .copied()
+            .zip(self.meta.act_sizes.iter().copied())
+            .collect();
+        if want != have {
+            return Err(CheckpointError::Mismatch {
+                path: self.dir.clone(),
+                detail: format!(
+                    "the scenario's agents have (observation, action) sizes {want:?}, the checkpoint's {have:?}"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    fn mlp(&self, prefix: &str, layers: usize, tanh: bool) -> Result<Mlp, CheckpointError> {
+        let mut out = Vec::with_capacity(layers);
+        for l in 0..layers {
+            let get = |kind: &str| {
+                let name = format!("{prefix}.{l}.{kind}");
+                self.tensors
+                    .get(&name)
+                    .cloned()
+                    .ok_or_else(|| self.corrupt(format!("tensor {name} is missing")))
+            };
+            out.push((get("weight")?, get("bias")?));
+        }
+        Mlp::from_tensors(out, tanh).map_err(|e| self.corrupt(e.to_string()))
+    }
+
+    /// The actors, as a policy.
+    pub fn policy(&self) -> Result<LearnedPolicy, CheckpointError> {
+        let layers = self.meta.config.actor_hidden.len() + 1;
+        let actors = (0..self.meta.obs_sizes.len())
+            .map(|i| self.mlp(&names(i, "actor"), layers, true))
+            .collect::<Result<_, _>>()?;
+        for (i, a) in (&actors as &Vec<Mlp>).iter().enumerate() {
+            let sizes = a.sizes();
+            if sizes.first() != Some(&self.meta.obs_sizes[i])
+                || sizes.last() != Some(&self.meta.act_sizes[i])
+            {
+                return Err(self.corrupt(format!(
+                    "agent {i}'s actor has sizes {sizes:?}, unlike its metadata"
+                )));
+            }
+        }
+        Ok(LearnedPolicy {
+            actors,
+            name: format!("{:?}", self.meta.algorithm).to_lowercase(),
+        })
+    }
+
+    /// A trainer restored from the checkpoint (all but the replay buffer).
+    pub fn trainer(&self) -> Result<Maddpg, CheckpointError> {
+        let m = &self.meta;
+        let mut t = Maddpg::new(
+            m.algorithm,
+            m.config.clone(),
+            &m.obs_sizes,
+            &m.act_sizes,
+            m.seed,
+        )
+        .map_err(|e| self.corrupt(e.to_string()))?;
+        let a_layers = m.config.actor_hidden.len() + 1;
+        let c_layers = m.config.critic_hidden.len() + 1;
+        for (i, l) in t.learners.iter_mut().enumerate() {
+            l.actor = self.mlp(&names(i, "actor"), a_layers, true)?;
+            l.critic = self.mlp(&names(i, "critic"), c_layers, false)?;
+            l.target_actor = self.mlp(&names(i, "target_actor"), a_layers, true)?;
+            l.target_critic = self.mlp(&names(i, "target_critic"), c_layers, false)?;
+            for (net, layers) in [("actor", a_layers), ("critic", c_layers)] {
+                let mut ms = Vec::new();
+                let mut vs = Vec::new();
+                for k in 0..2 * layers {
+                    let get = |kind: &str| -> Result<Vec<f32>, CheckpointError> {
+                        let name = format!("{}.{kind}.{k}", names(i, net));
+                        let t = self
+                            .tensors
+                            .get(&name)
+                            .ok_or_else(|| self.corrupt(format!("tensor {name} is missing")))?;
+                        t.flatten_all()
+                            .and_then(|t| t.to_vec1::<f32>())
+                            .map_err(|e| self.corrupt(e.to_string()))
+                    };
+                    ms.push(get("adam_m")?);
+                    vs.push(get("adam_v")?);
+                }
+                let opt = if net == "actor" {
+                    &mut l.actor_opt
+                } else {
+                    &mut l.critic_opt
+                };
+                opt.restore(m.updates, ms, vs);
+            }
+        }
+        t.updates = m.updates;
+        t.noise_std = m.noise_std;
+        let pos = |s: &str| {
+            s.parse::<u128>()
+                .map_err(|e| self.corrupt(format!("stream position {s:?}: {e}")))
+        };
+        t.replay_rng.set_word_pos(pos(&m.stream_positions[0])?);
+        t.noise_rng.set_word_pos(pos(&m.stream_positions[1])?);
+        Ok(t)
+    }
+}
+
+/// Trained actors acting deterministically (no exploration noise).
+pub struct LearnedPolicy {
+    actors: Vec<Mlp>,
+    name: String,
+}
+
+impl LearnedPolicy {
+    /// A policy from actors (one per agent, in the environment's agent order).
+    pub fn new(actors: Vec<Mlp>, name: &str) -> LearnedPolicy {
+        LearnedPolicy {
+            actors,
+            name: name.to_owned(),
+        }
+    }
+}
+
+impl Policy for LearnedPolicy {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn act(&mut self, env: &ntnsim_models::world::Env, actions: &mut [Vec<f32>]) {
+        for (i, (actor, out)) in self.actors.iter().zip(actions.iter_mut()).enumerate() {
+            let obs = &env.observations()[i];
+            // Sizes were checked against the environment when the checkpoint was loaded.
+            let y = Tensor::from_vec(obs.clone(), (1, obs.len()), &Device::Cpu)
+                .and_then(|x| actor.forward(&x))
+                .and_then(|y| y.flatten_all())
+                .and_then(|y| y.to_vec1::<f32>());
+            match y {
+                Ok(v) if v.len() == out.len() => out.copy_from_slice(&v),
+                _ => out.fill(0.0),
+            }
+        }
+    }
+}

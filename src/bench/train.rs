@@ -1,0 +1,100 @@
+//! `ntnsim bench train`: milliseconds per full MADDPG update (every agent's critic and actor,
+//! and the soft updates), at the paper's network sizes.
+
+use std::time::Instant;
+
+use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg};
+use ntnsim_engine::RandomStreams;
+use ntnsim_models::world::{Env, WorldConfig};
+use rand::RngExt;
+use serde::Serialize;
+
+use super::{MachineInfo, median};
+
+/// What one `bench train` invocation measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainBenchReport {
+    /// Mini-batch size.
+    pub batch: usize,
+    /// Observation sizes.
+    pub obs_sizes: Vec<usize>,
+    /// Action sizes.
+    pub act_sizes: Vec<usize>,
+    /// Updates per timed run.
+    pub updates: u64,
+    /// Median milliseconds per update.
+    pub ms_per_update: f64,
+    /// A digest of every actor weight after the runs (equal on every machine and thread
+    /// count for equal arguments).
+    pub weights_digest: String,
+    /// The machine.
+    pub machine: MachineInfo,
+}
+
+/// Times `updates` updates, `runs` times, on random transitions of the given shapes; `None`
+/// shapes mean the paper scenario's agents.
+pub fn run(
+    batch: usize,
+    shapes: Option<(usize, usize, usize)>,
+    updates: u64,
+    runs: usize,
+) -> Result<TrainBenchReport, String> {
+    if batch == 0 || updates == 0 || runs == 0 {
+        return Err("--batch, --updates and --runs must be at least 1".into());
+    }
+    let (obs_sizes, act_sizes): (Vec<usize>, Vec<usize>) = match shapes {
+        Some((o, a, k)) if o > 0 && a > 0 && k > 0 => (vec![o; k], vec![a; k]),
+        Some(_) => return Err("--obs, --act and --agents must be at least 1".into()),
+        None => {
+            let env = Env::new(WorldConfig::default()).map_err(|e| e.to_string())?;
+            env.agents()
+                .iter()
+                .map(|a| (a.observation_size, a.action_size))
+                .unzip()
+        }
+    };
+    let config = LearnConfig {
+        batch,
+        warmup: batch,
+        buffer: 4 * batch.max(64),
+        ..LearnConfig::default()
+    };
+    let mut m = Maddpg::new(Algorithm::Maddpg, config, &obs_sizes, &act_sizes, 1)
+        .map_err(|e| e.to_string())?;
+    let mut rng = RandomStreams::new(1).stream("bench");
+    let mut random =
+        |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect() };
+    for _ in 0..4 * batch.max(64) {
+        let o: Vec<Vec<f32>> = obs_sizes.iter().map(|&n| random(n)).collect();
+        let a: Vec<Vec<f32>> = act_sizes.iter().map(|&n| random(n)).collect();
+        let r = random(1)[0];
+        m.remember(&o, &a, r, &o, false);
+    }
+    m.update().map_err(|e| e.to_string())?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        for _ in 0..updates {
+            m.update().map_err(|e| e.to_string())?;
+        }
+        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for l in &m.learners {
+        for v in l.actor.flat_values().map_err(|e| e.to_string())? {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+    }
+    Ok(TrainBenchReport {
+        batch,
+        obs_sizes,
+        act_sizes,
+        updates,
+        ms_per_update: median(&times).unwrap_or(f64::NAN),
+        weights_digest: format!("{h:016x}"),
+        machine: MachineInfo::current(),
+    })
+}

@@ -1,0 +1,328 @@
+//! `ntnsim train`: MADDPG or P2P-VFRL on a scenario, with per-episode records, checkpoints,
+//! the reward-curve plot against the baselines, and a final evaluation.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use ntnsim_agents::action_buffers;
+use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
+use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::learned::checkpoint::{self, CheckpointError, LearnedPolicy};
+use ntnsim_agents::learned::maddpg::{Algorithm, Maddpg};
+use ntnsim_engine::derive_seed;
+use ntnsim_models::world::{Env, EnvError};
+use serde::Serialize;
+
+use crate::output::{OutputError, csv_bytes, io_at, write_atomic};
+use crate::plot::{Chart, PALETTE, Series, range, save};
+use crate::scenario::Scenario;
+
+/// How to train.
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// Episodes to train (in all, counting those of a resumed checkpoint).
+    pub episodes: u64,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Checkpoint every this many episodes (0: only at the end).
+    pub checkpoint_every: u64,
+    /// Continue from this checkpoint.
+    pub resume: Option<PathBuf>,
+    /// Episodes (seeds) for the final evaluation and the baselines' levels.
+    pub eval_episodes: u64,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// Errors of training.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// Bad input: the scenario, the checkpoint, the folder.
+    #[error("{0}")]
+    Input(String),
+    /// The environment refused.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// Writing results failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A tensor operation failed.
+    #[error("training failed: {0}")]
+    Tensor(#[from] candle_core::Error),
+}
+
+/// One row of `episodes.csv`.
+#[derive(Debug, Clone, Serialize)]
+pub struct EpisodeRow {
+    /// Episode number (from 1).
+    pub episode: u64,
+    /// Its seed.
+    pub seed: u64,
+    /// Slots played.
+    pub slots: u64,
+    /// Sum of the shared reward.
+    pub reward: f64,
+    /// Mean slot AoI.
+    pub mean_slot_aoi: f64,
+    /// Mean critic loss over the episode's updates.
+    pub critic_loss: Option<f64>,
+    /// Mean actor loss over the episode's updates.
+    pub actor_loss: Option<f64>,
+    /// Exploration noise during the episode.
+    pub noise_std: f64,
+    /// Updates so far.
+    pub updates: u64,
+}
+
+/// The outcome of a training run.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainReport {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// Episodes trained in all.
+    pub episodes: u64,
+    /// Mean slot AoI of the trained policy (no noise) over the evaluation seeds.
+    pub learned_mean_slot_aoi: f64,
+    /// Greedy's, on the same seeds.
+    pub greedy_mean_slot_aoi: f64,
+    /// Random's, on the same seeds.
+    pub random_mean_slot_aoi: f64,
+    /// Environment steps per second of wall time (training only; not in any result file).
+    #[serde(skip)]
+    pub steps_per_sec: f64,
+}
+
+fn eval_seed(scenario: &Scenario, k: u64) -> u64 {
+    // Evaluation seeds are apart from the training seeds (index offset 2^40).
+    derive_seed(scenario.seed, (1 << 40) + k)
+}
+
+fn evaluate(
+    env: &mut Env,
+    policy: &mut dyn ntnsim_agents::Policy,
+    scenario: &Scenario,
+    n: u64,
+) -> Result<f64, EnvError> {
+    let mut sum = 0.0;
+    for k in 0..n {
+        sum += run_episode(env, policy, eval_seed(scenario, k), |_, _| {})?.mean_slot_aoi;
+    }
+    Ok(sum / n.max(1) as f64)
+}
+
+/// Trains on `scenario` as `opts` say.
+pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, TrainError> {
+    let mut env = Env::new(scenario.world.clone())?;
+    let obs_sizes: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act_sizes: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    let digest = scenario.digest();
+    let (mut m, start_episode) = match &opts.resume {
+        Some(path) => {
+            let loaded = checkpoint::load(path)?;
+            loaded.check_agents(env.agents())?;
+            if loaded.meta.scenario_digest != digest {
+                return Err(TrainError::Input(format!(
+                    "{}: trained on scenario {}, not this one ({digest})",
+                    path.display(),
+                    loaded.meta.scenario_digest
+                )));
+            }
+            (loaded.trainer()?, loaded.meta.episode)
+        }
+        None => (
+            Maddpg::new(
+                opts.algorithm,
+                scenario.learn.clone(),
+                &obs_sizes,
+                &act_sizes,
+                scenario.seed,
+            )?,
+            0,
+        ),
+    };
+    std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
+    let mut rows: Vec<EpisodeRow> = Vec::new();
+    let csv_path = opts.out.join("episodes.csv");
+    if opts.resume.is_some()
+        && let Ok(mut r) = csv::Reader::from_path(&csv_path)
+    {
+        // Keep the earlier episodes' rows of the run being resumed.
+        for rec in r.records().flatten() {
+            let f = |i: usize| rec.get(i).unwrap_or("").to_owned();
+            let num = |i: usize| f(i).parse::<f64>().ok();
+            if let (Some(e), Some(seed)) = (f(0).parse::<u64>().ok(), f(1).parse::<u64>().ok())
+                && e <= start_episode
+            {
+                rows.push(EpisodeRow {
+                    episode: e,
+                    seed,
+                    slots: f(2).parse().unwrap_or(0),
+                    reward: num(3).unwrap_or(f64::NAN),
+                    mean_slot_aoi: num(4).unwrap_or(f64::NAN),
+                    critic_loss: num(5),
+                    actor_loss: num(6),
+                    noise_std: num(7).unwrap_or(f64::NAN),
+                    updates: f(8).parse().unwrap_or(0),
+                });
+            }
+        }
+    }
+    let bar = if opts.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(opts.episodes)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} episode {pos}/{len}  eta {eta}  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(start_episode);
+    let mut actions = action_buffers(&env);
+    let wall = Instant::now();
+    let mut steps = 0u64;
+    for e in start_episode + 1..=opts.episodes {
+        let seed = derive_seed(scenario.seed, e);
+        env.reset(seed)?;
+        let mut obs: Vec<Vec<f32>> = env.observations().to_vec();
+        let (mut reward, mut critic, mut actor, mut n_updates) = (0.0, 0.0, 0.0, 0u64);
+        let noise_std = m.noise_std;
+        while !env.is_done() {
+            m.explore(&obs, &mut actions)?;
+            let step = env.step(&actions)?;
+            steps += 1;
+            let r = step.rewards[0];
+            reward += f64::from(r);
+            let next = env.observations();
+            m.remember(&obs, &actions, r, next, step.terminated || step.truncated);
+            obs.clone_from_slice(next);
+            if let Some(l) = m.update()? {
+                critic += l.critic;
+                actor += l.actor;
+                n_updates += 1;
+            }
+        }
+        m.end_episode();
+        let stats = env.world().stats();
+        let row = EpisodeRow {
+            episode: e,
+            seed,
+            slots: stats.slots,
+            reward,
+            mean_slot_aoi: stats.sum_mean_slot_aoi / stats.slots.max(1) as f64,
+            critic_loss: (n_updates > 0).then(|| critic / n_updates as f64),
+            actor_loss: (n_updates > 0).then(|| actor / n_updates as f64),
+            noise_std,
+            updates: m.updates,
+        };
+        bar.set_message(format!(
+            "reward {:.1}  AoI {:.2}  {:.0} steps/s",
+            row.reward,
+            row.mean_slot_aoi,
+            steps as f64 / wall.elapsed().as_secs_f64().max(1e-9)
+        ));
+        bar.inc(1);
+        rows.push(row);
+        write_atomic(&csv_path, &csv_bytes(&rows, &csv_path)?)?;
+        if opts.checkpoint_every > 0 && e % opts.checkpoint_every == 0 {
+            checkpoint::save(
+                &opts.out.join("checkpoints").join(format!("episode-{e:05}")),
+                &m,
+                &digest,
+                e,
+                scenario.seed,
+            )?;
+        }
+    }
+    bar.finish_and_clear();
+    let steps_per_sec = steps as f64 / wall.elapsed().as_secs_f64().max(1e-9);
+    let final_dir = opts.out.join("final");
+    checkpoint::save(
+        &final_dir,
+        &m,
+        &digest,
+        opts.episodes.max(start_episode),
+        scenario.seed,
+    )?;
+    let n = opts.eval_episodes.max(1);
+    let actors = m
+        .learners
+        .iter()
+        .map(|l| l.actor.duplicate())
+        .collect::<Result<Vec<_>, _>>()?;
+    let learned = evaluate(
+        &mut env,
+        &mut LearnedPolicy::new(actors, &format!("{:?}", opts.algorithm).to_lowercase()),
+        scenario,
+        n,
+    )?;
+    let greedy = evaluate(&mut env, &mut GreedyPolicy::default(), scenario, n)?;
+    let random = evaluate(&mut env, &mut RandomPolicy::default(), scenario, n)?;
+    let report = TrainReport {
+        algorithm: opts.algorithm,
+        episodes: opts.episodes,
+        learned_mean_slot_aoi: learned,
+        greedy_mean_slot_aoi: greedy,
+        random_mean_slot_aoi: random,
+        steps_per_sec,
+    };
+    let mut text =
+        serde_json::to_string_pretty(&report).map_err(|e| TrainError::Input(e.to_string()))?;
+    text.push('\n');
+    write_atomic(&opts.out.join("evaluation.json"), text.as_bytes())?;
+    plot_curve(&rows, &report, &opts.out)?;
+    Ok(report)
+}
+
+/// The paper's reward figure: the algorithm's mean AoI per episode, and the baselines' levels.
+fn plot_curve(rows: &[EpisodeRow], report: &TrainReport, out: &Path) -> Result<(), OutputError> {
+    let points: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.episode as f64, r.mean_slot_aoi))
+        .collect();
+    let (x0, x1) = range(points.iter().map(|p| p.0));
+    let level = |y: f64, label: &str, color| Series {
+        label: label.into(),
+        points: vec![(x0, y), (x1, y)],
+        color,
+        width: 2,
+        error_bars: vec![],
+    };
+    let series = vec![
+        Series {
+            label: format!("{:?} (training, with noise)", report.algorithm),
+            points: points.clone(),
+            color: PALETTE[0],
+            width: 2,
+            error_bars: vec![],
+        },
+        level(
+            report.learned_mean_slot_aoi,
+            "trained policy (evaluation)",
+            PALETTE[4],
+        ),
+        level(report.greedy_mean_slot_aoi, "greedy", PALETTE[2]),
+        level(report.random_mean_slot_aoi, "random", PALETTE[1]),
+    ];
+    let ys = points.iter().map(|p| p.1).chain([
+        report.greedy_mean_slot_aoi,
+        report.random_mean_slot_aoi,
+        report.learned_mean_slot_aoi,
+    ]);
+    let (lo, hi) = range(ys);
+    let chart = Chart {
+        title: "Learning curve".into(),
+        x_label: "episode".into(),
+        y_label: "mean slot AoI (slots)".into(),
+        x_range: (x0, x1),
+        y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
+        series,
+        square: false,
+    };
+    save(&chart, &out.join("learning_curve"))
+}

@@ -1,0 +1,196 @@
+//! Training from the command line: outputs, reproducibility at 1 and 2 threads, resuming, and a
+//! checkpoint used as a policy (and refused when it does not fit).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn ntnsim(args: &[&str], dir: &Path, threads: &str) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ntnsim"))
+        .args(args)
+        .current_dir(dir)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = root().join("target").join("cli-tests").join(name);
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A tiny training setup: 4 users, 8-slot episodes, 16-unit networks.
+const TINY: [&str; 12] = [
+    "--set",
+    "world.horizon_slots=8",
+    "--set",
+    "world.users.count=4",
+    "--set",
+    "learn.actor_hidden=[16]",
+    "--set",
+    "learn.critic_hidden=[16]",
+    "--set",
+    "learn.warmup=8",
+    "--set",
+    "learn.batch=8",
+];
+
+fn train(dir: &Path, out: &str, episodes: &str, threads: &str, extra: &[&str]) -> Output {
+    let scenario = root()
+        .join("scenarios")
+        .join("train_small.ron")
+        .display()
+        .to_string();
+    let mut args = vec![
+        "train",
+        scenario.as_str(),
+        "--episodes",
+        episodes,
+        "--out",
+        out,
+        "--quiet",
+        "--eval-episodes",
+        "1",
+        "--checkpoint-every",
+        "2",
+    ];
+    args.extend_from_slice(&TINY);
+    args.extend_from_slice(extra);
+    ntnsim(&args, dir, threads)
+}
+
+#[test]
+fn training_is_reproducible_resumable_and_usable() {
+    let dir = scratch("train");
+    for (out, threads) in [("a", "1"), ("b", "2")] {
+        let o = train(&dir, out, "3", threads, &["--algo", "vfrl"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in [
+        "episodes.csv",
+        "evaluation.json",
+        "learning_curve.png",
+        "learning_curve.svg",
+        "final/checkpoint.json",
+        "final/weights.safetensors",
+        "checkpoints/episode-00002/weights.safetensors",
+    ] {
+        assert!(dir.join("a").join(f).exists(), "{f} missing");
+    }
+    let rows = fs::read_to_string(dir.join("a/episodes.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 3);
+    // Bit-identical weights at 1 and 2 threads.
+    assert_eq!(
+        fs::read(dir.join("a/final/weights.safetensors")).unwrap(),
+        fs::read(dir.join("b/final/weights.safetensors")).unwrap()
+    );
+    assert_eq!(
+        fs::read(dir.join("a/episodes.csv")).unwrap(),
+        fs::read(dir.join("b/episodes.csv")).unwrap()
+    );
+    // Resume from episode 2 up to 4.
+    let o = train(
+        &dir,
+        "a",
+        "4",
+        "2",
+        &["--algo", "vfrl", "--resume", "a/checkpoints/episode-00002"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = fs::read_to_string(dir.join("a/episodes.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 4, "{rows}");
+    assert!(
+        fs::read_to_string(dir.join("a/final/checkpoint.json"))
+            .unwrap()
+            .contains("\"episode\": 4")
+    );
+    // The checkpoint is a policy.
+    let scenario = root()
+        .join("scenarios")
+        .join("train_small.ron")
+        .display()
+        .to_string();
+    let mut run = vec![
+        "run",
+        scenario.as_str(),
+        "--policy",
+        "a/final",
+        "--out",
+        "run",
+        "--quiet",
+    ];
+    run.extend_from_slice(&TINY);
+    let o = ntnsim(&run, &dir, "2");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        fs::read_to_string(dir.join("run/summary.json"))
+            .unwrap()
+            .contains("\"policy\": \"vfrl\"")
+    );
+    // A checkpoint for other sizes is refused, naming both.
+    let mut other = vec![
+        "run",
+        scenario.as_str(),
+        "--policy",
+        "a/final",
+        "--out",
+        "other",
+    ];
+    other.extend_from_slice(&TINY);
+    other.extend_from_slice(&["--set", "world.users.count=5"]);
+    let o = ntnsim(&other, &dir, "2");
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("do not match the scenario") && e.contains("the checkpoint's"),
+        "{e}"
+    );
+    // A missing checkpoint too.
+    let mut missing = vec![
+        "run",
+        scenario.as_str(),
+        "--policy",
+        "nowhere",
+        "--out",
+        "m",
+    ];
+    missing.extend_from_slice(&TINY);
+    let o = ntnsim(&missing, &dir, "2");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere/checkpoint.json"));
+}
+
+#[test]
+fn the_training_benchmark_is_thread_count_independent() {
+    let dir = scratch("bench-train");
+    let args = [
+        "bench",
+        "train",
+        "--batch",
+        "8",
+        "--obs",
+        "12",
+        "--act",
+        "3",
+        "--agents",
+        "2",
+        "--updates",
+        "5",
+        "--runs",
+        "1",
+        "--json",
+    ];
+    let digest = |threads| {
+        let o = ntnsim(&args, &dir, threads);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["weights_digest"].as_str().unwrap().to_owned()
+    };
+    assert_eq!(digest("1"), digest("2"));
+}
