@@ -137,6 +137,19 @@ impl Task {
         Ok(())
     }
 
+    /// `Err(NotEnoughBits)` unless `asked ≤ held`.
+    fn ensure(&self, asked: u64, held: u64, place: &'static str) -> Result<(), TaskError> {
+        if asked > held {
+            return Err(TaskError::NotEnoughBits {
+                task: self.id,
+                place,
+                asked,
+                held,
+            });
+        }
+        Ok(())
+    }
+
     fn uav_index(&self, uav: UavId) -> Result<usize, TaskError> {
         let u = uav.index();
         if u < self.buffered_bits.len() {
@@ -157,22 +170,8 @@ impl Task {
     ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         self.check_whole(mode, bits)?;
-        if bits > self.at_user_bits {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the user",
-                asked: bits,
-                held: self.at_user_bits,
-            });
-        }
-        if computed > bits {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the arrived bits",
-                asked: computed,
-                held: bits,
-            });
-        }
+        self.ensure(bits, self.at_user_bits, "the user")?;
+        self.ensure(computed, bits, "the arrived bits")?;
         if mode == TransmissionMode::Fixed && computed != 0 && computed != bits {
             return Err(TaskError::SplitInFixedMode {
                 task: self.id,
@@ -201,14 +200,7 @@ impl Task {
                 asked: bits,
             });
         }
-        if bits > self.fresh_bits[u] {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the UAV's fresh bits",
-                asked: bits,
-                held: self.fresh_bits[u],
-            });
-        }
+        self.ensure(bits, self.fresh_bits[u], "the UAV's fresh bits")?;
         self.fresh_bits[u] -= bits;
         self.computed_uav_bits += bits;
         Ok(())
@@ -223,14 +215,7 @@ impl Task {
     ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         self.check_whole(mode, bits)?;
-        if bits > self.buffered_bits[u] {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the UAV buffer",
-                asked: bits,
-                held: self.buffered_bits[u],
-            });
-        }
+        self.ensure(bits, self.buffered_bits[u], "the UAV buffer")?;
         self.buffered_bits[u] -= bits;
         self.at_hap_bits += bits;
         Ok(())
@@ -239,14 +224,7 @@ impl Task {
     /// `uav` computes `bits` of its buffer itself (an option; the paper never does).
     pub fn compute_buffered_at_uav(&mut self, uav: UavId, bits: u64) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
-        if bits > self.buffered_bits[u] {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the UAV buffer",
-                asked: bits,
-                held: self.buffered_bits[u],
-            });
-        }
+        self.ensure(bits, self.buffered_bits[u], "the UAV buffer")?;
         self.buffered_bits[u] -= bits;
         self.computed_uav_bits += bits;
         Ok(())
@@ -254,14 +232,7 @@ impl Task {
 
     /// The HAP computes `bits` of its queue.
     pub fn compute_at_hap(&mut self, bits: u64) -> Result<(), TaskError> {
-        if bits > self.at_hap_bits {
-            return Err(TaskError::NotEnoughBits {
-                task: self.id,
-                place: "the HAP queue",
-                asked: bits,
-                held: self.at_hap_bits,
-            });
-        }
+        self.ensure(bits, self.at_hap_bits, "the HAP queue")?;
         self.at_hap_bits -= bits;
         self.computed_hap_bits += bits;
         Ok(())

@@ -149,10 +149,12 @@ impl World {
             }
         }
         // Who holds a share of the HAP's CPU this slot, oldest task first.
-        let mut order: Vec<usize> = (0..self.users.len())
-            .filter(|&m| self.users[m].task.is_some() && self.plan.hap_share[m] > 0.0)
+        let shares = &self.plan.hap_share;
+        let mut order: Vec<usize> = self
+            .oldest_first(|_| true)
+            .into_iter()
+            .filter(|&m| shares[m] > 0.0)
             .collect();
-        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
         let fixed = self.cfg.mode == TransmissionMode::Fixed;
         if fixed && order.len() > 1 {
             // All of the CPU to the first task with a share of one.

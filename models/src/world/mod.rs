@@ -546,6 +546,23 @@ impl World {
         b
     }
 
+    /// The users whose pending task satisfies `keep`, oldest task first (ties: lower id) —
+    /// the order in which every CPU and the backhaul serve tasks.
+    fn oldest_first(&self, keep: impl Fn(&Task) -> bool) -> Vec<usize> {
+        let mut order = Vec::new();
+        self.oldest_first_into(keep, &mut order);
+        order
+    }
+
+    /// [`World::oldest_first`] into a reused buffer.
+    fn oldest_first_into(&self, keep: impl Fn(&Task) -> bool, order: &mut Vec<usize>) {
+        order.clear();
+        order.extend(
+            (0..self.users.len()).filter(|&m| self.users[m].task.as_ref().is_some_and(&keep)),
+        );
+        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+    }
+
     fn slot_start_time(&self, slot: u64) -> Result<SimTime, WorldError> {
         let offset = self
             .d
@@ -914,26 +931,14 @@ impl World {
         let mut left_bits = ((cpu.cycles_per_slot - used) / cpu.cycles_per_bit)
             .floor()
             .max(0.0) as u64;
-        let mut order: Vec<usize> = (0..self.users.len())
-            .filter(|&m| {
-                self.users[m]
-                    .task
-                    .as_ref()
-                    .is_some_and(|t| t.buffered_bits[u] > 0)
-            })
-            .collect();
-        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+        let order = self.oldest_first(|t| t.buffered_bits[u] > 0);
         let mut spent = 0u64;
         for m in order {
             let Some(task) = self.users[m].task.as_mut() else {
                 continue;
             };
             let held = task.buffered_bits[u];
-            let bits = match self.cfg.mode {
-                TransmissionMode::Elastic => held.min(left_bits),
-                TransmissionMode::Fixed if held <= left_bits => held,
-                TransmissionMode::Fixed => 0,
-            };
+            let bits = within_budget(self.cfg.mode, held, left_bits).unwrap_or(0);
             if bits > 0 {
                 task.compute_buffered_at_uav(uav, bits)?;
                 left_bits -= bits;
@@ -970,15 +975,7 @@ impl World {
         self.uavs[u].backhaul_rate_bps = rate;
         let mut budget = (rate * self.cfg.slot_s).floor() as u64;
         let mode = self.cfg.mode;
-        let mut order: Vec<usize> = (0..self.users.len())
-            .filter(|&m| {
-                self.users[m]
-                    .task
-                    .as_ref()
-                    .is_some_and(|t| t.buffered_bits[u] > 0)
-            })
-            .collect();
-        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+        let order = self.oldest_first(|t| t.buffered_bits[u] > 0);
         let mut plan = Vec::new();
         for m in order {
             if budget == 0 {
@@ -988,13 +985,9 @@ impl World {
                 continue;
             };
             let held = task.buffered_bits[u];
-            let bits = match mode {
-                TransmissionMode::Elastic => held.min(budget),
-                TransmissionMode::Fixed if held <= budget => held,
-                TransmissionMode::Fixed => {
-                    self.counters.record(Constraint::FixedMode);
-                    continue;
-                }
+            let Some(bits) = within_budget(mode, held, budget) else {
+                self.counters.record(Constraint::FixedMode);
+                continue;
             };
             budget -= bits;
             plan.push((m, bits));
@@ -1005,17 +998,11 @@ impl World {
     /// Step 6: the HAP computes with its shares over its queue (C6).
     fn hap_compute(&mut self) -> Result<(), WorldError> {
         let mode = self.cfg.mode;
-        let s = &mut self.scratch;
-        s.order.clear();
-        s.order.extend((0..self.users.len()).filter(|&m| {
-            self.users[m]
-                .task
-                .as_ref()
-                .is_some_and(|t| t.at_hap_bits > 0)
-        }));
+        let mut order = std::mem::take(&mut self.scratch.order);
+        self.oldest_first_into(|t| t.at_hap_bits > 0, &mut order);
+        self.scratch.order = order;
         let users = &self.users;
-        s.order
-            .sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at), m));
+        let s = &mut self.scratch;
         s.arrived.clear();
         s.shares.clear();
         for &m in &s.order {
@@ -1117,6 +1104,15 @@ impl World {
         for (u, p) in self.uavs.iter_mut().zip(positions) {
             u.position = p;
         }
+    }
+}
+
+/// How much of `held` bits a budget of `budget` moves: as much as fits (Elastic), or all of
+/// them only if they all fit (Fixed: a task moves whole).
+fn within_budget(mode: TransmissionMode, held: u64, budget: u64) -> Option<u64> {
+    match mode {
+        TransmissionMode::Elastic => Some(held.min(budget)),
+        TransmissionMode::Fixed => (held <= budget).then_some(held),
     }
 }
 
