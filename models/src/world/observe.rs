@@ -4,14 +4,14 @@
 //! `h_max`), bits by the task size `α`, cycles by the CPU's capacity, AoI by 10 slots.
 //!
 //! UAV `u` sees, in this order: every UAV's position (3U), every user's position (2M), and
-//! per user task (M·S each) the task indicator `I_{m,s}`, this UAV's cycles spent on it in
-//! the last slot `C_usage^u`, its bits left at the user `α^rem`, its bits in this UAV's buffer
-//! `O^u`; then every user's AoI (M) — the paper's set — and, as an addition the paper lacks,
+//! per user task (M·S each) the task indicator `I_{m,s}`, the UAV cycles spent on it so far
+//! `C_usage^u` (over one slot's capacity), its bits left at the user `α^rem`, its bits in this
+//! UAV's buffer `O^u`; then every user's AoI (M) — the paper's set — and, as an addition the paper lacks,
 //! whether each user is associated with this UAV (M), without which a UAV cannot tell whom it
 //! serves.
 //!
-//! The HAP sees every UAV's position (3U), per user task `I_{m,s}`, the HAP's cycles on it in
-//! the last slot `C_usage^HAP`, its bits queued at the HAP `O^HAP` (M·S each), every user's
+//! The HAP sees every UAV's position (3U), per user task `I_{m,s}`, the HAP cycles spent on it
+//! so far `C_usage^HAP` (over one slot's capacity), its bits queued at the HAP `O^HAP` (M·S each), every user's
 //! AoI (M), and every UAV's buffered bits per user task `O^u(t−1)` (U·M·S).
 //!
 //! Actions lie in `[-1, 1]`. UAV `u`: velocity `(vx, vy, vh)` as fractions of `v_max` (3),
