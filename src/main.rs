@@ -2,6 +2,11 @@
 
 use std::process::ExitCode;
 
+// candle's autograd and optimiser allocate many small tensors per step; mimalloc roughly
+// halves a training step against the system allocator (measured: see `ntnsim bench train`).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
