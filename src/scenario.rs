@@ -221,6 +221,65 @@ impl Scenario {
                 message: i.message,
             })
             .collect();
+        let l = &self.learn;
+        let mut bad = |path: &str, message: String| {
+            issues.push(Issue {
+                path: format!("learn.{path}"),
+                message,
+            })
+        };
+        for (name, sizes) in [
+            ("actor_hidden", &l.actor_hidden),
+            ("critic_hidden", &l.critic_hidden),
+        ] {
+            if sizes.iter().any(|&n| n == 0 || n > 65_536) {
+                bad(
+                    name,
+                    format!("every layer needs 1 to 65536 units, got {sizes:?}"),
+                );
+            }
+        }
+        for (name, v) in [
+            ("actor_lr", l.actor_lr),
+            ("critic_lr", l.critic_lr),
+            ("reward_scale", l.reward_scale),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                bad(name, format!("must be a finite number > 0, got {v}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&l.gamma) {
+            bad("gamma", format!("must lie in [0, 1], got {}", l.gamma));
+        }
+        if !(l.tau > 0.0 && l.tau <= 1.0) {
+            bad("tau", format!("must lie in (0, 1], got {}", l.tau));
+        }
+        if l.batch == 0 || l.buffer < l.batch {
+            bad(
+                "batch",
+                format!(
+                    "must be at least 1 and at most buffer ({}), got {}",
+                    l.buffer, l.batch
+                ),
+            );
+        }
+        for (name, v) in [
+            ("noise_std", l.noise_std),
+            ("noise_min", l.noise_min),
+            ("noise_decay", l.noise_decay),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                bad(name, format!("must be a finite number ≥ 0, got {v}"));
+            }
+        }
+        if let Some(g) = l.max_grad_norm
+            && !(g.is_finite() && g > 0.0)
+        {
+            bad(
+                "max_grad_norm",
+                format!("must be a finite number > 0 (or None), got {g}"),
+            );
+        }
         if let Some(sweep) = &self.sweep {
             if sweep.replications == 0 {
                 issues.push(Issue {

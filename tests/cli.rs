@@ -287,6 +287,11 @@ fn bad_input_is_named_precisely() {
         "world.users.count: must be at least 1",
     );
     bad_input(
+        "learning settings",
+        "(learn: (tau: 0.0, actor_lr: -1.0))",
+        "learn.tau: must lie in (0, 1], got 0",
+    );
+    bad_input(
         "too big",
         "(world: (users: (count: 100000), tasks: (tasks_per_user: 10000)))",
         "would hold",
