@@ -471,8 +471,12 @@ fn run_scenario(a: RunArgs, quiet: bool) -> Result<(), Failure> {
         return Err(output_failure(ntnsim::output::OutputError::Exists(out)));
     }
     let start = Instant::now();
-    let result =
-        ntnsim::run::run(&s, s.seed, s.record.per_slot || s.record.plots).map_err(run_failure)?;
+    let result = ntnsim::run::run(
+        &s,
+        s.seed,
+        s.record.per_slot || s.record.plots || s.record.trace,
+    )
+    .map_err(run_failure)?;
     let folder = ntnsim::report::write_run(&out, a.force, &s, &result).map_err(output_failure)?;
     if !quiet {
         let m = &result.summary;

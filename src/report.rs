@@ -32,6 +32,17 @@ pub fn write_run(
         let path = folder.path("slots.csv");
         folder.write("slots.csv", &csv_bytes(&out.rows, &path)?)?;
     }
+    if scenario.record.trace {
+        let mut lines = Vec::new();
+        for r in &out.trace {
+            serde_json::to_writer(&mut lines, r).map_err(|e| OutputError::Io {
+                path: folder.path("trace.jsonl"),
+                source: e.into(),
+            })?;
+            lines.push(b'\n');
+        }
+        folder.write("trace.jsonl", &lines)?;
+    }
     if scenario.record.plots {
         let points: Vec<TrackPoint> = out.rows.iter().map(TrackPoint::from).collect();
         plot_run(&points, &scenario.world.area, &|name| folder.path(name))?;

@@ -123,6 +123,8 @@ pub struct RunOutput {
     pub rows: Vec<SlotRow>,
     /// Mean slot AoI at the end of each slot.
     pub mean_aoi: Vec<f64>,
+    /// The delivered events, if the scenario records a trace.
+    pub trace: Vec<ntnsim_engine::Record>,
 }
 
 fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<SlotRow>) {
@@ -183,6 +185,9 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
 /// Runs `scenario`'s episode from `seed` with its policy; keeps per-slot rows if asked.
 pub fn run(scenario: &Scenario, seed: u64, keep_rows: bool) -> Result<RunOutput, RunError> {
     let mut env = Env::new(scenario.world.clone())?;
+    if scenario.record.trace && keep_rows {
+        env.set_trace(Some(scenario.record.trace_limit));
+    }
     let mut policy = build_policy(&scenario.policy, &env)?;
     let mut rows = Vec::new();
     let mut mean_aoi = Vec::new();
@@ -231,9 +236,11 @@ pub fn run(scenario: &Scenario, seed: u64, keep_rows: bool) -> Result<RunOutput,
         constraint_clips: *world.counters(),
         fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
     };
+    let trace = env.trace().map(<[_]>::to_vec).unwrap_or_default();
     Ok(RunOutput {
         summary,
         rows,
         mean_aoi,
+        trace,
     })
 }

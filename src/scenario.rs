@@ -55,6 +55,10 @@ pub struct RecordConfig {
     pub per_slot: bool,
     /// PNG and SVG plots.
     pub plots: bool,
+    /// An event trace, `trace.jsonl`: one JSON object per delivered event.
+    pub trace: bool,
+    /// At most this many events in the trace.
+    pub trace_limit: usize,
 }
 
 impl Default for RecordConfig {
@@ -62,6 +66,8 @@ impl Default for RecordConfig {
         RecordConfig {
             per_slot: true,
             plots: true,
+            trace: false,
+            trace_limit: 1_000_000,
         }
     }
 }

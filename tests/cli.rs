@@ -136,6 +136,31 @@ fn smoke_runs_writes_every_output_and_repeats_byte_for_byte() {
         read(&dir.join("a"), "slots.csv"),
         read(&dir.join("d"), "slots.csv")
     );
+    // An event trace on request: one JSON object per delivered event, the first slot's
+    // task arrivals first.
+    let o = ntnsim(
+        &[
+            "run",
+            &scenario("smoke.ron"),
+            "--out",
+            "e",
+            "-q",
+            "--set",
+            "record.trace=true",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let trace = String::from_utf8(read(&dir.join("e"), "trace.jsonl")).unwrap();
+    assert!(
+        trace
+            .lines()
+            .next()
+            .unwrap()
+            .starts_with(r#"{"time":0,"seq":0,"kind":"task_arrival""#),
+        "{trace}"
+    );
+    assert!(trace.lines().any(|l| l.contains(r#""kind":"slot_end""#)));
     // `plot` redraws from the files.
     let o = ntnsim(&["plot", "a"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));

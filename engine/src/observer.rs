@@ -40,6 +40,16 @@ tuple_observer!(A.0, B.1);
 tuple_observer!(A.0, B.1, C.2);
 tuple_observer!(A.0, B.1, C.2, D.3);
 
+/// An observer that may be switched off.
+impl<E: Event, O: Observer<E>> Observer<E> for Option<O> {
+    #[inline]
+    fn on_event(&mut self, now: SimTime, seq: u64, event: &E) {
+        if let Some(o) = self {
+            o.on_event(now, seq, event);
+        }
+    }
+}
+
 impl<E: Event, O: Observer<E> + ?Sized> Observer<E> for &mut O {
     fn on_event(&mut self, now: SimTime, seq: u64, event: &E) {
         (**self).on_event(now, seq, event);

@@ -24,7 +24,7 @@
 //! assert_eq!(env.world().slot(), 2);
 //! ```
 
-use ntnsim_engine::{Fingerprint, SimTime, Simulation};
+use ntnsim_engine::{Fingerprint, Record, Recorder, SimTime, Simulation};
 use serde::Serialize;
 
 use super::observe::{ActionLayout, AgentSizes};
@@ -128,7 +128,8 @@ pub struct Env {
     cfg: WorldConfig,
     agents: Vec<AgentSpec>,
     layout: ActionLayout,
-    sim: Option<Simulation<World, Fingerprint>>,
+    sim: Option<Simulation<World, (Fingerprint, Option<Recorder>)>>,
+    trace_limit: Option<usize>,
     observations: Vec<Vec<f32>>,
 }
 
@@ -162,6 +163,7 @@ impl Env {
             agents,
             sim: None,
             observations,
+            trace_limit: None,
         })
     }
 
@@ -183,7 +185,8 @@ impl Env {
     /// Starts an episode seeded with `seed` and returns the first observations.
     pub fn reset(&mut self, seed: u64) -> Result<&[Vec<f32>], EnvError> {
         let world = World::new(self.cfg.clone(), seed).map_err(EnvError::Config)?;
-        let mut sim = Simulation::with_observer(world, Fingerprint::new());
+        let recorder = self.trace_limit.map(Recorder::with_limit);
+        let mut sim = Simulation::with_observer(world, (Fingerprint::new(), recorder));
         for m in 0..self.cfg.users.count {
             sim.schedule(
                 SimTime::ZERO,
@@ -221,7 +224,21 @@ impl Env {
 
     /// The fingerprint of every event delivered since the reset.
     pub fn fingerprint(&self) -> Option<Fingerprint> {
-        self.sim.as_ref().map(|s| *s.observer())
+        self.sim.as_ref().map(|s| s.observer().0)
+    }
+
+    /// Keep the first `limit` delivered events of each episode as a trace (see
+    /// [`Env::trace`]); `None` keeps none (the default).
+    pub fn set_trace(&mut self, limit: Option<usize>) {
+        self.trace_limit = limit;
+    }
+
+    /// The events delivered since the reset, if a trace was asked for.
+    pub fn trace(&self) -> Option<&[Record]> {
+        self.sim
+            .as_ref()
+            .and_then(|s| s.observer().1.as_ref())
+            .map(|r| r.records())
     }
 
     /// The current simulated time.
