@@ -209,8 +209,9 @@ struct TrainBenchArgs {
     json: bool,
 }
 
+/// A world's size for the benchmarks (the paper scenario otherwise).
 #[derive(Args, Debug)]
-struct SlotsArgs {
+struct SizeArgs {
     /// Ground users.
     #[arg(long, default_value_t = 40)]
     users: usize,
@@ -220,6 +221,12 @@ struct SlotsArgs {
     /// Subchannels per UAV.
     #[arg(long, default_value_t = 8)]
     subchannels: usize,
+}
+
+#[derive(Args, Debug)]
+struct SlotsArgs {
+    #[command(flatten)]
+    size: SizeArgs,
     /// greedy, random or full_power.
     #[arg(long, default_value = "greedy")]
     policy: String,
@@ -239,15 +246,8 @@ struct SlotsArgs {
 
 #[derive(Args, Debug)]
 struct NomaArgs {
-    /// Ground users.
-    #[arg(long, default_value_t = 40)]
-    users: usize,
-    /// UAV base stations.
-    #[arg(long, default_value_t = 2)]
-    uavs: usize,
-    /// Subchannels per UAV.
-    #[arg(long, default_value_t = 8)]
-    subchannels: usize,
+    #[command(flatten)]
+    size: SizeArgs,
     /// Solver calls per timed run.
     #[arg(long, default_value_t = 200_000)]
     calls: u64,
@@ -355,11 +355,17 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Bench(BenchCommand::Noma(a)) => {
             use ntnsim::bench::noma::{NomaBenchError, run};
-            let report =
-                run(a.users, a.uavs, a.subchannels, a.calls, a.runs).map_err(|e| match e {
-                    NomaBenchError::Argument(_) => Failure::BadInput(e.into()),
-                    other => Failure::Failed(other.into()),
-                })?;
+            let report = run(
+                a.size.users,
+                a.size.uavs,
+                a.size.subchannels,
+                a.calls,
+                a.runs,
+            )
+            .map_err(|e| match e {
+                NomaBenchError::Argument(_) => Failure::BadInput(e.into()),
+                other => Failure::Failed(other.into()),
+            })?;
             if a.json {
                 print_json(&report)?;
             } else {
@@ -389,9 +395,9 @@ fn bench_slots(a: SlotsArgs) -> Result<(), Failure> {
         Timing::Slotted
     };
     let report = run(
-        a.users,
-        a.uavs,
-        a.subchannels,
+        a.size.users,
+        a.size.uavs,
+        a.size.subchannels,
         &a.policy,
         timing,
         a.slots,

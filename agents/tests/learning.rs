@@ -67,27 +67,16 @@ fn the_same_seed_gives_the_same_weights_bit_for_bit() {
     let (a, _, _) = train(7, 300);
     let (b, _, _) = train(7, 300);
     let (c, _, _) = train(8, 300);
-    let wa: Vec<u32> = a.learners[0]
-        .actor
-        .flat_values()
-        .unwrap()
-        .iter()
-        .map(|v| v.to_bits())
-        .collect();
-    let wb: Vec<u32> = b.learners[0]
-        .actor
-        .flat_values()
-        .unwrap()
-        .iter()
-        .map(|v| v.to_bits())
-        .collect();
-    let wc: Vec<u32> = c.learners[0]
-        .actor
-        .flat_values()
-        .unwrap()
-        .iter()
-        .map(|v| v.to_bits())
-        .collect();
+    let bits = |m: &Maddpg| -> Vec<u32> {
+        m.learners[0]
+            .actor
+            .flat_values()
+            .unwrap()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    let (wa, wb, wc) = (bits(&a), bits(&b), bits(&c));
     assert_eq!(wa, wb);
     assert_ne!(wa, wc);
 }

@@ -495,41 +495,28 @@ mod tests {
             ..LearnConfig::default()
         };
         let m = Maddpg::new(Algorithm::Vfrl, config, &[4, 4, 6], &[2, 2, 3], 3).unwrap();
-        let before: Vec<Vec<Vec<f32>>> = m
-            .learners
-            .iter()
-            .map(|l| {
-                l.actor
-                    .vars()
-                    .iter()
-                    .map(|v| {
-                        v.as_tensor()
-                            .flatten_all()
-                            .unwrap()
-                            .to_vec1::<f32>()
-                            .unwrap()
-                    })
-                    .collect()
-            })
-            .collect();
+        // Every actor's variables, each flattened.
+        let values = |m: &Maddpg| -> Vec<Vec<Vec<f32>>> {
+            m.learners
+                .iter()
+                .map(|l| {
+                    l.actor
+                        .vars()
+                        .iter()
+                        .map(|v| {
+                            v.as_tensor()
+                                .flatten_all()
+                                .unwrap()
+                                .to_vec1::<f32>()
+                                .unwrap()
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let before = values(&m);
         m.average_actors().unwrap();
-        let after: Vec<Vec<Vec<f32>>> = m
-            .learners
-            .iter()
-            .map(|l| {
-                l.actor
-                    .vars()
-                    .iter()
-                    .map(|v| {
-                        v.as_tensor()
-                            .flatten_all()
-                            .unwrap()
-                            .to_vec1::<f32>()
-                            .unwrap()
-                    })
-                    .collect()
-            })
-            .collect();
+        let after = values(&m);
         // Variable 2 is the middle layer's weight.
         for k in 0..25 {
             let mean = (before[0][2][k] + before[1][2][k] + before[2][2][k]) / 3.0;
