@@ -127,7 +127,17 @@ impl Task {
     }
 
     fn check_whole(&self, mode: TransmissionMode, asked: u64) -> Result<(), TaskError> {
-        if mode == TransmissionMode::Fixed && asked != 0 && asked != self.size_bits {
+        self.all_or_nothing(mode, asked, self.size_bits)
+    }
+
+    /// Fixed mode: `asked` must be none or all of `whole`.
+    fn all_or_nothing(
+        &self,
+        mode: TransmissionMode,
+        asked: u64,
+        whole: u64,
+    ) -> Result<(), TaskError> {
+        if mode == TransmissionMode::Fixed && asked != 0 && asked != whole {
             return Err(TaskError::SplitInFixedMode {
                 task: self.id,
                 size: self.size_bits,
@@ -172,13 +182,7 @@ impl Task {
         self.check_whole(mode, bits)?;
         self.ensure(bits, self.at_user_bits, "the user")?;
         self.ensure(computed, bits, "the arrived bits")?;
-        if mode == TransmissionMode::Fixed && computed != 0 && computed != bits {
-            return Err(TaskError::SplitInFixedMode {
-                task: self.id,
-                size: self.size_bits,
-                asked: computed,
-            });
-        }
+        self.all_or_nothing(mode, computed, bits)?;
         self.at_user_bits -= bits;
         self.computed_uav_bits += computed;
         self.fresh_bits[u] += bits - computed;
@@ -193,13 +197,7 @@ impl Task {
         bits: u64,
     ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
-        if mode == TransmissionMode::Fixed && bits != 0 && bits != self.fresh_bits[u] {
-            return Err(TaskError::SplitInFixedMode {
-                task: self.id,
-                size: self.size_bits,
-                asked: bits,
-            });
-        }
+        self.all_or_nothing(mode, bits, self.fresh_bits[u])?;
         self.ensure(bits, self.fresh_bits[u], "the UAV's fresh bits")?;
         self.fresh_bits[u] -= bits;
         self.computed_uav_bits += bits;
