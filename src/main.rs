@@ -56,6 +56,10 @@ enum Command {
     ///   ntnsim train scenarios/train_small.ron --episodes 400 --out runs/maddpg --resume runs/maddpg/final
     ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/final
     Train(TrainArgs),
+    /// Keep only the actors of a checkpoint: a policy to run or ship, about a sixth of the size.
+    ///
+    /// Example: ntnsim export runs/maddpg/checkpoints/episode-00040 --out policies/maddpg
+    Export(ExportArgs),
     /// Redraw the plots of a result folder (a run's or a sweep's).
     ///
     /// Example: ntnsim plot results/paper
@@ -145,7 +149,26 @@ struct TrainArgs {
     /// Episodes for the final evaluation against the baselines.
     #[arg(long, default_value_t = 3)]
     eval_episodes: u64,
+    /// Score the actors on validation seeds every this many episodes and keep the best in
+    /// OUT/best, which then is the evaluated policy (0: never; the last actors are).
+    #[arg(long, default_value_t = 0)]
+    select_every: u64,
+    /// Validation episodes per score.
+    #[arg(long, default_value_t = 3)]
+    select_episodes: u64,
     /// Train into an existing folder.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
+struct ExportArgs {
+    /// A full checkpoint folder (final/, best/ or checkpoints/episode-N/).
+    checkpoint: PathBuf,
+    /// The policy folder to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing folder.
     #[arg(long)]
     force: bool,
 }
@@ -308,6 +331,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Check(a) => check(a),
         Command::Plot(a) => plot(a, quiet),
         Command::Train(a) => train(a, quiet),
+        Command::Export(a) => export(a, quiet),
         Command::Bench(BenchCommand::Hold(a)) => {
             let report = ntnsim::bench::hold::run(a.pending, a.events, a.runs, a.seed).map_err(
                 |e| match e {
@@ -605,6 +629,34 @@ fn run_failure(e: ntnsim::run::RunError) -> Failure {
     }
 }
 
+fn export(a: ExportArgs, quiet: bool) -> Result<(), Failure> {
+    use ntnsim::agents::learned::checkpoint;
+    if a.out.exists() && !a.force {
+        return Err(output_failure(ntnsim::output::OutputError::Exists(a.out)));
+    }
+    let loaded = checkpoint::load(&a.checkpoint).map_err(bad)?;
+    let m = loaded.trainer().map_err(bad)?;
+    let meta = &loaded.meta;
+    checkpoint::save_contents(
+        &a.out,
+        &m,
+        &meta.scenario_digest,
+        meta.episode,
+        meta.seed,
+        checkpoint::Contents::Actors,
+    )
+    .map_err(failed)?;
+    if !quiet {
+        println!(
+            "policy of {} (episode {}) in {}",
+            a.checkpoint.display(),
+            meta.episode,
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
 fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
     use ntnsim::agents::learned::maddpg::Algorithm;
     use ntnsim::train::{TrainError, TrainOptions};
@@ -632,6 +684,8 @@ fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
         checkpoint_every: a.checkpoint_every,
         resume: a.resume.clone(),
         eval_episodes: a.eval_episodes,
+        select_every: a.select_every,
+        select_episodes: a.select_episodes,
         quiet,
     };
     let start = Instant::now();
@@ -650,8 +704,12 @@ fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
             report.steps_per_sec
         );
         println!(
-            "  mean slot AoI, trained policy  {:.3}",
-            report.learned_mean_slot_aoi
+            "  mean slot AoI, trained policy  {:.3}  ({}/, episode {})",
+            report.learned_mean_slot_aoi, report.policy, report.policy_episode
+        );
+        println!(
+            "  last actors                    {:.3}",
+            report.last_mean_slot_aoi
         );
         println!(
             "  greedy                         {:.3}",
@@ -662,8 +720,9 @@ fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
             report.random_mean_slot_aoi
         );
         println!(
-            "results in {0}/ (episodes.csv, learning_curve.png, evaluation.json); policy in {0}/final",
-            out.display()
+            "results in {0}/ (episodes.csv, learning_curve.png, evaluation.json); policy in {0}/{1}",
+            out.display(),
+            report.policy
         );
     }
     Ok(())

@@ -286,6 +286,14 @@ impl Scenario {
                 format!("must be a finite number > 0 (or None), got {g}"),
             );
         }
+        if let Some(g) = &l.guide
+            && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
+        {
+            bad(
+                "guide.q_weight",
+                format!("must be a finite number ≥ 0, got {}", g.q_weight),
+            );
+        }
         if let Some(sweep) = &self.sweep {
             if sweep.replications == 0 {
                 issues.push(Issue {

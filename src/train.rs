@@ -9,7 +9,7 @@ use ntnsim_agents::action_buffers;
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::checkpoint::{self, CheckpointError, LearnedPolicy};
-use ntnsim_agents::learned::maddpg::{Algorithm, Maddpg};
+use ntnsim_agents::learned::maddpg::{Algorithm, Demonstrator, Maddpg, Transition};
 use ntnsim_engine::derive_seed;
 use ntnsim_models::world::{Env, EnvError};
 use serde::Serialize;
@@ -33,6 +33,11 @@ pub struct TrainOptions {
     pub resume: Option<PathBuf>,
     /// Episodes (seeds) for the final evaluation and the baselines' levels.
     pub eval_episodes: u64,
+    /// Every this many episodes, score the actors (no noise) on validation seeds and keep the
+    /// best so far in `best/` (0: never; the final policy is then the last one).
+    pub select_every: u64,
+    /// Validation episodes per score.
+    pub select_episodes: u64,
     /// No progress bar.
     pub quiet: bool,
 }
@@ -78,6 +83,26 @@ pub struct EpisodeRow {
     pub noise_std: f64,
     /// Updates so far.
     pub updates: u64,
+    /// The actors' mean slot AoI on the validation seeds, when scored this episode.
+    pub validation_mean_slot_aoi: Option<f64>,
+}
+
+/// The best validation score so far of a run being resumed (`best/score.json`).
+fn read_best(out: &Path) -> Option<(u64, f64)> {
+    let text = std::fs::read_to_string(out.join("best").join("score.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    Some((
+        v["episode"].as_u64()?,
+        v["validation_mean_slot_aoi"].as_f64()?,
+    ))
+}
+
+fn write_best(out: &Path, episode: u64, score: f64) -> Result<(), OutputError> {
+    let text = format!(
+        "{{\n  \"episode\": {episode},\n  \"validation_mean_slot_aoi\": {}\n}}\n",
+        serde_json::Value::from(score)
+    );
+    write_atomic(&out.join("best").join("score.json"), text.as_bytes())
 }
 
 /// The outcome of a training run.
@@ -87,8 +112,15 @@ pub struct TrainReport {
     pub algorithm: Algorithm,
     /// Episodes trained in all.
     pub episodes: u64,
-    /// Mean slot AoI of the trained policy (no noise) over the evaluation seeds.
+    /// Mean slot AoI of the trained policy (no noise) over the evaluation seeds: the best on
+    /// the validation seeds when selection is on, else the last.
     pub learned_mean_slot_aoi: f64,
+    /// The folder of that policy, relative to the output folder (`best` or `final`).
+    pub policy: String,
+    /// The episode whose actors that policy holds.
+    pub policy_episode: u64,
+    /// The last actors' mean slot AoI on the evaluation seeds.
+    pub last_mean_slot_aoi: f64,
     /// Greedy's, on the same seeds.
     pub greedy_mean_slot_aoi: f64,
     /// Random's, on the same seeds.
@@ -98,22 +130,56 @@ pub struct TrainReport {
     pub steps_per_sec: f64,
 }
 
-fn eval_seed(scenario: &Scenario, k: u64) -> u64 {
-    // Evaluation seeds are apart from the training seeds (index offset 2^40).
-    derive_seed(scenario.seed, (1 << 40) + k)
+/// Seeds of the final evaluation and of validation (for selection) are apart from the
+/// training seeds and from each other: index offsets 2^40 and 2^41.
+#[derive(Debug, Clone, Copy)]
+enum Seeds {
+    Evaluation,
+    Validation,
+}
+
+fn held_out_seed(scenario: &Scenario, seeds: Seeds, k: u64) -> u64 {
+    let offset = match seeds {
+        Seeds::Evaluation => 1 << 40,
+        Seeds::Validation => 1 << 41,
+    };
+    derive_seed(scenario.seed, offset + k)
 }
 
 fn evaluate(
     env: &mut Env,
     policy: &mut dyn ntnsim_agents::Policy,
     scenario: &Scenario,
+    seeds: Seeds,
     n: u64,
 ) -> Result<f64, EnvError> {
     let mut sum = 0.0;
     for k in 0..n {
-        sum += run_episode(env, policy, eval_seed(scenario, k), |_, _| {})?.mean_slot_aoi;
+        let seed = held_out_seed(scenario, seeds, k);
+        sum += run_episode(env, policy, seed, |_, _| {})?.mean_slot_aoi;
     }
     Ok(sum / n.max(1) as f64)
+}
+
+/// The trainer's current actors as a policy (no noise).
+fn current_policy(m: &Maddpg) -> Result<LearnedPolicy, candle_core::Error> {
+    let actors = m
+        .learners
+        .iter()
+        .map(|l| l.actor.duplicate())
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(LearnedPolicy::new(
+        actors,
+        &format!("{:?}", m.algorithm).to_lowercase(),
+        m.config.guide.as_ref(),
+    ))
+}
+
+/// The demonstrator of guided training, if any.
+fn demonstrator(scenario: &Scenario) -> Option<Box<dyn ntnsim_agents::Policy>> {
+    scenario.learn.guide.as_ref().map(|g| match g.demonstrator {
+        Demonstrator::Greedy => Box::new(GreedyPolicy::default()) as Box<dyn ntnsim_agents::Policy>,
+    })
 }
 
 /// Trains on `scenario` as `opts` say.
@@ -169,6 +235,7 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
                     actor_loss: num(6),
                     noise_std: num(7).unwrap_or(f64::NAN),
                     updates: f(8).parse().unwrap_or(0),
+                    validation_mean_slot_aoi: num(9),
                 });
             }
         }
@@ -184,23 +251,59 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     );
     bar.set_position(start_episode);
     let mut actions = action_buffers(&env);
+    let mut demo_actions = action_buffers(&env);
+    let mut next_demo_actions = action_buffers(&env);
+    let mut demo = demonstrator(scenario);
+    let guide = scenario.learn.guide.clone();
+    let mut best = read_best(&opts.out);
     let wall = Instant::now();
     let mut steps = 0u64;
     for e in start_episode + 1..=opts.episodes {
         let seed = derive_seed(scenario.seed, e);
         env.reset(seed)?;
+        let demo_plays = guide.as_ref().is_some_and(|g| e <= g.demo_episodes);
+        if let Some(d) = demo.as_mut() {
+            d.reset(seed);
+        }
         let mut obs: Vec<Vec<f32>> = env.observations().to_vec();
         let (mut reward, mut critic, mut actor, mut n_updates) = (0.0, 0.0, 0.0, 0u64);
         let noise_std = m.noise_std;
+        if let Some(d) = demo.as_mut() {
+            d.act(&env, &mut demo_actions);
+        }
         while !env.is_done() {
-            m.explore(&obs, &mut actions)?;
+            if demo_plays {
+                m.explore_demo(&demo_actions, &mut actions);
+            } else {
+                m.explore(
+                    &obs,
+                    demo.is_some().then_some(&demo_actions[..]),
+                    &mut actions,
+                )?;
+            }
             let step = env.step(&actions)?;
             steps += 1;
             let r = step.rewards[0];
             reward += f64::from(r);
             let next = env.observations();
-            m.remember(&obs, &actions, r, next, step.terminated || step.truncated);
+            if let Some(d) = demo.as_mut() {
+                if env.is_done() {
+                    next_demo_actions.clone_from_slice(&demo_actions);
+                } else {
+                    d.act(&env, &mut next_demo_actions);
+                }
+            }
+            m.remember(&Transition {
+                obs: &obs,
+                actions: &actions,
+                guide: demo.is_some().then_some(&demo_actions[..]),
+                next_guide: demo.is_some().then_some(&next_demo_actions[..]),
+                reward: r,
+                next_obs: next,
+                done: step.terminated || step.truncated,
+            });
             obs.clone_from_slice(next);
+            std::mem::swap(&mut demo_actions, &mut next_demo_actions);
             if let Some(l) = m.update()? {
                 critic += l.critic;
                 actor += l.actor;
@@ -208,8 +311,13 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
             }
         }
         m.end_episode();
+        if let Some(g) = guide.as_ref().filter(|g| g.demo_episodes == e) {
+            for _ in 0..g.pretrain_updates {
+                m.update()?;
+            }
+        }
         let stats = env.world().stats();
-        let row = EpisodeRow {
+        let mut row = EpisodeRow {
             episode: e,
             seed,
             slots: stats.slots,
@@ -219,6 +327,7 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
             actor_loss: (n_updates > 0).then(|| actor / n_updates as f64),
             noise_std,
             updates: m.updates,
+            validation_mean_slot_aoi: None,
         };
         bar.set_message(format!(
             "reward {:.1}  AoI {:.2}  {:.0} steps/s",
@@ -226,6 +335,21 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
             row.mean_slot_aoi,
             steps as f64 / wall.elapsed().as_secs_f64().max(1e-9)
         ));
+        if opts.select_every > 0 && e % opts.select_every == 0 && !demo_plays {
+            let score = evaluate(
+                &mut env,
+                &mut current_policy(&m)?,
+                scenario,
+                Seeds::Validation,
+                opts.select_episodes.max(1),
+            )?;
+            if best.is_none_or(|(_, b)| score < b) {
+                checkpoint::save(&opts.out.join("best"), &m, &digest, e, scenario.seed)?;
+                write_best(&opts.out, e, score)?;
+                best = Some((e, score));
+            }
+            row.validation_mean_slot_aoi = Some(score);
+        }
         bar.inc(1);
         rows.push(row);
         write_atomic(&csv_path, &csv_bytes(&rows, &csv_path)?)?;
@@ -250,23 +374,42 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         scenario.seed,
     )?;
     let n = opts.eval_episodes.max(1);
-    let actors = m
-        .learners
-        .iter()
-        .map(|l| l.actor.duplicate())
-        .collect::<Result<Vec<_>, _>>()?;
-    let learned = evaluate(
-        &mut env,
-        &mut LearnedPolicy::new(actors, &format!("{:?}", opts.algorithm).to_lowercase()),
-        scenario,
-        n,
+    let ev = Seeds::Evaluation;
+    let last = evaluate(&mut env, &mut current_policy(&m)?, scenario, ev, n)?;
+    let (learned, policy, policy_episode) = match best {
+        Some((episode, _)) => {
+            let loaded = checkpoint::load(&opts.out.join("best"))?;
+            let mut p = loaded.policy()?;
+            (
+                evaluate(&mut env, &mut p, scenario, ev, n)?,
+                "best",
+                episode,
+            )
+        }
+        None => (last, "final", opts.episodes.max(start_episode)),
+    };
+    // The selected actors alone, to run or ship.
+    let selected = match policy {
+        "best" => checkpoint::load(&opts.out.join("best"))?.trainer()?,
+        _ => m,
+    };
+    checkpoint::save_contents(
+        &opts.out.join("policy"),
+        &selected,
+        &digest,
+        policy_episode,
+        scenario.seed,
+        checkpoint::Contents::Actors,
     )?;
-    let greedy = evaluate(&mut env, &mut GreedyPolicy::default(), scenario, n)?;
-    let random = evaluate(&mut env, &mut RandomPolicy::default(), scenario, n)?;
+    let greedy = evaluate(&mut env, &mut GreedyPolicy::default(), scenario, ev, n)?;
+    let random = evaluate(&mut env, &mut RandomPolicy::default(), scenario, ev, n)?;
     let report = TrainReport {
         algorithm: opts.algorithm,
         episodes: opts.episodes,
         learned_mean_slot_aoi: learned,
+        policy: policy.into(),
+        policy_episode,
+        last_mean_slot_aoi: last,
         greedy_mean_slot_aoi: greedy,
         random_mean_slot_aoi: random,
         steps_per_sec,

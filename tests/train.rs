@@ -194,3 +194,100 @@ fn the_training_benchmark_is_thread_count_independent() {
     };
     assert_eq!(digest("1"), digest("2"));
 }
+
+#[test]
+fn guided_training_selects_and_exports_a_residual_policy() {
+    let dir = scratch("guided");
+    let guided = [
+        "--set",
+        r#"learn.guide={"mode":"Residual","demo_episodes":1,"pretrain_updates":4}"#,
+        "--select-every",
+        "1",
+        "--select-episodes",
+        "1",
+    ];
+    for (out, threads) in [("a", "1"), ("b", "2")] {
+        let o = train(&dir, out, "3", threads, &guided);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in [
+        "best/score.json",
+        "best/weights.safetensors",
+        "policy/checkpoint.json",
+    ] {
+        assert!(dir.join("a").join(f).exists(), "{f} missing");
+    }
+    for f in [
+        "policy/weights.safetensors",
+        "episodes.csv",
+        "best/score.json",
+    ] {
+        assert_eq!(
+            fs::read(dir.join("a").join(f)).unwrap(),
+            fs::read(dir.join("b").join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    // The policy holds the actors alone: smaller than the full checkpoint.
+    let size = |f: &str| fs::metadata(dir.join("a").join(f)).unwrap().len();
+    assert!(size("policy/weights.safetensors") * 3 < size("final/weights.safetensors"));
+    let evaluation = fs::read_to_string(dir.join("a/evaluation.json")).unwrap();
+    assert!(evaluation.contains("\"policy\": \"best\""), "{evaluation}");
+    // Validation scores are in the episodes' table (episode 1 is the demonstrator's).
+    let rows = fs::read_to_string(dir.join("a/episodes.csv")).unwrap();
+    assert!(
+        rows.lines()
+            .next()
+            .unwrap()
+            .ends_with("validation_mean_slot_aoi")
+    );
+    assert!(rows.lines().nth(1).unwrap().ends_with(','), "{rows}");
+    assert!(!rows.lines().nth(2).unwrap().ends_with(','), "{rows}");
+    // It runs as a policy, the residual over greedy.
+    let scenario = root()
+        .join("scenarios")
+        .join("train_small.ron")
+        .display()
+        .to_string();
+    let mut run = vec![
+        "run",
+        scenario.as_str(),
+        "--policy",
+        "a/policy",
+        "--out",
+        "run",
+        "--quiet",
+    ];
+    run.extend_from_slice(&TINY);
+    let o = ntnsim(&run, &dir, "2");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = fs::read_to_string(dir.join("run/summary.json")).unwrap();
+    assert!(
+        summary.contains("\"policy\": \"maddpg+greedy\""),
+        "{summary}"
+    );
+    // A policy cannot resume training; a full checkpoint can be exported to one.
+    let o = train(
+        &dir,
+        "a",
+        "4",
+        "1",
+        &[guided[0], guided[1], "--resume", "a/policy"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("holds only the actors"));
+    let o = ntnsim(
+        &["export", "a/final", "--out", "exported", "--quiet"],
+        &dir,
+        "1",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let exported = fs::read_to_string(dir.join("exported/checkpoint.json")).unwrap();
+    assert!(exported.contains("\"actors_only\": true"));
+    let o = ntnsim(&["export", "a/final", "--out", "exported"], &dir, "1");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an existing folder is not overwritten"
+    );
+}

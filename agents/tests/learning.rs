@@ -1,6 +1,13 @@
 //! MADDPG learns a trivially learnable task, and does so bit for bit reproducibly.
 
-use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg};
+use ntnsim_agents::Policy;
+use ntnsim_agents::baselines::GreedyPolicy;
+use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::learned::checkpoint::LearnedPolicy;
+use ntnsim_agents::learned::maddpg::{
+    Algorithm, GuideConfig, GuideMode, LearnConfig, Maddpg, Transition, compose_residual,
+};
+use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_engine::RandomStreams;
 use rand::RngExt;
 
@@ -28,7 +35,7 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
                 rng.random::<f32>() * 2.0 - 1.0,
             ];
             let mut a = vec![vec![0.0]];
-            m.act(std::slice::from_ref(&x), &mut a).unwrap();
+            m.act(std::slice::from_ref(&x), None, &mut a).unwrap();
             total += f64::from((a[0][0] - x[0]).powi(2));
         }
         total / 200.0
@@ -40,10 +47,19 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
             rng.random::<f32>() * 2.0 - 1.0,
             rng.random::<f32>() * 2.0 - 1.0,
         ];
-        m.explore(std::slice::from_ref(&x), &mut actions).unwrap();
+        m.explore(std::slice::from_ref(&x), None, &mut actions)
+            .unwrap();
         let reward = -(actions[0][0] - x[0]).powi(2);
         let next = std::slice::from_ref(&x);
-        m.remember(next, &actions, reward, next, true);
+        m.remember(&Transition {
+            obs: next,
+            actions: &actions,
+            guide: None,
+            next_guide: None,
+            reward,
+            next_obs: next,
+            done: true,
+        });
         m.update().unwrap();
     }
     let after = error(&m, &mut rng);
@@ -140,4 +156,143 @@ fn a_checkpoint_round_trips_bit_for_bit() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A small world for the guided-policy tests: 6 users, 2 UAVs, 4 subchannels, 20 slots.
+fn small_env() -> ntnsim_models::world::Env {
+    let mut cfg = ntnsim_models::world::WorldConfig::default();
+    cfg.users.count = 6;
+    cfg.radio.subchannels = 4;
+    cfg.horizon_slots = 20;
+    ntnsim_models::world::Env::new(cfg).unwrap()
+}
+
+/// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
+fn constant_actors(env: &ntnsim_models::world::Env, value: f32) -> Vec<Mlp> {
+    use candle_core::{Device, Tensor};
+    env.agents()
+        .iter()
+        .map(|a| {
+            let (o, n) = (a.observation_size, a.action_size);
+            let w = Tensor::zeros((n, o), candle_core::DType::F32, &Device::Cpu).unwrap();
+            let b = Tensor::from_vec(vec![value.atanh(); n], n, &Device::Cpu).unwrap();
+            Mlp::from_tensors(vec![(w, b)], true).unwrap()
+        })
+        .collect()
+}
+
+fn residual_guide(scale: f64) -> GuideConfig {
+    GuideConfig {
+        mode: GuideMode::Residual,
+        residual_scale: scale,
+        ..GuideConfig::default()
+    }
+}
+
+#[test]
+fn a_residual_policy_without_correction_is_its_demonstrator() {
+    let mut env = small_env();
+    let guide = residual_guide(0.5);
+    let mut learned = LearnedPolicy::new(constant_actors(&env, 0.0), "maddpg", Some(&guide));
+    assert_eq!(learned.name(), "maddpg+greedy");
+    for seed in [1, 2] {
+        let a = run_episode(&mut env, &mut learned, seed, |_, _| {}).unwrap();
+        let fa = env.fingerprint();
+        let g = run_episode(&mut env, &mut GreedyPolicy::default(), seed, |_, _| {}).unwrap();
+        assert_eq!(fa, env.fingerprint(), "seed {seed}");
+        assert_eq!(a.mean_slot_aoi, g.mean_slot_aoi);
+    }
+    // A correction changes the play but never a binary choice: full correction up (+1 at
+    // scale 0.5) multiplies every decoded share and power by 1.5, which is a different run.
+    let mut up = LearnedPolicy::new(constant_actors(&env, 0.999), "maddpg", Some(&guide));
+    run_episode(&mut env, &mut up, 1, |_, _| {}).unwrap();
+    let fu = env.fingerprint();
+    run_episode(&mut env, &mut GreedyPolicy::default(), 1, |_, _| {}).unwrap();
+    assert_ne!(fu, env.fingerprint());
+}
+
+#[test]
+fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_zero_shares() {
+    // Every value a demonstrator may give, every correction in [−1, 1], scales up to 1/2.
+    let demo: Vec<f32> = (0..=40).map(|k| -1.0 + k as f32 / 20.0).collect();
+    for scale in [0.1, 0.3, 0.5] {
+        for k in 0..=40 {
+            let r = -1.0 + k as f32 / 20.0;
+            let mut played = vec![r; demo.len()];
+            compose_residual(&demo, scale, &mut played);
+            for (&d, &p) in demo.iter().zip(&played) {
+                assert!((-1.0..=1.0).contains(&p));
+                // A binary choice, which the demonstrator gives as ±1, stays.
+                if d.abs() == 1.0 {
+                    assert_eq!(
+                        d >= 0.0,
+                        p >= 0.0,
+                        "demo {d}, correction {r}, scale {scale}"
+                    );
+                }
+                // The decoded share moves by the factor (1 + scale·r), clipped at 1.
+                let (ds, ps) = ((d + 1.0) / 2.0, (p + 1.0) / 2.0);
+                let want = (ds * (1.0 + scale as f32 * r)).min(1.0);
+                assert!((ps - want).abs() < 1e-5, "{ds} → {ps}, want {want}");
+            }
+        }
+    }
+}
+
+#[test]
+fn guided_cloning_imitates_the_demonstrator() {
+    // The one-step task of the learning test, with a demonstrator that plays a = −x: with
+    // λ = 0 the actor's loss is pure cloning, so its action must approach −x whatever the
+    // critic says (the reward prefers +x).
+    let config = LearnConfig {
+        actor_hidden: vec![32],
+        critic_hidden: vec![32],
+        actor_lr: 3e-3,
+        critic_lr: 3e-3,
+        batch: 32,
+        warmup: 32,
+        guide: Some(GuideConfig {
+            mode: GuideMode::Clone,
+            q_weight: 0.0,
+            ..GuideConfig::default()
+        }),
+        ..LearnConfig::default()
+    };
+    let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[1], 5).unwrap();
+    let mut rng = RandomStreams::new(6).stream("task");
+    let mut actions = vec![vec![0.0f32]];
+    let error = |m: &Maddpg, rng: &mut ntnsim_engine::StreamRng| -> f64 {
+        let mut sum = 0.0;
+        for _ in 0..200 {
+            let x = vec![rng.random::<f32>() * 1.6 - 0.8, 0.0];
+            let mut out = vec![vec![0.0f32]];
+            m.act(std::slice::from_ref(&x), None, &mut out).unwrap();
+            sum += f64::from((out[0][0] + x[0]).powi(2));
+        }
+        sum / 200.0
+    };
+    let before = error(&m, &mut rng);
+    for _ in 0..1_500 {
+        let x = vec![rng.random::<f32>() * 1.6 - 0.8, 0.0];
+        let demo = vec![vec![-x[0]]];
+        m.explore(std::slice::from_ref(&x), Some(&demo), &mut actions)
+            .unwrap();
+        let reward = -(actions[0][0] - x[0]).powi(2);
+        let next = std::slice::from_ref(&x);
+        m.remember(&Transition {
+            obs: next,
+            actions: &actions,
+            guide: Some(&demo),
+            next_guide: Some(&demo),
+            reward,
+            next_obs: next,
+            done: true,
+        });
+        m.update().unwrap();
+    }
+    let after = error(&m, &mut rng);
+    assert!(
+        after < 0.02 && after < before / 4.0,
+        "before {before}, after {after}"
+    );
 }

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg};
+use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg, Transition};
 use ntnsim_engine::RandomStreams;
 use ntnsim_models::world::{Env, WorldConfig};
 use rand::RngExt;
@@ -68,7 +68,15 @@ pub fn run(
         let o: Vec<Vec<f32>> = obs_sizes.iter().map(|&n| random(n)).collect();
         let a: Vec<Vec<f32>> = act_sizes.iter().map(|&n| random(n)).collect();
         let r = random(1)[0];
-        m.remember(&o, &a, r, &o, false);
+        m.remember(&Transition {
+            obs: &o,
+            actions: &a,
+            guide: None,
+            next_guide: None,
+            reward: r,
+            next_obs: &o,
+            done: false,
+        });
     }
     m.update().map_err(|e| e.to_string())?;
     let mut times = Vec::with_capacity(runs);

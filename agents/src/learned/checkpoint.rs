@@ -11,9 +11,12 @@ use candle_core::{Device, Tensor};
 use ntnsim_models::world::AgentSpec;
 use serde::{Deserialize, Serialize};
 
-use super::maddpg::{Algorithm, LearnConfig, Maddpg};
+use super::maddpg::{
+    Algorithm, Demonstrator, GuideConfig, GuideMode, LearnConfig, Maddpg, compose_residual,
+};
 use super::nets::Mlp;
 use crate::Policy;
+use crate::baselines::GreedyPolicy;
 
 /// The metadata file's name inside a checkpoint folder.
 pub const META_FILE: &str = "checkpoint.json";
@@ -46,6 +49,9 @@ pub struct Meta {
     pub noise_std: f64,
     /// Word positions of the replay and exploration streams (decimal, they are 68-bit).
     pub stream_positions: [String; 2],
+    /// Whether only the actors are stored (a policy to run or ship, which cannot resume).
+    #[serde(default)]
+    pub actors_only: bool,
 }
 
 /// Why a checkpoint could not be used.
@@ -67,6 +73,15 @@ pub enum CheckpointError {
         /// What is wrong.
         reason: String,
     },
+    /// A policy (actors only) where a full checkpoint is needed.
+    #[error(
+        "{path}: holds only the actors (a policy to run), so training cannot resume from it; \
+         use a full checkpoint (final/ or checkpoints/episode-N/)"
+    )]
+    ActorsOnly {
+        /// The metadata file.
+        path: PathBuf,
+    },
     /// The checkpoint's agents do not match the scenario's.
     #[error("{path}: the checkpoint's agents do not match the scenario: {detail}")]
     Mismatch {
@@ -81,6 +96,15 @@ fn names(i: usize, net: &str) -> String {
     format!("agent{i}.{net}")
 }
 
+/// What a checkpoint holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contents {
+    /// Everything to resume training: actors, critics, targets, Adam moments.
+    Full,
+    /// The actors alone: a policy, small enough to ship (about a sixth of the size).
+    Actors,
+}
+
 /// Saves `m` into the folder `dir` (created; files written whole through a temporary name).
 pub fn save(
     dir: &Path,
@@ -89,6 +113,18 @@ pub fn save(
     episode: u64,
     seed: u64,
 ) -> Result<(), CheckpointError> {
+    save_contents(dir, m, scenario_digest, episode, seed, Contents::Full)
+}
+
+/// Saves what `contents` says of `m` into the folder `dir`.
+pub fn save_contents(
+    dir: &Path,
+    m: &Maddpg,
+    scenario_digest: &str,
+    episode: u64,
+    seed: u64,
+    contents: Contents,
+) -> Result<(), CheckpointError> {
     let io = |path: &Path, e: &dyn std::fmt::Display| CheckpointError::Io {
         path: path.to_owned(),
         reason: e.to_string(),
@@ -96,6 +132,12 @@ pub fn save(
     std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
     let mut tensors: Vec<(String, Tensor)> = Vec::new();
     for (i, l) in m.learners.iter().enumerate() {
+        if contents == Contents::Actors {
+            for (name, var) in l.actor.named_vars(&names(i, "actor")) {
+                tensors.push((name, var.as_tensor().clone()));
+            }
+            continue;
+        }
         for (net, mlp) in [
             ("actor", &l.actor),
             ("critic", &l.critic),
@@ -145,6 +187,7 @@ pub fn save(
             m.replay_rng.get_word_pos().to_string(),
             m.noise_rng.get_word_pos().to_string(),
         ],
+        actors_only: contents == Contents::Actors,
     };
     let path = dir.join(META_FILE);
     let tmp = dir.join(format!(".{META_FILE}.tmp"));
@@ -261,15 +304,21 @@ impl Loaded {
                 )));
             }
         }
-        Ok(LearnedPolicy {
+        Ok(LearnedPolicy::new(
             actors,
-            name: format!("{:?}", self.meta.algorithm).to_lowercase(),
-        })
+            &format!("{:?}", self.meta.algorithm).to_lowercase(),
+            self.meta.config.guide.as_ref(),
+        ))
     }
 
     /// A trainer restored from the checkpoint (all but the replay buffer).
     pub fn trainer(&self) -> Result<Maddpg, CheckpointError> {
         let m = &self.meta;
+        if m.actors_only {
+            return Err(CheckpointError::ActorsOnly {
+                path: self.dir.join(META_FILE),
+            });
+        }
         let mut t = Maddpg::new(
             m.algorithm,
             m.config.clone(),
@@ -326,14 +375,37 @@ impl Loaded {
 pub struct LearnedPolicy {
     actors: Vec<Mlp>,
     name: String,
+    /// The demonstrator whose actions residual actors correct, with the scale.
+    residual: Option<Residual>,
+}
+
+struct Residual {
+    demonstrator: Box<dyn Policy>,
+    scale: f64,
+    actions: Vec<Vec<f32>>,
 }
 
 impl LearnedPolicy {
-    /// A policy from actors (one per agent, in the environment's agent order).
-    pub fn new(actors: Vec<Mlp>, name: &str) -> LearnedPolicy {
+    /// A policy from actors (one per agent, in the environment's agent order), trained with
+    /// `guide` (a residual actor's demonstrator comes back to life here).
+    pub fn new(actors: Vec<Mlp>, name: &str, guide: Option<&GuideConfig>) -> LearnedPolicy {
+        let residual = guide
+            .filter(|g| g.mode == GuideMode::Residual)
+            .map(|g| Residual {
+                demonstrator: match g.demonstrator {
+                    Demonstrator::Greedy => Box::new(GreedyPolicy::default()),
+                },
+                scale: g.residual_scale,
+                actions: Vec::new(),
+            });
+        let name = match (&residual, guide) {
+            (Some(_), Some(g)) => format!("{name}+{:?}", g.demonstrator).to_lowercase(),
+            _ => name.to_owned(),
+        };
         LearnedPolicy {
             actors,
-            name: name.to_owned(),
+            name,
+            residual,
         }
     }
 }
@@ -343,7 +415,19 @@ impl Policy for LearnedPolicy {
         &self.name
     }
 
+    fn reset(&mut self, seed: u64) {
+        if let Some(r) = self.residual.as_mut() {
+            r.demonstrator.reset(seed);
+        }
+    }
+
     fn act(&mut self, env: &ntnsim_models::world::Env, actions: &mut [Vec<f32>]) {
+        if let Some(r) = self.residual.as_mut() {
+            if r.actions.len() != actions.len() {
+                r.actions = actions.to_vec();
+            }
+            r.demonstrator.act(env, &mut r.actions);
+        }
         for (i, (actor, out)) in self.actors.iter().zip(actions.iter_mut()).enumerate() {
             let obs = &env.observations()[i];
             // Sizes were checked against the environment when the checkpoint was loaded.
@@ -354,6 +438,9 @@ impl Policy for LearnedPolicy {
             match y {
                 Ok(v) if v.len() == out.len() => out.copy_from_slice(&v),
                 _ => out.fill(0.0),
+            }
+            if let Some(r) = self.residual.as_ref() {
+                compose_residual(&r.actions[i], r.scale, out);
             }
         }
     }

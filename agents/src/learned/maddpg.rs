@@ -70,6 +70,76 @@ pub struct LearnConfig {
     pub max_grad_norm: Option<f64>,
     /// Reward scale applied before learning (rewards are `−mean AoI`, tens of slots).
     pub reward_scale: f64,
+    /// Learning from a demonstrator (beyond the paper; off by default): see [`GuideConfig`].
+    pub guide: Option<GuideConfig>,
+}
+
+/// The baseline whose actions guide the actors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Demonstrator {
+    /// The greedy age-aware heuristic.
+    Greedy,
+}
+
+/// How the demonstrator's actions enter the actors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GuideMode {
+    /// TD3+BC (Fujimoto and Gu 2021): the actor's loss is
+    /// `−λ·mean Q / mean|Q| + mean (μ(o) − a_demo)²`, cloning the demonstrator where the
+    /// critic has nothing better to say.
+    Clone,
+    /// Residual policy learning (Silver et al. 2018; Johannink et al. 2019): the actor learns
+    /// a bounded correction of the demonstrator, with the loss
+    /// `−λ·mean Q / mean|Q| + mean μ(o)²` (small corrections unless the critic asks for more).
+    /// The correction is multiplicative on the decoded value `(a + 1)/2` (a share, a power
+    /// fraction): played `= 2·clip(d·(1 + scale·μ(o)), 0, 1) − 1` with `d = (a_demo + 1)/2`,
+    /// so that a share the demonstrator gives stays given (an additive one could zero the
+    /// share of a task's last bits, and a deterministic policy would then never finish it),
+    /// and, with `scale ≤ 1/2`, every binary choice (which the greedy demonstrator gives as
+    /// ±1) stays the demonstrator's. Exploration noise
+    /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
+    /// at run time, which its checkpoint records.
+    Residual,
+}
+
+/// Learning from demonstrations, in the manner of DDPGfD (Večerík et al. 2017): the
+/// demonstrator plays the first episodes (with the exploration noise) so that the replay
+/// buffer and the critics start from good behaviour, and at every step its action for the
+/// visited state is stored beside the agents' own, for the actors' loss ([`GuideMode`]).
+///
+/// The paper trains from scratch; this is why ntnsim offers it: the paper's actions are
+/// hundreds of binary and proportional decisions whose sum must fill each CPU, and an actor
+/// trained from random weights with a few thousand updates does not reach the greedy
+/// heuristic's level (the issue notes of `ntnsim train` give the figures).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuideConfig {
+    /// Whose actions are demonstrated.
+    pub demonstrator: Demonstrator,
+    /// How they shape the actors.
+    pub mode: GuideMode,
+    /// The largest correction in [`GuideMode::Residual`] (action units).
+    pub residual_scale: f64,
+    /// Episodes the demonstrator plays before the actors do.
+    pub demo_episodes: u64,
+    /// Updates run once those episodes are played, before the actors act.
+    pub pretrain_updates: u64,
+    /// `λ`: the weight of the critic's term against the cloning term (TD3+BC: 2.5; 0 clones
+    /// only).
+    pub q_weight: f64,
+}
+
+impl Default for GuideConfig {
+    fn default() -> Self {
+        GuideConfig {
+            demonstrator: Demonstrator::Greedy,
+            mode: GuideMode::Residual,
+            residual_scale: 0.5,
+            demo_episodes: 20,
+            pretrain_updates: 2_000,
+            q_weight: 2.5,
+        }
+    }
 }
 
 impl Default for LearnConfig {
@@ -91,6 +161,7 @@ impl Default for LearnConfig {
             fl_every: 100,
             max_grad_norm: Some(10.0),
             reward_scale: 0.1,
+            guide: None,
         }
     }
 }
@@ -118,6 +189,10 @@ pub struct Replay {
     next: usize,
     obs: Vec<Vec<f32>>,
     act: Vec<Vec<f32>>,
+    /// The demonstrator's actions (empty without guidance).
+    guide: Vec<Vec<f32>>,
+    /// The demonstrator's actions for the next observations (empty without guidance).
+    next_guide: Vec<Vec<f32>>,
     next_obs: Vec<Vec<f32>>,
     reward: Vec<f32>,
     done: Vec<f32>,
@@ -126,13 +201,33 @@ pub struct Replay {
 }
 
 impl Replay {
-    fn new(capacity: usize, obs_sizes: &[usize], act_sizes: &[usize]) -> Replay {
+    fn new(capacity: usize, obs_sizes: &[usize], act_sizes: &[usize], guided: bool) -> Replay {
         Replay {
             capacity,
             len: 0,
             next: 0,
             obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
             act: act_sizes.iter().map(|&a| vec![0.0; capacity * a]).collect(),
+            guide: act_sizes
+                .iter()
+                .map(|&a| {
+                    if guided {
+                        vec![0.0; capacity * a]
+                    } else {
+                        vec![]
+                    }
+                })
+                .collect(),
+            next_guide: act_sizes
+                .iter()
+                .map(|&a| {
+                    if guided {
+                        vec![0.0; capacity * a]
+                    } else {
+                        vec![]
+                    }
+                })
+                .collect(),
             next_obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
             reward: vec![0.0; capacity],
             done: vec![0.0; capacity],
@@ -151,21 +246,19 @@ impl Replay {
         self.len == 0
     }
 
-    fn push(
-        &mut self,
-        obs: &[Vec<f32>],
-        act: &[Vec<f32>],
-        reward: f32,
-        next_obs: &[Vec<f32>],
-        done: bool,
-    ) {
+    fn push(&mut self, t: &Transition<'_>) {
         let k = self.next;
-        for i in 0..obs.len() {
+        for i in 0..t.obs.len() {
             let (o, a) = (self.obs_sizes[i], self.act_sizes[i]);
-            self.obs[i][k * o..(k + 1) * o].copy_from_slice(&obs[i]);
-            self.next_obs[i][k * o..(k + 1) * o].copy_from_slice(&next_obs[i]);
-            self.act[i][k * a..(k + 1) * a].copy_from_slice(&act[i]);
+            self.obs[i][k * o..(k + 1) * o].copy_from_slice(&t.obs[i]);
+            self.next_obs[i][k * o..(k + 1) * o].copy_from_slice(&t.next_obs[i]);
+            self.act[i][k * a..(k + 1) * a].copy_from_slice(&t.actions[i]);
+            if let (Some(g), Some(ng), false) = (t.guide, t.next_guide, self.guide[i].is_empty()) {
+                self.guide[i][k * a..(k + 1) * a].copy_from_slice(&g[i]);
+                self.next_guide[i][k * a..(k + 1) * a].copy_from_slice(&ng[i]);
+            }
         }
+        let (reward, done) = (t.reward, t.done);
         self.reward[k] = reward;
         self.done[k] = f32::from(u8::from(done));
         self.next = (k + 1) % self.capacity;
@@ -181,10 +274,31 @@ impl Replay {
     }
 }
 
+/// One joint transition, as [`Maddpg::remember`] takes it.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// Every agent's observation.
+    pub obs: &'a [Vec<f32>],
+    /// Every agent's action, as played.
+    pub actions: &'a [Vec<f32>],
+    /// The demonstrator's actions for `obs`, when training is guided.
+    pub guide: Option<&'a [Vec<f32>]>,
+    /// The demonstrator's actions for `next_obs`, when training is guided.
+    pub next_guide: Option<&'a [Vec<f32>]>,
+    /// The shared reward (unscaled).
+    pub reward: f32,
+    /// Every agent's next observation.
+    pub next_obs: &'a [Vec<f32>],
+    /// Whether the episode ended with this step.
+    pub done: bool,
+}
+
 /// The batch tensors of one update.
 struct Batch {
     obs: Vec<Tensor>,
     act: Vec<Tensor>,
+    guide: Option<Vec<Tensor>>,
+    next_guide: Option<Vec<Tensor>>,
     next_obs: Vec<Tensor>,
     reward: Tensor,
     not_done: Tensor,
@@ -223,6 +337,24 @@ pub struct Losses {
     pub actor: f64,
 }
 
+/// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`:
+/// `2·clip((demo + 1)/2 · (1 + scale·raw), 0, 1) − 1`, i.e. `clip((demo + 1)(1 + scale·raw)
+/// − 1, −1, 1)`.
+///
+/// ```
+/// use ntnsim_agents::learned::maddpg::compose_residual;
+/// let mut raw = vec![0.5, -1.0, 1.0, 0.25];
+/// compose_residual(&[0.0, -1.0, 1.0, -0.5], 0.5, &mut raw);
+/// // 1·1.25 − 1; a zero share stays zero; a full one stays full; 0.5·1.125 − 1
+/// assert_eq!(raw, vec![0.25, -1.0, 1.0, -0.4375]);
+/// ```
+pub fn compose_residual(demo: &[f32], scale: f64, raw: &mut [f32]) {
+    let scale = scale as f32;
+    for (r, &d) in raw.iter_mut().zip(demo) {
+        *r = ((d + 1.0) * (1.0 + scale * *r) - 1.0).clamp(-1.0, 1.0);
+    }
+}
+
 /// The critic's target `y = r + γ (1 − d) Q'` (detached: no gradient flows into it).
 pub fn td_target(
     reward: &Tensor,
@@ -255,6 +387,14 @@ impl Maddpg {
         let mut learners = Vec::with_capacity(obs_sizes.len());
         for (&o, &a) in obs_sizes.iter().zip(act_sizes) {
             let actor = Mlp::new(&sizes(o, &config.actor_hidden, a), true, &mut init)?;
+            if config
+                .guide
+                .as_ref()
+                .is_some_and(|g| g.mode == GuideMode::Residual)
+            {
+                // A residual actor starts with no correction: it plays the demonstrator.
+                actor.zero_output_layer()?;
+            }
             let critic = Mlp::new(&sizes(joint, &config.critic_hidden, 1), false, &mut init)?;
             let mut actor_opt = Adam::new(config.actor_lr);
             let mut critic_opt = Adam::new(config.critic_lr);
@@ -271,7 +411,12 @@ impl Maddpg {
         }
         Ok(Maddpg {
             algorithm,
-            replay: Replay::new(config.buffer.max(1), obs_sizes, act_sizes),
+            replay: Replay::new(
+                config.buffer.max(1),
+                obs_sizes,
+                act_sizes,
+                config.guide.is_some(),
+            ),
             noise_std: config.noise_std,
             config,
             learners,
@@ -283,8 +428,23 @@ impl Maddpg {
         })
     }
 
-    /// The agents' deterministic actions for their observations.
-    pub fn act(&self, observations: &[Vec<f32>], out: &mut [Vec<f32>]) -> Result<()> {
+    /// The residual scale when the actors correct a demonstrator.
+    fn residual_scale(&self) -> Option<f64> {
+        self.config
+            .guide
+            .as_ref()
+            .filter(|g| g.mode == GuideMode::Residual)
+            .map(|g| g.residual_scale)
+    }
+
+    /// The agents' deterministic actions for their observations; `demo` holds the
+    /// demonstrator's actions, which a residual actor corrects (and which is otherwise unused).
+    pub fn act(
+        &self,
+        observations: &[Vec<f32>],
+        demo: Option<&[Vec<f32>]>,
+        out: &mut [Vec<f32>],
+    ) -> Result<()> {
         for (i, l) in self.learners.iter().enumerate() {
             let x = Tensor::from_vec(
                 observations[i].clone(),
@@ -292,34 +452,82 @@ impl Maddpg {
                 &Device::Cpu,
             )?;
             out[i] = l.actor.forward(&x)?.flatten_all()?.to_vec1::<f32>()?;
-        }
-        Ok(())
-    }
-
-    /// The actions plus Gaussian exploration noise, clipped to `[-1, 1]`.
-    pub fn explore(&mut self, observations: &[Vec<f32>], out: &mut [Vec<f32>]) -> Result<()> {
-        self.act(observations, out)?;
-        let std = self.noise_std as f32;
-        for a in out.iter_mut() {
-            for v in a.iter_mut() {
-                let n: f32 = StandardNormal.sample(&mut self.noise_rng);
-                *v = (*v + std * n).clamp(-1.0, 1.0);
+            if let (Some(scale), Some(d)) = (self.residual_scale(), demo) {
+                compose_residual(&d[i], scale, &mut out[i]);
             }
         }
         Ok(())
     }
 
-    /// Stores one transition (the reward is the shared one, scaled here).
-    pub fn remember(
+    /// The actions plus Gaussian exploration noise, clipped to `[-1, 1]`.
+    pub fn explore(
         &mut self,
-        obs: &[Vec<f32>],
-        act: &[Vec<f32>],
-        reward: f32,
-        next_obs: &[Vec<f32>],
-        done: bool,
-    ) {
-        let r = reward * self.config.reward_scale as f32;
-        self.replay.push(obs, act, r, next_obs, done);
+        observations: &[Vec<f32>],
+        demo: Option<&[Vec<f32>]>,
+        out: &mut [Vec<f32>],
+    ) -> Result<()> {
+        match (self.residual_scale(), demo) {
+            (Some(scale), Some(d)) => {
+                // Noise inside the correction, so exploration keeps the demonstrator's shape.
+                self.act(observations, None, out)?;
+                self.add_noise(out);
+                for (o, d) in out.iter_mut().zip(d) {
+                    compose_residual(d, scale, o);
+                }
+            }
+            _ => {
+                self.act(observations, demo, out)?;
+                self.add_noise(out);
+            }
+        }
+        Ok(())
+    }
+
+    /// The demonstrator's actions with exploration noise, for the episodes it plays: the noise
+    /// is added as to the actors' own (inside the correction for a residual guide).
+    pub fn explore_demo(&mut self, demo: &[Vec<f32>], out: &mut [Vec<f32>]) {
+        match self.residual_scale() {
+            Some(scale) => {
+                out.iter_mut().for_each(|o| o.fill(0.0));
+                self.add_noise(out);
+                for (o, d) in out.iter_mut().zip(demo) {
+                    compose_residual(d, scale, o);
+                }
+            }
+            None => {
+                out.clone_from_slice(demo);
+                self.add_noise(out);
+            }
+        }
+    }
+
+    /// The played action tensor of agent `i` for actor outputs `raw` (a batch).
+    fn played(&self, raw: &Tensor, demo: Option<&Tensor>) -> Result<Tensor> {
+        match (self.residual_scale(), demo) {
+            (Some(scale), Some(d)) => d
+                .affine(1.0, 1.0)?
+                .mul(&raw.affine(scale, 1.0)?)?
+                .affine(1.0, -1.0)?
+                .clamp(-1f32, 1f32),
+            _ => Ok(raw.clone()),
+        }
+    }
+
+    /// Stores one transition (the reward is the shared one, scaled here).
+    pub fn remember(&mut self, t: &Transition<'_>) {
+        let reward = t.reward * self.config.reward_scale as f32;
+        self.replay.push(&Transition { reward, ..*t });
+    }
+
+    /// Adds the exploration noise to `actions` in place, clipped to `[-1, 1]`.
+    pub fn add_noise(&mut self, actions: &mut [Vec<f32>]) {
+        let std = self.noise_std as f32;
+        for a in actions.iter_mut() {
+            for v in a.iter_mut() {
+                let n: f32 = StandardNormal.sample(&mut self.noise_rng);
+                *v = (*v + std * n).clamp(-1.0, 1.0);
+            }
+        }
     }
 
     /// Decays the exploration noise (once per episode).
@@ -342,11 +550,25 @@ impl Maddpg {
         let act = (0..self.act_sizes.len())
             .map(|i| Replay::gather(&r.act[i], r.act_sizes[i], &idx))
             .collect::<Result<_>>()?;
+        let demo = |data: &[Vec<f32>]| -> Result<Option<Vec<Tensor>>> {
+            match data.first() {
+                Some(g) if !g.is_empty() => Ok(Some(
+                    (0..self.act_sizes.len())
+                        .map(|i| Replay::gather(&data[i], r.act_sizes[i], &idx))
+                        .collect::<Result<_>>()?,
+                )),
+                _ => Ok(None),
+            }
+        };
+        let guide = demo(&r.guide)?;
+        let next_guide = demo(&r.next_guide)?;
         let reward = Replay::gather(&r.reward, 1, &idx)?;
         let not_done = Replay::gather(&r.done, 1, &idx)?.affine(-1.0, 1.0)?;
         Ok(Batch {
             obs,
             act,
+            guide,
+            next_guide,
             next_obs,
             reward,
             not_done,
@@ -363,7 +585,12 @@ impl Maddpg {
             .learners
             .iter()
             .zip(&batch.next_obs)
-            .map(|(l, o)| l.target_actor.forward(o).map(|a| a.detach()))
+            .enumerate()
+            .map(|(i, (l, o))| {
+                let raw = l.target_actor.forward(o)?;
+                let demo = batch.next_guide.as_ref().map(|g| &g[i]);
+                self.played(&raw, demo).map(|a| a.detach())
+            })
             .collect::<Result<_>>()?;
         let mut next_joint: Vec<&Tensor> = batch.next_obs.iter().collect();
         next_joint.extend(target_actions.iter());
@@ -374,8 +601,12 @@ impl Maddpg {
         let mut losses = Losses::default();
         let n = self.learners.len();
         let gamma = self.config.gamma;
+        let residual = self.residual_scale().is_some();
         for i in 0..n {
             // Critic.
+            let demo = batch.guide.as_ref().map(|g| &g[i]);
+            let mine_raw = self.learners[i].actor.forward(&batch.obs[i])?;
+            let mine = self.played(&mine_raw, demo)?;
             let l = &mut self.learners[i];
             let q_next = l.target_critic.forward(&next_joint)?.detach();
             let y = td_target(&batch.reward, &q_next, &batch.not_done, gamma)?;
@@ -385,13 +616,26 @@ impl Maddpg {
             l.critic_opt.step(&l.critic.vars(), &grads)?;
             losses.critic += f64::from(critic_loss.to_scalar::<f32>()?) / n as f64;
             // Actor, through the updated critic.
-            let mine = l.actor.forward(&batch.obs[i])?;
             let mut parts: Vec<&Tensor> = batch.obs.iter().collect();
             for (j, a) in batch.act.iter().enumerate() {
                 parts.push(if j == i { &mine } else { a });
             }
             let x = Tensor::cat(&parts, 1)?;
-            let actor_loss = l.critic.forward(&x)?.mean_all()?.neg()?;
+            let q_mine = l.critic.forward(&x)?;
+            let actor_loss = match (&batch.guide, &self.config.guide) {
+                (Some(demo), Some(g)) => {
+                    // TD3+BC: λ / mean|Q| makes the critic's term scale-free.
+                    let q_abs = f64::from(q_mine.abs()?.mean_all()?.to_scalar::<f32>()?);
+                    let lambda = g.q_weight / q_abs.max(1e-6);
+                    let clone = if residual {
+                        mine_raw.sqr()?.mean_all()?
+                    } else {
+                        (&mine - &demo[i])?.sqr()?.mean_all()?
+                    };
+                    ((q_mine.mean_all()? * -lambda)? + clone)?
+                }
+                _ => q_mine.mean_all()?.neg()?,
+            };
             let grads = actor_loss.backward()?;
             l.actor_opt.step(&l.actor.vars(), &grads)?;
             losses.actor += f64::from(actor_loss.to_scalar::<f32>()?) / n as f64;

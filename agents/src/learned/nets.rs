@@ -85,6 +85,15 @@ impl Mlp {
         self.layers.iter().flat_map(|(w, b)| [w, b]).collect()
     }
 
+    /// Sets the last layer's weights and bias to zero (its output is then 0, or tanh 0 = 0).
+    pub fn zero_output_layer(&self) -> Result<()> {
+        if let Some((w, b)) = self.layers.last() {
+            w.set(&w.as_tensor().zeros_like()?)?;
+            b.set(&b.as_tensor().zeros_like()?)?;
+        }
+        Ok(())
+    }
+
     /// Variables with names `"{prefix}.{layer}.weight"` / `".bias"`, in order.
     pub fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
         self.layers

@@ -8,7 +8,10 @@
 //! `C_usage^u` (over one slot's capacity), its bits left at the user `α^rem`, its bits in this
 //! UAV's buffer `O^u`; then every user's AoI (M) — the paper's set — and, as an addition the paper lacks,
 //! whether each user is associated with this UAV (M), without which a UAV cannot tell whom it
-//! serves.
+//! serves; and, a second addition, per user and subchannel (M·N) the spectral efficiency
+//! `log2(1 + q·Ĝ·p_max)` (over 10 bit/s/Hz) that this slot's channel estimates promise at
+//! full power, 0 for users it does not serve — the paper's state has no channel state, and
+//! without it no actor can choose a good subchannel (the greedy baseline uses exactly this).
 //!
 //! The HAP sees every UAV's position (3U), per user task `I_{m,s}`, the HAP cycles spent on it
 //! so far `C_usage^HAP` (over one slot's capacity), its bits queued at the HAP `O^HAP` (M·S each), every user's
@@ -47,7 +50,7 @@ impl AgentSizes {
         );
         let ms = m.saturating_mul(s);
         AgentSizes {
-            uav_observation: 3 * u + 2 * m + 4 * ms + m + m,
+            uav_observation: 3 * u + 2 * m + 4 * ms + m + m + m.saturating_mul(n),
             uav_action: 3 + 2 * m.saturating_mul(n) + ms,
             hap_observation: 3 * u + 3 * ms + m + u.saturating_mul(ms),
             hap_action: u + ms,
@@ -107,6 +110,8 @@ impl ActionLayout {
 }
 
 const AOI_SCALE: f32 = 10.0;
+/// Spectral efficiencies (bit/s/Hz) are observed over this scale.
+const SPECTRAL_EFFICIENCY_SCALE: f64 = 10.0;
 
 impl World {
     /// The index `s` of user `m`'s current task among its `S`.
@@ -167,6 +172,20 @@ impl World {
             out.push(f32::from(u8::from(
                 user.serving.is_some_and(|s| s.index() == u),
             )));
+        }
+        // The spectral efficiency each served user could plan at full power on each
+        // subchannel, from this slot's estimates (what the UAV measured; 0 for the others).
+        let full_snr = self.d.robust_factor * self.cfg.users.max_power_w;
+        for user in &self.users {
+            if user.serving.is_some_and(|s| s.index() == u) {
+                out.extend(
+                    user.gains_est
+                        .iter()
+                        .map(|&g| ((1.0 + full_snr * g).log2() / SPECTRAL_EFFICIENCY_SCALE) as f32),
+                );
+            } else {
+                out.extend(std::iter::repeat_n(0.0, self.cfg.radio.subchannels));
+            }
         }
     }
 
