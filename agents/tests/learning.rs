@@ -202,8 +202,8 @@ fn a_residual_policy_without_correction_is_its_demonstrator() {
         assert_eq!(fa, env.fingerprint(), "seed {seed}");
         assert_eq!(a.mean_slot_aoi, g.mean_slot_aoi);
     }
-    // A correction changes the play but never a binary choice: full correction up (+1 at
-    // scale 0.5) multiplies every decoded share and power by 1.5, which is a different run.
+    // A correction changes the play: full correction up (+1 at scale 0.5) moves every
+    // decoded share and power half way to 1, which is a different run.
     let mut up = LearnedPolicy::new(constant_actors(&env, 0.999), "maddpg", Some(&guide));
     run_episode(&mut env, &mut up, 1, |_, _| {}).unwrap();
     let fu = env.fingerprint();
@@ -212,12 +212,13 @@ fn a_residual_policy_without_correction_is_its_demonstrator() {
 }
 
 #[test]
-fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_zero_shares() {
-    // Every value a demonstrator may give, every correction in [−1, 1], scales up to 1/2.
+fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_given_shares() {
+    // Every value a demonstrator may give, corrections across (−1, 1) (a tanh output never
+    // reaches ±1), scales up to 1/2.
     let demo: Vec<f32> = (0..=40).map(|k| -1.0 + k as f32 / 20.0).collect();
     for scale in [0.1, 0.3, 0.5] {
         for k in 0..=40 {
-            let r = -1.0 + k as f32 / 20.0;
+            let r = (-1.0 + k as f32 / 20.0) * 0.9999;
             let mut played = vec![r; demo.len()];
             compose_residual(&demo, scale, &mut played);
             for (&d, &p) in demo.iter().zip(&played) {
@@ -230,10 +231,13 @@ fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_zero_share
                         "demo {d}, correction {r}, scale {scale}"
                     );
                 }
-                // The decoded share moves by the factor (1 + scale·r), clipped at 1.
+                // The decoded share moves a fraction scale·r of the way toward 1 or 0: it
+                // stays within [0, 1], and a positive share stays positive.
                 let (ds, ps) = ((d + 1.0) / 2.0, (p + 1.0) / 2.0);
-                let want = (ds * (1.0 + scale as f32 * r)).min(1.0);
+                let t = scale as f32 * r;
+                let want = if t >= 0.0 { ds + t * (1.0 - ds) } else { ds * (1.0 + t) };
                 assert!((ps - want).abs() < 1e-5, "{ds} → {ps}, want {want}");
+                assert!(ds == 0.0 || ps > 0.0);
             }
         }
     }

@@ -52,6 +52,8 @@ pub struct LearnConfig {
     pub tau: f64,
     /// Updates between soft target updates `T_up`.
     pub target_every: u64,
+    /// Critic updates per actor update (1: MADDPG's; TD3 uses 2).
+    pub actor_every: u64,
     /// Replay buffer capacity (the paper: 50 000).
     pub buffer: usize,
     /// Mini-batch size (the paper: 8).
@@ -91,12 +93,13 @@ pub enum GuideMode {
     /// Residual policy learning (Silver et al. 2018; Johannink et al. 2019): the actor learns
     /// a bounded correction of the demonstrator, with the loss
     /// `−λ·mean Q / mean|Q| + mean μ(o)²` (small corrections unless the critic asks for more).
-    /// The correction is multiplicative on the decoded value `(a + 1)/2` (a share, a power
-    /// fraction): played `= 2·clip(d·(1 + scale·μ(o)), 0, 1) − 1` with `d = (a_demo + 1)/2`,
-    /// so that a share the demonstrator gives stays given (an additive one could zero the
-    /// share of a task's last bits, and a deterministic policy would then never finish it),
-    /// and, with `scale ≤ 1/2`, every binary choice (which the greedy demonstrator gives as
-    /// ±1) stays the demonstrator's. Exploration noise
+    /// The correction moves the decoded value `d = (a_demo + 1)/2` (a share, a power
+    /// fraction) a fraction `r = scale·μ(o)` of the way toward 1 (`r > 0`) or toward 0
+    /// (`r < 0`): `d' = d + r(1 − d)` or `d' = d(1 + r)`, played as `2d' − 1`. So a share the
+    /// demonstrator gives is never taken away whole (an additive correction can zero the
+    /// share of a task's last bits, and a deterministic policy then never finishes it), a
+    /// share it withholds can be given, and, with `scale ≤ 1/2`, every binary choice (which
+    /// the greedy demonstrator gives as ±1) stays the demonstrator's. Exploration noise
     /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
     /// at run time, which its checkpoint records.
     Residual,
@@ -152,6 +155,7 @@ impl Default for LearnConfig {
             gamma: 0.99,
             tau: 5e-4,
             target_every: 1,
+            actor_every: 1,
             buffer: 50_000,
             batch: 8,
             warmup: 64,
@@ -337,21 +341,27 @@ pub struct Losses {
     pub actor: f64,
 }
 
-/// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`:
-/// `2·clip((demo + 1)/2 · (1 + scale·raw), 0, 1) − 1`, i.e. `clip((demo + 1)(1 + scale·raw)
-/// − 1, −1, 1)`.
+/// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`.
 ///
 /// ```
 /// use ntnsim_agents::learned::maddpg::compose_residual;
-/// let mut raw = vec![0.5, -1.0, 1.0, 0.25];
-/// compose_residual(&[0.0, -1.0, 1.0, -0.5], 0.5, &mut raw);
-/// // 1·1.25 − 1; a zero share stays zero; a full one stays full; 0.5·1.125 − 1
-/// assert_eq!(raw, vec![0.25, -1.0, 1.0, -0.4375]);
+/// let mut raw = vec![0.5, -0.5, 1.0, -1.0];
+/// compose_residual(&[0.0, 0.0, -1.0, 1.0], 0.5, &mut raw);
+/// // Decoded 0.5 moved a quarter of the way up (0.625) and down (0.375); a withheld share
+/// // given half (0.5); a full share halved (0.5).
+/// assert_eq!(raw, vec![0.25, -0.25, 0.0, 0.0]);
 /// ```
 pub fn compose_residual(demo: &[f32], scale: f64, raw: &mut [f32]) {
     let scale = scale as f32;
     for (r, &d) in raw.iter_mut().zip(demo) {
-        *r = ((d + 1.0) * (1.0 + scale * *r) - 1.0).clamp(-1.0, 1.0);
+        let share = ((d + 1.0) / 2.0).clamp(0.0, 1.0);
+        let toward = scale * *r;
+        let moved = if toward >= 0.0 {
+            share + toward * (1.0 - share)
+        } else {
+            share * (1.0 + toward)
+        };
+        *r = (2.0 * moved - 1.0).clamp(-1.0, 1.0);
     }
 }
 
@@ -504,11 +514,13 @@ impl Maddpg {
     /// The played action tensor of agent `i` for actor outputs `raw` (a batch).
     fn played(&self, raw: &Tensor, demo: Option<&Tensor>) -> Result<Tensor> {
         match (self.residual_scale(), demo) {
-            (Some(scale), Some(d)) => d
-                .affine(1.0, 1.0)?
-                .mul(&raw.affine(scale, 1.0)?)?
-                .affine(1.0, -1.0)?
-                .clamp(-1f32, 1f32),
+            (Some(scale), Some(d)) => {
+                let share = d.affine(0.5, 0.5)?.clamp(0f32, 1f32)?;
+                let toward = raw.affine(scale, 0.0)?;
+                let up = toward.relu()?.mul(&share.affine(-1.0, 1.0)?)?;
+                let down = toward.neg()?.relu()?.mul(&share)?;
+                ((share + up)? - down)?.affine(2.0, -1.0)?.clamp(-1f32, 1f32)
+            }
             _ => Ok(raw.clone()),
         }
     }
@@ -615,7 +627,11 @@ impl Maddpg {
             let grads = critic_loss.backward()?;
             l.critic_opt.step(&l.critic.vars(), &grads)?;
             losses.critic += f64::from(critic_loss.to_scalar::<f32>()?) / n as f64;
-            // Actor, through the updated critic.
+            // Actor, through the updated critic (every `actor_every` updates: TD3's delayed
+            // policy updates, so the critic settles between the actor's steps).
+            if !self.updates.is_multiple_of(self.config.actor_every.max(1)) {
+                continue;
+            }
             let mut parts: Vec<&Tensor> = batch.obs.iter().collect();
             for (j, a) in batch.act.iter().enumerate() {
                 parts.push(if j == i { &mine } else { a });
@@ -701,6 +717,37 @@ mod tests {
 
     fn t(v: &[f32]) -> Tensor {
         Tensor::from_vec(v.to_vec(), (v.len(), 1), &Device::Cpu).unwrap()
+    }
+
+    #[test]
+    fn the_batched_residual_equals_the_per_step_one() {
+        let config = LearnConfig {
+            actor_hidden: vec![4],
+            critic_hidden: vec![4],
+            guide: Some(GuideConfig::default()),
+            ..LearnConfig::default()
+        };
+        let m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[3], 1).unwrap();
+        let mut rng = RandomStreams::new(2).stream("values");
+        let mut draw = |n: usize| -> Vec<f32> {
+            (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect()
+        };
+        let (raw, demo) = (draw(30), draw(30));
+        let played = m
+            .played(
+                &Tensor::from_vec(raw.clone(), (10, 3), &Device::Cpu).unwrap(),
+                Some(&Tensor::from_vec(demo.clone(), (10, 3), &Device::Cpu).unwrap()),
+            )
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        let mut want = raw;
+        compose_residual(&demo, 0.5, &mut want);
+        for (p, w) in played.iter().zip(&want) {
+            assert!((p - w).abs() < 1e-6, "{p} vs {w}");
+        }
     }
 
     #[test]
