@@ -125,6 +125,8 @@ pub struct TrainReport {
     pub greedy_mean_slot_aoi: f64,
     /// Random's, on the same seeds.
     pub random_mean_slot_aoi: f64,
+    /// Greedy's on the validation seeds, the level selection scores are to be set beside.
+    pub greedy_validation_mean_slot_aoi: Option<f64>,
     /// Environment steps per second of wall time (training only; not in any result file).
     #[serde(skip)]
     pub steps_per_sec: f64,
@@ -304,7 +306,13 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
             });
             obs.clone_from_slice(next);
             std::mem::swap(&mut demo_actions, &mut next_demo_actions);
-            if let Some(l) = m.update()? {
+            // The actors learn once the demonstrator has handed over to them.
+            let losses = if demo_plays {
+                m.update_critics()?
+            } else {
+                m.update()?
+            };
+            if let Some(l) = losses {
                 critic += l.critic;
                 actor += l.actor;
                 n_updates += 1;
@@ -313,7 +321,7 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         m.end_episode();
         if let Some(g) = guide.as_ref().filter(|g| g.demo_episodes == e) {
             for _ in 0..g.pretrain_updates {
-                m.update()?;
+                m.update_critics()?;
             }
         }
         let stats = env.world().stats();
@@ -402,6 +410,13 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         checkpoint::Contents::Actors,
     )?;
     let greedy = evaluate(&mut env, &mut GreedyPolicy::default(), scenario, ev, n)?;
+    let greedy_validation = if opts.select_every > 0 {
+        let mut g = GreedyPolicy::default();
+        let k = opts.select_episodes.max(1);
+        Some(evaluate(&mut env, &mut g, scenario, Seeds::Validation, k)?)
+    } else {
+        None
+    };
     let random = evaluate(&mut env, &mut RandomPolicy::default(), scenario, ev, n)?;
     let report = TrainReport {
         algorithm: opts.algorithm,
@@ -412,6 +427,7 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         last_mean_slot_aoi: last,
         greedy_mean_slot_aoi: greedy,
         random_mean_slot_aoi: random,
+        greedy_validation_mean_slot_aoi: greedy_validation,
         steps_per_sec,
     };
     let mut text =

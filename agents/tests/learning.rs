@@ -235,7 +235,11 @@ fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_given_shar
                 // stays within [0, 1], and a positive share stays positive.
                 let (ds, ps) = ((d + 1.0) / 2.0, (p + 1.0) / 2.0);
                 let t = scale as f32 * r;
-                let want = if t >= 0.0 { ds + t * (1.0 - ds) } else { ds * (1.0 + t) };
+                let want = if t >= 0.0 {
+                    ds + t * (1.0 - ds)
+                } else {
+                    ds * (1.0 + t)
+                };
                 assert!((ps - want).abs() < 1e-5, "{ds} → {ps}, want {want}");
                 assert!(ds == 0.0 || ps > 0.0);
             }

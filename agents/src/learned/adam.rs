@@ -3,7 +3,11 @@
 //! and dominates a small network's update). The arithmetic runs in a fixed order on one
 //! thread, so the result does not depend on the thread count.
 
-use candle_core::{Result, Tensor, Var, backprop::GradStore};
+use std::cell::RefCell;
+
+use candle_core::{
+    CpuStorage, InplaceOp2, Layout, Result, Storage, Tensor, Var, backprop::GradStore, bail,
+};
 
 /// Adam's settings and state for one set of variables.
 #[derive(Debug, Clone)]
@@ -53,24 +57,16 @@ impl Adam {
                 .collect();
             self.v = self.m.clone();
         }
-        let gs: Vec<Option<Vec<f32>>> = vars
-            .iter()
-            .map(|v| {
-                grads
-                    .get(v.as_tensor())
-                    .map(|g| g.flatten_all().and_then(|g| g.to_vec1::<f32>()))
-                    .transpose()
-            })
-            .collect::<Result<_>>()?;
+        let gs: Vec<Option<&Tensor>> = vars.iter().map(|v| grads.get(v.as_tensor())).collect();
         let scale = match self.max_grad_norm {
             Some(max) => {
-                let norm = gs
-                    .iter()
-                    .flatten()
-                    .flat_map(|g| g.iter())
-                    .map(|x| f64::from(*x) * f64::from(*x))
-                    .sum::<f64>()
-                    .sqrt();
+                let mut sum = 0.0f64;
+                for g in gs.iter().flatten() {
+                    sum += with_f32(g, |x| {
+                        x.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>()
+                    })?;
+                }
+                let norm = sum.sqrt();
                 if norm > max { max / norm } else { 1.0 }
             }
             None => 1.0,
@@ -81,21 +77,15 @@ impl Adam {
         let step_size = self.lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t));
         for (i, (var, g)) in vars.iter().zip(gs).enumerate() {
             let Some(g) = g else { continue };
-            let mut w = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-            let (m, v) = (&mut self.m[i], &mut self.v[i]);
-            for j in 0..w.len() {
-                let gj = f64::from(g[j]) * scale;
-                let mj = b1 * f64::from(m[j]) + (1.0 - b1) * gj;
-                let vj = b2 * f64::from(v[j]) + (1.0 - b2) * gj * gj;
-                m[j] = mj as f32;
-                v[j] = vj as f32;
-                w[j] = (f64::from(w[j]) - step_size * mj / (vj.sqrt() + self.eps)) as f32;
-            }
-            var.set(&Tensor::from_vec(
-                w,
-                var.as_tensor().shape(),
-                var.as_tensor().device(),
-            )?)?;
+            let kernel = AdamKernel {
+                moments: RefCell::new((&mut self.m[i], &mut self.v[i])),
+                beta1: b1,
+                beta2: b2,
+                eps: self.eps,
+                step_size,
+                grad_scale: scale,
+            };
+            var.as_tensor().inplace_op2(g, &kernel)?;
         }
         Ok(())
     }
@@ -110,5 +100,74 @@ impl Adam {
         self.steps = steps;
         self.m = m;
         self.v = v;
+    }
+}
+
+/// Calls `f` on a contiguous `f32` CPU tensor's values, without copying them.
+pub(crate) fn with_f32<T>(t: &Tensor, f: impl FnOnce(&[f32]) -> T) -> Result<T> {
+    let (storage, layout) = t.storage_and_layout();
+    match (&*storage, layout.contiguous_offsets()) {
+        (Storage::Cpu(CpuStorage::F32(v)), Some((a, b))) => Ok(f(&v[a..b])),
+        _ => bail!("expected a contiguous f32 CPU tensor"),
+    }
+}
+
+/// The values of an in-place `f32` kernel's two operands, checked.
+pub(crate) fn f32_operands<'a>(
+    name: &str,
+    dst: &'a mut CpuStorage,
+    dst_layout: &Layout,
+    src: &'a CpuStorage,
+    src_layout: &Layout,
+) -> Result<(&'a mut [f32], &'a [f32])> {
+    match (
+        dst,
+        dst_layout.contiguous_offsets(),
+        src,
+        src_layout.contiguous_offsets(),
+    ) {
+        (CpuStorage::F32(d), Some((a, b)), CpuStorage::F32(s), Some((c, e))) if b - a == e - c => {
+            Ok((&mut d[a..b], &s[c..e]))
+        }
+        _ => bail!("{name}: expected two contiguous f32 tensors of one size"),
+    }
+}
+
+/// One Adam step over a variable's storage, in place, in one pass (f64 arithmetic).
+struct AdamKernel<'a> {
+    moments: RefCell<(&'a mut Vec<f32>, &'a mut Vec<f32>)>,
+    beta1: f64,
+    beta2: f64,
+    eps: f64,
+    step_size: f64,
+    grad_scale: f64,
+}
+
+impl InplaceOp2 for AdamKernel<'_> {
+    fn name(&self) -> &'static str {
+        "adam"
+    }
+
+    fn cpu_fwd(&self, w: &mut CpuStorage, lw: &Layout, g: &CpuStorage, lg: &Layout) -> Result<()> {
+        let (w, g) = f32_operands(self.name(), w, lw, g, lg)?;
+        let mut moments = self.moments.borrow_mut();
+        let (m, v) = &mut *moments;
+        if m.len() != w.len() || v.len() != w.len() {
+            bail!(
+                "adam: moments of {} values for a variable of {}",
+                m.len(),
+                w.len()
+            );
+        }
+        let (b1, b2) = (self.beta1, self.beta2);
+        for (((w, &g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+            let gj = f64::from(g) * self.grad_scale;
+            let mj = b1 * f64::from(*m) + (1.0 - b1) * gj;
+            let vj = b2 * f64::from(*v) + (1.0 - b2) * gj * gj;
+            *m = mj as f32;
+            *v = vj as f32;
+            *w = (f64::from(*w) - self.step_size * mj / (vj.sqrt() + self.eps)) as f32;
+        }
+        Ok(())
     }
 }

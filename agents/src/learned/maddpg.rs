@@ -125,7 +125,7 @@ pub struct GuideConfig {
     pub residual_scale: f64,
     /// Episodes the demonstrator plays before the actors do.
     pub demo_episodes: u64,
-    /// Updates run once those episodes are played, before the actors act.
+    /// Critic-only updates run once those episodes are played, before the actors learn.
     pub pretrain_updates: u64,
     /// `λ`: the weight of the critic's term against the cloning term (TD3+BC: 2.5; 0 clones
     /// only).
@@ -519,7 +519,9 @@ impl Maddpg {
                 let toward = raw.affine(scale, 0.0)?;
                 let up = toward.relu()?.mul(&share.affine(-1.0, 1.0)?)?;
                 let down = toward.neg()?.relu()?.mul(&share)?;
-                ((share + up)? - down)?.affine(2.0, -1.0)?.clamp(-1f32, 1f32)
+                ((share + up)? - down)?
+                    .affine(2.0, -1.0)?
+                    .clamp(-1f32, 1f32)
             }
             _ => Ok(raw.clone()),
         }
@@ -589,7 +591,19 @@ impl Maddpg {
 
     /// One MADDPG update of every agent, if the buffer holds enough; returns the losses.
     pub fn update(&mut self) -> Result<Option<Losses>> {
-        if self.replay.len() < self.config.warmup.max(self.config.batch) {
+        self.update_nets(true, self.config.warmup.max(self.config.batch))
+    }
+
+    /// One update of the critics alone (and the targets), leaving the actors as they are: the
+    /// guided pretraining, so that the actors start learning from a critic that knows the
+    /// demonstrator's values rather than from random ones. It needs a mini-batch's worth of
+    /// transitions, not the warm-up's: the demonstrations are not random play.
+    pub fn update_critics(&mut self) -> Result<Option<Losses>> {
+        self.update_nets(false, self.config.batch)
+    }
+
+    fn update_nets(&mut self, actors: bool, min_len: usize) -> Result<Option<Losses>> {
+        if self.replay.len() < min_len.max(1) {
             return Ok(None);
         }
         let batch = self.sample()?;
@@ -629,7 +643,7 @@ impl Maddpg {
             losses.critic += f64::from(critic_loss.to_scalar::<f32>()?) / n as f64;
             // Actor, through the updated critic (every `actor_every` updates: TD3's delayed
             // policy updates, so the critic settles between the actor's steps).
-            if !self.updates.is_multiple_of(self.config.actor_every.max(1)) {
+            if !actors || !self.updates.is_multiple_of(self.config.actor_every.max(1)) {
                 continue;
             }
             let mut parts: Vec<&Tensor> = batch.obs.iter().collect();
@@ -729,9 +743,8 @@ mod tests {
         };
         let m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[3], 1).unwrap();
         let mut rng = RandomStreams::new(2).stream("values");
-        let mut draw = |n: usize| -> Vec<f32> {
-            (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect()
-        };
+        let mut draw =
+            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect() };
         let (raw, demo) = (draw(30), draw(30));
         let played = m
             .played(
@@ -748,6 +761,47 @@ mod tests {
         for (p, w) in played.iter().zip(&want) {
             assert!((p - w).abs() < 1e-6, "{p} vs {w}");
         }
+    }
+
+    #[test]
+    fn critic_only_updates_leave_the_actors_alone() {
+        let config = LearnConfig {
+            actor_hidden: vec![4],
+            critic_hidden: vec![4],
+            batch: 4,
+            warmup: 4,
+            guide: Some(GuideConfig::default()),
+            ..LearnConfig::default()
+        };
+        let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[3], 1).unwrap();
+        let mut rng = RandomStreams::new(2).stream("values");
+        let mut draw = |n: usize| -> Vec<Vec<f32>> {
+            vec![(0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect()]
+        };
+        for _ in 0..8 {
+            let (o, a, g, o2, g2) = (draw(2), draw(3), draw(3), draw(2), draw(3));
+            m.remember(&Transition {
+                obs: &o,
+                actions: &a,
+                guide: Some(&g),
+                next_guide: Some(&g2),
+                reward: -1.0,
+                next_obs: &o2,
+                done: false,
+            });
+        }
+        let actor = |m: &Maddpg| m.learners[0].actor.flat_values().unwrap();
+        let critic = |m: &Maddpg| m.learners[0].critic.flat_values().unwrap();
+        let (a0, c0) = (actor(&m), critic(&m));
+        m.update_critics().unwrap();
+        assert_eq!(actor(&m), a0);
+        assert_ne!(critic(&m), c0);
+        m.update().unwrap();
+        assert_ne!(
+            actor(&m),
+            a0,
+            "a full update moves the (zero-initialised) residual actor"
+        );
     }
 
     #[test]

@@ -129,8 +129,8 @@ impl Mlp {
     /// `self ← τ·source + (1 − τ)·self`, variable by variable (the soft target update).
     pub fn soft_update_from(&self, source: &Mlp, tau: f64) -> Result<()> {
         for (t, s) in self.vars().into_iter().zip(source.vars()) {
-            let mixed = ((s.as_tensor() * tau)? + (t.as_tensor() * (1.0 - tau))?)?;
-            t.set(&mixed)?;
+            t.as_tensor()
+                .inplace_op2(s.as_tensor(), &SoftUpdate { tau })?;
         }
         Ok(())
     }
@@ -158,5 +158,33 @@ impl Mlp {
             );
         }
         Ok(out)
+    }
+}
+
+/// `target ← τ·source + (1 − τ)·target`, in place over the target's storage.
+struct SoftUpdate {
+    tau: f64,
+}
+
+impl candle_core::InplaceOp2 for SoftUpdate {
+    fn name(&self) -> &'static str {
+        "soft_update"
+    }
+
+    fn cpu_fwd(
+        &self,
+        t: &mut candle_core::CpuStorage,
+        lt: &candle_core::Layout,
+        s: &candle_core::CpuStorage,
+        ls: &candle_core::Layout,
+    ) -> Result<()> {
+        let (t, s) = super::adam::f32_operands(self.name(), t, lt, s, ls)?;
+        // The same arithmetic as candle's `s·τ + t·(1 − τ)` on f32 tensors: each product
+        // rounded to f32, then the sum.
+        let (a, b) = (self.tau as f32, (1.0 - self.tau) as f32);
+        for (t, &s) in t.iter_mut().zip(s) {
+            *t = s * a + *t * b;
+        }
+        Ok(())
     }
 }
