@@ -60,6 +60,11 @@ enum Command {
     ///
     /// Example: ntnsim export runs/maddpg/checkpoints/episode-00040 --out policies/maddpg
     Export(ExportArgs),
+    /// Draw the learning curves of training folders on one chart, with the baselines' levels
+    /// (the paper's reward figure).
+    ///
+    /// Example: ntnsim curves results/maddpg results/vfrl --out results/learning_curves
+    Curves(CurvesArgs),
     /// Redraw the plots of a result folder (a run's or a sweep's).
     ///
     /// Example: ntnsim plot results/paper
@@ -159,6 +164,16 @@ struct TrainArgs {
     /// Train into an existing folder.
     #[arg(long)]
     force: bool,
+}
+
+#[derive(Args, Debug)]
+struct CurvesArgs {
+    /// Folders written by `ntnsim train`.
+    #[arg(required = true)]
+    folders: Vec<PathBuf>,
+    /// The chart's path without extension (.png and .svg are written).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -332,6 +347,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Plot(a) => plot(a, quiet),
         Command::Train(a) => train(a, quiet),
         Command::Export(a) => export(a, quiet),
+        Command::Curves(a) => curves(a, quiet),
         Command::Bench(BenchCommand::Hold(a)) => {
             let report = ntnsim::bench::hold::run(a.pending, a.events, a.runs, a.seed).map_err(
                 |e| match e {
@@ -627,6 +643,20 @@ fn run_failure(e: ntnsim::run::RunError) -> Failure {
         }
         other => failed(other),
     }
+}
+
+fn curves(a: CurvesArgs, quiet: bool) -> Result<(), Failure> {
+    let curves = a
+        .folders
+        .iter()
+        .map(|f| ntnsim::train::read_curve(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(bad)?;
+    ntnsim::train::plot_curves(&curves, &a.out).map_err(output_failure)?;
+    if !quiet {
+        println!("{0}.png, {0}.svg", a.out.display());
+    }
+    Ok(())
 }
 
 fn export(a: ExportArgs, quiet: bool) -> Result<(), Failure> {

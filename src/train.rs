@@ -12,7 +12,7 @@ use ntnsim_agents::learned::checkpoint::{self, CheckpointError, LearnedPolicy};
 use ntnsim_agents::learned::maddpg::{Algorithm, Demonstrator, Maddpg, Transition};
 use ntnsim_engine::derive_seed;
 use ntnsim_models::world::{Env, EnvError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::output::{OutputError, csv_bytes, io_at, write_atomic};
 use crate::plot::{Chart, PALETTE, Series, range, save};
@@ -63,7 +63,7 @@ pub enum TrainError {
 }
 
 /// One row of `episodes.csv`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EpisodeRow {
     /// Episode number (from 1).
     pub episode: u64,
@@ -105,8 +105,8 @@ fn write_best(out: &Path, episode: u64, score: f64) -> Result<(), OutputError> {
     write_atomic(&out.join("best").join("score.json"), text.as_bytes())
 }
 
-/// The outcome of a training run.
-#[derive(Debug, Clone, Serialize)]
+/// The outcome of a training run (`evaluation.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrainReport {
     /// The algorithm.
     pub algorithm: Algorithm,
@@ -217,30 +217,10 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
     let mut rows: Vec<EpisodeRow> = Vec::new();
     let csv_path = opts.out.join("episodes.csv");
-    if opts.resume.is_some()
-        && let Ok(mut r) = csv::Reader::from_path(&csv_path)
-    {
+    if opts.resume.is_some() && csv_path.exists() {
         // Keep the earlier episodes' rows of the run being resumed.
-        for rec in r.records().flatten() {
-            let f = |i: usize| rec.get(i).unwrap_or("").to_owned();
-            let num = |i: usize| f(i).parse::<f64>().ok();
-            if let (Some(e), Some(seed)) = (f(0).parse::<u64>().ok(), f(1).parse::<u64>().ok())
-                && e <= start_episode
-            {
-                rows.push(EpisodeRow {
-                    episode: e,
-                    seed,
-                    slots: f(2).parse().unwrap_or(0),
-                    reward: num(3).unwrap_or(f64::NAN),
-                    mean_slot_aoi: num(4).unwrap_or(f64::NAN),
-                    critic_loss: num(5),
-                    actor_loss: num(6),
-                    noise_std: num(7).unwrap_or(f64::NAN),
-                    updates: f(8).parse().unwrap_or(0),
-                    validation_mean_slot_aoi: num(9),
-                });
-            }
-        }
+        rows = read_rows(&csv_path)?;
+        rows.retain(|r| r.episode <= start_episode);
     }
     let bar = if opts.quiet {
         ProgressBar::hidden()
@@ -434,48 +414,121 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         serde_json::to_string_pretty(&report).map_err(|e| TrainError::Input(e.to_string()))?;
     text.push('\n');
     write_atomic(&opts.out.join("evaluation.json"), text.as_bytes())?;
-    plot_curve(&rows, &report, &opts.out)?;
+    plot_curves(
+        &[Curve {
+            label: report.algorithm.label().into(),
+            rows,
+            report: report.clone(),
+        }],
+        &opts.out.join("learning_curve"),
+    )?;
     Ok(report)
 }
 
-/// The paper's reward figure: the algorithm's mean AoI per episode, and the baselines' levels.
-fn plot_curve(rows: &[EpisodeRow], report: &TrainReport, out: &Path) -> Result<(), OutputError> {
-    let points: Vec<(f64, f64)> = rows
+/// Reads an `episodes.csv`.
+pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>, OutputError> {
+    let csv_error = |source| OutputError::Csv {
+        path: path.to_owned(),
+        source,
+    };
+    let mut reader = csv::Reader::from_path(path).map_err(csv_error)?;
+    reader
+        .deserialize()
+        .collect::<Result<Vec<EpisodeRow>, _>>()
+        .map_err(csv_error)
+}
+
+/// One training run's curve.
+#[derive(Debug, Clone)]
+pub struct Curve {
+    /// Its legend label.
+    pub label: String,
+    /// Its episodes.
+    pub rows: Vec<EpisodeRow>,
+    /// Its evaluation.
+    pub report: TrainReport,
+}
+
+/// Reads a training folder's curve (`episodes.csv`, `evaluation.json`).
+pub fn read_curve(folder: &Path) -> Result<Curve, OutputError> {
+    let rows = read_rows(&folder.join("episodes.csv"))?;
+    let path = folder.join("evaluation.json");
+    let text = std::fs::read_to_string(&path).map_err(io_at(&path))?;
+    let report: TrainReport = serde_json::from_str(&text).map_err(|e| OutputError::Plot {
+        path: path.clone(),
+        message: format!("not an evaluation.json of `ntnsim train`: {e}"),
+    })?;
+    let name = folder
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok(Curve {
+        label: format!("{} ({name})", report.algorithm.label()),
+        rows,
+        report,
+    })
+}
+
+/// Episodes in the moving mean of the learning curves.
+const SMOOTHING_EPISODES: usize = 10;
+
+/// The paper's reward figure: each run's mean slot AoI per episode (a moving mean over
+/// [`SMOOTHING_EPISODES`]), each trained policy's evaluated level, and the baselines' levels
+/// (those of the first run's evaluation seeds), into `stem`.png/.svg.
+pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
+    let mut series = Vec::new();
+    let mut ys = Vec::new();
+    let episodes = curves
         .iter()
-        .map(|r| (r.episode as f64, r.mean_slot_aoi))
-        .collect();
-    let (x0, x1) = range(points.iter().map(|p| p.0));
-    let level = |y: f64, label: &str, color| Series {
-        label: label.into(),
+        .flat_map(|c| c.rows.iter().map(|r| r.episode as f64));
+    let (x0, x1) = range(episodes);
+    let level = |y: f64, label: String, color| Series {
+        label,
         points: vec![(x0, y), (x1, y)],
         color,
         width: 2,
         error_bars: vec![],
     };
-    let series = vec![
-        Series {
-            label: format!("{:?} (training, with noise)", report.algorithm),
-            points: points.clone(),
-            color: PALETTE[0],
+    for (k, c) in curves.iter().enumerate() {
+        let color = PALETTE[(2 * k + 3) % PALETTE.len()];
+        let aoi: Vec<f64> = c.rows.iter().map(|r| r.mean_slot_aoi).collect();
+        let points: Vec<(f64, f64)> = c
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let from = (i + 1).saturating_sub(SMOOTHING_EPISODES);
+                let window = &aoi[from..=i];
+                (
+                    r.episode as f64,
+                    window.iter().sum::<f64>() / window.len() as f64,
+                )
+            })
+            .collect();
+        ys.extend(points.iter().map(|p| p.1));
+        ys.push(c.report.learned_mean_slot_aoi);
+        series.push(Series {
+            label: format!("{} training ({SMOOTHING_EPISODES}-episode mean)", c.label),
+            points,
+            color,
             width: 2,
             error_bars: vec![],
-        },
-        level(
-            report.learned_mean_slot_aoi,
-            "trained policy (evaluation)",
-            PALETTE[4],
-        ),
-        level(report.greedy_mean_slot_aoi, "greedy", PALETTE[2]),
-        level(report.random_mean_slot_aoi, "random", PALETTE[1]),
-    ];
-    let ys = points.iter().map(|p| p.1).chain([
-        report.greedy_mean_slot_aoi,
-        report.random_mean_slot_aoi,
-        report.learned_mean_slot_aoi,
-    ]);
-    let (lo, hi) = range(ys);
+        });
+        series.push(level(
+            c.report.learned_mean_slot_aoi,
+            format!("{} trained policy (evaluation)", c.label),
+            PALETTE[(2 * k + 4) % PALETTE.len()],
+        ));
+    }
+    if let Some(first) = curves.first() {
+        let r = &first.report;
+        ys.extend([r.greedy_mean_slot_aoi, r.random_mean_slot_aoi]);
+        series.push(level(r.greedy_mean_slot_aoi, "greedy".into(), PALETTE[2]));
+        series.push(level(r.random_mean_slot_aoi, "random".into(), PALETTE[1]));
+    }
+    let (lo, hi) = range(ys.into_iter());
     let chart = Chart {
-        title: "Learning curve".into(),
+        title: "Learning curves".into(),
         x_label: "episode".into(),
         y_label: "mean slot AoI (slots)".into(),
         x_range: (x0, x1),
@@ -483,5 +536,5 @@ fn plot_curve(rows: &[EpisodeRow], report: &TrainReport, out: &Path) -> Result<(
         series,
         square: false,
     };
-    save(&chart, &out.join("learning_curve"))
+    save(&chart, stem)
 }

@@ -291,3 +291,33 @@ fn guided_training_selects_and_exports_a_residual_policy() {
         "an existing folder is not overwritten"
     );
 }
+
+#[test]
+fn curves_of_several_trainings_share_one_chart() {
+    let dir = scratch("curves");
+    for (out, algo) in [("maddpg", "maddpg"), ("vfrl", "vfrl")] {
+        let o = train(&dir, out, "2", "1", &["--algo", algo]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = ntnsim(
+        &["curves", "maddpg", "vfrl", "--out", "both", "--quiet"],
+        &dir,
+        "1",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = fs::read_to_string(dir.join("both.svg")).unwrap();
+    for label in [
+        "MADDPG (maddpg) training",
+        "P2P-VFRL (vfrl) trained policy",
+        "greedy",
+        "random",
+    ] {
+        assert!(svg.contains(label), "{label} missing from the chart");
+    }
+    assert!(dir.join("both.png").exists());
+    // A folder that is not a training's is an input error naming the file.
+    fs::create_dir_all(dir.join("empty")).unwrap();
+    let o = ntnsim(&["curves", "empty", "--out", "x"], &dir, "1");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("episodes.csv"));
+}

@@ -34,6 +34,16 @@ pub enum Algorithm {
     Vfrl,
 }
 
+impl Algorithm {
+    /// The name the paper gives it.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Algorithm::Maddpg => "MADDPG",
+            Algorithm::Vfrl => "P2P-VFRL",
+        }
+    }
+}
+
 /// Hyperparameters (defaults: the paper's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
