@@ -65,6 +65,18 @@ fn train(dir: &Path, out: &str, episodes: &str, threads: &str, extra: &[&str]) -
     ntnsim(&args, dir, threads)
 }
 
+/// Runs the tiny scenario with the policy in `policy` into `run/`; the summary.
+fn run_with_policy(dir: &Path, policy: &str) -> String {
+    let scenario = root().join("scenarios").join("train_small.ron");
+    let scenario = scenario.display().to_string();
+    let mut run = vec!["run", scenario.as_str(), "--policy", policy];
+    run.extend_from_slice(&["--out", "run", "--force", "--quiet"]);
+    run.extend_from_slice(&TINY);
+    let o = ntnsim(&run, dir, "2");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    fs::read_to_string(dir.join("run/summary.json")).unwrap()
+}
+
 #[test]
 fn training_is_reproducible_resumable_and_usable() {
     let dir = scratch("train");
@@ -111,29 +123,11 @@ fn training_is_reproducible_resumable_and_usable() {
             .contains("\"episode\": 4")
     );
     // The checkpoint is a policy.
-    let scenario = root()
-        .join("scenarios")
-        .join("train_small.ron")
-        .display()
-        .to_string();
-    let mut run = vec![
-        "run",
-        scenario.as_str(),
-        "--policy",
-        "a/final",
-        "--out",
-        "run",
-        "--quiet",
-    ];
-    run.extend_from_slice(&TINY);
-    let o = ntnsim(&run, &dir, "2");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(
-        fs::read_to_string(dir.join("run/summary.json"))
-            .unwrap()
-            .contains("\"policy\": \"vfrl\"")
-    );
+    let summary = run_with_policy(&dir, "a/final");
+    assert!(summary.contains("\"policy\": \"vfrl\""), "{summary}");
     // A checkpoint for other sizes is refused, naming both.
+    let scenario = root().join("scenarios").join("train_small.ron");
+    let scenario = scenario.display().to_string();
     let mut other = vec![
         "run",
         scenario.as_str(),
@@ -244,24 +238,7 @@ fn guided_training_selects_and_exports_a_residual_policy() {
     assert!(rows.lines().nth(1).unwrap().ends_with(','), "{rows}");
     assert!(!rows.lines().nth(2).unwrap().ends_with(','), "{rows}");
     // It runs as a policy, the residual over greedy.
-    let scenario = root()
-        .join("scenarios")
-        .join("train_small.ron")
-        .display()
-        .to_string();
-    let mut run = vec![
-        "run",
-        scenario.as_str(),
-        "--policy",
-        "a/policy",
-        "--out",
-        "run",
-        "--quiet",
-    ];
-    run.extend_from_slice(&TINY);
-    let o = ntnsim(&run, &dir, "2");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary = fs::read_to_string(dir.join("run/summary.json")).unwrap();
+    let summary = run_with_policy(&dir, "a/policy");
     assert!(
         summary.contains("\"policy\": \"maddpg+greedy\""),
         "{summary}"

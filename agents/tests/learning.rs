@@ -27,43 +27,60 @@ fn train(seed: u64, updates: usize) -> (Maddpg, f64, f64) {
     };
     let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[1], seed).unwrap();
     let mut rng = RandomStreams::new(seed).stream("task");
+    let (before, after) = one_step_task(&mut m, &mut rng, updates, false, |x| x[0]);
+    (m, before, after)
+}
+
+/// The demonstrator of the guided one-step task: `−0.8·x₀`, which the reward does not prefer.
+fn demonstrated(x: &[f32]) -> f32 {
+    -0.8 * x[0]
+}
+
+/// Plays the one-step task `updates` times (observe x ∈ [−1, 1]², act a, reward −(a − x₀)²,
+/// with the [`demonstrated`] actions stored when `guided`), updating after each; returns the
+/// deterministic actions' mean squared distance to `want(x)` before and after.
+fn one_step_task(
+    m: &mut Maddpg,
+    rng: &mut ntnsim_engine::StreamRng,
+    updates: usize,
+    guided: bool,
+    want: fn(&[f32]) -> f32,
+) -> (f64, f64) {
+    let draw = |rng: &mut ntnsim_engine::StreamRng| -> Vec<f32> {
+        (0..2).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect()
+    };
     let error = |m: &Maddpg, rng: &mut ntnsim_engine::StreamRng| {
         let mut total = 0.0;
         for _ in 0..200 {
-            let x = vec![
-                rng.random::<f32>() * 2.0 - 1.0,
-                rng.random::<f32>() * 2.0 - 1.0,
-            ];
+            let x = draw(rng);
             let mut a = vec![vec![0.0]];
             m.act(std::slice::from_ref(&x), None, &mut a).unwrap();
-            total += f64::from((a[0][0] - x[0]).powi(2));
+            total += f64::from((a[0][0] - want(&x)).powi(2));
         }
         total / 200.0
     };
-    let before = error(&m, &mut rng);
+    let before = error(m, rng);
     let mut actions = vec![vec![0.0f32]];
     for _ in 0..updates {
-        let x = vec![
-            rng.random::<f32>() * 2.0 - 1.0,
-            rng.random::<f32>() * 2.0 - 1.0,
-        ];
-        m.explore(std::slice::from_ref(&x), None, &mut actions)
+        let x = draw(rng);
+        let demo = vec![vec![demonstrated(&x)]];
+        let guide = guided.then_some(&demo[..]);
+        m.explore(std::slice::from_ref(&x), guide, &mut actions)
             .unwrap();
         let reward = -(actions[0][0] - x[0]).powi(2);
         let next = std::slice::from_ref(&x);
         m.remember(&Transition {
             obs: next,
             actions: &actions,
-            guide: None,
-            next_guide: None,
+            guide,
+            next_guide: guide,
             reward,
             next_obs: next,
             done: true,
         });
         m.update().unwrap();
     }
-    let after = error(&m, &mut rng);
-    (m, before, after)
+    (before, error(m, rng))
 }
 
 #[test]
@@ -249,9 +266,9 @@ fn the_residual_correction_keeps_the_demonstrators_binary_choices_and_given_shar
 
 #[test]
 fn guided_cloning_imitates_the_demonstrator() {
-    // The one-step task of the learning test, with a demonstrator that plays a = −x: with
-    // λ = 0 the actor's loss is pure cloning, so its action must approach −x whatever the
-    // critic says (the reward prefers +x).
+    // The one-step task of the learning test, with a demonstrator that plays a = −0.8·x₀:
+    // with λ = 0 the actor's loss is pure cloning, so its action must approach −0.8·x₀
+    // whatever the critic says (the reward prefers +x₀).
     let config = LearnConfig {
         actor_hidden: vec![32],
         critic_hidden: vec![32],
@@ -268,37 +285,7 @@ fn guided_cloning_imitates_the_demonstrator() {
     };
     let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[1], 5).unwrap();
     let mut rng = RandomStreams::new(6).stream("task");
-    let mut actions = vec![vec![0.0f32]];
-    let error = |m: &Maddpg, rng: &mut ntnsim_engine::StreamRng| -> f64 {
-        let mut sum = 0.0;
-        for _ in 0..200 {
-            let x = vec![rng.random::<f32>() * 1.6 - 0.8, 0.0];
-            let mut out = vec![vec![0.0f32]];
-            m.act(std::slice::from_ref(&x), None, &mut out).unwrap();
-            sum += f64::from((out[0][0] + x[0]).powi(2));
-        }
-        sum / 200.0
-    };
-    let before = error(&m, &mut rng);
-    for _ in 0..1_500 {
-        let x = vec![rng.random::<f32>() * 1.6 - 0.8, 0.0];
-        let demo = vec![vec![-x[0]]];
-        m.explore(std::slice::from_ref(&x), Some(&demo), &mut actions)
-            .unwrap();
-        let reward = -(actions[0][0] - x[0]).powi(2);
-        let next = std::slice::from_ref(&x);
-        m.remember(&Transition {
-            obs: next,
-            actions: &actions,
-            guide: Some(&demo),
-            next_guide: Some(&demo),
-            reward,
-            next_obs: next,
-            done: true,
-        });
-        m.update().unwrap();
-    }
-    let after = error(&m, &mut rng);
+    let (before, after) = one_step_task(&mut m, &mut rng, 1_500, true, demonstrated);
     assert!(
         after < 0.02 && after < before / 4.0,
         "before {before}, after {after}"

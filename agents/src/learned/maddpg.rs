@@ -216,32 +216,18 @@ pub struct Replay {
 
 impl Replay {
     fn new(capacity: usize, obs_sizes: &[usize], act_sizes: &[usize], guided: bool) -> Replay {
+        let demo_storage = || -> Vec<Vec<f32>> {
+            let width = |a: usize| if guided { capacity * a } else { 0 };
+            act_sizes.iter().map(|&a| vec![0.0; width(a)]).collect()
+        };
         Replay {
             capacity,
             len: 0,
             next: 0,
             obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
             act: act_sizes.iter().map(|&a| vec![0.0; capacity * a]).collect(),
-            guide: act_sizes
-                .iter()
-                .map(|&a| {
-                    if guided {
-                        vec![0.0; capacity * a]
-                    } else {
-                        vec![]
-                    }
-                })
-                .collect(),
-            next_guide: act_sizes
-                .iter()
-                .map(|&a| {
-                    if guided {
-                        vec![0.0; capacity * a]
-                    } else {
-                        vec![]
-                    }
-                })
-                .collect(),
+            guide: demo_storage(),
+            next_guide: demo_storage(),
             next_obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
             reward: vec![0.0; capacity],
             done: vec![0.0; capacity],
