@@ -63,7 +63,7 @@ fn one_step_task(
     let mut actions = vec![vec![0.0f32]];
     for _ in 0..updates {
         let x = draw(rng);
-        let demo = vec![vec![demonstrated(&x)]];
+        let demo = [vec![demonstrated(&x)]];
         let guide = guided.then_some(&demo[..]);
         m.explore(std::slice::from_ref(&x), guide, &mut actions)
             .unwrap();
