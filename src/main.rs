@@ -52,9 +52,12 @@ enum Command {
     /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.
     ///
     /// Examples:
-    ///   ntnsim train scenarios/train_small.ron --algo maddpg --episodes 200 --out runs/maddpg
+    ///   ntnsim train scenarios/train_small.ron --algo maddpg --episodes 200 --select-every 5 --out runs/maddpg
     ///   ntnsim train scenarios/train_small.ron --episodes 400 --out runs/maddpg --resume runs/maddpg/final
-    ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/final
+    ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/policy
+    ///
+    /// A scenario's `learn: (guide: Some((...)))` trains from the greedy baseline's
+    /// demonstrations (a residual correction of greedy, or TD3+BC cloning; see README).
     Train(TrainArgs),
     /// Keep only the actors of a checkpoint: a policy to run or ship, about a sixth of the size.
     ///
