@@ -298,3 +298,34 @@ fn curves_of_several_trainings_share_one_chart() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("episodes.csv"));
 }
+
+#[test]
+fn the_shipped_policy_runs_on_the_paper_scenario() {
+    // policies/paper-maddpg is what the README's main command runs: it must keep fitting the
+    // paper scenario's observation and action sizes as the code changes.
+    let dir = scratch("shipped");
+    let policy = root().join("policies").join("paper-maddpg");
+    let meta = fs::read_to_string(policy.join("checkpoint.json")).unwrap();
+    assert!(meta.contains("\"actors_only\": true"), "{meta}");
+    let size = fs::metadata(policy.join("weights.safetensors")).unwrap().len();
+    assert!(size < 4 << 20, "the shipped policy is {size} bytes");
+    let scenario = root().join("scenarios").join("paper.ron");
+    let o = ntnsim(
+        &[
+            "run",
+            &scenario.display().to_string(),
+            "--policy",
+            &policy.display().to_string(),
+            "--set",
+            "world.horizon_slots=5",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        &dir,
+        "2",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = fs::read_to_string(dir.join("run/summary.json")).unwrap();
+    assert!(summary.contains("\"policy\": \"maddpg+greedy\""), "{summary}");
+}
