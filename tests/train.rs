@@ -307,7 +307,9 @@ fn the_shipped_policy_runs_on_the_paper_scenario() {
     let policy = root().join("policies").join("paper-maddpg");
     let meta = fs::read_to_string(policy.join("checkpoint.json")).unwrap();
     assert!(meta.contains("\"actors_only\": true"), "{meta}");
-    let size = fs::metadata(policy.join("weights.safetensors")).unwrap().len();
+    let size = fs::metadata(policy.join("weights.safetensors"))
+        .unwrap()
+        .len();
     assert!(size < 4 << 20, "the shipped policy is {size} bytes");
     let scenario = root().join("scenarios").join("paper.ron");
     let o = ntnsim(
@@ -327,5 +329,22 @@ fn the_shipped_policy_runs_on_the_paper_scenario() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = fs::read_to_string(dir.join("run/summary.json")).unwrap();
-    assert!(summary.contains("\"policy\": \"maddpg+greedy\""), "{summary}");
+    assert!(
+        summary.contains("\"policy\": \"maddpg+greedy\""),
+        "{summary}"
+    );
+}
+
+#[test]
+fn a_policy_selected_before_any_update_is_still_a_full_checkpoint() {
+    // With a warm-up longer than the run, the actors are scored (and kept) before any update:
+    // the optimisers have no moments yet, and `best/` must still load as a trainer.
+    let dir = scratch("early-best");
+    let extra = ["--set", "learn.warmup=1000", "--select-every", "1"];
+    let o = train(&dir, "a", "2", "1", &extra);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let evaluation = fs::read_to_string(dir.join("a/evaluation.json")).unwrap();
+    assert!(evaluation.contains("\"policy\": \"best\""), "{evaluation}");
+    let o = ntnsim(&["export", "a/best", "--out", "p", "--quiet"], &dir, "1");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -150,6 +150,16 @@ fn a_checkpoint_round_trips_bit_for_bit() {
     }
     assert_eq!(back.updates, m.updates);
     assert_eq!(back.replay_rng.get_word_pos(), m.replay_rng.get_word_pos());
+    // Optimisers keep their own step counts, which critic-only updates set apart.
+    let mut m = m;
+    m.update_critics().unwrap();
+    checkpoint::save(&dir, &m, "digest", 6, 3).unwrap();
+    let back = checkpoint::load(&dir).unwrap().trainer().unwrap();
+    for (a, b) in m.learners.iter().zip(&back.learners) {
+        assert_eq!(a.actor_opt.steps() + 1, a.critic_opt.steps());
+        assert_eq!(a.actor_opt.steps(), b.actor_opt.steps());
+        assert_eq!(a.critic_opt.steps(), b.critic_opt.steps());
+    }
     // A truncated weights file is an error naming the file, not a panic.
     let weights = dir.join(checkpoint::WEIGHTS_FILE);
     let bytes = std::fs::read(&weights).unwrap();

@@ -52,6 +52,10 @@ pub struct Meta {
     /// Whether only the actors are stored (a policy to run or ship, which cannot resume).
     #[serde(default)]
     pub actors_only: bool,
+    /// Steps of each agent's actor and critic optimisers (they differ from `updates` with
+    /// critic-only pretraining or delayed actor updates); absent in older checkpoints.
+    #[serde(default)]
+    pub optimizer_steps: Vec<[u64; 2]>,
 }
 
 /// Why a checkpoint could not be used.
@@ -153,8 +157,11 @@ pub fn save_contents(
             ("critic", &l.critic_opt, &l.critic),
         ] {
             let (_, ms, vs) = opt.state();
-            for (k, ((mm, vv), var)) in ms.iter().zip(vs).zip(mlp.vars()).enumerate() {
+            for (k, var) in mlp.vars().into_iter().enumerate() {
                 let shape = var.as_tensor().shape().clone();
+                // Before its first step an optimiser has no moments yet: they are zeros.
+                let zeros = vec![0.0; shape.elem_count()];
+                let (mm, vv) = (ms.get(k).unwrap_or(&zeros), vs.get(k).unwrap_or(&zeros));
                 let t = |x: &Vec<f32>| Tensor::from_vec(x.clone(), shape.clone(), &Device::Cpu);
                 tensors.push((
                     format!("{}.adam_m.{k}", names(i, net)),
@@ -188,6 +195,11 @@ pub fn save_contents(
             m.noise_rng.get_word_pos().to_string(),
         ],
         actors_only: contents == Contents::Actors,
+        optimizer_steps: m
+            .learners
+            .iter()
+            .map(|l| [l.actor_opt.steps(), l.critic_opt.steps()])
+            .collect(),
     };
     let path = dir.join(META_FILE);
     let tmp = dir.join(format!(".{META_FILE}.tmp"));
@@ -356,7 +368,11 @@ impl Loaded {
                 } else {
                     &mut l.critic_opt
                 };
-                opt.restore(m.updates, ms, vs);
+                let steps = m
+                    .optimizer_steps
+                    .get(i)
+                    .map_or(m.updates, |s| if net == "actor" { s[0] } else { s[1] });
+                opt.restore(steps, ms, vs);
             }
         }
         t.updates = m.updates;
