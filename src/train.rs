@@ -237,7 +237,16 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     let mut next_demo_actions = action_buffers(&env);
     let mut demo = demonstrator(scenario);
     let guide = scenario.learn.guide.clone();
-    let mut best = read_best(&opts.out);
+    // A fresh run must not mistake an older run's `best/` in the same folder for its own.
+    let mut best = if opts.resume.is_some() {
+        read_best(&opts.out)
+    } else {
+        let stale = opts.out.join("best");
+        if stale.exists() {
+            std::fs::remove_dir_all(&stale).map_err(io_at(&stale))?;
+        }
+        None
+    };
     let wall = Instant::now();
     let mut steps = 0u64;
     for e in start_episode + 1..=opts.episodes {

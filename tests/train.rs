@@ -347,4 +347,10 @@ fn a_policy_selected_before_any_update_is_still_a_full_checkpoint() {
     assert!(evaluation.contains("\"policy\": \"best\""), "{evaluation}");
     let o = ntnsim(&["export", "a/best", "--out", "p", "--quiet"], &dir, "1");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Training afresh into the folder (--force) forgets the older run's best.
+    let o = train(&dir, "a", "2", "1", &["--force"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("a/best").exists());
+    let evaluation = fs::read_to_string(dir.join("a/evaluation.json")).unwrap();
+    assert!(evaluation.contains("\"policy\": \"final\""), "{evaluation}");
 }
