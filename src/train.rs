@@ -491,15 +491,18 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
         .iter()
         .flat_map(|c| c.rows.iter().map(|r| r.episode as f64));
     let (x0, x1) = range(episodes);
-    let level = |y: f64, label: String, color| Series {
+    let level = |y: f64, label: String, color, width| Series {
         label,
         points: vec![(x0, y), (x1, y)],
         color,
-        width: 2,
+        width,
         error_bars: vec![],
     };
+    // Red and green are the baselines'; each run has one other colour for its curve and,
+    // thinner, its trained policy's level.
+    let run_colors = [0, 3, 4, 5, 6, 7];
     for (k, c) in curves.iter().enumerate() {
-        let color = PALETTE[(2 * k + 3) % PALETTE.len()];
+        let color = PALETTE[run_colors[k % run_colors.len()]];
         let aoi: Vec<f64> = c.rows.iter().map(|r| r.mean_slot_aoi).collect();
         let points: Vec<(f64, f64)> = c
             .rows
@@ -526,14 +529,15 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
         series.push(level(
             c.report.learned_mean_slot_aoi,
             format!("{} trained policy (evaluation)", c.label),
-            PALETTE[(2 * k + 4) % PALETTE.len()],
+            color,
+            1,
         ));
     }
     if let Some(first) = curves.first() {
         let r = &first.report;
         ys.extend([r.greedy_mean_slot_aoi, r.random_mean_slot_aoi]);
-        series.push(level(r.greedy_mean_slot_aoi, "greedy".into(), PALETTE[2]));
-        series.push(level(r.random_mean_slot_aoi, "random".into(), PALETTE[1]));
+        series.push(level(r.greedy_mean_slot_aoi, "greedy".into(), PALETTE[2], 2));
+        series.push(level(r.random_mean_slot_aoi, "random".into(), PALETTE[1], 2));
     }
     let (lo, hi) = range(ys.into_iter());
     let chart = Chart {
