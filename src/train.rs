@@ -536,8 +536,18 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
     if let Some(first) = curves.first() {
         let r = &first.report;
         ys.extend([r.greedy_mean_slot_aoi, r.random_mean_slot_aoi]);
-        series.push(level(r.greedy_mean_slot_aoi, "greedy".into(), PALETTE[2], 2));
-        series.push(level(r.random_mean_slot_aoi, "random".into(), PALETTE[1], 2));
+        series.push(level(
+            r.greedy_mean_slot_aoi,
+            "greedy".into(),
+            PALETTE[2],
+            2,
+        ));
+        series.push(level(
+            r.random_mean_slot_aoi,
+            "random".into(),
+            PALETTE[1],
+            2,
+        ));
     }
     let (lo, hi) = range(ys.into_iter());
     let chart = Chart {
