@@ -9,7 +9,7 @@ use ntnsim_agents::action_buffers;
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::checkpoint::{self, CheckpointError, LearnedPolicy};
-use ntnsim_agents::learned::maddpg::{Algorithm, Demonstrator, Maddpg, Transition};
+use ntnsim_agents::learned::maddpg::{Algorithm, Maddpg, Transition};
 use ntnsim_engine::derive_seed;
 use ntnsim_models::world::{Env, EnvError};
 use serde::{Deserialize, Serialize};
@@ -98,10 +98,9 @@ fn read_best(out: &Path) -> Option<(u64, f64)> {
 }
 
 fn write_best(out: &Path, episode: u64, score: f64) -> Result<(), OutputError> {
-    let text = format!(
-        "{{\n  \"episode\": {episode},\n  \"validation_mean_slot_aoi\": {}\n}}\n",
-        serde_json::Value::from(score)
-    );
+    let value = serde_json::json!({ "episode": episode, "validation_mean_slot_aoi": score });
+    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
+    text.push('\n');
     write_atomic(&out.join("best").join("score.json"), text.as_bytes())
 }
 
@@ -177,13 +176,6 @@ fn current_policy(m: &Maddpg) -> Result<LearnedPolicy, candle_core::Error> {
     ))
 }
 
-/// The demonstrator of guided training, if any.
-fn demonstrator(scenario: &Scenario) -> Option<Box<dyn ntnsim_agents::Policy>> {
-    scenario.learn.guide.as_ref().map(|g| match g.demonstrator {
-        Demonstrator::Greedy => Box::new(GreedyPolicy::default()) as Box<dyn ntnsim_agents::Policy>,
-    })
-}
-
 /// Trains on `scenario` as `opts` say.
 pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, TrainError> {
     let mut env = Env::new(scenario.world.clone())?;
@@ -235,7 +227,11 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     let mut actions = action_buffers(&env);
     let mut demo_actions = action_buffers(&env);
     let mut next_demo_actions = action_buffers(&env);
-    let mut demo = demonstrator(scenario);
+    let mut demo = scenario
+        .learn
+        .guide
+        .as_ref()
+        .map(|g| g.demonstrator.policy());
     let guide = scenario.learn.guide.clone();
     // A fresh run must not mistake an older run's `best/` in the same folder for its own.
     let mut best = if opts.resume.is_some() {

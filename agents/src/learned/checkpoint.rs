@@ -11,12 +11,9 @@ use candle_core::{Device, Tensor};
 use ntnsim_models::world::AgentSpec;
 use serde::{Deserialize, Serialize};
 
-use super::maddpg::{
-    Algorithm, Demonstrator, GuideConfig, GuideMode, LearnConfig, Maddpg, compose_residual,
-};
+use super::maddpg::{Algorithm, GuideConfig, GuideMode, LearnConfig, Maddpg, compose_residual};
 use super::nets::Mlp;
 use crate::Policy;
-use crate::baselines::GreedyPolicy;
 
 /// The metadata file's name inside a checkpoint folder.
 pub const META_FILE: &str = "checkpoint.json";
@@ -408,9 +405,7 @@ impl LearnedPolicy {
         let residual = guide
             .filter(|g| g.mode == GuideMode::Residual)
             .map(|g| Residual {
-                demonstrator: match g.demonstrator {
-                    Demonstrator::Greedy => Box::new(GreedyPolicy::default()),
-                },
+                demonstrator: g.demonstrator.policy(),
                 scale: g.residual_scale,
                 actions: Vec::new(),
             });

@@ -115,6 +115,15 @@ pub enum GuideMode {
     Residual,
 }
 
+impl Demonstrator {
+    /// The demonstrator as a policy.
+    pub fn policy(&self) -> Box<dyn crate::Policy> {
+        match self {
+            Demonstrator::Greedy => Box::new(crate::baselines::GreedyPolicy::default()),
+        }
+    }
+}
+
 /// Learning from demonstrations, in the manner of DDPGfD (Večerík et al. 2017): the
 /// demonstrator plays the first episodes (with the exploration noise) so that the replay
 /// buffer and the critics start from good behaviour, and at every step its action for the
