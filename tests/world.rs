@@ -316,6 +316,34 @@ fn hand_worked_slots_below_one_uav() {
 }
 
 #[test]
+fn a_uav_observes_its_users_spectral_efficiency_per_subchannel() {
+    // Below one UAV, no fading, perfect CSI (q = 1): G = 1255.943 on every subchannel (as in
+    // the hand-worked slots), so at p_max = 0.2 W the planned efficiency is
+    // log2(1 + 1255.943 × 0.2) = log2(252.1886) = 7.978359 bit/s/Hz, observed over 10.
+    let mut env = Env::new(below_one_uav()).unwrap();
+    env.reset(3).unwrap();
+    let obs = &env.observations()[0];
+    let n = env.config().radio.subchannels;
+    let tail = &obs[obs.len() - n..];
+    for &v in tail {
+        assert!((f64::from(v) - 0.797_835_9).abs() < 1e-6, "{tail:?}");
+    }
+    // The association flag just before them says the user is served.
+    assert_eq!(obs[obs.len() - n - 1], 1.0);
+    // A user another UAV serves is seen as zeros.
+    let mut cfg = below_one_uav();
+    cfg.users.count = 2;
+    cfg.uavs.count = 2;
+    cfg.users.initial_positions_m = Some(vec![[1000.0, 1000.0], [200.0, 200.0]]);
+    cfg.uavs.initial_positions_m = Some(vec![[1000.0, 1000.0], [200.0, 200.0]]);
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(3).unwrap();
+    let obs = &env.observations()[0];
+    let (first, second) = obs[obs.len() - 2 * n..].split_at(n);
+    assert!(first.iter().all(|&v| v > 0.5) && second.iter().all(|&v| v == 0.0));
+}
+
+#[test]
 fn the_hap_queue_carries_bits_over_slots() {
     // The HAP at 1e9 cycles per slot computes 2 Mbit per slot: the 5 Mbit forwarded in slot 2
     // take slots 2, 3 and 4 (2 + 2 + 1 Mbit); the task completes at the end of slot 4: A(4) = 4.
