@@ -423,7 +423,7 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         &[Curve {
             label: report.algorithm.label().into(),
             rows,
-            report: report.clone(),
+            report: Some(report.clone()),
         }],
         &opts.out.join("learning_curve"),
     )?;
@@ -450,25 +450,36 @@ pub struct Curve {
     pub label: String,
     /// Its episodes.
     pub rows: Vec<EpisodeRow>,
-    /// Its evaluation.
-    pub report: TrainReport,
+    /// Its evaluation (none while the training runs: `evaluation.json` comes at the end).
+    pub report: Option<TrainReport>,
 }
 
-/// Reads a training folder's curve (`episodes.csv`, `evaluation.json`).
+/// Reads a training folder's curve (`episodes.csv`, and `evaluation.json` once written).
 pub fn read_curve(folder: &Path) -> Result<Curve, OutputError> {
     let rows = read_rows(&folder.join("episodes.csv"))?;
     let path = folder.join("evaluation.json");
-    let text = std::fs::read_to_string(&path).map_err(io_at(&path))?;
-    let report: TrainReport = serde_json::from_str(&text).map_err(|e| OutputError::Plot {
-        path: path.clone(),
-        message: format!("not an evaluation.json of `ntnsim train`: {e}"),
-    })?;
+    let report = match std::fs::read_to_string(&path) {
+        Ok(text) => {
+            Some(
+                serde_json::from_str::<TrainReport>(&text).map_err(|e| OutputError::Plot {
+                    path: path.clone(),
+                    message: format!("not an evaluation.json of `ntnsim train`: {e}"),
+                })?,
+            )
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(io_at(&path)(e)),
+    };
     let name = folder
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let label = match &report {
+        Some(r) => format!("{} ({name})", r.algorithm.label()),
+        None => format!("{name} (in progress)"),
+    };
     Ok(Curve {
-        label: format!("{} ({name})", report.algorithm.label()),
+        label,
         rows,
         report,
     })
@@ -479,7 +490,7 @@ const SMOOTHING_EPISODES: usize = 10;
 
 /// The paper's reward figure: each run's mean slot AoI per episode (a moving mean over
 /// [`SMOOTHING_EPISODES`]), each trained policy's evaluated level, and the baselines' levels
-/// (those of the first run's evaluation seeds), into `stem`.png/.svg.
+/// (those of the first evaluated run's seeds), into `stem`.png/.svg.
 pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
     let mut series = Vec::new();
     let mut ys = Vec::new();
@@ -514,7 +525,6 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
             })
             .collect();
         ys.extend(points.iter().map(|p| p.1));
-        ys.push(c.report.learned_mean_slot_aoi);
         series.push(Series {
             label: format!("{} training ({SMOOTHING_EPISODES}-episode mean)", c.label),
             points,
@@ -522,15 +532,17 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
             width: 2,
             error_bars: vec![],
         });
-        series.push(level(
-            c.report.learned_mean_slot_aoi,
-            format!("{} trained policy (evaluation)", c.label),
-            color,
-            1,
-        ));
+        if let Some(r) = &c.report {
+            ys.push(r.learned_mean_slot_aoi);
+            series.push(level(
+                r.learned_mean_slot_aoi,
+                format!("{} trained policy (evaluation)", c.label),
+                color,
+                1,
+            ));
+        }
     }
-    if let Some(first) = curves.first() {
-        let r = &first.report;
+    if let Some(r) = curves.iter().find_map(|c| c.report.as_ref()) {
         ys.extend([r.greedy_mean_slot_aoi, r.random_mean_slot_aoi]);
         series.push(level(
             r.greedy_mean_slot_aoi,

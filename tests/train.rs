@@ -276,8 +276,17 @@ fn curves_of_several_trainings_share_one_chart() {
         let o = train(&dir, out, "2", "1", &["--algo", algo]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
+    // A training still running has no evaluation yet: its curve is drawn all the same.
+    fs::create_dir_all(dir.join("running")).unwrap();
+    fs::copy(
+        dir.join("maddpg/episodes.csv"),
+        dir.join("running/episodes.csv"),
+    )
+    .unwrap();
     let o = ntnsim(
-        &["curves", "maddpg", "vfrl", "--out", "both", "--quiet"],
+        &[
+            "curves", "maddpg", "vfrl", "running", "--out", "both", "--quiet",
+        ],
         &dir,
         "1",
     );
@@ -286,6 +295,7 @@ fn curves_of_several_trainings_share_one_chart() {
     for label in [
         "MADDPG (maddpg) training",
         "P2P-VFRL (vfrl) trained policy",
+        "running (in progress) training",
         "greedy",
         "random",
     ] {
