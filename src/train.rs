@@ -99,9 +99,11 @@ fn read_best(out: &Path) -> Option<(u64, f64)> {
 
 fn write_best(out: &Path, episode: u64, score: f64) -> Result<(), OutputError> {
     let value = serde_json::json!({ "episode": episode, "validation_mean_slot_aoi": score });
-    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
+    let path = out.join("best").join("score.json");
+    let mut text =
+        serde_json::to_string_pretty(&value).map_err(|e| io_at(&path)(std::io::Error::other(e)))?;
     text.push('\n');
-    write_atomic(&out.join("best").join("score.json"), text.as_bytes())
+    write_atomic(&path, text.as_bytes())
 }
 
 /// The outcome of a training run (`evaluation.json`).
@@ -171,7 +173,7 @@ fn current_policy(m: &Maddpg) -> Result<LearnedPolicy, candle_core::Error> {
         .collect::<Result<Vec<_>, _>>()?;
     Ok(LearnedPolicy::new(
         actors,
-        &format!("{:?}", m.algorithm).to_lowercase(),
+        m.algorithm,
         m.config.guide.as_ref(),
     ))
 }
@@ -369,22 +371,14 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     let n = opts.eval_episodes.max(1);
     let ev = Seeds::Evaluation;
     let last = evaluate(&mut env, &mut current_policy(&m)?, scenario, ev, n)?;
-    let (learned, policy, policy_episode) = match best {
+    // The selected actors (read once), their score, and them alone in `policy/`.
+    let (learned, policy, policy_episode, selected) = match best {
         Some((episode, _)) => {
             let loaded = checkpoint::load(&opts.out.join("best"))?;
-            let mut p = loaded.policy()?;
-            (
-                evaluate(&mut env, &mut p, scenario, ev, n)?,
-                "best",
-                episode,
-            )
+            let score = evaluate(&mut env, &mut loaded.policy()?, scenario, ev, n)?;
+            (score, "best", episode, loaded.trainer()?)
         }
-        None => (last, "final", opts.episodes.max(start_episode)),
-    };
-    // The selected actors alone, to run or ship.
-    let selected = match policy {
-        "best" => checkpoint::load(&opts.out.join("best"))?.trainer()?,
-        _ => m,
+        None => (last, "final", opts.episodes.max(start_episode), m),
     };
     checkpoint::save_contents(
         &opts.out.join("policy"),

@@ -220,7 +220,8 @@ fn residual_guide(scale: f64) -> GuideConfig {
 fn a_residual_policy_without_correction_is_its_demonstrator() {
     let mut env = small_env();
     let guide = residual_guide(0.5);
-    let mut learned = LearnedPolicy::new(constant_actors(&env, 0.0), "maddpg", Some(&guide));
+    let mut learned =
+        LearnedPolicy::new(constant_actors(&env, 0.0), Algorithm::Maddpg, Some(&guide));
     assert_eq!(learned.name(), "maddpg+greedy");
     for seed in [1, 2] {
         let a = run_episode(&mut env, &mut learned, seed, |_, _| {}).unwrap();
@@ -231,7 +232,11 @@ fn a_residual_policy_without_correction_is_its_demonstrator() {
     }
     // A correction changes the play: full correction up (+1 at scale 0.5) moves every
     // decoded share and power half way to 1, which is a different run.
-    let mut up = LearnedPolicy::new(constant_actors(&env, 0.999), "maddpg", Some(&guide));
+    let mut up = LearnedPolicy::new(
+        constant_actors(&env, 0.999),
+        Algorithm::Maddpg,
+        Some(&guide),
+    );
     run_episode(&mut env, &mut up, 1, |_, _| {}).unwrap();
     let fu = env.fingerprint();
     run_episode(&mut env, &mut GreedyPolicy::default(), 1, |_, _| {}).unwrap();

@@ -315,7 +315,7 @@ impl Loaded {
         }
         Ok(LearnedPolicy::new(
             actors,
-            &format!("{:?}", self.meta.algorithm).to_lowercase(),
+            self.meta.algorithm,
             self.meta.config.guide.as_ref(),
         ))
     }
@@ -399,9 +399,14 @@ struct Residual {
 }
 
 impl LearnedPolicy {
-    /// A policy from actors (one per agent, in the environment's agent order), trained with
-    /// `guide` (a residual actor's demonstrator comes back to life here).
-    pub fn new(actors: Vec<Mlp>, name: &str, guide: Option<&GuideConfig>) -> LearnedPolicy {
+    /// A policy from actors (one per agent, in the environment's agent order) trained by
+    /// `algorithm` with `guide` (a residual actor's demonstrator comes back to life here).
+    pub fn new(
+        actors: Vec<Mlp>,
+        algorithm: Algorithm,
+        guide: Option<&GuideConfig>,
+    ) -> LearnedPolicy {
+        let name = format!("{algorithm:?}").to_lowercase();
         let residual = guide
             .filter(|g| g.mode == GuideMode::Residual)
             .map(|g| Residual {
@@ -411,7 +416,7 @@ impl LearnedPolicy {
             });
         let name = match (&residual, guide) {
             (Some(_), Some(g)) => format!("{name}+{:?}", g.demonstrator).to_lowercase(),
-            _ => name.to_owned(),
+            _ => name,
         };
         LearnedPolicy {
             actors,
