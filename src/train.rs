@@ -10,6 +10,7 @@ use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::checkpoint::{self, CheckpointError, LearnedPolicy};
 use ntnsim_agents::learned::maddpg::{Algorithm, Maddpg, Transition};
+use ntnsim_agents::learned::priority::PriorityComposer;
 use ntnsim_engine::derive_seed;
 use ntnsim_models::world::{Env, EnvError};
 use serde::{Deserialize, Serialize};
@@ -229,12 +230,15 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     let mut actions = action_buffers(&env);
     let mut demo_actions = action_buffers(&env);
     let mut next_demo_actions = action_buffers(&env);
-    let mut demo = scenario
-        .learn
-        .guide
-        .as_ref()
-        .map(|g| g.demonstrator.policy());
     let guide = scenario.learn.guide.clone();
+    // A priority guide composes the actors' corrections with greedy itself; the others store
+    // the demonstrator's own actions beside the agents'.
+    let mut composer = PriorityComposer::of(guide.as_ref());
+    let mut played = action_buffers(&env);
+    let mut demo = guide
+        .as_ref()
+        .filter(|_| composer.is_none())
+        .map(|g| g.demonstrator.policy());
     // A fresh run must not mistake an older run's `best/` in the same folder for its own.
     let mut best = if opts.resume.is_some() {
         read_best(&opts.out)
@@ -254,6 +258,9 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         if let Some(d) = demo.as_mut() {
             d.reset(seed);
         }
+        if let Some(c) = composer.as_mut() {
+            c.reset(seed);
+        }
         let mut obs: Vec<Vec<f32>> = env.observations().to_vec();
         let (mut reward, mut critic, mut actor, mut n_updates) = (0.0, 0.0, 0.0, 0u64);
         let noise_std = m.noise_std;
@@ -270,7 +277,13 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
                     &mut actions,
                 )?;
             }
-            let step = env.step(&actions)?;
+            let step = match composer.as_mut() {
+                Some(c) => {
+                    c.compose(&env, &actions, &mut played);
+                    env.step(&played)?
+                }
+                None => env.step(&actions)?,
+            };
             steps += 1;
             let r = step.rewards[0];
             reward += f64::from(r);

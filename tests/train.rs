@@ -270,6 +270,46 @@ fn guided_training_selects_and_exports_a_residual_policy() {
 }
 
 #[test]
+fn priority_guided_training_is_reproducible_and_runs_as_a_policy() {
+    let dir = scratch("priority");
+    let guided = [
+        "--set",
+        r#"learn.guide={"mode":"Priority","priority_slots":100.0,"demo_episodes":1,"pretrain_updates":4}"#,
+        "--select-every",
+        "1",
+        "--select-episodes",
+        "1",
+    ];
+    for (out, threads) in [("a", "1"), ("b", "2")] {
+        let o = train(&dir, out, "3", threads, &guided);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in [
+        "policy/weights.safetensors",
+        "final/weights.safetensors",
+        "episodes.csv",
+        "best/score.json",
+    ] {
+        assert_eq!(
+            fs::read(dir.join("a").join(f)).unwrap(),
+            fs::read(dir.join("b").join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    // The policy runs as greedy with learned priorities; the actors were updated once the
+    // demonstration was over (an actor loss is logged only then).
+    let summary = run_with_policy(&dir, "a/final");
+    assert!(
+        summary.contains("\"policy\": \"maddpg+greedy-priority\""),
+        "{summary}"
+    );
+    let rows = fs::read_to_string(dir.join("a/episodes.csv")).unwrap();
+    let last = rows.lines().last().unwrap();
+    let actor_loss = last.split(',').nth(6).unwrap_or_default();
+    assert!(!actor_loss.is_empty() && actor_loss != "0.0", "{rows}");
+}
+
+#[test]
 fn curves_of_several_trainings_share_one_chart() {
     let dir = scratch("curves");
     for (out, algo) in [("maddpg", "maddpg"), ("vfrl", "vfrl")] {

@@ -83,12 +83,36 @@ impl<P: Policy> Policy for FullPower<P> {
 /// - full backhaul power;
 /// - each UAV flies toward the AoI-weighted centroid of its waiting users and descends toward
 ///   its lowest altitude (a shorter link).
+///
+/// [`GreedyPolicy::act_with_priorities`] plays the same heuristic with its CPU order shifted
+/// by given offsets: the residual actors of [`crate::learned::maddpg::GuideMode::Priority`]
+/// learn those.
 #[derive(Debug, Clone, Default)]
 pub struct GreedyPolicy {
     waiting: Vec<usize>,
+    keys: Vec<f64>,
     load: Vec<usize>,
     chosen: Vec<Vec<usize>>,
     order: Vec<usize>,
+}
+
+/// Shifts of the greedy CPU order: task `(m, s)`'s key, its generation slot `F` (oldest
+/// first), becomes `F − slots · offsets[share(m, s)]`, where `share` is the task's share
+/// position in the agent's action vector; so an offset of 1 moves a task ahead of every task
+/// up to `slots` slots older.
+#[derive(Debug, Clone, Copy)]
+pub struct PriorityOffsets<'a> {
+    /// One vector per agent, laid out as its action (only the share positions are read).
+    pub offsets: &'a [Vec<f32>],
+    /// How many slots of age an offset of 1 is worth.
+    pub slots: f64,
+}
+
+impl PriorityOffsets<'_> {
+    fn key(&self, agent: usize, share_index: usize, generated_slot: u64) -> f64 {
+        let offset = self.offsets[agent].get(share_index).copied().unwrap_or(0.0);
+        generated_slot as f64 - self.slots * f64::from(offset)
+    }
 }
 
 /// The action value that decodes to `share ∈ [0, 1]`.
@@ -97,7 +121,41 @@ fn share_action(share: f64) -> f32 {
 }
 
 impl GreedyPolicy {
-    fn plan_uav(&mut self, world: &World, u: usize, env: &Env, a: &mut [f32]) {
+    /// Sorts `self.order` (users) by the CPU keys of their tasks, oldest first, for `agent`
+    /// whose share of user `m`'s task `s` sits at `share(m, s)`.
+    fn sort_cpu_order(
+        &mut self,
+        world: &World,
+        agent: usize,
+        share: impl Fn(usize, usize) -> usize,
+        priorities: Option<PriorityOffsets<'_>>,
+    ) {
+        let users = world.users();
+        let last = world.config().tasks.tasks_per_user as usize - 1;
+        self.keys.clear();
+        self.keys.resize(users.len(), f64::INFINITY);
+        for &m in &self.order {
+            if let Some(t) = users[m].task.as_ref() {
+                let s = (t.id.index as usize).min(last);
+                self.keys[m] = match priorities {
+                    Some(p) => p.key(agent, share(m, s), t.generated_slot),
+                    None => t.generated_slot as f64,
+                };
+            }
+        }
+        let keys = &self.keys;
+        self.order
+            .sort_by(|&x, &y| keys[x].total_cmp(&keys[y]).then(x.cmp(&y)));
+    }
+
+    fn plan_uav(
+        &mut self,
+        world: &World,
+        u: usize,
+        env: &Env,
+        a: &mut [f32],
+        priorities: Option<PriorityOffsets<'_>>,
+    ) {
         let cfg = world.config();
         let layout = env.layout();
         let (n_sub, cap) = (cfg.radio.subchannels, cfg.radio.max_users_per_subchannel);
@@ -160,8 +218,7 @@ impl GreedyPolicy {
             }
         }
         // UAV CPU, oldest task first.
-        self.order
-            .sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at), m));
+        self.sort_cpu_order(world, u, |m, s| layout.uav_share(m, s), priorities);
         let mut capacity = cfg.uavs.cpu.bits_per_slot();
         let fixed = cfg.mode == TransmissionMode::Fixed;
         for &m in &self.order {
@@ -212,7 +269,13 @@ impl GreedyPolicy {
             ((cfg.uavs.kinematics.altitude_min_m - me.z) / step).clamp(-1.0, 1.0) as f32;
     }
 
-    fn plan_hap(&mut self, world: &World, env: &Env, a: &mut [f32]) {
+    fn plan_hap(
+        &mut self,
+        world: &World,
+        env: &Env,
+        a: &mut [f32],
+        priorities: Option<PriorityOffsets<'_>>,
+    ) {
         let cfg = world.config();
         let layout = env.layout();
         a.fill(-1.0);
@@ -223,8 +286,8 @@ impl GreedyPolicy {
         self.order.clear();
         self.order
             .extend((0..users.len()).filter(|&m| users[m].task.is_some()));
-        self.order
-            .sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at), m));
+        let hap = cfg.uavs.count;
+        self.sort_cpu_order(world, hap, |m, s| layout.hap_share(m, s), priorities);
         let capacity = cfg.hap.cpu.bits_per_slot();
         let mut left = capacity;
         let fixed = cfg.mode == TransmissionMode::Fixed;
@@ -260,11 +323,34 @@ impl Policy for GreedyPolicy {
     }
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
+        self.plan(env, None, actions);
+    }
+}
+
+impl GreedyPolicy {
+    /// The heuristic with its UAV and HAP CPU orders shifted by `priorities` (see
+    /// [`PriorityOffsets`]); every other decision is the plain heuristic's. Whatever the
+    /// offsets, each CPU is filled as the plain heuristic fills it, only in another order.
+    pub fn act_with_priorities(
+        &mut self,
+        env: &Env,
+        priorities: PriorityOffsets<'_>,
+        actions: &mut [Vec<f32>],
+    ) {
+        self.plan(env, Some(priorities), actions);
+    }
+
+    fn plan(
+        &mut self,
+        env: &Env,
+        priorities: Option<PriorityOffsets<'_>>,
+        actions: &mut [Vec<f32>],
+    ) {
         let world = env.world();
         let uavs = world.uavs().len();
         for (u, a) in actions.iter_mut().enumerate().take(uavs) {
-            self.plan_uav(world, u, env, a);
+            self.plan_uav(world, u, env, a, priorities);
         }
-        self.plan_hap(world, env, &mut actions[uavs]);
+        self.plan_hap(world, env, &mut actions[uavs], priorities);
     }
 }

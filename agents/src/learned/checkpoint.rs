@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::maddpg::{Algorithm, GuideConfig, GuideMode, LearnConfig, Maddpg, compose_residual};
 use super::nets::Mlp;
+use super::priority::PriorityComposer;
 use crate::Policy;
 
 /// The metadata file's name inside a checkpoint folder.
@@ -388,14 +389,23 @@ impl Loaded {
 pub struct LearnedPolicy {
     actors: Vec<Mlp>,
     name: String,
-    /// The demonstrator whose actions residual actors correct, with the scale.
-    residual: Option<Residual>,
+    /// What turns residual actors' corrections into actions.
+    guide: Option<RunGuide>,
 }
 
-struct Residual {
-    demonstrator: Box<dyn Policy>,
-    scale: f64,
-    actions: Vec<Vec<f32>>,
+/// The demonstrator a residual actor corrects, at run time.
+enum RunGuide {
+    /// [`GuideMode::Residual`]: the demonstrator's actions, corrected value by value.
+    Residual {
+        demonstrator: Box<dyn Policy>,
+        scale: f64,
+        actions: Vec<Vec<f32>>,
+    },
+    /// [`GuideMode::Priority`]: the actors' outputs are corrections for the composer.
+    Priority {
+        composer: PriorityComposer,
+        corrections: Vec<Vec<f32>>,
+    },
 }
 
 impl LearnedPolicy {
@@ -406,22 +416,32 @@ impl LearnedPolicy {
         algorithm: Algorithm,
         guide: Option<&GuideConfig>,
     ) -> LearnedPolicy {
-        let name = format!("{algorithm:?}").to_lowercase();
-        let residual = guide
-            .filter(|g| g.mode == GuideMode::Residual)
-            .map(|g| Residual {
+        let algo = format!("{algorithm:?}").to_lowercase();
+        let run_guide = guide.and_then(|g| match g.mode {
+            GuideMode::Clone => None,
+            GuideMode::Residual => Some(RunGuide::Residual {
                 demonstrator: g.demonstrator.policy(),
                 scale: g.residual_scale,
                 actions: Vec::new(),
-            });
-        let name = match (&residual, guide) {
-            (Some(_), Some(g)) => format!("{name}+{:?}", g.demonstrator).to_lowercase(),
-            _ => name,
+            }),
+            GuideMode::Priority => {
+                PriorityComposer::of(Some(g)).map(|composer| RunGuide::Priority {
+                    composer,
+                    corrections: Vec::new(),
+                })
+            }
+        });
+        let name = match (&run_guide, guide) {
+            (Some(RunGuide::Residual { .. }), Some(g)) => format!("{algo}+{:?}", g.demonstrator),
+            (Some(RunGuide::Priority { .. }), Some(g)) => {
+                format!("{algo}+{:?}-priority", g.demonstrator)
+            }
+            _ => algo,
         };
         LearnedPolicy {
             actors,
-            name,
-            residual,
+            name: name.to_lowercase(),
+            guide: run_guide,
         }
     }
 }
@@ -432,19 +452,35 @@ impl Policy for LearnedPolicy {
     }
 
     fn reset(&mut self, seed: u64) {
-        if let Some(r) = self.residual.as_mut() {
-            r.demonstrator.reset(seed);
+        match self.guide.as_mut() {
+            Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.reset(seed),
+            Some(RunGuide::Priority { composer, .. }) => composer.reset(seed),
+            None => {}
         }
     }
 
     fn act(&mut self, env: &ntnsim_models::world::Env, actions: &mut [Vec<f32>]) {
-        if let Some(r) = self.residual.as_mut() {
-            if r.actions.len() != actions.len() {
-                r.actions = actions.to_vec();
+        match self.guide.as_mut() {
+            Some(RunGuide::Residual {
+                demonstrator,
+                actions: demo,
+                ..
+            }) => {
+                if demo.len() != actions.len() {
+                    *demo = actions.to_vec();
+                }
+                demonstrator.act(env, demo);
             }
-            r.demonstrator.act(env, &mut r.actions);
+            Some(RunGuide::Priority { corrections, .. }) if corrections.len() != actions.len() => {
+                *corrections = actions.to_vec();
+            }
+            _ => {}
         }
-        for (i, (actor, out)) in self.actors.iter().zip(actions.iter_mut()).enumerate() {
+        let outputs = match self.guide.as_mut() {
+            Some(RunGuide::Priority { corrections, .. }) => &mut corrections[..],
+            _ => &mut *actions,
+        };
+        for (i, (actor, out)) in self.actors.iter().zip(outputs.iter_mut()).enumerate() {
             let obs = &env.observations()[i];
             // Sizes were checked against the environment when the checkpoint was loaded.
             let y = Tensor::from_vec(obs.clone(), (1, obs.len()), &Device::Cpu)
@@ -455,9 +491,22 @@ impl Policy for LearnedPolicy {
                 Ok(v) if v.len() == out.len() => out.copy_from_slice(&v),
                 _ => out.fill(0.0),
             }
-            if let Some(r) = self.residual.as_ref() {
-                compose_residual(&r.actions[i], r.scale, out);
+        }
+        match self.guide.as_mut() {
+            Some(RunGuide::Residual {
+                scale,
+                actions: demo,
+                ..
+            }) => {
+                for (out, d) in actions.iter_mut().zip(demo.iter()) {
+                    compose_residual(d, *scale, out);
+                }
             }
+            Some(RunGuide::Priority {
+                composer,
+                corrections,
+            }) => composer.compose(env, corrections, actions),
+            None => {}
         }
     }
 }

@@ -113,6 +113,17 @@ pub enum GuideMode {
     /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
     /// at run time, which its checkpoint records.
     Residual,
+    /// Residual learning of the demonstrator's CPU order (beyond the paper): the actor's
+    /// outputs at the share positions (`θ`, `η`) are not shares but offsets of the greedy
+    /// heuristic's CPU priorities ([`crate::baselines::PriorityOffsets`], `priority_slots`
+    /// slots of age per unit), and its other outputs correct the demonstrator's values as in
+    /// [`GuideMode::Residual`]. The CPUs are then always filled as greedy fills them, only in
+    /// the learned order: a per-task share correction cannot avoid leaving a CPU idle or
+    /// over-subscribed (which C5/C6 then scale down in proportion, the sharing that loses),
+    /// and the order is where the heuristic leaves AoI on the table. Since this composition
+    /// is not differentiable, the critics judge the actors' raw outputs (the corrections), and
+    /// the composition is part of the environment they learn. The loss is Residual's.
+    Priority,
 }
 
 impl Demonstrator {
@@ -149,6 +160,8 @@ pub struct GuideConfig {
     /// `λ`: the weight of the critic's term against the cloning term (TD3+BC: 2.5; 0 clones
     /// only).
     pub q_weight: f64,
+    /// Slots of task age that a priority offset of 1 is worth ([`GuideMode::Priority`]).
+    pub priority_slots: f64,
 }
 
 impl Default for GuideConfig {
@@ -160,6 +173,7 @@ impl Default for GuideConfig {
             demo_episodes: 20,
             pretrain_updates: 2_000,
             q_weight: 2.5,
+            priority_slots: 50.0,
         }
     }
 }
@@ -357,17 +371,22 @@ pub struct Losses {
 /// assert_eq!(raw, vec![0.25, -0.25, 0.0, 0.0]);
 /// ```
 pub fn compose_residual(demo: &[f32], scale: f64, raw: &mut [f32]) {
-    let scale = scale as f32;
     for (r, &d) in raw.iter_mut().zip(demo) {
-        let share = ((d + 1.0) / 2.0).clamp(0.0, 1.0);
-        let toward = scale * *r;
-        let moved = if toward >= 0.0 {
-            share + toward * (1.0 - share)
-        } else {
-            share * (1.0 + toward)
-        };
-        *r = (2.0 * moved - 1.0).clamp(-1.0, 1.0);
+        *r = residual_value(d, scale, *r);
     }
+}
+
+/// One value of [`compose_residual`]: the demonstrator's action value `demo` corrected by the
+/// actor's output `raw`.
+pub fn residual_value(demo: f32, scale: f64, raw: f32) -> f32 {
+    let share = ((demo + 1.0) / 2.0).clamp(0.0, 1.0);
+    let toward = scale as f32 * raw;
+    let moved = if toward >= 0.0 {
+        share + toward * (1.0 - share)
+    } else {
+        share * (1.0 + toward)
+    };
+    (2.0 * moved - 1.0).clamp(-1.0, 1.0)
 }
 
 /// The critic's target `y = r + γ (1 − d) Q'` (detached: no gradient flows into it).
@@ -405,7 +424,7 @@ impl Maddpg {
             if config
                 .guide
                 .as_ref()
-                .is_some_and(|g| g.mode == GuideMode::Residual)
+                .is_some_and(|g| g.mode != GuideMode::Clone)
             {
                 // A residual actor starts with no correction: it plays the demonstrator.
                 actor.zero_output_layer()?;
@@ -430,7 +449,10 @@ impl Maddpg {
                 config.buffer.max(1),
                 obs_sizes,
                 act_sizes,
-                config.guide.is_some(),
+                config
+                    .guide
+                    .as_ref()
+                    .is_some_and(|g| g.mode != GuideMode::Priority),
             ),
             noise_std: config.noise_std,
             config,
@@ -499,8 +521,20 @@ impl Maddpg {
     }
 
     /// The demonstrator's actions with exploration noise, for the episodes it plays: the noise
-    /// is added as to the actors' own (inside the correction for a residual guide).
+    /// is added as to the actors' own (inside the correction for a residual guide). For a
+    /// [`GuideMode::Priority`] guide, `out` gets the noisy corrections (of a zero correction)
+    /// for the caller to compose, and `demo` is not read.
     pub fn explore_demo(&mut self, demo: &[Vec<f32>], out: &mut [Vec<f32>]) {
+        let priority = self
+            .config
+            .guide
+            .as_ref()
+            .is_some_and(|g| g.mode == GuideMode::Priority);
+        if priority {
+            out.iter_mut().for_each(|o| o.fill(0.0));
+            self.add_noise(out);
+            return;
+        }
         match self.residual_scale() {
             Some(scale) => {
                 out.iter_mut().for_each(|o| o.fill(0.0));
@@ -632,7 +666,6 @@ impl Maddpg {
         let mut losses = Losses::default();
         let n = self.learners.len();
         let gamma = self.config.gamma;
-        let residual = self.residual_scale().is_some();
         for i in 0..n {
             // Critic.
             let demo = batch.guide.as_ref().map(|g| &g[i]);
@@ -657,19 +690,19 @@ impl Maddpg {
             }
             let x = Tensor::cat(&parts, 1)?;
             let q_mine = l.critic.forward(&x)?;
-            let actor_loss = match (&batch.guide, &self.config.guide) {
-                (Some(demo), Some(g)) => {
+            let actor_loss = match &self.config.guide {
+                Some(g) => {
                     // TD3+BC: λ / mean|Q| makes the critic's term scale-free.
                     let q_abs = f64::from(q_mine.abs()?.mean_all()?.to_scalar::<f32>()?);
                     let lambda = g.q_weight / q_abs.max(1e-6);
-                    let clone = if residual {
-                        mine_raw.sqr()?.mean_all()?
-                    } else {
-                        (&mine - &demo[i])?.sqr()?.mean_all()?
+                    let anchor = match (g.mode, &batch.guide) {
+                        (GuideMode::Clone, Some(demo)) => (&mine - &demo[i])?.sqr()?.mean_all()?,
+                        // A correction: small unless the critic asks for more.
+                        _ => mine_raw.sqr()?.mean_all()?,
                     };
-                    ((q_mine.mean_all()? * -lambda)? + clone)?
+                    ((q_mine.mean_all()? * -lambda)? + anchor)?
                 }
-                _ => q_mine.mean_all()?.neg()?,
+                None => q_mine.mean_all()?.neg()?,
             };
             let grads = actor_loss.backward()?;
             l.actor_opt.step(&l.actor.vars(), &grads)?;

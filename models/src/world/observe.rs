@@ -98,6 +98,12 @@ impl ActionLayout {
         3 + 2 * self.users * self.subchannels + m * self.tasks_per_user + s
     }
 
+    /// UAV action: the positions of every share `θ` (the last `M·S` values).
+    pub fn uav_shares(&self) -> std::ops::Range<usize> {
+        let start = self.uav_share(0, 0);
+        start..start + self.users * self.tasks_per_user
+    }
+
     /// HAP action: the backhaul power of UAV `u`.
     pub fn backhaul_power(&self, u: usize) -> usize {
         u
@@ -106,6 +112,12 @@ impl ActionLayout {
     /// HAP action: the share `η` of user `m`'s task `s`.
     pub fn hap_share(&self, m: usize, s: usize) -> usize {
         self.uavs + m * self.tasks_per_user + s
+    }
+
+    /// HAP action: the positions of every share `η` (the last `M·S` values).
+    pub fn hap_shares(&self) -> std::ops::Range<usize> {
+        let start = self.hap_share(0, 0);
+        start..start + self.users * self.tasks_per_user
     }
 }
 
