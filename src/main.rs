@@ -57,7 +57,8 @@ enum Command {
     ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/policy
     ///
     /// A scenario's `learn: (guide: Some((...)))` trains from the greedy baseline's
-    /// demonstrations (a residual correction of greedy, or TD3+BC cloning; see README).
+    /// demonstrations (a learned reordering of greedy's CPU queues, a residual correction of
+    /// greedy's actions, or TD3+BC cloning; see README).
     Train(TrainArgs),
     /// Keep only the actors of a checkpoint: a policy to run or ship, about a sixth of the size.
     ///

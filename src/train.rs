@@ -539,6 +539,23 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
             width: 2,
             error_bars: vec![],
         });
+        // The selection's scores, on the validation seeds (comparable with one another and
+        // with greedy's validation level, unlike the training episodes' own seeds).
+        let validation: Vec<(f64, f64)> = c
+            .rows
+            .iter()
+            .filter_map(|r| Some((r.episode as f64, r.validation_mean_slot_aoi?)))
+            .collect();
+        if !validation.is_empty() {
+            ys.extend(validation.iter().map(|p| p.1));
+            series.push(Series {
+                label: format!("{} validation", c.label),
+                points: validation,
+                color,
+                width: 1,
+                error_bars: vec![],
+            });
+        }
         if let Some(r) = &c.report {
             ys.push(r.learned_mean_slot_aoi);
             series.push(level(
@@ -563,6 +580,10 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
             PALETTE[1],
             2,
         ));
+        if let Some(v) = r.greedy_validation_mean_slot_aoi {
+            ys.push(v);
+            series.push(level(v, "greedy (validation)".into(), PALETTE[2], 1));
+        }
     }
     let (lo, hi) = range(ys.into_iter());
     let chart = Chart {

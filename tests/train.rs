@@ -380,7 +380,7 @@ fn the_shipped_policy_runs_on_the_paper_scenario() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = fs::read_to_string(dir.join("run/summary.json")).unwrap();
     assert!(
-        summary.contains("\"policy\": \"maddpg+greedy\""),
+        summary.contains("\"policy\": \"maddpg+greedy-priority\""),
         "{summary}"
     );
 }
