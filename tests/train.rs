@@ -189,38 +189,53 @@ fn the_training_benchmark_is_thread_count_independent() {
     assert_eq!(digest("1"), digest("2"));
 }
 
-#[test]
-fn guided_training_selects_and_exports_a_residual_policy() {
-    let dir = scratch("guided");
-    let guided = [
+/// Trains 3 episodes guided by `guide` (a JSON `GuideConfig`), selecting every episode, into
+/// `a` at 1 thread and `b` at 2, and checks that `files` are the same bytes in both; the
+/// arguments, for further calls.
+fn guided_at_1_and_2_threads(dir: &Path, guide: &str, files: &[&str]) -> Vec<String> {
+    let guided: Vec<String> = [
         "--set",
-        r#"learn.guide={"mode":"Residual","demo_episodes":1,"pretrain_updates":4}"#,
+        &format!("learn.guide={guide}"),
         "--select-every",
         "1",
         "--select-episodes",
         "1",
-    ];
+    ]
+    .map(String::from)
+    .to_vec();
+    let args: Vec<&str> = guided.iter().map(String::as_str).collect();
     for (out, threads) in [("a", "1"), ("b", "2")] {
-        let o = train(&dir, out, "3", threads, &guided);
+        let o = train(dir, out, "3", threads, &args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
+    for f in files {
+        assert_eq!(
+            fs::read(dir.join("a").join(f)).unwrap(),
+            fs::read(dir.join("b").join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    guided
+}
+
+#[test]
+fn guided_training_selects_and_exports_a_residual_policy() {
+    let dir = scratch("guided");
+    let guided = guided_at_1_and_2_threads(
+        &dir,
+        r#"{"mode":"Residual","demo_episodes":1,"pretrain_updates":4}"#,
+        &[
+            "policy/weights.safetensors",
+            "episodes.csv",
+            "best/score.json",
+        ],
+    );
     for f in [
         "best/score.json",
         "best/weights.safetensors",
         "policy/checkpoint.json",
     ] {
         assert!(dir.join("a").join(f).exists(), "{f} missing");
-    }
-    for f in [
-        "policy/weights.safetensors",
-        "episodes.csv",
-        "best/score.json",
-    ] {
-        assert_eq!(
-            fs::read(dir.join("a").join(f)).unwrap(),
-            fs::read(dir.join("b").join(f)).unwrap(),
-            "{f} differs between 1 and 2 threads"
-        );
     }
     // The policy holds the actors alone: smaller than the full checkpoint.
     let size = |f: &str| fs::metadata(dir.join("a").join(f)).unwrap().len();
@@ -249,7 +264,7 @@ fn guided_training_selects_and_exports_a_residual_policy() {
         "a",
         "4",
         "1",
-        &[guided[0], guided[1], "--resume", "a/policy"],
+        &[&guided[0], &guided[1], "--resume", "a/policy"],
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("holds only the actors"));
@@ -272,30 +287,16 @@ fn guided_training_selects_and_exports_a_residual_policy() {
 #[test]
 fn priority_guided_training_is_reproducible_and_runs_as_a_policy() {
     let dir = scratch("priority");
-    let guided = [
-        "--set",
-        r#"learn.guide={"mode":"Priority","priority_slots":100.0,"demo_episodes":1,"pretrain_updates":4}"#,
-        "--select-every",
-        "1",
-        "--select-episodes",
-        "1",
-    ];
-    for (out, threads) in [("a", "1"), ("b", "2")] {
-        let o = train(&dir, out, "3", threads, &guided);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    }
-    for f in [
-        "policy/weights.safetensors",
-        "final/weights.safetensors",
-        "episodes.csv",
-        "best/score.json",
-    ] {
-        assert_eq!(
-            fs::read(dir.join("a").join(f)).unwrap(),
-            fs::read(dir.join("b").join(f)).unwrap(),
-            "{f} differs between 1 and 2 threads"
-        );
-    }
+    guided_at_1_and_2_threads(
+        &dir,
+        r#"{"mode":"Priority","priority_slots":100.0,"demo_episodes":1,"pretrain_updates":4}"#,
+        &[
+            "policy/weights.safetensors",
+            "final/weights.safetensors",
+            "episodes.csv",
+            "best/score.json",
+        ],
+    );
     // The policy runs as greedy with learned priorities; the actors were updated once the
     // demonstration was over (an actor loss is logged only then).
     let summary = run_with_policy(&dir, "a/final");

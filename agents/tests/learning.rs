@@ -1,14 +1,11 @@
 //! MADDPG learns a trivially learnable task, and does so bit for bit reproducibly.
 
-use ntnsim_agents::Policy;
-use ntnsim_agents::baselines::GreedyPolicy;
-use ntnsim_agents::episode::run_episode;
-use ntnsim_agents::learned::checkpoint::LearnedPolicy;
 use ntnsim_agents::learned::maddpg::{
     Algorithm, GuideConfig, GuideMode, LearnConfig, Maddpg, Transition, compose_residual,
 };
-use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_engine::RandomStreams;
+
+mod common;
 use rand::RngExt;
 
 /// A one-step task: observe x ∈ [−1, 1]², act a, reward −(a − x₀)². The best action is x₀.
@@ -194,20 +191,6 @@ fn small_env() -> ntnsim_models::world::Env {
     ntnsim_models::world::Env::new(cfg).unwrap()
 }
 
-/// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
-fn constant_actors(env: &ntnsim_models::world::Env, value: f32) -> Vec<Mlp> {
-    use candle_core::{Device, Tensor};
-    env.agents()
-        .iter()
-        .map(|a| {
-            let (o, n) = (a.observation_size, a.action_size);
-            let w = Tensor::zeros((n, o), candle_core::DType::F32, &Device::Cpu).unwrap();
-            let b = Tensor::from_vec(vec![value.atanh(); n], n, &Device::Cpu).unwrap();
-            Mlp::from_tensors(vec![(w, b)], true).unwrap()
-        })
-        .collect()
-}
-
 fn residual_guide(scale: f64) -> GuideConfig {
     GuideConfig {
         mode: GuideMode::Residual,
@@ -218,29 +201,9 @@ fn residual_guide(scale: f64) -> GuideConfig {
 
 #[test]
 fn a_residual_policy_without_correction_is_its_demonstrator() {
-    let mut env = small_env();
-    let guide = residual_guide(0.5);
-    let mut learned =
-        LearnedPolicy::new(constant_actors(&env, 0.0), Algorithm::Maddpg, Some(&guide));
-    assert_eq!(learned.name(), "maddpg+greedy");
-    for seed in [1, 2] {
-        let a = run_episode(&mut env, &mut learned, seed, |_, _| {}).unwrap();
-        let fa = env.fingerprint();
-        let g = run_episode(&mut env, &mut GreedyPolicy::default(), seed, |_, _| {}).unwrap();
-        assert_eq!(fa, env.fingerprint(), "seed {seed}");
-        assert_eq!(a.mean_slot_aoi, g.mean_slot_aoi);
-    }
-    // A correction changes the play: full correction up (+1 at scale 0.5) moves every
-    // decoded share and power half way to 1, which is a different run.
-    let mut up = LearnedPolicy::new(
-        constant_actors(&env, 0.999),
-        Algorithm::Maddpg,
-        Some(&guide),
-    );
-    run_episode(&mut env, &mut up, 1, |_, _| {}).unwrap();
-    let fu = env.fingerprint();
-    run_episode(&mut env, &mut GreedyPolicy::default(), 1, |_, _| {}).unwrap();
-    assert_ne!(fu, env.fingerprint());
+    // A full correction up (+1 at scale 0.5) moves every decoded share and power half way to
+    // 1, which is a different run.
+    common::zero_correction_plays_greedy(&mut small_env(), &residual_guide(0.5), "maddpg+greedy");
 }
 
 #[test]

@@ -2,15 +2,14 @@
 //! by learned offsets, every CPU still filled as greedy fills it.
 
 use ntnsim_agents::baselines::{GreedyPolicy, PriorityOffsets};
-use ntnsim_agents::episode::run_episode;
-use ntnsim_agents::learned::checkpoint::LearnedPolicy;
 use ntnsim_agents::learned::maddpg::{Algorithm, GuideConfig, GuideMode};
-use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_agents::learned::priority::PriorityComposer;
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::RandomStreams;
 use ntnsim_models::world::{Env, WorldConfig};
 use rand::RngExt;
+
+mod common;
 
 /// 12 users, 2 UAVs, 4 subchannels, 3 tasks each, 40 slots: more users than subchannels, so
 /// that the CPUs have several tasks to order.
@@ -31,20 +30,6 @@ fn priority_guide(slots: f64) -> GuideConfig {
     }
 }
 
-/// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
-fn constant_actors(env: &Env, value: f32) -> Vec<Mlp> {
-    use candle_core::{DType, Device, Tensor};
-    env.agents()
-        .iter()
-        .map(|a| {
-            let (o, n) = (a.observation_size, a.action_size);
-            let w = Tensor::zeros((n, o), DType::F32, &Device::Cpu).unwrap();
-            let b = Tensor::from_vec(vec![value.atanh(); n], n, &Device::Cpu).unwrap();
-            Mlp::from_tensors(vec![(w, b)], true).unwrap()
-        })
-        .collect()
-}
-
 /// The decoded shares at `positions` of `action`, summed.
 fn share_sum(action: &[f32], positions: std::ops::Range<usize>) -> f64 {
     positions.map(|k| f64::from((action[k] + 1.0) / 2.0)).sum()
@@ -52,30 +37,11 @@ fn share_sum(action: &[f32], positions: std::ops::Range<usize>) -> f64 {
 
 #[test]
 fn a_priority_policy_without_correction_is_greedy() {
-    let mut env = crowded_env();
+    // A uniform offset shifts every key alike, so the CPU order stays greedy's; what changes
+    // the play of the near-1 actors is the residual correction of the other values (every
+    // power and velocity moved half way toward its maximum).
     let guide = priority_guide(50.0);
-    let mut learned =
-        LearnedPolicy::new(constant_actors(&env, 0.0), Algorithm::Maddpg, Some(&guide));
-    assert_eq!(learned.name(), "maddpg+greedy-priority");
-    for seed in [1, 2] {
-        let a = run_episode(&mut env, &mut learned, seed, |_, _| {}).unwrap();
-        let fa = env.fingerprint();
-        let g = run_episode(&mut env, &mut GreedyPolicy::default(), seed, |_, _| {}).unwrap();
-        assert_eq!(fa, env.fingerprint(), "seed {seed}");
-        assert_eq!(a.mean_slot_aoi, g.mean_slot_aoi);
-    }
-    // A uniform offset shifts every key alike, so the CPU order is greedy's; what changes
-    // the play is the residual correction of the other values (here every power and
-    // velocity moved half way toward its maximum).
-    let mut up = LearnedPolicy::new(
-        constant_actors(&env, 0.999),
-        Algorithm::Maddpg,
-        Some(&guide),
-    );
-    run_episode(&mut env, &mut up, 1, |_, _| {}).unwrap();
-    let fu = env.fingerprint();
-    run_episode(&mut env, &mut GreedyPolicy::default(), 1, |_, _| {}).unwrap();
-    assert_ne!(fu, env.fingerprint());
+    common::zero_correction_plays_greedy(&mut crowded_env(), &guide, "maddpg+greedy-priority");
 }
 
 #[test]

@@ -1,0 +1,43 @@
+//! Helpers shared by the guided-policy tests.
+
+use ntnsim_agents::Policy;
+use ntnsim_agents::baselines::GreedyPolicy;
+use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::learned::checkpoint::LearnedPolicy;
+use ntnsim_agents::learned::maddpg::{Algorithm, GuideConfig};
+use ntnsim_agents::learned::nets::Mlp;
+use ntnsim_models::world::Env;
+
+/// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
+pub fn constant_actors(env: &Env, value: f32) -> Vec<Mlp> {
+    use candle_core::{DType, Device, Tensor};
+    env.agents()
+        .iter()
+        .map(|a| {
+            let (o, n) = (a.observation_size, a.action_size);
+            let w = Tensor::zeros((n, o), DType::F32, &Device::Cpu).unwrap();
+            let b = Tensor::from_vec(vec![value.atanh(); n], n, &Device::Cpu).unwrap();
+            Mlp::from_tensors(vec![(w, b)], true).unwrap()
+        })
+        .collect()
+}
+
+/// Checks that `guide`'s policy of actors with no correction is named `name` and plays greedy
+/// exactly (the same fingerprints and AoI over two seeds), and that one whose every output
+/// is near 1 plays otherwise.
+pub fn zero_correction_plays_greedy(env: &mut Env, guide: &GuideConfig, name: &str) {
+    let mut learned = LearnedPolicy::new(constant_actors(env, 0.0), Algorithm::Maddpg, Some(guide));
+    assert_eq!(learned.name(), name);
+    for seed in [1, 2] {
+        let a = run_episode(env, &mut learned, seed, |_, _| {}).unwrap();
+        let fa = env.fingerprint();
+        let g = run_episode(env, &mut GreedyPolicy::default(), seed, |_, _| {}).unwrap();
+        assert_eq!(fa, env.fingerprint(), "seed {seed}");
+        assert_eq!(a.mean_slot_aoi, g.mean_slot_aoi);
+    }
+    let mut up = LearnedPolicy::new(constant_actors(env, 0.999), Algorithm::Maddpg, Some(guide));
+    run_episode(env, &mut up, 1, |_, _| {}).unwrap();
+    let fu = env.fingerprint();
+    run_episode(env, &mut GreedyPolicy::default(), 1, |_, _| {}).unwrap();
+    assert_ne!(fu, env.fingerprint());
+}
