@@ -121,6 +121,32 @@ fn share_action(share: f64) -> f32 {
 }
 
 impl GreedyPolicy {
+    /// The heuristic with its UAV and HAP CPU orders shifted by `priorities` (see
+    /// [`PriorityOffsets`]); every other decision is the plain heuristic's. Whatever the
+    /// offsets, each CPU is filled as the plain heuristic fills it, only in another order.
+    pub fn act_with_priorities(
+        &mut self,
+        env: &Env,
+        priorities: PriorityOffsets<'_>,
+        actions: &mut [Vec<f32>],
+    ) {
+        self.plan(env, Some(priorities), actions);
+    }
+
+    fn plan(
+        &mut self,
+        env: &Env,
+        priorities: Option<PriorityOffsets<'_>>,
+        actions: &mut [Vec<f32>],
+    ) {
+        let world = env.world();
+        let uavs = world.uavs().len();
+        for (u, a) in actions.iter_mut().enumerate().take(uavs) {
+            self.plan_uav(world, u, env, a, priorities);
+        }
+        self.plan_hap(world, env, &mut actions[uavs], priorities);
+    }
+
     /// Sorts `self.order` (users) by the CPU keys of their tasks, oldest first, for `agent`
     /// whose share of user `m`'s task `s` sits at `share(m, s)`.
     fn sort_cpu_order(
@@ -324,33 +350,5 @@ impl Policy for GreedyPolicy {
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
         self.plan(env, None, actions);
-    }
-}
-
-impl GreedyPolicy {
-    /// The heuristic with its UAV and HAP CPU orders shifted by `priorities` (see
-    /// [`PriorityOffsets`]); every other decision is the plain heuristic's. Whatever the
-    /// offsets, each CPU is filled as the plain heuristic fills it, only in another order.
-    pub fn act_with_priorities(
-        &mut self,
-        env: &Env,
-        priorities: PriorityOffsets<'_>,
-        actions: &mut [Vec<f32>],
-    ) {
-        self.plan(env, Some(priorities), actions);
-    }
-
-    fn plan(
-        &mut self,
-        env: &Env,
-        priorities: Option<PriorityOffsets<'_>>,
-        actions: &mut [Vec<f32>],
-    ) {
-        let world = env.world();
-        let uavs = world.uavs().len();
-        for (u, a) in actions.iter_mut().enumerate().take(uavs) {
-            self.plan_uav(world, u, env, a, priorities);
-        }
-        self.plan_hap(world, env, &mut actions[uavs], priorities);
     }
 }

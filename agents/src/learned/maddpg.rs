@@ -161,6 +161,9 @@ pub struct GuideConfig {
     /// only).
     pub q_weight: f64,
     /// Slots of task age that a priority offset of 1 is worth ([`GuideMode::Priority`]).
+    /// Small values only reorder tasks of nearly the same age, which can gain little but
+    /// cannot hold a task back for long; on the paper scenario 2 learned a gain, while
+    /// 10 000 (enough to reorder anything) learned orders worse than random's (README).
     pub priority_slots: f64,
 }
 
@@ -173,7 +176,7 @@ impl Default for GuideConfig {
             demo_episodes: 20,
             pretrain_updates: 2_000,
             q_weight: 2.5,
-            priority_slots: 50.0,
+            priority_slots: 2.0,
         }
     }
 }
