@@ -126,6 +126,21 @@ pub enum GuideMode {
     Priority,
 }
 
+impl GuideMode {
+    /// Whether the actors learn a correction of the demonstrator (and so start at zero
+    /// output), rather than actions of their own.
+    pub fn corrects(self) -> bool {
+        matches!(self, GuideMode::Residual | GuideMode::Priority)
+    }
+
+    /// Whether the replay buffer keeps the demonstrator's actions beside the agents' (the
+    /// actor loss or the played action needs them); a priority correction is composed in the
+    /// environment instead.
+    pub fn stores_demonstrations(self) -> bool {
+        matches!(self, GuideMode::Clone | GuideMode::Residual)
+    }
+}
+
 impl Demonstrator {
     /// The demonstrator as a policy.
     pub fn policy(&self) -> Box<dyn crate::Policy> {
@@ -424,11 +439,7 @@ impl Maddpg {
         let mut learners = Vec::with_capacity(obs_sizes.len());
         for (&o, &a) in obs_sizes.iter().zip(act_sizes) {
             let actor = Mlp::new(&sizes(o, &config.actor_hidden, a), true, &mut init)?;
-            if config
-                .guide
-                .as_ref()
-                .is_some_and(|g| g.mode != GuideMode::Clone)
-            {
+            if config.guide.as_ref().is_some_and(|g| g.mode.corrects()) {
                 // A residual actor starts with no correction: it plays the demonstrator.
                 actor.zero_output_layer()?;
             }
@@ -455,7 +466,7 @@ impl Maddpg {
                 config
                     .guide
                     .as_ref()
-                    .is_some_and(|g| g.mode != GuideMode::Priority),
+                    .is_some_and(|g| g.mode.stores_demonstrations()),
             ),
             noise_std: config.noise_std,
             config,
@@ -528,27 +539,20 @@ impl Maddpg {
     /// [`GuideMode::Priority`] guide, `out` gets the noisy corrections (of a zero correction)
     /// for the caller to compose, and `demo` is not read.
     pub fn explore_demo(&mut self, demo: &[Vec<f32>], out: &mut [Vec<f32>]) {
-        let priority = self
+        let corrects = self
             .config
             .guide
             .as_ref()
-            .is_some_and(|g| g.mode == GuideMode::Priority);
-        if priority {
+            .is_some_and(|g| g.mode.corrects());
+        if corrects {
             out.iter_mut().for_each(|o| o.fill(0.0));
-            self.add_noise(out);
-            return;
+        } else {
+            out.clone_from_slice(demo);
         }
-        match self.residual_scale() {
-            Some(scale) => {
-                out.iter_mut().for_each(|o| o.fill(0.0));
-                self.add_noise(out);
-                for (o, d) in out.iter_mut().zip(demo) {
-                    compose_residual(d, scale, o);
-                }
-            }
-            None => {
-                out.clone_from_slice(demo);
-                self.add_noise(out);
+        self.add_noise(out);
+        if let Some(scale) = self.residual_scale() {
+            for (o, d) in out.iter_mut().zip(demo) {
+                compose_residual(d, scale, o);
             }
         }
     }
