@@ -15,6 +15,8 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
 
+use crate::units::shannon_rate_bps;
+
 /// The CSI error model of a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,6 +103,21 @@ impl CsiModel {
             }
         }
     }
+}
+
+/// The robust (planned) rate `B_n log2(1 + q Ĝ p)` of a link of estimated normalized gain
+/// `gain_est` at `power_w`: the rate that the `ε`-quantile `q Ĝ` of the true gain supports
+/// (MODEL.md, "CSI uncertainty"). The one home of this formula: the world plans and checks
+/// `R_min` with it, the observations and the baselines predict rates with it.
+///
+/// ```
+/// use ntnsim_models::csi::planned_rate_bps;
+/// // B_n = 1.25 MHz, q = 0.5, Ĝ = 6, p = 1 W: 1.25e6 × log2(1 + 3) = 2.5 Mbit/s.
+/// assert_eq!(planned_rate_bps(1.25e6, 0.5, 6.0, 1.0), 2.5e6);
+/// ```
+#[inline]
+pub fn planned_rate_bps(bandwidth_hz: f64, robust_factor: f64, gain_est: f64, power_w: f64) -> f64 {
+    shannon_rate_bps(bandwidth_hz, robust_factor * gain_est * power_w)
 }
 
 #[cfg(test)]

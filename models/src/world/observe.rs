@@ -187,7 +187,7 @@ impl World {
         }
         // The spectral efficiency each served user could plan at full power on each
         // subchannel, from this slot's estimates (what the UAV measured; 0 for the others).
-        let full_snr = self.d.robust_factor * self.cfg.users.max_power_w;
+        let full_snr = self.derived.robust_factor * self.cfg.users.max_power_w;
         for user in &self.users {
             if user.serving.is_some_and(|s| s.index() == u) {
                 out.extend(

@@ -82,9 +82,9 @@ impl World {
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
         let now = sched.now();
-        self.event.flows.clear();
-        self.event.finished.clear();
-        self.event.finished.resize(self.users.len(), false);
+        self.flows.flows.clear();
+        self.flows.finished.clear();
+        self.flows.finished.resize(self.users.len(), false);
         let mut users: Vec<UserId> = self.plan.links.iter().map(|l| l.user).collect();
         users.dedup();
         for user in users {
@@ -101,7 +101,7 @@ impl World {
             if let Some(uav) = uav
                 && rate > 0.0
             {
-                self.event.flows.push(Flow {
+                self.flows.flows.push(Flow {
                     user,
                     uav,
                     rate_bps: rate,
@@ -127,7 +127,7 @@ impl World {
         let now = sched.now();
         // Each UAV sends its tasks one after the other at its backhaul rate; a task's bits
         // join the HAP's queue the instant its last bit has crossed.
-        self.event.forwards.clear();
+        self.flows.forwards.clear();
         for u in 0..self.uavs.len() {
             let uav = UavId(u as u16);
             self.uavs[u].forwarded_bits = 0;
@@ -144,7 +144,7 @@ impl World {
                     .ok_or(WorldError::Time(self.slot))?
                     .min(end);
                 let user = UserId(m as u32);
-                self.event.forwards.push((uav, user, bits));
+                self.flows.forwards.push((uav, user, bits));
                 sched.at(at, WorldEvent::ForwardEnd { uav, user })?;
             }
         }
@@ -167,12 +167,12 @@ impl World {
         if !fixed && total > 1.0 {
             self.counters.record(Constraint::HapCpu);
         }
-        self.event.hap_used = if fixed { 1.0 } else { total.min(1.0) };
-        self.event.hap_candidates = order
+        self.flows.hap_used = if fixed { 1.0 } else { total.min(1.0) };
+        self.flows.hap_candidates = order
             .iter()
             .map(|&m| (UserId(m as u32), self.plan.hap_share[m]))
             .collect();
-        self.event.hap.clear();
+        self.flows.hap.clear();
         self.refresh_hap(sched)
     }
 
@@ -181,15 +181,15 @@ impl World {
     fn refresh_hap(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
         let now = sched.now();
         self.settle_hap_flows(now, false)?;
-        for f in &self.event.hap {
+        for f in &self.flows.hap {
             if let Some(h) = f.handle {
                 sched.cancel(h);
             }
         }
-        self.event.hap.clear();
+        self.flows.hap.clear();
         let users = &self.users;
         let active: Vec<(UserId, f64)> = self
-            .event
+            .flows
             .hap_candidates
             .iter()
             .copied()
@@ -201,7 +201,7 @@ impl World {
             })
             .collect();
         let weights: f64 = active.iter().map(|a| a.1).sum();
-        let capacity = self.hap_bits_per_second() * self.event.hap_used;
+        let capacity = self.hap_bits_per_second() * self.flows.hap_used;
         let end = self.slot_end_time(self.slot)?;
         for (user, share) in active {
             let rate_bps = capacity * share / weights.max(f64::MIN_POSITIVE);
@@ -218,7 +218,7 @@ impl World {
                 }
                 _ => None,
             };
-            self.event.hap.push(HapFlow {
+            self.flows.hap.push(HapFlow {
                 user,
                 rate_bps,
                 last: now,
@@ -230,20 +230,20 @@ impl World {
 
     /// Computes every HAP flow forward to `now`; at the slot's end (`stop`) the flows end.
     pub(super) fn settle_hap_flows(&mut self, now: SimTime, stop: bool) -> Result<(), WorldError> {
-        for i in 0..self.event.hap.len() {
-            let f = self.event.hap[i];
+        for i in 0..self.flows.hap.len() {
+            let f = self.flows.hap[i];
             let elapsed = now
                 .duration_since(f.last)
                 .map_or(0.0, SimDuration::as_secs_f64);
-            self.event.hap[i].last = now;
+            self.flows.hap[i].last = now;
             if let Some(task) = self.users[f.user.index()].task.as_mut() {
                 let bits = ((f.rate_bps * elapsed).floor() as u64).min(task.at_hap_bits);
                 task.compute_at_hap(bits)?;
             }
         }
         if stop {
-            self.event.hap.clear();
-            self.event.hap_candidates.clear();
+            self.flows.hap.clear();
+            self.flows.hap_candidates.clear();
         }
         Ok(())
     }
@@ -273,14 +273,14 @@ impl World {
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
         let Some(i) = self
-            .event
+            .flows
             .forwards
             .iter()
             .position(|f| f.0 == uav && f.1 == user)
         else {
             return Ok(());
         };
-        let (_, _, bits) = self.event.forwards.swap_remove(i);
+        let (_, _, bits) = self.flows.forwards.swap_remove(i);
         self.settle_hap_flows(sched.now(), false)?;
         let mode = self.cfg.mode;
         if let Some(task) = self.users[user.index()].task.as_mut() {
@@ -297,8 +297,8 @@ impl World {
     ) -> Result<(), WorldError> {
         let now = sched.now();
         let end = self.slot_end_time(self.slot)?;
-        for i in 0..self.event.flows.len() {
-            let f = self.event.flows[i];
+        for i in 0..self.flows.flows.len() {
+            let f = self.flows.flows[i];
             if let Some(h) = f.handle {
                 sched.cancel(h);
             }
@@ -316,7 +316,7 @@ impl World {
             let at = SimDuration::from_secs(secs, Rounding::Up)
                 .ok()
                 .and_then(|d| now.checked_add(d).ok());
-            self.event.flows[i].handle = match at {
+            self.flows.flows[i].handle = match at {
                 Some(at) if at < end => Some(sched.at(
                     at,
                     WorldEvent::TransmissionEnd {
@@ -333,7 +333,7 @@ impl World {
     /// Moves every flow forward to `now` at its current rate.
     pub(super) fn settle_flows(&mut self, now: SimTime) {
         let mode = self.cfg.mode;
-        let flows = std::mem::take(&mut self.event.flows);
+        let flows = std::mem::take(&mut self.flows.flows);
         let mut kept = Vec::with_capacity(flows.len());
         for mut f in flows {
             let elapsed = now
@@ -353,7 +353,7 @@ impl World {
             }
             kept.push(f);
         }
-        self.event.flows = kept;
+        self.flows.flows = kept;
     }
 
     /// A flow ended at `now`: deliver its last bits, then recompute the others' rates.
@@ -368,10 +368,10 @@ impl World {
         let m = user.index();
         let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits);
         self.deliver(m, uav, at_user)?;
-        self.event.flows.retain(|f| f.user != user);
-        self.event.finished[m] = true;
+        self.flows.flows.retain(|f| f.user != user);
+        self.flows.finished[m] = true;
         // The finished user no longer interferes: recompute the rates of the rest.
-        let finished = &self.event.finished;
+        let finished = &self.flows.finished;
         let remaining: Vec<_> = self
             .plan
             .requests
@@ -380,24 +380,25 @@ impl World {
             .filter(|r| !finished[r.user.index()])
             .collect();
         self.compute_rates(&remaining, self.slot, false)?;
-        for i in 0..self.event.flows.len() {
-            let (rate, _) = self.user_rate(self.event.flows[i].user);
-            self.event.flows[i].rate_bps = rate;
+        for i in 0..self.flows.flows.len() {
+            let (rate, _) = self.user_rate(self.flows.flows[i].user);
+            self.flows.flows[i].rate_bps = rate;
         }
-        self.event.flows.retain(|f| f.rate_bps > 0.0);
+        self.flows.flows.retain(|f| f.rate_bps > 0.0);
         self.reschedule_flows(sched)
     }
 
-    /// At the slot's end: cut every flow (called once, before the UAVs compute).
+    /// At the slot's end: cut every flow. It runs at every UAV's compute event, before the
+    /// UAV computes; the first cuts every flow, the later ones find none left.
     pub(super) fn cut_flows(&mut self, now: SimTime) {
         self.settle_flows(now);
         if self.cfg.mode == TransmissionMode::Fixed {
             // A task that did not go whole within the slot: a transmission failure each.
-            for _ in 0..self.event.flows.len() {
+            for _ in 0..self.flows.flows.len() {
                 self.stats.fixed_failures += 1;
                 self.counters.record(Constraint::FixedMode);
             }
         }
-        self.event.flows.clear();
+        self.flows.flows.clear();
     }
 }

@@ -1,0 +1,101 @@
+//! Where every random draw of the world comes from: coordinates in seeded substreams.
+//!
+//! Each user owns four substreams of the run's seed (`"fading"`, `"csi"`, `"tasks"`,
+//! `"mobility"`, indexed by the user). A draw is addressed by its coordinates — the slot, the
+//! UAV, the subchannel — by seeking the substream to a fixed word offset before drawing, so a
+//! draw never depends on which other draws were made: the same fading realizations face
+//! every policy (common random numbers), whatever the association, the events of the slot or
+//! the thread. The offsets are the ones below, and nowhere else:
+//!
+//! | stream | block | words per block | what one block holds |
+//! |---|---|---|---|
+//! | `"fading"` | `(slot, uav)` | [`FADING_BLOCK_WORDS`] | the `N` estimated gains `Ĝ` towards that UAV |
+//! | `"csi"` | `(slot, uav, subchannel)` | [`CSI_CELL_WORDS`] | the true gain around one estimate (a truncated normal by rejection) |
+//! | `"tasks"` | `slot` | [`TASK_SLOT_WORDS`] | whether a new task appears at the slot's end |
+//!
+//! Mobility draws are made in order, once per user and slot, and need no seeking.
+
+use super::World;
+use crate::csi::CsiModel;
+
+/// Words (32-bit) of a user's fading substream reserved for one `(slot, UAV)` block: a
+/// Rayleigh gain takes two words (one `f64`), so a block holds 2048 subchannels' gains
+/// before it would run into the next block.
+pub const FADING_BLOCK_WORDS: u128 = 1 << 12;
+/// Words of a user's CSI substream reserved for one `(slot, UAV, subchannel)` cell: a
+/// truncated normal by rejection needs two normals at most in nearly every case.
+pub const CSI_CELL_WORDS: u128 = 64;
+/// Words of a user's task substream reserved for one slot (one uniform is drawn).
+pub const TASK_SLOT_WORDS: u128 = 16;
+
+/// The first word of the `(slot, uav)` block of a fading substream, in a world of `uavs`.
+pub fn fading_word(slot: u64, uavs: usize, uav: usize) -> u128 {
+    (u128::from(slot) * uavs as u128 + uav as u128) * FADING_BLOCK_WORDS
+}
+
+/// The first word of the `(slot, uav, subchannel)` cell of a CSI substream.
+pub fn csi_word(slot: u64, uavs: usize, uav: usize, subchannels: usize, subchannel: usize) -> u128 {
+    ((u128::from(slot) * uavs as u128 + uav as u128) * subchannels as u128 + subchannel as u128)
+        * CSI_CELL_WORDS
+}
+
+/// The first word of the `slot` block of a task substream.
+pub fn task_word(slot: u64) -> u128 {
+    u128::from(slot) * TASK_SLOT_WORDS
+}
+
+impl World {
+    /// The normalized estimated gain `Ĝ` of `user` towards `uav` on every subchannel in slot
+    /// `slot`, drawn at its coordinates, into `out` (the user's own `gains_est` if `None`).
+    pub(super) fn draw_estimates(
+        &mut self,
+        user: usize,
+        uav: usize,
+        slot: u64,
+        out: Option<&mut Vec<f64>>,
+    ) {
+        let u = &mut self.users[user];
+        u.rng_fading
+            .set_word_pos(fading_word(slot, self.uavs.len(), uav));
+        let ground = u.mobility.position;
+        let aerial = self.uavs[uav].position;
+        let noise = self.derived.noise_w;
+        let gains = match out {
+            Some(v) => v,
+            None => &mut u.gains_est,
+        };
+        gains.clear();
+        for _ in 0..self.cfg.radio.subchannels {
+            gains.push(
+                self.channel
+                    .sample_gain(&ground, &aerial, &mut u.rng_fading)
+                    / noise,
+            );
+        }
+    }
+
+    /// The true gain around `estimate` for `(slot, user, uav, subchannel)`.
+    pub(super) fn draw_true(
+        &mut self,
+        csi: &CsiModel,
+        user: usize,
+        uav: usize,
+        subchannel: usize,
+        slot: u64,
+        estimate: f64,
+    ) -> f64 {
+        if csi.is_perfect() {
+            return estimate;
+        }
+        let word = csi_word(
+            slot,
+            self.uavs.len(),
+            uav,
+            self.cfg.radio.subchannels,
+            subchannel,
+        );
+        let u = &mut self.users[user];
+        u.rng_csi.set_word_pos(word);
+        csi.draw_true_gain(estimate, &mut u.rng_csi)
+    }
+}

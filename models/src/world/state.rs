@@ -1,0 +1,140 @@
+//! The world's public state: users, UAVs, the slot's plan, and the run's statistics.
+
+use nalgebra::Vector3;
+use ntnsim_engine::{ScheduleError, StreamRng};
+use serde::Serialize;
+
+use crate::aoi::{ContinuousAge, SlotAge};
+use crate::geometry::Aerial;
+use crate::ids::{SubchannelId, UavId, UserId};
+use crate::mobility::MobilityState;
+use crate::noma::LinkRequest;
+use crate::tasks::{Task, TaskError};
+
+/// What can go wrong inside the world (each is a bug, reported rather than hidden).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WorldError {
+    /// The kernel refused an event.
+    #[error(transparent)]
+    Schedule(#[from] ScheduleError),
+    /// A move of bits was refused.
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    /// A time computation overflowed.
+    #[error("time overflow at slot {0}")]
+    Time(u64),
+}
+
+/// One link of the current slot after projection, with its rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ScheduledLink {
+    /// The user.
+    pub user: UserId,
+    /// Its UAV.
+    pub uav: UavId,
+    /// The subchannel.
+    pub subchannel: SubchannelId,
+    /// Power, W.
+    pub power_w: f64,
+    /// The rate it transmits at, bit/s.
+    pub rate_bps: f64,
+    /// Whether the true channel could not carry it.
+    pub outage: bool,
+}
+
+/// The decoded, projected decisions of one slot.
+#[derive(Debug, Clone, Default)]
+pub struct SlotPlan {
+    /// UAV velocities, m/s (before the speed clip).
+    pub uav_velocity: Vec<Vector3<f64>>,
+    /// Link requests after projection (kept between slots to reuse memory).
+    pub requests: Vec<LinkRequest>,
+    /// Scheduled links with their rates.
+    pub links: Vec<ScheduledLink>,
+    /// θ per user for its current task (decoded share; binary in Fixed mode).
+    pub uav_share: Vec<f64>,
+    /// η per user for its current task.
+    pub hap_share: Vec<f64>,
+    /// Backhaul power per UAV, W.
+    pub backhaul_power_w: Vec<f64>,
+}
+
+/// One user's state.
+#[derive(Debug, Clone)]
+pub struct UserState {
+    /// Position and motion.
+    pub mobility: MobilityState,
+    /// The pending task, if any.
+    pub task: Option<Task>,
+    /// Tasks generated so far.
+    pub generated_tasks: u32,
+    /// Tasks completed so far.
+    pub completed_tasks: u32,
+    /// The paper's slot AoI.
+    pub slot_age: SlotAge,
+    /// The continuous AoI.
+    pub continuous_age: ContinuousAge,
+    /// The UAV it is associated with this slot.
+    pub serving: Option<UavId>,
+    /// Estimated normalized gains `Ĝ` to the serving UAV, per subchannel (this slot).
+    pub gains_est: Vec<f64>,
+    /// Bits it sent this slot.
+    pub sent_bits: u64,
+    /// Whether one of its links was in outage this slot.
+    pub outage: bool,
+    pub(super) rng_mobility: StreamRng,
+    pub(super) rng_fading: StreamRng,
+    pub(super) rng_csi: StreamRng,
+    pub(super) rng_tasks: StreamRng,
+}
+
+/// One UAV's state.
+#[derive(Debug, Clone)]
+pub struct UavState {
+    /// Position.
+    pub position: Aerial,
+    /// Bits that arrived this slot per user (users in id order).
+    pub(super) arrivals: Vec<(UserId, u64)>,
+    /// Cycles its CPU used this slot.
+    pub cycles_used: f64,
+    /// Backhaul rate this slot, bit/s.
+    pub backhaul_rate_bps: f64,
+    /// Bits forwarded this slot.
+    pub forwarded_bits: u64,
+}
+
+/// Run-wide statistics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct WorldStats {
+    /// Bits of every task generated.
+    pub generated_bits: u64,
+    /// Bits of tasks completed (all computed).
+    pub completed_bits: u64,
+    /// Tasks generated.
+    pub tasks_generated: u64,
+    /// Tasks completed.
+    pub tasks_completed: u64,
+    /// Link-slots in outage.
+    pub outages: u64,
+    /// Fixed-mode transmission failures (a task that did not fit one slot).
+    pub fixed_failures: u64,
+    /// Sum over slots of the mean slot AoI (for the run's average).
+    pub sum_mean_slot_aoi: f64,
+    /// Slots played.
+    pub slots: u64,
+}
+
+/// Where every generated bit is (the conservation identity's terms).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct BitsBreakdown {
+    /// Bits generated.
+    pub generated: u64,
+    /// At the users.
+    pub at_users: u64,
+    /// In UAV buffers.
+    pub in_uav_buffers: u64,
+    /// Queued at the HAP.
+    pub at_hap: u64,
+    /// Computed (at UAVs or the HAP).
+    pub computed: u64,
+}
