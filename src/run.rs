@@ -148,8 +148,8 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
                 .sum(),
             moved_bits: u.sent_bits,
             outage: Some(u.outage),
-            bits_waiting: task.map_or(0, |t| t.at_user_bits),
-            bits_at_hap: Some(task.map_or(0, |t| t.at_hap_bits)),
+            bits_waiting: task.map_or(0, |t| t.at_user_bits()),
+            bits_at_hap: Some(task.map_or(0, |t| t.at_hap_bits())),
             bits_computed: Some(task.map_or(0, |t| t.computed_bits())),
             reward,
         });
@@ -159,7 +159,7 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
             .users()
             .iter()
             .filter_map(|u| u.task.as_ref())
-            .map(|t| t.buffered_bits[i] + t.fresh_bits[i])
+            .map(|t| t.buffered_bits()[i] + t.fresh_bits()[i])
             .sum();
         rows.push(SlotRow {
             slot,

@@ -431,11 +431,7 @@ impl Scenario {
 
     /// A 64-bit digest (FNV-1a over the resolved RON), naming the exact experiment.
     pub fn digest(&self) -> String {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_ron().bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        let h = ntnsim_engine::fnv1a(ntnsim_engine::FNV_OFFSET, self.to_ron().as_bytes());
         format!("{h:016x}")
     }
 }

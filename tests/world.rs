@@ -66,25 +66,25 @@ fn check_invariants(world: &World) -> Result<(), TestCaseError> {
     }
     if cfg.mode == TransmissionMode::Fixed {
         for t in world.users().iter().filter_map(|u| u.task.as_ref()) {
-            let a = t.size_bits;
+            let a = t.size_bits();
             prop_assert!(
-                t.at_user_bits == 0 || t.at_user_bits == a,
+                t.at_user_bits() == 0 || t.at_user_bits() == a,
                 "Fixed split at the user: {:?}",
                 t
             );
             let holders = t
-                .buffered_bits
+                .buffered_bits()
                 .iter()
-                .zip(&t.fresh_bits)
+                .zip(t.fresh_bits())
                 .filter(|(b, f)| **b + **f > 0)
                 .count();
             prop_assert!(holders <= 1);
-            for (b, f) in t.buffered_bits.iter().zip(&t.fresh_bits) {
+            for (b, f) in t.buffered_bits().iter().zip(t.fresh_bits()) {
                 prop_assert!(b + f == 0 || b + f == a, "Fixed split in a buffer: {:?}", t);
             }
-            prop_assert!(t.computed_uav_bits == 0 || t.computed_uav_bits == a);
+            prop_assert!(t.computed_uav_bits() == 0 || t.computed_uav_bits() == a);
             prop_assert!(
-                t.computed_uav_bits == 0 || t.computed_hap_bits == 0,
+                t.computed_uav_bits() == 0 || t.computed_hap_bits() == 0,
                 "computed at two nodes"
             );
         }
@@ -247,11 +247,11 @@ struct Where {
 
 fn where_bits(env: &Env) -> Option<Where> {
     env.world().users()[0].task.as_ref().map(|t| Where {
-        at_user: t.at_user_bits,
+        at_user: t.at_user_bits(),
         buffered: t.buffered_total_bits(),
-        at_hap: t.at_hap_bits,
-        computed_uav: t.computed_uav_bits,
-        computed_hap: t.computed_hap_bits,
+        at_hap: t.at_hap_bits(),
+        computed_uav: t.computed_uav_bits(),
+        computed_hap: t.computed_hap_bits(),
     })
 }
 
@@ -298,7 +298,7 @@ fn hand_worked_slots_below_one_uav() {
         env.world().users()[0]
             .task
             .as_ref()
-            .map(|t| t.generated_slot),
+            .map(|t| t.generated_slot()),
         Some(2)
     );
     let s3 = env.step(&a).unwrap();

@@ -2,6 +2,7 @@
 
 use ntnsim_engine::{RandomStreams, StreamRng};
 use ntnsim_models::compute::TransmissionMode;
+use ntnsim_models::csi::planned_rate_bps;
 use ntnsim_models::world::{Env, World};
 use rand::RngExt;
 
@@ -157,15 +158,15 @@ impl GreedyPolicy {
         priorities: Option<PriorityOffsets<'_>>,
     ) {
         let users = world.users();
-        let last = world.config().tasks.tasks_per_user as usize - 1;
+        let tasks_per_user = world.config().tasks.tasks_per_user;
         self.keys.clear();
         self.keys.resize(users.len(), f64::INFINITY);
         for &m in &self.order {
             if let Some(t) = users[m].task.as_ref() {
-                let s = (t.id.index as usize).min(last);
+                let s = t.id().share_index(tasks_per_user);
                 self.keys[m] = match priorities {
-                    Some(p) => p.key(agent, share(m, s), t.generated_slot),
-                    None => t.generated_slot as f64,
+                    Some(p) => p.key(agent, share(m, s), t.generated_slot()),
+                    None => t.generated_slot() as f64,
                 };
             }
         }
@@ -190,10 +191,10 @@ impl GreedyPolicy {
         self.waiting.clear();
         self.waiting.extend((0..users.len()).filter(|&m| {
             users[m].serving.map(|s| s.index()) == Some(u)
-                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits > 0)
+                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
         }));
         self.waiting.sort_by_key(|&m| {
-            let t = users[m].task.as_ref().map(|t| t.generated_at);
+            let t = users[m].task.as_ref().map(|t| t.generated_at());
             (std::cmp::Reverse(users[m].slot_age.get()), t, m)
         });
         self.load.clear();
@@ -254,10 +255,10 @@ impl GreedyPolicy {
             let k = self.chosen[m].len() as f64;
             let rate: f64 = self.chosen[m]
                 .iter()
-                .map(|&n| b_n * (1.0 + q * users[m].gains_est[n] * p_max / k).log2())
+                .map(|&n| planned_rate_bps(b_n, q, users[m].gains_est[n], p_max / k))
                 .sum();
-            let expected = (rate * cfg.slot_s).min(task.at_user_bits as f64);
-            let s = (task.id.index as usize).min(cfg.tasks.tasks_per_user as usize - 1);
+            let expected = (rate * cfg.slot_s).min(task.at_user_bits() as f64);
+            let s = task.id().share_index(cfg.tasks.tasks_per_user);
             let theta = if expected <= 0.0 {
                 0.0
             } else if fixed {
@@ -322,11 +323,11 @@ impl GreedyPolicy {
                 continue;
             };
             // What can reach the HAP's queue this slot: its queue plus the UAV buffers.
-            let expected = (task.at_hap_bits + task.buffered_bits.iter().sum::<u64>()) as f64;
+            let expected = (task.at_hap_bits() + task.buffered_bits().iter().sum::<u64>()) as f64;
             if expected <= 0.0 || left <= 0.0 {
                 continue;
             }
-            let s = (task.id.index as usize).min(cfg.tasks.tasks_per_user as usize - 1);
+            let s = task.id().share_index(cfg.tasks.tasks_per_user);
             // A little slack: an action is an f32, whose share resolves ~1e-7 of the CPU, and
             // a task left one bit short would wait for a share too small to express.
             let eta = if fixed {

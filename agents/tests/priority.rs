@@ -106,17 +106,17 @@ fn a_task_moved_first_gets_the_hap_before_every_other() {
         while !env.is_done() {
             // The youngest task with bits for the HAP, moved ahead of every other.
             let users = env.world().users();
-            let last = env.config().tasks.tasks_per_user as usize - 1;
+            let tasks_per_user = env.config().tasks.tasks_per_user;
             let youngest = (0..users.len())
                 .filter_map(|m| {
                     let t = users[m].task.as_ref()?;
-                    let bits = t.at_hap_bits + t.buffered_bits.iter().sum::<u64>();
-                    (bits > 0).then_some((t.generated_slot, m, t.id.index as usize, bits))
+                    let bits = t.at_hap_bits() + t.buffered_bits().iter().sum::<u64>();
+                    (bits > 0).then_some((t.generated_slot(), m, t.id().share_index(tasks_per_user), bits))
                 })
                 .max();
             greedy.act(&env, &mut played);
             if let Some((_, m, s, bits)) = youngest {
-                let k = layout.hap_share(m, s.min(last));
+                let k = layout.hap_share(m, s);
                 let plain = (played[uavs][k] + 1.0) / 2.0;
                 offsets.iter_mut().for_each(|o| o.fill(0.0));
                 offsets[uavs][k] = 1.0;

@@ -22,5 +22,7 @@ pub use event::{Event, FieldValue, FieldVisitor};
 pub use observer::{EventCounters, Fingerprint, Observer, Record, Recorder};
 pub use queue::{EventHandle, EventQueue, Popped, QueueError, Rank};
 pub use simulation::{KernelStats, Model, ScheduleError, Scheduler, Simulation, StopReason};
-pub use streams::{RandomStreams, StreamRng, derive_seed, stream_number, substream_number};
+pub use streams::{
+    FNV_OFFSET, RandomStreams, StreamRng, derive_seed, fnv1a, stream_number, substream_number,
+};
 pub use time::{NANOS_PER_SEC, Rounding, SimDuration, SimTime, TimeError};

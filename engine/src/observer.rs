@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::event::{Event, FieldValue, FieldVisitor};
-use crate::streams::{fnv1a, splitmix64};
+use crate::streams::{FNV_OFFSET, fnv1a, splitmix64};
 use crate::time::SimTime;
 
 /// Called on every delivered event, in delivery order.
@@ -114,7 +114,7 @@ impl FieldVisitor for Fingerprint {
 impl<E: Event> Observer<E> for Fingerprint {
     fn on_event(&mut self, now: SimTime, _seq: u64, event: &E) {
         self.absorb(now.as_nanos());
-        self.absorb(fnv1a(0xcbf2_9ce4_8422_2325, event.kind().as_bytes()));
+        self.absorb(fnv1a(FNV_OFFSET, event.kind().as_bytes()));
         event.visit_fields(self);
         self.events += 1;
     }

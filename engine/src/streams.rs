@@ -32,11 +32,19 @@ use rand_chacha::ChaCha8Rng;
 /// The generator behind every stream.
 pub type StreamRng = ChaCha8Rng;
 
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+/// The FNV-1a 64 offset basis: the state [`fnv1a`] starts from.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 
-/// FNV-1a 64 folded over `bytes`, continuing from `state`.
-pub(crate) fn fnv1a(mut state: u64, bytes: &[u8]) -> u64 {
+/// FNV-1a 64 (Fowler/Noll/Vo) folded over `bytes`, continuing from `state` (start from
+/// [`FNV_OFFSET`]): the one hash of the project — stream numbers, fingerprints, digests. It
+/// is fixed by its specification, unlike std's `Hasher`, which may change between releases.
+///
+/// ```
+/// use ntnsim_engine::streams::{FNV_OFFSET, fnv1a};
+/// assert_eq!(fnv1a(FNV_OFFSET, b"a"), 0xaf63_dc4c_8601_ec8c);
+/// ```
+pub fn fnv1a(mut state: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         state ^= u64::from(b);
         state = state.wrapping_mul(FNV_PRIME);

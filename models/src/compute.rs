@@ -127,6 +127,43 @@ pub fn uav_compute(
     }
 }
 
+/// C6's projection of the HAP's shares in the Elastic mode, given their sum `total`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HapShareScale {
+    /// The factor every share is multiplied by: `1/total` when the shares sum to more than
+    /// one (counted as a [`Constraint::HapCpu`] clip), else 1.
+    pub factor: f64,
+    /// The fraction of the HAP's CPU the scaled shares use, `min(total, 1)`.
+    pub used: f64,
+}
+
+/// C6: shares whose sum `total` exceeds one are scaled down in proportion (and the clip is
+/// counted); the one home of the rule, for the slotted HAP and its fluid in event timing.
+///
+/// ```
+/// use ntnsim_models::compute::scale_hap_shares;
+/// use ntnsim_models::counters::ConstraintCounters;
+/// let mut c = ConstraintCounters::default();
+/// // η = 0.8 + 0.8 = 1.6: each scaled by 1/1.6 = 0.625, the whole CPU used.
+/// let s = scale_hap_shares(1.6, &mut c);
+/// assert_eq!((s.factor, s.used), (0.625, 1.0));
+/// assert_eq!(scale_hap_shares(0.5, &mut c).used, 0.5);
+/// ```
+pub fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapShareScale {
+    if total > 1.0 {
+        counters.record(Constraint::HapCpu);
+        HapShareScale {
+            factor: 1.0 / total,
+            used: 1.0,
+        }
+    } else {
+        HapShareScale {
+            factor: 1.0,
+            used: total,
+        }
+    }
+}
+
 /// C6 at the HAP: given each queued task's bits `queued[k]` and its share `shares[k]`
 /// (already decoded), writes the bits computed this slot into `computed[k]`. In Fixed mode
 /// the whole CPU goes to the first task whose share is 1.
@@ -142,13 +179,7 @@ pub fn hap_compute(
     let capacity = cpu.bits_per_slot();
     match mode {
         TransmissionMode::Elastic => {
-            let total: f64 = shares.iter().sum();
-            let scale = if total > 1.0 {
-                counters.record(Constraint::HapCpu);
-                1.0 / total
-            } else {
-                1.0
-            };
+            let scale = scale_hap_shares(shares.iter().sum(), counters).factor;
             for ((c, &q), &s) in computed.iter_mut().zip(queued).zip(shares) {
                 *c = ((s * scale * capacity).floor() as u64).min(q);
             }

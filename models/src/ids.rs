@@ -55,6 +55,23 @@ pub struct TaskId {
     pub index: u32,
 }
 
+impl TaskId {
+    /// Its position `s` among its user's `S` task slots of the observation and action
+    /// vectors: its index, and the last slot for every task beyond the `S`-th (an episode cut
+    /// by the horizon may generate more tasks than the vectors have slots).
+    ///
+    /// ```
+    /// use ntnsim_models::ids::{TaskId, UserId};
+    /// let task = |index| TaskId { user: UserId(0), index };
+    /// assert_eq!(task(2).share_index(5), 2);
+    /// assert_eq!(task(7).share_index(5), 4);
+    /// ```
+    #[inline]
+    pub fn share_index(self, tasks_per_user: u32) -> usize {
+        (self.index as usize).min((tasks_per_user as usize).saturating_sub(1))
+    }
+}
+
 impl fmt::Display for TaskId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}.task{}", self.user, self.index)

@@ -4,7 +4,9 @@
 //! (bits waiting to be forwarded to the HAP, kept apart for the bits that arrived this slot,
 //! which may not be forwarded before the next), the HAP's queue, and computed at a UAV or at
 //! the HAP. Bits are integers and every move is checked, so
-//! `at_user + Σ buffers + at_hap + computed = α` holds exactly, always.
+//! `at_user + Σ buffers + at_hap + computed = α` holds exactly, always. The fields are
+//! private: bits move only through the checked methods of [`Task`], so the identity is kept
+//! by the type, not by its callers.
 //!
 //! In [`TransmissionMode::Fixed`] a task moves whole (`α(t), β(t) ∈ {0, α}`) and is computed
 //! whole at one node.
@@ -54,27 +56,27 @@ pub enum TaskError {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Task {
     /// Which task.
-    pub id: TaskId,
+    id: TaskId,
     /// Its size `α`, bits.
-    pub size_bits: u64,
+    size_bits: u64,
     /// When it appeared.
-    pub generated_at: SimTime,
+    generated_at: SimTime,
     /// Its generation slot `F` (a task appearing at the start of slot `t` has `F = t − 1`).
-    pub generated_slot: u64,
+    generated_slot: u64,
     /// Bits still at the user.
-    pub at_user_bits: u64,
+    at_user_bits: u64,
     /// Bits in each UAV's buffer that may be forwarded (arrived in earlier slots).
-    pub buffered_bits: Vec<u64>,
+    buffered_bits: Vec<u64>,
     /// Bits in each UAV's buffer that arrived this slot.
-    pub fresh_bits: Vec<u64>,
+    fresh_bits: Vec<u64>,
     /// Bits queued at the HAP.
-    pub at_hap_bits: u64,
+    at_hap_bits: u64,
     /// Bits computed at the UAVs.
-    pub computed_uav_bits: u64,
+    computed_uav_bits: u64,
     /// Bits computed at the HAP.
-    pub computed_hap_bits: u64,
+    computed_hap_bits: u64,
     /// When the last bit was computed.
-    pub completed_at: Option<SimTime>,
+    completed_at: Option<SimTime>,
 }
 
 impl Task {
@@ -99,6 +101,61 @@ impl Task {
             computed_hap_bits: 0,
             completed_at: None,
         }
+    }
+
+    /// Which task.
+    pub fn id(&self) -> TaskId {
+        self.id
+    }
+
+    /// Its size `α`, bits.
+    pub fn size_bits(&self) -> u64 {
+        self.size_bits
+    }
+
+    /// When it appeared.
+    pub fn generated_at(&self) -> SimTime {
+        self.generated_at
+    }
+
+    /// Its generation slot `F` (a task appearing at the start of slot `t` has `F = t − 1`).
+    pub fn generated_slot(&self) -> u64 {
+        self.generated_slot
+    }
+
+    /// Bits still at the user.
+    pub fn at_user_bits(&self) -> u64 {
+        self.at_user_bits
+    }
+
+    /// Bits in each UAV's buffer that may be forwarded (arrived in earlier slots).
+    pub fn buffered_bits(&self) -> &[u64] {
+        &self.buffered_bits
+    }
+
+    /// Bits in each UAV's buffer that arrived this slot.
+    pub fn fresh_bits(&self) -> &[u64] {
+        &self.fresh_bits
+    }
+
+    /// Bits queued at the HAP.
+    pub fn at_hap_bits(&self) -> u64 {
+        self.at_hap_bits
+    }
+
+    /// Bits computed at the UAVs.
+    pub fn computed_uav_bits(&self) -> u64 {
+        self.computed_uav_bits
+    }
+
+    /// Bits computed at the HAP.
+    pub fn computed_hap_bits(&self) -> u64 {
+        self.computed_hap_bits
+    }
+
+    /// When the last bit was computed.
+    pub fn completed_at(&self) -> Option<SimTime> {
+        self.completed_at
     }
 
     /// The sum over every place: equals `size_bits`, always.

@@ -87,13 +87,10 @@ pub fn run(
         }
         times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
     }
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = ntnsim_engine::FNV_OFFSET;
     for l in &m.learners {
         for v in l.actor.flat_values().map_err(|e| e.to_string())? {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
+            h = ntnsim_engine::fnv1a(h, &v.to_bits().to_le_bytes());
         }
     }
     Ok(TrainBenchReport {

@@ -19,7 +19,7 @@ impl World {
             self.users[a.0.index()]
                 .task
                 .as_ref()
-                .map(|t| (t.generated_at, a.0))
+                .map(|t| (t.generated_at(), a.0))
         });
         let s = &mut self.scratch;
         s.bits.clear();
@@ -63,13 +63,13 @@ impl World {
         let mut left_bits = ((cpu.cycles_per_slot - used) / cpu.cycles_per_bit)
             .floor()
             .max(0.0) as u64;
-        let order = self.oldest_first(|t| t.buffered_bits[u] > 0);
+        let order = self.oldest_first(|t| t.buffered_bits()[u] > 0);
         let mut spent = 0u64;
         for m in order {
             let Some(task) = self.users[m].task.as_mut() else {
                 continue;
             };
-            let held = task.buffered_bits[u];
+            let held = task.buffered_bits()[u];
             let bits = within_budget(self.cfg.mode, held, left_bits).unwrap_or(0);
             if bits > 0 {
                 task.compute_buffered_at_uav(uav, bits)?;
@@ -84,7 +84,7 @@ impl World {
     pub(super) fn hap_compute(&mut self) -> Result<(), WorldError> {
         let mode = self.cfg.mode;
         let mut order = std::mem::take(&mut self.scratch.order);
-        self.oldest_first_into(|t| t.at_hap_bits > 0, &mut order);
+        self.oldest_first_into(|t| t.at_hap_bits() > 0, &mut order);
         self.scratch.order = order;
         let users = &self.users;
         let s = &mut self.scratch;
@@ -92,7 +92,7 @@ impl World {
         s.shares.clear();
         for &m in &s.order {
             s.bits
-                .push(users[m].task.as_ref().map_or(0, |t| t.at_hap_bits));
+                .push(users[m].task.as_ref().map_or(0, |t| t.at_hap_bits()));
             s.shares.push(self.plan.hap_share[m]);
         }
         s.computed.clear();

@@ -382,9 +382,9 @@ impl World {
                 let Some(task) = user.task.as_ref() else {
                     continue;
                 };
-                let s = (task.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1);
+                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
                 self.plan.uav_share[m] = share(clip(a[layout.uav_share(m, s)], &mut self.counters));
-                if task.at_user_bits == 0 {
+                if task.at_user_bits() == 0 {
                     continue;
                 }
                 for n in 0..n_sub {
@@ -410,7 +410,7 @@ impl World {
         }
         for m in 0..self.users.len() {
             if let Some(task) = self.users[m].task.as_ref() {
-                let s = (task.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1);
+                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
                 self.plan.hap_share[m] =
                     share(clip(hap[layout.hap_share(m, s)], &mut self.counters));
             }

@@ -24,7 +24,7 @@
 use ntnsim_engine::{EventHandle, Rounding, Scheduler, SimDuration, SimTime};
 
 use super::{World, WorldError, WorldEvent};
-use crate::compute::TransmissionMode;
+use crate::compute::{TransmissionMode, scale_hap_shares};
 use crate::counters::Constraint;
 use crate::ids::{UavId, UserId};
 
@@ -163,11 +163,12 @@ impl World {
             }
             order.truncate(1);
         }
-        let total: f64 = order.iter().map(|&m| self.plan.hap_share[m]).sum();
-        if !fixed && total > 1.0 {
-            self.counters.record(Constraint::HapCpu);
-        }
-        self.flows.hap_used = if fixed { 1.0 } else { total.min(1.0) };
+        self.flows.hap_used = if fixed {
+            1.0
+        } else {
+            let total: f64 = order.iter().map(|&m| self.plan.hap_share[m]).sum();
+            scale_hap_shares(total, &mut self.counters).used
+        };
         self.flows.hap_candidates = order
             .iter()
             .map(|&m| (UserId(m as u32), self.plan.hap_share[m]))
@@ -197,7 +198,7 @@ impl World {
                 users[u.index()]
                     .task
                     .as_ref()
-                    .is_some_and(|t| t.at_hap_bits > 0)
+                    .is_some_and(|t| t.at_hap_bits() > 0)
             })
             .collect();
         let weights: f64 = active.iter().map(|a| a.1).sum();
@@ -208,7 +209,7 @@ impl World {
             let left = self.users[user.index()]
                 .task
                 .as_ref()
-                .map_or(0, |t| t.at_hap_bits);
+                .map_or(0, |t| t.at_hap_bits());
             let at = SimDuration::from_secs(left as f64 / rate_bps, Rounding::Up)
                 .ok()
                 .and_then(|d| now.checked_add(d).ok());
@@ -237,7 +238,7 @@ impl World {
                 .map_or(0.0, SimDuration::as_secs_f64);
             self.flows.hap[i].last = now;
             if let Some(task) = self.users[f.user.index()].task.as_mut() {
-                let bits = ((f.rate_bps * elapsed).floor() as u64).min(task.at_hap_bits);
+                let bits = ((f.rate_bps * elapsed).floor() as u64).min(task.at_hap_bits());
                 task.compute_at_hap(bits)?;
             }
         }
@@ -258,7 +259,7 @@ impl World {
         let now = sched.now();
         self.settle_hap_flows(now, false)?;
         if let Some(task) = self.users[user.index()].task.as_mut() {
-            let rest = task.at_hap_bits;
+            let rest = task.at_hap_bits();
             task.compute_at_hap(rest)?;
             task.mark_if_complete(now);
         }
@@ -305,12 +306,12 @@ impl World {
             let left = self.users[f.user.index()]
                 .task
                 .as_ref()
-                .map_or(0, |t| t.at_user_bits)
+                .map_or(0, |t| t.at_user_bits())
                 - f.pending_bits.min(
                     self.users[f.user.index()]
                         .task
                         .as_ref()
-                        .map_or(0, |t| t.at_user_bits),
+                        .map_or(0, |t| t.at_user_bits()),
                 );
             let secs = left as f64 / f.rate_bps;
             let at = SimDuration::from_secs(secs, Rounding::Up)
@@ -341,7 +342,7 @@ impl World {
                 .map_or(0.0, SimDuration::as_secs_f64);
             f.last = now;
             let m = f.user.index();
-            let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits);
+            let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
             let sent =
                 ((f.rate_bps * elapsed).floor() as u64).min(at_user - f.pending_bits.min(at_user));
             match mode {
@@ -366,7 +367,7 @@ impl World {
         let now = sched.now();
         self.settle_flows(now);
         let m = user.index();
-        let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits);
+        let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
         self.deliver(m, uav, at_user)?;
         self.flows.flows.retain(|f| f.user != user);
         self.flows.finished[m] = true;

@@ -36,7 +36,7 @@ impl World {
         self.uavs[u].backhaul_rate_bps = rate;
         let mut budget = (rate * self.cfg.slot_s).floor() as u64;
         let mode = self.cfg.mode;
-        let order = self.oldest_first(|t| t.buffered_bits[u] > 0);
+        let order = self.oldest_first(|t| t.buffered_bits()[u] > 0);
         let mut plan = Vec::new();
         for m in order {
             if budget == 0 {
@@ -45,7 +45,7 @@ impl World {
             let Some(task) = self.users[m].task.as_ref() else {
                 continue;
             };
-            let held = task.buffered_bits[u];
+            let held = task.buffered_bits()[u];
             let Some(bits) = within_budget(mode, held, budget) else {
                 self.counters.record(Constraint::FixedMode);
                 continue;

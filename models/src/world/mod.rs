@@ -340,9 +340,9 @@ impl World {
             ..Default::default()
         };
         for t in self.users.iter().filter_map(|u| u.task.as_ref()) {
-            b.at_users += t.at_user_bits;
+            b.at_users += t.at_user_bits();
             b.in_uav_buffers += t.buffered_total_bits();
-            b.at_hap += t.at_hap_bits;
+            b.at_hap += t.at_hap_bits();
             b.computed += t.computed_bits();
         }
         b
@@ -362,7 +362,7 @@ impl World {
         order.extend(
             (0..self.users.len()).filter(|&m| self.users[m].task.as_ref().is_some_and(&keep)),
         );
-        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at), m));
+        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at()), m));
     }
 
     /// The instant slot `slot` (1-based) starts: `(slot − 1) Δ`.

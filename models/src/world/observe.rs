@@ -25,6 +25,7 @@
 use serde::Serialize;
 
 use super::{World, WorldConfig};
+use crate::csi::planned_rate_bps;
 
 /// The sizes of every agent's vectors, known before the first step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -131,7 +132,7 @@ impl World {
         let u = &self.users[m];
         u.task
             .as_ref()
-            .map(|t| (t.id.index as usize).min(self.cfg.tasks.tasks_per_user as usize - 1))
+            .map(|t| t.id().share_index(self.cfg.tasks.tasks_per_user))
     }
 
     fn push_positions(&self, out: &mut Vec<f32>) {
@@ -171,11 +172,11 @@ impl World {
             };
             let i = m * s_count + s;
             out[base + i] = 1.0;
-            let cycles = task.computed_uav_bits as f64 * self.cfg.uavs.cpu.cycles_per_bit;
+            let cycles = task.computed_uav_bits() as f64 * self.cfg.uavs.cpu.cycles_per_bit;
             out[base + ms + i] = (cycles / self.cfg.uavs.cpu.cycles_per_slot) as f32;
-            out[base + 2 * ms + i] = (task.at_user_bits as f64 / alpha) as f32;
+            out[base + 2 * ms + i] = (task.at_user_bits() as f64 / alpha) as f32;
             out[base + 3 * ms + i] =
-                ((task.buffered_bits[u] + task.fresh_bits[u]) as f64 / alpha) as f32;
+                ((task.buffered_bits()[u] + task.fresh_bits()[u]) as f64 / alpha) as f32;
         }
         for user in &self.users {
             out.push(user.slot_age.get() as f32 / AOI_SCALE);
@@ -187,13 +188,13 @@ impl World {
         }
         // The spectral efficiency each served user could plan at full power on each
         // subchannel, from this slot's estimates (what the UAV measured; 0 for the others).
-        let full_snr = self.derived.robust_factor * self.cfg.users.max_power_w;
+        let (q, p_max) = (self.derived.robust_factor, self.cfg.users.max_power_w);
         for user in &self.users {
             if user.serving.is_some_and(|s| s.index() == u) {
                 out.extend(
                     user.gains_est
                         .iter()
-                        .map(|&g| ((1.0 + full_snr * g).log2() / SPECTRAL_EFFICIENCY_SCALE) as f32),
+                        .map(|&g| (planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32),
                 );
             } else {
                 out.extend(std::iter::repeat_n(0.0, self.cfg.radio.subchannels));
@@ -220,9 +221,9 @@ impl World {
             };
             let i = m * s_count + s;
             out[base + i] = 1.0;
-            let cycles = task.computed_hap_bits as f64 * self.cfg.hap.cpu.cycles_per_bit;
+            let cycles = task.computed_hap_bits() as f64 * self.cfg.hap.cpu.cycles_per_bit;
             out[base + ms + i] = (cycles / self.cfg.hap.cpu.cycles_per_slot) as f32;
-            out[base + 2 * ms + i] = (task.at_hap_bits as f64 / alpha) as f32;
+            out[base + 2 * ms + i] = (task.at_hap_bits() as f64 / alpha) as f32;
         }
         for user in &self.users {
             out.push(user.slot_age.get() as f32 / AOI_SCALE);
@@ -235,7 +236,7 @@ impl World {
             };
             for u in 0..u_count {
                 out[base + u * ms + m * s_count + s] =
-                    ((task.buffered_bits[u] + task.fresh_bits[u]) as f64 / alpha) as f32;
+                    ((task.buffered_bits()[u] + task.fresh_bits()[u]) as f64 / alpha) as f32;
             }
         }
     }

@@ -40,12 +40,12 @@ impl World {
                 task.settle();
                 // In event timing the HAP may have finished the task earlier in the slot.
                 task.mark_if_complete(now);
-                if let Some(at) = task.completed_at {
-                    newest = Some(task.generated_slot);
-                    user.continuous_age.complete(at, task.generated_at);
+                if let Some(at) = task.completed_at() {
+                    newest = Some(task.generated_slot());
+                    user.continuous_age.complete(at, task.generated_at());
                     user.completed_tasks += 1;
                     self.stats.tasks_completed += 1;
-                    self.stats.completed_bits += task.size_bits;
+                    self.stats.completed_bits += task.size_bits();
                     user.task = None;
                 }
             }

@@ -31,7 +31,7 @@ impl World {
             self.users[m]
                 .task
                 .as_ref()
-                .is_some_and(|t| t.at_user_bits > 0)
+                .is_some_and(|t| t.at_user_bits() > 0)
         }));
         for user in &mut self.users {
             user.serving = None;
@@ -250,7 +250,7 @@ impl World {
         let Some(task) = self.users[user].task.as_mut() else {
             return Ok(());
         };
-        let bits = bits.min(task.at_user_bits);
+        let bits = bits.min(task.at_user_bits());
         if bits == 0 {
             return Ok(());
         }
@@ -286,13 +286,13 @@ impl World {
             return Ok(());
         };
         if self.cfg.mode == TransmissionMode::Fixed {
-            if bits < task.at_user_bits {
+            if bits < task.at_user_bits() {
                 // The whole task must go in one slot: a transmission failure.
                 self.stats.fixed_failures += 1;
                 self.counters.record(Constraint::FixedMode);
                 return Ok(());
             }
-            bits = task.at_user_bits;
+            bits = task.at_user_bits();
         }
         self.deliver(m, uav, bits)
     }
