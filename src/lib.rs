@@ -6,6 +6,7 @@
 //! [`engine`], [`models`] and [`agents`].
 
 pub mod bench;
+pub mod curves;
 pub mod output;
 pub mod plot;
 pub mod report;

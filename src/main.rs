@@ -653,10 +653,10 @@ fn curves(a: CurvesArgs, quiet: bool) -> Result<(), Failure> {
     let curves = a
         .folders
         .iter()
-        .map(|f| ntnsim::train::read_curve(f))
+        .map(|f| ntnsim::curves::read_curve(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(bad)?;
-    ntnsim::train::plot_curves(&curves, &a.out).map_err(output_failure)?;
+    ntnsim::curves::plot_curves(&curves, &a.out).map_err(output_failure)?;
     if !quiet {
         println!("{0}.png, {0}.svg", a.out.display());
     }
@@ -692,7 +692,7 @@ fn export(a: ExportArgs, quiet: bool) -> Result<(), Failure> {
 }
 
 fn train(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
-    use ntnsim::agents::learned::maddpg::Algorithm;
+    use ntnsim::agents::learned::config::Algorithm;
     use ntnsim::train::{TrainError, TrainOptions};
     let s = load(&a.scenario)?;
     let algorithm = match a.algo.as_str() {

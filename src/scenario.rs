@@ -5,9 +5,9 @@
 //! file, line and column; validation reports every bad value at once with its path and the
 //! allowed range. `--set path=value` overrides any field before validation.
 
-use std::fmt;
 use std::path::Path;
 
+use ntnsim_models::validate::Issue;
 use ntnsim_models::world::WorldConfig;
 use serde::{Deserialize, Serialize};
 
@@ -120,7 +120,7 @@ pub struct Scenario {
     /// A sweep, for `ntnsim sweep`.
     pub sweep: Option<SweepSpec>,
     /// Hyperparameters of the learned agents, for `ntnsim train` (defaults: the paper's).
-    pub learn: ntnsim_agents::learned::maddpg::LearnConfig,
+    pub learn: ntnsim_agents::learned::config::LearnConfig,
 }
 
 impl Default for Scenario {
@@ -133,7 +133,7 @@ impl Default for Scenario {
             policy: PolicySpec::default(),
             record: RecordConfig::default(),
             sweep: None,
-            learn: ntnsim_agents::learned::maddpg::LearnConfig::default(),
+            learn: ntnsim_agents::learned::config::LearnConfig::default(),
         }
     }
 }
@@ -174,21 +174,6 @@ pub enum ScenarioError {
     Override(String),
 }
 
-/// One bad value, with its path.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct Issue {
-    /// Path from the scenario's root (`world.uavs.count`).
-    pub path: String,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl fmt::Display for Issue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.path, self.message)
-    }
-}
-
 /// The most runs one sweep may expand to.
 pub const MAX_SWEEP_RUNS: usize = 1_000_000;
 
@@ -222,118 +207,55 @@ impl Scenario {
             .world
             .validate()
             .into_iter()
-            .map(|i| Issue {
-                path: format!("world.{}", i.path),
-                message: i.message,
-            })
+            .map(|i| i.under("world"))
             .collect();
-        let l = &self.learn;
-        let mut bad = |path: &str, message: String| {
-            issues.push(Issue {
-                path: format!("learn.{path}"),
-                message,
-            })
-        };
-        for (name, sizes) in [
-            ("actor_hidden", &l.actor_hidden),
-            ("critic_hidden", &l.critic_hidden),
-        ] {
-            if sizes.iter().any(|&n| n == 0 || n > 65_536) {
-                bad(
-                    name,
-                    format!("every layer needs 1 to 65536 units, got {sizes:?}"),
-                );
-            }
-        }
-        for (name, v) in [
-            ("actor_lr", l.actor_lr),
-            ("critic_lr", l.critic_lr),
-            ("reward_scale", l.reward_scale),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                bad(name, format!("must be a finite number > 0, got {v}"));
-            }
-        }
-        if !(0.0..=1.0).contains(&l.gamma) {
-            bad("gamma", format!("must lie in [0, 1], got {}", l.gamma));
-        }
-        if !(l.tau > 0.0 && l.tau <= 1.0) {
-            bad("tau", format!("must lie in (0, 1], got {}", l.tau));
-        }
-        if l.batch == 0 || l.buffer < l.batch {
-            bad(
-                "batch",
-                format!(
-                    "must be at least 1 and at most buffer ({}), got {}",
-                    l.buffer, l.batch
-                ),
-            );
-        }
-        for (name, v) in [
-            ("noise_std", l.noise_std),
-            ("noise_min", l.noise_min),
-            ("noise_decay", l.noise_decay),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                bad(name, format!("must be a finite number ≥ 0, got {v}"));
-            }
-        }
-        if let Some(g) = l.max_grad_norm
-            && !(g.is_finite() && g > 0.0)
-        {
-            bad(
-                "max_grad_norm",
-                format!("must be a finite number > 0 (or None), got {g}"),
-            );
-        }
-        if let Some(g) = &l.guide
-            && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
-        {
-            bad(
-                "guide.q_weight",
-                format!("must be a finite number ≥ 0, got {}", g.q_weight),
-            );
-        }
+        issues.extend(self.learn.validate().into_iter().map(|i| i.under("learn")));
         if let Some(sweep) = &self.sweep {
-            if sweep.replications == 0 {
-                issues.push(Issue {
-                    path: "sweep.replications".into(),
-                    message: "must be at least 1, got 0".into(),
-                });
-            }
-            let mut runs: usize = sweep.replications.max(1) as usize;
-            for (i, axis) in sweep.axes.iter().enumerate() {
-                if axis.values.is_empty() {
-                    issues.push(Issue {
-                        path: format!("sweep.axes[{i}].values"),
-                        message: "must list at least one value".into(),
-                    });
-                }
-                if axis.path.starts_with("sweep") || axis.path == "seed" {
-                    issues.push(Issue {
-                        path: format!("sweep.axes[{i}].path"),
-                        message: format!("cannot sweep {:?}", axis.path),
-                    });
-                    continue;
-                }
-                for (j, v) in axis.values.iter().enumerate() {
-                    if let Err(e) = self.with_override(&axis.path, v.clone()) {
-                        issues.push(Issue {
-                            path: format!("sweep.axes[{i}].values[{j}]"),
-                            message: e.to_string(),
-                        });
-                    }
-                }
-                runs = runs.saturating_mul(axis.values.len().max(1));
-            }
-            if runs > MAX_SWEEP_RUNS {
-                issues.push(Issue {
-                    path: "sweep".into(),
-                    message: format!("expands to {runs} runs, more than {MAX_SWEEP_RUNS}"),
-                });
-            }
+            self.sweep_issues(sweep, &mut issues);
         }
         issues
+    }
+
+    /// The sweep's own issues: replications, empty or unsweepable axes, values that do not
+    /// fit their path, and too many runs.
+    fn sweep_issues(&self, sweep: &SweepSpec, issues: &mut Vec<Issue>) {
+        if sweep.replications == 0 {
+            issues.push(Issue {
+                path: "sweep.replications".into(),
+                message: "must be at least 1, got 0".into(),
+            });
+        }
+        let mut runs: usize = sweep.replications.max(1) as usize;
+        for (i, axis) in sweep.axes.iter().enumerate() {
+            if axis.values.is_empty() {
+                issues.push(Issue {
+                    path: format!("sweep.axes[{i}].values"),
+                    message: "must list at least one value".into(),
+                });
+            }
+            if axis.path.starts_with("sweep") || axis.path == "seed" {
+                issues.push(Issue {
+                    path: format!("sweep.axes[{i}].path"),
+                    message: format!("cannot sweep {:?}", axis.path),
+                });
+                continue;
+            }
+            for (j, v) in axis.values.iter().enumerate() {
+                if let Err(e) = self.with_override(&axis.path, v.clone()) {
+                    issues.push(Issue {
+                        path: format!("sweep.axes[{i}].values[{j}]"),
+                        message: e.to_string(),
+                    });
+                }
+            }
+            runs = runs.saturating_mul(axis.values.len().max(1));
+        }
+        if runs > MAX_SWEEP_RUNS {
+            issues.push(Issue {
+                path: "sweep".into(),
+                message: format!("expands to {runs} runs, more than {MAX_SWEEP_RUNS}"),
+            });
+        }
     }
 
     /// Checks the scenario; `file` names it in the error.

@@ -86,7 +86,7 @@ impl<P: Policy> Policy for FullPower<P> {
 ///   its lowest altitude (a shorter link).
 ///
 /// [`GreedyPolicy::act_with_priorities`] plays the same heuristic with its CPU order shifted
-/// by given offsets: the residual actors of [`crate::learned::maddpg::GuideMode::Priority`]
+/// by given offsets: the residual actors of [`crate::learned::config::GuideMode::Priority`]
 /// learn those.
 #[derive(Debug, Clone, Default)]
 pub struct GreedyPolicy {

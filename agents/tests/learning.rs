@@ -1,8 +1,9 @@
 //! MADDPG learns a trivially learnable task, and does so bit for bit reproducibly.
 
-use ntnsim_agents::learned::maddpg::{
-    Algorithm, GuideConfig, GuideMode, LearnConfig, Maddpg, Transition, compose_residual,
-};
+use ntnsim_agents::learned::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
+use ntnsim_agents::learned::guide::compose_residual;
+use ntnsim_agents::learned::maddpg::Maddpg;
+use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::RandomStreams;
 
 mod common;

@@ -2,7 +2,7 @@
 //! by learned offsets, every CPU still filled as greedy fills it.
 
 use ntnsim_agents::baselines::{GreedyPolicy, PriorityOffsets};
-use ntnsim_agents::learned::maddpg::{Algorithm, GuideConfig, GuideMode};
+use ntnsim_agents::learned::config::{Algorithm, GuideConfig, GuideMode};
 use ntnsim_agents::learned::priority::PriorityComposer;
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::RandomStreams;
@@ -111,7 +111,12 @@ fn a_task_moved_first_gets_the_hap_before_every_other() {
                 .filter_map(|m| {
                     let t = users[m].task.as_ref()?;
                     let bits = t.at_hap_bits() + t.buffered_bits().iter().sum::<u64>();
-                    (bits > 0).then_some((t.generated_slot(), m, t.id().share_index(tasks_per_user), bits))
+                    (bits > 0).then_some((
+                        t.generated_slot(),
+                        m,
+                        t.id().share_index(tasks_per_user),
+                        bits,
+                    ))
                 })
                 .max();
             greedy.act(&env, &mut played);
@@ -146,7 +151,9 @@ fn a_task_moved_first_gets_the_hap_before_every_other() {
 
 #[test]
 fn a_priority_trainer_starts_at_greedy_and_learns_from_its_corrections() {
-    use ntnsim_agents::learned::maddpg::{LearnConfig, Maddpg, Transition};
+    use ntnsim_agents::learned::config::LearnConfig;
+    use ntnsim_agents::learned::maddpg::Maddpg;
+    use ntnsim_agents::learned::replay::Transition;
     let mut env = crowded_env();
     let obs_sizes: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
     let act_sizes: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();

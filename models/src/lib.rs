@@ -22,6 +22,7 @@ pub mod mobility;
 pub mod noma;
 pub mod tasks;
 pub mod units;
+pub mod validate;
 pub mod world;
 
 /// The linear algebra crate positions are expressed in.

@@ -3,7 +3,9 @@
 
 use std::time::Instant;
 
-use ntnsim_agents::learned::maddpg::{Algorithm, LearnConfig, Maddpg, Transition};
+use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
+use ntnsim_agents::learned::maddpg::Maddpg;
+use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::RandomStreams;
 use ntnsim_models::world::{Env, WorldConfig};
 use rand::RngExt;

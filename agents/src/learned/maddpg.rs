@@ -7,11 +7,8 @@
 //! - actor: loss `−mean Q_i(o, a_1, …, μ_i(o_i), …, a_N)` (the others' actions as stored);
 //! - every `T_up` updates the targets move `θ' ← τθ + (1 − τ)θ'`.
 //!
-//! P2P-VFRL adds, every `T_FL` updates, the peer averaging of the actors: each actor becomes
-//! `ω_i θ_i + Σ_{j≠i} ω'_j θ_j` with `ω_i = 1/K`, `ω' = (1 − ω_i)/(K − 1)` over the `K` agents
-//! whose layer has the same shape (**Decision**, MODEL.md: UAV and HAP actors differ in their
-//! outer layers, so only layers of identical shape are averaged, among the agents that share
-//! that shape).
+//! [`Maddpg`] trains both algorithms: P2P-VFRL is MADDPG plus the peer averaging of the actors
+//! every `T_FL` updates ([`super::vfrl`]).
 //!
 //! Randomness: weights from `"init"`, mini-batches from `"replay"`, exploration noise from
 //! `"exploration"`, all substreams of the run's seed, so training is bit-for-bit repeatable.
@@ -20,207 +17,13 @@ use candle_core::{Device, Result, Tensor};
 use ntnsim_engine::{RandomStreams, StreamRng};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::adam::Adam;
+use super::config::{Algorithm, GuideMode, LearnConfig};
+use super::guide::{compose_residual, compose_residual_tensor};
 use super::nets::Mlp;
-
-/// The learning algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Algorithm {
-    /// Centralised critics, decentralised actors.
-    Maddpg,
-    /// MADDPG with peer-to-peer averaging of the actors every `T_FL` updates.
-    Vfrl,
-}
-
-impl Algorithm {
-    /// The name the paper gives it.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Algorithm::Maddpg => "MADDPG",
-            Algorithm::Vfrl => "P2P-VFRL",
-        }
-    }
-}
-
-/// Hyperparameters (defaults: the paper's).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LearnConfig {
-    /// Hidden sizes of each actor (the paper: 1024, 512).
-    pub actor_hidden: Vec<usize>,
-    /// Hidden sizes of each critic (the paper: 512, 256).
-    pub critic_hidden: Vec<usize>,
-    /// Actor learning rate (the paper: 1e-5).
-    pub actor_lr: f64,
-    /// Critic learning rate (the paper: 1e-4).
-    pub critic_lr: f64,
-    /// Discount `γ` (the paper: 0.99).
-    pub gamma: f64,
-    /// Soft-update rate `τ` (the paper: 5e-4).
-    pub tau: f64,
-    /// Updates between soft target updates `T_up`.
-    pub target_every: u64,
-    /// Critic updates per actor update (1: MADDPG's; TD3 uses 2).
-    pub actor_every: u64,
-    /// Replay buffer capacity (the paper: 50 000).
-    pub buffer: usize,
-    /// Mini-batch size (the paper: 8).
-    pub batch: usize,
-    /// Environment steps before learning starts.
-    pub warmup: usize,
-    /// Initial exploration noise standard deviation (in action units).
-    pub noise_std: f64,
-    /// Per-episode decay of the noise.
-    pub noise_decay: f64,
-    /// Floor of the noise.
-    pub noise_min: f64,
-    /// Updates between P2P averagings `T_FL` (P2P-VFRL only).
-    pub fl_every: u64,
-    /// Clip each network's gradient norm to this, if set.
-    pub max_grad_norm: Option<f64>,
-    /// Reward scale applied before learning (rewards are `−mean AoI`, tens of slots).
-    pub reward_scale: f64,
-    /// Learning from a demonstrator (beyond the paper; off by default): see [`GuideConfig`].
-    pub guide: Option<GuideConfig>,
-}
-
-/// The baseline whose actions guide the actors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Demonstrator {
-    /// The greedy age-aware heuristic.
-    Greedy,
-}
-
-/// How the demonstrator's actions enter the actors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum GuideMode {
-    /// TD3+BC (Fujimoto and Gu 2021): the actor's loss is
-    /// `−λ·mean Q / mean|Q| + mean (μ(o) − a_demo)²`, cloning the demonstrator where the
-    /// critic has nothing better to say.
-    Clone,
-    /// Residual policy learning (Silver et al. 2018; Johannink et al. 2019): the actor learns
-    /// a bounded correction of the demonstrator, with the loss
-    /// `−λ·mean Q / mean|Q| + mean μ(o)²` (small corrections unless the critic asks for more).
-    /// The correction moves the decoded value `d = (a_demo + 1)/2` (a share, a power
-    /// fraction) a fraction `r = scale·μ(o)` of the way toward 1 (`r > 0`) or toward 0
-    /// (`r < 0`): `d' = d + r(1 − d)` or `d' = d(1 + r)`, played as `2d' − 1`. So a share the
-    /// demonstrator gives is never taken away whole (an additive correction can zero the
-    /// share of a task's last bits, and a deterministic policy then never finishes it), a
-    /// share it withholds can be given, and, with `scale ≤ 1/2`, every binary choice (which
-    /// the greedy demonstrator gives as ±1) stays the demonstrator's. Exploration noise
-    /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
-    /// at run time, which its checkpoint records.
-    Residual,
-    /// Residual learning of the demonstrator's CPU order (beyond the paper): the actor's
-    /// outputs at the share positions (`θ`, `η`) are not shares but offsets of the greedy
-    /// heuristic's CPU priorities ([`crate::baselines::PriorityOffsets`], `priority_slots`
-    /// slots of age per unit), and its other outputs correct the demonstrator's values as in
-    /// [`GuideMode::Residual`]. The CPUs are then always filled as greedy fills them, only in
-    /// the learned order: a per-task share correction cannot avoid leaving a CPU idle or
-    /// over-subscribed (which C5/C6 then scale down in proportion, the sharing that loses),
-    /// and the order is where the heuristic leaves AoI on the table. Since this composition
-    /// is not differentiable, the critics judge the actors' raw outputs (the corrections), and
-    /// the composition is part of the environment they learn. The loss is Residual's.
-    Priority,
-}
-
-impl GuideMode {
-    /// Whether the actors learn a correction of the demonstrator (and so start at zero
-    /// output), rather than actions of their own.
-    pub fn corrects(self) -> bool {
-        matches!(self, GuideMode::Residual | GuideMode::Priority)
-    }
-
-    /// Whether the replay buffer keeps the demonstrator's actions beside the agents' (the
-    /// actor loss or the played action needs them); a priority correction is composed in the
-    /// environment instead.
-    pub fn stores_demonstrations(self) -> bool {
-        matches!(self, GuideMode::Clone | GuideMode::Residual)
-    }
-}
-
-impl Demonstrator {
-    /// The demonstrator as a policy.
-    pub fn policy(&self) -> Box<dyn crate::Policy> {
-        match self {
-            Demonstrator::Greedy => Box::new(crate::baselines::GreedyPolicy::default()),
-        }
-    }
-}
-
-/// Learning from demonstrations, in the manner of DDPGfD (Večerík et al. 2017): the
-/// demonstrator plays the first episodes (with the exploration noise) so that the replay
-/// buffer and the critics start from good behaviour, and at every step its action for the
-/// visited state is stored beside the agents' own, for the actors' loss ([`GuideMode`]).
-///
-/// The paper trains from scratch; this is why ntnsim offers it: the paper's actions are
-/// hundreds of binary and proportional decisions whose sum must fill each CPU, and an actor
-/// trained from random weights with a few thousand updates does not reach the greedy
-/// heuristic's level (the issue notes of `ntnsim train` give the figures).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GuideConfig {
-    /// Whose actions are demonstrated.
-    pub demonstrator: Demonstrator,
-    /// How they shape the actors.
-    pub mode: GuideMode,
-    /// The largest correction in [`GuideMode::Residual`] (action units).
-    pub residual_scale: f64,
-    /// Episodes the demonstrator plays before the actors do.
-    pub demo_episodes: u64,
-    /// Critic-only updates run once those episodes are played, before the actors learn.
-    pub pretrain_updates: u64,
-    /// `λ`: the weight of the critic's term against the cloning term (TD3+BC: 2.5; 0 clones
-    /// only).
-    pub q_weight: f64,
-    /// Slots of task age that a priority offset of 1 is worth ([`GuideMode::Priority`]).
-    /// Small values only reorder tasks of nearly the same age, which can gain little but
-    /// cannot hold a task back for long; on the paper scenario 2 learned a gain, while
-    /// 10 000 (enough to reorder anything) learned orders worse than random's (README).
-    pub priority_slots: f64,
-}
-
-impl Default for GuideConfig {
-    fn default() -> Self {
-        GuideConfig {
-            demonstrator: Demonstrator::Greedy,
-            mode: GuideMode::Residual,
-            residual_scale: 0.5,
-            demo_episodes: 20,
-            pretrain_updates: 2_000,
-            q_weight: 2.5,
-            priority_slots: 2.0,
-        }
-    }
-}
-
-impl Default for LearnConfig {
-    fn default() -> Self {
-        LearnConfig {
-            actor_hidden: vec![1024, 512],
-            critic_hidden: vec![512, 256],
-            actor_lr: 1e-5,
-            critic_lr: 1e-4,
-            gamma: 0.99,
-            tau: 5e-4,
-            target_every: 1,
-            actor_every: 1,
-            buffer: 50_000,
-            batch: 8,
-            warmup: 64,
-            noise_std: 0.3,
-            noise_decay: 0.995,
-            noise_min: 0.02,
-            fl_every: 100,
-            max_grad_norm: Some(10.0),
-            reward_scale: 0.1,
-            guide: None,
-        }
-    }
-}
-
+use super::replay::{Batch, Replay, Transition};
 /// One agent's networks and optimisers.
 pub struct Learner {
     /// The actor.
@@ -235,114 +38,6 @@ pub struct Learner {
     pub actor_opt: Adam,
     /// The critic's optimiser.
     pub critic_opt: Adam,
-}
-
-/// A ring buffer of joint transitions, stored flat per agent.
-pub struct Replay {
-    capacity: usize,
-    len: usize,
-    next: usize,
-    obs: Vec<Vec<f32>>,
-    act: Vec<Vec<f32>>,
-    /// The demonstrator's actions (empty without guidance).
-    guide: Vec<Vec<f32>>,
-    /// The demonstrator's actions for the next observations (empty without guidance).
-    next_guide: Vec<Vec<f32>>,
-    next_obs: Vec<Vec<f32>>,
-    reward: Vec<f32>,
-    done: Vec<f32>,
-    obs_sizes: Vec<usize>,
-    act_sizes: Vec<usize>,
-}
-
-impl Replay {
-    fn new(capacity: usize, obs_sizes: &[usize], act_sizes: &[usize], guided: bool) -> Replay {
-        let demo_storage = || -> Vec<Vec<f32>> {
-            let width = |a: usize| if guided { capacity * a } else { 0 };
-            act_sizes.iter().map(|&a| vec![0.0; width(a)]).collect()
-        };
-        Replay {
-            capacity,
-            len: 0,
-            next: 0,
-            obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
-            act: act_sizes.iter().map(|&a| vec![0.0; capacity * a]).collect(),
-            guide: demo_storage(),
-            next_guide: demo_storage(),
-            next_obs: obs_sizes.iter().map(|&o| vec![0.0; capacity * o]).collect(),
-            reward: vec![0.0; capacity],
-            done: vec![0.0; capacity],
-            obs_sizes: obs_sizes.to_vec(),
-            act_sizes: act_sizes.to_vec(),
-        }
-    }
-
-    /// Transitions stored.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Whether none is stored.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    fn push(&mut self, t: &Transition<'_>) {
-        let k = self.next;
-        for i in 0..t.obs.len() {
-            let (o, a) = (self.obs_sizes[i], self.act_sizes[i]);
-            self.obs[i][k * o..(k + 1) * o].copy_from_slice(&t.obs[i]);
-            self.next_obs[i][k * o..(k + 1) * o].copy_from_slice(&t.next_obs[i]);
-            self.act[i][k * a..(k + 1) * a].copy_from_slice(&t.actions[i]);
-            if let (Some(g), Some(ng), false) = (t.guide, t.next_guide, self.guide[i].is_empty()) {
-                self.guide[i][k * a..(k + 1) * a].copy_from_slice(&g[i]);
-                self.next_guide[i][k * a..(k + 1) * a].copy_from_slice(&ng[i]);
-            }
-        }
-        let (reward, done) = (t.reward, t.done);
-        self.reward[k] = reward;
-        self.done[k] = f32::from(u8::from(done));
-        self.next = (k + 1) % self.capacity;
-        self.len = (self.len + 1).min(self.capacity);
-    }
-
-    fn gather(data: &[f32], width: usize, idx: &[usize]) -> Result<Tensor> {
-        let mut out = Vec::with_capacity(idx.len() * width);
-        for &k in idx {
-            out.extend_from_slice(&data[k * width..(k + 1) * width]);
-        }
-        Tensor::from_vec(out, (idx.len(), width), &Device::Cpu)
-    }
-}
-
-/// One joint transition, as [`Maddpg::remember`] takes it.
-#[derive(Debug, Clone, Copy)]
-pub struct Transition<'a> {
-    /// Every agent's observation.
-    pub obs: &'a [Vec<f32>],
-    /// Every agent's action, as played.
-    pub actions: &'a [Vec<f32>],
-    /// The demonstrator's actions for `obs`, when training is guided.
-    pub guide: Option<&'a [Vec<f32>]>,
-    /// The demonstrator's actions for `next_obs`, when training is guided.
-    pub next_guide: Option<&'a [Vec<f32>]>,
-    /// The shared reward (unscaled).
-    pub reward: f32,
-    /// Every agent's next observation.
-    pub next_obs: &'a [Vec<f32>],
-    /// Whether the episode ended with this step.
-    pub done: bool,
-}
-
-/// The batch tensors of one update.
-struct Batch {
-    obs: Vec<Tensor>,
-    act: Vec<Tensor>,
-    guide: Option<Vec<Tensor>>,
-    next_guide: Option<Vec<Tensor>>,
-    next_obs: Vec<Tensor>,
-    reward: Tensor,
-    not_done: Tensor,
 }
 
 /// Every agent's learner, the replay buffer and the random streams of a training run.
@@ -376,35 +71,6 @@ pub struct Losses {
     pub critic: f64,
     /// Actor loss.
     pub actor: f64,
-}
-
-/// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`.
-///
-/// ```
-/// use ntnsim_agents::learned::maddpg::compose_residual;
-/// let mut raw = vec![0.5, -0.5, 1.0, -1.0];
-/// compose_residual(&[0.0, 0.0, -1.0, 1.0], 0.5, &mut raw);
-/// // Decoded 0.5 moved a quarter of the way up (0.625) and down (0.375); a withheld share
-/// // given half (0.5); a full share halved (0.5).
-/// assert_eq!(raw, vec![0.25, -0.25, 0.0, 0.0]);
-/// ```
-pub fn compose_residual(demo: &[f32], scale: f64, raw: &mut [f32]) {
-    for (r, &d) in raw.iter_mut().zip(demo) {
-        *r = residual_value(d, scale, *r);
-    }
-}
-
-/// One value of [`compose_residual`]: the demonstrator's action value `demo` corrected by the
-/// actor's output `raw`.
-pub fn residual_value(demo: f32, scale: f64, raw: f32) -> f32 {
-    let share = ((demo + 1.0) / 2.0).clamp(0.0, 1.0);
-    let toward = scale as f32 * raw;
-    let moved = if toward >= 0.0 {
-        share + toward * (1.0 - share)
-    } else {
-        share * (1.0 + toward)
-    };
-    (2.0 * moved - 1.0).clamp(-1.0, 1.0)
 }
 
 /// The critic's target `y = r + γ (1 − d) Q'` (detached: no gradient flows into it).
@@ -557,18 +223,11 @@ impl Maddpg {
         }
     }
 
-    /// The played action tensor of agent `i` for actor outputs `raw` (a batch).
-    fn played(&self, raw: &Tensor, demo: Option<&Tensor>) -> Result<Tensor> {
+    /// The played action tensor for actor outputs `raw` (a batch): `raw` itself, or its
+    /// composition with the demonstrator's `demo` under a residual guide.
+    pub(crate) fn played(&self, raw: &Tensor, demo: Option<&Tensor>) -> Result<Tensor> {
         match (self.residual_scale(), demo) {
-            (Some(scale), Some(d)) => {
-                let share = d.affine(0.5, 0.5)?.clamp(0f32, 1f32)?;
-                let toward = raw.affine(scale, 0.0)?;
-                let up = toward.relu()?.mul(&share.affine(-1.0, 1.0)?)?;
-                let down = toward.neg()?.relu()?.mul(&share)?;
-                ((share + up)? - down)?
-                    .affine(2.0, -1.0)?
-                    .clamp(-1f32, 1f32)
-            }
+            (Some(scale), Some(d)) => compose_residual_tensor(d, scale, raw),
             _ => Ok(raw.clone()),
         }
     }
@@ -595,44 +254,12 @@ impl Maddpg {
         self.noise_std = (self.noise_std * self.config.noise_decay).max(self.config.noise_min);
     }
 
+    /// A mini-batch of `batch` transitions drawn uniformly from the replay stream.
     fn sample(&mut self) -> Result<Batch> {
-        let b = self.config.batch;
-        let idx: Vec<usize> = (0..b)
-            .map(|_| self.replay_rng.random_range(0..self.replay.len))
+        let idx: Vec<usize> = (0..self.config.batch)
+            .map(|_| self.replay_rng.random_range(0..self.replay.len()))
             .collect();
-        let r = &self.replay;
-        let obs = (0..self.obs_sizes.len())
-            .map(|i| Replay::gather(&r.obs[i], r.obs_sizes[i], &idx))
-            .collect::<Result<_>>()?;
-        let next_obs = (0..self.obs_sizes.len())
-            .map(|i| Replay::gather(&r.next_obs[i], r.obs_sizes[i], &idx))
-            .collect::<Result<_>>()?;
-        let act = (0..self.act_sizes.len())
-            .map(|i| Replay::gather(&r.act[i], r.act_sizes[i], &idx))
-            .collect::<Result<_>>()?;
-        let demo = |data: &[Vec<f32>]| -> Result<Option<Vec<Tensor>>> {
-            match data.first() {
-                Some(g) if !g.is_empty() => Ok(Some(
-                    (0..self.act_sizes.len())
-                        .map(|i| Replay::gather(&data[i], r.act_sizes[i], &idx))
-                        .collect::<Result<_>>()?,
-                )),
-                _ => Ok(None),
-            }
-        };
-        let guide = demo(&r.guide)?;
-        let next_guide = demo(&r.next_guide)?;
-        let reward = Replay::gather(&r.reward, 1, &idx)?;
-        let not_done = Replay::gather(&r.done, 1, &idx)?.affine(-1.0, 1.0)?;
-        Ok(Batch {
-            obs,
-            act,
-            guide,
-            next_guide,
-            next_obs,
-            reward,
-            not_done,
-        })
+        self.replay.batch(&idx)
     }
 
     /// One MADDPG update of every agent, if the buffer holds enough; returns the losses.
@@ -729,210 +356,5 @@ impl Maddpg {
             self.average_actors()?;
         }
         Ok(Some(losses))
-    }
-
-    /// P2P-VFRL: every actor variable becomes the average over the agents whose variable at
-    /// the same position has the same shape (weights `1/K` each for a group of `K`).
-    pub fn average_actors(&self) -> Result<()> {
-        let vars: Vec<Vec<&candle_core::Var>> =
-            self.learners.iter().map(|l| l.actor.vars()).collect();
-        let positions = vars.iter().map(Vec::len).max().unwrap_or(0);
-        for p in 0..positions {
-            let mut done = vec![false; vars.len()];
-            for i in 0..vars.len() {
-                if done[i] || p >= vars[i].len() {
-                    continue;
-                }
-                let shape = vars[i][p].as_tensor().dims().to_vec();
-                let group: Vec<usize> = (0..vars.len())
-                    .filter(|&j| {
-                        p < vars[j].len() && vars[j][p].as_tensor().dims() == shape.as_slice()
-                    })
-                    .collect();
-                for &j in &group {
-                    done[j] = true;
-                }
-                if group.len() < 2 {
-                    continue;
-                }
-                // Summed in agent order, so the average is the same bits on every run.
-                let mut sum = vars[group[0]][p].as_tensor().copy()?;
-                for &j in &group[1..] {
-                    sum = (sum + vars[j][p].as_tensor())?;
-                }
-                let mean = (sum / group.len() as f64)?;
-                for &j in &group {
-                    vars[j][p].set(&mean)?;
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn t(v: &[f32]) -> Tensor {
-        Tensor::from_vec(v.to_vec(), (v.len(), 1), &Device::Cpu).unwrap()
-    }
-
-    #[test]
-    fn the_batched_residual_equals_the_per_step_one() {
-        let config = LearnConfig {
-            actor_hidden: vec![4],
-            critic_hidden: vec![4],
-            guide: Some(GuideConfig::default()),
-            ..LearnConfig::default()
-        };
-        let m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[3], 1).unwrap();
-        let mut rng = RandomStreams::new(2).stream("values");
-        let mut draw =
-            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect() };
-        let (raw, demo) = (draw(30), draw(30));
-        let played = m
-            .played(
-                &Tensor::from_vec(raw.clone(), (10, 3), &Device::Cpu).unwrap(),
-                Some(&Tensor::from_vec(demo.clone(), (10, 3), &Device::Cpu).unwrap()),
-            )
-            .unwrap()
-            .flatten_all()
-            .unwrap()
-            .to_vec1::<f32>()
-            .unwrap();
-        let mut want = raw;
-        compose_residual(&demo, 0.5, &mut want);
-        for (p, w) in played.iter().zip(&want) {
-            assert!((p - w).abs() < 1e-6, "{p} vs {w}");
-        }
-    }
-
-    #[test]
-    fn critic_only_updates_leave_the_actors_alone() {
-        let config = LearnConfig {
-            actor_hidden: vec![4],
-            critic_hidden: vec![4],
-            batch: 4,
-            warmup: 4,
-            guide: Some(GuideConfig::default()),
-            ..LearnConfig::default()
-        };
-        let mut m = Maddpg::new(Algorithm::Maddpg, config, &[2], &[3], 1).unwrap();
-        let mut rng = RandomStreams::new(2).stream("values");
-        let mut draw = |n: usize| -> Vec<Vec<f32>> {
-            vec![(0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect()]
-        };
-        for _ in 0..8 {
-            let (o, a, g, o2, g2) = (draw(2), draw(3), draw(3), draw(2), draw(3));
-            m.remember(&Transition {
-                obs: &o,
-                actions: &a,
-                guide: Some(&g),
-                next_guide: Some(&g2),
-                reward: -1.0,
-                next_obs: &o2,
-                done: false,
-            });
-        }
-        let actor = |m: &Maddpg| m.learners[0].actor.flat_values().unwrap();
-        let critic = |m: &Maddpg| m.learners[0].critic.flat_values().unwrap();
-        let (a0, c0) = (actor(&m), critic(&m));
-        m.update_critics().unwrap();
-        assert_eq!(actor(&m), a0);
-        assert_ne!(critic(&m), c0);
-        m.update().unwrap();
-        assert_ne!(
-            actor(&m),
-            a0,
-            "a full update moves the (zero-initialised) residual actor"
-        );
-    }
-
-    #[test]
-    fn td_target_by_hand() {
-        // r = (1, −2), Q' = (4, 10), γ = 0.5, done = (0, 1):
-        // y = (1 + 0.5·4·1, −2 + 0.5·10·0) = (3, −2).
-        let y = td_target(&t(&[1.0, -2.0]), &t(&[4.0, 10.0]), &t(&[1.0, 0.0]), 0.5).unwrap();
-        assert_eq!(
-            y.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
-            vec![3.0, -2.0]
-        );
-    }
-
-    #[test]
-    fn soft_update_by_hand() {
-        let mut rng = RandomStreams::new(1).stream("init");
-        let target = Mlp::new(&[2, 3, 1], false, &mut rng).unwrap();
-        let source = Mlp::new(&[2, 3, 1], false, &mut rng).unwrap();
-        let (t0, s0) = (target.flat_values().unwrap(), source.flat_values().unwrap());
-        target.soft_update_from(&source, 0.25).unwrap();
-        // Each value: 0.25·s + 0.75·t.
-        for ((after, t), s) in target.flat_values().unwrap().iter().zip(&t0).zip(&s0) {
-            assert!((after - (0.25 * s + 0.75 * t)).abs() < 1e-6);
-        }
-    }
-
-    #[test]
-    fn peer_averaging_weights_by_hand() {
-        // Two UAV-like agents (obs 4, act 2) and a HAP-like one (obs 6, act 3), hidden (5, 5):
-        // the middle layer 5→5 has one shape for all three, so it becomes the mean of three
-        // (ω_i = ω' = 1/3); the outer layers are shared by the two UAVs only (1/2 each); the
-        // HAP's outer layers stay its own.
-        let config = LearnConfig {
-            actor_hidden: vec![5, 5],
-            critic_hidden: vec![4],
-            ..LearnConfig::default()
-        };
-        let m = Maddpg::new(Algorithm::Vfrl, config, &[4, 4, 6], &[2, 2, 3], 3).unwrap();
-        // Every actor's variables, each flattened.
-        let values = |m: &Maddpg| -> Vec<Vec<Vec<f32>>> {
-            m.learners
-                .iter()
-                .map(|l| {
-                    l.actor
-                        .vars()
-                        .iter()
-                        .map(|v| {
-                            v.as_tensor()
-                                .flatten_all()
-                                .unwrap()
-                                .to_vec1::<f32>()
-                                .unwrap()
-                        })
-                        .collect()
-                })
-                .collect()
-        };
-        let before = values(&m);
-        m.average_actors().unwrap();
-        let after = values(&m);
-        // Variable 2 is the middle layer's weight.
-        for k in 0..25 {
-            let mean = (before[0][2][k] + before[1][2][k] + before[2][2][k]) / 3.0;
-            for agent in &after {
-                assert!((agent[2][k] - mean).abs() < 1e-6);
-            }
-        }
-        // Variable 0 is the first layer's weight: the UAVs share it, the HAP keeps its own.
-        for k in 0..20 {
-            let mean = (before[0][0][k] + before[1][0][k]) / 2.0;
-            assert!((after[0][0][k] - mean).abs() < 1e-6 && (after[1][0][k] - mean).abs() < 1e-6);
-        }
-        assert_eq!(after[2][0], before[2][0]);
-    }
-
-    #[test]
-    fn adam_first_step_by_hand() {
-        // g = 2, lr = 0.1: m = 0.2, v = 0.004; step size 0.1·√(1 − 0.999)/(1 − 0.9) = 0.0316228;
-        // Δ = 0.0316228 · 0.2 / √0.004 = 0.1: Adam's first step moves by the learning rate.
-        let w =
-            candle_core::Var::from_tensor(&Tensor::new(&[1.0f32], &Device::Cpu).unwrap()).unwrap();
-        let loss = (w.as_tensor() * 2.0).unwrap().sum_all().unwrap();
-        let grads = loss.backward().unwrap();
-        let mut adam = Adam::new(0.1);
-        adam.step(&[&w], &grads).unwrap();
-        let v = w.as_tensor().to_vec1::<f32>().unwrap()[0];
-        assert!((v - 0.9).abs() < 1e-6, "{v}");
     }
 }

@@ -7,7 +7,8 @@
 
 use ntnsim_models::world::Env;
 
-use super::maddpg::{Demonstrator, GuideConfig, GuideMode, residual_value};
+use super::config::{Demonstrator, GuideConfig, GuideMode};
+use super::guide::residual_value;
 use crate::Policy;
 use crate::baselines::{GreedyPolicy, PriorityOffsets};
 

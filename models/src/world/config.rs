@@ -12,6 +12,7 @@ use crate::kinematics::UavKinematics;
 use crate::mobility::MobilityConfig;
 use crate::noma::{MAX_USERS_PER_CELL, SicOrder};
 use crate::units::Dbm;
+use crate::validate::{Checker, Issue};
 
 /// How time advances within a slot (MODEL.md, "Time").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -216,21 +217,6 @@ impl Default for WorldConfig {
     }
 }
 
-/// One value out of its allowed range.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct ConfigIssue {
-    /// Its path in the configuration (`uavs.count`).
-    pub path: String,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl std::fmt::Display for ConfigIssue {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.path, self.message)
-    }
-}
-
 /// Limits that keep a world within memory: observations grow with `M·S·U`.
 pub const MAX_USERS: usize = 100_000;
 /// The most UAVs.
@@ -242,64 +228,42 @@ pub const MAX_TASKS_PER_USER: u32 = 10_000;
 /// The largest observation or action vector of one agent, in values.
 pub const MAX_AGENT_VECTOR: usize = 50_000_000;
 
-struct Checker {
-    issues: Vec<ConfigIssue>,
-}
-
-impl Checker {
-    fn push(&mut self, path: &str, message: String) {
-        self.issues.push(ConfigIssue {
-            path: path.to_owned(),
-            message,
-        });
-    }
-
-    fn positive(&mut self, path: &str, v: f64) {
-        if !(v.is_finite() && v > 0.0) {
-            self.push(path, format!("must be a finite number > 0, got {v}"));
-        }
-    }
-
-    fn non_negative(&mut self, path: &str, v: f64) {
-        if !(v.is_finite() && v >= 0.0) {
-            self.push(path, format!("must be a finite number ≥ 0, got {v}"));
-        }
-    }
-
-    fn count(&mut self, path: &str, v: usize, min: usize, max: usize) {
-        if v < min || v > max {
-            self.push(
-                path,
-                format!("must be at least {min} and at most {max}, got {v}"),
-            );
-        }
-    }
-
-    fn nested(&mut self, prefix: &str, issues: Vec<(&'static str, String)>) {
-        for (field, message) in issues {
-            self.push(&format!("{prefix}.{field}"), message);
-        }
-    }
-}
-
 impl WorldConfig {
     /// Every value out of its range, each with its path and the allowed range; empty if the
     /// configuration is valid.
-    pub fn validate(&self) -> Vec<ConfigIssue> {
-        let mut c = Checker { issues: Vec::new() };
+    pub fn validate(&self) -> Vec<Issue> {
+        let mut c = Checker::default();
         c.positive("slot_s", self.slot_s);
         if self.horizon_slots == 0 {
             c.push("horizon_slots", "must be at least 1, got 0".into());
         }
         c.positive("area.width_m", self.area.width_m);
         c.positive("area.height_m", self.area.height_m);
+        self.check_hap(&mut c);
+        self.check_uavs(&mut c);
+        let m = &self.users;
+        c.count("users.count", m.count, 1, MAX_USERS);
+        c.nested("users.mobility", m.mobility.validate());
+        c.positive("users.max_power_w", m.max_power_w);
+        self.check_positions(
+            &mut c,
+            "users.initial_positions_m",
+            m.initial_positions_m.as_deref(),
+            m.count,
+        );
+        self.check_tasks(&mut c);
+        self.check_radio(&mut c);
+        c.nested("channel", self.channel.validate());
+        c.nested("csi", self.csi.validate());
+        if c.issues.is_empty() {
+            self.check_vector_sizes(&mut c);
+        }
+        c.issues
+    }
+
+    fn check_hap(&self, c: &mut Checker) {
         for (i, v) in self.hap.position_m.iter().enumerate() {
-            if !v.is_finite() {
-                c.push(
-                    &format!("hap.position_m[{i}]"),
-                    format!("must be finite, got {v}"),
-                );
-            }
+            c.finite(&format!("hap.position_m[{i}]"), *v);
         }
         c.positive("hap.cpu.cycles_per_slot", self.hap.cpu.cycles_per_slot);
         c.positive("hap.cpu.cycles_per_bit", self.hap.cpu.cycles_per_bit);
@@ -308,19 +272,16 @@ impl WorldConfig {
         c.positive("hap.backhaul.carrier_hz", b.carrier_hz);
         c.positive("hap.backhaul.noise_temperature_k", b.noise_temperature_k);
         c.non_negative("hap.backhaul.max_power_w", b.max_power_w);
-        if !b.antenna_gain.0.is_finite() {
-            c.push(
-                "hap.backhaul.antenna_gain",
-                format!("must be finite, got {}", b.antenna_gain.0),
-            );
-        }
+        c.finite("hap.backhaul.antenna_gain", b.antenna_gain.0);
         if !(b.additional_loss.0.is_finite() && b.additional_loss.0 >= 0.0) {
             c.push(
                 "hap.backhaul.additional_loss",
                 format!("must be a finite loss ≥ 0 dB, got {}", b.additional_loss.0),
             );
         }
+    }
 
+    fn check_uavs(&self, c: &mut Checker) {
         let u = &self.uavs;
         c.count("uavs.count", u.count, 1, MAX_UAVS);
         let k = &u.kinematics;
@@ -347,7 +308,7 @@ impl WorldConfig {
             );
         }
         self.check_positions(
-            &mut c,
+            c,
             "uavs.initial_positions_m",
             u.initial_positions_m.as_deref(),
             u.count,
@@ -373,18 +334,9 @@ impl WorldConfig {
                 ),
             );
         }
+    }
 
-        let m = &self.users;
-        c.count("users.count", m.count, 1, MAX_USERS);
-        c.nested("users.mobility", m.mobility.validate());
-        c.positive("users.max_power_w", m.max_power_w);
-        self.check_positions(
-            &mut c,
-            "users.initial_positions_m",
-            m.initial_positions_m.as_deref(),
-            m.count,
-        );
-
+    fn check_tasks(&self, c: &mut Checker) {
         let t = &self.tasks;
         if t.size_bits == 0 {
             c.push("tasks.size_bits", "must be at least 1, got 0".into());
@@ -404,16 +356,13 @@ impl WorldConfig {
                 ),
             );
         }
+    }
 
+    fn check_radio(&self, c: &mut Checker) {
         let r = &self.radio;
         c.positive("radio.bandwidth_hz", r.bandwidth_hz);
         c.count("radio.subchannels", r.subchannels, 1, MAX_SUBCHANNELS);
-        if !r.noise_density.0.is_finite() {
-            c.push(
-                "radio.noise_density",
-                format!("must be finite, got {}", r.noise_density.0),
-            );
-        }
+        c.finite("radio.noise_density", r.noise_density.0);
         c.count(
             "radio.max_subchannels_per_user",
             r.max_subchannels_per_user,
@@ -427,26 +376,24 @@ impl WorldConfig {
             MAX_USERS_PER_CELL,
         );
         c.non_negative("radio.min_rate_bps", r.min_rate_bps);
-        c.nested("channel", self.channel.validate());
-        c.nested("csi", self.csi.validate());
+    }
 
-        if c.issues.is_empty() {
-            let sizes = super::AgentSizes::of(self);
-            for (name, n) in [
-                ("UAV observation", sizes.uav_observation),
-                ("HAP observation", sizes.hap_observation),
-                ("UAV action", sizes.uav_action),
-                ("HAP action", sizes.hap_action),
-            ] {
-                if n > MAX_AGENT_VECTOR {
-                    c.push(
-                        "users.count",
-                        format!("the {name} would hold {n} values (more than {MAX_AGENT_VECTOR}): fewer users, tasks per user, UAVs or subchannels"),
-                    );
-                }
+    /// Observations grow with `M·S·U`: refuse a world whose vectors would not fit memory.
+    fn check_vector_sizes(&self, c: &mut Checker) {
+        let sizes = super::AgentSizes::of(self);
+        for (name, n) in [
+            ("UAV observation", sizes.uav_observation),
+            ("HAP observation", sizes.hap_observation),
+            ("UAV action", sizes.uav_action),
+            ("HAP action", sizes.hap_action),
+        ] {
+            if n > MAX_AGENT_VECTOR {
+                c.push(
+                    "users.count",
+                    format!("the {name} would hold {n} values (more than {MAX_AGENT_VECTOR}): fewer users, tasks per user, UAVs or subchannels"),
+                );
             }
         }
-        c.issues
     }
 
     fn check_positions(

@@ -28,11 +28,12 @@ use ntnsim_engine::{Fingerprint, Record, Recorder, SimTime, Simulation};
 use serde::Serialize;
 
 use super::observe::{ActionLayout, AgentSizes};
-use super::{ConfigIssue, World, WorldConfig, WorldError, WorldEvent};
+use super::{World, WorldConfig, WorldError, WorldEvent};
 use crate::compute::{TransmissionMode, decode_binary, decode_share};
 use crate::counters::{Constraint, ConstraintCounters};
 use crate::ids::{SubchannelId, UavId, UserId};
 use crate::noma::LinkRequest;
+use crate::validate::Issue;
 
 /// One agent's name and sizes.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -83,7 +84,7 @@ pub enum ActionError {
 pub enum EnvError {
     /// The configuration is invalid; every issue is listed.
     #[error("invalid world configuration: {}", .0.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
-    Config(Vec<ConfigIssue>),
+    Config(Vec<Issue>),
     /// A bad action.
     #[error(transparent)]
     Action(#[from] ActionError),

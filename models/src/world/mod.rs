@@ -44,9 +44,7 @@ use nalgebra::Vector3;
 use ntnsim_engine::{Model, RandomStreams, Rounding, Scheduler, SimDuration, SimTime, StreamRng};
 use rand::RngExt;
 
-pub use config::{
-    ConfigIssue, HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConfig, WorldConfig,
-};
+pub use config::{HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConfig, WorldConfig};
 pub use draws::{CSI_CELL_WORDS, FADING_BLOCK_WORDS, TASK_SLOT_WORDS};
 pub use env::{ActionError, AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use events::{EVENT_TABLE, EventRow, WorldEvent};
@@ -63,6 +61,7 @@ use crate::mobility::{MobilityState, UserMobility};
 use crate::noma::{NomaGrid, NomaSolver};
 use crate::tasks::Task;
 use crate::units::noise_power_w;
+use crate::validate::Issue;
 
 /// Quantities derived once from the configuration.
 #[derive(Debug, Clone, Copy)]
@@ -75,10 +74,10 @@ struct Derived {
 }
 
 impl Derived {
-    fn of(cfg: &WorldConfig) -> Result<Derived, Vec<ConfigIssue>> {
+    fn of(cfg: &WorldConfig) -> Result<Derived, Vec<Issue>> {
         let subchannel_bandwidth_hz = cfg.radio.bandwidth_hz / cfg.radio.subchannels as f64;
         let slot_issue = |message: String| {
-            vec![ConfigIssue {
+            vec![Issue {
                 path: "slot_s".into(),
                 message,
             }]
@@ -159,7 +158,7 @@ fn initial_position(
 impl World {
     /// A world from a configuration that [`WorldConfig::validate`] accepts, seeded with
     /// `seed`: the initial positions, and every later draw, come from its streams.
-    pub fn new(cfg: WorldConfig, seed: u64) -> Result<World, Vec<ConfigIssue>> {
+    pub fn new(cfg: WorldConfig, seed: u64) -> Result<World, Vec<Issue>> {
         let issues = cfg.validate();
         if !issues.is_empty() {
             return Err(issues);
@@ -176,7 +175,7 @@ impl World {
             cfg.radio.max_users_per_subchannel,
         )
         .map_err(|e| {
-            vec![ConfigIssue {
+            vec![Issue {
                 path: "radio.max_users_per_subchannel".into(),
                 message: e.to_string(),
             }]

@@ -191,11 +191,9 @@ impl World {
         let (q, p_max) = (self.derived.robust_factor, self.cfg.users.max_power_w);
         for user in &self.users {
             if user.serving.is_some_and(|s| s.index() == u) {
-                out.extend(
-                    user.gains_est
-                        .iter()
-                        .map(|&g| (planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32),
-                );
+                out.extend(user.gains_est.iter().map(|&g| {
+                    (planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32
+                }));
             } else {
                 out.extend(std::iter::repeat_n(0.0, self.cfg.radio.subchannels));
             }

@@ -1,0 +1,273 @@
+//! The learners' configuration: the algorithm, its hyperparameters (defaults: the paper's),
+//! and the optional guidance by a demonstrator (beyond the paper). A scenario's `learn: (...)`
+//! section is a [`LearnConfig`].
+
+use ntnsim_models::validate::{Checker, Issue};
+use serde::{Deserialize, Serialize};
+
+/// The learning algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// Centralised critics, decentralised actors.
+    Maddpg,
+    /// MADDPG with peer-to-peer averaging of the actors every `T_FL` updates.
+    Vfrl,
+}
+
+impl Algorithm {
+    /// The name the paper gives it.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Algorithm::Maddpg => "MADDPG",
+            Algorithm::Vfrl => "P2P-VFRL",
+        }
+    }
+}
+
+/// Hyperparameters (defaults: the paper's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearnConfig {
+    /// Hidden sizes of each actor (the paper: 1024, 512).
+    pub actor_hidden: Vec<usize>,
+    /// Hidden sizes of each critic (the paper: 512, 256).
+    pub critic_hidden: Vec<usize>,
+    /// Actor learning rate (the paper: 1e-5).
+    pub actor_lr: f64,
+    /// Critic learning rate (the paper: 1e-4).
+    pub critic_lr: f64,
+    /// Discount `γ` (the paper: 0.99).
+    pub gamma: f64,
+    /// Soft-update rate `τ` (the paper: 5e-4).
+    pub tau: f64,
+    /// Updates between soft target updates `T_up`.
+    pub target_every: u64,
+    /// Critic updates per actor update (1: MADDPG's; TD3 uses 2).
+    pub actor_every: u64,
+    /// Replay buffer capacity (the paper: 50 000).
+    pub buffer: usize,
+    /// Mini-batch size (the paper: 8).
+    pub batch: usize,
+    /// Environment steps before learning starts.
+    pub warmup: usize,
+    /// Initial exploration noise standard deviation (in action units).
+    pub noise_std: f64,
+    /// Per-episode decay of the noise.
+    pub noise_decay: f64,
+    /// Floor of the noise.
+    pub noise_min: f64,
+    /// Updates between P2P averagings `T_FL` (P2P-VFRL only).
+    pub fl_every: u64,
+    /// Clip each network's gradient norm to this, if set.
+    pub max_grad_norm: Option<f64>,
+    /// Reward scale applied before learning (rewards are `−mean AoI`, tens of slots).
+    pub reward_scale: f64,
+    /// Learning from a demonstrator (beyond the paper; off by default): see [`GuideConfig`].
+    pub guide: Option<GuideConfig>,
+}
+
+/// The baseline whose actions guide the actors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Demonstrator {
+    /// The greedy age-aware heuristic.
+    Greedy,
+}
+
+/// How the demonstrator's actions enter the actors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GuideMode {
+    /// TD3+BC (Fujimoto and Gu 2021): the actor's loss is
+    /// `−λ·mean Q / mean|Q| + mean (μ(o) − a_demo)²`, cloning the demonstrator where the
+    /// critic has nothing better to say.
+    Clone,
+    /// Residual policy learning (Silver et al. 2018; Johannink et al. 2019): the actor learns
+    /// a bounded correction of the demonstrator, with the loss
+    /// `−λ·mean Q / mean|Q| + mean μ(o)²` (small corrections unless the critic asks for more).
+    /// The correction moves the decoded value `d = (a_demo + 1)/2` (a share, a power
+    /// fraction) a fraction `r = scale·μ(o)` of the way toward 1 (`r > 0`) or toward 0
+    /// (`r < 0`): `d' = d + r(1 − d)` or `d' = d(1 + r)`, played as `2d' − 1`. So a share the
+    /// demonstrator gives is never taken away whole (an additive correction can zero the
+    /// share of a task's last bits, and a deterministic policy then never finishes it), a
+    /// share it withholds can be given, and, with `scale ≤ 1/2`, every binary choice (which
+    /// the greedy demonstrator gives as ±1) stays the demonstrator's. Exploration noise
+    /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
+    /// at run time, which its checkpoint records.
+    Residual,
+    /// Residual learning of the demonstrator's CPU order (beyond the paper): the actor's
+    /// outputs at the share positions (`θ`, `η`) are not shares but offsets of the greedy
+    /// heuristic's CPU priorities ([`crate::baselines::PriorityOffsets`], `priority_slots`
+    /// slots of age per unit), and its other outputs correct the demonstrator's values as in
+    /// [`GuideMode::Residual`]. The CPUs are then always filled as greedy fills them, only in
+    /// the learned order: a per-task share correction cannot avoid leaving a CPU idle or
+    /// over-subscribed (which C5/C6 then scale down in proportion, the sharing that loses),
+    /// and the order is where the heuristic leaves AoI on the table. Since this composition
+    /// is not differentiable, the critics judge the actors' raw outputs (the corrections), and
+    /// the composition is part of the environment they learn. The loss is Residual's.
+    Priority,
+}
+
+impl GuideMode {
+    /// Whether the actors learn a correction of the demonstrator (and so start at zero
+    /// output), rather than actions of their own.
+    pub fn corrects(self) -> bool {
+        matches!(self, GuideMode::Residual | GuideMode::Priority)
+    }
+
+    /// Whether the replay buffer keeps the demonstrator's actions beside the agents' (the
+    /// actor loss or the played action needs them); a priority correction is composed in the
+    /// environment instead.
+    pub fn stores_demonstrations(self) -> bool {
+        matches!(self, GuideMode::Clone | GuideMode::Residual)
+    }
+}
+
+impl Demonstrator {
+    /// The demonstrator as a policy.
+    pub fn policy(&self) -> Box<dyn crate::Policy> {
+        match self {
+            Demonstrator::Greedy => Box::new(crate::baselines::GreedyPolicy::default()),
+        }
+    }
+}
+
+/// Learning from demonstrations, in the manner of DDPGfD (Večerík et al. 2017): the
+/// demonstrator plays the first episodes (with the exploration noise) so that the replay
+/// buffer and the critics start from good behaviour, and at every step its action for the
+/// visited state is stored beside the agents' own, for the actors' loss ([`GuideMode`]).
+///
+/// The paper trains from scratch; this is why ntnsim offers it: the paper's actions are
+/// hundreds of binary and proportional decisions whose sum must fill each CPU, and an actor
+/// trained from random weights with a few thousand updates does not reach the greedy
+/// heuristic's level (README, "Where learning stands", gives the figures).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuideConfig {
+    /// Whose actions are demonstrated.
+    pub demonstrator: Demonstrator,
+    /// How they shape the actors.
+    pub mode: GuideMode,
+    /// The largest correction in [`GuideMode::Residual`] (action units).
+    pub residual_scale: f64,
+    /// Episodes the demonstrator plays before the actors do.
+    pub demo_episodes: u64,
+    /// Critic-only updates run once those episodes are played, before the actors learn.
+    pub pretrain_updates: u64,
+    /// `λ`: the weight of the critic's term against the cloning term (TD3+BC: 2.5; 0 clones
+    /// only).
+    pub q_weight: f64,
+    /// Slots of task age that a priority offset of 1 is worth ([`GuideMode::Priority`]).
+    /// Small values only reorder tasks of nearly the same age, which can gain little but
+    /// cannot hold a task back for long; on the paper scenario 2 learned a gain, while
+    /// 10 000 (enough to reorder anything) learned orders worse than random's (README).
+    pub priority_slots: f64,
+}
+
+impl Default for GuideConfig {
+    fn default() -> Self {
+        GuideConfig {
+            demonstrator: Demonstrator::Greedy,
+            mode: GuideMode::Residual,
+            residual_scale: 0.5,
+            demo_episodes: 20,
+            pretrain_updates: 2_000,
+            q_weight: 2.5,
+            priority_slots: 2.0,
+        }
+    }
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        LearnConfig {
+            actor_hidden: vec![1024, 512],
+            critic_hidden: vec![512, 256],
+            actor_lr: 1e-5,
+            critic_lr: 1e-4,
+            gamma: 0.99,
+            tau: 5e-4,
+            target_every: 1,
+            actor_every: 1,
+            buffer: 50_000,
+            batch: 8,
+            warmup: 64,
+            noise_std: 0.3,
+            noise_decay: 0.995,
+            noise_min: 0.02,
+            fl_every: 100,
+            max_grad_norm: Some(10.0),
+            reward_scale: 0.1,
+            guide: None,
+        }
+    }
+}
+
+impl LearnConfig {
+    /// Every value out of its range, each with its path (relative to `learn`) and the allowed
+    /// range; empty if the configuration can train.
+    pub fn validate(&self) -> Vec<Issue> {
+        let l = self;
+        let mut c = Checker::default();
+        let mut bad = |path: &str, message: String| c.push(path, message);
+        for (name, sizes) in [
+            ("actor_hidden", &l.actor_hidden),
+            ("critic_hidden", &l.critic_hidden),
+        ] {
+            if sizes.iter().any(|&n| n == 0 || n > 65_536) {
+                bad(
+                    name,
+                    format!("every layer needs 1 to 65536 units, got {sizes:?}"),
+                );
+            }
+        }
+        for (name, v) in [
+            ("actor_lr", l.actor_lr),
+            ("critic_lr", l.critic_lr),
+            ("reward_scale", l.reward_scale),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                bad(name, format!("must be a finite number > 0, got {v}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&l.gamma) {
+            bad("gamma", format!("must lie in [0, 1], got {}", l.gamma));
+        }
+        if !(l.tau > 0.0 && l.tau <= 1.0) {
+            bad("tau", format!("must lie in (0, 1], got {}", l.tau));
+        }
+        if l.batch == 0 || l.buffer < l.batch {
+            bad(
+                "batch",
+                format!(
+                    "must be at least 1 and at most buffer ({}), got {}",
+                    l.buffer, l.batch
+                ),
+            );
+        }
+        for (name, v) in [
+            ("noise_std", l.noise_std),
+            ("noise_min", l.noise_min),
+            ("noise_decay", l.noise_decay),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                bad(name, format!("must be a finite number ≥ 0, got {v}"));
+            }
+        }
+        if let Some(g) = l.max_grad_norm
+            && !(g.is_finite() && g > 0.0)
+        {
+            bad(
+                "max_grad_norm",
+                format!("must be a finite number > 0 (or None), got {g}"),
+            );
+        }
+        if let Some(g) = &l.guide
+            && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
+        {
+            bad(
+                "guide.q_weight",
+                format!("must be a finite number ≥ 0, got {}", g.q_weight),
+            );
+        }
+        c.issues
+    }
+}

@@ -1,0 +1,86 @@
+//! Validation's vocabulary: an [`Issue`] names one bad value by its path and says what is
+//! allowed; a [`Checker`] collects every issue of a configuration at once, so a user fixes a
+//! file in one go. The world's configuration, the learners' and the scenario's all report
+//! through this one type.
+
+use serde::{Deserialize, Serialize};
+
+/// One value out of its allowed range.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Issue {
+    /// Its path (`uavs.count`; from a scenario's root, `world.uavs.count`).
+    pub path: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl Issue {
+    /// The same issue one level down: `prefix.path`.
+    pub fn under(self, prefix: &str) -> Issue {
+        Issue {
+            path: format!("{prefix}.{}", self.path),
+            message: self.message,
+        }
+    }
+}
+
+impl std::fmt::Display for Issue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+/// Collects issues, with the checks that recur.
+#[derive(Debug, Default)]
+pub struct Checker {
+    /// The issues so far, in the order found.
+    pub issues: Vec<Issue>,
+}
+
+impl Checker {
+    /// Records an issue at `path`.
+    pub fn push(&mut self, path: &str, message: String) {
+        self.issues.push(Issue {
+            path: path.to_owned(),
+            message,
+        });
+    }
+
+    /// `v` must be finite and `> 0`.
+    pub fn positive(&mut self, path: &str, v: f64) {
+        if !(v.is_finite() && v > 0.0) {
+            self.push(path, format!("must be a finite number > 0, got {v}"));
+        }
+    }
+
+    /// `v` must be finite and `≥ 0`.
+    pub fn non_negative(&mut self, path: &str, v: f64) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.push(path, format!("must be a finite number ≥ 0, got {v}"));
+        }
+    }
+
+    /// `v` must be finite.
+    pub fn finite(&mut self, path: &str, v: f64) {
+        if !v.is_finite() {
+            self.push(path, format!("must be finite, got {v}"));
+        }
+    }
+
+    /// A count in `[min, max]`.
+    pub fn count(&mut self, path: &str, v: usize, min: usize, max: usize) {
+        if v < min || v > max {
+            self.push(
+                path,
+                format!("must be at least {min} and at most {max}, got {v}"),
+            );
+        }
+    }
+
+    /// The issues of a part (field names relative to it) under `prefix`.
+    pub fn nested(&mut self, prefix: &str, issues: Vec<(&'static str, String)>) {
+        for (field, message) in issues {
+            self.push(&format!("{prefix}.{field}"), message);
+        }
+    }
+}
