@@ -7,8 +7,10 @@
 
 pub mod bench;
 pub mod curves;
+pub mod exit;
 pub mod output;
 pub mod plot;
+pub mod render;
 pub mod report;
 pub mod run;
 pub mod scenario;

@@ -45,6 +45,20 @@ impl PolicySpec {
             path => PolicySpec::Checkpoint(path.to_owned()),
         }
     }
+
+    /// `--policy`'s parser: a built-in name, or a folder that holds a checkpoint; anything
+    /// else is refused with the valid names listed.
+    pub fn parse_arg(arg: &str) -> Result<PolicySpec, String> {
+        let spec = PolicySpec::from_arg(arg);
+        if let PolicySpec::Checkpoint(path) = &spec
+            && !Path::new(path).join("checkpoint.json").is_file()
+        {
+            return Err(format!(
+                "expected greedy, random, full_power, or a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write), got {arg:?}"
+            ));
+        }
+        Ok(spec)
+    }
 }
 
 /// What a run writes.

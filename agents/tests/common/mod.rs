@@ -3,7 +3,7 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::episode::run_episode;
-use ntnsim_agents::learned::checkpoint::LearnedPolicy;
+use ntnsim_agents::learned::policy::LearnedPolicy;
 use ntnsim_agents::learned::config::{Algorithm, GuideConfig};
 use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_models::world::Env;

@@ -1,0 +1,140 @@
+//! What the command line prints: each command's result as the lines a person reads (`--json`
+//! prints the same reports as one JSON object instead).
+
+use std::path::Path;
+
+use crate::bench::hold::HoldReport;
+use crate::bench::noma::NomaReport;
+use crate::bench::slots::SlotsReport;
+use crate::bench::train::TrainBenchReport;
+use crate::run::Summary;
+use crate::train::TrainReport;
+
+/// A finished run, with the folder it wrote.
+pub fn run(name: &str, m: &Summary, wall_s: f64, folder: &Path, plots: bool) -> String {
+    let mut out = format!(
+        "{name}: {} slots with the {} policy, seed {}\n",
+        m.slots, m.policy, m.seed
+    );
+    out += &format!("  mean slot AoI        {:.3} slots\n", m.mean_slot_aoi);
+    out += &format!("  mean continuous AoI  {:.3} s\n", m.mean_continuous_aoi_s);
+    out += &format!(
+        "  tasks completed      {} of {}\n",
+        m.tasks_completed, m.tasks_generated
+    );
+    out += &format!("  fingerprint          {}\n", m.fingerprint);
+    out += &format!("  wall time            {wall_s:.2} s\n");
+    out += &format!(
+        "results in {}/ (summary.json, slots.csv, scenario.ron)\n",
+        folder.display()
+    );
+    if plots {
+        out += &format!(
+            "plots in {0}/aoi.png and {0}/trajectories.png (and .svg)\n",
+            folder.display()
+        );
+    }
+    out
+}
+
+/// A finished sweep (or shard of one).
+pub fn sweep(name: &str, done: usize, found: usize, wall_s: f64, out: &Path) -> String {
+    let mut text = String::new();
+    if found > 0 {
+        text += &format!("resumed: {found} runs were already done\n");
+    }
+    text += &format!("{name}: {done} runs in {wall_s:.1} s\n");
+    text += &format!(
+        "results in {}/sweep.csv (one row per run), plot in {}/sweep.png\n",
+        out.display(),
+        out.display()
+    );
+    text
+}
+
+/// A finished training run.
+pub fn train(report: &TrainReport, wall_s: f64, out: &Path) -> String {
+    let r = report;
+    let mut text = format!(
+        "{:?}: {} episodes in {wall_s:.1} s ({:.0} steps/s)\n",
+        r.algorithm, r.episodes, r.steps_per_sec
+    );
+    text += &format!(
+        "  mean slot AoI, trained policy  {:.3}  ({}/, episode {})\n",
+        r.learned_mean_slot_aoi, r.policy, r.policy_episode
+    );
+    text += &format!(
+        "  last actors                    {:.3}\n",
+        r.last_mean_slot_aoi
+    );
+    text += &format!(
+        "  greedy                         {:.3}\n",
+        r.greedy_mean_slot_aoi
+    );
+    text += &format!(
+        "  random                         {:.3}\n",
+        r.random_mean_slot_aoi
+    );
+    text += &format!(
+        "results in {0}/ (episodes.csv, learning_curve.png, evaluation.json); policy in {0}/{1}\n",
+        out.display(),
+        r.policy
+    );
+    text
+}
+
+/// `bench hold`.
+pub fn hold(r: &HoldReport) -> String {
+    format!(
+        "hold: {} pending, {} events x {} runs: median {:.3} s, {:.2} M events/s ({} CPUs, {})\n",
+        r.pending,
+        r.events,
+        r.runs,
+        r.seconds,
+        r.events_per_sec / 1e6,
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench noma`.
+pub fn noma(r: &NomaReport) -> String {
+    format!(
+        "noma: {} users, {} UAVs, {} subchannels, {} links: median {:.0} ns/call, {:.0} calls/s ({} CPUs, {})\n",
+        r.users,
+        r.uavs,
+        r.subchannels,
+        r.links,
+        r.ns_per_call,
+        r.calls_per_sec,
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench slots`.
+pub fn slots(r: &SlotsReport) -> String {
+    format!(
+        "slots: {} users, {} UAVs, {} subchannels, {} policy, {} timing: median {:.0} slots/s ({} CPUs, {})\n",
+        r.users,
+        r.uavs,
+        r.subchannels,
+        r.policy,
+        r.timing,
+        r.slots_per_sec,
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench train`.
+pub fn train_bench(r: &TrainBenchReport) -> String {
+    format!(
+        "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {} ({} CPUs)\n",
+        r.batch,
+        r.obs_sizes.iter().zip(&r.act_sizes).collect::<Vec<_>>(),
+        r.ms_per_update,
+        r.weights_digest,
+        r.machine.cpus
+    )
+}
