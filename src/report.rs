@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use crate::output::{OutputError, StagedFolder, csv_bytes, io_at};
 use crate::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save};
-use crate::run::RunOutput;
+use crate::run::{Entity, RunOutput};
 use crate::scenario::Scenario;
 
 /// The files of a run folder.
@@ -56,7 +56,7 @@ pub struct TrackPoint {
     /// The slot.
     pub slot: u64,
     /// `user` or `uav`.
-    pub entity: String,
+    pub entity: Entity,
     /// The id.
     pub id: u32,
     /// x, m.
@@ -71,7 +71,7 @@ impl From<&crate::run::SlotRow> for TrackPoint {
     fn from(r: &crate::run::SlotRow) -> Self {
         TrackPoint {
             slot: r.slot,
-            entity: r.entity.to_owned(),
+            entity: r.entity,
             id: r.id,
             x_m: r.x_m,
             y_m: r.y_m,
@@ -90,7 +90,7 @@ pub fn plot_run(
     let mut users: BTreeMap<u32, Vec<(f64, f64)>> = BTreeMap::new();
     let mut tracks: BTreeMap<(bool, u32), Vec<(f64, f64)>> = BTreeMap::new();
     for p in points {
-        let is_uav = p.entity == "uav";
+        let is_uav = p.entity == Entity::Uav;
         tracks
             .entry((is_uav, p.id))
             .or_default()
@@ -138,8 +138,17 @@ pub fn plot_run(
         square: false,
     };
     save(&aoi, &path("aoi"))?;
+    plot_trajectories(&tracks, area, &path("trajectories"))
+}
+
+/// Every user's track in grey and every UAV's in its colour, on the area, into `stem`.
+fn plot_trajectories(
+    tracks: &BTreeMap<(bool, u32), Vec<(f64, f64)>>,
+    area: &ntnsim_models::geometry::Area,
+    stem: &Path,
+) -> Result<(), OutputError> {
     let mut series = Vec::new();
-    for ((is_uav, id), pts) in &tracks {
+    for ((is_uav, id), pts) in tracks {
         if *is_uav {
             series.push(Series {
                 label: format!("uav{id}"),
@@ -169,7 +178,7 @@ pub fn plot_run(
         series,
         square: true,
     };
-    save(&map, &path("trajectories"))
+    save(&map, stem)
 }
 
 /// Redraws the plots of a run folder from its files (`ntnsim plot`).

@@ -77,13 +77,23 @@ pub struct Summary {
     pub fingerprint: String,
 }
 
+/// Which kind of entity a per-slot row is about (`user` or `uav` in the CSV).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Entity {
+    /// A ground user.
+    User,
+    /// A UAV base station.
+    Uav,
+}
+
 /// One row of the tidy per-slot table: one entity at the end of one slot.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SlotRow {
     /// The slot (1-based).
     pub slot: u64,
     /// `user` or `uav`.
-    pub entity: &'static str,
+    pub entity: Entity,
     /// The entity's id.
     pub id: u32,
     /// Position, m.
@@ -133,7 +143,7 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
         let task = u.task.as_ref();
         rows.push(SlotRow {
             slot,
-            entity: "user",
+            entity: Entity::User,
             id: m as u32,
             x_m: u.mobility.position.x,
             y_m: u.mobility.position.y,
@@ -163,7 +173,7 @@ fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<Sl
             .sum();
         rows.push(SlotRow {
             slot,
-            entity: "uav",
+            entity: Entity::Uav,
             id: i as u32,
             x_m: uav.position.x,
             y_m: uav.position.y,

@@ -162,29 +162,7 @@ pub fn run_sweep(
 ) -> Result<(usize, usize), SweepError> {
     let digest = base.digest();
     let stamp = folder.join("sweep.ron");
-    if folder.exists() {
-        match std::fs::read_to_string(&stamp) {
-            Ok(text)
-                if Scenario::parse(&text, "sweep.ron")
-                    .map(|s| s.digest())
-                    .ok()
-                    .as_deref()
-                    == Some(&digest) => {}
-            _ if force => std::fs::remove_dir_all(folder).map_err(io_at(folder))?,
-            Ok(_) => {
-                return Err(SweepError::Mismatch(format!(
-                    "{}: holds a different sweep; pass --force to replace it, or --out another folder",
-                    folder.display()
-                )));
-            }
-            Err(_) => {
-                return Err(SweepError::Mismatch(format!(
-                    "{}: exists and is not a sweep folder; pass --force to replace it",
-                    folder.display()
-                )));
-            }
-        }
-    }
+    claim_folder(folder, &stamp, &digest, force)?;
     let runs = folder.join("runs");
     std::fs::create_dir_all(&runs).map_err(io_at(&runs))?;
     write_atomic(&stamp, base.to_ron().as_bytes())?;
@@ -209,24 +187,7 @@ pub fn run_sweep(
     bar.set_position(already as u64);
     let work = || {
         todo.par_iter().try_for_each(|p| -> Result<(), SweepError> {
-            let scenario = point_scenario(base, p)?;
-            let out = run(&scenario, p.seed, false).map_err(|e| SweepError::Run {
-                index: p.index,
-                message: e.to_string(),
-            })?;
-            let record = SweepRecord {
-                point: (*p).clone(),
-                sweep_digest: digest.clone(),
-                summary: serde_json::to_value(&out.summary).map_err(|e| SweepError::Run {
-                    index: p.index,
-                    message: e.to_string(),
-                })?,
-            };
-            let bytes = serde_json::to_vec_pretty(&record).map_err(|e| SweepError::Run {
-                index: p.index,
-                message: e.to_string(),
-            })?;
-            write_atomic(&run_file(folder, p.index), &bytes)?;
+            run_point(base, folder, p, &digest)?;
             bar.inc(1);
             Ok(())
         })
@@ -242,6 +203,58 @@ pub fn run_sweep(
     bar.finish_and_clear();
     finish(base, folder, shard)?;
     Ok((todo.len(), already))
+}
+
+/// Checks that `folder`, if it exists, holds this sweep (its `sweep.ron` has `digest`); with
+/// `force` a folder holding anything else is removed.
+fn claim_folder(folder: &Path, stamp: &Path, digest: &str, force: bool) -> Result<(), SweepError> {
+    if folder.exists() {
+        match std::fs::read_to_string(stamp) {
+            Ok(text)
+                if Scenario::parse(&text, "sweep.ron")
+                    .map(|s| s.digest())
+                    .ok()
+                    .as_deref()
+                    == Some(digest) => {}
+            _ if force => std::fs::remove_dir_all(folder).map_err(io_at(folder))?,
+            Ok(_) => {
+                return Err(SweepError::Mismatch(format!(
+                    "{}: holds a different sweep; pass --force to replace it, or --out another folder",
+                    folder.display()
+                )));
+            }
+            Err(_) => {
+                return Err(SweepError::Mismatch(format!(
+                    "{}: exists and is not a sweep folder; pass --force to replace it",
+                    folder.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs one point of the sweep and writes its record.
+fn run_point(
+    base: &Scenario,
+    folder: &Path,
+    p: &SweepPoint,
+    digest: &str,
+) -> Result<(), SweepError> {
+    let failed = |e: &dyn std::fmt::Display| SweepError::Run {
+        index: p.index,
+        message: e.to_string(),
+    };
+    let scenario = point_scenario(base, p)?;
+    let out = run(&scenario, p.seed, false).map_err(|e| failed(&e))?;
+    let record = SweepRecord {
+        point: p.clone(),
+        sweep_digest: digest.to_owned(),
+        summary: serde_json::to_value(&out.summary).map_err(|e| failed(&e))?,
+    };
+    let bytes = serde_json::to_vec_pretty(&record).map_err(|e| failed(&e))?;
+    write_atomic(&run_file(folder, p.index), &bytes)?;
+    Ok(())
 }
 
 fn read_records(folder: &Path) -> Result<Vec<SweepRecord>, SweepError> {

@@ -157,7 +157,12 @@ fn training_is_reproducible_resumable_and_usable() {
     missing.extend_from_slice(&TINY);
     let o = ntnsim(&missing, &dir, "2");
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere/checkpoint.json"));
+    // A typo or a missing folder is refused at the flag, with the valid names listed.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("\"nowhere\"") && err.contains("greedy, random, full_power"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 use ntnsim_engine::{RandomStreams, StreamRng};
 use ntnsim_models::compute::TransmissionMode;
 use ntnsim_models::csi::planned_rate_bps;
-use ntnsim_models::world::{Env, World};
+use ntnsim_models::world::{ActionLayout, Env, UserState, World};
 use rand::RngExt;
 
 use crate::Policy;
@@ -116,6 +116,14 @@ impl PriorityOffsets<'_> {
     }
 }
 
+/// The free subchannel (fewer than `limit` users, not in `taken`) of best gain; ties to the
+/// lower index.
+fn best_free(gains: &[f64], load: &[usize], limit: usize, taken: &[usize]) -> Option<usize> {
+    (0..gains.len())
+        .filter(|&n| load[n] < limit && !taken.contains(&n))
+        .max_by(|&x, &y| gains[x].total_cmp(&gains[y]).then(y.cmp(&x)))
+}
+
 /// The action value that decodes to `share ∈ [0, 1]`.
 fn share_action(share: f64) -> f32 {
     (2.0 * share.clamp(0.0, 1.0) - 1.0) as f32
@@ -203,13 +211,37 @@ impl GreedyPolicy {
         for &m in &self.waiting {
             self.chosen[m].clear();
         }
-        let best_free = |gains: &[f64], load: &[usize], limit: usize, taken: &[usize]| {
-            (0..gains.len())
-                .filter(|&n| load[n] < limit && !taken.contains(&n))
-                .max_by(|&x, &y| gains[x].total_cmp(&gains[y]).then(y.cmp(&x)))
-        };
+        self.choose_subchannels(users, n_sub, cap, cfg.radio.max_subchannels_per_user);
+        // Full power split over the chosen subchannels; the expected bits for the CPU plan.
+        self.order.clear();
+        for &m in &self.waiting {
+            let k = self.chosen[m].len();
+            for &n in &self.chosen[m] {
+                a[layout.subchannel_choice(m, n)] = 1.0;
+                a[layout.power(m, n)] = share_action(1.0 / k as f64);
+            }
+            if k > 0 {
+                self.order.push(m);
+            }
+        }
+        // UAV CPU, oldest task first.
+        self.sort_cpu_order(world, u, |m, s| layout.uav_share(m, s), priorities);
+        self.plan_uav_cpu(world, a);
+        self.steer(world, u, a);
+    }
+
+    /// Each waiting user's subchannels, best estimated gain first: orthogonal ones (one user
+    /// each, up to `per_user` passes) while there are no more users than subchannels, NOMA
+    /// cells of up to `cap` users otherwise.
+    fn choose_subchannels(
+        &mut self,
+        users: &[UserState],
+        n_sub: usize,
+        cap: usize,
+        per_user: usize,
+    ) {
         if self.waiting.len() <= n_sub {
-            for pass in 0..cfg.radio.max_subchannels_per_user {
+            for pass in 0..per_user {
                 for &m in &self.waiting {
                     if pass > 0 && self.load.iter().all(|&l| l > 0) {
                         break;
@@ -229,23 +261,17 @@ impl GreedyPolicy {
                 }
             }
         }
-        // Full power split over the chosen subchannels; the expected bits for the CPU plan.
+    }
+
+    /// The UAV's CPU in `self.order`: each task's share of what its links are expected to
+    /// deliver this slot, as much as the CPU holds (all or nothing in Fixed mode).
+    fn plan_uav_cpu(&self, world: &World, a: &mut [f32]) {
+        let cfg = world.config();
+        let layout = ActionLayout::of(cfg);
+        let users = world.users();
         let p_max = cfg.users.max_power_w;
         let b_n = world.subchannel_bandwidth_hz();
         let q = world.robust_factor();
-        self.order.clear();
-        for &m in &self.waiting {
-            let k = self.chosen[m].len();
-            for &n in &self.chosen[m] {
-                a[layout.subchannel_choice(m, n)] = 1.0;
-                a[layout.power(m, n)] = share_action(1.0 / k as f64);
-            }
-            if k > 0 {
-                self.order.push(m);
-            }
-        }
-        // UAV CPU, oldest task first.
-        self.sort_cpu_order(world, u, |m, s| layout.uav_share(m, s), priorities);
         let mut capacity = cfg.uavs.cpu.bits_per_slot();
         let fixed = cfg.mode == TransmissionMode::Fixed;
         for &m in &self.order {
@@ -269,7 +295,13 @@ impl GreedyPolicy {
             capacity -= theta * expected;
             a[layout.uav_share(m, s)] = share_action(theta);
         }
-        // Fly toward the AoI-weighted centroid of the waiting users, and down.
+    }
+
+    /// Fly toward the AoI-weighted centroid of the waiting users, and down.
+    fn steer(&self, world: &World, u: usize, a: &mut [f32]) {
+        let cfg = world.config();
+        let layout = ActionLayout::of(cfg);
+        let users = world.users();
         let me = world.uavs()[u].position;
         let (mut wx, mut wy, mut wsum) = (0.0, 0.0, 0.0);
         for &m in &self.waiting {

@@ -3,9 +3,9 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::episode::run_episode;
-use ntnsim_agents::learned::policy::LearnedPolicy;
 use ntnsim_agents::learned::config::{Algorithm, GuideConfig};
 use ntnsim_agents::learned::nets::Mlp;
+use ntnsim_agents::learned::policy::LearnedPolicy;
 use ntnsim_models::world::Env;
 
 /// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
