@@ -14,6 +14,7 @@ pub mod render;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod shard;
 pub mod sweep;
 pub mod train;
 
