@@ -54,6 +54,16 @@ pub(crate) enum Command {
     ///   ntnsim compare scenarios/paper.ron --seeds 100
     ///   ntnsim compare scenarios/paper.ron --policy greedy --policy max_age --policy policies/paper-maddpg
     Compare(CompareArgs),
+    /// Reproduce the paper's section V: every figure (per user count, with the policies the
+    /// paper compares, in the paper's literal setup, MODEL.md's and ntnsim's regimes), the
+    /// convergence figure, the table of AoI gaps and a claims table, written to REPORT.md.
+    /// Resumable: run it again and it continues where it stopped.
+    ///
+    /// Examples:
+    ///   ntnsim reproduce                                  (about 10 minutes on 2 cores)
+    ///   ntnsim reproduce --report docs/reproduction       (the committed report)
+    ///   ntnsim reproduce --quick --out /tmp/repro         (seconds: the whole path, tiny)
+    Reproduce(ReproduceArgs),
     /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.
     ///
     /// Examples:
@@ -264,6 +274,36 @@ pub(crate) struct CompareArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub(crate) json: bool,
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct ReproduceArgs {
+    /// The work folder: one sweep folder per figure and setup, resumed when run again.
+    #[arg(long, default_value = "results/reproduction")]
+    pub(crate) out: PathBuf,
+    /// Where REPORT.md and its figures go (default: OUT/report). A folder ntnsim did not
+    /// write is never replaced.
+    #[arg(long)]
+    pub(crate) report: Option<PathBuf>,
+    /// A few seconds of tiny runs (2 seeds, 30 slots, two x values, 10 and 40 users): the
+    /// whole path, for tests.
+    #[arg(long)]
+    pub(crate) quick: bool,
+    /// Paired seeds per point of the full run.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(2..=10_000))]
+    pub(crate) replications: u32,
+    /// The learned policy of the figures.
+    #[arg(long, default_value = "policies/paper-maddpg")]
+    pub(crate) learned: PathBuf,
+    /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20).
+    #[arg(long, default_value = "policies/convergence")]
+    pub(crate) trainings: PathBuf,
+    /// Worker threads (default: all cores); the report does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub(crate) threads: Option<u64>,
+    /// Replace sweep folders that hold another sweep (ntnsim's own only).
+    #[arg(long)]
+    pub(crate) force: bool,
 }
 
 #[derive(Args, Debug)]

@@ -135,6 +135,7 @@ fn level_series(
         color,
         width,
         error_bars: vec![],
+        dashed: false,
     }
 }
 
@@ -162,6 +163,7 @@ fn run_series(c: &Curve, color: RGBColor, xs: (f64, f64)) -> Vec<Series> {
         color,
         width: 2,
         error_bars: vec![],
+        dashed: false,
     });
     // The selection's scores, on the validation seeds (comparable with one another and
     // with greedy's validation level, unlike the training episodes' own seeds).
@@ -177,6 +179,7 @@ fn run_series(c: &Curve, color: RGBColor, xs: (f64, f64)) -> Vec<Series> {
             color,
             width: 1,
             error_bars: vec![],
+            dashed: false,
         });
     }
     if let Some(r) = &c.report {

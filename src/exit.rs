@@ -10,6 +10,7 @@ use crate::bench::hold::HoldError;
 use crate::bench::noma::NomaBenchError;
 use crate::bench::slots::SlotsBenchError;
 use crate::output::OutputError;
+use crate::reproduce::ReproduceError;
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
 use crate::sweep::SweepError;
@@ -94,6 +95,18 @@ impl Blame for SlotsBenchError {
         match self {
             SlotsBenchError::Argument(_) => true,
             SlotsBenchError::Env(e) => e.is_bad_input(),
+        }
+    }
+}
+
+impl Blame for ReproduceError {
+    fn is_bad_input(&self) -> bool {
+        match self {
+            ReproduceError::Scenario(_) => true,
+            ReproduceError::Sweep(e) => e.is_bad_input(),
+            ReproduceError::Output(e) => e.is_bad_input(),
+            ReproduceError::Run(e) => e.is_bad_input(),
+            ReproduceError::Threads(_) => false,
         }
     }
 }

@@ -17,11 +17,13 @@ pub mod plot;
 pub mod policies;
 pub mod render;
 pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod shard;
 pub mod stats;
 pub mod sweep;
+mod sweep_plot;
 pub mod threads;
 pub mod train;
 

@@ -14,8 +14,8 @@ use ntnsim::scenario::{Scenario, ScenarioError};
 use ntnsim::models::bound::{BoundInputs, lower_bound};
 
 use args::{
-    BenchCommand, Cli, Command, CompareArgs, CurvesArgs, ExportArgs, PlotArgs, RunArgs,
-    ScenarioArgs, SweepArgs, TrainArgs,
+    BenchCommand, Cli, Command, CompareArgs, CurvesArgs, ExportArgs, PlotArgs, ReproduceArgs,
+    RunArgs, ScenarioArgs, SweepArgs, TrainArgs,
 };
 
 // candle's autograd and optimiser allocate many small tensors per step; mimalloc roughly
@@ -116,12 +116,62 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Compare(a) => compare(a, quiet),
+        Command::Reproduce(a) => reproduce(a, quiet),
         Command::Plot(a) => plot(a, quiet),
         Command::Train(a) => train(a, quiet),
         Command::Export(a) => export(a, quiet),
         Command::Curves(a) => curves(a, quiet),
         Command::Bench(b) => bench(b),
     }
+}
+
+/// The commit of the working folder's repository (`git`), with a mark if its tracked files
+/// changed since; "unknown" outside one.
+fn commit() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(head) => match git(&["status", "--porcelain", "--untracked-files=no"]) {
+            Some(changes) if !changes.is_empty() => format!("{head} (with uncommitted changes)"),
+            _ => head,
+        },
+        None => "unknown".to_owned(),
+    }
+}
+
+fn reproduce(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
+    let opts = ntnsim::reproduce::Options {
+        out: a.out,
+        report: a.report,
+        quick: a.quick,
+        threads: a.threads.map(|n| n as usize),
+        learned: a.learned,
+        trainings: a.trainings,
+        replications: a.replications,
+        force: a.force,
+        quiet,
+        provenance: ntnsim::reproduce::Provenance {
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            commit: commit(),
+        },
+    };
+    let outcome = ntnsim::reproduce::reproduce(&opts).map_err(blamed)?;
+    say(
+        quiet,
+        format!(
+            "{} runs done now, {} found done\nreport: {}",
+            outcome.runs.0,
+            outcome.runs.1,
+            outcome.report.join("REPORT.md").display()
+        ),
+    );
+    Ok(())
 }
 
 fn compare(a: CompareArgs, quiet: bool) -> Result<(), Failure> {

@@ -31,6 +31,8 @@ pub struct Series {
     pub width: u32,
     /// Error bars `(x, low, high)`, drawn if not empty.
     pub error_bars: Vec<(f64, f64, f64)>,
+    /// Drawn dashed (a second policy beside the solid first).
+    pub dashed: bool,
 }
 
 /// A chart: title, axis labels, ranges and lines.
@@ -94,14 +96,18 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
     let mut labelled = false;
     for s in &chart.series {
         let style = ShapeStyle::from(&s.color).stroke_width(s.width);
-        let drawn = ctx
-            .draw_series(LineSeries::new(s.points.iter().copied(), style))
-            .map_err(|e| e.to_string())?;
+        let drawn = if s.dashed {
+            ctx.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
+        } else {
+            ctx.draw_series(LineSeries::new(s.points.iter().copied(), style))
+        }
+        .map_err(|e| e.to_string())?;
         if !s.label.is_empty() {
             labelled = true;
-            let color = s.color;
+            let (color, dashed) = (s.color, s.dashed);
             drawn.label(&s.label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
+                let end = if dashed { x + 8 } else { x + 18 };
+                PathElement::new(vec![(x, y), (end, y)], color.stroke_width(3))
             });
         }
         if !s.error_bars.is_empty() {

@@ -207,6 +207,7 @@ pub fn plot_run(
             color: LIGHT_GREY,
             width: 1,
             error_bars: vec![],
+            dashed: false,
         })
         .collect();
     series.push(Series {
@@ -215,6 +216,7 @@ pub fn plot_run(
         color: PALETTE[0],
         width: 3,
         error_bars: vec![],
+        dashed: false,
     });
     let all_y = users.values().flatten().map(|p| p.1);
     let aoi = Chart {
@@ -245,6 +247,7 @@ fn plot_trajectories(
                 color: PALETTE[*id as usize % PALETTE.len()],
                 width: 3,
                 error_bars: vec![],
+                dashed: false,
             });
         } else {
             series.push(Series {
@@ -253,6 +256,7 @@ fn plot_trajectories(
                 color: LIGHT_GREY,
                 width: 1,
                 error_bars: vec![],
+                dashed: false,
             });
         }
     }

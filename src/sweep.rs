@@ -6,7 +6,6 @@
 //! the number of interruptions. `sweep.csv` is always rebuilt from the run files, in index
 //! order.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -15,10 +14,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::output::{OutputError, io_at, write_atomic};
-use crate::plot::{Chart, PALETTE, Series, range, save};
 use crate::run::run;
 use crate::scenario::{Scenario, ScenarioError, SeedScheme};
-use crate::stats::mean_ci95;
 
 /// One run of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,16 +125,41 @@ pub(crate) fn run_file(folder: &Path, index: usize) -> PathBuf {
     folder.join("runs").join(format!("run-{index:07}.json"))
 }
 
-/// Runs the sweep (or one shard of it) into `folder`, skipping runs already there.
-/// Returns the number of runs done now and the number found done.
-pub fn run_sweep(
-    base: &Scenario,
+/// A sweep folder claimed and ready to run: its base scenario and the points still to do.
+pub struct Prepared<'a> {
+    base: &'a Scenario,
+    folder: PathBuf,
+    digest: String,
+    shard: Option<Shard>,
+    todo: Vec<SweepPoint>,
+    points: usize,
+}
+
+impl Prepared<'_> {
+    /// Runs of this sweep (or shard) in all.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// Runs still to do.
+    pub fn todo(&self) -> usize {
+        self.todo.len()
+    }
+
+    /// The sweep's folder.
+    pub fn folder(&self) -> &Path {
+        &self.folder
+    }
+}
+
+/// Claims `folder` for `base`'s sweep (or one shard of it) and finds the runs not yet done:
+/// a folder holding another sweep is refused, or replaced with `force`.
+pub fn prepare<'a>(
+    base: &'a Scenario,
     folder: &Path,
     shard: Option<Shard>,
-    threads: Option<usize>,
-    quiet: bool,
     force: bool,
-) -> Result<(usize, usize), SweepError> {
+) -> Result<Prepared<'a>, SweepError> {
     let digest = base.digest();
     let stamp = folder.join("sweep.ron");
     claim_folder(folder, &stamp, &digest, force)?;
@@ -152,34 +174,78 @@ pub fn run_sweep(
         .into_iter()
         .filter(|p| shard.is_none_or(|s| p.index % s.count == s.index))
         .collect();
-    let todo: Vec<&SweepPoint> = points
-        .iter()
+    let total = points.len();
+    let todo = points
+        .into_iter()
         .filter(|p| !run_file(folder, p.index).exists())
         .collect();
-    let already = points.len() - todo.len();
+    Ok(Prepared {
+        base,
+        folder: folder.to_owned(),
+        digest,
+        shard,
+        todo,
+        points: total,
+    })
+}
+
+/// Runs every point still to do of every sweep in `sweeps`, in parallel on one pool of
+/// `threads` (all cores if none), advancing `bar` by one per run.
+pub fn execute(
+    sweeps: &[Prepared],
+    threads: Option<usize>,
+    bar: &ProgressBar,
+) -> Result<(), SweepError> {
+    let jobs: Vec<(&Prepared, &SweepPoint)> = sweeps
+        .iter()
+        .flat_map(|s| s.todo.iter().map(move |p| (s, p)))
+        .collect();
+    let work = || {
+        jobs.par_iter()
+            .try_for_each(|(s, p)| -> Result<(), SweepError> {
+                run_point(s.base, &s.folder, p, &s.digest)?;
+                bar.inc(1);
+                Ok(())
+            })
+    };
+    // No more threads than runs to do: a thousand threads for four runs only cost memory.
+    let threads = threads.map(|n| n.min(jobs.len().max(1)));
+    crate::threads::install(threads, work).map_err(SweepError::Mismatch)?
+}
+
+/// A progress bar over `total` runs, `done` of them already done (hidden if `quiet`).
+pub fn progress_bar(total: usize, done: usize, quiet: bool) -> ProgressBar {
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(points.len() as u64)
+        ProgressBar::new(total as u64)
     };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}  {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    bar.set_position(already as u64);
-    let work = || {
-        todo.par_iter().try_for_each(|p| -> Result<(), SweepError> {
-            run_point(base, folder, p, &digest)?;
-            bar.inc(1);
-            Ok(())
-        })
-    };
-    // No more threads than runs to do: a thousand threads for four runs only cost memory.
-    let threads = threads.map(|n| n.min(todo.len().max(1)));
-    crate::threads::install(threads, work).map_err(SweepError::Mismatch)??;
+    bar.set_position(done as u64);
+    bar
+}
+
+/// Runs the sweep (or one shard of it) into `folder`, skipping runs already there.
+/// Returns the number of runs done now and the number found done.
+pub fn run_sweep(
+    base: &Scenario,
+    folder: &Path,
+    shard: Option<Shard>,
+    threads: Option<usize>,
+    quiet: bool,
+    force: bool,
+) -> Result<(usize, usize), SweepError> {
+    let prepared = prepare(base, folder, shard, force)?;
+    let (total, todo) = (prepared.points(), prepared.todo());
+    let bar = progress_bar(total, total - todo, quiet);
+    let sweeps = [prepared];
+    execute(&sweeps, threads, &bar)?;
     bar.finish_and_clear();
-    finish(base, folder, shard)?;
-    Ok((todo.len(), already))
+    finish(&sweeps[0])?;
+    Ok((todo, total - todo))
 }
 
 /// Checks that `folder`, if it exists, holds this sweep (its `sweep.ron` has `digest`); with
@@ -281,8 +347,10 @@ pub(crate) fn read_records(folder: &Path, base: &Scenario) -> Result<Vec<SweepRe
         .collect()
 }
 
-/// Writes `sweep.csv` and the sweep plot from the run files.
-fn finish(base: &Scenario, folder: &Path, shard: Option<Shard>) -> Result<(), SweepError> {
+/// Writes `sweep.csv` (and `paired.csv`, the sweep plot) from the run files, once every run
+/// of the sweep (or shard) is there; returns the records in index order.
+pub fn finish(prepared: &Prepared) -> Result<Vec<SweepRecord>, SweepError> {
+    let (base, folder, shard) = (prepared.base, prepared.folder.as_path(), prepared.shard);
     let records = read_records(folder, base)?;
     let total = expand(base).len();
     let expected = (0..total)
@@ -297,10 +365,10 @@ fn finish(base: &Scenario, folder: &Path, shard: Option<Shard>) -> Result<(), Sw
         )));
     }
     write_table(base, folder, &records)?;
-    Ok(())
+    Ok(records)
 }
 
-fn number(v: &serde_json::Value) -> String {
+pub(crate) fn number(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::String(s) => s.clone(),
         other => other.to_string(),
@@ -367,74 +435,8 @@ pub(crate) fn write_table(
         crate::paired::write_paired(folder, records, &axes)?;
     }
     if base.record.plots && !axes.is_empty() {
-        plot_sweep(&axes, records, folder)?;
+        crate::sweep_plot::plot_sweep(&axes, records, folder)?;
     }
-    Ok(())
-}
-
-/// AoI against the first axis, one line per combination of the others, with 95 % intervals
-/// over replications.
-fn plot_sweep(axes: &[String], records: &[SweepRecord], folder: &Path) -> Result<(), SweepError> {
-    let mut groups: BTreeMap<String, BTreeMap<String, (f64, Vec<f64>)>> = BTreeMap::new();
-    for (i, r) in records.iter().enumerate() {
-        let x_value = &r.point.values[0];
-        let x = x_value.as_f64().unwrap_or(i as f64);
-        let label: Vec<String> = axes
-            .iter()
-            .zip(&r.point.values)
-            .skip(1)
-            .map(|(a, v)| format!("{a} = {}", number(v)))
-            .collect();
-        let aoi = r
-            .summary
-            .get("mean_slot_aoi")
-            .and_then(|v| v.as_f64())
-            .unwrap_or(f64::NAN);
-        let e = groups
-            .entry(label.join(", "))
-            .or_default()
-            .entry(number(x_value))
-            .or_insert((x, vec![]));
-        e.1.push(aoi);
-    }
-    let mut series = Vec::new();
-    for (k, (label, pts)) in groups.iter().enumerate() {
-        let mut points: Vec<(f64, f64, f64)> = pts
-            .values()
-            .map(|(x, ys)| {
-                let (m, h) = mean_ci95(ys);
-                (*x, m, h)
-            })
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        series.push(Series {
-            label: if label.is_empty() {
-                "mean slot AoI".into()
-            } else {
-                label.clone()
-            },
-            points: points.iter().map(|p| (p.0, p.1)).collect(),
-            color: PALETTE[k % PALETTE.len()],
-            width: 2,
-            error_bars: points.iter().map(|p| (p.0, p.1 - p.2, p.1 + p.2)).collect(),
-        });
-    }
-    let ys = series
-        .iter()
-        .flat_map(|s| s.error_bars.iter().flat_map(|e| [e.1, e.2]));
-    let (lo, hi) = range(ys);
-    let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-    let pad = (xs.1 - xs.0).abs() * 0.05;
-    let chart = Chart {
-        title: format!("AoI against {}", axes[0]),
-        x_label: axes[0].clone(),
-        y_label: "mean slot AoI (slots), 95 % CI".into(),
-        x_range: (xs.0 - pad, xs.1 + pad),
-        y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
-        series,
-        square: false,
-    };
-    save(&chart, &folder.join("sweep"))?;
     Ok(())
 }
 

@@ -175,6 +175,10 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     let (mut m, start_episode) = start(scenario, opts, &env, &digest)?;
     std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
     crate::output::mark(&opts.out)?;
+    // What was trained on, every default filled in: evaluating the policy later (as
+    // `ntnsim reproduce` does) needs the same world.
+    let scenario_path = opts.out.join("scenario.ron");
+    write_atomic(&scenario_path, scenario.to_ron().as_bytes())?;
     let csv_path = opts.out.join("episodes.csv");
     let mut rows: Vec<EpisodeRow> = Vec::new();
     if opts.resume.is_some() && csv_path.exists() {

@@ -1,0 +1,205 @@
+//! The reproduction's runs read back into cells — one (figure, setup, x, users, policy, mode)
+//! point each, its replications in seed order — and the paired statistics the report and
+//! the claims are made of. Replication `r` of every cell of one setup ran on the same seed
+//! (`seeds: PerReplication`), so two cells' difference is paired seed by seed.
+
+use std::collections::BTreeMap;
+
+use serde_json::Value;
+
+use crate::scenario::PolicySpec;
+use crate::stats::{mean_ci95, mean_se, paired_difference};
+use crate::sweep::SweepRecord;
+
+use super::figures::Setup;
+
+/// What the report uses of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunStats {
+    /// The mean slot AoI, slots.
+    pub aoi: f64,
+    /// Tasks completed.
+    pub completed: u64,
+    /// Tasks generated.
+    pub generated: u64,
+}
+
+/// A cell's address. `x_bits` is the x value's `f64` bits (every x is ≥ 0, so their order is
+/// the numbers').
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct CellKey {
+    /// The figure's id.
+    pub figure: &'static str,
+    /// The setup.
+    pub setup: Setup,
+    /// The x value's bits.
+    pub x_bits: u64,
+    /// Users.
+    pub users: u32,
+    /// The policy's label ([`policy_label`]).
+    pub policy: String,
+    /// `Elastic` or `Fixed`.
+    pub mode: String,
+}
+
+/// A policy's label in the report: the shipped checkpoint is `maddpg`.
+pub fn policy_label(spec: &PolicySpec) -> String {
+    match spec {
+        PolicySpec::Checkpoint(_) => "maddpg".to_owned(),
+        PolicySpec::FullPowerOf(inner) => format!("full_power+{}", policy_label(inner)),
+        other => other.name(),
+    }
+}
+
+/// Every run of the reproduction, by cell.
+#[derive(Debug, Default)]
+pub struct Results {
+    cells: BTreeMap<CellKey, Vec<RunStats>>,
+}
+
+fn as_f64(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+fn count(summary: &Value, field: &str) -> u64 {
+    summary.get(field).and_then(Value::as_u64).unwrap_or(0)
+}
+
+impl Results {
+    /// Adds the records of one sweep of `figure` in `setup` (axes: x, users, policy, and the
+    /// mode when the figure has it), in index order, so replications stay in seed order.
+    pub fn add(&mut self, figure: &'static str, setup: Setup, records: &[SweepRecord]) {
+        for r in records {
+            let v = &r.point.values;
+            let policy = v
+                .get(2)
+                .and_then(|p| serde_json::from_value::<PolicySpec>(p.clone()).ok())
+                .map_or_else(|| "?".to_owned(), |p| policy_label(&p));
+            let key = CellKey {
+                figure,
+                setup,
+                x_bits: v.first().map_or(f64::NAN, as_f64).to_bits(),
+                users: v.get(1).and_then(Value::as_u64).unwrap_or(0) as u32,
+                policy,
+                mode: v
+                    .get(3)
+                    .and_then(Value::as_str)
+                    .unwrap_or("Elastic")
+                    .to_owned(),
+            };
+            let s = &r.summary;
+            self.cells.entry(key).or_default().push(RunStats {
+                aoi: s.get("mean_slot_aoi").map_or(f64::NAN, as_f64),
+                completed: count(s, "tasks_completed"),
+                generated: count(s, "tasks_generated"),
+            });
+        }
+    }
+
+    /// The runs of one cell.
+    pub fn cell(&self, at: &Cell<'_>, x: f64) -> Option<&[RunStats]> {
+        self.cells
+            .get(&CellKey {
+                figure: at.figure,
+                setup: at.setup,
+                x_bits: x.to_bits(),
+                users: at.users,
+                policy: at.policy.to_owned(),
+                mode: at.mode.to_owned(),
+            })
+            .map(Vec::as_slice)
+    }
+
+    /// The x values a line has, ascending.
+    pub fn xs(&self, at: &Cell<'_>) -> Vec<f64> {
+        self.cells
+            .keys()
+            .filter(|k| {
+                k.figure == at.figure
+                    && k.setup == at.setup
+                    && k.users == at.users
+                    && k.policy == at.policy
+                    && k.mode == at.mode
+            })
+            .map(|k| f64::from_bits(k.x_bits))
+            .collect()
+    }
+
+    /// The policies `figure` ran in `setup`, in the order of their first cell.
+    pub fn policies(&self, figure: &str, setup: Setup) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for k in self.cells.keys() {
+            if k.figure == figure && k.setup == setup && !out.contains(&k.policy) {
+                out.push(k.policy.clone());
+            }
+        }
+        out
+    }
+
+    /// How many runs in all.
+    pub fn runs(&self) -> usize {
+        self.cells.values().map(Vec::len).sum()
+    }
+}
+
+/// A line of a figure: everything of a cell's address but x.
+#[derive(Debug, Clone, Copy)]
+pub struct Cell<'a> {
+    /// The figure's id.
+    pub figure: &'static str,
+    /// The setup.
+    pub setup: Setup,
+    /// Users.
+    pub users: u32,
+    /// The policy's label.
+    pub policy: &'a str,
+    /// `Elastic` or `Fixed`.
+    pub mode: &'a str,
+}
+
+fn aois(runs: &[RunStats]) -> Vec<f64> {
+    runs.iter().map(|r| r.aoi).collect()
+}
+
+/// A cell's mean AoI and its 95 % half-width.
+pub fn mean_interval(runs: &[RunStats]) -> (f64, f64) {
+    mean_ci95(&aois(runs))
+}
+
+/// The AoI's change from `from` to `to`, relative to `from`'s mean, percent (negative: AoI
+/// fell), and its standard error from the paired differences.
+pub fn change_percent(from: &[RunStats], to: &[RunStats]) -> (f64, f64) {
+    let (base, _) = mean_se(&aois(from));
+    let (d, se) = paired_difference(&aois(to), &aois(from));
+    (100.0 * d / base, 100.0 * se / base)
+}
+
+/// The change of the AoI summed over several lines (the paper's "overall"), percent, and its
+/// standard error: the per-seed sums are paired like the cells.
+pub fn overall_change_percent(pairs: &[(&[RunStats], &[RunStats])]) -> (f64, f64) {
+    let n = pairs
+        .iter()
+        .map(|p| p.0.len().min(p.1.len()))
+        .min()
+        .unwrap_or(0);
+    let sum_at = |side: usize| -> Vec<RunStats> {
+        (0..n)
+            .map(|r| RunStats {
+                aoi: pairs
+                    .iter()
+                    .map(|p| if side == 0 { p.0[r].aoi } else { p.1[r].aoi })
+                    .sum(),
+                completed: 0,
+                generated: 0,
+            })
+            .collect()
+    };
+    change_percent(&sum_at(0), &sum_at(1))
+}
+
+/// The fraction of generated tasks that completed, percent.
+pub fn completed_percent(runs: &[RunStats]) -> f64 {
+    let done: u64 = runs.iter().map(|r| r.completed).sum();
+    let made: u64 = runs.iter().map(|r| r.generated).sum();
+    100.0 * done as f64 / made.max(1) as f64
+}

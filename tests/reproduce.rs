@@ -1,0 +1,124 @@
+//! `ntnsim reproduce --quick`: the whole path (every figure's sweeps in every setup, the
+//! learned policy where it fits, the shipped trainings' evaluation, the report), its
+//! independence of the thread count, its resumption, and its refusal to replace a folder it
+//! did not write.
+
+mod common;
+
+use std::path::Path;
+
+use common::{ntnsim_in, root, scratch, stderr};
+
+fn reproduce(work: &Path, report: &Path, threads: &str) -> std::process::Output {
+    let (work, report) = (work.display().to_string(), report.display().to_string());
+    ntnsim_in(
+        &[
+            "reproduce",
+            "--quick",
+            "--quiet",
+            "--out",
+            &work,
+            "--report",
+            &report,
+            "--threads",
+            threads,
+        ],
+        &root(),
+        None,
+    )
+}
+
+/// The report without its provenance line (command, commit, wall time).
+fn body(report: &Path) -> String {
+    let text = std::fs::read_to_string(report.join("REPORT.md")).expect("REPORT.md");
+    text.lines()
+        .filter(|l| !l.starts_with("Made by `"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn quick_reproduction_writes_every_section_the_same_at_any_thread_count() {
+    let dir = scratch();
+    let (w1, r1) = (dir.path().join("w1"), dir.path().join("r1"));
+    let (w2, r2) = (dir.path().join("w2"), dir.path().join("r2"));
+    let one = reproduce(&w1, &r1, "1");
+    assert!(one.status.success(), "{}", stderr(&one));
+    let two = reproduce(&w2, &r2, "2");
+    assert!(two.status.success(), "{}", stderr(&two));
+    let text = body(&r1);
+    assert_eq!(text, body(&r2), "the report depends on the thread count");
+    let cells = |r: &Path| std::fs::read(r.join("cells.csv")).expect("cells.csv");
+    assert_eq!(cells(&r1), cells(&r2));
+    for section in [
+        "## Claims",
+        "## What limits the AoI in each setup",
+        "Fig. fig:uav:",
+        "Fig. fig:HAP:",
+        "Fig. fig:userp:",
+        "Fig. fig:uavp:",
+        "Fig. tasksize:",
+        "Fig. subchannelimpact:",
+        "Fig. uncertaintyimpact:",
+        "Fig. reward:",
+        "| P2P-VFRL, 20 % uncertainty | −38 % |",
+    ] {
+        assert!(text.contains(section), "no {section:?} in the report");
+    }
+    // Every chart the report links exists, as PNG and SVG.
+    for link in text.split("](figures/").skip(1) {
+        let png = link.split(')').next().expect("a link");
+        assert!(r1.join("figures").join(png).is_file(), "{png} missing");
+        let svg = png.replace(".png", ".svg");
+        assert!(r1.join("figures").join(&svg).is_file(), "{svg} missing");
+    }
+    // The learned policy ran at 40 users only, and the shipped trainings were read.
+    assert!(text.contains("| maddpg | Elastic |"));
+    assert!(!text.contains("Missing trainings"), "{text}");
+    // Every claim row has a measurement in the model setup or says why not.
+    let claims = text.split("## Claims").nth(1).expect("claims");
+    assert!(claims.contains("— **agrees**"));
+}
+
+#[test]
+fn a_second_run_resumes_and_only_rewrites_the_report() {
+    let dir = scratch();
+    let (work, report) = (dir.path().join("w"), dir.path().join("r"));
+    assert!(reproduce(&work, &report, "2").status.success());
+    let first = body(&report);
+    let again = ntnsim_in(
+        &[
+            "reproduce",
+            "--quick",
+            "--out",
+            &work.display().to_string(),
+            "--report",
+            &report.display().to_string(),
+        ],
+        &root(),
+        None,
+    );
+    assert!(again.status.success(), "{}", stderr(&again));
+    let said = String::from_utf8_lossy(&again.stdout);
+    assert!(said.starts_with("0 runs done now"), "{said}");
+    assert_eq!(first, body(&report));
+}
+
+#[test]
+fn a_report_folder_ntnsim_did_not_write_is_refused() {
+    let dir = scratch();
+    let (work, report) = (dir.path().join("w"), dir.path().join("mine"));
+    std::fs::create_dir_all(&report).expect("a folder");
+    std::fs::write(report.join("notes.txt"), "mine").expect("a file");
+    let out = reproduce(&work, &report, "2");
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("was not written by ntnsim"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        std::fs::read_to_string(report.join("notes.txt")).expect("kept"),
+        "mine"
+    );
+}
