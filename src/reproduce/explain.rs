@@ -62,7 +62,7 @@ fn literal_paragraph(r: &Results, md: &mut String) {
     if cpu.abs() < 1.0 {
         md.push_str(" So the computing figures are flat there.");
     }
-    md.push_str("\n");
+    md.push('\n');
 }
 
 fn model_paragraph(r: &Results, md: &mut String) {
@@ -90,7 +90,7 @@ fn model_paragraph(r: &Results, md: &mut String) {
              2·10¹⁰ cycles) the users' power 0.1 → 0.2 W moves it {d:+.1} ± {se:.1} %."
         );
     }
-    md.push_str("\n");
+    md.push('\n');
 }
 
 fn backhaul_paragraph(r: &Results, md: &mut String) {

@@ -27,6 +27,8 @@ pub struct Page<'a> {
     pub convergence: &'a Convergence,
     /// Wall-clock seconds (the header only).
     pub wall_s: f64,
+    /// Runs done by this invocation, and found done (the header only).
+    pub runs: (usize, usize),
 }
 
 /// Writes `REPORT.md`, `cells.csv` and `figures/` into `dir`.
@@ -55,18 +57,21 @@ fn header(page: &Page<'_>, md: &mut String) {
     let _ = write!(
         md,
         "# The paper's section V, reproduced by ntnsim\n\n\
-         Made by `{}` at commit `{}` in {:.0} s wall-clock (the only line that differs from \
-         one run to the next).\n\n\
+         Made by `{}` at commit `{}` in {:.0} s wall-clock ({} runs run, {} found done), its \
+         runs in the sweep folders under `{}` (this line alone differs from one run to the \
+         next).\n\n\
          Every point is {reps} paired seeds (`seeds: PerReplication`: replication `r` of every \
          point of a figure runs on seed `derive_seed(1, r)`, so two points' difference is \
          paired); ± is one standard error of a paired difference, bars are 95 % intervals. \
-         {} runs in all, in the sweep folders under `{}` (each one `ntnsim sweep` can resume \
-         or `ntnsim merge` join); every cell is in `cells.csv`.\n\n",
+         {} runs in all; each sweep folder is one `ntnsim sweep` can resume or `ntnsim merge` \
+         join, and every cell is in `cells.csv`.\n\n",
         p.command,
         p.commit,
         page.wall_s,
-        page.results.runs(),
+        page.runs.0,
+        page.runs.1,
         o.out.display(),
+        page.results.runs(),
     );
     let _ = write!(
         md,

@@ -234,6 +234,7 @@ pub fn reproduce(opts: &Options) -> Result<Outcome, ReproduceError> {
         results: &results,
         convergence: &convergence,
         wall_s: wall.elapsed().as_secs_f64(),
+        runs: (todo, total - todo),
     };
     markdown::write(&page, staged.dir())?;
     let report = staged.commit()?;
