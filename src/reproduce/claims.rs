@@ -5,7 +5,7 @@
 
 use super::figures::{LEARNED_USERS, Setup, USER_COUNTS};
 use super::results::{
-    Cell, Results, RunStats, change_percent, completed_percent, mean_interval,
+    Cell, Results, RunStats, change_percent, completed_percent, fmt_x, mean_interval,
     overall_change_percent,
 };
 
@@ -96,7 +96,7 @@ fn change_text(d: f64, se: f64, from: f64, to: f64, paper: (f64, f64)) -> String
     let note = if (from, to) == paper {
         String::new()
     } else {
-        format!(" ({from}→{to})")
+        format!(" ({}→{})", fmt_x(from), fmt_x(to))
     };
     format!("{d:+.2} ± {se:.2} %{note}")
 }
@@ -257,7 +257,7 @@ fn halves(r: &Results) -> Vec<(Setup, Option<Measured>)> {
                 let (f, _) = mean_interval(f_runs);
                 let (d, se) = change_percent(f_runs, e_runs);
                 Some(Measured {
-                    text: format!("Elastic/Fixed = {:.2} at {x} bits", e / f),
+                    text: format!("Elastic/Fixed = {:.2} at {} bits", e / f, fmt_x(x)),
                     verdict: Verdict::of(d, se, true),
                 })
             })();

@@ -12,7 +12,7 @@ use crate::stats::{mean_se, paired_difference};
 use super::claims::{CLAIMS_POLICY, ClaimRow, Verdict, claims};
 use super::convergence::Convergence;
 use super::figures::{Figure, LEARNED_USERS, Setup, USER_COUNTS};
-use super::results::{Cell, Results, change_percent, completed_percent, mean_interval};
+use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval};
 use super::{Options, ReproduceError, charts, convergence, explain};
 
 /// Everything the report is made of.
@@ -98,6 +98,38 @@ fn cell_text(m: &Option<super::claims::Measured>) -> String {
     }
 }
 
+/// Which setups reproduce which claims: the claims grouped by the setups where they agree.
+fn reproduced_by(rows: &[ClaimRow], md: &mut String) {
+    let mut groups: Vec<(String, Vec<&str>)> = Vec::new();
+    for r in rows.iter().filter(|r| !r.paper.starts_with('(')) {
+        let agreeing: Vec<&str> = r
+            .measured
+            .iter()
+            .filter(|(_, m)| m.as_ref().is_some_and(|m| m.verdict == Verdict::Agrees))
+            .map(|(s, _)| s.name())
+            .collect();
+        let key = if agreeing.is_empty() {
+            "no setup".to_owned()
+        } else {
+            agreeing.join(" and ")
+        };
+        match groups.iter_mut().find(|g| g.0 == key) {
+            Some(g) => g.1.push(&r.claim),
+            None => groups.push((key, vec![&r.claim])),
+        }
+    }
+    md.push_str("Which setup reproduces which trend (the claims whose trend agrees there):\n\n");
+    for (setups, claims) in groups {
+        let _ = writeln!(
+            md,
+            "- **{setups}** ({}): {}.",
+            claims.len(),
+            claims.join("; ")
+        );
+    }
+    md.push('\n');
+}
+
 fn claims_section(rows: &[ClaimRow], c: &Convergence, md: &mut String) {
     md.push_str(
         "## Claims\n\nEvery quantitative statement of section V and the conclusion. A trend \
@@ -120,6 +152,7 @@ fn claims_section(rows: &[ClaimRow], c: &Convergence, md: &mut String) {
         );
     }
     md.push('\n');
+    reproduced_by(rows, md);
 }
 
 /// A sensitivity of the limits table: (label, figure, from, to).
@@ -251,8 +284,8 @@ fn figure_section(
             setup.name(),
             figure.id,
             setup.name(),
-            xs[0],
-            xs[xs.len() - 1],
+            fmt_x(xs[0]),
+            fmt_x(xs[xs.len() - 1]),
         );
         for u in USER_COUNTS {
             let _ = write!(md, " {u} users |");

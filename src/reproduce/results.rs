@@ -203,3 +203,12 @@ pub fn completed_percent(runs: &[RunStats]) -> f64 {
     let made: u64 = runs.iter().map(|r| r.generated).sum();
     100.0 * done as f64 / made.max(1) as f64
 }
+
+/// An x value as the report prints it: `5e8` for large ones, as written otherwise.
+pub fn fmt_x(x: f64) -> String {
+    if x.abs() >= 1e4 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
