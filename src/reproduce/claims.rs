@@ -109,33 +109,27 @@ fn change(
     policy: &str,
 ) -> Vec<(Setup, Option<Measured>)> {
     let (figure, from, to, falls) = spec;
-    SETUPS
-        .iter()
-        .map(|&setup| {
-            let counts: Vec<u32> = users.map_or(USER_COUNTS.to_vec(), |u| vec![u]);
-            let probe = line(figure, setup, counts[0], policy);
-            let measured = endpoints(r, &probe, from, to).and_then(|(a, b)| {
-                let pairs: Option<Vec<(&[RunStats], &[RunStats])>> = counts
-                    .iter()
-                    .map(|&u| {
-                        let at = line(figure, setup, u, policy);
-                        Some((r.cell(&at, a)?, r.cell(&at, b)?))
-                    })
-                    .collect();
-                let pairs = pairs?;
-                let (d, se) = if pairs.len() == 1 {
-                    change_percent(pairs[0].0, pairs[0].1)
-                } else {
-                    overall_change_percent(&pairs)
-                };
-                Some(Measured {
-                    text: change_text(d, se, a, b, (from, to)),
-                    verdict: Verdict::of(d, se, falls),
-                })
-            });
-            (setup, measured)
+    let counts: Vec<u32> = users.map_or(USER_COUNTS.to_vec(), |u| vec![u]);
+    per_setup(|setup| {
+        let probe = line(figure, setup, counts[0], policy);
+        let (a, b) = endpoints(r, &probe, from, to)?;
+        let pairs = counts
+            .iter()
+            .map(|&u| {
+                let at = line(figure, setup, u, policy);
+                Some((r.cell(&at, a)?, r.cell(&at, b)?))
+            })
+            .collect::<Option<Vec<(&[RunStats], &[RunStats])>>>()?;
+        let (d, se) = if pairs.len() == 1 {
+            change_percent(pairs[0].0, pairs[0].1)
+        } else {
+            overall_change_percent(&pairs)
+        };
+        Some(Measured {
+            text: change_text(d, se, a, b, (from, to)),
+            verdict: Verdict::of(d, se, falls),
         })
-        .collect()
+    })
 }
 
 fn per_users_rows(
@@ -171,6 +165,14 @@ fn per_users_rows(
     rows
 }
 
+/// A claim measured in every setup by `measure` (none where the setup lacks its cells).
+fn per_setup(measure: impl Fn(Setup) -> Option<Measured>) -> Vec<(Setup, Option<Measured>)> {
+    SETUPS
+        .iter()
+        .map(|&setup| (setup, measure(setup)))
+        .collect()
+}
+
 /// `policy` against `other` at one point: the AoI change from `other` to `policy`, percent.
 fn versus(
     r: &Results,
@@ -178,92 +180,67 @@ fn versus(
     x: f64,
     (policy, other): (&str, &str),
 ) -> Vec<(Setup, Option<Measured>)> {
-    SETUPS
-        .iter()
-        .map(|&setup| {
-            let a = line(figure, setup, LEARNED_USERS, policy);
-            let b = line(figure, setup, LEARNED_USERS, other);
-            let m = (|| {
-                let (ours, theirs) = (r.cell(&a, x)?, r.cell(&b, x)?);
-                let (d, se) = change_percent(theirs, ours);
-                Some(Measured {
-                    text: format!("{d:+.2} ± {se:.2} %"),
-                    verdict: Verdict::of(d, se, true),
-                })
-            })();
-            (setup, m)
+    per_setup(|setup| {
+        let a = line(figure, setup, LEARNED_USERS, policy);
+        let b = line(figure, setup, LEARNED_USERS, other);
+        let (d, se) = change_percent(r.cell(&b, x)?, r.cell(&a, x)?);
+        Some(Measured {
+            text: format!("{d:+.2} ± {se:.2} %"),
+            verdict: Verdict::of(d, se, true),
         })
-        .collect()
+    })
 }
 
 /// Doubling the HAP's CPU (5·10⁹ → 10¹⁰) against doubling the UAVs' (10⁹ → 2·10⁹).
 fn cpu_comparison(r: &Results) -> Vec<(Setup, Option<Measured>)> {
-    SETUPS
-        .iter()
-        .map(|&setup| {
-            let m = (|| {
-                let hap = line("hap_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
-                let uav = line("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
-                let (dh, sh) = change_percent(r.cell(&hap, 5e9)?, r.cell(&hap, 10e9)?);
-                let (du, su) = change_percent(r.cell(&uav, 1e9)?, r.cell(&uav, 2e9)?);
-                let se = (sh * sh + su * su).sqrt();
-                Some(Measured {
-                    text: format!("HAP ×2: {dh:+.2} ± {sh:.2} %, UAV ×2: {du:+.2} ± {su:.2} %"),
-                    verdict: Verdict::of(dh - du, se, true),
-                })
-            })();
-            (setup, m)
+    per_setup(|setup| {
+        let hap = line("hap_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let uav = line("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let (dh, sh) = change_percent(r.cell(&hap, 5e9)?, r.cell(&hap, 10e9)?);
+        let (du, su) = change_percent(r.cell(&uav, 1e9)?, r.cell(&uav, 2e9)?);
+        let se = (sh * sh + su * su).sqrt();
+        Some(Measured {
+            text: format!("HAP ×2: {dh:+.2} ± {sh:.2} %, UAV ×2: {du:+.2} ± {su:.2} %"),
+            verdict: Verdict::of(dh - du, se, true),
         })
-        .collect()
+    })
 }
 
 /// Baseline 2 (Fixed) at the task sizes the paper says it fails at: the tasks it completes.
 fn fixed_fails(r: &Results) -> Vec<(Setup, Option<Measured>)> {
-    SETUPS
-        .iter()
-        .map(|&setup| {
-            let mut at = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
-            at.mode = "Fixed";
-            let m = (|| {
-                let big = [r.cell(&at, 8e5)?, r.cell(&at, 1e6)?].concat();
-                let done = completed_percent(&big);
-                Some(Measured {
-                    text: format!("{done:.1} % of tasks completed"),
-                    verdict: match done {
-                        d if d < 1.0 => Verdict::Agrees,
-                        d if d < 50.0 => Verdict::Partly,
-                        _ => Verdict::Opposite,
-                    },
-                })
-            })();
-            (setup, m)
+    per_setup(|setup| {
+        let mut at = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
+        at.mode = "Fixed";
+        let big = [r.cell(&at, 8e5)?, r.cell(&at, 1e6)?].concat();
+        let done = completed_percent(&big);
+        Some(Measured {
+            text: format!("{done:.1} % of tasks completed"),
+            verdict: match done {
+                d if d < 1.0 => Verdict::Agrees,
+                d if d < 50.0 => Verdict::Partly,
+                _ => Verdict::Opposite,
+            },
         })
-        .collect()
+    })
 }
 
 /// Elastic against Fixed at the smallest task size of each setup: the ratio of their AoI; the
 /// trend agrees when Elastic's is lower beyond two standard errors of the paired change.
 fn halves(r: &Results) -> Vec<(Setup, Option<Measured>)> {
-    SETUPS
-        .iter()
-        .map(|&setup| {
-            let elastic = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
-            let mut fixed = elastic;
-            fixed.mode = "Fixed";
-            let m = (|| {
-                let x = *r.xs(&elastic).first()?;
-                let (e_runs, f_runs) = (r.cell(&elastic, x)?, r.cell(&fixed, x)?);
-                let (e, _) = mean_interval(e_runs);
-                let (f, _) = mean_interval(f_runs);
-                let (d, se) = change_percent(f_runs, e_runs);
-                Some(Measured {
-                    text: format!("Elastic/Fixed = {:.2} at {} bits", e / f, fmt_x(x)),
-                    verdict: Verdict::of(d, se, true),
-                })
-            })();
-            (setup, m)
+    per_setup(|setup| {
+        let elastic = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let mut fixed = elastic;
+        fixed.mode = "Fixed";
+        let x = *r.xs(&elastic).first()?;
+        let (e_runs, f_runs) = (r.cell(&elastic, x)?, r.cell(&fixed, x)?);
+        let (e, _) = mean_interval(e_runs);
+        let (f, _) = mean_interval(f_runs);
+        let (d, se) = change_percent(f_runs, e_runs);
+        Some(Measured {
+            text: format!("Elastic/Fixed = {:.2} at {} bits", e / f, fmt_x(x)),
+            verdict: Verdict::of(d, se, true),
         })
-        .collect()
+    })
 }
 
 /// Every claim of section V and the conclusion that the figures' runs measure (MADDPG against
