@@ -6,7 +6,7 @@
 use super::figures::{LEARNED_USERS, Setup, USER_COUNTS};
 use super::results::{
     Cell, Results, RunStats, change_percent, completed_percent, fmt_x, mean_interval,
-    overall_change_percent,
+    overall_change_percent, pm,
 };
 
 /// The policy the claims are measured with: the best classical scheduler of `ntnsim compare`
@@ -98,7 +98,7 @@ fn change_text(d: f64, se: f64, from: f64, to: f64, paper: (f64, f64)) -> String
     } else {
         format!(" ({}→{})", fmt_x(from), fmt_x(to))
     };
-    format!("{d:+.2} ± {se:.2} %{note}")
+    format!("{}{note}", pm(d, se, 2))
 }
 
 /// A change of AoI along a figure's axis, for one user count or summed over all (`None`).
@@ -185,7 +185,7 @@ fn versus(
         let b = line(figure, setup, LEARNED_USERS, other);
         let (d, se) = change_percent(r.cell(&b, x)?, r.cell(&a, x)?);
         Some(Measured {
-            text: format!("{d:+.2} ± {se:.2} %"),
+            text: pm(d, se, 2),
             verdict: Verdict::of(d, se, true),
         })
     })
@@ -200,7 +200,7 @@ fn cpu_comparison(r: &Results) -> Vec<(Setup, Option<Measured>)> {
         let (du, su) = change_percent(r.cell(&uav, 1e9)?, r.cell(&uav, 2e9)?);
         let se = (sh * sh + su * su).sqrt();
         Some(Measured {
-            text: format!("HAP ×2: {dh:+.2} ± {sh:.2} %, UAV ×2: {du:+.2} ± {su:.2} %"),
+            text: format!("HAP ×2: {}, UAV ×2: {}", pm(dh, sh, 2), pm(du, su, 2)),
             verdict: Verdict::of(dh - du, se, true),
         })
     })
@@ -337,6 +337,12 @@ fn baseline_claims(r: &Results) -> Vec<ClaimRow> {
             ),
             "lower AoI",
             versus(r, "uav_power", 0.5, ("maddpg", "full_power+maddpg")),
+        ),
+        row(
+            "…and by more as users grow (not measurable: the shipped MLP runs at 40 users only)"
+                .to_owned(),
+            "grows with users",
+            per_setup(|_| None),
         ),
         row(
             format!(

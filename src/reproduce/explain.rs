@@ -8,7 +8,9 @@ use std::fmt::Write as _;
 use super::claims::CLAIMS_POLICY;
 use super::convergence::Convergence;
 use super::figures::{LEARNED_USERS, PAPER_SCENARIO, Setup};
-use super::results::{Cell, Results, RunStats, change_percent, completed_percent, mean_interval};
+use super::results::{
+    Cell, Results, RunStats, change_percent, completed_percent, mean_interval, pm,
+};
 use crate::scenario::Scenario;
 use crate::stats::mean_se;
 
@@ -37,7 +39,7 @@ fn moved(
 ) -> Option<(f64, String)> {
     let c = at(figure, setup, CLAIMS_POLICY, "Elastic");
     let (d, se) = change_percent(r.cell(&c, from)?, r.cell(&c, to)?);
-    Some((d, format!("{d:+.1} ± {se:.1} %")))
+    Some((d, pm(d, se, 1)))
 }
 
 fn or_dash(x: Option<(f64, String)>) -> (f64, String) {
@@ -87,7 +89,8 @@ fn model_paragraph(r: &Results, md: &mut String) {
         let _ = write!(
             md,
             " In the radio-limited regime of the `ours` column (6 km, CPUs of 5·10⁹ and \
-             2·10¹⁰ cycles) the users' power 0.1 → 0.2 W moves it {d:+.1} ± {se:.1} %."
+             2·10¹⁰ cycles) the users' power 0.1 → 0.2 W moves it {}.",
+            pm(d, se, 1)
         );
     }
     md.push('\n');
@@ -123,7 +126,7 @@ fn baseline1_paragraph(r: &Results, md: &mut String) {
         let x = r.cell(&at("user_power", setup, a, "Elastic"), 0.2)?;
         let y = r.cell(&at("user_power", setup, b, "Elastic"), 0.2)?;
         let (d, se) = change_percent(y, x);
-        Some(format!("{d:+.2} ± {se:.2} %"))
+        Some(pm(d, se, 2))
     };
     let text = |s: Option<String>| s.unwrap_or_else(|| "—".to_owned());
     let _ = writeln!(

@@ -12,7 +12,7 @@ use crate::stats::{mean_se, paired_difference};
 use super::claims::{CLAIMS_POLICY, ClaimRow, Verdict, claims};
 use super::convergence::Convergence;
 use super::figures::{Figure, LEARNED_USERS, Setup, USER_COUNTS};
-use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval};
+use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::{Options, ReproduceError, charts, convergence, explain};
 
 /// Everything the report is made of.
@@ -89,6 +89,13 @@ fn header(page: &Page<'_>, md: &mut String) {
          (Baseline 2, `world.mode: Fixed`).\n\n",
         o.learned.display()
     );
+    if !o.learned.join("checkpoint.json").is_file() {
+        let _ = write!(
+            md,
+            "**No learned policy at `{}`**: the maddpg rows and lines are missing.\n\n",
+            o.learned.display()
+        );
+    }
 }
 
 fn cell_text(m: &Option<super::claims::Measured>) -> String {
@@ -108,7 +115,9 @@ fn reproduced_by(rows: &[ClaimRow], md: &mut String) {
             .filter(|(_, m)| m.as_ref().is_some_and(|m| m.verdict == Verdict::Agrees))
             .map(|(s, _)| s.name())
             .collect();
-        let key = if agreeing.is_empty() {
+        let key = if r.measured.iter().all(|(_, m)| m.is_none()) {
+            "not measured".to_owned()
+        } else if agreeing.is_empty() {
             "no setup".to_owned()
         } else {
             agreeing.join(" and ")
@@ -146,8 +155,9 @@ fn claims_section(rows: &[ClaimRow], c: &Convergence, md: &mut String) {
         let v = Verdict::of(-d, se, false);
         let _ = writeln!(
             md,
-            "| MADDPG beats P2P-VFRL (perfect CSI; `train_small.ron` trainings, {} evaluation seeds) | −16 % gap | | {d:+.2} ± {se:.2} % gap — **{}** | |",
+            "| MADDPG beats P2P-VFRL (perfect CSI; `train_small.ron` trainings, {} evaluation seeds) | −16 % gap | | {} gap — **{}** | |",
             c.seeds,
+            pm(d, se, 2),
             v.word()
         );
     }
@@ -228,8 +238,7 @@ fn limits_section(r: &Results, rows: &[ClaimRow], md: &mut String) {
         });
         let _ = write!(md, "| {} | {done} |", setup.name());
         for l in LEVERS {
-            let text = lever(r, setup, l)
-                .map_or("—".to_owned(), |(d, se)| format!("{d:+.2} ± {se:.2} %"));
+            let text = lever(r, setup, l).map_or("—".to_owned(), |(d, se)| pm(d, se, 2));
             let _ = write!(md, " {text} |");
         }
         let _ = writeln!(md, " {} |", verdict_counts(rows, setup));
@@ -250,7 +259,8 @@ fn line_summary(r: &Results, at: &Cell<'_>) -> Option<String> {
     let (mb, _) = mean_interval(b);
     let (d, se) = change_percent(a, b);
     Some(format!(
-        "{ma:.2} → {mb:.2} ({d:+.1} ± {se:.1} %; {:.0} % done)",
+        "{ma:.2} → {mb:.2} ({}; {:.0} % done)",
+        pm(d, se, 1),
         completed_percent(b)
     ))
 }
@@ -384,9 +394,7 @@ fn convergence_section(c: &Convergence, dir: &Path, md: &mut String) -> Result<(
         ("vfrl-csi10", "P2P-VFRL, 10 % uncertainty", "−35 %"),
         ("vfrl-csi20", "P2P-VFRL, 20 % uncertainty", "−38 %"),
     ] {
-        let ours = gap(c, name).map_or("missing".to_owned(), |(d, se)| {
-            format!("{d:+.2} ± {se:.2} %")
-        });
+        let ours = gap(c, name).map_or("missing".to_owned(), |(d, se)| pm(d, se, 2));
         let _ = writeln!(md, "| {label} | {paper} | {ours} |");
     }
     md.push_str("\n| P2P-VFRL against MADDPG at the same CSI | paper | ours |\n|---|---|---|\n");
@@ -395,9 +403,8 @@ fn convergence_section(c: &Convergence, dir: &Path, md: &mut String) -> Result<(
         ("vfrl-csi10", "maddpg-csi10", "10 %"),
         ("vfrl-csi20", "maddpg-csi20", "20 %"),
     ] {
-        let ours = gap_between(c, maddpg, vfrl).map_or("missing".to_owned(), |(d, se)| {
-            format!("{d:+.2} ± {se:.2} %")
-        });
+        let ours =
+            gap_between(c, maddpg, vfrl).map_or("missing".to_owned(), |(d, se)| pm(d, se, 2));
         let _ = writeln!(md, "| σ_e = {sigma} | MADDPG better | {ours} |");
     }
     md.push('\n');

@@ -212,3 +212,12 @@ pub fn fmt_x(x: f64) -> String {
         format!("{x}")
     }
 }
+
+/// A change `d ± se` in percent as the report prints it: `digits` decimals, a true minus
+/// sign, and no sign of its own on a change that rounds to zero.
+pub fn pm(d: f64, se: f64, digits: usize) -> String {
+    let value = format!("{:.*}", digits, d.abs());
+    let zero = value.chars().all(|c| c == '0' || c == '.');
+    let sign = if d < 0.0 && !zero { '−' } else { '+' };
+    format!("{sign}{value} ± {se:.digits$} %")
+}
