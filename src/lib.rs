@@ -9,6 +9,7 @@ pub mod bench;
 pub mod compare;
 pub mod curves;
 pub mod exit;
+pub mod load;
 pub mod memory;
 pub mod merge;
 pub mod output;

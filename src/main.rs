@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use ntnsim::exit::Blame;
-use ntnsim::scenario::{Scenario, ScenarioError};
+use ntnsim::scenario::Scenario;
 
 use ntnsim::models::bound::{BoundInputs, lower_bound};
 
@@ -248,26 +248,10 @@ fn report<R: serde::Serialize>(json: bool, r: &R, text: fn(&R) -> String) -> Res
 
 /// Loads, overrides and validates a scenario.
 fn load(a: &ScenarioArgs) -> Result<Scenario, Failure> {
-    let file = a.scenario.display().to_string();
-    let mut s = Scenario::load(&a.scenario).map_err(bad)?;
-    s = s.apply_sets(&a.sets).map_err(|e| match e {
-        ScenarioError::Override(m) => bad(anyhow::anyhow!("{file}: --set {m}")),
-        other => bad(other),
-    })?;
-    if let Some(seed) = a.seed {
-        s.seed = seed;
-    }
-    s.validate(&file).map_err(bad)?;
     let limit = a
         .max_memory
         .map_or_else(ntnsim::memory::limit_bytes, |mib| u128::from(mib) << 20);
-    if let Some(issue) = s.memory_issue(limit) {
-        return Err(bad(ScenarioError::Invalid {
-            file,
-            issues: vec![issue],
-        }));
-    }
-    Ok(s)
+    ntnsim::load::resolve(&a.scenario, &a.sets, a.seed, limit).map_err(bad)
 }
 
 fn default_out(s: &Scenario) -> PathBuf {

@@ -134,14 +134,31 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
     root.present().map_err(|e| e.to_string())
 }
 
-/// Draws `chart` to `stem.png` and `stem.svg`.
-pub fn save(chart: &Chart, stem: &Path) -> Result<(), OutputError> {
-    ensure_font();
-    let (w, h) = if chart.square {
+/// A chart's size in pixels.
+fn size(chart: &Chart) -> (u32, u32) {
+    if chart.square {
         (900, 860)
     } else {
         (1000, 620)
-    };
+    }
+}
+
+/// Draws `chart` into an RGB buffer: its pixels, row by row, and `(width, height)`.
+pub fn rgb(chart: &Chart) -> Result<(Vec<u8>, (u32, u32)), String> {
+    ensure_font();
+    let (w, h) = size(chart);
+    let mut pixels = vec![0u8; w as usize * h as usize * 3];
+    draw(
+        BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area(),
+        chart,
+    )?;
+    Ok((pixels, (w, h)))
+}
+
+/// Draws `chart` to `stem.png` and `stem.svg`.
+pub fn save(chart: &Chart, stem: &Path) -> Result<(), OutputError> {
+    ensure_font();
+    let (w, h) = size(chart);
     let png = stem.with_extension("png");
     draw(BitMapBackend::new(&png, (w, h)).into_drawing_area(), chart).map_err(|message| {
         OutputError::Plot {

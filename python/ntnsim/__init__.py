@@ -1,0 +1,28 @@
+"""ntnsim from Python: the paper's NOMA NTN environment on the Rust core.
+
+>>> import ntnsim
+>>> env = ntnsim.parallel_env("scenarios/paper.ron", seed=1)
+>>> observations, infos = env.reset()
+
+* :func:`parallel_env` — a PettingZoo ``ParallelEnv`` (agents ``uav0``, ``uav1``, …, ``hap``).
+* :class:`VectorEnv` — many worlds stepped in one call, in Rust, on all cores.
+* :func:`run` — a whole run with a built-in or shipped policy, as ``ntnsim run`` does.
+* :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.
+* :func:`load_actors` — a checkpoint's actors as NumPy arrays.
+"""
+
+from ._ntnsim import __version__, world_seed
+from .env import ParallelEnv, parallel_env, policy
+from .runs import load_actors, run
+from .vector import VectorEnv
+
+__all__ = [
+    "ParallelEnv",
+    "VectorEnv",
+    "__version__",
+    "load_actors",
+    "parallel_env",
+    "policy",
+    "run",
+    "world_seed",
+]

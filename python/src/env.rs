@@ -1,0 +1,272 @@
+//! One environment: the Rust `Env` behind the PettingZoo `ParallelEnv` of the Python package.
+//! Observations leave as NumPy arrays (one copy out of the world's buffers), actions come in
+//! as `float32` arrays, checked before anything changes: a wrong length or a NaN raises
+//! `ValueError` naming the agent and the index, and the episode goes on as if the call had
+//! not been made.
+
+use ntnsim::agents::Policy;
+use ntnsim::models::world::Env as RustEnv;
+use ntnsim::plot::{Chart, LIGHT_GREY, PALETTE, Series};
+use ntnsim::run::build_policy;
+use ntnsim::scenario::{PolicySpec, Scenario};
+use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::runs::json_to_py;
+use crate::{bad, failed, load};
+
+/// Slots of positions a render keeps (the first ones; a longer episode draws them).
+const TRAIL_SLOTS: usize = 4096;
+
+/// The multi-agent environment of one scenario.
+#[pyclass(module = "ntnsim._ntnsim", unsendable)]
+pub struct Env {
+    scenario: Scenario,
+    env: RustEnv,
+    baselines: Vec<(String, Box<dyn Policy>)>,
+    episode_seed: Option<u64>,
+    trail: Vec<Vec<(bool, u32, f64, f64)>>,
+}
+
+pub(crate) fn arrays<'py>(py: Python<'py>, xs: &[Vec<f32>]) -> Vec<Bound<'py, PyArray1<f32>>> {
+    xs.iter().map(|x| PyArray1::from_slice(py, x)).collect()
+}
+
+/// Copies `actions` into owned vectors (the env checks lengths and values).
+pub(crate) fn owned(actions: &[PyReadonlyArray1<'_, f32>]) -> PyResult<Vec<Vec<f32>>> {
+    actions.iter().map(|a| a.to_vec().map_err(bad)).collect()
+}
+
+impl Env {
+    fn record_positions(&mut self) {
+        if self.trail.len() >= TRAIL_SLOTS {
+            return;
+        }
+        let Some(world) = self.env.try_world() else {
+            return;
+        };
+        let mut slot = Vec::new();
+        for (m, u) in world.users().iter().enumerate() {
+            let p = u.mobility.position;
+            slot.push((false, m as u32, p.x, p.y));
+        }
+        for (k, uav) in world.uavs().iter().enumerate() {
+            slot.push((true, k as u32, uav.position.x, uav.position.y));
+        }
+        self.trail.push(slot);
+    }
+
+    fn chart(&self) -> Chart {
+        let mut tracks: std::collections::BTreeMap<(bool, u32), Vec<(f64, f64)>> =
+            std::collections::BTreeMap::new();
+        for slot in &self.trail {
+            for &(is_uav, id, x, y) in slot {
+                tracks.entry((is_uav, id)).or_default().push((x, y));
+            }
+        }
+        let series = tracks
+            .into_iter()
+            .map(|((is_uav, id), points)| Series {
+                label: if is_uav {
+                    format!("uav{id}")
+                } else {
+                    String::new()
+                },
+                points,
+                color: if is_uav {
+                    PALETTE[id as usize % PALETTE.len()]
+                } else {
+                    LIGHT_GREY
+                },
+                width: if is_uav { 3 } else { 1 },
+                error_bars: vec![],
+                dashed: false,
+            })
+            .collect();
+        let area = &self.scenario.world.area;
+        Chart {
+            title: format!(
+                "{}: trajectories, slot {}",
+                self.scenario.name,
+                self.trail.len().saturating_sub(1)
+            ),
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            x_range: (0.0, area.width_m),
+            y_range: (0.0, area.height_m),
+            series,
+            square: true,
+        }
+    }
+}
+
+#[pymethods]
+impl Env {
+    /// The environment of the scenario file `scenario`, with `sets` (`PATH=VALUE`, the
+    /// command line's `--set`) and `seed` (the master seed) applied.
+    #[new]
+    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None))]
+    fn new(scenario: &str, sets: Vec<String>, seed: Option<u64>) -> PyResult<Env> {
+        let scenario = load(scenario, &sets, seed)?;
+        let env = RustEnv::new(scenario.world.clone()).map_err(bad)?;
+        Ok(Env {
+            scenario,
+            env,
+            baselines: Vec::new(),
+            episode_seed: None,
+            trail: Vec::new(),
+        })
+    }
+
+    /// The agents' names: `uav0`, `uav1`, …, `hap`.
+    #[getter]
+    fn agents(&self) -> Vec<String> {
+        self.env.agents().iter().map(|a| a.name.clone()).collect()
+    }
+
+    /// Each agent's observation length.
+    #[getter]
+    fn observation_sizes(&self) -> Vec<usize> {
+        self.env
+            .agents()
+            .iter()
+            .map(|a| a.observation_size)
+            .collect()
+    }
+
+    /// Each agent's action length.
+    #[getter]
+    fn action_sizes(&self) -> Vec<usize> {
+        self.env.agents().iter().map(|a| a.action_size).collect()
+    }
+
+    /// The scenario's master seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.scenario.seed
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.scenario.name.clone()
+    }
+
+    /// The scenario, every default filled in (RON).
+    fn scenario_ron(&self) -> String {
+        self.scenario.to_ron()
+    }
+
+    /// Starts an episode on `seed`; returns one observation per agent.
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: u64,
+    ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
+        self.env.reset(seed).map_err(failed)?;
+        for (_, p) in &mut self.baselines {
+            p.reset(seed);
+        }
+        self.episode_seed = Some(seed);
+        self.trail.clear();
+        self.record_positions();
+        Ok(arrays(py, self.env.observations()))
+    }
+
+    /// Plays one slot: `(observations, rewards, terminated, truncated, info)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: Vec<PyReadonlyArray1<'py, f32>>,
+    ) -> PyResult<(
+        Vec<Bound<'py, PyArray1<f32>>>,
+        Vec<f32>,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let actions = owned(&actions)?;
+        let step = self.env.step(&actions).map_err(|e| match e {
+            ntnsim::models::world::EnvError::Action(a) => bad(a),
+            ntnsim::models::world::EnvError::State(s) => bad(s),
+            other => failed(other),
+        })?;
+        self.record_positions();
+        let info = PyDict::new(py);
+        info.set_item("slot", step.info.slot)?;
+        info.set_item("mean_slot_aoi", step.info.mean_slot_aoi)?;
+        info.set_item("completions", step.info.completions)?;
+        info.set_item("outages", step.info.outages)?;
+        let clips = serde_json::to_value(step.info.clips).map_err(failed)?;
+        info.set_item("clips", json_to_py(py, &clips)?)?;
+        Ok((
+            arrays(py, self.env.observations()),
+            step.rewards,
+            step.terminated,
+            step.truncated,
+            info,
+        ))
+    }
+
+    /// The global state for centralised critics: every agent's observation, concatenated.
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let all: Vec<f32> = self.env.observations().concat();
+        PyArray1::from_vec(py, all)
+    }
+
+    /// Builds the policy `name` (a built-in or a checkpoint folder) for this environment, or
+    /// says why it cannot be (`ValueError`).
+    fn check_policy(&mut self, name: &str) -> PyResult<()> {
+        if !self.baselines.iter().any(|(n, _)| n == name) {
+            let spec = PolicySpec::parse_arg(name).map_err(bad)?;
+            let mut policy = build_policy(&spec, &self.env).map_err(bad)?;
+            if let Some(seed) = self.episode_seed {
+                policy.reset(seed);
+            }
+            self.baselines.push((name.to_owned(), policy));
+        }
+        Ok(())
+    }
+
+    /// What the built-in policy `name` (`greedy`, `max_age`, `random`, `full_power+NAME`, …, or
+    /// a checkpoint folder) would do now: one action per agent. It reads the world, as the
+    /// built-in policies do, not only the observations.
+    fn policy_actions<'py>(
+        &mut self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
+        self.check_policy(name)?;
+        if self.env.try_world().is_none() {
+            return Err(bad("policy_actions called before reset"));
+        }
+        let mut actions = ntnsim::agents::action_buffers(&self.env);
+        if let Some((_, policy)) = self.baselines.iter_mut().find(|(n, _)| n == name) {
+            policy.act(&self.env, &mut actions);
+        }
+        Ok(arrays(py, &actions))
+    }
+
+    /// The fingerprint of the events so far (the summary's `fingerprint` at the episode's end).
+    fn fingerprint(&self) -> Option<String> {
+        self.env.fingerprint().map(|f| f.hex())
+    }
+
+    /// Whether the episode has ended.
+    fn is_done(&self) -> bool {
+        self.env.is_done()
+    }
+
+    /// The trajectories so far as an RGB image, `(height, width, 3)` `uint8`.
+    fn render_rgb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let (pixels, (w, h)) = ntnsim::plot::rgb(&self.chart()).map_err(failed)?;
+        PyArray1::from_vec(py, pixels).reshape([h as usize, w as usize, 3])
+    }
+
+    /// Draws the trajectories so far to `stem.png` and `stem.svg`.
+    fn render_png(&self, stem: &str) -> PyResult<()> {
+        ntnsim::plot::save(&self.chart(), std::path::Path::new(stem)).map_err(failed)
+    }
+}

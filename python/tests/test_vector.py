@@ -1,0 +1,65 @@
+"""VectorEnv: world i of n equals one env on world i's seed, at any thread count."""
+
+import numpy as np
+import pytest
+
+import ntnsim
+
+
+def single(smoke, seed, steps, actions):
+    """One env's observations until its episode ends (the last, terminal one left out: there a
+    VectorEnv returns its next episode's first)."""
+    env = ntnsim.parallel_env(smoke)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for t in range(steps):
+        obs, _, term, trunc, _ = env.step({a: actions[t][a] for a in env.possible_agents})
+        if term["hap"] or trunc["hap"]:
+            break
+        out.append(obs)
+    return out
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_world_i_is_a_single_env_on_its_seed(smoke, threads):
+    n, steps = 4, 12
+    venv = ntnsim.VectorEnv(n, smoke, seed=11, threads=threads)
+    rng = np.random.default_rng(1)
+    actions = [
+        {a: rng.uniform(-1, 1, (n,) + venv.action_space(a).shape).astype(np.float32) for a in venv.possible_agents}
+        for _ in range(steps)
+    ]
+    stacked = [venv.reset()]
+    for t in range(steps):
+        obs, rewards, term, trunc, infos = venv.step(actions[t])
+        assert rewards.shape == (n,) and term.shape == (n,) and infos["mean_slot_aoi"].shape == (n,)
+        stacked.append(obs)
+    for i in range(n):
+        seed = ntnsim.world_seed(11, i)
+        mine = single(smoke, seed, steps, [{a: act[a][i] for a in act} for act in actions])
+        for t, obs in enumerate(mine):
+            for a in venv.possible_agents:
+                assert np.array_equal(obs[a], stacked[t][a][i]), (i, t, a)
+
+
+def test_autoreset_starts_the_next_episode(smoke):
+    venv = ntnsim.VectorEnv(2, smoke, overrides={"world.horizon_slots": 3})
+    venv.reset()
+    zero = {a: np.zeros((2,) + venv.action_space(a).shape, np.float32) for a in venv.possible_agents}
+    done = []
+    for _ in range(7):
+        _, _, term, trunc, _ = venv.step(zero)
+        done.append(bool((term | trunc).all()))
+    assert done == [False, False, True, False, False, True, False]
+
+
+def test_bad_vector_actions_name_the_agent_and_world(smoke):
+    venv = ntnsim.VectorEnv(3, smoke)
+    venv.reset()
+    actions = {a: np.zeros((3,) + venv.action_space(a).shape, np.float32) for a in venv.possible_agents}
+    actions["uav1"][2, 5] = np.nan
+    with pytest.raises(ValueError, match=r"agent uav1: world 2, action value 5 is NaN"):
+        venv.step(actions)
+    actions["uav1"] = actions["uav1"][:2]
+    with pytest.raises(ValueError, match=r"agent uav1: expected actions of shape \(3, "):
+        venv.step(actions)
