@@ -9,6 +9,7 @@
 //! name) as `ValueError` with the same located message as the command line, a failure as
 //! `RuntimeError`; a Rust panic becomes pyo3's `PanicException`, never an abort.
 
+mod bench;
 mod env;
 mod runs;
 mod vector;
@@ -58,6 +59,7 @@ fn _ntnsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::load_actors, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_rust_steps, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
