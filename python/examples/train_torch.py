@@ -4,8 +4,10 @@ of how an RL loop drives ntnsim from Python, not a tuned agent; needs `pip insta
 
     python python/examples/train_torch.py --scenario scenarios/train_small.ron --iterations 50
 
-Prints the mean slot AoI of each iteration's batch of episodes (random actions score about
-6.8 on train_small.ron, greedy about 4.5).
+Prints the mean slot AoI of each iteration's batch of episodes; for scale, on
+train_small.ron's evaluation seeds random actions score 6.76 and greedy 4.50. How long it takes
+and what it reaches has not been measured: the machines this was written on reach PyPI but
+not PyTorch's CPU wheel index, and PyPI's torch brings gigabytes of CUDA libraries.
 """
 
 import argparse

@@ -23,6 +23,9 @@ pub struct VectorEnv {
     obs_sizes: Vec<usize>,
     act_sizes: Vec<usize>,
     pool: Option<rayon::ThreadPool>,
+    /// `threads=1`: step in the calling thread (handing the work to a one-thread pool and
+    /// waiting costs 20 µs a call, measured).
+    sequential: bool,
 }
 
 /// The seed of world `i`'s episode `k`.
@@ -90,6 +93,29 @@ impl VectorEnv {
     }
 }
 
+/// Steps world `i` (episode `k`) with `actions`, and resets it into its next episode if this
+/// one ended.
+fn step_world(
+    env: &mut RustEnv,
+    seed: u64,
+    i: usize,
+    k: &mut u64,
+    actions: &[Vec<f32>],
+) -> Result<Stepped, String> {
+    let step = env.step(actions).map_err(|e| e.to_string())?;
+    if step.terminated || step.truncated {
+        *k += 1;
+        env.reset(episode_seed(seed, i, *k))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(Stepped {
+        reward: step.rewards[0],
+        terminated: step.terminated,
+        truncated: step.truncated,
+        mean_slot_aoi: step.info.mean_slot_aoi,
+    })
+}
+
 /// Runs `work` on `pool`, or on rayon's global pool.
 fn in_pool<R: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> R + Send) -> R {
     match pool {
@@ -122,13 +148,13 @@ impl VectorEnv {
             .collect::<Result<Vec<_>, _>>()
             .map_err(bad)?;
         let pool = match threads {
-            Some(t) => Some(
+            Some(t) if t > 1 => Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(t.clamp(1, 1024))
                     .build()
                     .map_err(failed)?,
             ),
-            None => None,
+            _ => None,
         };
         let agents = envs[0].agents().to_vec();
         Ok(VectorEnv {
@@ -139,6 +165,7 @@ impl VectorEnv {
             obs_sizes: agents.iter().map(|a| a.observation_size).collect(),
             act_sizes: agents.iter().map(|a| a.action_size).collect(),
             pool,
+            sequential: threads == Some(1),
         })
     }
 
@@ -205,26 +232,20 @@ impl VectorEnv {
         let mut envs = std::mem::take(&mut self.envs);
         let mut episodes = std::mem::take(&mut self.episodes);
         let pool = self.pool.as_ref();
+        let sequential = self.sequential;
         let result: Result<Vec<Stepped>, String> = py.detach(|| {
-            in_pool(pool, || {
-                envs.par_iter_mut()
-                    .zip(episodes.par_iter_mut())
-                    .zip(per_world.par_iter())
+            let jobs = envs.iter_mut().zip(episodes.iter_mut()).zip(&per_world);
+            if sequential {
+                return jobs
                     .enumerate()
-                    .map(|(i, ((env, k), acts))| {
-                        let step = env.step(acts).map_err(|e| e.to_string())?;
-                        if step.terminated || step.truncated {
-                            *k += 1;
-                            env.reset(episode_seed(seed, i, *k))
-                                .map_err(|e| e.to_string())?;
-                        }
-                        Ok(Stepped {
-                            reward: step.rewards[0],
-                            terminated: step.terminated,
-                            truncated: step.truncated,
-                            mean_slot_aoi: step.info.mean_slot_aoi,
-                        })
-                    })
+                    .map(|(i, ((env, k), acts))| step_world(env, seed, i, k, acts))
+                    .collect();
+            }
+            let jobs: Vec<_> = jobs.collect();
+            in_pool(pool, || {
+                jobs.into_par_iter()
+                    .enumerate()
+                    .map(|(i, ((env, k), acts))| step_world(env, seed, i, k, acts))
                     .collect()
             })
         });
