@@ -238,31 +238,35 @@ fn plot_trajectories(
     area: &ntnsim_models::geometry::Area,
     stem: &Path,
 ) -> Result<(), OutputError> {
+    save(&trajectories_chart(tracks, area), stem)
+}
+
+/// The map of the tracks (keyed by whether a UAV's, and the id): users in grey, UAVs in
+/// colour on top, on the area. `ntnsim run`'s `trajectories.png` and the Python env's
+/// `render()` draw it.
+pub fn trajectories_chart(
+    tracks: &BTreeMap<(bool, u32), Vec<(f64, f64)>>,
+    area: &ntnsim_models::geometry::Area,
+) -> Chart {
     let mut series = Vec::new();
     for ((is_uav, id), pts) in tracks {
-        if *is_uav {
-            series.push(Series {
-                label: format!("uav{id}"),
-                points: pts.clone(),
-                color: PALETTE[*id as usize % PALETTE.len()],
-                width: 3,
-                error_bars: vec![],
-                dashed: false,
-            });
+        let (label, color, width) = if *is_uav {
+            (format!("uav{id}"), PALETTE[*id as usize % PALETTE.len()], 3)
         } else {
-            series.push(Series {
-                label: String::new(),
-                points: pts.clone(),
-                color: LIGHT_GREY,
-                width: 1,
-                error_bars: vec![],
-                dashed: false,
-            });
-        }
+            (String::new(), LIGHT_GREY, 1)
+        };
+        series.push(Series {
+            label,
+            points: pts.clone(),
+            color,
+            width,
+            error_bars: vec![],
+            dashed: false,
+        });
     }
     // Users first, UAVs on top.
     series.sort_by_key(|s| !s.label.is_empty());
-    let map = Chart {
+    Chart {
         title: "Trajectories (users grey, UAVs in colour)".into(),
         x_label: "x (m)".into(),
         y_label: "y (m)".into(),
@@ -270,8 +274,7 @@ fn plot_trajectories(
         y_range: (0.0, area.height_m),
         series,
         square: true,
-    };
-    save(&map, stem)
+    }
 }
 
 /// Redraws the plots of a run folder from its files (`ntnsim plot`).

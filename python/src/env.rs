@@ -4,9 +4,12 @@
 //! `ValueError` naming the agent and the index, and the episode goes on as if the call had
 //! not been made.
 
+use std::collections::BTreeMap;
+
 use ntnsim::agents::Policy;
 use ntnsim::models::world::Env as RustEnv;
-use ntnsim::plot::{Chart, LIGHT_GREY, PALETTE, Series};
+use ntnsim::plot::Chart;
+use ntnsim::report::trajectories_chart;
 use ntnsim::run::build_policy;
 use ntnsim::scenario::{PolicySpec, Scenario};
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
@@ -58,46 +61,13 @@ impl Env {
     }
 
     fn chart(&self) -> Chart {
-        let mut tracks: std::collections::BTreeMap<(bool, u32), Vec<(f64, f64)>> =
-            std::collections::BTreeMap::new();
+        let mut tracks: BTreeMap<(bool, u32), Vec<(f64, f64)>> = BTreeMap::new();
         for slot in &self.trail {
             for &(is_uav, id, x, y) in slot {
                 tracks.entry((is_uav, id)).or_default().push((x, y));
             }
         }
-        let series = tracks
-            .into_iter()
-            .map(|((is_uav, id), points)| Series {
-                label: if is_uav {
-                    format!("uav{id}")
-                } else {
-                    String::new()
-                },
-                points,
-                color: if is_uav {
-                    PALETTE[id as usize % PALETTE.len()]
-                } else {
-                    LIGHT_GREY
-                },
-                width: if is_uav { 3 } else { 1 },
-                error_bars: vec![],
-                dashed: false,
-            })
-            .collect();
-        let area = &self.scenario.world.area;
-        Chart {
-            title: format!(
-                "{}: trajectories, slot {}",
-                self.scenario.name,
-                self.trail.len().saturating_sub(1)
-            ),
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            x_range: (0.0, area.width_m),
-            y_range: (0.0, area.height_m),
-            series,
-            square: true,
-        }
+        trajectories_chart(&tracks, &self.scenario.world.area)
     }
 }
 
