@@ -265,7 +265,7 @@ pub fn claims(r: &Results) -> Vec<ClaimRow> {
         "subchannels 2 → 16: AoI change",
         ("subchannels", 2.0, 16.0, true),
         ["−6.98 %", "−7.01 %", "−10.35 %", "−11.98 %", ""],
-        // The paper's MLP runs at 8 subchannels only: no change to measure.
+        // The shipped flat-layout MLP runs at 8 subchannels only: no change to measure.
         false,
     ));
     rows.extend(trend_claims(r));

@@ -19,7 +19,8 @@ pub const PAPER_SCENARIO: &str = include_str!("../../scenarios/paper.ron");
 /// The user counts of every figure (the paper's curves).
 pub const USER_COUNTS: [u32; 4] = [10, 20, 30, 40];
 
-/// The user count the shipped learned policy (the paper's MLP) was trained for.
+/// The user count the shipped learned policy (an MLP over the paper's flat layout) was
+/// trained for.
 pub const LEARNED_USERS: u32 = 40;
 
 /// Which setup an experiment runs in.

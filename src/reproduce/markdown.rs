@@ -82,8 +82,10 @@ fn header(page: &Page<'_>, md: &mut String) {
          | **ours** | ntnsim's regime for a figure (`scenarios/fig_*.ron`), where the figure's resource is the bottleneck; extra rows, not the paper's parameters |\n\n\
          Policies: **{CLAIMS_POLICY}** (Max-Age-First, the best classical scheduler of \
          `ntnsim compare`; the claims are measured with it, at every user count), **greedy** \
-         (MODEL.md's age-aware heuristic), **maddpg** (the shipped `{}`: the paper's MLP, \
-         trained for {LEARNED_USERS} users, 2 UAVs and 8 subchannels, so it runs only there; \
+         (MODEL.md's age-aware heuristic), **maddpg** (the shipped `{}`: MADDPG's actors, MLPs \
+         over the paper's flat observation layout (128/64 units), trained from greedy's \
+         demonstrations to reorder its CPU queues (README, "Learned agents"), sized for \
+         {LEARNED_USERS} users, 2 UAVs and 8 subchannels, so it runs only there; \
          a shared network that runs at any size is issue #14's), **full_power+…** \
          (Baseline 1: the policy with every power at its maximum), and **Fixed** \
          (Baseline 2, `world.mode: Fixed`).\n\n",

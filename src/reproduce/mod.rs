@@ -56,7 +56,8 @@ pub struct Options {
     pub quick: bool,
     /// Worker threads (default all cores); the results do not depend on it.
     pub threads: Option<usize>,
-    /// The learned policy of the figures (the paper's MLP, for the user count it fits).
+    /// The learned policy of the figures (an MLP over the paper's flat layout: it runs only
+    /// at the sizes it was trained for).
     pub learned: PathBuf,
     /// The trainings of the convergence figure and table.
     pub trainings: PathBuf,
@@ -115,8 +116,8 @@ fn scale(opts: &Options) -> Scale {
     }
 }
 
-/// Whether the learned policy fits the world of `scenario` at point `x` (the paper's MLP is
-/// sized for one number of users, UAVs and subchannels).
+/// Whether the learned policy fits the world of `scenario` at point `x` (an MLP over the
+/// paper's flat layout is sized for one number of users, UAVs and subchannels).
 fn learned_fits(figure: &Figure, base: &Scenario, x: f64, learned: &PolicySpec) -> bool {
     let Ok(s) = base
         .with_override(figure.axis, figure.x_json(x))
