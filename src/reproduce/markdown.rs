@@ -84,7 +84,7 @@ fn header(page: &Page<'_>, md: &mut String) {
          `ntnsim compare`; the claims are measured with it, at every user count), **greedy** \
          (MODEL.md's age-aware heuristic), **maddpg** (the shipped `{}`: MADDPG's actors, MLPs \
          over the paper's flat observation layout (128/64 units), trained from greedy's \
-         demonstrations to reorder its CPU queues (README, "Learned agents"), sized for \
+         demonstrations to reorder its CPU queues (README, \"Learned agents\"), sized for \
          {LEARNED_USERS} users, 2 UAVs and 8 subchannels, so it runs only there; \
          a shared network that runs at any size is issue #14's), **full_power+…** \
          (Baseline 1: the policy with every power at its maximum), and **Fixed** \
