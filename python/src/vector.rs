@@ -19,6 +19,8 @@ pub struct VectorEnv {
     envs: Vec<RustEnv>,
     seed: u64,
     episodes: Vec<u64>,
+    /// Each world's action vectors, reused from step to step.
+    action_buffers: Vec<Vec<Vec<f32>>>,
     names: Vec<String>,
     obs_sizes: Vec<usize>,
     act_sizes: Vec<usize>,
@@ -43,21 +45,22 @@ struct Stepped {
 }
 
 impl VectorEnv {
-    fn stack<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
-        (0..self.names.len())
-            .map(|a| {
-                let mut flat = Vec::with_capacity(self.envs.len() * self.obs_sizes[a]);
-                for env in &self.envs {
-                    flat.extend_from_slice(&env.observations()[a]);
-                }
-                PyArray1::from_vec(py, flat).reshape([self.envs.len(), self.obs_sizes[a]])
-            })
+    /// The stacked observations as `(n, obs)` arrays (the buffers move into NumPy, no copy).
+    fn arrays<'py>(
+        &self,
+        py: Python<'py>,
+        out: Vec<Vec<f32>>,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
+        let n = self.envs.len();
+        out.into_iter()
+            .zip(&self.obs_sizes)
+            .map(|(flat, &k)| PyArray1::from_vec(py, flat).reshape([n, k]))
             .collect()
     }
 
-    /// The actions, world by world, checked whole before any world moves: the agent, the
-    /// shape, and the world and index of a value that is not finite.
-    fn actions(&self, actions: &[PyReadonlyArray2<'_, f32>]) -> PyResult<Vec<Vec<Vec<f32>>>> {
+    /// The actions as one flat `(n × act)` slice per agent, checked whole before any world
+    /// moves: the agent, the shape, and the world and index of a value that is not finite.
+    fn actions<'a>(&self, actions: &'a [PyReadonlyArray2<'_, f32>]) -> PyResult<Vec<&'a [f32]>> {
         if actions.len() != self.names.len() {
             return Err(bad(format!(
                 "expected one action array per agent ({}: {}), got {}",
@@ -67,7 +70,7 @@ impl VectorEnv {
             )));
         }
         let n = self.envs.len();
-        let mut per_world: Vec<Vec<Vec<f32>>> = vec![Vec::with_capacity(self.names.len()); n];
+        let mut flat = Vec::with_capacity(actions.len());
         for (a, array) in actions.iter().enumerate() {
             let (name, size) = (&self.names[a], self.act_sizes[a]);
             if array.shape() != [n, size] {
@@ -76,38 +79,78 @@ impl VectorEnv {
                     array.shape()
                 )));
             }
-            let flat = array.to_vec().map_err(bad)?;
-            if let Some(k) = flat.iter().position(|v| !v.is_finite()) {
+            let values = array.as_slice().map_err(bad)?;
+            // All finite, in one vectorisable pass; the position only on failure.
+            if !values.iter().fold(true, |ok, v| ok & v.is_finite())
+                && let Some(k) = values.iter().position(|v| !v.is_finite())
+            {
                 return Err(bad(format!(
                     "agent {name}: world {}, action value {} is {}, not a finite number",
                     k / size,
                     k % size,
-                    flat[k]
+                    values[k]
                 )));
             }
-            for (w, chunk) in flat.chunks_exact(size.max(1)).enumerate().take(n) {
-                per_world[w].push(chunk.to_vec());
-            }
+            flat.push(values);
         }
-        Ok(per_world)
+        Ok(flat)
     }
 }
 
-/// Steps world `i` (episode `k`) with `actions`, and resets it into its next episode if this
-/// one ended.
+/// One world's share of a step: its env, episode count and action buffers, its rows of the
+/// stacked observations.
+struct Slot<'a> {
+    env: &'a mut RustEnv,
+    episode: &'a mut u64,
+    actions: &'a mut Vec<Vec<f32>>,
+    rows: Vec<&'a mut [f32]>,
+}
+
+/// Empty stacked observations, one `(n × obs)` buffer per agent.
+fn buffers(n: usize, obs_sizes: &[usize]) -> Vec<Vec<f32>> {
+    obs_sizes.iter().map(|&k| vec![0.0; n * k]).collect()
+}
+
+/// Each world's rows of the stacked buffers.
+fn rows<'a>(n: usize, buffers: &'a mut [Vec<f32>], obs_sizes: &[usize]) -> Vec<Vec<&'a mut [f32]>> {
+    let mut rows: Vec<Vec<&mut [f32]>> =
+        (0..n).map(|_| Vec::with_capacity(buffers.len())).collect();
+    for (buffer, &k) in buffers.iter_mut().zip(obs_sizes) {
+        for (w, chunk) in buffer.chunks_mut(k.max(1)).enumerate().take(n) {
+            rows[w].push(chunk);
+        }
+    }
+    rows
+}
+
+/// Copies an env's observations into its rows.
+fn copy_rows(env: &RustEnv, rows: &mut [&mut [f32]]) {
+    for (row, obs) in rows.iter_mut().zip(env.observations()) {
+        row.copy_from_slice(obs);
+    }
+}
+
+/// Steps world `i` with its rows of the agents' flat actions, resets it into its next
+/// episode if this one ended, and copies its observations into its rows of the output.
 fn step_world(
-    env: &mut RustEnv,
+    slot: Slot<'_>,
     seed: u64,
     i: usize,
-    k: &mut u64,
-    actions: &[Vec<f32>],
+    flat: &[&[f32]],
+    sizes: &[usize],
 ) -> Result<Stepped, String> {
-    let step = env.step(actions).map_err(|e| e.to_string())?;
+    for ((buffer, values), &k) in slot.actions.iter_mut().zip(flat).zip(sizes) {
+        buffer.copy_from_slice(&values[i * k..(i + 1) * k]);
+    }
+    let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
     if step.terminated || step.truncated {
-        *k += 1;
-        env.reset(episode_seed(seed, i, *k))
+        *slot.episode += 1;
+        slot.env
+            .reset(episode_seed(seed, i, *slot.episode))
             .map_err(|e| e.to_string())?;
     }
+    let mut rows = slot.rows;
+    copy_rows(slot.env, &mut rows);
     Ok(Stepped {
         reward: step.rewards[0],
         terminated: step.terminated,
@@ -161,6 +204,7 @@ impl VectorEnv {
             envs,
             seed: scenario.seed,
             episodes: vec![0; n],
+            action_buffers: vec![agents.iter().map(|a| vec![0.0; a.action_size]).collect(); n],
             names: agents.iter().map(|a| a.name.clone()).collect(),
             obs_sizes: agents.iter().map(|a| a.observation_size).collect(),
             act_sizes: agents.iter().map(|a| a.action_size).collect(),
@@ -194,20 +238,26 @@ impl VectorEnv {
 
     /// Starts every world's first episode; returns one `(n, observation)` array per agent.
     fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
-        let seed = self.seed;
+        let (seed, n) = (self.seed, self.envs.len());
         self.episodes.iter_mut().for_each(|k| *k = 0);
-        let mut envs = std::mem::take(&mut self.envs);
+        let mut out = buffers(n, &self.obs_sizes);
+        let rows = rows(n, &mut out, &self.obs_sizes);
+        let envs = &mut self.envs;
         let pool = self.pool.as_ref();
         let result = py.detach(|| {
             in_pool(pool, || {
                 envs.par_iter_mut()
+                    .zip(rows)
                     .enumerate()
-                    .try_for_each(|(i, env)| env.reset(episode_seed(seed, i, 0)).map(|_| ()))
+                    .try_for_each(|(i, (env, mut rows))| {
+                        env.reset(episode_seed(seed, i, 0))?;
+                        copy_rows(env, &mut rows);
+                        Ok::<(), ntnsim::models::world::EnvError>(())
+                    })
             })
         });
-        self.envs = envs;
         result.map_err(failed)?;
-        self.stack(py)
+        self.arrays(py, out)
     }
 
     /// Plays one slot in every world: `(observations, rewards, terminated, truncated,
@@ -224,36 +274,41 @@ impl VectorEnv {
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        let per_world = self.actions(&actions)?;
+        let flat = self.actions(&actions)?;
         if self.envs.iter().any(|e| e.try_world().is_none()) {
             return Err(bad("step called before reset"));
         }
-        let seed = self.seed;
-        let mut envs = std::mem::take(&mut self.envs);
-        let mut episodes = std::mem::take(&mut self.episodes);
+        let (seed, n) = (self.seed, self.envs.len());
+        let mut out = buffers(n, &self.obs_sizes);
+        let rows = rows(n, &mut out, &self.obs_sizes);
+        let slots: Vec<Slot> = self
+            .envs
+            .iter_mut()
+            .zip(self.episodes.iter_mut())
+            .zip(self.action_buffers.iter_mut())
+            .zip(rows)
+            .map(|(((env, episode), actions), rows)| Slot {
+                env,
+                episode,
+                actions,
+                rows,
+            })
+            .collect();
         let pool = self.pool.as_ref();
         let sequential = self.sequential;
+        let sizes = &self.act_sizes;
         let result: Result<Vec<Stepped>, String> = py.detach(|| {
-            let jobs = envs.iter_mut().zip(episodes.iter_mut()).zip(&per_world);
+            let play = |(i, slot): (usize, Slot)| step_world(slot, seed, i, &flat, sizes);
             if sequential {
-                return jobs
-                    .enumerate()
-                    .map(|(i, ((env, k), acts))| step_world(env, seed, i, k, acts))
-                    .collect();
+                return slots.into_iter().enumerate().map(play).collect();
             }
-            let jobs: Vec<_> = jobs.collect();
             in_pool(pool, || {
-                jobs.into_par_iter()
-                    .enumerate()
-                    .map(|(i, ((env, k), acts))| step_world(env, seed, i, k, acts))
-                    .collect()
+                slots.into_par_iter().enumerate().map(play).collect()
             })
         });
-        self.envs = envs;
-        self.episodes = episodes;
         let stepped = result.map_err(failed)?;
         Ok((
-            self.stack(py)?,
+            self.arrays(py, out)?,
             PyArray1::from_vec(py, stepped.iter().map(|s| s.reward).collect()),
             PyArray1::from_vec(py, stepped.iter().map(|s| s.terminated).collect()),
             PyArray1::from_vec(py, stepped.iter().map(|s| s.truncated).collect()),
