@@ -145,11 +145,6 @@ impl Prepared<'_> {
     pub fn todo(&self) -> usize {
         self.todo.len()
     }
-
-    /// The sweep's folder.
-    pub fn folder(&self) -> &Path {
-        &self.folder
-    }
 }
 
 /// Claims `folder` for `base`'s sweep (or one shard of it) and finds the runs not yet done:

@@ -43,7 +43,7 @@ class ParallelEnv(_PettingZooParallelEnv):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self._env = _ntnsim.Env(str(scenario), as_sets(overrides), seed)
+        self._env = _ntnsim.Env(str(scenario), as_sets(overrides), seed, render_mode is not None)
         self._policy = policy
         if policy is not None:
             # Checked now, so that a bad name fails here and not at the first step.

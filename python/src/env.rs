@@ -29,6 +29,8 @@ pub struct Env {
     env: RustEnv,
     baselines: Vec<(String, Box<dyn Policy>)>,
     episode_seed: Option<u64>,
+    /// Positions are kept for `render` only when asked (they cost every step).
+    keep_trail: bool,
     trail: Vec<Vec<(bool, u32, f64, f64)>>,
 }
 
@@ -43,7 +45,7 @@ pub(crate) fn owned(actions: &[PyReadonlyArray1<'_, f32>]) -> PyResult<Vec<Vec<f
 
 impl Env {
     fn record_positions(&mut self) {
-        if self.trail.len() >= TRAIL_SLOTS {
+        if !self.keep_trail || self.trail.len() >= TRAIL_SLOTS {
             return;
         }
         let Some(world) = self.env.try_world() else {
@@ -74,10 +76,11 @@ impl Env {
 #[pymethods]
 impl Env {
     /// The environment of the scenario file `scenario`, with `sets` (`PATH=VALUE`, the
-    /// command line's `--set`) and `seed` (the master seed) applied.
+    /// command line's `--set`) and `seed` (the master seed) applied; `trail` keeps the
+    /// positions `render_rgb` and `render_png` draw.
     #[new]
-    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None))]
-    fn new(scenario: &str, sets: Vec<String>, seed: Option<u64>) -> PyResult<Env> {
+    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false))]
+    fn new(scenario: &str, sets: Vec<String>, seed: Option<u64>, trail: bool) -> PyResult<Env> {
         let scenario = load(scenario, &sets, seed)?;
         let env = RustEnv::new(scenario.world.clone()).map_err(bad)?;
         Ok(Env {
@@ -85,6 +88,7 @@ impl Env {
             env,
             baselines: Vec::new(),
             episode_seed: None,
+            keep_trail: trail,
             trail: Vec::new(),
         })
     }

@@ -66,13 +66,7 @@ pub fn draw_figure(
     let to_x = |x: f64| if log { x.log10() } else { x };
     for (policy, mode, dashed, users) in variants(figure) {
         for u in users {
-            let at = Cell {
-                figure: figure.id,
-                setup,
-                users: u,
-                policy,
-                mode,
-            };
+            let at = Cell::new(figure.id, setup, u, policy).in_mode(mode);
             let points: Vec<(f64, f64, f64)> = results
                 .xs(&at)
                 .into_iter()

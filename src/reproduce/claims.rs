@@ -72,16 +72,6 @@ pub struct ClaimRow {
 
 const SETUPS: [Setup; 3] = [Setup::Literal, Setup::Model, Setup::Ours];
 
-fn line<'a>(figure: &'static str, setup: Setup, users: u32, policy: &'a str) -> Cell<'a> {
-    Cell {
-        figure,
-        setup,
-        users,
-        policy,
-        mode: "Elastic",
-    }
-}
-
 /// The two x values a change claim compares in `setup`: the paper's, or where the setup's
 /// axis lacks one of them, its own first and last.
 fn endpoints(r: &Results, at: &Cell<'_>, from: f64, to: f64) -> Option<(f64, f64)> {
@@ -111,12 +101,12 @@ fn change(
     let (figure, from, to, falls) = spec;
     let counts: Vec<u32> = users.map_or(USER_COUNTS.to_vec(), |u| vec![u]);
     per_setup(|setup| {
-        let probe = line(figure, setup, counts[0], policy);
+        let probe = Cell::new(figure, setup, counts[0], policy);
         let (a, b) = endpoints(r, &probe, from, to)?;
         let pairs = counts
             .iter()
             .map(|&u| {
-                let at = line(figure, setup, u, policy);
+                let at = Cell::new(figure, setup, u, policy);
                 Some((r.cell(&at, a)?, r.cell(&at, b)?))
             })
             .collect::<Option<Vec<(&[RunStats], &[RunStats])>>>()?;
@@ -181,8 +171,8 @@ fn versus(
     (policy, other): (&str, &str),
 ) -> Vec<(Setup, Option<Measured>)> {
     per_setup(|setup| {
-        let a = line(figure, setup, LEARNED_USERS, policy);
-        let b = line(figure, setup, LEARNED_USERS, other);
+        let a = Cell::new(figure, setup, LEARNED_USERS, policy);
+        let b = Cell::new(figure, setup, LEARNED_USERS, other);
         let (d, se) = change_percent(r.cell(&b, x)?, r.cell(&a, x)?);
         Some(Measured {
             text: pm(d, se, 2),
@@ -194,8 +184,8 @@ fn versus(
 /// Doubling the HAP's CPU (5·10⁹ → 10¹⁰) against doubling the UAVs' (10⁹ → 2·10⁹).
 fn cpu_comparison(r: &Results) -> Vec<(Setup, Option<Measured>)> {
     per_setup(|setup| {
-        let hap = line("hap_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
-        let uav = line("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let hap = Cell::new("hap_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let uav = Cell::new("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
         let (dh, sh) = change_percent(r.cell(&hap, 5e9)?, r.cell(&hap, 10e9)?);
         let (du, su) = change_percent(r.cell(&uav, 1e9)?, r.cell(&uav, 2e9)?);
         let se = (sh * sh + su * su).sqrt();
@@ -209,8 +199,7 @@ fn cpu_comparison(r: &Results) -> Vec<(Setup, Option<Measured>)> {
 /// Baseline 2 (Fixed) at the task sizes the paper says it fails at: the tasks it completes.
 fn fixed_fails(r: &Results) -> Vec<(Setup, Option<Measured>)> {
     per_setup(|setup| {
-        let mut at = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
-        at.mode = "Fixed";
+        let at = Cell::new("task_size", setup, LEARNED_USERS, CLAIMS_POLICY).in_mode("Fixed");
         let big = [r.cell(&at, 8e5)?, r.cell(&at, 1e6)?].concat();
         let done = completed_percent(&big);
         Some(Measured {
@@ -228,9 +217,8 @@ fn fixed_fails(r: &Results) -> Vec<(Setup, Option<Measured>)> {
 /// trend agrees when Elastic's is lower beyond two standard errors of the paired change.
 fn halves(r: &Results) -> Vec<(Setup, Option<Measured>)> {
     per_setup(|setup| {
-        let elastic = line("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
-        let mut fixed = elastic;
-        fixed.mode = "Fixed";
+        let elastic = Cell::new("task_size", setup, LEARNED_USERS, CLAIMS_POLICY);
+        let fixed = elastic.in_mode("Fixed");
         let x = *r.xs(&elastic).first()?;
         let (e_runs, f_runs) = (r.cell(&elastic, x)?, r.cell(&fixed, x)?);
         let (e, _) = mean_interval(e_runs);

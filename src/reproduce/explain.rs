@@ -14,19 +14,14 @@ use super::results::{
 use crate::scenario::Scenario;
 use crate::stats::mean_se;
 
+/// The 40-user line of `policy` in `mode`.
 fn at(
     figure: &'static str,
     setup: Setup,
     policy: &'static str,
     mode: &'static str,
 ) -> Cell<'static> {
-    Cell {
-        figure,
-        setup,
-        users: LEARNED_USERS,
-        policy,
-        mode,
-    }
+    Cell::new(figure, setup, LEARNED_USERS, policy).in_mode(mode)
 }
 
 /// The change from x = `from` to `to` of the claims policy at 40 users, as text.
@@ -37,8 +32,7 @@ fn moved(
     from: f64,
     to: f64,
 ) -> Option<(f64, String)> {
-    let c = at(figure, setup, CLAIMS_POLICY, "Elastic");
-    let (d, se) = change_percent(r.cell(&c, from)?, r.cell(&c, to)?);
+    let (d, se) = r.change_along(&at(figure, setup, CLAIMS_POLICY, "Elastic"), from, to)?;
     Some((d, pm(d, se, 1)))
 }
 

@@ -45,13 +45,15 @@ impl Setup {
     }
 }
 
-/// A regime of ntnsim's own for one figure.
+/// A regime of ntnsim's own for one figure: the world of its `scenarios/fig_*.ron`.
 pub struct Regime {
     /// What it is, for the report.
     pub label: &'static str,
-    /// Its overrides of the paper scenario.
-    pub overrides: fn() -> Vec<(&'static str, Value)>,
-    /// Its x values.
+    /// The scenario file's path, for messages.
+    pub path: &'static str,
+    /// The scenario file (its world is the regime's; its seed and sweep are not used).
+    pub text: &'static str,
+    /// Its x values: those of the file's first sweep axis (`tests/reproduce.rs` checks).
     pub values: &'static [f64],
 }
 
@@ -79,25 +81,6 @@ pub struct Figure {
 
 fn nothing() -> Vec<(&'static str, Value)> {
     vec![]
-}
-
-/// The radio-limited regime of `fig_user_power`, `fig_subchannels` and `fig_csi`.
-fn radio_limited() -> Vec<(&'static str, Value)> {
-    vec![
-        ("world.area.width_m", json!(6000.0)),
-        ("world.area.height_m", json!(6000.0)),
-        ("world.hap.position_m", json!([3000.0, 3000.0, 20000.0])),
-        ("world.hap.cpu.cycles_per_slot", json!(20e9)),
-        ("world.uavs.cpu.cycles_per_slot", json!(5e9)),
-    ]
-}
-
-/// The backhaul-limited regime of `fig_uav_power`.
-fn backhaul_limited() -> Vec<(&'static str, Value)> {
-    vec![
-        ("world.hap.cpu.cycles_per_slot", json!(20e9)),
-        ("world.uavs.cpu.cycles_per_slot", json!(0.2e9)),
-    ]
 }
 
 const RADIO: &str = "radio-limited: 6 km × 6 km, UAV CPU 5·10⁹, HAP CPU 2·10¹⁰ cycles/slot";
@@ -145,7 +128,8 @@ fn computing_and_power() -> Vec<Figure> {
             baseline1: true,
             ours: Some(Regime {
                 label: RADIO,
-                overrides: radio_limited,
+                path: "scenarios/fig_user_power.ron",
+                text: include_str!("../../scenarios/fig_user_power.ron"),
                 values: &[0.05, 0.1, 0.2, 0.4, 0.8],
             }),
         },
@@ -160,7 +144,8 @@ fn computing_and_power() -> Vec<Figure> {
             baseline1: true,
             ours: Some(Regime {
                 label: "backhaul-limited: UAV CPU 2·10⁸, HAP CPU 2·10¹⁰ cycles/slot",
-                overrides: backhaul_limited,
+                path: "scenarios/fig_uav_power.ron",
+                text: include_str!("../../scenarios/fig_uav_power.ron"),
                 values: &[0.0005, 0.001, 0.002, 0.005, 0.01, 0.05, 0.5],
             }),
         },
@@ -181,7 +166,8 @@ fn tasks_radio_and_csi() -> Vec<Figure> {
             baseline1: false,
             ours: Some(Regime {
                 label: "MODEL.md's setup, tasks of 2–20 Mbit (the paper's setup states 10 Mbit)",
-                overrides: nothing,
+                path: "scenarios/fig_task_size.ron",
+                text: include_str!("../../scenarios/fig_task_size.ron"),
                 values: &[2e6, 5e6, 10e6, 15e6, 20e6],
             }),
         },
@@ -196,7 +182,8 @@ fn tasks_radio_and_csi() -> Vec<Figure> {
             baseline1: false,
             ours: Some(Regime {
                 label: RADIO,
-                overrides: radio_limited,
+                path: "scenarios/fig_subchannels.ron",
+                text: include_str!("../../scenarios/fig_subchannels.ron"),
                 values: &[2.0, 4.0, 8.0, 12.0, 16.0],
             }),
         },
@@ -211,7 +198,8 @@ fn tasks_radio_and_csi() -> Vec<Figure> {
             baseline1: false,
             ours: Some(Regime {
                 label: RADIO,
-                overrides: radio_limited,
+                path: "scenarios/fig_csi.ron",
+                text: include_str!("../../scenarios/fig_csi.ron"),
                 values: &[0.0, 0.05, 0.1, 0.15, 0.2],
             }),
         },
@@ -248,13 +236,23 @@ impl Figure {
         }
     }
 
-    /// The overrides of the paper scenario that make `setup` for this figure.
-    pub fn overrides(&self, setup: Setup) -> Vec<(&'static str, Value)> {
-        match (setup, &self.ours) {
+    /// The scenario `setup` runs this figure in: the paper's with the paper's fixed values
+    /// (and, for `literal`, its 200 km area), or the regime's own file, on the paper's seed.
+    pub fn base(&self, setup: Setup) -> Result<Scenario, ScenarioError> {
+        let paper = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
+        let overrides = match (setup, &self.ours) {
+            (Setup::Ours, Some(r)) => {
+                let mut s = Scenario::parse(r.text, r.path)?;
+                s.seed = paper.seed;
+                s.sweep = None;
+                return Ok(s);
+            }
             (Setup::Literal, _) => [literal(), (self.fixed)()].concat(),
-            (Setup::Ours, Some(r)) => (r.overrides)(),
             _ => (self.fixed)(),
-        }
+        };
+        overrides
+            .into_iter()
+            .try_fold(paper, |s, (path, value)| s.with_override(path, value))
     }
 
     /// The x value as the scenario wants it (subchannels and task sizes are integers).
@@ -299,10 +297,7 @@ pub fn sweep_scenario(
     scale: Scale,
     name: &str,
 ) -> Result<Scenario, ScenarioError> {
-    let mut s = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
-    for (path, value) in figure.overrides(setup) {
-        s = s.with_override(path, value)?;
-    }
+    let mut s = figure.base(setup)?;
     if let Some(h) = scale.horizon_slots {
         s.world.horizon_slots = h;
     }

@@ -182,14 +182,11 @@ fn lever(
     setup: Setup,
     (_, figure, from, to): (&str, &'static str, f64, f64),
 ) -> Option<(f64, f64)> {
-    let at = Cell {
-        figure,
-        setup,
-        users: LEARNED_USERS,
-        policy: CLAIMS_POLICY,
-        mode: "Elastic",
-    };
-    Some(change_percent(r.cell(&at, from)?, r.cell(&at, to)?))
+    r.change_along(
+        &Cell::new(figure, setup, LEARNED_USERS, CLAIMS_POLICY),
+        from,
+        to,
+    )
 }
 
 fn verdict_counts(rows: &[ClaimRow], setup: Setup) -> String {
@@ -228,13 +225,7 @@ fn limits_section(r: &Results, rows: &[ClaimRow], md: &mut String) {
     md.push_str(&"---|".repeat(LEVERS.len() + 1));
     md.push('\n');
     for setup in [Setup::Literal, Setup::Model] {
-        let base = Cell {
-            figure: "uav_cpu",
-            setup,
-            users: LEARNED_USERS,
-            policy: CLAIMS_POLICY,
-            mode: "Elastic",
-        };
+        let base = Cell::new("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
         let done = r.cell(&base, 1e9).map_or("—".to_owned(), |c| {
             format!("{:.1} %", completed_percent(c))
         });
@@ -311,13 +302,7 @@ fn figure_section(
             } {
                 let _ = write!(md, "| {policy} | {mode} |");
                 for u in USER_COUNTS {
-                    let at = Cell {
-                        figure: figure.id,
-                        setup,
-                        users: u,
-                        policy,
-                        mode,
-                    };
+                    let at = Cell::new(figure.id, setup, u, policy).in_mode(mode);
                     let text = line_summary(page.results, &at).unwrap_or_default();
                     let _ = write!(md, " {text} |");
                 }
@@ -422,13 +407,7 @@ fn cells_csv(page: &Page<'_>) -> String {
             for policy in page.results.policies(figure.id, setup) {
                 for mode in ["Elastic", "Fixed"] {
                     for u in USER_COUNTS {
-                        let at = Cell {
-                            figure: figure.id,
-                            setup,
-                            users: u,
-                            policy: &policy,
-                            mode,
-                        };
+                        let at = Cell::new(figure.id, setup, u, &policy).in_mode(mode);
                         for x in page.results.xs(&at) {
                             if let Some(c) = page.results.cell(&at, x) {
                                 let (m, h) = mean_interval(c);

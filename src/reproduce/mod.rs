@@ -165,7 +165,8 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
             if figure.baseline1 {
                 policies.push(PolicySpec::FullPowerOf(Box::new(l.clone())));
             }
-            let base = sweep_scenario(figure, setup, None, &users, &policies, scale, &name)?;
+            // Only the sizes matter to the fit: the setup's world, without the sweep.
+            let base = figure.base(setup)?;
             let xs: Vec<f64> = figures::xs(figure, setup, scale)
                 .into_iter()
                 .filter(|&x| learned_fits(figure, &base, x, l))

@@ -157,6 +157,31 @@ pub struct Cell<'a> {
     pub mode: &'a str,
 }
 
+impl<'a> Cell<'a> {
+    /// The Elastic line of `policy` at `users` users in `figure`, `setup`.
+    pub fn new(figure: &'static str, setup: Setup, users: u32, policy: &'a str) -> Cell<'a> {
+        Cell {
+            figure,
+            setup,
+            users,
+            policy,
+            mode: "Elastic",
+        }
+    }
+
+    /// The same line in `mode` (`Elastic` or `Fixed`).
+    pub fn in_mode(self, mode: &'a str) -> Cell<'a> {
+        Cell { mode, ..self }
+    }
+}
+
+impl Results {
+    /// The AoI change along `at` from x = `from` to x = `to` ([`change_percent`]).
+    pub fn change_along(&self, at: &Cell<'_>, from: f64, to: f64) -> Option<(f64, f64)> {
+        Some(change_percent(self.cell(at, from)?, self.cell(at, to)?))
+    }
+}
+
 fn aois(runs: &[RunStats]) -> Vec<f64> {
     runs.iter().map(|r| r.aoi).collect()
 }
