@@ -195,6 +195,9 @@ pub(crate) enum AlgoArg {
     Maddpg,
     /// P2P-VFRL (MADDPG with peer averaging of the actors).
     Vfrl,
+    /// Evolution strategies over the actors (no critic; each "episode" is a generation of
+    /// `learn.search.population` antithetic pairs).
+    Search,
 }
 
 impl AlgoArg {
@@ -202,6 +205,7 @@ impl AlgoArg {
         match self {
             AlgoArg::Maddpg => Algorithm::Maddpg,
             AlgoArg::Vfrl => Algorithm::Vfrl,
+            AlgoArg::Search => Algorithm::Search,
         }
     }
 
@@ -209,6 +213,7 @@ impl AlgoArg {
         match self {
             AlgoArg::Maddpg => "maddpg",
             AlgoArg::Vfrl => "vfrl",
+            AlgoArg::Search => "search",
         }
     }
 }

@@ -41,8 +41,7 @@ pub fn build_policy(spec: &PolicySpec, env: &Env) -> Result<Box<dyn Policy>, Che
         PolicySpec::FullPowerOf(inner) => Box::new(FullPower::new(build_policy(inner, env)?)),
         PolicySpec::Checkpoint(path) => {
             let loaded = checkpoint::load(std::path::Path::new(path))?;
-            loaded.check_agents(env.agents())?;
-            Box::new(loaded.policy()?)
+            Box::new(loaded.policy_for(env)?)
         }
     })
 }

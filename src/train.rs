@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
+use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::checkpoint::{self, CheckpointError};
 use ntnsim_agents::learned::config::Algorithm;
 use ntnsim_agents::learned::maddpg::Trainer;
@@ -14,7 +15,7 @@ use ntnsim_agents::learned::replay::Replay;
 use ntnsim_agents::learned::training::{
     EpisodeOutcome, EpisodeRunner, HeldOutSeeds, TrainingError, current_policy, evaluate,
 };
-use ntnsim_models::world::{Env, EnvError};
+use ntnsim_models::world::{Env, EnvError, NetworkSize};
 use serde::{Deserialize, Serialize};
 
 use crate::curves::{Curve, plot_curves, read_rows};
@@ -97,6 +98,10 @@ pub struct EpisodeRow {
     pub updates: u64,
     /// The actors' mean slot AoI on the validation seeds, when scored this episode.
     pub validation_mean_slot_aoi: Option<f64>,
+    /// A search's generation: its candidates' mean slot AoI on the episode's seeds (the row's
+    /// `mean_slot_aoi` is then the weights' own, before the generation's step).
+    #[serde(default)]
+    pub candidates_mean_slot_aoi: Option<f64>,
 }
 
 impl EpisodeRow {
@@ -118,6 +123,7 @@ impl EpisodeRow {
             noise_std: outcome.noise_std,
             updates,
             validation_mean_slot_aoi: None,
+            candidates_mean_slot_aoi: None,
         }
     }
 }
@@ -187,14 +193,18 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
         rows.retain(|r| r.episode <= start_episode);
     }
     let bar = progress_bar(opts, start_episode);
-    let mut runner = EpisodeRunner::new(&env, scenario.learn.guide.as_ref());
+    let mut runner = EpisodeRunner::new(&env, &scenario.learn);
     let mut best = best_so_far(opts)?;
     let wall = Instant::now();
     let mut steps = 0u64;
     for e in start_episode + 1..=opts.episodes {
-        let outcome = runner.run(&mut m, &mut env, e, scenario.seed)?;
+        let (outcome, candidates) = match opts.algorithm {
+            Algorithm::Search => search_generation(&mut m, &mut env, e, scenario)?,
+            _ => (runner.run(&mut m, &mut env, e, scenario.seed)?, None),
+        };
         steps += outcome.steps;
         let mut row = EpisodeRow::of(e, &outcome, env.world().stats(), m.updates);
+        row.candidates_mean_slot_aoi = candidates;
         bar.set_message(format!(
             "reward {:.1}  AoI {:.2}  {:.0} steps/s",
             row.reward,
@@ -241,6 +251,31 @@ pub fn train(scenario: &Scenario, opts: &TrainOptions) -> Result<TrainReport, Tr
     Ok(report)
 }
 
+/// One generation of a search ("episode" `e`), then the weights it started from played on
+/// its first seed in `env` (the row's AoI and the world's statistics); with the candidates'
+/// mean AoI.
+fn search_generation(
+    m: &mut Trainer,
+    env: &mut Env,
+    e: u64,
+    scenario: &Scenario,
+) -> Result<(EpisodeOutcome, Option<f64>), TrainError> {
+    let mut before = current_policy(m)?;
+    let generation = m.search_generation(&scenario.world, e, scenario.seed)?;
+    let seed = generation.seeds[0];
+    let played = run_episode(env, &mut before, seed, |_, _| {})?;
+    let outcome = EpisodeOutcome {
+        seed,
+        steps: generation.steps + played.slots,
+        reward: played.total_reward,
+        critic_loss: None,
+        actor_loss: None,
+        noise_std: m.config.search.sigma,
+        demonstrated: false,
+    };
+    Ok((outcome, Some(generation.mean_aoi())))
+}
+
 /// The trainer and the episodes already done: a checkpoint's (`--resume`) or fresh ones.
 fn start(
     scenario: &Scenario,
@@ -284,7 +319,7 @@ fn start(
     let guided = learn.guide.is_some();
     let needed = Replay::bytes_for(learn.buffer, &obs_sizes, &act_sizes, guided);
     let limit = crate::memory::limit_bytes();
-    if needed > limit {
+    if needed > limit && opts.algorithm != Algorithm::Search {
         return Err(TrainError::Input(format!(
             "learn.buffer: {} transitions of these agents need {} MiB up front, more than the \
              {} MiB this machine has; lower learn.buffer",
@@ -293,9 +328,10 @@ fn start(
             limit >> 20
         )));
     }
-    let m = Trainer::new(
+    let m = Trainer::for_size(
         opts.algorithm,
         scenario.learn.clone(),
+        Some(NetworkSize::of(&scenario.world)),
         &obs_sizes,
         &act_sizes,
         scenario.seed,
@@ -366,7 +402,7 @@ fn finish(
     let (learned, policy, policy_episode, selected) = match best {
         Some((episode, _)) => {
             let loaded = checkpoint::load(&opts.out.join("best"))?;
-            let score = evaluate(env, &mut loaded.policy()?, seed, ev, n)?;
+            let score = evaluate(env, &mut loaded.policy_for(env)?, seed, ev, n)?;
             (score, "best", episode, loaded.trainer()?)
         }
         None => (last, "final", last_episode, m),

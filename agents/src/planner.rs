@@ -33,6 +33,10 @@ pub enum Ranking<'a> {
     Greedy(Option<PriorityOffsets<'a>>),
     /// A classical scheduler: radio and every CPU by the rule's key, largest first.
     Index(IndexRule),
+    /// A learned order ([`crate::learned::config::Decoding::Ranked`]): radio and every CPU by
+    /// the agent's score at the task's share position (one vector per agent, laid out as its
+    /// action), largest first; ties in greedy's order.
+    Scores(&'a [Vec<f32>]),
 }
 
 /// Shifts of the greedy CPU order: task `(m, s)`'s key, its generation slot `F` (oldest
@@ -126,6 +130,13 @@ impl Planner {
                 sort_by_index(world, rule, cpu, &mut order, &mut self.index_keys);
                 self.order = order;
             }
+            Ranking::Scores(scores) => {
+                // Greedy's order first, so that the stable sort leaves ties in it.
+                self.sort_oldest_first(world, agent, cpu, env, None);
+                let mut order = std::mem::take(&mut self.order);
+                sort_by_score(world, &scores[agent], cpu, env, &mut order, &mut self.keys);
+                self.order = order;
+            }
         }
     }
 
@@ -194,6 +205,20 @@ impl Planner {
                 &mut self.waiting,
                 &mut self.index_keys,
             ),
+            Ranking::Scores(scores) => {
+                self.waiting.sort_by_key(|&m| {
+                    let t = users[m].task.as_ref().map(|t| t.generated_at());
+                    (Reverse(users[m].slot_age.get()), t, m)
+                });
+                sort_by_score(
+                    world,
+                    &scores[u],
+                    Cpu::Uav,
+                    env,
+                    &mut self.waiting,
+                    &mut self.keys,
+                );
+            }
         }
         self.load.clear();
         self.load.resize(n_sub, 0);
@@ -356,6 +381,41 @@ impl Planner {
             }
         }
     }
+}
+
+/// Sorts `users` (stably) by the score in `scores` at each one's task's share position for
+/// `cpu`, largest first; users without a task last. `keys` is reused from slot to slot.
+fn sort_by_score(
+    world: &World,
+    scores: &[f32],
+    cpu: Cpu,
+    env: &Env,
+    users: &mut [usize],
+    keys: &mut Vec<f64>,
+) {
+    let layout = env.layout();
+    let tasks_per_user = world.config().tasks.tasks_per_user;
+    keys.clear();
+    keys.resize(world.users().len(), f64::NEG_INFINITY);
+    for &m in users.iter() {
+        if let Some(t) = world.users()[m].task.as_ref() {
+            let s = t.id().share_index(tasks_per_user);
+            let at = match cpu {
+                Cpu::Uav => layout.uav_share(m, s),
+                Cpu::Hap => layout.hap_share(m, s),
+            };
+            // A NaN score (a diverged network) ranks last, never first.
+            keys[m] = scores.get(at).map_or(f64::NEG_INFINITY, |&x| {
+                if x.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    f64::from(x)
+                }
+            });
+        }
+    }
+    let keys = &*keys;
+    users.sort_by(|&x, &y| keys[y].total_cmp(&keys[x]));
 }
 
 /// Sorts `users` by `rule`'s key for `cpu`, largest first; users without a task last; ties

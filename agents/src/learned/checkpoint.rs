@@ -8,13 +8,14 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use candle_core::{Device, Tensor};
-use ntnsim_models::world::AgentSpec;
+use ntnsim_engine::RandomStreams;
+use ntnsim_models::world::{AgentSpec, Env, NetworkSize};
 use serde::{Deserialize, Serialize};
 
 use super::adam::Adam;
+use super::architecture::{Architecture, Net};
 use super::config::{Algorithm, LearnConfig};
-use super::maddpg::Trainer;
-use super::nets::Mlp;
+use super::maddpg::{Trainer, actor_shape};
 use super::policy::LearnedPolicy;
 
 /// The metadata file's name inside a checkpoint folder.
@@ -55,6 +56,10 @@ pub struct Meta {
     /// critic-only pretraining or delayed actor updates); absent in older checkpoints.
     #[serde(default)]
     pub optimizer_steps: Vec<[u64; 2]>,
+    /// The network size trained at (absent in older checkpoints); a shared policy runs at
+    /// any other.
+    #[serde(default)]
+    pub size: Option<NetworkSize>,
 }
 
 /// Why a checkpoint could not be used.
@@ -159,8 +164,8 @@ fn tensors_of(
     dir: &Path,
 ) -> Result<Vec<(String, Tensor)>, CheckpointError> {
     let mut tensors: Vec<(String, Tensor)> = Vec::new();
-    let mut push_vars = |prefix: String, mlp: &Mlp| {
-        for (name, var) in mlp.named_vars(&prefix) {
+    let mut push_vars = |prefix: String, net: &Net| {
+        for (name, var) in net.named_vars(&prefix) {
             tensors.push((name, var.as_tensor().clone()));
         }
     };
@@ -185,16 +190,16 @@ fn tensors_of(
     Ok(tensors)
 }
 
-/// Appends one optimiser's first and second moments, one tensor per variable of `mlp`.
+/// Appends one optimiser's first and second moments, one tensor per variable of `net`.
 fn adam_moments(
     prefix: &str,
     opt: &Adam,
-    mlp: &Mlp,
+    net: &Net,
     dir: &Path,
     tensors: &mut Vec<(String, Tensor)>,
 ) -> Result<(), CheckpointError> {
     let (_, ms, vs) = opt.state();
-    for (k, var) in mlp.vars().into_iter().enumerate() {
+    for (k, var) in net.vars().into_iter().enumerate() {
         let shape = var.as_tensor().shape().clone();
         // Before its first step an optimiser has no moments yet: they are zeros.
         let zeros = vec![0.0; shape.elem_count()];
@@ -236,6 +241,7 @@ fn meta_of(
             .iter()
             .map(|l| [l.actor_opt.steps(), l.critic_opt.steps()])
             .collect(),
+        size: m.size,
     }
 }
 
@@ -314,41 +320,61 @@ impl Loaded {
         Ok(())
     }
 
-    fn mlp(&self, prefix: &str, layers: usize, tanh: bool) -> Result<Mlp, CheckpointError> {
-        let mut out = Vec::with_capacity(layers);
-        for l in 0..layers {
-            let get = |kind: &str| {
-                let name = format!("{prefix}.{l}.{kind}");
-                self.tensors
-                    .get(&name)
-                    .cloned()
-                    .ok_or_else(|| self.corrupt(format!("tensor {name} is missing")))
-            };
-            out.push((get("weight")?, get("bias")?));
-        }
-        Mlp::from_tensors(out, tanh).map_err(|e| self.corrupt(e.to_string()))
-    }
-
-    /// The actors, as a policy.
-    pub fn policy(&self) -> Result<LearnedPolicy, CheckpointError> {
-        let layers = self.meta.config.actor_hidden.len() + 1;
-        let actors = (0..self.meta.obs_sizes.len())
-            .map(|i| self.mlp(&names(i, "actor"), layers, true))
-            .collect::<Result<_, _>>()?;
-        for (i, a) in (&actors as &Vec<Mlp>).iter().enumerate() {
-            let sizes = a.sizes();
-            if sizes.first() != Some(&self.meta.obs_sizes[i])
-                || sizes.last() != Some(&self.meta.act_sizes[i])
-            {
+    /// Sets every variable of `net` from the tensors named under `prefix`, shapes checked.
+    fn fill(&self, net: &Net, prefix: &str) -> Result<(), CheckpointError> {
+        for (name, var) in net.named_vars(prefix) {
+            let t = self
+                .tensors
+                .get(&name)
+                .ok_or_else(|| self.corrupt(format!("tensor {name} is missing")))?;
+            if t.dims() != var.as_tensor().dims() {
                 return Err(self.corrupt(format!(
-                    "agent {i}'s actor has sizes {sizes:?}, unlike its metadata"
+                    "tensor {name} has shape {:?}, its network {:?}",
+                    t.dims(),
+                    var.as_tensor().dims()
                 )));
             }
+            var.set(t).map_err(|e| self.corrupt(e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// The actors, as a policy for `env`'s agents: the paper's MLPs only at the sizes they
+    /// were trained at; shared actors at any size, UAV `u` played by the trained UAV actor
+    /// `u mod U` (`U` the UAVs trained with: identical actors after P2P-VFRL's averaging).
+    pub fn policy_for(&self, env: &Env) -> Result<LearnedPolicy, CheckpointError> {
+        let m = &self.meta;
+        let (size, trained) = match m.config.architecture {
+            Architecture::Mlp => {
+                self.check_agents(env.agents())?;
+                (None, None)
+            }
+            Architecture::Shared(_) => {
+                let trained = m
+                    .size
+                    .ok_or_else(|| self.corrupt("a shared policy without its size".to_owned()))?;
+                (Some(NetworkSize::of(env.config())), Some(trained))
+            }
+        };
+        let mut scratch = RandomStreams::new(0).stream("init");
+        let agents = env.agents();
+        let mut actors = Vec::with_capacity(agents.len());
+        for (i, a) in agents.iter().enumerate() {
+            let source = match (size, trained) {
+                (Some(s), Some(t)) if i < s.uavs => i % t.uavs.max(1),
+                (Some(_), Some(t)) => t.uavs,
+                _ => i,
+            };
+            let shape = actor_shape(&m.config, size, i, a.observation_size, a.action_size);
+            let net = Net::new(shape, &mut scratch).map_err(|e| self.corrupt(e.to_string()))?;
+            self.fill(&net, &names(source, "actor"))?;
+            actors.push(net);
         }
         Ok(LearnedPolicy::new(
             actors,
-            self.meta.algorithm,
-            self.meta.config.guide.as_ref(),
+            m.algorithm,
+            m.config.guide.as_ref(),
+            m.config.decoding,
         ))
     }
 
@@ -360,25 +386,27 @@ impl Loaded {
                 path: self.dir.join(META_FILE),
             });
         }
-        let mut t = Trainer::new(
+        let mut t = Trainer::for_size(
             m.algorithm,
             m.config.clone(),
+            m.size,
             &m.obs_sizes,
             &m.act_sizes,
             m.seed,
         )
         .map_err(|e| self.corrupt(e.to_string()))?;
-        let a_layers = m.config.actor_hidden.len() + 1;
-        let c_layers = m.config.critic_hidden.len() + 1;
         for (i, l) in t.learners.iter_mut().enumerate() {
-            l.actor = self.mlp(&names(i, "actor"), a_layers, true)?;
-            l.critic = self.mlp(&names(i, "critic"), c_layers, false)?;
-            l.target_actor = self.mlp(&names(i, "target_actor"), a_layers, true)?;
-            l.target_critic = self.mlp(&names(i, "target_critic"), c_layers, false)?;
-            for (net, layers) in [("actor", a_layers), ("critic", c_layers)] {
+            self.fill(&l.actor, &names(i, "actor"))?;
+            self.fill(&l.critic, &names(i, "critic"))?;
+            self.fill(&l.target_actor, &names(i, "target_actor"))?;
+            self.fill(&l.target_critic, &names(i, "target_critic"))?;
+            for (net, vars) in [
+                ("actor", l.actor.vars().len()),
+                ("critic", l.critic.vars().len()),
+            ] {
                 let mut ms = Vec::new();
                 let mut vs = Vec::new();
-                for k in 0..2 * layers {
+                for k in 0..vars {
                     let get = |kind: &str| -> Result<Vec<f32>, CheckpointError> {
                         let name = format!("{}.{kind}.{k}", names(i, net));
                         let t = self

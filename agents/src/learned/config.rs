@@ -5,6 +5,8 @@
 use ntnsim_models::validate::{Checker, Issue};
 use serde::{Deserialize, Serialize};
 
+use super::architecture::Architecture;
+
 /// The learning algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Algorithm {
@@ -12,6 +14,10 @@ pub enum Algorithm {
     Maddpg,
     /// MADDPG with peer-to-peer averaging of the actors every `T_FL` updates.
     Vfrl,
+    /// Evolution strategies over the actors' weights (beyond the paper; [`SearchConfig`]):
+    /// the reference that separates what a network can express from what a gradient
+    /// method finds, and a trainer in its own right. No critics.
+    Search,
 }
 
 impl Algorithm {
@@ -20,6 +26,7 @@ impl Algorithm {
         match self {
             Algorithm::Maddpg => "MADDPG",
             Algorithm::Vfrl => "P2P-VFRL",
+            Algorithm::Search => "ES",
         }
     }
 }
@@ -64,6 +71,59 @@ pub struct LearnConfig {
     pub reward_scale: f64,
     /// Learning from a demonstrator (beyond the paper; off by default): see [`GuideConfig`].
     pub guide: Option<GuideConfig>,
+    /// The actors' and critics' networks (the paper's MLP by default).
+    pub architecture: Architecture,
+    /// How the actors' outputs become actions.
+    pub decoding: Decoding,
+    /// The evolution strategies' settings ([`Algorithm::Search`] only).
+    pub search: SearchConfig,
+}
+
+/// How an actor's outputs become the actions played.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Decoding {
+    /// The outputs are the actions (the paper's).
+    #[default]
+    Direct,
+    /// The outputs at the share positions (`θ`, `η`) are priorities, and the age-aware plan
+    /// that greedy and the classical schedulers share (`planner`) serves the tasks in that
+    /// order, largest first, on the radio and on each CPU: each CPU filled as far as the
+    /// tasks' bits go, full power, flying toward the waiting users. The network learns the
+    /// order (an index policy) and no decoded action can leave a CPU idle or over-subscribe
+    /// it (C5/C6's proportional scaling, the sharing issue #6 found losing). The other outputs
+    /// are not played. Beyond the paper.
+    Ranked,
+}
+
+/// Evolution strategies (Salimans et al. 2017): each generation draws `population` antithetic
+/// pairs of Gaussian perturbations of the actors' weights, plays every candidate on the same
+/// `episodes` seeds (common random numbers), ranks the candidates' mean slot AoI, and moves
+/// the weights along the rank-weighted perturbations with Adam.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SearchConfig {
+    /// Antithetic pairs per generation.
+    pub population: usize,
+    /// Perturbation standard deviation, in weight units.
+    pub sigma: f64,
+    /// Adam's learning rate on the estimated gradient.
+    pub learning_rate: f64,
+    /// Episodes each candidate plays per generation (the same seeds for all).
+    pub episodes: u64,
+    /// L2 weight decay per generation.
+    pub weight_decay: f64,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        SearchConfig {
+            population: 16,
+            sigma: 0.05,
+            learning_rate: 0.02,
+            episodes: 1,
+            weight_decay: 0.005,
+        }
+    }
 }
 
 /// The baseline whose actions guide the actors.
@@ -197,6 +257,9 @@ impl Default for LearnConfig {
             max_grad_norm: Some(10.0),
             reward_scale: 0.1,
             guide: None,
+            architecture: Architecture::Mlp,
+            decoding: Decoding::Direct,
+            search: SearchConfig::default(),
         }
     }
 }
@@ -303,6 +366,15 @@ impl LearnConfig {
                 format!("must be a finite number > 0 (or None), got {g}"),
             );
         }
+        l.search.check(&mut bad);
+        if let Architecture::Shared(c) = &l.architecture
+            && !(1..=1024).contains(&c.hidden)
+        {
+            bad(
+                "architecture.hidden",
+                format!("must be 1 to 1024 units, got {}", c.hidden),
+            );
+        }
         if let Some(g) = &l.guide
             && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
         {
@@ -312,5 +384,36 @@ impl LearnConfig {
             );
         }
         c.issues
+    }
+}
+
+impl SearchConfig {
+    fn check(&self, bad: &mut impl FnMut(&str, String)) {
+        if !(1..=4096).contains(&self.population) {
+            bad(
+                "search.population",
+                format!("must be 1 to 4096 pairs, got {}", self.population),
+            );
+        }
+        if !(1..=1000).contains(&self.episodes) {
+            bad(
+                "search.episodes",
+                format!("must be 1 to 1000 episodes, got {}", self.episodes),
+            );
+        }
+        for (name, v) in [
+            ("search.sigma", self.sigma),
+            ("search.learning_rate", self.learning_rate),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                bad(name, format!("must be a finite number > 0, got {v}"));
+            }
+        }
+        if !(self.weight_decay.is_finite() && (0.0..1.0).contains(&self.weight_decay)) {
+            bad(
+                "search.weight_decay",
+                format!("must lie in [0, 1), got {}", self.weight_decay),
+            );
+        }
     }
 }

@@ -19,21 +19,24 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
+use ntnsim_models::world::NetworkSize;
+
 use super::adam::Adam;
+use super::architecture::{Net, NetShape};
 use super::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
 use super::guide::{compose_residual, compose_residual_tensor};
-use super::nets::Mlp;
 use super::replay::{Batch, Replay, Transition};
+use super::shared::Role;
 /// One agent's networks and optimisers.
 pub struct Learner {
     /// The actor.
-    pub actor: Mlp,
+    pub actor: Net,
     /// The critic.
-    pub critic: Mlp,
+    pub critic: Net,
     /// The target actor.
-    pub target_actor: Mlp,
+    pub target_actor: Net,
     /// The target critic.
-    pub target_critic: Mlp,
+    pub target_critic: Net,
     /// The actor's optimiser.
     pub actor_opt: Adam,
     /// The critic's optimiser.
@@ -62,6 +65,8 @@ pub struct Trainer {
     pub obs_sizes: Vec<usize>,
     /// Action size of each agent.
     pub act_sizes: Vec<usize>,
+    /// The network size (users, UAVs, …) the agents were built for; shared networks need it.
+    pub size: Option<NetworkSize>,
 }
 
 /// The losses of one update, averaged over agents.
@@ -83,18 +88,43 @@ pub fn td_target(
     Ok((reward + (q_next * gamma)?.mul(not_done)?)?.detach())
 }
 
-fn sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
-    let mut s = vec![input];
-    s.extend_from_slice(hidden);
-    s.push(output);
-    s
+/// The shape of agent `i`'s actor (observation `obs`, action `act` values).
+pub fn actor_shape(
+    config: &LearnConfig,
+    size: Option<NetworkSize>,
+    i: usize,
+    obs: usize,
+    act: usize,
+) -> NetShape<'_> {
+    let role = size.map(|s| (if i < s.uavs { Role::Uav(i) } else { Role::Hap }, s));
+    NetShape {
+        architecture: &config.architecture,
+        hidden: &config.actor_hidden,
+        input: obs,
+        output: act,
+        tanh_output: true,
+        shared: role,
+    }
 }
 
 impl Trainer {
-    /// Learners for agents with the given observation and action sizes, seeded with `seed`.
+    /// Learners for agents with the given observation and action sizes, seeded with `seed`
+    /// (the paper's MLPs; [`Trainer::for_size`] builds any architecture).
     pub fn new(
         algorithm: Algorithm,
         config: LearnConfig,
+        obs_sizes: &[usize],
+        act_sizes: &[usize],
+        seed: u64,
+    ) -> Result<Trainer> {
+        Trainer::for_size(algorithm, config, None, obs_sizes, act_sizes, seed)
+    }
+
+    /// Learners for the agents of a network of `size` (which a shared architecture needs).
+    pub fn for_size(
+        algorithm: Algorithm,
+        config: LearnConfig,
+        size: Option<NetworkSize>,
         obs_sizes: &[usize],
         act_sizes: &[usize],
         seed: u64,
@@ -103,16 +133,30 @@ impl Trainer {
         let mut init = streams.stream("init");
         let joint = obs_sizes.iter().sum::<usize>() + act_sizes.iter().sum::<usize>();
         let mut learners = Vec::with_capacity(obs_sizes.len());
-        for (&o, &a) in obs_sizes.iter().zip(act_sizes) {
-            let actor = Mlp::new(&sizes(o, &config.actor_hidden, a), true, &mut init)?;
+        for (i, (&o, &a)) in obs_sizes.iter().zip(act_sizes).enumerate() {
+            let actor = Net::new(actor_shape(&config, size, i, o, a), &mut init)?;
             if config.guide.as_ref().is_some_and(|g| g.mode.corrects()) {
                 // A residual actor starts with no correction: it plays the demonstrator.
                 actor.zero_output_layer()?;
             }
-            let critic = Mlp::new(&sizes(joint, &config.critic_hidden, 1), false, &mut init)?;
-            let mut actor_opt = Adam::new(config.actor_lr);
+            let critic_shape = NetShape {
+                architecture: &config.architecture,
+                hidden: &config.critic_hidden,
+                input: joint,
+                output: 1,
+                tanh_output: false,
+                shared: size.map(|s| (Role::Critic, s)),
+            };
+            let critic = Net::new(critic_shape, &mut init)?;
             let mut critic_opt = Adam::new(config.critic_lr);
-            actor_opt.max_grad_norm = config.max_grad_norm;
+            // A search steps the actors along its estimate, unclipped, at its own rate.
+            let mut actor_opt = match algorithm {
+                Algorithm::Search => Adam::new(config.search.learning_rate),
+                _ => Adam::new(config.actor_lr),
+            };
+            if algorithm != Algorithm::Search {
+                actor_opt.max_grad_norm = config.max_grad_norm;
+            }
             critic_opt.max_grad_norm = config.max_grad_norm;
             learners.push(Learner {
                 target_actor: actor.duplicate()?,
@@ -125,8 +169,13 @@ impl Trainer {
         }
         Ok(Trainer {
             algorithm,
+            // A search keeps no transitions.
             replay: Replay::new(
-                config.buffer.max(1),
+                if algorithm == Algorithm::Search {
+                    1
+                } else {
+                    config.buffer.max(1)
+                },
                 obs_sizes,
                 act_sizes,
                 config
@@ -142,6 +191,7 @@ impl Trainer {
             updates: 0,
             obs_sizes: obs_sizes.to_vec(),
             act_sizes: act_sizes.to_vec(),
+            size,
         })
     }
 

@@ -1,20 +1,28 @@
 //! Learned agents on candle (CPU):
 //! - [`config`]: the algorithm, hyperparameters and guidance (a scenario's `learn`);
-//! - [`nets`]: seeded MLPs; [`adam`]: an in-place Adam;
+//! - [`nets`]: seeded MLPs; [`shared`]: per-entity networks that run at any size, fed by
+//!   [`gather`]; [`architecture`]: either, as one [`architecture::Net`]; [`adam`]: an
+//!   in-place Adam;
 //! - [`replay`]: the replay buffer; [`guide`]: the residual composition of guided actors;
 //!   [`priority`]: the played actions of priority-residual actors;
-//! - [`maddpg`]: the MADDPG trainer, which [`vfrl`] extends to P2P-VFRL;
+//! - [`maddpg`]: the MADDPG trainer, which [`vfrl`] extends to P2P-VFRL; [`search`]:
+//!   evolution strategies over the actors;
 //! - [`training`]: one training episode; [`checkpoint`]: saving and loading;
 //!   [`policy`]: a trained policy at run time.
 
 pub mod adam;
+pub mod architecture;
 pub mod checkpoint;
+pub mod compose;
 pub mod config;
+pub mod gather;
 pub mod guide;
 pub mod maddpg;
 pub mod nets;
 pub mod policy;
 pub mod priority;
 pub mod replay;
+pub mod search;
+pub mod shared;
 pub mod training;
 pub mod vfrl;

@@ -4,15 +4,15 @@
 
 use candle_core::{Device, Tensor};
 
-use super::config::{Algorithm, GuideConfig, GuideMode};
+use super::architecture::Net;
+use super::compose::Composer;
+use super::config::{Algorithm, Decoding, GuideConfig, GuideMode};
 use super::guide::compose_residual;
-use super::nets::Mlp;
-use super::priority::PriorityComposer;
 use crate::Policy;
 
 /// Trained actors acting deterministically (no exploration noise).
 pub struct LearnedPolicy {
-    actors: Vec<Mlp>,
+    actors: Vec<Net>,
     name: String,
     /// What turns residual actors' corrections into actions.
     guide: Option<RunGuide>,
@@ -26,39 +26,44 @@ enum RunGuide {
         scale: f64,
         actions: Vec<Vec<f32>>,
     },
-    /// [`GuideMode::Priority`]: the actors' outputs are corrections for the composer.
-    Priority {
-        composer: PriorityComposer,
+    /// [`GuideMode::Priority`] or [`Decoding::Ranked`]: the actors' outputs are for the
+    /// composer.
+    Composed {
+        composer: Composer,
         corrections: Vec<Vec<f32>>,
     },
 }
 
 impl LearnedPolicy {
     /// A policy from actors (one per agent, in the environment's agent order) trained by
-    /// `algorithm` with `guide` (a residual actor's demonstrator comes back to life here).
+    /// `algorithm` with `guide` (a residual actor's demonstrator comes back to life here),
+    /// their outputs decoded as `decoding` says.
     pub fn new(
-        actors: Vec<Mlp>,
+        actors: Vec<Net>,
         algorithm: Algorithm,
         guide: Option<&GuideConfig>,
+        decoding: Decoding,
     ) -> LearnedPolicy {
         let algo = format!("{algorithm:?}").to_lowercase();
-        let run_guide = guide.and_then(|g| match g.mode {
-            GuideMode::Clone => None,
-            GuideMode::Residual => Some(RunGuide::Residual {
-                demonstrator: g.demonstrator.policy(),
-                scale: g.residual_scale,
-                actions: Vec::new(),
-            }),
-            GuideMode::Priority => {
-                PriorityComposer::of(Some(g)).map(|composer| RunGuide::Priority {
-                    composer,
-                    corrections: Vec::new(),
-                })
-            }
+        let composed = Composer::of(guide, decoding).map(|composer| RunGuide::Composed {
+            composer,
+            corrections: Vec::new(),
         });
-        let name = match (&run_guide, guide) {
-            (Some(RunGuide::Residual { .. }), Some(g)) => format!("{algo}+{:?}", g.demonstrator),
-            (Some(RunGuide::Priority { .. }), Some(g)) => {
+        let run_guide = composed.or_else(|| {
+            guide
+                .filter(|g| g.mode == GuideMode::Residual)
+                .map(|g| RunGuide::Residual {
+                    demonstrator: g.demonstrator.policy(),
+                    scale: g.residual_scale,
+                    actions: Vec::new(),
+                })
+        });
+        let name = match (&run_guide, guide, decoding) {
+            (_, _, Decoding::Ranked) => format!("{algo}-ranked"),
+            (Some(RunGuide::Residual { .. }), Some(g), _) => {
+                format!("{algo}+{:?}", g.demonstrator)
+            }
+            (Some(RunGuide::Composed { .. }), Some(g), _) => {
                 format!("{algo}+{:?}-priority", g.demonstrator)
             }
             _ => algo,
@@ -79,7 +84,7 @@ impl Policy for LearnedPolicy {
     fn reset(&mut self, seed: u64) {
         match self.guide.as_mut() {
             Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.reset(seed),
-            Some(RunGuide::Priority { composer, .. }) => composer.reset(seed),
+            Some(RunGuide::Composed { composer, .. }) => composer.reset(seed),
             None => {}
         }
     }
@@ -96,13 +101,13 @@ impl Policy for LearnedPolicy {
                 }
                 demonstrator.act(env, demo);
             }
-            Some(RunGuide::Priority { corrections, .. }) if corrections.len() != actions.len() => {
+            Some(RunGuide::Composed { corrections, .. }) if corrections.len() != actions.len() => {
                 *corrections = actions.to_vec();
             }
             _ => {}
         }
         let outputs = match self.guide.as_mut() {
-            Some(RunGuide::Priority { corrections, .. }) => &mut corrections[..],
+            Some(RunGuide::Composed { corrections, .. }) => &mut corrections[..],
             _ => &mut *actions,
         };
         for (i, (actor, out)) in self.actors.iter().zip(outputs.iter_mut()).enumerate() {
@@ -127,7 +132,7 @@ impl Policy for LearnedPolicy {
                     compose_residual(d, *scale, out);
                 }
             }
-            Some(RunGuide::Priority {
+            Some(RunGuide::Composed {
                 composer,
                 corrections,
             }) => composer.compose(env, corrections, actions),

@@ -11,10 +11,10 @@
 use ntnsim_engine::derive_seed;
 use ntnsim_models::world::{Env, EnvError};
 
-use super::config::GuideConfig;
+use super::compose::Composer;
+use super::config::{GuideConfig, LearnConfig};
 use super::maddpg::Trainer;
 use super::policy::LearnedPolicy;
-use super::priority::PriorityComposer;
 use super::replay::Transition;
 use crate::episode::run_episode;
 use crate::{Policy, action_buffers};
@@ -56,16 +56,17 @@ pub struct EpisodeRunner {
     demo_actions: Vec<Vec<f32>>,
     next_demo_actions: Vec<Vec<f32>>,
     played: Vec<Vec<f32>>,
-    /// A priority guide composes the actors' corrections with greedy itself.
-    composer: Option<PriorityComposer>,
+    /// A priority guide or a ranked decoding composes the played actions itself.
+    composer: Option<Composer>,
     /// The other guides store the demonstrator's own actions beside the agents'.
     demo: Option<Box<dyn Policy>>,
 }
 
 impl EpisodeRunner {
-    /// A runner for `env`'s agents, guided as `guide` says.
-    pub fn new(env: &Env, guide: Option<&GuideConfig>) -> EpisodeRunner {
-        let composer = PriorityComposer::of(guide);
+    /// A runner for `env`'s agents, guided and decoded as `config` says.
+    pub fn new(env: &Env, config: &LearnConfig) -> EpisodeRunner {
+        let guide = config.guide.as_ref();
+        let composer = Composer::of(guide, config.decoding);
         let demo = guide
             .filter(|_| composer.is_none())
             .map(|g| g.demonstrator.policy());
@@ -232,5 +233,6 @@ pub fn current_policy(m: &Trainer) -> Result<LearnedPolicy, candle_core::Error> 
         actors,
         m.algorithm,
         m.config.guide.as_ref(),
+        m.config.decoding,
     ))
 }

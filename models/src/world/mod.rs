@@ -48,7 +48,9 @@ pub use config::{HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConf
 pub use draws::{CSI_CELL_WORDS, FADING_BLOCK_WORDS, TASK_SLOT_WORDS};
 pub use env::{ActionError, AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use events::{EVENT_TABLE, EventRow, WorldEvent};
-pub use observe::{ActionLayout, AgentSizes};
+pub use observe::{
+    ActionLayout, AgentSizes, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
+};
 pub use state::{
     BitsBreakdown, ScheduledLink, SlotPlan, UavState, UserState, WorldError, WorldStats,
 };

@@ -22,7 +22,7 @@
 //! fractions of `p_max` (M·N), computing shares `θ_{m,s}` (M·S). HAP: backhaul power per UAV
 //! as a fraction of its maximum (U), computing shares `η_{m,s}` (M·S).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{World, WorldConfig};
 use crate::csi::planned_rate_bps;
@@ -73,6 +73,123 @@ impl AgentSizes {
     }
 }
 
+/// The counts every vector's layout depends on: users `M`, UAVs `U`, subchannels `N`, task
+/// slots per user `S`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct NetworkSize {
+    /// `M`.
+    pub users: usize,
+    /// `U`.
+    pub uavs: usize,
+    /// `N`.
+    pub subchannels: usize,
+    /// `S`.
+    pub tasks_per_user: usize,
+}
+
+impl NetworkSize {
+    /// The counts of a configuration.
+    pub fn of(cfg: &WorldConfig) -> NetworkSize {
+        NetworkSize {
+            users: cfg.users.count,
+            uavs: cfg.uavs.count,
+            subchannels: cfg.radio.subchannels,
+            tasks_per_user: cfg.tasks.tasks_per_user as usize,
+        }
+    }
+}
+
+/// Where each value sits in the observation vectors (the order the module doc gives; the
+/// writers below fill them in that order). Per-task fields are indexed `m·S + s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObservationLayout {
+    size: NetworkSize,
+}
+
+/// The per-task fields of a UAV's observation, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UavTaskField {
+    /// `I_{m,s}`.
+    Indicator = 0,
+    /// UAV cycles spent, over one slot's capacity.
+    UavCycles = 1,
+    /// Bits left at the user, over `α`.
+    AtUser = 2,
+    /// Bits in this UAV's buffer, over `α`.
+    Buffered = 3,
+}
+
+/// The per-task fields of the HAP's observation, in order (then the UAV buffers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HapTaskField {
+    /// `I_{m,s}`.
+    Indicator = 0,
+    /// HAP cycles spent, over one slot's capacity.
+    HapCycles = 1,
+    /// Bits queued at the HAP, over `α`.
+    AtHap = 2,
+}
+
+impl ObservationLayout {
+    /// The layout for these counts.
+    pub fn new(size: NetworkSize) -> ObservationLayout {
+        ObservationLayout { size }
+    }
+
+    fn tasks(&self) -> usize {
+        self.size.users * self.size.tasks_per_user
+    }
+
+    fn task(&self, m: usize, s: usize) -> usize {
+        m * self.size.tasks_per_user + s
+    }
+
+    /// UAV or HAP observation: UAV `j`'s coordinate `axis` (0 = x, 1 = y, 2 = altitude).
+    pub fn uav_position(&self, j: usize, axis: usize) -> usize {
+        3 * j + axis
+    }
+
+    /// UAV observation: user `m`'s coordinate `axis` (0 = x, 1 = y).
+    pub fn user_position(&self, m: usize, axis: usize) -> usize {
+        3 * self.size.uavs + 2 * m + axis
+    }
+
+    /// UAV observation: `field` of user `m`'s task slot `s`.
+    pub fn uav_task(&self, field: UavTaskField, m: usize, s: usize) -> usize {
+        3 * self.size.uavs + 2 * self.size.users + field as usize * self.tasks() + self.task(m, s)
+    }
+
+    /// UAV observation: user `m`'s AoI (over 10 slots).
+    pub fn uav_age(&self, m: usize) -> usize {
+        3 * self.size.uavs + 2 * self.size.users + 4 * self.tasks() + m
+    }
+
+    /// UAV observation: whether user `m` is associated with this UAV.
+    pub fn associated(&self, m: usize) -> usize {
+        self.uav_age(m) + self.size.users
+    }
+
+    /// UAV observation: user `m`'s spectral efficiency on subchannel `n` (over 10 bit/s/Hz).
+    pub fn spectral_efficiency(&self, m: usize, n: usize) -> usize {
+        self.uav_age(0) + 2 * self.size.users + m * self.size.subchannels + n
+    }
+
+    /// HAP observation: `field` of user `m`'s task slot `s`.
+    pub fn hap_task(&self, field: HapTaskField, m: usize, s: usize) -> usize {
+        3 * self.size.uavs + field as usize * self.tasks() + self.task(m, s)
+    }
+
+    /// HAP observation: user `m`'s AoI (over 10 slots).
+    pub fn hap_age(&self, m: usize) -> usize {
+        3 * self.size.uavs + 3 * self.tasks() + m
+    }
+
+    /// HAP observation: UAV `u`'s buffered bits of user `m`'s task slot `s` (over `α`).
+    pub fn hap_buffered(&self, u: usize, m: usize, s: usize) -> usize {
+        self.hap_age(0) + self.size.users + u * self.tasks() + self.task(m, s)
+    }
+}
+
 /// Where each decision sits in the action vectors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ActionLayout {
@@ -85,11 +202,16 @@ pub struct ActionLayout {
 impl ActionLayout {
     /// The layout for a configuration.
     pub fn of(cfg: &WorldConfig) -> ActionLayout {
+        ActionLayout::new(NetworkSize::of(cfg))
+    }
+
+    /// The layout for these counts.
+    pub fn new(size: NetworkSize) -> ActionLayout {
         ActionLayout {
-            users: cfg.users.count,
-            subchannels: cfg.radio.subchannels,
-            tasks_per_user: cfg.tasks.tasks_per_user as usize,
-            uavs: cfg.uavs.count,
+            users: size.users,
+            subchannels: size.subchannels,
+            tasks_per_user: size.tasks_per_user,
+            uavs: size.uavs,
         }
     }
 

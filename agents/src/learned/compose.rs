@@ -1,0 +1,45 @@
+//! What turns actors' outputs into the actions played, where that is not the identity: the
+//! [`GuideMode::Priority`] composition with greedy ([`PriorityComposer`]) or the
+//! [`Decoding::Ranked`] plan served in the actors' order. Both need the world (tasks, gains,
+//! the bits the CPUs will see), so neither is a tensor operation: the critics judge the
+//! actors' raw outputs, and the composition is part of the environment they learn.
+
+use ntnsim_models::world::Env;
+
+use super::config::{Decoding, GuideConfig};
+use super::priority::PriorityComposer;
+use crate::planner::{Planner, Ranking};
+
+/// A composition of outputs into actions.
+#[derive(Debug, Clone)]
+pub enum Composer {
+    /// Greedy with its CPU order shifted by the outputs.
+    Priority(PriorityComposer),
+    /// The shared plan in the order of the outputs' share positions.
+    Ranked(Planner),
+}
+
+impl Composer {
+    /// The composer a configuration needs, if any.
+    pub fn of(guide: Option<&GuideConfig>, decoding: Decoding) -> Option<Composer> {
+        match decoding {
+            Decoding::Ranked => Some(Composer::Ranked(Planner::default())),
+            Decoding::Direct => PriorityComposer::of(guide).map(Composer::Priority),
+        }
+    }
+
+    /// Called at the start of each episode.
+    pub fn reset(&mut self, seed: u64) {
+        if let Composer::Priority(p) = self {
+            p.reset(seed);
+        }
+    }
+
+    /// Writes into `out` the actions played for the actors' `outputs` (one per agent).
+    pub fn compose(&mut self, env: &Env, outputs: &[Vec<f32>], out: &mut [Vec<f32>]) {
+        match self {
+            Composer::Priority(p) => p.compose(env, outputs, out),
+            Composer::Ranked(planner) => planner.plan(env, Ranking::Scores(outputs), out),
+        }
+    }
+}
