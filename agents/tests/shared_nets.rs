@@ -326,3 +326,25 @@ fn a_search_is_the_same_at_1_and_2_threads_and_after_a_checkpoint() {
     let r = run_episode(&mut other, &mut policy, 3, |_, _| {}).unwrap();
     assert!(r.mean_slot_aoi.is_finite() && r.slots > 0);
 }
+
+#[test]
+fn p2p_averaging_makes_the_shared_uav_actors_equal_and_leaves_the_hap_alone() {
+    let cfg = world(5, 3, 3);
+    let env = Env::new(cfg.clone()).unwrap();
+    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    let size = Some(NetworkSize::of(&cfg));
+    let m = Trainer::for_size(Algorithm::Vfrl, shared_config(false), size, &obs, &act, 1).unwrap();
+    let values = |i: usize| m.learners[i].actor.flat_values().unwrap();
+    let (u0, u1, u2, hap) = (values(0), values(1), values(2), values(3));
+    assert_ne!(u0, u1, "independent initial weights");
+    m.average_actors().unwrap();
+    // Element by element: the mean of the three UAVs' values (summed in agent order).
+    let mean: Vec<f32> = (0..u0.len())
+        .map(|k| (u0[k] + u1[k] + u2[k]) / 3.0)
+        .collect();
+    assert_eq!(values(0), values(1));
+    assert_eq!(values(1), values(2));
+    assert!(close(&values(0), &mean));
+    assert_eq!(values(3), hap);
+}

@@ -83,6 +83,19 @@ impl Net {
         }
     }
 
+    /// What kind of network it is (`mlp`, or a shared network's role: `uav`, `hap`,
+    /// `critic`): P2P-VFRL averages variables within a kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Net::Mlp(_) => "mlp",
+            Net::Shared(s) => match s.role() {
+                Role::Uav(_) => "uav",
+                Role::Hap => "hap",
+                Role::Critic => "critic",
+            },
+        }
+    }
+
     /// The network on a batch of inputs `[batch, in]`.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
         match self {

@@ -9,38 +9,56 @@ use candle_core::Result;
 use super::maddpg::Trainer;
 
 impl Trainer {
-    /// P2P-VFRL: every actor variable becomes the average over the agents whose variable at
-    /// the same position has the same shape (weights `1/K` each for a group of `K`).
+    /// P2P-VFRL: every actor variable becomes the average over the agents whose variable of
+    /// the same name (in a network of the same kind) has the same shape (weights `1/K` each
+    /// for a group of `K`). The paper's MLPs group by layer; shared networks group the UAV
+    /// actors' parts, which all have the same shapes, and leave the HAP's alone.
     pub fn average_actors(&self) -> Result<()> {
-        let vars: Vec<Vec<&candle_core::Var>> =
-            self.learners.iter().map(|l| l.actor.vars()).collect();
-        let positions = vars.iter().map(Vec::len).max().unwrap_or(0);
-        for p in 0..positions {
-            let mut done = vec![false; vars.len()];
-            for i in 0..vars.len() {
-                if done[i] || p >= vars[i].len() {
+        let vars: Vec<Vec<(String, &candle_core::Var)>> = self
+            .learners
+            .iter()
+            .map(|l| {
+                let kind = l.actor.kind();
+                l.actor
+                    .named_vars("")
+                    .into_iter()
+                    .map(|(name, v)| (format!("{kind}{name}"), v))
+                    .collect()
+            })
+            .collect();
+        let mut done: Vec<Vec<bool>> = vars.iter().map(|v| vec![false; v.len()]).collect();
+        for i in 0..vars.len() {
+            for p in 0..vars[i].len() {
+                if done[i][p] {
                     continue;
                 }
-                let shape = vars[i][p].as_tensor().dims().to_vec();
-                let group: Vec<usize> = (0..vars.len())
-                    .filter(|&j| {
-                        p < vars[j].len() && vars[j][p].as_tensor().dims() == shape.as_slice()
+                let (name, var) = &vars[i][p];
+                let shape = var.as_tensor().dims().to_vec();
+                // Every agent's variable of this name and shape, in agent order.
+                let group: Vec<(usize, usize)> = (0..vars.len())
+                    .filter_map(|j| {
+                        vars[j]
+                            .iter()
+                            .position(|(n, v)| {
+                                n == name && v.as_tensor().dims() == shape.as_slice()
+                            })
+                            .map(|q| (j, q))
                     })
                     .collect();
-                for &j in &group {
-                    done[j] = true;
+                for &(j, q) in &group {
+                    done[j][q] = true;
                 }
                 if group.len() < 2 {
                     continue;
                 }
                 // Summed in agent order, so the average is the same bits on every run.
-                let mut sum = vars[group[0]][p].as_tensor().copy()?;
-                for &j in &group[1..] {
-                    sum = (sum + vars[j][p].as_tensor())?;
+                let mut sum = vars[group[0].0][group[0].1].1.as_tensor().copy()?;
+                for &(j, q) in &group[1..] {
+                    sum = (sum + vars[j][q].1.as_tensor())?;
                 }
                 let mean = (sum / group.len() as f64)?;
-                for &j in &group {
-                    vars[j][p].set(&mean)?;
+                for &(j, q) in &group {
+                    vars[j][q].1.set(&mean)?;
                 }
             }
         }

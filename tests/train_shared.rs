@@ -1,0 +1,126 @@
+//! Training the shared networks from the command line: evolution strategies and MADDPG give
+//! the same bytes at 1 and 2 threads, a search resumed from a checkpoint ends where the
+//! uninterrupted one does, and the trained policy runs at another network size.
+
+use std::fs;
+use std::path::Path;
+use std::process::Output;
+
+mod common;
+use common::{ntnsim_in, scratch, stderr};
+
+/// 5 users, 2 UAVs, 3 subchannels, 10-slot episodes, 8-unit shared networks.
+const TINY: &str = r#"(
+    name: "tiny_shared",
+    seed: 3,
+    world: (horizon_slots: 10, users: (count: 5), uavs: (count: 2), radio: (subchannels: 3),
+            tasks: (tasks_per_user: 2)),
+    learn: (
+        architecture: Shared((hidden: 8)),
+        decoding: Ranked,
+        search: (population: 2),
+        batch: 8, warmup: 8, buffer: 256,
+    ),
+)"#;
+
+fn train(
+    dir: &Path,
+    out: &str,
+    algo: &str,
+    episodes: &str,
+    threads: &str,
+    extra: &[&str],
+) -> Output {
+    let mut args = vec![
+        "train",
+        "tiny.ron",
+        "--algo",
+        algo,
+        "--episodes",
+        episodes,
+        "--out",
+        out,
+        "--quiet",
+        "--eval-episodes",
+        "1",
+        "--checkpoint-every",
+        "2",
+        "--select-every",
+        "2",
+        "--select-episodes",
+        "1",
+    ];
+    args.extend_from_slice(extra);
+    ntnsim_in(&args, dir, Some(threads))
+}
+
+fn same(dir: &Path, a: &str, b: &str, file: &str) {
+    let read = |x: &str| fs::read(dir.join(x).join(file)).unwrap();
+    assert_eq!(read(a), read(b), "{a}/{file} and {b}/{file} differ");
+}
+
+#[test]
+fn shared_training_is_thread_count_independent_and_a_search_resumes_exactly() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    fs::write(dir.join("tiny.ron"), TINY).unwrap();
+    for algo in ["search", "maddpg"] {
+        for threads in ["1", "2"] {
+            let o = train(dir, &format!("{algo}{threads}"), algo, "4", threads, &[]);
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        for f in [
+            "episodes.csv",
+            "final/weights.safetensors",
+            "evaluation.json",
+        ] {
+            same(dir, &format!("{algo}1"), &format!("{algo}2"), f);
+        }
+    }
+    let rows = fs::read_to_string(dir.join("search1/episodes.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 4);
+    assert!(
+        rows.lines().nth(1).unwrap().contains("0.05"),
+        "the search's sigma is the row's noise"
+    );
+    // Stopped after generation 2 and resumed, a search ends on the same weights and rows.
+    let o = train(dir, "resumed", "search", "2", "2", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = train(
+        dir,
+        "resumed",
+        "search",
+        "4",
+        "1",
+        &["--resume", "resumed/checkpoints/episode-00002"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    same(dir, "search2", "resumed", "final/weights.safetensors");
+    same(dir, "search2", "resumed", "episodes.csv");
+    // The policy runs with more users, UAVs and subchannels than it was trained with.
+    let o = ntnsim_in(
+        &[
+            "run",
+            "tiny.ron",
+            "--policy",
+            "search1/policy",
+            "--out",
+            "big",
+            "--quiet",
+            "--set",
+            "world.users.count=12",
+            "--set",
+            "world.uavs.count=3",
+            "--set",
+            "world.radio.subchannels=4",
+        ],
+        dir,
+        Some("2"),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = fs::read_to_string(dir.join("big/summary.json")).unwrap();
+    assert!(
+        summary.contains("\"policy\": \"search-ranked\""),
+        "{summary}"
+    );
+}
