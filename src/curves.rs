@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use ntnsim_agents::learned::config::Algorithm;
 use plotters::style::RGBColor;
 
 use crate::output::{OutputError, io_at};
@@ -107,11 +108,27 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
             ys.push(v);
             series.push(level(v, "greedy (validation)".into(), PALETTE[2], 1));
         }
+        if let Some(v) = r.max_age_mean_slot_aoi {
+            ys.push(v);
+            let mut s = level(v, "MaxAge".into(), RGBColor(40, 40, 40), 2);
+            s.dashed = true;
+            series.push(s);
+        }
     }
+    // A search's "episodes" are generations (each many episodes).
+    let searched = curves
+        .iter()
+        .filter_map(|c| c.report.as_ref())
+        .any(|r| r.algorithm == Algorithm::Search);
+    let x_label = if searched {
+        "episode (a search: generation)"
+    } else {
+        "episode"
+    };
     let (lo, hi) = range(ys.into_iter());
     let chart = Chart {
         title: "Learning curves".into(),
-        x_label: "episode".into(),
+        x_label: x_label.into(),
         y_label: "mean slot AoI (slots)".into(),
         x_range: (x0, x1),
         y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),

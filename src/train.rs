@@ -7,6 +7,8 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
+use ntnsim_agents::classical::IndexPolicy;
+use ntnsim_agents::classical::index::IndexRule;
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::checkpoint::{self, CheckpointError};
 use ntnsim_agents::learned::config::Algorithm;
@@ -167,6 +169,10 @@ pub struct TrainReport {
     pub greedy_mean_slot_aoi: f64,
     /// Random's, on the same seeds.
     pub random_mean_slot_aoi: f64,
+    /// MaxAge's (the best classical scheduler on the paper scenario), on the same seeds;
+    /// absent in older evaluations.
+    #[serde(default)]
+    pub max_age_mean_slot_aoi: Option<f64>,
     /// Greedy's on the validation seeds, the level selection scores are to be set beside.
     pub greedy_validation_mean_slot_aoi: Option<f64>,
     /// Environment steps per second of wall time (training only; not in any result file).
@@ -430,6 +436,7 @@ fn finish(
         None
     };
     let random = evaluate(env, &mut RandomPolicy::default(), seed, ev, n)?;
+    let max_age = evaluate(env, &mut IndexPolicy::new(IndexRule::MaxAge), seed, ev, n)?;
     let report = TrainReport {
         algorithm: opts.algorithm,
         episodes: opts.episodes,
@@ -439,6 +446,7 @@ fn finish(
         last_mean_slot_aoi: last,
         greedy_mean_slot_aoi: greedy,
         random_mean_slot_aoi: random,
+        max_age_mean_slot_aoi: Some(max_age),
         greedy_validation_mean_slot_aoi: greedy_validation,
         steps_per_sec: 0.0,
     };

@@ -300,6 +300,21 @@ fn bad_input_is_named_precisely() {
         "learn.tau: must lie in (0, 1], got 0",
     );
     bad_input(
+        "search settings",
+        "(learn: (search: (population: 0, sigma: 0.0)))",
+        "learn.search.population: must be 1 to 4096 pairs, got 0",
+    );
+    bad_input(
+        "shared width",
+        "(learn: (architecture: Shared((hidden: 0))))",
+        "learn.architecture.hidden: must be 1 to 1024 units, got 0",
+    );
+    bad_input(
+        "a ranked decoding with a demonstrator",
+        "(learn: (decoding: Ranked, guide: Some((mode: Priority))))",
+        "learn.decoding: Ranked plays the actors' order with no demonstrator",
+    );
+    bad_input(
         "too big",
         "(world: (users: (count: 100000), tasks: (tasks_per_user: 10000)))",
         "would hold",

@@ -300,6 +300,26 @@ impl LearnConfig {
         }
     }
 
+    /// A shared network's width; a ranked decoding, which plays no demonstrator, unguided.
+    fn check_architecture(&self, bad: &mut impl FnMut(&str, String)) {
+        if let Architecture::Shared(c) = &self.architecture
+            && !(1..=1024).contains(&c.hidden)
+        {
+            bad(
+                "architecture.hidden",
+                format!("must be 1 to 1024 units, got {}", c.hidden),
+            );
+        }
+        if self.decoding == Decoding::Ranked && self.guide.is_some() {
+            bad(
+                "decoding",
+                "Ranked plays the actors' order with no demonstrator; remove learn.guide \
+                 or use decoding: Direct"
+                    .to_owned(),
+            );
+        }
+    }
+
     /// Every value out of its range, each with its path (relative to `learn`) and the allowed
     /// range; empty if the configuration can train.
     pub fn validate(&self) -> Vec<Issue> {
@@ -367,14 +387,7 @@ impl LearnConfig {
             );
         }
         l.search.check(&mut bad);
-        if let Architecture::Shared(c) = &l.architecture
-            && !(1..=1024).contains(&c.hidden)
-        {
-            bad(
-                "architecture.hidden",
-                format!("must be 1 to 1024 units, got {}", c.hidden),
-            );
-        }
+        l.check_architecture(&mut bad);
         if let Some(g) = &l.guide
             && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
         {

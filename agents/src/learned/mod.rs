@@ -12,6 +12,7 @@
 
 pub mod adam;
 pub mod architecture;
+pub mod chain;
 pub mod checkpoint;
 pub mod compose;
 pub mod config;
