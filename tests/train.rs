@@ -239,14 +239,23 @@ fn guided_training_selects_and_exports_a_residual_policy() {
     assert!(evaluation.contains("\"policy\": \"best\""), "{evaluation}");
     // Validation scores are in the episodes' table (episode 1 is the demonstrator's).
     let rows = fs::read_to_string(dir.join("a/episodes.csv")).unwrap();
-    assert!(
+    let column = rows
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "validation_mean_slot_aoi")
+        .expect("a validation column");
+    let validation = |row: usize| {
         rows.lines()
-            .next()
+            .nth(row)
             .unwrap()
-            .ends_with("validation_mean_slot_aoi")
-    );
-    assert!(rows.lines().nth(1).unwrap().ends_with(','), "{rows}");
-    assert!(!rows.lines().nth(2).unwrap().ends_with(','), "{rows}");
+            .split(',')
+            .nth(column)
+            .unwrap()
+    };
+    assert_eq!(validation(1), "", "{rows}");
+    assert!(validation(2).parse::<f64>().is_ok(), "{rows}");
     // It runs as a policy, the residual over greedy.
     let summary = run_with_policy(dir, "a/policy");
     assert!(

@@ -124,3 +124,44 @@ fn shared_training_is_thread_count_independent_and_a_search_resumes_exactly() {
         "{summary}"
     );
 }
+
+/// `ntnsim run scenarios/paper.ron` with `extra` flags, 60 slots; the summary.
+fn paper_run(dir: &Path, out: &str, extra: &[&str]) -> serde_json::Value {
+    let scenario = common::scenario("paper.ron");
+    let mut args = vec!["run", scenario.as_str(), "--out", out, "--quiet"];
+    args.extend_from_slice(&["--set", "world.horizon_slots=60"]);
+    args.extend_from_slice(extra);
+    let o = ntnsim_in(&args, dir, Some("2"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&fs::read_to_string(dir.join(out).join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn the_shipped_shared_policy_runs_on_the_paper_scenario_and_at_other_sizes() {
+    // policies/paper-shared is what the README's main command runs. The same seed, so the
+    // comparison with greedy is paired (and deterministic): a regression of the decoding or
+    // of the networks' features would show here first.
+    let tmp = scratch();
+    let dir = tmp.path();
+    let policy = common::root().join("policies").join("paper-shared");
+    let policy = policy.display().to_string();
+    let shared = paper_run(dir, "shared", &["--policy", &policy]);
+    let greedy = paper_run(dir, "greedy", &[]);
+    assert_eq!(shared["policy"], "search-ranked");
+    let aoi = |s: &serde_json::Value| s["mean_slot_aoi"].as_f64().unwrap();
+    assert!(
+        aoi(&shared) < 0.9 * aoi(&greedy),
+        "{} vs {}",
+        aoi(&shared),
+        aoi(&greedy)
+    );
+    let other = [
+        "--set",
+        "world.users.count=13",
+        "--set",
+        "world.uavs.count=3",
+    ];
+    let mut args = vec!["--policy", policy.as_str()];
+    args.extend_from_slice(&other);
+    assert!(aoi(&paper_run(dir, "other", &args)).is_finite());
+}
