@@ -25,6 +25,8 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// Exit codes: 0 success, 1 failure, 2 bad input.
 fn main() -> ExitCode {
+    // SAFETY: the first statement of `main`, before any thread is spawned.
+    unsafe { ntnsim::threads::settle_thread_count() };
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,10 +11,17 @@
 * :func:`load_actors` — a checkpoint's actors as NumPy arrays.
 """
 
-from ._ntnsim import __version__, world_seed
-from .env import ParallelEnv, parallel_env, policy
-from .runs import load_actors, run
-from .vector import VectorEnv
+import os as _os
+
+# candle (the learned policies' tensors) re-reads /proc/cpuinfo before every matrix product
+# unless RAYON_NUM_THREADS is set; the CLI sets it the same way (ntnsim::threads). Rayon's
+# default is this count already, and no result depends on it.
+_os.environ.setdefault("RAYON_NUM_THREADS", str(_os.cpu_count() or 1))
+
+from ._ntnsim import __version__, world_seed  # noqa: E402
+from .env import ParallelEnv, parallel_env, policy  # noqa: E402
+from .runs import load_actors, run  # noqa: E402
+from .vector import VectorEnv  # noqa: E402
 
 __all__ = [
     "ParallelEnv",
