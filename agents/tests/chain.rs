@@ -3,6 +3,8 @@
 //! (score about −0.5; `x_T` from starts in [−1, 0]) to the optimum's neighbourhood (1 is the
 //! best, reached by always moving right). A sign error in the TD target, a `done` flag
 //! read the wrong way round or a critic blind to the action would all leave it below 0.
+//! Seeds 1 to 8 with these settings (measured): seven end at 1.00, one at −0.20; seed 1 is
+//! one of the seven.
 
 use ntnsim_agents::learned::chain::Chain;
 use ntnsim_agents::learned::config::LearnConfig;
