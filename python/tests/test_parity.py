@@ -23,6 +23,18 @@ def test_run_matches_the_command_line_shipped_checkpoint(paper, tmp_path):
         assert py[f] == cli[f], f
 
 
+def test_run_matches_the_command_line_shared_policy_at_another_size(paper, tmp_path):
+    # policies/paper-shared (the main job's) runs at any network size, from Python too.
+    policy = str(ROOT / "policies" / "paper-shared")
+    size = {"world.users.count": 12, "world.uavs.count": 3}
+    sets = [a for k, v in size.items() for a in ("--set", f"{k}={v}")]
+    cli = cli_summary(tmp_path, paper, "--policy", policy, *sets)
+    py = ntnsim.run(paper, policy=policy, overrides=size)
+    assert py["policy"] == "search-ranked"
+    for f in FIELDS:
+        assert py[f] == cli[f], f
+
+
 def test_stepping_the_env_with_greedy_is_ntnsim_run(paper, tmp_path):
     cli = cli_summary(tmp_path, paper, "--seed", "9")
     env = ntnsim.parallel_env(paper, seed=9)
