@@ -79,9 +79,14 @@ fn shared_training_is_thread_count_independent_and_a_search_resumes_exactly() {
     }
     let rows = fs::read_to_string(dir.join("search1/episodes.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 4);
+    // The search's σ is the row's noise; its candidates' mean AoI has a column of its own.
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let first: Vec<&str> = rows.lines().nth(1).unwrap().split(',').collect();
+    let at = |name: &str| first[header.iter().position(|c| *c == name).unwrap()];
+    assert_eq!(at("noise_std"), "0.05", "{rows}");
     assert!(
-        rows.lines().nth(1).unwrap().contains("0.05"),
-        "the search's sigma is the row's noise"
+        at("candidates_mean_slot_aoi").parse::<f64>().is_ok(),
+        "{rows}"
     );
     // Stopped after generation 2 and resumed, a search ends on the same weights and rows.
     let o = train(dir, "resumed", "search", "2", "2", &[]);

@@ -25,7 +25,7 @@ fn tuned() -> LearnConfig {
     }
 }
 
-fn main() {
+fn main() -> candle_core::Result<()> {
     let mut args = std::env::args().skip(1);
     let episodes: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(200);
     let seeds: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(3);
@@ -46,9 +46,7 @@ fn main() {
                 (Vec::new(), Vec::new(), Vec::new(), 0.0);
             for seed in 1..=seeds {
                 let t = Instant::now();
-                let o = chain
-                    .train(config.clone(), episodes, seed)
-                    .expect("training runs");
+                let o = chain.train(config.clone(), episodes, seed)?;
                 secs += t.elapsed().as_secs_f64();
                 before.push(o.before);
                 last.push(*o.after.last().unwrap_or(&o.before));
@@ -62,6 +60,7 @@ fn main() {
             );
         }
     }
+    Ok(())
 }
 
 fn mean(x: &[f64]) -> f64 {

@@ -348,3 +348,44 @@ fn p2p_averaging_makes_the_shared_uav_actors_equal_and_leaves_the_hap_alone() {
     assert!(close(&values(0), &mean));
     assert_eq!(values(3), hap);
 }
+
+#[test]
+fn the_observation_layout_names_what_the_writers_put_there() {
+    // The shared networks read the flat observations through `ObservationLayout`; the
+    // writers (`observe.rs`) fill them in order. Checked against the world itself.
+    let env = played(world(6, 2, 3), 5);
+    let size = NetworkSize::of(env.config());
+    let o = ObservationLayout::new(size);
+    let w = env.world();
+    let (uavs, users) = (w.uavs(), w.users());
+    let width = env.config().area.width_m;
+    for (u, obs) in env.observations()[..2].iter().enumerate() {
+        assert_eq!(o.spectral_efficiency(5, 2), obs.len() - 1, "the last value");
+        assert_eq!(
+            obs[o.uav_position(1, 0)],
+            (uavs[1].position.x / width) as f32
+        );
+        for (m, user) in users.iter().enumerate() {
+            assert_eq!(obs[o.uav_age(m)], user.slot_age.get() as f32 / 10.0);
+            let mine = user.serving.is_some_and(|s| s.index() == u);
+            assert_eq!(obs[o.associated(m)], f32::from(u8::from(mine)));
+            assert_eq!(
+                obs[o.user_position(m, 0)],
+                (user.mobility.position.x / width) as f32
+            );
+            if let Some(t) = user.task.as_ref() {
+                let s = t.id().share_index(3);
+                assert_eq!(obs[o.uav_task(UavTaskField::Indicator, m, s)], 1.0);
+            }
+        }
+    }
+    let hap = &env.observations()[2];
+    assert_eq!(o.hap_buffered(1, 5, 2), hap.len() - 1, "the last value");
+    for (m, user) in users.iter().enumerate() {
+        assert_eq!(hap[o.hap_age(m)], user.slot_age.get() as f32 / 10.0);
+        if let Some(t) = user.task.as_ref() {
+            let s = t.id().share_index(3);
+            assert_eq!(hap[o.hap_task(HapTaskField::Indicator, m, s)], 1.0);
+        }
+    }
+}

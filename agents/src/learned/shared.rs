@@ -14,7 +14,7 @@
 use candle_core::{D, Result, Tensor};
 use ntnsim_engine::StreamRng;
 use ntnsim_models::world::{
-    ActionLayout, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
+    ActionLayout, AgentSizes, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
 };
 use serde::{Deserialize, Serialize};
 
@@ -113,16 +113,6 @@ impl SharedNet {
             parts: self.parts.clone(),
             gathers: gathers(role, size)?,
         })
-    }
-
-    /// The same weights for UAV `u` (each UAV actor differs only in whose position it reads).
-    pub fn for_uav(&self, u: usize) -> Result<SharedNet> {
-        let mut net = self.resized(self.size)?;
-        if matches!(self.role, Role::Uav(_)) && u < self.size.uavs {
-            net.role = Role::Uav(u);
-            net.gathers = gathers(net.role, self.size)?;
-        }
-        Ok(net)
     }
 
     /// Its role.
@@ -283,23 +273,13 @@ fn gathers(role: Role, size: NetworkSize) -> Result<Vec<Gather>> {
     }
 }
 
-fn uav_observation_len(size: NetworkSize) -> usize {
-    let (m, u, n, s) = (size.users, size.uavs, size.subchannels, size.tasks_per_user);
-    3 * u + 2 * m + 4 * m * s + 2 * m + m * n
-}
-
-fn hap_observation_len(size: NetworkSize) -> usize {
-    let (m, u, s) = (size.users, size.uavs, size.tasks_per_user);
-    3 * u + 3 * m * s + m + u * m * s
-}
-
 /// UAV `u`'s features: per user (position relative to the UAV, AoI, association, its task's
 /// four fields summed over slots, mean spectral efficiency), the UAV's own position and the
 /// UAVs' mean one, per task slot its four fields, per (user, subchannel) the efficiency.
 fn uav_gathers(u: usize, size: NetworkSize) -> Result<Vec<Gather>> {
     let o = ObservationLayout::new(size);
     let (m_n, u_n, n_n, s_n) = (size.users, size.uavs, size.subchannels, size.tasks_per_user);
-    let len = uav_observation_len(size);
+    let len = AgentSizes::for_size(size).uav_observation;
     let fields = [
         UavTaskField::Indicator,
         UavTaskField::UavCycles,
@@ -334,7 +314,7 @@ fn uav_gathers(u: usize, size: NetworkSize) -> Result<Vec<Gather>> {
 fn hap_gathers(size: NetworkSize) -> Result<Vec<Gather>> {
     let o = ObservationLayout::new(size);
     let (m_n, u_n, s_n) = (size.users, size.uavs, size.tasks_per_user);
-    let len = hap_observation_len(size);
+    let len = AgentSizes::for_size(size).hap_observation;
     let fields = [
         HapTaskField::Indicator,
         HapTaskField::HapCycles,
@@ -370,11 +350,15 @@ fn critic_gathers(size: NetworkSize) -> Result<Vec<Gather>> {
     let o = ObservationLayout::new(size);
     let a = ActionLayout::new(size);
     let (m_n, u_n, n_n, s_n) = (size.users, size.uavs, size.subchannels, size.tasks_per_user);
-    let (uav_obs, hap_obs) = (uav_observation_len(size), hap_observation_len(size));
-    let uav_act = 3 + 2 * m_n * n_n + m_n * s_n;
+    let sizes = AgentSizes::for_size(size);
+    let (uav_obs, hap_obs, uav_act) = (
+        sizes.uav_observation,
+        sizes.hap_observation,
+        sizes.uav_action,
+    );
     let hap = u_n * uav_obs;
     let act = |i: usize| hap + hap_obs + i * uav_act;
-    let len = act(u_n) + u_n + m_n * s_n;
+    let len = act(u_n) + sizes.hap_action;
     let fields = [
         HapTaskField::Indicator,
         HapTaskField::HapCycles,

@@ -57,12 +57,12 @@ impl AgentSizes {
 
     /// The sizes for a configuration.
     pub fn of(cfg: &WorldConfig) -> AgentSizes {
-        let (u, m, n, s) = (
-            cfg.uavs.count,
-            cfg.users.count,
-            cfg.radio.subchannels,
-            cfg.tasks.tasks_per_user as usize,
-        );
+        AgentSizes::for_size(NetworkSize::of(cfg))
+    }
+
+    /// The sizes for these counts.
+    pub fn for_size(size: NetworkSize) -> AgentSizes {
+        let (u, m, n, s) = (size.uavs, size.users, size.subchannels, size.tasks_per_user);
         let ms = m.saturating_mul(s);
         AgentSizes {
             uav_observation: 3 * u + 2 * m + 4 * ms + m + m + m.saturating_mul(n),
