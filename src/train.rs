@@ -342,7 +342,30 @@ fn start(
         &act_sizes,
         scenario.seed,
     )?;
+    if opts.algorithm == Algorithm::Search {
+        check_search_memory(&m, limit)?;
+    }
     Ok((m, 0))
+}
+
+/// A search holds one perturbation of every actor weight per pair, and each candidate a copy
+/// of the weights while it plays: refused up front when that exceeds the machine's memory.
+fn check_search_memory(m: &Trainer, limit: u128) -> Result<(), TrainError> {
+    let weights: usize = m.learners.iter().map(|l| l.actor.parameter_count()).sum();
+    let pairs = m.config.search.population;
+    // Perturbations (pairs), the candidates' weights (2 per pair, in flight at once at most)
+    // and their networks: f32 each.
+    let needed = 4 * weights as u128 * (3 * pairs as u128 + 1);
+    if needed > limit {
+        return Err(TrainError::Input(format!(
+            "learn.search.population: {pairs} pairs of {weights} actor weights need {} MiB, \
+             more than the {} MiB this machine has; lower learn.search.population or the \
+             networks' sizes",
+            needed >> 20,
+            limit >> 20
+        )));
+    }
+    Ok(())
 }
 
 fn progress_bar(opts: &TrainOptions, start_episode: u64) -> ProgressBar {

@@ -305,6 +305,11 @@ fn bad_input_is_named_precisely() {
         "learn.search.population: must be 1 to 4096 pairs, got 0",
     );
     bad_input(
+        "layers too large to multiply",
+        "(learn: (actor_hidden: [18446744073709551615, 18446744073709551615]))",
+        "learn.actor_hidden: every layer needs 1 to 65536 units",
+    );
+    bad_input(
         "shared width",
         "(learn: (architecture: Shared((hidden: 0))))",
         "learn.architecture.hidden: must be 1 to 1024 units, got 0",

@@ -170,3 +170,35 @@ fn the_shipped_shared_policy_runs_on_the_paper_scenario_and_at_other_sizes() {
     args.extend_from_slice(&other);
     assert!(aoi(&paper_run(dir, "other", &args)).is_finite());
 }
+
+#[test]
+fn a_search_too_large_for_the_machine_is_refused_before_it_runs() {
+    // 4096 pairs of ~8.8 M weights (two 1024-unit layers per actor) would need ~400 GiB.
+    let tmp = scratch();
+    let o = ntnsim_in(
+        &[
+            "train",
+            &common::scenario("paper_train.ron"),
+            "--algo",
+            "search",
+            "--episodes",
+            "1",
+            "--out",
+            "big",
+            "--quiet",
+            "--set",
+            "learn.search.population=4096",
+            "--set",
+            "learn.actor_hidden=[1024,1024]",
+        ],
+        tmp.path(),
+        Some("2"),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("learn.search.population: 4096 pairs"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("big/episodes.csv").exists());
+}

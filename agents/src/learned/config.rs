@@ -286,7 +286,7 @@ impl LearnConfig {
             }
             // Two hidden layers' weights: 2^26 of them is 256 MiB, four copies of each net
             // (with targets and Adam's moments) a GiB.
-            if let Some(w) = sizes.windows(2).map(|w| w[0] * w[1]).max()
+            if let Some(w) = sizes.windows(2).map(|w| w[0].saturating_mul(w[1])).max()
                 && w > MAX_LAYER_WEIGHTS
             {
                 bad(
