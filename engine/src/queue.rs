@@ -4,14 +4,16 @@
 //! completions a lower rank than the decision epoch), and `seq` is the insertion counter, so
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
-//! The structure is a radix heap (Ahuja, Mehlhorn, Orlin & Tarjan 1990) on the time, with a
-//! small binary heap for the events at the current instant. A discrete-event simulation never
-//! schedules into the past, so every key is at least the last one taken out: a key lives in
-//! the bucket of the highest bit in which it differs from that last time, a push is O(1), and
-//! a pop moves the keys of the lowest non-empty bucket down, each key moving at most 64 times
-//! in its life, sequentially through memory. Ties at one instant come out of the small heap by
-//! `(rank, seq)`. A key earlier than the last one (possible through the public API, never
-//! through the kernel) is still correct: the buckets are rebuilt around it.
+//! The structure is a radix heap (Ahuja, Mehlhorn, Orlin & Tarjan 1990) on the time with
+//! 8-bit digits, and a small binary heap for the events at the current instant. A
+//! discrete-event simulation never schedules into the past, so every key is at least the last
+//! one taken out: a key lives in the bucket of the highest digit in which it differs from that
+//! last time and of its value there, a push is O(1), and a pop moves the keys of the lowest
+//! non-empty bucket down a level, each key moving at most 8 times in its life (the 1-bit
+//! radix heap moved it up to 64 times, about 10 in the hold model at 10³ pending), sequentially
+//! through memory. Ties at one instant come out of the small heap by `(rank, seq)`. A key
+//! earlier than the last one (possible through the public API, never through the kernel) is
+//! still correct: the buckets are rebuilt around it.
 //!
 //! Payloads live in a slab; buckets hold only 24-byte keys. Cancellation is O(1): the slab
 //! slot is vacated and its key becomes stale, dropped when it is next moved or reached. A
@@ -55,7 +57,13 @@ pub enum QueueError {
 
 const SEQ_BITS: u32 = 48;
 const SEQ_MASK: u64 = (1 << SEQ_BITS) - 1;
-const BUCKETS: usize = 64;
+/// Bits of the time a level of buckets splits on (8 was the fastest of 1–8 in `bench hold`
+/// at 10³ and 10⁶ pending): level `l` holds the keys whose time differs
+/// from `last` first in digit `l` (bits `l·R .. (l+1)·R`), one bucket per value of that digit.
+const RADIX_BITS: u32 = 8;
+const LEVELS: usize = 64usize.div_ceil(RADIX_BITS as usize);
+const BUCKETS: usize = LEVELS << RADIX_BITS;
+const OCCUPANCY_WORDS: usize = BUCKETS.div_ceil(64);
 /// Below this many stale keys nothing is rebuilt: a rebuild must pay for itself.
 const MIN_STALE_FOR_COMPACTION: usize = 1024;
 
@@ -109,8 +117,8 @@ pub struct EventQueue<E> {
     ties: BinaryHeap<Reverse<(u64, u32)>>,
     /// Bucket `b`: keys whose time differs from `last` first in bit `b`.
     buckets: Vec<Vec<Key>>,
-    /// Bit `b` set when bucket `b` may be non-empty.
-    occupied: u64,
+    /// Which buckets may be non-empty.
+    occupied: Occupancy,
     slots: Vec<Slot<E>>,
     free: Vec<u32>,
     next_seq: u64,
@@ -137,7 +145,7 @@ impl<E> EventQueue<E> {
             last: 0,
             ties: BinaryHeap::new(),
             buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
-            occupied: 0,
+            occupied: Occupancy::default(),
             slots: Vec::with_capacity(n),
             free: Vec::new(),
             next_seq: 0,
@@ -275,9 +283,12 @@ impl<E> EventQueue<E> {
         if diff == 0 {
             self.ties.push(Reverse((key.rank_seq, key.slot)));
         } else {
-            let b = (63 - diff.leading_zeros()) as usize;
+            let level = (63 - diff.leading_zeros()) / RADIX_BITS;
+            let shift = level * RADIX_BITS;
+            let digit = (key.time >> shift) & ((1 << RADIX_BITS) - 1);
+            let b = ((level as usize) << RADIX_BITS) | digit as usize;
             self.buckets[b].push(key);
-            self.occupied |= 1 << b;
+            self.occupied.set(b);
         }
     }
 
@@ -292,16 +303,21 @@ impl<E> EventQueue<E> {
                 self.ties.pop();
                 self.stored -= 1;
             }
-            if self.occupied == 0 {
+            let Some(b) = self.occupied.take_first() else {
                 return false;
+            };
+            if let [key] = self.buckets[b][..] {
+                // The common case when few events are pending: no minimum to look for.
+                self.buckets[b].clear();
+                self.last = key.time;
+                self.ties.push(Reverse((key.rank_seq, key.slot)));
+                continue;
             }
-            let b = self.occupied.trailing_zeros() as usize;
-            self.occupied &= !(1 << b);
             let mut keys = std::mem::take(&mut self.buckets[b]);
             // Stale keys move along (checking each would touch the slab at random); they are
             // dropped when they reach the top, or by a rebuild.
             if let Some(min) = keys.iter().map(|k| k.time).min() {
-                // Every key of the lowest bucket now differs from `last` below bit b.
+                // Every key of the lowest bucket now differs from `last` below its digit.
                 self.last = min;
                 for k in keys.drain(..) {
                     self.place(k);
@@ -323,13 +339,44 @@ impl<E> EventQueue<E> {
         for bucket in &mut self.buckets {
             keys.append(bucket);
         }
-        self.occupied = 0;
+        self.occupied = Occupancy::default();
         keys.retain(|k| !self.is_stale(k.rank_seq, k.slot));
         self.stored = keys.len();
         self.last = floor.min(self.last);
         for k in keys {
             self.place(k);
         }
+    }
+}
+
+/// A bit per bucket, and a bit per word of those, so the lowest occupied bucket is two
+/// `trailing_zeros` away.
+#[derive(Debug, Default, Clone)]
+struct Occupancy {
+    words: [u64; OCCUPANCY_WORDS],
+    summary: u64,
+}
+
+impl Occupancy {
+    #[inline]
+    fn set(&mut self, b: usize) {
+        self.words[b / 64] |= 1 << (b % 64);
+        self.summary |= 1 << (b / 64);
+    }
+
+    /// The lowest occupied bucket, marked empty.
+    #[inline]
+    fn take_first(&mut self) -> Option<usize> {
+        if self.summary == 0 {
+            return None;
+        }
+        let w = self.summary.trailing_zeros() as usize;
+        let bit = self.words[w].trailing_zeros() as usize;
+        self.words[w] &= !(1 << bit);
+        if self.words[w] == 0 {
+            self.summary &= !(1 << w);
+        }
+        Some(w * 64 + bit)
     }
 }
 

@@ -76,6 +76,85 @@ proptest! {
     }
 }
 
+/// A step of a long workload: schedule after the last delivered time (as a simulation does,
+/// with delays over many magnitudes, so buckets grow past `FRONT_TAKE` and are redistributed),
+/// cancel, or deliver.
+#[derive(Debug, Clone)]
+enum FarOp {
+    PushAfter {
+        delay_bits: u32,
+        delay: u64,
+        rank: u16,
+    },
+    Cancel {
+        which: usize,
+    },
+    Pop,
+}
+
+fn far_op() -> impl Strategy<Value = FarOp> {
+    prop_oneof![
+        5 => (0u32..48, any::<u64>(), 0u16..2).prop_map(|(delay_bits, delay, rank)| {
+            FarOp::PushAfter { delay_bits, delay, rank }
+        }),
+        1 => any::<usize>().prop_map(|which| FarOp::Cancel { which }),
+        3 => Just(FarOp::Pop),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Thousands of pending keys spread over 48 bits of time: the front is refilled both by
+    /// taking a bucket whole and by redistributing one, and the order is still the sorted set's.
+    #[test]
+    fn queue_matches_a_sorted_reference_over_wide_times(
+        fill in prop::collection::vec((0u64..1 << 40, 0u16..2), 0..3000),
+        ops in prop::collection::vec(far_op(), 1..3000),
+    ) {
+        let mut q = EventQueue::new();
+        let mut reference: BTreeSet<(u64, u16, u64)> = BTreeSet::new();
+        let mut handles: Vec<(EventHandle, (u64, u16, u64))> = Vec::new();
+        let mut now = 0u64;
+        let push = |q: &mut EventQueue<u64>, reference: &mut BTreeSet<_>, handles: &mut Vec<_>, time: u64, rank: u16| {
+            let seq = q.inserted();
+            let h = q.push(SimTime::from_nanos(time), Rank(rank), seq).unwrap();
+            reference.insert((time, rank, seq));
+            handles.push((h, (time, rank, seq)));
+        };
+        for (time, rank) in fill {
+            push(&mut q, &mut reference, &mut handles, time, rank);
+        }
+        for op in ops {
+            match op {
+                FarOp::PushAfter { delay_bits, delay, rank } => {
+                    let time = now + (delay & ((1u64 << delay_bits) - 1));
+                    push(&mut q, &mut reference, &mut handles, time, rank);
+                }
+                FarOp::Cancel { which } => {
+                    if let Some(&(h, key)) = handles.get(which % handles.len().max(1)) {
+                        prop_assert_eq!(q.cancel(h), reference.remove(&key));
+                    }
+                }
+                FarOp::Pop => {
+                    let expected = reference.pop_first();
+                    let got = q.pop().map(|p| (p.time.as_nanos(), p.rank.0, p.event));
+                    prop_assert_eq!(got, expected);
+                    if let Some((time, _, _)) = got {
+                        now = time;
+                    }
+                }
+            }
+            prop_assert_eq!(q.len(), reference.len());
+        }
+        while let Some(expected) = reference.pop_first() {
+            let p = q.pop().unwrap();
+            prop_assert_eq!((p.time.as_nanos(), p.rank.0, p.event), expected);
+        }
+        prop_assert!(q.pop().is_none());
+    }
+}
+
 /// A model that, for each delivered event, schedules the children its script names and
 /// cancels events it scheduled earlier; it logs what it is delivered.
 #[derive(Debug, Clone, Copy)]
