@@ -385,12 +385,16 @@ pub(crate) struct SizeArgs {
 pub(crate) struct SlotsArgs {
     #[command(flatten)]
     pub(crate) size: SizeArgs,
-    /// greedy, random or full_power.
+    /// Any policy `run` takes: a built-in name, full_power+NAME, or a policy folder.
     #[arg(long, default_value = "greedy")]
     pub(crate) policy: String,
     /// Event timing instead of the paper's slotted one.
     #[arg(long)]
     pub(crate) event: bool,
+    /// Play the dense action vectors and observations (as a learner or Python sees the
+    /// environment) even for a policy with the sparse path (greedy, the classical schedulers).
+    #[arg(long)]
+    pub(crate) dense: bool,
     /// Slots per timed run.
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     pub(crate) slots: u64,

@@ -95,6 +95,7 @@ impl Blame for SlotsBenchError {
         match self {
             SlotsBenchError::Argument(_) => true,
             SlotsBenchError::Env(e) => e.is_bad_input(),
+            SlotsBenchError::Policy(e) => e.is_bad_input(),
         }
     }
 }

@@ -218,16 +218,13 @@ fn bench(command: BenchCommand) -> Result<(), Failure> {
                 Timing::Slotted
             };
             let s = &a.size;
-            let r = bench::slots::run(
-                s.users,
-                s.uavs,
-                s.subchannels,
-                &a.policy,
+            let setup = bench::slots::SlotsSetup {
+                size: (s.users, s.uavs, s.subchannels),
+                policy: a.policy.clone(),
                 timing,
-                a.slots,
-                a.runs,
-            )
-            .map_err(blamed)?;
+                dense: a.dense,
+            };
+            let r = bench::slots::run(&setup, a.slots, a.runs).map_err(blamed)?;
             report(a.json, &r, render::slots)
         }
         BenchCommand::Train(a) => {

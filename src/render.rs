@@ -117,13 +117,18 @@ pub fn noma(r: &NomaReport) -> String {
 /// `bench slots`.
 pub fn slots(r: &SlotsReport) -> String {
     format!(
-        "slots: {} users, {} UAVs, {} subchannels, {} policy, {} timing: median {:.0} slots/s ({} CPUs, {})\n",
+        "slots: {} users, {} UAVs, {} subchannels, {} policy, {} timing, {} path: median {:.0} slots/s, peak memory {} ({} CPUs, {})\n",
         r.users,
         r.uavs,
         r.subchannels,
         r.policy,
         r.timing,
+        r.path,
         r.slots_per_sec,
+        r.peak_rss_bytes.map_or("unknown".to_owned(), |b| format!(
+            "{:.1} MiB",
+            b as f64 / 1048576.0
+        )),
         r.machine.cpus,
         r.machine.arch,
     )

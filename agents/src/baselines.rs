@@ -1,7 +1,7 @@
 //! Baseline policies (MODEL.md, "Agents").
 
 use ntnsim_engine::{RandomStreams, StreamRng};
-use ntnsim_models::world::Env;
+use ntnsim_models::world::{Decision, Env};
 use rand::RngExt;
 
 use crate::Policy;
@@ -92,6 +92,15 @@ impl<P: Policy> Policy for FullPower<P> {
             actions[uavs][layout.backhaul_power(u)] = 1.0;
         }
     }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        if !self.inner.decide(env, decision) {
+            return false;
+        }
+        decision.links.iter_mut().for_each(|l| l.power = 1.0);
+        decision.backhaul_power.fill(1.0);
+        true
+    }
 }
 
 /// MODEL.md's age-aware heuristic, the paper-era bar a learned policy must clear: the shared
@@ -132,5 +141,10 @@ impl Policy for GreedyPolicy {
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
         self.planner.plan(env, Ranking::Greedy(None), actions);
+    }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        self.planner.decide(env, Ranking::Greedy(None), decision);
+        true
     }
 }

@@ -1,6 +1,6 @@
 //! Running one episode of a policy in an environment.
 
-use ntnsim_models::world::{Env, EnvError, StepResult};
+use ntnsim_models::world::{Decision, Env, EnvError, StepResult};
 use serde::Serialize;
 
 use crate::{Policy, action_buffers};
@@ -47,16 +47,10 @@ pub fn try_run_episode<E: From<EnvError>>(
 ) -> Result<EpisodeSummary, E> {
     env.reset(seed)?;
     policy.reset(seed);
-    let mut actions = action_buffers(env);
-    let mut total_reward = 0.0;
-    let mut terminated = false;
-    while !env.is_done() {
-        policy.act(env, &mut actions);
-        let step = env.step(&actions)?;
-        total_reward += f64::from(step.rewards[0]);
-        terminated = step.terminated;
-        on_step(env, &step)?;
-    }
+    let observing = env.observing();
+    let played = play(env, policy, &mut on_step);
+    env.set_observing(observing);
+    let (total_reward, terminated) = played?;
     let stats = env.world().stats();
     Ok(EpisodeSummary {
         policy: policy.name().to_owned(),
@@ -67,4 +61,44 @@ pub fn try_run_episode<E: From<EnvError>>(
         tasks_completed: stats.tasks_completed,
         terminated,
     })
+}
+
+/// Steps `env` to the episode's end with `policy`: by its decisions, with the observations
+/// off, if it has the sparse path ([`Policy::decide`]), else by its dense action vectors.
+/// Returns the sum of rewards and whether the episode terminated.
+fn play<E: From<EnvError>>(
+    env: &mut Env,
+    policy: &mut dyn Policy,
+    on_step: &mut impl FnMut(&Env, &StepResult) -> Result<(), E>,
+) -> Result<(f64, bool), E> {
+    let world = env.world();
+    let mut decision = Decision::new(world.uavs().len(), world.users().len());
+    let mut sparse = !env.is_done() && policy.decide(env, &mut decision);
+    let mut actions = if sparse {
+        env.set_observing(false);
+        Vec::new()
+    } else {
+        action_buffers(env)
+    };
+    let (mut total_reward, mut terminated) = (0.0, false);
+    while !env.is_done() {
+        let step = if sparse {
+            env.step_decision(&decision)?
+        } else {
+            policy.act(env, &mut actions);
+            env.step(&actions)?
+        };
+        total_reward += f64::from(step.rewards[0]);
+        terminated = step.terminated;
+        on_step(env, &step)?;
+        if sparse && !env.is_done() {
+            sparse = policy.decide(env, &mut decision);
+            if !sparse {
+                // A policy may give the sparse path up; it is played densely from here on.
+                env.set_observing(true);
+                actions = action_buffers(env);
+            }
+        }
+    }
+    Ok((total_reward, terminated))
 }

@@ -14,7 +14,7 @@ pub mod episode;
 pub mod learned;
 pub mod planner;
 
-use ntnsim_models::world::Env;
+use ntnsim_models::world::{Decision, Env};
 
 /// A policy for every agent of an environment.
 pub trait Policy {
@@ -28,6 +28,16 @@ pub trait Policy {
 
     /// Writes one action vector per agent into `actions` (sized by [`action_buffers`]).
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]);
+
+    /// The sparse path: writes the slot's [`Decision`] (what [`Policy::act`] would write,
+    /// addressed by id) and returns `true`; or returns `false`, changing nothing, for a
+    /// policy that has only the dense path (the default). A policy that decides must not
+    /// read the observations: runs play it with them off ([`Env::set_observing`]), and
+    /// [`Env::step_decision`] must reach the same bytes as [`Env::step`] with its `act`.
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        let _ = (env, decision);
+        false
+    }
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -41,6 +51,10 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
         (**self).act(env, actions);
+    }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        (**self).decide(env, decision)
     }
 }
 

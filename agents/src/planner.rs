@@ -21,7 +21,8 @@ use std::cmp::Reverse;
 
 use ntnsim_models::compute::TransmissionMode;
 use ntnsim_models::csi::planned_rate_bps;
-use ntnsim_models::world::{ActionLayout, Env, UserState, World};
+use ntnsim_models::ids::{SubchannelId, UserId};
+use ntnsim_models::world::{Decision, Env, LinkChoice, UserState, World};
 
 use crate::classical::index::{IndexInputs, IndexRule};
 
@@ -106,17 +107,29 @@ pub struct Planner {
     chosen: Vec<Vec<usize>>,
     order: Vec<usize>,
     index_keys: Vec<Option<[f64; 3]>>,
+    /// The decision the dense path encodes.
+    decision: Decision,
 }
 
 impl Planner {
-    /// Writes every agent's action for the current slot, serving users in `ranking`'s order.
+    /// Writes every agent's dense action vector for the current slot, serving users in
+    /// `ranking`'s order: [`Planner::decide`]'s decision, encoded.
     pub fn plan(&mut self, env: &Env, ranking: Ranking<'_>, actions: &mut [Vec<f32>]) {
+        let mut decision = std::mem::take(&mut self.decision);
+        self.decide(env, ranking, &mut decision);
+        decision.write_dense(env.world(), &env.layout(), actions);
+        self.decision = decision;
+    }
+
+    /// Decides the current slot for every agent, serving users in `ranking`'s order.
+    pub fn decide(&mut self, env: &Env, ranking: Ranking<'_>, decision: &mut Decision) {
         let world = env.world();
         let uavs = world.uavs().len();
-        for (u, a) in actions.iter_mut().enumerate().take(uavs) {
-            self.plan_uav(world, u, env, a, ranking);
+        decision.clear(uavs, world.users().len());
+        for u in 0..uavs {
+            self.plan_uav(world, u, env, decision, ranking);
         }
-        self.plan_hap(world, env, &mut actions[uavs], ranking);
+        self.plan_hap(world, env, decision, ranking);
     }
 
     /// Sorts `users` (indices) into ranking order for `cpu`, the first served first.
@@ -179,13 +192,11 @@ impl Planner {
         world: &World,
         u: usize,
         env: &Env,
-        a: &mut [f32],
+        d: &mut Decision,
         ranking: Ranking<'_>,
     ) {
         let cfg = world.config();
-        let layout = env.layout();
         let (n_sub, cap) = (cfg.radio.subchannels, cfg.radio.max_users_per_subchannel);
-        a.fill(-1.0);
         let users = world.users();
         self.waiting.clear();
         self.waiting.extend((0..users.len()).filter(|&m| {
@@ -232,16 +243,19 @@ impl Planner {
         for &m in &self.waiting {
             let k = self.chosen[m].len();
             for &n in &self.chosen[m] {
-                a[layout.subchannel_choice(m, n)] = 1.0;
-                a[layout.power(m, n)] = share_action(1.0 / k as f64);
+                d.links.push(LinkChoice {
+                    user: UserId(m as u32),
+                    subchannel: SubchannelId(n as u16),
+                    power: share_action(1.0 / k as f64),
+                });
             }
             if k > 0 {
                 self.order.push(m);
             }
         }
         self.rank(world, ranking, Cpu::Uav, u, env);
-        self.plan_uav_cpu(world, a);
-        self.steer(world, u, a);
+        self.plan_uav_cpu(world, d);
+        self.steer(world, u, d);
     }
 
     /// Each waiting user's subchannels, best estimated gain first: orthogonal ones (one user
@@ -279,9 +293,8 @@ impl Planner {
 
     /// The UAV's CPU in `self.order`: each task's share of what its links are expected to
     /// deliver this slot, as much as the CPU holds (all or nothing in Fixed mode).
-    fn plan_uav_cpu(&self, world: &World, a: &mut [f32]) {
+    fn plan_uav_cpu(&self, world: &World, d: &mut Decision) {
         let cfg = world.config();
-        let layout = ActionLayout::of(cfg);
         let users = world.users();
         let p_max = cfg.users.max_power_w;
         let b_n = world.subchannel_bandwidth_hz();
@@ -298,7 +311,6 @@ impl Planner {
                 .map(|&n| planned_rate_bps(b_n, q, users[m].gains_est[n], p_max / k))
                 .sum();
             let expected = (rate * cfg.slot_s).min(task.at_user_bits() as f64);
-            let s = task.id().share_index(cfg.tasks.tasks_per_user);
             let theta = if expected <= 0.0 {
                 0.0
             } else if fixed {
@@ -307,14 +319,13 @@ impl Planner {
                 ((capacity / expected) * (1.0 - 1e-5)).min(1.0)
             };
             capacity -= theta * expected;
-            a[layout.uav_share(m, s)] = share_action(theta);
+            d.uav_share[m] = share_action(theta);
         }
     }
 
     /// Fly toward the AoI-weighted centroid of the waiting users, and down.
-    fn steer(&self, world: &World, u: usize, a: &mut [f32]) {
+    fn steer(&self, world: &World, u: usize, d: &mut Decision) {
         let cfg = world.config();
-        let layout = ActionLayout::of(cfg);
         let users = world.users();
         let me = world.uavs()[u].position;
         let (mut wx, mut wy, mut wsum) = (0.0, 0.0, 0.0);
@@ -329,26 +340,26 @@ impl Planner {
         if wsum > 0.0 {
             let (dx, dy) = (wx / wsum - me.x, wy / wsum - me.y);
             let dist = (dx * dx + dy * dy).sqrt();
-            if dist > 0.0 {
-                let speed = (dist / step).min(1.0);
-                a[layout.velocity(0)] = (dx / dist * speed) as f32;
-                a[layout.velocity(1)] = (dy / dist * speed) as f32;
-            }
+            let speed = (dist / step).min(1.0);
+            // At the centroid exactly (dist = 0) the UAV holds still.
+            let (vx, vy) = if dist > 0.0 {
+                (dx / dist * speed, dy / dist * speed)
+            } else {
+                (0.0, 0.0)
+            };
+            d.velocity[u][0] = vx as f32;
+            d.velocity[u][1] = vy as f32;
         } else {
-            a[layout.velocity(0)] = 0.0;
-            a[layout.velocity(1)] = 0.0;
+            d.velocity[u][0] = 0.0;
+            d.velocity[u][1] = 0.0;
         }
-        a[layout.velocity(2)] =
+        d.velocity[u][2] =
             ((cfg.uavs.kinematics.altitude_min_m - me.z) / step).clamp(-1.0, 1.0) as f32;
     }
 
-    fn plan_hap(&mut self, world: &World, env: &Env, a: &mut [f32], ranking: Ranking<'_>) {
+    fn plan_hap(&mut self, world: &World, env: &Env, d: &mut Decision, ranking: Ranking<'_>) {
         let cfg = world.config();
-        let layout = env.layout();
-        a.fill(-1.0);
-        for u in 0..cfg.uavs.count {
-            a[layout.backhaul_power(u)] = 1.0;
-        }
+        d.backhaul_power.fill(1.0);
         let users = world.users();
         self.order.clear();
         self.order
@@ -366,7 +377,6 @@ impl Planner {
             if expected <= 0.0 || left <= 0.0 {
                 continue;
             }
-            let s = task.id().share_index(cfg.tasks.tasks_per_user);
             // A little slack: an action is an f32, whose share resolves ~1e-7 of the CPU, and
             // a task left one bit short would wait for a share too small to express.
             let eta = if fixed {
@@ -375,7 +385,7 @@ impl Planner {
                 ((expected + 1e-5 * capacity).min(left) / capacity).min(1.0)
             };
             left -= eta * capacity;
-            a[layout.hap_share(m, s)] = share_action(eta);
+            d.hap_share[m] = share_action(eta);
             if fixed {
                 break;
             }

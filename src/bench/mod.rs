@@ -25,6 +25,15 @@ pub fn median(values: &[f64]) -> Option<f64> {
     })
 }
 
+/// The process's peak resident set so far (Linux `/proc/self/status` `VmHWM`), bytes; `None`
+/// where that file is not there.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// Where a benchmark ran, written beside its figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct MachineInfo {

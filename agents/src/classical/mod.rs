@@ -8,7 +8,7 @@
 
 pub mod index;
 
-use ntnsim_models::world::Env;
+use ntnsim_models::world::{Decision, Env};
 
 use crate::Policy;
 use crate::planner::{Planner, Ranking};
@@ -43,5 +43,11 @@ impl Policy for IndexPolicy {
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
         self.planner.plan(env, Ranking::Index(self.rule), actions);
+    }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        self.planner
+            .decide(env, Ranking::Index(self.rule), decision);
+        true
     }
 }

@@ -29,7 +29,7 @@ enum RunGuide {
     /// [`GuideMode::Priority`] or [`Decoding::Ranked`]: the actors' outputs are for the
     /// composer.
     Composed {
-        composer: Composer,
+        composer: Box<Composer>,
         corrections: Vec<Vec<f32>>,
     },
 }
@@ -46,7 +46,7 @@ impl LearnedPolicy {
     ) -> LearnedPolicy {
         let algo = format!("{algorithm:?}").to_lowercase();
         let composed = Composer::of(guide, decoding).map(|composer| RunGuide::Composed {
-            composer,
+            composer: Box::new(composer),
             corrections: Vec::new(),
         });
         let run_guide = composed.or_else(|| {

@@ -27,6 +27,7 @@
 use ntnsim_engine::{Fingerprint, Record, Recorder, SimTime, Simulation};
 use serde::Serialize;
 
+use super::decision::{Decision, LinkChoice};
 use super::observe::{ActionLayout, AgentSizes};
 use super::{World, WorldConfig, WorldError, WorldEvent};
 use crate::compute::{TransmissionMode, decode_binary, decode_share};
@@ -76,6 +77,36 @@ pub enum ActionError {
         index: usize,
         /// The value.
         value: f32,
+    },
+    /// A [`Decision`] field of the wrong length.
+    #[error("decision: {field} has {got} values, expected {expected}")]
+    DecisionLength {
+        /// The field.
+        field: &'static str,
+        /// Its length for this environment.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A NaN or infinite value in a [`Decision`].
+    #[error("decision: {field}[{index}] is {value}, not a finite number")]
+    DecisionNotFinite {
+        /// The field.
+        field: &'static str,
+        /// The index in it.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
+    /// A chosen link the slot cannot have.
+    #[error("decision: the link of user {user} on subchannel {subchannel}: {reason}")]
+    DecisionLink {
+        /// The user.
+        user: u32,
+        /// The subchannel.
+        subchannel: u16,
+        /// Why it is refused.
+        reason: String,
     },
 }
 
@@ -132,6 +163,10 @@ pub struct Env {
     sim: Option<Simulation<World, (Fingerprint, Option<Recorder>)>>,
     trace_limit: Option<usize>,
     observations: Vec<Vec<f32>>,
+    /// Whether `reset` and the steps write the observations (see [`Env::set_observing`]).
+    observing: bool,
+    /// A decision's links in the dense decoder's order (reused from step to step).
+    sorted_links: Vec<LinkChoice>,
 }
 
 impl Env {
@@ -154,10 +189,7 @@ impl Env {
             observation_size: sizes.hap_observation,
             action_size: sizes.hap_action,
         });
-        let observations = agents
-            .iter()
-            .map(|a| Vec::with_capacity(a.observation_size))
-            .collect();
+        let observations = vec![Vec::new(); agents.len()];
         Ok(Env {
             layout: ActionLayout::of(&cfg),
             cfg,
@@ -165,6 +197,8 @@ impl Env {
             sim: None,
             observations,
             trace_limit: None,
+            observing: true,
+            sorted_links: Vec::new(),
         })
     }
 
@@ -201,13 +235,28 @@ impl Env {
             .map_err(WorldError::from)?;
         sim.run_while(|w, _| !w.awaiting_actions() && !w.is_done())?;
         self.sim = Some(sim);
-        self.observe();
+        self.observe_if_observing();
         Ok(&self.observations)
     }
 
-    /// The observations at the current decision epoch, one per agent.
+    /// The observations at the current decision epoch, one per agent (empty while
+    /// [`Env::set_observing`] is off, until [`Env::observe`]).
     pub fn observations(&self) -> &[Vec<f32>] {
         &self.observations
+    }
+
+    /// Whether `reset` and every step write the observations (on by default). A policy that
+    /// reads the world, not the observations (greedy, the classical schedulers, through
+    /// [`Env::step_decision`]), is played with it off: at 1000 users the observations are
+    /// 8 × 40 k floats a slot nobody reads. Turning it on observes the current epoch at once.
+    pub fn set_observing(&mut self, on: bool) {
+        self.observing = on;
+        self.observe_if_observing();
+    }
+
+    /// Whether the observations are written at every epoch.
+    pub fn observing(&self) -> bool {
+        self.observing
     }
 
     /// The world (for heuristic policies, records and tests). Panics before the first reset.
@@ -260,7 +309,17 @@ impl Env {
         self.sim.as_ref().is_none_or(|s| s.model().is_done())
     }
 
-    fn observe(&mut self) {
+    fn observe_if_observing(&mut self) {
+        if self.observing {
+            self.observe();
+        } else {
+            self.observations.iter_mut().for_each(Vec::clear);
+        }
+    }
+
+    /// Writes the observations of the current decision epoch now (whether or not
+    /// [`Env::set_observing`] is on).
+    pub fn observe(&mut self) {
         let Some(sim) = self.sim.as_ref() else { return };
         let world = sim.model();
         let uavs = self.cfg.uavs.count;
@@ -305,24 +364,50 @@ impl Env {
 
     /// Applies one action vector per agent and runs the world to the next decision epoch.
     pub fn step(&mut self, actions: &[Vec<f32>]) -> Result<StepResult, EnvError> {
-        if self.sim.is_none() {
-            return Err(EnvError::State("step called before reset"));
-        }
+        self.ready()?;
         self.check(actions)?;
         let layout = self.layout;
+        self.advance(|world| world.decode(actions, &layout))
+    }
+
+    /// [`Env::step`] with a [`Decision`] instead of the dense vectors: the same world, the
+    /// same bytes, without the dense layout's `O(users · subchannels)` per UAV. Checked before
+    /// anything changes (sizes, finite values, each link a served user on an existing
+    /// subchannel, chosen once).
+    pub fn step_decision(&mut self, decision: &Decision) -> Result<StepResult, EnvError> {
+        self.ready()?;
+        let mut links = std::mem::take(&mut self.sorted_links);
+        let checked = self.world().check_decision(decision, &mut links);
+        let result = match checked {
+            Ok(()) => self.advance(|world| world.decode_decision(decision, &links)),
+            Err(e) => Err(e.into()),
+        };
+        self.sorted_links = links;
+        result
+    }
+
+    /// Refuses a step before `reset` or after the episode ended.
+    fn ready(&self) -> Result<(), EnvError> {
+        match self.sim.as_ref() {
+            None => Err(EnvError::State("step called before reset")),
+            Some(sim) if sim.model().is_done() => Err(EnvError::State(
+                "step called after the episode ended: call reset",
+            )),
+            Some(_) => Ok(()),
+        }
+    }
+
+    /// Decodes the slot's plan with `decode`, runs the world to the next decision epoch, and
+    /// reports the step.
+    fn advance(&mut self, decode: impl FnOnce(&mut World)) -> Result<StepResult, EnvError> {
         let sim = self
             .sim
             .as_mut()
             .ok_or(EnvError::State("step called before reset"))?;
-        if sim.model().is_done() {
-            return Err(EnvError::State(
-                "step called after the episode ended: call reset",
-            ));
-        }
         let before = *sim.model().counters();
         let stats_before = *sim.model().stats();
         let slot = sim.model().slot();
-        sim.model_mut().decode(actions, &layout);
+        decode(sim.model_mut());
         let now = sim.now();
         sim.schedule(now, WorldEvent::Decide { slot })
             .map_err(WorldError::from)?;
@@ -340,7 +425,7 @@ impl Env {
             outages: stats.outages - stats_before.outages,
             clips,
         };
-        self.observe();
+        self.observe_if_observing();
         Ok(StepResult {
             rewards: vec![reward; self.agents.len()],
             terminated,
@@ -351,7 +436,7 @@ impl Env {
 }
 
 /// Clips an action value into `[-1, 1]`, counting a clip.
-fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
+pub(super) fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
     let v = f64::from(v);
     if !(-1.0..=1.0).contains(&v) {
         counters.record(Constraint::ActionRange);

@@ -15,6 +15,7 @@
 //! | 7–8: AoI, reward, motion, the next slot's tasks | `slot_end` |
 //! | event timing: uplinks, forwards and the HAP as fluid flows | `flows` |
 //! | the agents' observations and action layout | `observe` |
+//! | a slot's decisions by id, the sparse twin of the action vectors | `decision` |
 //! | the PettingZoo-shaped environment | `env` |
 //!
 //! In [`Timing::Slotted`] the events of steps 3–8 all fall on the slot's last instant. In
@@ -30,6 +31,7 @@
 
 pub mod config;
 mod cpus;
+mod decision;
 mod draws;
 mod env;
 mod events;
@@ -45,6 +47,7 @@ use ntnsim_engine::{Model, RandomStreams, Rounding, Scheduler, SimDuration, SimT
 use rand::RngExt;
 
 pub use config::{HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConfig, WorldConfig};
+pub use decision::{Decision, LinkChoice, UNSET};
 pub use draws::{CSI_CELL_WORDS, FADING_BLOCK_WORDS, TASK_SLOT_WORDS};
 pub use env::{ActionError, AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use events::{EVENT_TABLE, EventRow, WorldEvent};

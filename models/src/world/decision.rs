@@ -1,0 +1,240 @@
+//! A slot's decisions addressed by id: the sparse twin of the dense action vectors.
+//!
+//! The dense layout ([`ActionLayout`]) gives every UAV a value for every (user, subchannel)
+//! and every task's share, `U × (M·N·2 + M·S + 3)` floats a slot (8 × 69 k at 1000 users),
+//! most of them "not chosen". A [`Decision`] holds what a policy decides instead: each UAV's
+//! velocity, the chosen links with their powers, one UAV and one HAP share per user (for its
+//! current task) and each backhaul power — all in the same action units (`[-1, 1]`, decoded
+//! by the same rules, MODEL.md "Actions"), so a policy that writes a decision and the dense
+//! vectors [`Decision::write_dense`] makes of it drive the world to the same bytes.
+//! [`super::Env::step_decision`] plays one; the built-in and classical schedulers use it.
+
+use super::World;
+use super::env::{ActionError, clip};
+use super::observe::ActionLayout;
+use crate::compute::{TransmissionMode, decode_binary, decode_share};
+use crate::ids::{SubchannelId, UavId, UserId};
+use crate::noma::LinkRequest;
+
+/// One chosen link: a user on a subchannel of its serving UAV, at a power action.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkChoice {
+    /// The user (its UAV is the one serving it this slot).
+    pub user: UserId,
+    /// The subchannel.
+    pub subchannel: SubchannelId,
+    /// The power action: `-1` is no power, `1` the user's maximum.
+    pub power: f32,
+}
+
+/// What every agent decides for one slot, in action units (see the module doc).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Decision {
+    /// Per UAV, the velocity action (x, y, z), each in `[-1, 1]` of the maximum speed.
+    pub velocity: Vec<[f32; 3]>,
+    /// The chosen links, in any order.
+    pub links: Vec<LinkChoice>,
+    /// Per user, the UAV-share action of its current task at its serving UAV.
+    pub uav_share: Vec<f32>,
+    /// Per user, the HAP-share action of its current task.
+    pub hap_share: Vec<f32>,
+    /// Per UAV, the backhaul power action.
+    pub backhaul_power: Vec<f32>,
+}
+
+/// The action every value starts at: no share, no power, nothing chosen.
+pub const UNSET: f32 = -1.0;
+
+impl Decision {
+    /// A decision for `uavs` UAVs and `users` users, every value [`UNSET`].
+    pub fn new(uavs: usize, users: usize) -> Decision {
+        Decision {
+            velocity: vec![[UNSET; 3]; uavs],
+            links: Vec::new(),
+            uav_share: vec![UNSET; users],
+            hap_share: vec![UNSET; users],
+            backhaul_power: vec![UNSET; uavs],
+        }
+    }
+
+    /// Every value back to [`UNSET`], at the sizes of `uavs` and `users`.
+    pub fn clear(&mut self, uavs: usize, users: usize) {
+        for (v, n) in [(&mut self.uav_share, users), (&mut self.hap_share, users)] {
+            v.clear();
+            v.resize(n, UNSET);
+        }
+        self.velocity.clear();
+        self.velocity.resize(uavs, [UNSET; 3]);
+        self.backhaul_power.clear();
+        self.backhaul_power.resize(uavs, UNSET);
+        self.links.clear();
+    }
+
+    /// The dense action vectors (one per agent, UAVs then the HAP) that decode to this
+    /// decision in `world`'s current slot. O(dense size): the dense API's path.
+    pub fn write_dense(&self, world: &World, layout: &ActionLayout, actions: &mut [Vec<f32>]) {
+        let uavs = world.uavs().len();
+        let tasks_per_user = world.config().tasks.tasks_per_user;
+        for a in actions.iter_mut() {
+            a.fill(UNSET);
+        }
+        for (a, v) in actions.iter_mut().zip(&self.velocity) {
+            for (axis, &value) in v.iter().enumerate() {
+                a[layout.velocity(axis)] = value;
+            }
+        }
+        for link in &self.links {
+            let (m, n) = (link.user.index(), link.subchannel.index());
+            if let Some(u) = world.users()[m].serving {
+                actions[u.index()][layout.subchannel_choice(m, n)] = 1.0;
+                actions[u.index()][layout.power(m, n)] = link.power;
+            }
+        }
+        for (m, user) in world.users().iter().enumerate() {
+            let Some(task) = user.task.as_ref() else {
+                continue;
+            };
+            let s = task.id().share_index(tasks_per_user);
+            if let Some(u) = user.serving {
+                actions[u.index()][layout.uav_share(m, s)] = self.uav_share[m];
+            }
+            actions[uavs][layout.hap_share(m, s)] = self.hap_share[m];
+        }
+        for (u, &p) in self.backhaul_power.iter().enumerate() {
+            actions[uavs][layout.backhaul_power(u)] = p;
+        }
+    }
+}
+
+fn length(field: &'static str, expected: usize, got: usize) -> Result<(), ActionError> {
+    if expected == got {
+        return Ok(());
+    }
+    Err(ActionError::DecisionLength {
+        field,
+        expected,
+        got,
+    })
+}
+
+fn finite(field: &'static str, values: impl Iterator<Item = f32>) -> Result<(), ActionError> {
+    for (index, value) in values.enumerate() {
+        if !value.is_finite() {
+            return Err(ActionError::DecisionNotFinite {
+                field,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl World {
+    /// Checks `d` against this slot, before anything changes: sizes, finite values, and each
+    /// link a served user on an existing subchannel, chosen once. Sorts `links` (a scratch
+    /// copy of `d.links`) into the dense decoder's order: by UAV, then user, then subchannel.
+    pub(super) fn check_decision(
+        &self,
+        d: &Decision,
+        links: &mut Vec<LinkChoice>,
+    ) -> Result<(), ActionError> {
+        let (uavs, users, n_sub) = (
+            self.uavs.len(),
+            self.users.len(),
+            self.cfg.radio.subchannels,
+        );
+        length("velocity", uavs, d.velocity.len())?;
+        length("uav_share", users, d.uav_share.len())?;
+        length("hap_share", users, d.hap_share.len())?;
+        length("backhaul_power", uavs, d.backhaul_power.len())?;
+        finite("velocity", d.velocity.iter().flatten().copied())?;
+        finite("links.power", d.links.iter().map(|l| l.power))?;
+        finite("uav_share", d.uav_share.iter().copied())?;
+        finite("hap_share", d.hap_share.iter().copied())?;
+        finite("backhaul_power", d.backhaul_power.iter().copied())?;
+        let bad = |l: &LinkChoice, reason: String| ActionError::DecisionLink {
+            user: l.user.0,
+            subchannel: l.subchannel.0,
+            reason,
+        };
+        for l in &d.links {
+            if l.user.index() >= users {
+                return Err(bad(l, format!("there are {users} users (0..{users})")));
+            }
+            if l.subchannel.index() >= n_sub {
+                return Err(bad(
+                    l,
+                    format!("there are {n_sub} subchannels (0..{n_sub})"),
+                ));
+            }
+            if self.users[l.user.index()].serving.is_none() {
+                return Err(bad(l, "the user is served by no UAV this slot".into()));
+            }
+        }
+        links.clear();
+        links.extend_from_slice(&d.links);
+        let serving = |l: &LinkChoice| self.users[l.user.index()].serving.map(UavId::index);
+        links.sort_by_key(|l| (serving(l), l.user, l.subchannel));
+        if let Some(w) = links
+            .windows(2)
+            .find(|w| (w[0].user, w[0].subchannel) == (w[1].user, w[1].subchannel))
+        {
+            return Err(bad(&w[0], "the link is chosen twice".into()));
+        }
+        Ok(())
+    }
+
+    /// Decodes a checked decision (its links in `sorted` order) into the slot's plan, by the
+    /// rules and in the order of the dense decoder.
+    pub(super) fn decode_decision(&mut self, d: &Decision, sorted: &[LinkChoice]) {
+        let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
+        let p_max = self.cfg.users.max_power_w;
+        let fixed = self.cfg.mode == TransmissionMode::Fixed;
+        let share = |a: f64| {
+            if fixed {
+                f64::from(u8::from(decode_binary(a)))
+            } else {
+                decode_share(a)
+            }
+        };
+        self.plan.requests.clear();
+        self.plan.uav_share.iter_mut().for_each(|s| *s = 0.0);
+        self.plan.hap_share.iter_mut().for_each(|s| *s = 0.0);
+        for (u, v) in d.velocity.iter().enumerate() {
+            for (axis, &value) in v.iter().enumerate() {
+                self.plan.uav_velocity[u][axis] = clip(value, &mut self.counters) * v_max;
+            }
+        }
+        for (m, user) in self.users.iter().enumerate() {
+            if let (Some(_), Some(_)) = (user.serving, user.task.as_ref()) {
+                self.plan.uav_share[m] = share(clip(d.uav_share[m], &mut self.counters));
+            }
+        }
+        for l in sorted {
+            let user = &self.users[l.user.index()];
+            let (Some(uav), Some(task)) = (user.serving, user.task.as_ref()) else {
+                continue;
+            };
+            if task.at_user_bits() == 0 {
+                continue;
+            }
+            self.plan.requests.push(LinkRequest {
+                user: l.user,
+                uav,
+                subchannel: l.subchannel,
+                power_w: decode_share(clip(l.power, &mut self.counters)) * p_max,
+            });
+        }
+        let max_w = self.cfg.hap.backhaul.max_power_w;
+        for (u, &p) in d.backhaul_power.iter().enumerate() {
+            self.plan.backhaul_power_w[u] = decode_share(clip(p, &mut self.counters)) * max_w;
+        }
+        for (m, user) in self.users.iter().enumerate() {
+            if user.task.is_some() {
+                self.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.counters));
+            }
+        }
+        self.awaiting_actions = false;
+    }
+}
