@@ -45,13 +45,14 @@ pub fn task_word(slot: u64) -> u128 {
 }
 
 impl World {
-    /// The normalized estimated gain `Ĝ` of `user` towards `uav` on every subchannel in slot
-    /// `slot`, drawn at its coordinates, into `out` (the user's own `gains_est` if `None`).
+    /// The normalized estimated gain `Ĝ` of `user` towards `uav` on the first `subchannels`
+    /// subchannels in slot `slot`, drawn at its coordinates, into `out` (the user's own
+    /// `gains_est` if `None`). The block is drawn in subchannel order, so the first `k` gains
+    /// are the same whatever `subchannels ≥ k` is asked for.
     pub(super) fn draw_estimates(
         &mut self,
-        user: usize,
-        uav: usize,
-        slot: u64,
+        (user, uav, slot): (usize, usize, u64),
+        subchannels: usize,
         out: Option<&mut Vec<f64>>,
     ) {
         let u = &mut self.users[user];
@@ -65,7 +66,7 @@ impl World {
             None => &mut u.gains_est,
         };
         gains.clear();
-        for _ in 0..self.cfg.radio.subchannels {
+        for _ in 0..subchannels.min(self.cfg.radio.subchannels) {
             gains.push(
                 self.channel
                     .sample_gain(&ground, &aerial, &mut u.rng_fading)

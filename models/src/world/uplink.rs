@@ -58,7 +58,7 @@ impl World {
             if let Some((_, u)) = best {
                 load[u] += 1;
                 self.users[m].serving = UavId::from_index(u);
-                self.draw_estimates(m, u, slot, None);
+                self.draw_estimates((m, u, slot), self.cfg.radio.subchannels, None);
             }
         }
         self.scratch.order = order;
@@ -111,7 +111,7 @@ impl World {
         cross.resize(self.uavs.len(), Vec::new());
         let mut pairs = std::mem::take(&mut self.scratch.pairs);
         let mut cross_of = None;
-        for r in requests {
+        for (i, r) in requests.iter().enumerate() {
             let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
             if self.users[m].serving != Some(r.uav) || r.power_w <= 0.0 {
                 continue;
@@ -127,7 +127,15 @@ impl World {
             pairs.clear();
             if inter {
                 if cross_of != Some(m) {
-                    self.draw_cross_estimates(m, u, slot, &mut cross);
+                    // Up to the highest subchannel of this user's run of requests: a user's
+                    // requests are consecutive (they are in UAV, user, subchannel order).
+                    let needed = requests[i..]
+                        .iter()
+                        .take_while(|x| x.user == r.user)
+                        .map(|x| x.subchannel.index() + 1)
+                        .max()
+                        .unwrap_or(n + 1);
+                    self.draw_cross_estimates((m, u, slot), needed, &mut cross);
                     cross_of = Some(m);
                 }
                 self.cross_pairs(&csi, (m, u, n), slot, &cross, &mut pairs);
@@ -171,13 +179,19 @@ impl World {
         Ok(())
     }
 
-    /// The estimated gains of user `m` towards every UAV but its own `u`, on every subchannel
-    /// (`cross[v][n]`): drawn at their own coordinates, so they are the same whoever else
-    /// transmits, and once per user and slot however many of its links need them.
-    fn draw_cross_estimates(&mut self, m: usize, u: usize, slot: u64, cross: &mut [Vec<f64>]) {
+    /// The estimated gains of user `m` towards every UAV but its own `u`, on the first
+    /// `subchannels` subchannels (`cross[v][n]`): drawn at their own coordinates, so they are
+    /// the same whoever else transmits and however many are drawn, and once per user and
+    /// slot however many of its links need them.
+    fn draw_cross_estimates(
+        &mut self,
+        (m, u, slot): (usize, usize, u64),
+        subchannels: usize,
+        cross: &mut [Vec<f64>],
+    ) {
         for (v, gains) in cross.iter_mut().enumerate() {
             if v != u {
-                self.draw_estimates(m, v, slot, Some(gains));
+                self.draw_estimates((m, v, slot), subchannels, Some(gains));
             }
         }
     }
