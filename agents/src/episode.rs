@@ -45,10 +45,17 @@ pub fn try_run_episode<E: From<EnvError>>(
     seed: u64,
     mut on_step: impl FnMut(&Env, &StepResult) -> Result<(), E>,
 ) -> Result<EpisodeSummary, E> {
-    env.reset(seed)?;
-    policy.reset(seed);
     let observing = env.observing();
-    let played = play(env, policy, &mut on_step);
+    // Reset unobserved: a policy that decides never needs the observations, and one that
+    // does not gets them at once (turning them on observes).
+    env.set_observing(false);
+    let played = match env.reset(seed) {
+        Ok(_) => {
+            policy.reset(seed);
+            play(env, policy, observing, &mut on_step)
+        }
+        Err(e) => Err(E::from(e)),
+    };
     env.set_observing(observing);
     let (total_reward, terminated) = played?;
     let stats = env.world().stats();
@@ -63,21 +70,23 @@ pub fn try_run_episode<E: From<EnvError>>(
     })
 }
 
-/// Steps `env` to the episode's end with `policy`: by its decisions, with the observations
-/// off, if it has the sparse path ([`Policy::decide`]), else by its dense action vectors.
-/// Returns the sum of rewards and whether the episode terminated.
+/// Steps `env` (just reset, unobserved) to the episode's end with `policy`: by its
+/// decisions if it has the sparse path ([`Policy::decide`]), else by its dense action
+/// vectors with the observations turned back to `observing`. Returns the sum of rewards and
+/// whether the episode terminated.
 fn play<E: From<EnvError>>(
     env: &mut Env,
     policy: &mut dyn Policy,
+    observing: bool,
     on_step: &mut impl FnMut(&Env, &StepResult) -> Result<(), E>,
 ) -> Result<(f64, bool), E> {
     let world = env.world();
     let mut decision = Decision::new(world.uavs().len(), world.users().len());
     let mut sparse = !env.is_done() && policy.decide(env, &mut decision);
     let mut actions = if sparse {
-        env.set_observing(false);
         Vec::new()
     } else {
+        env.set_observing(observing);
         action_buffers(env)
     };
     let (mut total_reward, mut terminated) = (0.0, false);

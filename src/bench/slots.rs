@@ -89,6 +89,7 @@ pub fn run(setup: &SlotsSetup, slots: u64, runs: usize) -> Result<SlotsReport, S
     cfg.radio.max_subchannels_per_user = cfg.radio.max_subchannels_per_user.min(subchannels);
     let mut env = Env::new(cfg)?;
     let mut p = build_policy(&spec, &env)?;
+    env.set_observing(false);
     env.reset(0)?;
     p.reset(0);
     let mut decision = Decision::default();
