@@ -28,6 +28,26 @@ pub trait ChannelModel: Debug + Send + Sync {
     fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64;
     /// One realization, drawing from `rng`.
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64;
+
+    /// Whether a realization is the mean, drawing nothing (free space).
+    fn is_deterministic(&self) -> bool {
+        false
+    }
+
+    /// `count` realizations in a row, each divided by `scale`, appended to `out`: the same
+    /// values as `count` calls of [`ChannelModel::sample_gain`] (a model may compute what the
+    /// draws share once).
+    fn sample_gains(
+        &self,
+        (ground, aerial): (&Ground, &Aerial),
+        rng: &mut StreamRng,
+        (count, scale): (usize, f64),
+        out: &mut Vec<f64>,
+    ) {
+        for _ in 0..count {
+            out.push(self.sample_gain(ground, aerial, rng) / scale);
+        }
+    }
 }
 
 /// Free-space loss with reference gain `β0` at 1 m: `g = β0 / d²`.
@@ -69,6 +89,10 @@ impl ChannelModel for FreeSpaceGain {
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, _: &mut StreamRng) -> f64 {
         self.mean_gain(ground, aerial)
     }
+
+    fn is_deterministic(&self) -> bool {
+        true
+    }
 }
 
 impl ChannelModel for FreeSpace {
@@ -78,6 +102,10 @@ impl ChannelModel for FreeSpace {
 
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
         FreeSpaceGain::from(*self).sample_gain(ground, aerial, rng)
+    }
+
+    fn is_deterministic(&self) -> bool {
+        true
     }
 }
 
@@ -207,6 +235,26 @@ impl<C: ChannelModel> ChannelModel for Faded<C> {
 
     fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
         self.base.sample_gain(ground, aerial, rng) * self.fading.sample(rng)
+    }
+
+    fn sample_gains(
+        &self,
+        (ground, aerial): (&Ground, &Aerial),
+        rng: &mut StreamRng,
+        (count, scale): (usize, f64),
+        out: &mut Vec<f64>,
+    ) {
+        if !self.base.is_deterministic() {
+            for _ in 0..count {
+                out.push(self.sample_gain(ground, aerial, rng) / scale);
+            }
+            return;
+        }
+        // The large-scale gain once for the block; the same products as one draw at a time.
+        let mean = self.base.mean_gain(ground, aerial);
+        for _ in 0..count {
+            out.push(mean * self.fading.sample(rng) / scale);
+        }
     }
 }
 

@@ -439,3 +439,40 @@ fn line_of_sight_frequency_matches_the_formula() {
         );
     }
 }
+
+/// A block of gains drawn at once is, bit for bit, the gains drawn one at a time (the world
+/// draws its estimates in blocks; free space computes the large-scale gain once per block).
+#[test]
+fn a_block_of_gains_is_the_gains_one_at_a_time() {
+    use ntnsim_models::channel::{ChannelConfig, PathLossConfig};
+    let ground = Ground::new(120.0, 340.0);
+    let uav = Aerial::new(400.0, 90.0, 150.0);
+    let fadings = [
+        Fading::None,
+        Fading::Rayleigh,
+        Fading::Rician { k_factor: 3.0 },
+    ];
+    let losses = [
+        PathLossConfig::FreeSpace(FreeSpace::default()),
+        PathLossConfig::AirToGround(AirToGround {
+            environment: Environment::Urban,
+            carrier_hz: 2e9,
+        }),
+    ];
+    for path_loss in losses {
+        for fading in fadings {
+            let model = ChannelConfig { path_loss, fading }.build();
+            let streams = RandomStreams::new(17);
+            let (mut one, mut block) = (streams.stream("fading"), streams.stream("fading"));
+            let scale = 3.5e-14;
+            let singles: Vec<f64> = (0..40)
+                .map(|_| model.sample_gain(&ground, &uav, &mut one) / scale)
+                .collect();
+            let mut blocked = Vec::new();
+            model.sample_gains((&ground, &uav), &mut block, (40, scale), &mut blocked);
+            let bits = |v: &[f64]| v.iter().map(|g| g.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&singles), bits(&blocked), "{path_loss:?} {fading:?}");
+            assert_eq!(one.get_word_pos(), block.get_word_pos());
+        }
+    }
+}

@@ -66,13 +66,9 @@ impl World {
             None => &mut u.gains_est,
         };
         gains.clear();
-        for _ in 0..subchannels.min(self.cfg.radio.subchannels) {
-            gains.push(
-                self.channel
-                    .sample_gain(&ground, &aerial, &mut u.rng_fading)
-                    / noise,
-            );
-        }
+        let count = subchannels.min(self.cfg.radio.subchannels);
+        self.channel
+            .sample_gains((&ground, &aerial), &mut u.rng_fading, (count, noise), gains);
     }
 
     /// The true gain around `estimate` for `(slot, user, uav, subchannel)`.
