@@ -88,12 +88,14 @@ pub fn train(report: &TrainReport, wall_s: f64, out: &Path) -> String {
 /// `bench hold`.
 pub fn hold(r: &HoldReport) -> String {
     format!(
-        "hold: {} pending, {} events x {} runs: median {:.3} s, {:.2} M events/s ({} CPUs, {})\n",
+        "hold: {} pending, {} events x {} runs: median {:.3} s, {:.2} M events/s; BinaryHeap in the same runs {:.2} M events/s ({:.2}x) ({} CPUs, {})\n",
         r.pending,
         r.events,
         r.runs,
         r.seconds,
         r.events_per_sec / 1e6,
+        r.binary_heap_events_per_sec / 1e6,
+        r.speedup_over_binary_heap,
         r.machine.cpus,
         r.machine.arch,
     )
