@@ -337,6 +337,57 @@ pub(crate) enum BenchCommand {
     ///
     /// Example: ntnsim bench slots --users 1000 --uavs 8 --subchannels 32 --policy greedy --json
     Slots(SlotsArgs),
+    /// The scaling study of docs/performance.md: slots/s and peak memory against users (each
+    /// point a `bench slots` child), events/s against pending events; CSV, JSON and plots.
+    ///
+    /// Example: ntnsim bench scale --out results/scale
+    ///          ntnsim bench scale --users 10,100,1000 --policy greedy --pending 1000 --out results/quick
+    Scale(ScaleArgs),
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct ScaleArgs {
+    /// Where the files go (a new folder, or one ntnsim wrote with --force).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// Replace --out if ntnsim wrote it.
+    #[arg(long)]
+    pub(crate) force: bool,
+    /// The user counts.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "10,100,1000,10000,100000"
+    )]
+    #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100000))]
+    pub(crate) users: Vec<usize>,
+    /// UAVs at every user count.
+    #[arg(long, default_value_t = 8, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    pub(crate) uavs: usize,
+    /// Subchannels per UAV at every user count.
+    #[arg(long, default_value_t = 32, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    pub(crate) subchannels: usize,
+    /// Policies (each in both timings).
+    #[arg(
+        long = "policy",
+        value_delimiter = ',',
+        default_value = "greedy,max_age"
+    )]
+    pub(crate) policies: Vec<String>,
+    /// Pending-event counts of the hold model.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "100,1000,10000,100000,1000000"
+    )]
+    #[arg(value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
+    pub(crate) pending: Vec<u32>,
+    /// Timed runs per point; the median is kept.
+    #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    pub(crate) runs: usize,
+    /// User-slots per timed run (slots = this / users, within 10..=20000).
+    #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000_000))]
+    pub(crate) user_slots: u64,
 }
 
 #[derive(Args, Debug)]

@@ -8,6 +8,7 @@ use ntnsim_models::world::EnvError;
 
 use crate::bench::hold::HoldError;
 use crate::bench::noma::NomaBenchError;
+use crate::bench::scale::ScaleError;
 use crate::bench::slots::SlotsBenchError;
 use crate::output::OutputError;
 use crate::reproduce::ReproduceError;
@@ -81,6 +82,17 @@ impl Blame for TrainError {
 impl Blame for HoldError {
     fn is_bad_input(&self) -> bool {
         matches!(self, HoldError::Argument(_))
+    }
+}
+
+impl Blame for ScaleError {
+    fn is_bad_input(&self) -> bool {
+        match self {
+            ScaleError::Argument(_) => true,
+            ScaleError::Output(e) => e.is_bad_input(),
+            ScaleError::Hold(e) => e.is_bad_input(),
+            ScaleError::Child { .. } => false,
+        }
     }
 }
 

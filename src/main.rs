@@ -227,6 +227,22 @@ fn bench(command: BenchCommand) -> Result<(), Failure> {
             let r = bench::slots::run(&setup, a.slots, a.runs).map_err(blamed)?;
             report(a.json, &r, render::slots)
         }
+        BenchCommand::Scale(a) => {
+            let setup = bench::scale::ScaleSetup {
+                users: a.users.clone(),
+                uavs: a.uavs,
+                subchannels: a.subchannels,
+                policies: a.policies.clone(),
+                pending: a.pending.clone(),
+                runs: a.runs,
+                user_slots: a.user_slots,
+                out: a.out.clone(),
+                force: a.force,
+            };
+            let r = bench::scale::run(&setup).map_err(blamed)?;
+            print!("{}", render::scale(&r, &a.out));
+            Ok(())
+        }
         BenchCommand::Train(a) => {
             let shapes = a.obs.zip(a.act).zip(a.agents).map(|((o, x), k)| (o, x, k));
             let r = bench::train::run(a.batch, shapes, a.updates, a.runs)

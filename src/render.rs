@@ -208,3 +208,28 @@ pub fn comparison(c: &Comparison) -> String {
     );
     out
 }
+
+/// `bench scale`: every point, the exponents, and where the files are.
+pub fn scale(r: &crate::bench::scale::ScaleReport, out: &std::path::Path) -> String {
+    let mut s = String::new();
+    for p in &r.slots {
+        s += &format!(
+            "slots: {:>6} users, {} {} ({}): {:.1} slots/s, {:.2} us per user-slot, peak {}\n",
+            p.users,
+            p.policy,
+            p.timing,
+            p.path,
+            p.slots_per_sec,
+            p.us_per_user_slot,
+            p.peak_rss_mib
+                .map_or("unknown".to_owned(), |m| format!("{m:.1} MiB")),
+        );
+    }
+    for (line, e) in &r.exponents {
+        s += &format!("work per slot ~ users^{e:.2} from 1000 users ({line})\n");
+    }
+    for h in &r.hold {
+        s += &hold(h);
+    }
+    s + &format!("wrote {}\n", out.display())
+}

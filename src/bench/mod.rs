@@ -5,6 +5,7 @@
 
 pub mod hold;
 pub mod noma;
+pub mod scale;
 pub mod slots;
 pub mod train;
 

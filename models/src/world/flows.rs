@@ -27,6 +27,7 @@ use super::{World, WorldError, WorldEvent};
 use crate::compute::{TransmissionMode, scale_hap_shares};
 use crate::counters::Constraint;
 use crate::ids::{UavId, UserId};
+use crate::noma::LinkRequest;
 
 /// One running uplink.
 #[derive(Debug, Clone, Copy)]
@@ -61,20 +62,39 @@ pub(super) struct FlowState {
     hap_used: f64,
     /// Backhaul transfers under way: `(uav, user, bits)`.
     forwards: Vec<(UavId, UserId, u64)>,
+    /// Per user, this slot's [`LinkSum`] (rebuilt after every rate computation).
+    sums: Vec<LinkSum>,
+    /// The requests of the users still sending (reused at every flow's end).
+    remaining: Vec<LinkRequest>,
+}
+
+/// One user's links of the slot, summed.
+#[derive(Debug, Clone, Copy, Default)]
+struct LinkSum {
+    /// The summed rate of its links not in outage, bit/s (added in link order).
+    rate_bps: f64,
+    /// Its UAV, if it has a link.
+    uav: Option<UavId>,
+    /// Its links in outage.
+    outages: u64,
 }
 
 impl World {
-    /// The summed rate of `user`'s links that are not in outage.
-    fn user_rate(&self, user: UserId) -> (f64, Option<UavId>) {
-        let mut rate = 0.0;
-        let mut uav = None;
-        for l in self.plan.links.iter().filter(|l| l.user == user) {
-            uav = Some(l.uav);
-            if !l.outage {
-                rate += l.rate_bps;
+    /// Every user's [`LinkSum`], in one pass over the links (a pass per user was quadratic
+    /// in the links, at every flow's end).
+    fn sum_links(&mut self) {
+        let sums = &mut self.flows.sums;
+        sums.clear();
+        sums.resize(self.users.len(), LinkSum::default());
+        for l in &self.plan.links {
+            let sum = &mut sums[l.user.index()];
+            sum.uav = Some(l.uav);
+            if l.outage {
+                sum.outages += 1;
+            } else {
+                sum.rate_bps += l.rate_bps;
             }
         }
-        (rate, uav)
     }
 
     pub(super) fn start_flows(
@@ -87,15 +107,15 @@ impl World {
         self.flows.finished.resize(self.users.len(), false);
         let mut users: Vec<UserId> = self.plan.links.iter().map(|l| l.user).collect();
         users.dedup();
+        self.sum_links();
         for user in users {
-            let (rate, uav) = self.user_rate(user);
-            if self.plan.links.iter().any(|l| l.user == user && l.outage) {
-                self.stats.outages += self
-                    .plan
-                    .links
-                    .iter()
-                    .filter(|l| l.user == user && l.outage)
-                    .count() as u64;
+            let LinkSum {
+                rate_bps: rate,
+                uav,
+                outages,
+            } = self.flows.sums[user.index()];
+            if outages > 0 {
+                self.stats.outages += outages;
                 self.users[user.index()].outage = true;
             }
             if let Some(uav) = uav
@@ -334,9 +354,8 @@ impl World {
     /// Moves every flow forward to `now` at its current rate.
     pub(super) fn settle_flows(&mut self, now: SimTime) {
         let mode = self.cfg.mode;
-        let flows = std::mem::take(&mut self.flows.flows);
-        let mut kept = Vec::with_capacity(flows.len());
-        for mut f in flows {
+        let mut flows = std::mem::take(&mut self.flows.flows);
+        for f in &mut flows {
             let elapsed = now
                 .duration_since(f.last)
                 .map_or(0.0, SimDuration::as_secs_f64);
@@ -352,9 +371,8 @@ impl World {
                 }
                 TransmissionMode::Fixed => f.pending_bits += sent,
             }
-            kept.push(f);
         }
-        self.flows.flows = kept;
+        self.flows.flows = flows;
     }
 
     /// A flow ended at `now`: deliver its last bits, then recompute the others' rates.
@@ -373,17 +391,20 @@ impl World {
         self.flows.finished[m] = true;
         // The finished user no longer interferes: recompute the rates of the rest.
         let finished = &self.flows.finished;
-        let remaining: Vec<_> = self
-            .plan
-            .requests
-            .iter()
-            .copied()
-            .filter(|r| !finished[r.user.index()])
-            .collect();
-        self.compute_rates(&remaining, self.slot, false)?;
-        for i in 0..self.flows.flows.len() {
-            let (rate, _) = self.user_rate(self.flows.flows[i].user);
-            self.flows.flows[i].rate_bps = rate;
+        let mut remaining = std::mem::take(&mut self.flows.remaining);
+        remaining.clear();
+        remaining.extend(
+            self.plan
+                .requests
+                .iter()
+                .filter(|r| !finished[r.user.index()]),
+        );
+        let computed = self.compute_rates(&remaining, self.slot, false);
+        self.flows.remaining = remaining;
+        computed?;
+        self.sum_links();
+        for f in &mut self.flows.flows {
+            f.rate_bps = self.flows.sums[f.user.index()].rate_bps;
         }
         self.flows.flows.retain(|f| f.rate_bps > 0.0);
         self.reschedule_flows(sched)

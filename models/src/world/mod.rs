@@ -142,6 +142,8 @@ struct Scratch {
     cross: Vec<Vec<f64>>,
     /// `(estimated, true)` cross gains of one link towards every UAV.
     pairs: Vec<(f64, f64)>,
+    /// The slot's link draws, for the recomputes within it.
+    link_draws: uplink::LinkDraws,
 }
 
 /// The starting position of entity `i`: the given one, or uniform in the area.

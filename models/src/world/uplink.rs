@@ -14,7 +14,7 @@ use super::{ScheduledLink, Timing, World, WorldError, WorldEvent};
 use crate::compute::TransmissionMode;
 use crate::counters::Constraint;
 use crate::csi::{CsiModel, planned_rate_bps};
-use crate::ids::{UavId, UserId};
+use crate::ids::{SubchannelId, UavId, UserId};
 use crate::noma::{LinkRequest, NomaCaps, NomaParams, Transmission, project_requests};
 
 impl World {
@@ -110,6 +110,9 @@ impl World {
         let mut cross = std::mem::take(&mut self.scratch.cross);
         cross.resize(self.uavs.len(), Vec::new());
         let mut pairs = std::mem::take(&mut self.scratch.pairs);
+        let mut draws = std::mem::take(&mut self.scratch.link_draws);
+        let reuse = !count && draws.slot == Some(slot);
+        draws.start(slot, reuse);
         let mut cross_of = None;
         for (i, r) in requests.iter().enumerate() {
             let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
@@ -123,12 +126,19 @@ impl World {
                 }
                 continue;
             }
-            let tru = self.draw_true(&csi, m, u, n, slot, est);
+            let key = (r.uav, r.user, r.subchannel);
             pairs.clear();
-            if inter {
+            let cached = if reuse { draws.find(key) } else { None };
+            let tru = if let Some(k) = cached {
+                pairs.extend_from_slice(draws.pairs_of(k));
+                draws.true_gain[k]
+            } else {
+                self.draw_true(&csi, m, u, n, slot, est)
+            };
+            if inter && cached.is_none() {
                 if cross_of != Some(m) {
                     // Up to the highest subchannel of this user's run of requests: a user's
-                    // requests are consecutive (they are in UAV, user, subchannel order).
+                    // requests are consecutive (the projection sorts them by user).
                     let needed = requests[i..]
                         .iter()
                         .take_while(|x| x.user == r.user)
@@ -139,6 +149,9 @@ impl World {
                     cross_of = Some(m);
                 }
                 self.cross_pairs(&csi, (m, u, n), slot, &cross, &mut pairs);
+            }
+            if !reuse {
+                draws.push(key, tru, &pairs);
             }
             let tx = Transmission {
                 user: r.user,
@@ -166,6 +179,7 @@ impl World {
         }
         self.scratch.cross = cross;
         self.scratch.pairs = pairs;
+        self.scratch.link_draws = draws;
         let params = NomaParams {
             subchannel_bandwidth_hz: b_n,
             order: self.cfg.radio.sic_order,
@@ -309,5 +323,59 @@ impl World {
             bits = task.at_user_bits();
         }
         self.deliver(m, uav, bits)
+    }
+}
+
+/// The draws of one slot's links (true gain, cross pairs), kept for the rate recomputes
+/// within the slot (event timing, at every flow's end). Drawing again would give the same
+/// values (draws are addressed by coordinates); keeping them makes a recompute cost O(links)
+/// instead of O(links · UAVs · subchannels) draws.
+#[derive(Debug, Clone, Default)]
+pub(super) struct LinkDraws {
+    /// The slot they were drawn in.
+    slot: Option<u64>,
+    /// Each link's `(uav, user, subchannel)`, in the order drawn (the projected requests').
+    keys: Vec<(UavId, UserId, SubchannelId)>,
+    /// Each link's true gain.
+    true_gain: Vec<f64>,
+    /// Each link's cross pairs, `starts[k]..starts[k + 1]` in `pairs`.
+    starts: Vec<usize>,
+    pairs: Vec<(f64, f64)>,
+    /// Where the next [`LinkDraws::find`] starts.
+    cursor: usize,
+}
+
+impl LinkDraws {
+    /// Starts a computation: keeps the draws for a recompute in their slot, else forgets them.
+    fn start(&mut self, slot: u64, reuse: bool) {
+        self.cursor = 0;
+        if !reuse {
+            self.slot = Some(slot);
+            self.keys.clear();
+            self.true_gain.clear();
+            self.pairs.clear();
+            self.starts.clear();
+            self.starts.push(0);
+        }
+    }
+
+    fn push(&mut self, key: (UavId, UserId, SubchannelId), true_gain: f64, pairs: &[(f64, f64)]) {
+        self.keys.push(key);
+        self.true_gain.push(true_gain);
+        self.pairs.extend_from_slice(pairs);
+        self.starts.push(self.pairs.len());
+    }
+
+    /// The index of `key`'s draws, searching forward from the last one found: a recompute's
+    /// requests are a subsequence of the first's, in its order, so the search is O(1)
+    /// amortised; `None` (and the cursor unmoved) if it was not drawn.
+    fn find(&mut self, key: (UavId, UserId, SubchannelId)) -> Option<usize> {
+        let k = self.cursor + self.keys[self.cursor..].iter().position(|&k| k == key)?;
+        self.cursor = k + 1;
+        Some(k)
+    }
+
+    fn pairs_of(&self, k: usize) -> &[(f64, f64)] {
+        &self.pairs[self.starts[k]..self.starts[k + 1]]
     }
 }

@@ -1,0 +1,344 @@
+//! `ntnsim bench scale`: the scaling study of `docs/performance.md`.
+//!
+//! Slots per second and peak memory against the number of users (each point a `bench slots`
+//! child process, so its peak memory is its own), for each policy and timing; and the
+//! kernel's events per second against the pending events, beside `std`'s binary heap in the
+//! same runs. Writes `scale.csv`, `hold.csv`, `scale.json` (every point, the machine, and the
+//! fitted exponents) and the plots `slots`, `memory` and `hold` (`.png`, `.svg`).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde::Serialize;
+
+use super::MachineInfo;
+use super::hold::{self, HoldReport};
+use crate::output::{OutputError, io_at, mark, refuse_existing, write_atomic};
+use crate::plot::{Chart, PALETTE, Series, range, save};
+
+/// What the study measures.
+#[derive(Debug, Clone)]
+pub struct ScaleSetup {
+    /// The user counts.
+    pub users: Vec<usize>,
+    /// UAVs and subchannels, the same at every user count.
+    pub uavs: usize,
+    /// Subchannels per UAV.
+    pub subchannels: usize,
+    /// Policies, as `--policy` takes them.
+    pub policies: Vec<String>,
+    /// The pending-event counts of the hold model.
+    pub pending: Vec<u32>,
+    /// Timed runs per point (the median is kept).
+    pub runs: usize,
+    /// Roughly how many user-slots each timed run plays (slots = this / users, within
+    /// 10..=20 000).
+    pub user_slots: u64,
+    /// Where the files go.
+    pub out: PathBuf,
+    /// Replace `out` if ntnsim wrote it.
+    pub force: bool,
+}
+
+/// One `bench slots` point.
+#[derive(Debug, Clone, Serialize)]
+pub struct SlotsPoint {
+    /// The policy.
+    pub policy: String,
+    /// `Slotted` or `Event`.
+    pub timing: String,
+    /// `sparse` or `dense`.
+    pub path: String,
+    /// Users.
+    pub users: usize,
+    /// Slots per timed run.
+    pub slots: u64,
+    /// Median slots per second.
+    pub slots_per_sec: f64,
+    /// Microseconds per slot, per user.
+    pub us_per_user_slot: f64,
+    /// The child's peak resident memory, MiB.
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// The whole study.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScaleReport {
+    /// Every slots point.
+    pub slots: Vec<SlotsPoint>,
+    /// Every hold point.
+    pub hold: Vec<HoldReport>,
+    /// Per policy and timing, the least-squares slope of log(seconds per slot) against
+    /// log(users) over the points from 1000 users on: 1 is linear work.
+    pub exponents: Vec<(String, f64)>,
+    /// The machine.
+    pub machine: MachineInfo,
+}
+
+/// Errors of the study.
+#[derive(Debug, thiserror::Error)]
+pub enum ScaleError {
+    /// A policy argument names no policy.
+    #[error("--policy: {0}")]
+    Argument(String),
+    /// A `bench slots` child failed.
+    #[error("{command}: {message}")]
+    Child {
+        /// The command line.
+        command: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The hold model.
+    #[error(transparent)]
+    Hold(#[from] hold::HoldError),
+    /// Writing the files.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// Runs the study and writes its files.
+pub fn run(setup: &ScaleSetup) -> Result<ScaleReport, ScaleError> {
+    for policy in &setup.policies {
+        crate::policies::PolicySpec::parse_arg(policy).map_err(ScaleError::Argument)?;
+    }
+    refuse_existing(&setup.out, setup.force)?;
+    let mut slots = Vec::new();
+    for policy in &setup.policies {
+        for event in [false, true] {
+            for &users in &setup.users {
+                slots.push(slots_point(setup, policy, event, users)?);
+            }
+        }
+    }
+    let mut hold_points = Vec::new();
+    for &pending in &setup.pending {
+        let events = 5_000_000u64.max(4 * u64::from(pending));
+        hold_points.push(hold::run(pending, events, setup.runs, 1)?);
+    }
+    let report = ScaleReport {
+        exponents: exponents(&slots),
+        slots,
+        hold: hold_points,
+        machine: MachineInfo::current(),
+    };
+    write(&report, &setup.out)?;
+    Ok(report)
+}
+
+/// One point, in a child process of this very binary.
+fn slots_point(
+    setup: &ScaleSetup,
+    policy: &str,
+    event: bool,
+    users: usize,
+) -> Result<SlotsPoint, ScaleError> {
+    let slots = (setup.user_slots / users as u64).clamp(10, 20_000);
+    let exe = std::env::current_exe().map_err(|e| ScaleError::Child {
+        command: "ntnsim".into(),
+        message: format!("cannot find this executable: {e}"),
+    })?;
+    let mut cmd = Command::new(exe);
+    cmd.args(["bench", "slots", "--json", "--policy", policy]);
+    for (flag, value) in [
+        ("--users", users as u64),
+        ("--uavs", setup.uavs as u64),
+        ("--subchannels", setup.subchannels as u64),
+        ("--slots", slots),
+        ("--runs", setup.runs as u64),
+    ] {
+        cmd.args([flag, &value.to_string()]);
+    }
+    if event {
+        cmd.arg("--event");
+    }
+    let line = format!("{cmd:?}");
+    let fail = |message: String| ScaleError::Child {
+        command: line.clone(),
+        message,
+    };
+    let out = cmd.output().map_err(|e| fail(e.to_string()))?;
+    if !out.status.success() {
+        return Err(fail(String::from_utf8_lossy(&out.stderr).into_owned()));
+    }
+    let r: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| fail(format!("its JSON: {e}")))?;
+    let number = |key: &str| r.get(key).and_then(serde_json::Value::as_f64);
+    let text = |key: &str| r.get(key).and_then(|v| v.as_str()).unwrap_or("").to_owned();
+    let slots_per_sec = number("slots_per_sec").ok_or_else(|| fail("no slots_per_sec".into()))?;
+    Ok(SlotsPoint {
+        policy: policy.to_owned(),
+        timing: text("timing"),
+        path: text("path"),
+        users,
+        slots,
+        slots_per_sec,
+        us_per_user_slot: 1e6 / slots_per_sec / users as f64,
+        peak_rss_mib: number("peak_rss_bytes").map(|b| b / 1048576.0),
+    })
+}
+
+/// The label of a point's line.
+fn line_of(p: &SlotsPoint) -> String {
+    format!("{} {}", p.policy, p.timing.to_lowercase())
+}
+
+/// The least-squares slope of `ln(1/slots_per_sec)` on `ln(users)` per line, from 1000 users.
+fn exponents(points: &[SlotsPoint]) -> Vec<(String, f64)> {
+    let mut lines: Vec<String> = points.iter().map(line_of).collect();
+    lines.dedup();
+    lines
+        .into_iter()
+        .filter_map(|line| {
+            let xy: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| line_of(p) == line && p.users >= 1000)
+                .map(|p| ((p.users as f64).ln(), -p.slots_per_sec.ln()))
+                .collect();
+            slope(&xy).map(|s| (line, s))
+        })
+        .collect()
+}
+
+/// The least-squares slope through `xy`; `None` under two distinct x.
+pub fn slope(xy: &[(f64, f64)]) -> Option<f64> {
+    let n = xy.len() as f64;
+    let mx = xy.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = xy.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (xy.len() >= 2 && sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The CSV files, the JSON report and the three plots.
+fn write(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(out).map_err(io_at(out))?;
+    mark(out)?;
+    let mut csv = String::from(
+        "policy,timing,path,users,slots,slots_per_sec,us_per_user_slot,peak_rss_mib\n",
+    );
+    for p in &report.slots {
+        csv += &format!(
+            "{},{},{},{},{},{:.1},{:.3},{}\n",
+            p.policy,
+            p.timing,
+            p.path,
+            p.users,
+            p.slots,
+            p.slots_per_sec,
+            p.us_per_user_slot,
+            p.peak_rss_mib.map_or(String::new(), |m| format!("{m:.1}"))
+        );
+    }
+    write_atomic(&out.join("scale.csv"), csv.as_bytes())?;
+    let mut csv = String::from("pending,events_per_sec,binary_heap_events_per_sec,speedup\n");
+    for h in &report.hold {
+        csv += &format!(
+            "{},{:.0},{:.0},{:.3}\n",
+            h.pending, h.events_per_sec, h.binary_heap_events_per_sec, h.speedup_over_binary_heap
+        );
+    }
+    write_atomic(&out.join("hold.csv"), csv.as_bytes())?;
+    let json =
+        serde_json::to_vec_pretty(report).map_err(|e| io_at(out)(std::io::Error::other(e)))?;
+    write_atomic(&out.join("scale.json"), &json)?;
+    plot_slots(report, out)?;
+    plot_hold(report, out)
+}
+
+/// One log-log line per policy and timing of `value` against users.
+fn user_series(report: &ScaleReport, value: impl Fn(&SlotsPoint) -> Option<f64>) -> Vec<Series> {
+    let mut lines: Vec<String> = report.slots.iter().map(line_of).collect();
+    lines.dedup();
+    lines
+        .iter()
+        .enumerate()
+        .map(|(k, line)| Series {
+            label: line.clone(),
+            points: report
+                .slots
+                .iter()
+                .filter(|p| &line_of(p) == line)
+                .filter_map(|p| Some(((p.users as f64).log10(), value(p)?.log10())))
+                .collect(),
+            color: PALETTE[(k / 2) % PALETTE.len()],
+            width: 2,
+            error_bars: Vec::new(),
+            dashed: k % 2 == 1,
+        })
+        .collect()
+}
+
+/// A chart over `series` with ranges padded around the points.
+fn chart(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Chart {
+    let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let ys = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    let (px, py) = (0.05 * (xs.1 - xs.0).max(0.1), 0.08 * (ys.1 - ys.0).max(0.1));
+    Chart {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        x_range: (xs.0 - px, xs.1 + px),
+        y_range: (ys.0 - py, ys.1 + py),
+        series,
+        square: false,
+    }
+}
+
+fn plot_slots(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
+    let mut series = user_series(report, |p| Some(p.slots_per_sec));
+    // The slope of linear work (slots/s ∝ 1/users), through the first line's largest point.
+    if let Some(&(x, y)) = series.first().and_then(|s| s.points.last()) {
+        let x0 = series[0].points.first().map_or(x - 1.0, |p| p.0);
+        series.push(Series {
+            label: "linear in users (slope -1)".into(),
+            points: vec![(x0, y + (x - x0)), (x, y)],
+            color: crate::plot::LIGHT_GREY,
+            width: 1,
+            error_bars: Vec::new(),
+            dashed: true,
+        });
+    }
+    let c = chart(
+        "Environment slots per second against users",
+        "log10 users",
+        "log10 slots per second",
+        series,
+    );
+    save(&c, &out.join("slots"))?;
+    let c = chart(
+        "Peak memory against users",
+        "log10 users",
+        "log10 peak resident memory (MiB)",
+        user_series(report, |p| p.peak_rss_mib),
+    );
+    save(&c, &out.join("memory"))
+}
+
+fn plot_hold(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
+    let line = |label: &str, k: usize, v: &dyn Fn(&HoldReport) -> f64| Series {
+        label: label.into(),
+        points: report
+            .hold
+            .iter()
+            .map(|h| (f64::from(h.pending).log10(), (v(h) / 1e6).log10()))
+            .collect(),
+        color: PALETTE[k],
+        width: 2,
+        error_bars: Vec::new(),
+        dashed: k == 1,
+    };
+    let series = vec![
+        line("ntnsim kernel (radix heap)", 0, &|h| h.events_per_sec),
+        line("std BinaryHeap, same runs", 1, &|h| {
+            h.binary_heap_events_per_sec
+        }),
+    ];
+    let c = chart(
+        "Hold model: events per second against pending events",
+        "log10 pending events",
+        "log10 million events per second",
+        series,
+    );
+    save(&c, &out.join("hold"))
+}
