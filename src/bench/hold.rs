@@ -105,14 +105,12 @@ fn binary_heap_hold(pending: u32, events: u64, seed: u64) -> f64 {
     let mut heap: BinaryHeap<Reverse<(u64, u64)>> = (0..u64::from(pending))
         .map(|seq| Reverse((delay(), seq)))
         .collect();
-    let mut seq = u64::from(pending);
     let start = Instant::now();
-    for _ in 0..events {
+    for seq in u64::from(pending)..u64::from(pending) + events {
         let Some(Reverse((now, _))) = heap.pop() else {
             break;
         };
         heap.push(Reverse((now.saturating_add(delay()), seq)));
-        seq += 1;
     }
     let seconds = start.elapsed().as_secs_f64();
     std::hint::black_box(heap.len());
