@@ -219,6 +219,9 @@ impl Env {
 
     /// Starts an episode seeded with `seed` and returns the first observations.
     pub fn reset(&mut self, seed: u64) -> Result<&[Vec<f32>], EnvError> {
+        // The old episode goes first, so two worlds are never held at once (at 10⁵ users a
+        // world is hundreds of MiB).
+        self.sim = None;
         let world = World::new(self.cfg.clone(), seed).map_err(EnvError::Config)?;
         let recorder = self.trace_limit.map(Recorder::with_limit);
         let mut sim = Simulation::with_observer(world, (Fingerprint::new(), recorder));
