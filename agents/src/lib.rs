@@ -1,7 +1,8 @@
 //! # ntnsim-agents: policies
 //!
 //! One [`Policy`] trait: given the environment at a decision epoch, write one action vector per
-//! agent. Baselines live in [`baselines`]: [`baselines::RandomPolicy`],
+//! agent — or, for the policies that read the world and not the observations, the slot's
+//! [`Decision`] by id ([`Policy::decide`], the sparse path runs take). Baselines live in [`baselines`]: [`baselines::RandomPolicy`],
 //! [`baselines::GreedyPolicy`] (MODEL.md's age-aware heuristic) and
 //! [`baselines::FullPower`] (the paper's Baseline 1, wrapping any policy). The paper's Baseline
 //! 2 (the Fixed transmission mode) is a world setting, usable with any policy. The classical

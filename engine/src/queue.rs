@@ -10,10 +10,10 @@
 //! one taken out: a key lives in the bucket of the highest digit in which it differs from that
 //! last time and of its value there, a push is O(1), and a pop moves the keys of the lowest
 //! non-empty bucket down a level, each key moving at most 8 times in its life (the 1-bit
-//! radix heap moved it up to 64 times, about 10 in the hold model at 10³ pending), sequentially
-//! through memory. Ties at one instant come out of the small heap by `(rank, seq)`. A key
-//! earlier than the last one (possible through the public API, never through the kernel) is
-//! still correct: the buckets are rebuilt around it.
+//! radix heap moved it up to 64 times), sequentially through memory. Ties at one instant come
+//! out of the small heap by `(rank, seq)`. A key earlier than the last one (possible through
+//! the public API, never through the kernel) is still correct: the buckets are rebuilt around
+//! it.
 //!
 //! Payloads live in a slab; buckets hold only 24-byte keys. Cancellation is O(1): the slab
 //! slot is vacated and its key becomes stale, dropped when it is next moved or reached. A

@@ -5,6 +5,10 @@
 //! the first observations; `step(actions)` applies one action vector per agent, runs the world
 //! to the next decision epoch and returns the rewards, the `terminated` / `truncated` flags and
 //! an info record; the new observations are then in [`Env::observations`].
+//! [`Env::step_decision`] is the same step from a [`Decision`] (what a scheduler decides, by
+//! id) instead of the dense vectors, reaching the same bytes; with [`Env::set_observing`] off
+//! the observations are not written at all (greedy and the classical schedulers never read
+//! them).
 //!
 //! Actions are checked before anything changes: a wrong number of agents or values, a NaN or
 //! an infinity is an [`ActionError`] naming the agent and the index. Finite values outside
