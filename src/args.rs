@@ -382,6 +382,9 @@ pub(crate) struct ScaleArgs {
     )]
     #[arg(value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
     pub(crate) pending: Vec<u32>,
+    /// Events per timed hold run (at least 4 x the pending count).
+    #[arg(long, default_value_t = 5_000_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000_000))]
+    pub(crate) events: u64,
     /// Timed runs per point; the median is kept.
     #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
     pub(crate) runs: usize,

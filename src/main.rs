@@ -234,6 +234,7 @@ fn bench(command: BenchCommand) -> Result<(), Failure> {
                 subchannels: a.subchannels,
                 policies: a.policies.clone(),
                 pending: a.pending.clone(),
+                hold_events: a.events,
                 runs: a.runs,
                 user_slots: a.user_slots,
                 out: a.out.clone(),

@@ -439,3 +439,61 @@ fn a_killed_run_leaves_nothing_behind_for_long() {
         "a folder ntnsim did not write was removed"
     );
 }
+
+#[test]
+fn the_scaling_study_writes_every_point_and_refuses_what_it_cannot_run() {
+    let tmp = scratch();
+    let args = [
+        "bench",
+        "scale",
+        "--users",
+        "3,6",
+        "--uavs",
+        "2",
+        "--subchannels",
+        "2",
+        "--policy",
+        "greedy,max_age",
+        "--pending",
+        "50",
+        "--events",
+        "500",
+        "--runs",
+        "1",
+        "--user-slots",
+        "30",
+        "--out",
+        "s",
+    ];
+    let o = ntnsim(&args, tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tmp.path().join("s");
+    let csv = fs::read_to_string(dir.join("scale.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    // The header, then 2 policies x 2 timings x 2 sizes, each played sparsely.
+    assert_eq!(rows.len(), 9, "{csv}");
+    assert!(
+        rows[0].starts_with("policy,timing,path,users,slots,slots_per_sec"),
+        "{csv}"
+    );
+    assert!(rows[1].starts_with("greedy,Slotted,sparse,3,10,"), "{csv}");
+    assert!(rows[8].starts_with("max_age,Event,sparse,6,10,"), "{csv}");
+    let hold = fs::read_to_string(dir.join("hold.csv")).unwrap();
+    assert_eq!(hold.lines().count(), 2, "{hold}");
+    for plot in ["slots", "memory", "hold"] {
+        for ext in ["png", "svg"] {
+            assert!(dir.join(format!("{plot}.{ext}")).is_file(), "{plot}.{ext}");
+        }
+    }
+    // Again without --force: refused, nothing changed; a policy that is none: named.
+    let o = ntnsim(&args, tmp.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = ntnsim(
+        &["bench", "scale", "--policy", "nonesuch", "--out", "t"],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--policy"), "{}", stderr(&o));
+    assert!(!tmp.path().join("t").exists());
+}

@@ -44,9 +44,20 @@ pub trait ChannelModel: Debug + Send + Sync {
         (count, scale): (usize, f64),
         out: &mut Vec<f64>,
     ) {
-        for _ in 0..count {
-            out.push(self.sample_gain(ground, aerial, rng) / scale);
-        }
+        sample_one_by_one(self, (ground, aerial), rng, (count, scale), out);
+    }
+}
+
+/// [`ChannelModel::sample_gains`] by `count` calls of [`ChannelModel::sample_gain`].
+fn sample_one_by_one<M: ChannelModel + ?Sized>(
+    model: &M,
+    (ground, aerial): (&Ground, &Aerial),
+    rng: &mut StreamRng,
+    (count, scale): (usize, f64),
+    out: &mut Vec<f64>,
+) {
+    for _ in 0..count {
+        out.push(model.sample_gain(ground, aerial, rng) / scale);
     }
 }
 
@@ -245,10 +256,7 @@ impl<C: ChannelModel> ChannelModel for Faded<C> {
         out: &mut Vec<f64>,
     ) {
         if !self.base.is_deterministic() {
-            for _ in 0..count {
-                out.push(self.sample_gain(ground, aerial, rng) / scale);
-            }
-            return;
+            return sample_one_by_one(self, (ground, aerial), rng, (count, scale), out);
         }
         // The large-scale gain once for the block; the same products as one draw at a time.
         let mean = self.base.mean_gain(ground, aerial);

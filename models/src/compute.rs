@@ -94,6 +94,16 @@ pub fn decode_binary(action: f64) -> bool {
     action >= 0.0
 }
 
+/// Decodes a task's CPU share in `mode`: the share itself when tasks may be split, all or
+/// nothing (a binary choice) in `Fixed` mode.
+#[inline]
+pub fn decode_task_share(mode: TransmissionMode, action: f64) -> f64 {
+    match mode {
+        TransmissionMode::Elastic => decode_share(action),
+        TransmissionMode::Fixed => f64::from(u8::from(decode_binary(action))),
+    }
+}
+
 /// Whether tasks may be split (the paper's proposal) or move and compute whole (Baseline 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum TransmissionMode {

@@ -29,6 +29,8 @@ pub struct ScaleSetup {
     pub policies: Vec<String>,
     /// The pending-event counts of the hold model.
     pub pending: Vec<u32>,
+    /// Events per timed hold run (at least 4 × the pending count).
+    pub hold_events: u64,
     /// Timed runs per point (the median is kept).
     pub runs: usize,
     /// Roughly how many user-slots each timed run plays (slots = this / users, within
@@ -113,7 +115,7 @@ pub fn run(setup: &ScaleSetup) -> Result<ScaleReport, ScaleError> {
     }
     let mut hold_points = Vec::new();
     for &pending in &setup.pending {
-        let events = 5_000_000u64.max(4 * u64::from(pending));
+        let events = setup.hold_events.max(4 * u64::from(pending));
         hold_points.push(hold::run(pending, events, setup.runs, 1)?);
     }
     let report = ScaleReport {
@@ -214,36 +216,48 @@ pub fn slope(xy: &[(f64, f64)]) -> Option<f64> {
 fn write(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(out).map_err(io_at(out))?;
     mark(out)?;
-    let mut csv = String::from(
-        "policy,timing,path,users,slots,slots_per_sec,us_per_user_slot,peak_rss_mib\n",
-    );
-    for p in &report.slots {
-        csv += &format!(
-            "{},{},{},{},{},{:.1},{:.3},{}\n",
-            p.policy,
-            p.timing,
-            p.path,
-            p.users,
-            p.slots,
-            p.slots_per_sec,
-            p.us_per_user_slot,
-            p.peak_rss_mib.map_or(String::new(), |m| format!("{m:.1}"))
-        );
-    }
-    write_atomic(&out.join("scale.csv"), csv.as_bytes())?;
-    let mut csv = String::from("pending,events_per_sec,binary_heap_events_per_sec,speedup\n");
-    for h in &report.hold {
-        csv += &format!(
-            "{},{:.0},{:.0},{:.3}\n",
-            h.pending, h.events_per_sec, h.binary_heap_events_per_sec, h.speedup_over_binary_heap
-        );
-    }
-    write_atomic(&out.join("hold.csv"), csv.as_bytes())?;
+    write_csv(&out.join("scale.csv"), &report.slots)?;
+    let hold_rows: Vec<HoldRow> = report
+        .hold
+        .iter()
+        .map(|h| HoldRow {
+            pending: h.pending,
+            events_per_sec: h.events_per_sec,
+            binary_heap_events_per_sec: h.binary_heap_events_per_sec,
+            speedup: h.speedup_over_binary_heap,
+        })
+        .collect();
+    write_csv(&out.join("hold.csv"), &hold_rows)?;
     let json =
         serde_json::to_vec_pretty(report).map_err(|e| io_at(out)(std::io::Error::other(e)))?;
     write_atomic(&out.join("scale.json"), &json)?;
     plot_slots(report, out)?;
     plot_hold(report, out)
+}
+
+/// One row of `hold.csv`.
+#[derive(Serialize)]
+struct HoldRow {
+    pending: u32,
+    events_per_sec: f64,
+    binary_heap_events_per_sec: f64,
+    speedup: f64,
+}
+
+/// `rows` as a CSV file with a header, written whole.
+fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), OutputError> {
+    let csv_error = |source| OutputError::Csv {
+        path: path.to_owned(),
+        source,
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        w.serialize(row).map_err(csv_error)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| io_at(path)(std::io::Error::other(e.to_string())))?;
+    write_atomic(path, &bytes)
 }
 
 /// One log-log line per policy and timing of `value` against users.

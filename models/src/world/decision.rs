@@ -12,7 +12,7 @@
 use super::World;
 use super::env::{ActionError, clip};
 use super::observe::ActionLayout;
-use crate::compute::{TransmissionMode, decode_binary, decode_share};
+use crate::compute::{decode_share, decode_task_share};
 use crate::ids::{SubchannelId, UavId, UserId};
 use crate::noma::LinkRequest;
 
@@ -190,17 +190,9 @@ impl World {
     pub(super) fn decode_decision(&mut self, d: &Decision, sorted: &[LinkChoice]) {
         let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
         let p_max = self.cfg.users.max_power_w;
-        let fixed = self.cfg.mode == TransmissionMode::Fixed;
-        let share = |a: f64| {
-            if fixed {
-                f64::from(u8::from(decode_binary(a)))
-            } else {
-                decode_share(a)
-            }
-        };
-        self.plan.requests.clear();
-        self.plan.uav_share.iter_mut().for_each(|s| *s = 0.0);
-        self.plan.hap_share.iter_mut().for_each(|s| *s = 0.0);
+        let mode = self.cfg.mode;
+        let share = |a: f64| decode_task_share(mode, a);
+        self.plan.clear_decisions();
         for (u, v) in d.velocity.iter().enumerate() {
             for (axis, &value) in v.iter().enumerate() {
                 self.plan.uav_velocity[u][axis] = clip(value, &mut self.counters) * v_max;

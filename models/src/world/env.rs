@@ -34,7 +34,7 @@ use serde::Serialize;
 use super::decision::{Decision, LinkChoice};
 use super::observe::{ActionLayout, AgentSizes};
 use super::{World, WorldConfig, WorldError, WorldEvent};
-use crate::compute::{TransmissionMode, decode_binary, decode_share};
+use crate::compute::{decode_binary, decode_share, decode_task_share};
 use crate::counters::{Constraint, ConstraintCounters};
 use crate::ids::{SubchannelId, UavId, UserId};
 use crate::noma::LinkRequest;
@@ -459,17 +459,9 @@ impl World {
         let n_sub = self.cfg.radio.subchannels;
         let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
         let p_max = self.cfg.users.max_power_w;
-        let fixed = self.cfg.mode == TransmissionMode::Fixed;
-        let share = |a: f64| {
-            if fixed {
-                f64::from(u8::from(decode_binary(a)))
-            } else {
-                decode_share(a)
-            }
-        };
-        self.plan.requests.clear();
-        self.plan.uav_share.iter_mut().for_each(|s| *s = 0.0);
-        self.plan.hap_share.iter_mut().for_each(|s| *s = 0.0);
+        let mode = self.cfg.mode;
+        let share = |a: f64| decode_task_share(mode, a);
+        self.plan.clear_decisions();
         for (u, a) in actions.iter().enumerate().take(uavs) {
             for axis in 0..3 {
                 self.plan.uav_velocity[u][axis] =

@@ -59,6 +59,15 @@ pub struct SlotPlan {
     pub backhaul_power_w: Vec<f64>,
 }
 
+impl SlotPlan {
+    /// Forgets the decoded requests and shares, before a slot's decisions are decoded.
+    pub(super) fn clear_decisions(&mut self) {
+        self.requests.clear();
+        self.uav_share.iter_mut().for_each(|s| *s = 0.0);
+        self.hap_share.iter_mut().for_each(|s| *s = 0.0);
+    }
+}
+
 /// One user's state.
 #[derive(Debug, Clone)]
 pub struct UserState {
