@@ -70,8 +70,10 @@ impl Decision {
         self.links.clear();
     }
 
-    /// The dense action vectors (one per agent, UAVs then the HAP) that decode to this
-    /// decision in `world`'s current slot. O(dense size): the dense API's path.
+    /// The dense action vectors (one per agent, UAVs then the HAP, each of its
+    /// [`super::AgentSpec::action_size`]) that decode to this decision in `world`'s current
+    /// slot; what the decision lacks (a shorter vector, a user beyond it) stays [`UNSET`].
+    /// O(dense size): the dense API's path.
     pub fn write_dense(&self, world: &World, layout: &ActionLayout, actions: &mut [Vec<f32>]) {
         let uavs = world.uavs().len();
         let tasks_per_user = world.config().tasks.tasks_per_user;
@@ -85,7 +87,10 @@ impl Decision {
         }
         for link in &self.links {
             let (m, n) = (link.user.index(), link.subchannel.index());
-            if let Some(u) = world.users()[m].serving {
+            let serving = world.users().get(m).and_then(|u| u.serving);
+            if let Some(u) = serving
+                && n < world.config().radio.subchannels
+            {
                 actions[u.index()][layout.subchannel_choice(m, n)] = 1.0;
                 actions[u.index()][layout.power(m, n)] = link.power;
             }
@@ -96,9 +101,10 @@ impl Decision {
             };
             let s = task.id().share_index(tasks_per_user);
             if let Some(u) = user.serving {
-                actions[u.index()][layout.uav_share(m, s)] = self.uav_share[m];
+                actions[u.index()][layout.uav_share(m, s)] =
+                    self.uav_share.get(m).copied().unwrap_or(UNSET);
             }
-            actions[uavs][layout.hap_share(m, s)] = self.hap_share[m];
+            actions[uavs][layout.hap_share(m, s)] = self.hap_share.get(m).copied().unwrap_or(UNSET);
         }
         for (u, &p) in self.backhaul_power.iter().enumerate() {
             actions[uavs][layout.backhaul_power(u)] = p;
