@@ -8,11 +8,14 @@
 //! by the same rules, MODEL.md "Actions"), so a policy that writes a decision and the dense
 //! vectors [`Decision::write_dense`] makes of it drive the world to the same bytes.
 //! [`super::Env::step_decision`] plays one; the built-in and classical schedulers use it.
+//! Both decoders live here, the dense one (`World::decode`) beside it, with the one clip
+//! they share.
 
 use super::World;
-use super::env::{ActionError, clip};
+use super::env::ActionError;
 use super::observe::ActionLayout;
-use crate::compute::{decode_share, decode_task_share};
+use crate::compute::{decode_binary, decode_share, decode_task_share};
+use crate::counters::{Constraint, ConstraintCounters};
 use crate::ids::{SubchannelId, UavId, UserId};
 use crate::noma::LinkRequest;
 
@@ -231,6 +234,76 @@ impl World {
         for (m, user) in self.users.iter().enumerate() {
             if user.task.is_some() {
                 self.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.counters));
+            }
+        }
+        self.awaiting_actions = false;
+    }
+}
+
+/// Clips an action value into `[-1, 1]`, counting a clip.
+fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
+    let v = f64::from(v);
+    if !(-1.0..=1.0).contains(&v) {
+        counters.record(Constraint::ActionRange);
+        return v.clamp(-1.0, 1.0);
+    }
+    v
+}
+
+impl World {
+    /// Decodes the agents' actions into the slot's plan (checked by [`Env::step`] already).
+    pub(super) fn decode(&mut self, actions: &[Vec<f32>], layout: &ActionLayout) {
+        let uavs = self.uavs.len();
+        let n_sub = self.cfg.radio.subchannels;
+        let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
+        let p_max = self.cfg.users.max_power_w;
+        let mode = self.cfg.mode;
+        let share = |a: f64| decode_task_share(mode, a);
+        self.plan.clear_decisions();
+        for (u, a) in actions.iter().enumerate().take(uavs) {
+            for axis in 0..3 {
+                self.plan.uav_velocity[u][axis] =
+                    clip(a[layout.velocity(axis)], &mut self.counters) * v_max;
+            }
+            for m in 0..self.users.len() {
+                let user = &self.users[m];
+                if user.serving.map(|s| s.index()) != Some(u) {
+                    continue;
+                }
+                let Some(task) = user.task.as_ref() else {
+                    continue;
+                };
+                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
+                self.plan.uav_share[m] = share(clip(a[layout.uav_share(m, s)], &mut self.counters));
+                if task.at_user_bits() == 0 {
+                    continue;
+                }
+                for n in 0..n_sub {
+                    if !decode_binary(clip(a[layout.subchannel_choice(m, n)], &mut self.counters)) {
+                        continue;
+                    }
+                    let power_w =
+                        decode_share(clip(a[layout.power(m, n)], &mut self.counters)) * p_max;
+                    self.plan.requests.push(LinkRequest {
+                        user: UserId(m as u32),
+                        uav: UavId(u as u16),
+                        subchannel: SubchannelId(n as u16),
+                        power_w,
+                    });
+                }
+            }
+        }
+        let hap = &actions[uavs];
+        let max_w = self.cfg.hap.backhaul.max_power_w;
+        for u in 0..uavs {
+            self.plan.backhaul_power_w[u] =
+                decode_share(clip(hap[layout.backhaul_power(u)], &mut self.counters)) * max_w;
+        }
+        for m in 0..self.users.len() {
+            if let Some(task) = self.users[m].task.as_ref() {
+                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
+                self.plan.hap_share[m] =
+                    share(clip(hap[layout.hap_share(m, s)], &mut self.counters));
             }
         }
         self.awaiting_actions = false;

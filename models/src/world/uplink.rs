@@ -100,22 +100,26 @@ impl World {
         slot: u64,
         count: bool,
     ) -> Result<(), WorldError> {
-        let csi = self.cfg.csi;
         let q = self.derived.robust_factor;
         let min_rate = self.cfg.radio.min_rate_bps;
         let b_n = self.derived.subchannel_bandwidth_hz;
-        let inter = self.cfg.radio.inter_cell_interference && self.uavs.len() > 1;
         self.grid.clear();
         self.plan.links.clear();
         let mut cross = std::mem::take(&mut self.scratch.cross);
         cross.resize(self.uavs.len(), Vec::new());
-        let mut pairs = std::mem::take(&mut self.scratch.pairs);
         let mut draws = std::mem::take(&mut self.scratch.link_draws);
         let reuse = !count && draws.slot == Some(slot);
         draws.start(slot, reuse);
-        let mut cross_of = None;
+        let mut b = RateBuffers {
+            slot,
+            reuse,
+            cross,
+            pairs: std::mem::take(&mut self.scratch.pairs),
+            draws,
+            cross_of: None,
+        };
         for (i, r) in requests.iter().enumerate() {
-            let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
+            let (m, n) = (r.user.index(), r.subchannel.index());
             if self.users[m].serving != Some(r.uav) || r.power_w <= 0.0 {
                 continue;
             }
@@ -126,33 +130,8 @@ impl World {
                 }
                 continue;
             }
-            let key = (r.uav, r.user, r.subchannel);
-            pairs.clear();
-            let cached = if reuse { draws.find(key) } else { None };
-            let tru = if let Some(k) = cached {
-                pairs.extend_from_slice(draws.pairs_of(k));
-                draws.true_gain[k]
-            } else {
-                self.draw_true(&csi, m, u, n, slot, est)
-            };
-            if inter && cached.is_none() {
-                if cross_of != Some(m) {
-                    // Up to the highest subchannel of this user's run of requests: a user's
-                    // requests are consecutive (the projection sorts them by user).
-                    let needed = requests[i..]
-                        .iter()
-                        .take_while(|x| x.user == r.user)
-                        .map(|x| x.subchannel.index() + 1)
-                        .max()
-                        .unwrap_or(n + 1);
-                    self.draw_cross_estimates((m, u, slot), needed, &mut cross);
-                    cross_of = Some(m);
-                }
-                self.cross_pairs(&csi, (m, u, n), slot, &cross, &mut pairs);
-            }
-            if !reuse {
-                draws.push(key, tru, &pairs);
-            }
+            let tru = self.link_gains(&requests[i..], est, &mut b);
+            let pairs = &b.pairs;
             let tx = Transmission {
                 user: r.user,
                 power_w: r.power_w,
@@ -177,9 +156,9 @@ impl World {
                 outage: false,
             });
         }
-        self.scratch.cross = cross;
-        self.scratch.pairs = pairs;
-        self.scratch.link_draws = draws;
+        self.scratch.cross = b.cross;
+        self.scratch.pairs = b.pairs;
+        self.scratch.link_draws = b.draws;
         let params = NomaParams {
             subchannel_bandwidth_hz: b_n,
             order: self.cfg.radio.sic_order,
@@ -191,6 +170,42 @@ impl World {
             link.outage = rate.outage;
         }
         Ok(())
+    }
+
+    /// The true gain of the first of `requests` (estimated at `est`), its cross pairs left in
+    /// `b.pairs`: from the slot's kept draws on a recompute, else drawn (and kept on the slot's
+    /// first computation). The rest of `requests` is this user's run, whose highest subchannel
+    /// bounds the cross-cell estimates drawn.
+    fn link_gains(&mut self, requests: &[LinkRequest], est: f64, b: &mut RateBuffers) -> f64 {
+        let r = requests[0];
+        let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
+        let key = (r.uav, r.user, r.subchannel);
+        b.pairs.clear();
+        if let Some(k) = b.reuse.then(|| b.draws.find(key)).flatten() {
+            b.pairs.extend_from_slice(b.draws.pairs_of(k));
+            return b.draws.true_gain[k];
+        }
+        let csi = self.cfg.csi;
+        let tru = self.draw_true(&csi, m, u, n, b.slot, est);
+        if self.cfg.radio.inter_cell_interference && self.uavs.len() > 1 {
+            if b.cross_of != Some(m) {
+                // Up to the highest subchannel of this user's run of requests: a user's
+                // requests are consecutive (the projection sorts them by user).
+                let needed = requests
+                    .iter()
+                    .take_while(|x| x.user == r.user)
+                    .map(|x| x.subchannel.index() + 1)
+                    .max()
+                    .unwrap_or(n + 1);
+                self.draw_cross_estimates((m, u, b.slot), needed, &mut b.cross);
+                b.cross_of = Some(m);
+            }
+            self.cross_pairs(&csi, (m, u, n), b.slot, &b.cross, &mut b.pairs);
+        }
+        if !b.reuse {
+            b.draws.push(key, tru, &b.pairs);
+        }
+        tru
     }
 
     /// The estimated gains of user `m` towards every UAV but its own `u`, on the first
@@ -324,6 +339,21 @@ impl World {
         }
         self.deliver(m, uav, bits)
     }
+}
+
+/// The buffers of one rate computation.
+struct RateBuffers {
+    /// The slot.
+    slot: u64,
+    /// Whether this is a recompute within the slot, reading `draws`.
+    reuse: bool,
+    /// One user's cross-cell estimates (`[v][n]`), of the user `cross_of`.
+    cross: Vec<Vec<f64>>,
+    cross_of: Option<usize>,
+    /// The current link's `(estimated, true)` cross gains towards every UAV.
+    pairs: Vec<(f64, f64)>,
+    /// The slot's kept draws.
+    draws: LinkDraws,
 }
 
 /// The draws of one slot's links (true gain, cross pairs), kept for the rate recomputes
