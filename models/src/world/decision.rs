@@ -251,7 +251,7 @@ fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
 }
 
 impl World {
-    /// Decodes the agents' actions into the slot's plan (checked by [`Env::step`] already).
+    /// Decodes the agents' actions into the slot's plan (checked by [`super::Env::step`] already).
     pub(super) fn decode(&mut self, actions: &[Vec<f32>], layout: &ActionLayout) {
         let uavs = self.uavs.len();
         let n_sub = self.cfg.radio.subchannels;
