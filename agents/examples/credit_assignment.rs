@@ -25,10 +25,22 @@ fn tuned() -> LearnConfig {
     }
 }
 
-fn main() -> candle_core::Result<()> {
-    let mut args = std::env::args().skip(1);
-    let episodes: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(200);
-    let seeds: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(3);
+/// The `index`-th argument as a count of at least 1, or `default` if it is not given.
+fn count_arg(index: usize, name: &str, default: u64) -> Result<u64, String> {
+    match std::env::args().nth(index) {
+        None => Ok(default),
+        Some(a) => match a.parse::<u64>() {
+            Ok(n) if n >= 1 => Ok(n),
+            _ => Err(format!(
+                "{name} must be a whole number of at least 1, got {a:?}"
+            )),
+        },
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let episodes = count_arg(1, "episodes", 200)? as usize;
+    let seeds = count_arg(2, "seeds", 3)?;
     println!(
         "| hyperparameters | distractors | score before | after {episodes} episodes (mean ± s.e. over {seeds} seeds) | best episode's | s per training |"
     );

@@ -110,7 +110,12 @@ pub fn run(setup: &SlotsSetup, slots: u64, runs: usize) -> Result<SlotsReport, S
             p.reset(seed);
             seed += 1;
             while !env.is_done() && played < slots {
-                if sparse && p.decide(&env, &mut decision) {
+                if sparse {
+                    if !p.decide(&env, &mut decision) {
+                        return Err(SlotsBenchError::Argument(format!(
+                            "--policy {policy}: gave up its sparse path within a run; pass --dense"
+                        )));
+                    }
                     env.step_decision(&decision)?;
                 } else {
                     p.act(&env, &mut actions);

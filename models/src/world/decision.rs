@@ -51,13 +51,9 @@ pub const UNSET: f32 = -1.0;
 impl Decision {
     /// A decision for `uavs` UAVs and `users` users, every value [`UNSET`].
     pub fn new(uavs: usize, users: usize) -> Decision {
-        Decision {
-            velocity: vec![[UNSET; 3]; uavs],
-            links: Vec::new(),
-            uav_share: vec![UNSET; users],
-            hap_share: vec![UNSET; users],
-            backhaul_power: vec![UNSET; uavs],
-        }
+        let mut d = Decision::default();
+        d.clear(uavs, users);
+        d
     }
 
     /// Every value back to [`UNSET`], at the sizes of `uavs` and `users`.
@@ -208,9 +204,13 @@ impl World {
             }
         }
         for (m, user) in self.users.iter().enumerate() {
-            if let (Some(_), Some(_)) = (user.serving, user.task.as_ref()) {
+            if user.task.is_none() {
+                continue;
+            }
+            if user.serving.is_some() {
                 self.plan.uav_share[m] = share(clip(d.uav_share[m], &mut self.counters));
             }
+            self.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.counters));
         }
         for l in sorted {
             let user = &self.users[l.user.index()];
@@ -230,11 +230,6 @@ impl World {
         let max_w = self.cfg.hap.backhaul.max_power_w;
         for (u, &p) in d.backhaul_power.iter().enumerate() {
             self.plan.backhaul_power_w[u] = decode_share(clip(p, &mut self.counters)) * max_w;
-        }
-        for (m, user) in self.users.iter().enumerate() {
-            if user.task.is_some() {
-                self.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.counters));
-            }
         }
         self.awaiting_actions = false;
     }
