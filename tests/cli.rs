@@ -40,7 +40,7 @@ fn every_scenario_file_passes_check() {
 fn check_prints_the_resolved_paper_scenario() {
     let o = ntnsim(&["check", &scenario("paper.ron")], &root());
     assert!(o.status.success(), "{}", stderr(&o));
-    insta::with_settings!({prepend_module_to_snapshot => false}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../snapshots/ntnsim"}, {
         insta::assert_snapshot!("check_paper", String::from_utf8_lossy(&o.stdout));
     });
 }
@@ -399,8 +399,12 @@ fn compare_plays_every_policy_on_the_same_seeds_at_any_thread_count() {
     for r in rows {
         assert_eq!(r["below_bound"], 0, "{r}");
     }
-    // Paired: seed r is derive_seed(42, r), the seed `run` gets with --seed.
-    let seed = ntnsim::engine::derive_seed(42, 2).to_string();
+    // Paired: seed r is replication first + r of the scenario's seed plan (compare's default
+    // range starts at COMPARISON_FIRST), the seed `run` gets with --seed.
+    let plan = ntnsim_engine::SeedPlan::new(42);
+    let seed = plan
+        .replication(ntnsim_engine::SeedPlan::COMPARISON_FIRST + 2)
+        .to_string();
     let o = ntnsim(
         &[
             "run", &s, "--seed", &seed, "--policy", "max_age", "--out", "r", "-q",

@@ -122,17 +122,3 @@ fn a_report_folder_ntnsim_did_not_write_is_refused() {
         "mine"
     );
 }
-
-#[test]
-fn each_regime_plays_its_figure_file_values() {
-    use ntnsim::reproduce::figures::figures;
-    use ntnsim::scenario::Scenario;
-    for figure in figures() {
-        let Some(regime) = &figure.ours else { continue };
-        let file = Scenario::parse(regime.text, regime.path).expect("a shipped scenario");
-        let axis = &file.sweep.as_ref().expect("a sweep").axes[0];
-        assert_eq!(axis.path, figure.axis, "{}", regime.path);
-        let values: Vec<f64> = axis.values.iter().filter_map(|v| v.as_f64()).collect();
-        assert_eq!(values, regime.values, "{}", regime.path);
-    }
-}

@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!(
             "slot {} reward {:.2} done {} out {} clips {:?} links {} bits {:?}",
             r.info.slot,
-            r.rewards[0],
+            r.reward,
             r.info.completions,
             r.info.outages,
             r.info.clips.iter().filter(|c| c.1 > 0).collect::<Vec<_>>(),

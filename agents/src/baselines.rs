@@ -22,9 +22,14 @@ impl Default for RandomPolicy {
     }
 }
 
+impl RandomPolicy {
+    /// Its name in reports, scenarios' `--policy` and the registry.
+    pub const NAME: &'static str = "random";
+}
+
 impl Policy for RandomPolicy {
     fn name(&self) -> &str {
-        "random"
+        Self::NAME
     }
 
     fn reset(&mut self, seed: u64) {
@@ -37,6 +42,16 @@ impl Policy for RandomPolicy {
                 *v = self.rng.random::<f32>() * 2.0 - 1.0;
             }
         }
+    }
+}
+
+/// The name of Baseline 1 over the policy named `inner`: `full_power` over random (the
+/// paper's Baseline 1 itself), `full_power+NAME` over any other.
+pub fn full_power_name(inner: &str) -> String {
+    if inner == RandomPolicy::NAME {
+        "full_power".to_owned()
+    } else {
+        format!("full_power+{inner}")
     }
 }
 
@@ -53,10 +68,7 @@ impl<P: Policy> FullPower<P> {
     /// Baseline 1 over `inner`: named `full_power` over random (the paper's), else
     /// `full_power+<inner>`.
     pub fn new(inner: P) -> FullPower<P> {
-        let name = match inner.name() {
-            "random" => "full_power".to_owned(),
-            other => format!("full_power+{other}"),
-        };
+        let name = full_power_name(inner.name());
         FullPower { inner, name }
     }
 }
@@ -120,6 +132,9 @@ pub struct GreedyPolicy {
 }
 
 impl GreedyPolicy {
+    /// Its name in reports, scenarios' `--policy` and the registry.
+    pub const NAME: &'static str = "greedy";
+
     /// The heuristic with its UAV and HAP CPU orders shifted by `priorities` (see
     /// [`PriorityOffsets`]); every other decision is the plain heuristic's. Whatever the
     /// offsets, each CPU is filled as the plain heuristic fills it, only in another order.
@@ -136,7 +151,7 @@ impl GreedyPolicy {
 
 impl Policy for GreedyPolicy {
     fn name(&self) -> &str {
-        "greedy"
+        Self::NAME
     }
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {

@@ -7,13 +7,19 @@
 //! [`baselines::FullPower`] (the paper's Baseline 1, wrapping any policy). The paper's Baseline
 //! 2 (the Fixed transmission mode) is a world setting, usable with any policy. The classical
 //! AoI schedulers (MaxAge, MaxWeight, Whittle, age drop per cycle) are in [`classical`]; they
-//! and greedy share one plan ([`planner`]) and differ in the order they serve users in.
+//! and greedy share one plan ([`planner`]) and differ in the order they serve users in. The
+//! learned agents (MADDPG, P2P-VFRL, evolution strategies) are in [`learned`]; [`registry`]
+//! names, parses and builds every policy ([`PolicySpec`]); [`episode`] plays one in an
+//! environment.
 
 pub mod baselines;
 pub mod classical;
 pub mod episode;
 pub mod learned;
 pub mod planner;
+pub mod registry;
+
+pub use registry::{PolicySpec, UnknownPolicy};
 
 use ntnsim_models::world::{Decision, Env};
 

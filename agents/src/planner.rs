@@ -19,7 +19,7 @@
 
 use std::cmp::Reverse;
 
-use ntnsim_models::compute::TransmissionMode;
+use ntnsim_models::compute::{TransmissionMode, encode_share};
 use ntnsim_models::csi::planned_rate_bps;
 use ntnsim_models::ids::{SubchannelId, UserId};
 use ntnsim_models::world::{Decision, Env, LinkChoice, UserState, World};
@@ -72,11 +72,6 @@ fn best_free(gains: &[f64], load: &[usize], limit: usize, taken: &[usize]) -> Op
     (0..gains.len())
         .filter(|&n| load[n] < limit && !taken.contains(&n))
         .max_by(|&x, &y| gains[x].total_cmp(&gains[y]).then(y.cmp(&x)))
-}
-
-/// The action value that decodes to `share ∈ [0, 1]`.
-fn share_action(share: f64) -> f32 {
-    (2.0 * share.clamp(0.0, 1.0) - 1.0) as f32
 }
 
 /// The index inputs of user `m`'s pending task, as seen by `cpu` at the current slot.
@@ -244,9 +239,9 @@ impl Planner {
             let k = self.chosen[m].len();
             for &n in &self.chosen[m] {
                 d.links.push(LinkChoice {
-                    user: UserId(m as u32),
-                    subchannel: SubchannelId(n as u16),
-                    power: share_action(1.0 / k as f64),
+                    user: UserId::at(m),
+                    subchannel: SubchannelId::at(n),
+                    power: encode_share(1.0 / k as f64),
                 });
             }
             if k > 0 {
@@ -319,7 +314,7 @@ impl Planner {
                 ((capacity / expected) * (1.0 - 1e-5)).min(1.0)
             };
             capacity -= theta * expected;
-            d.uav_share[m] = share_action(theta);
+            d.uav_share[m] = encode_share(theta);
         }
     }
 
@@ -385,7 +380,7 @@ impl Planner {
                 ((expected + 1e-5 * capacity).min(left) / capacity).min(1.0)
             };
             left -= eta * capacity;
-            d.hap_share[m] = share_action(eta);
+            d.hap_share[m] = encode_share(eta);
             if fixed {
                 break;
             }

@@ -201,7 +201,7 @@ fn a_priority_trainer_starts_at_greedy_and_learns_from_its_corrections() {
             actions: &corrections,
             guide: None,
             next_guide: None,
-            reward: step.rewards[0],
+            reward: step.reward,
             next_obs: env.observations(),
             done: step.terminated || step.truncated,
         });

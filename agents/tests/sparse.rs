@@ -72,7 +72,7 @@ fn play(cfg: &WorldConfig, policy: &mut dyn Policy, seed: u64) -> (Vec<String>, 
     let mut plans = Vec::new();
     let summary = run_episode(&mut env, policy, seed, |env, step| {
         let plan: &SlotPlan = env.world().plan();
-        plans.push(format!("{:?} {:?} {:?}", plan, step.rewards, step.info));
+        plans.push(format!("{:?} {:?} {:?}", plan, step.reward, step.info));
     })
     .unwrap();
     let fingerprint = env.fingerprint().unwrap();

@@ -150,7 +150,7 @@ proptest! {
                     prop_assert!(user.slot_age.get() >= 1 && user.slot_age.get() <= ages[m] + 1);
                 }
             }
-            prop_assert!(step.rewards.iter().all(|r| *r <= 0.0));
+            prop_assert!(step.reward <= 0.0);
         }
     }
 }
@@ -286,12 +286,12 @@ fn hand_worked_slots_below_one_uav() {
             computed_hap: 0
         })
     );
-    assert_eq!(s1.rewards[0], -1.0);
+    assert_eq!(s1.reward, -1.0);
     let rate: f64 = env.world().plan().links.iter().map(|l| l.rate_bps).sum();
     assert!((rate - 2.0 * 8_730_086.104).abs() < 1.0, "{rate}");
     let s2 = env.step(&a).unwrap();
     assert_eq!(s2.info.completions, 1);
-    assert_eq!(s2.rewards[0], -2.0);
+    assert_eq!(s2.reward, -2.0);
     // The next task appeared at the start of slot 3.
     assert_eq!(where_bits(&env).map(|w| w.at_user), Some(10_000_000));
     assert_eq!(
@@ -302,9 +302,9 @@ fn hand_worked_slots_below_one_uav() {
         Some(2)
     );
     let s3 = env.step(&a).unwrap();
-    assert_eq!(s3.rewards[0], -3.0);
+    assert_eq!(s3.reward, -3.0);
     let s4 = env.step(&a).unwrap();
-    assert_eq!(s4.rewards[0], -2.0);
+    assert_eq!(s4.reward, -2.0);
     assert!(s4.terminated && !s4.truncated);
     assert!(env.is_done());
     // Continuous AoI: completions at 2 s (generated 0 s) and 4 s (generated 2 s): the area
@@ -372,7 +372,7 @@ fn the_hap_queue_carries_bits_over_slots() {
     );
     let s = env.step(&a).unwrap();
     assert_eq!(s.info.completions, 1);
-    assert_eq!(s.rewards[0], -4.0);
+    assert_eq!(s.reward, -4.0);
 }
 
 #[test]
@@ -506,7 +506,7 @@ fn trajectory(timing: Timing, policy: &mut dyn Policy) -> (Vec<SlotSnapshot>, St
 
 #[test]
 fn trajectory_snapshots() {
-    insta::with_settings!({prepend_module_to_snapshot => false}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/agents"}, {
         for (name, timing) in [("slotted", Timing::Slotted), ("event", Timing::Event)] {
             let (greedy, fp_greedy) = trajectory(timing, &mut GreedyPolicy::default());
             insta::assert_yaml_snapshot!(format!("world_greedy_{name}"), greedy);
@@ -563,7 +563,7 @@ fn event_timing_completes_at_the_hap_mid_slot() {
     env.step(&a).unwrap();
     let s = env.step(&a).unwrap();
     assert_eq!(s.info.completions, 1);
-    assert_eq!(s.rewards[0], -2.0);
+    assert_eq!(s.reward, -2.0);
     // Area: ∫0^1.562889 t dt + ∫1.562889^2 (t − 0) dt = 2²/2 = 2 — the first task was
     // generated at 0, so the drop is to 1.562889 − 0: the sawtooth is unchanged until the
     // next task; check the peak instead: Δ just before the drop = 1.562889 s.

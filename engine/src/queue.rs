@@ -154,6 +154,23 @@ impl<E> EventQueue<E> {
         }
     }
 
+    /// Empties the queue, keeping its allocations: afterwards it is the queue [`EventQueue::new`]
+    /// makes (sequence numbers start again at 0), with room already made. A simulation that
+    /// restarts on it allocates nothing for the buckets and slots an earlier run warmed.
+    pub fn clear(&mut self) {
+        self.last = 0;
+        self.ties.clear();
+        for bucket in &mut self.buckets {
+            bucket.clear();
+        }
+        self.occupied = Occupancy::default();
+        self.slots.clear();
+        self.free.clear();
+        self.next_seq = 0;
+        self.live = 0;
+        self.stored = 0;
+    }
+
     /// Number of pending (not cancelled, not delivered) events.
     pub fn len(&self) -> usize {
         self.live

@@ -184,6 +184,20 @@ impl<M: Model, O: Observer<M::Event>> Simulation<M, O> {
         }
     }
 
+    /// A simulation of `model` at time zero, watched by `observer`, on the buffers of a
+    /// finished one's queue ([`Simulation::into_queue`]): the queue is emptied first
+    /// ([`EventQueue::clear`]), so it runs as [`Simulation::with_observer`]'s would.
+    pub fn reusing(model: M, observer: O, mut queue: EventQueue<M::Event>) -> Self {
+        queue.clear();
+        Simulation {
+            model,
+            queue,
+            now: SimTime::ZERO,
+            observer,
+            stats: KernelStats::default(),
+        }
+    }
+
     /// Reserves room for `n` pending events.
     pub fn with_capacity(mut self, n: usize) -> Self {
         self.queue = EventQueue::with_capacity(n);
@@ -233,6 +247,12 @@ impl<M: Model, O: Observer<M::Event>> Simulation<M, O> {
     /// Takes the simulation apart into its model and observer.
     pub fn into_parts(self) -> (M, O) {
         (self.model, self.observer)
+    }
+
+    /// Takes the simulation apart into its model and its queue, whose buffers the next
+    /// simulation can reuse ([`Simulation::reusing`]).
+    pub fn into_queue(self) -> (M, EventQueue<M::Event>) {
+        (self.model, self.queue)
     }
 
     /// Schedules `event` from outside the model (initial events, a driver's input).

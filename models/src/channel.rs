@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Aerial, Ground, distance_m, elevation_deg};
 use crate::units::{Db, SPEED_OF_LIGHT_M_PER_S};
+use crate::validate::Issue;
 
 /// The power gain (linear, ≤ 1) between a ground point and an aerial point.
 pub trait ChannelModel: Debug + Send + Sync {
@@ -34,30 +35,49 @@ pub trait ChannelModel: Debug + Send + Sync {
         false
     }
 
-    /// `count` realizations in a row, each divided by `scale`, appended to `out`: the same
-    /// values as `count` calls of [`ChannelModel::sample_gain`] (a model may compute what the
-    /// draws share once).
+    /// `block.count` realizations in a row, each divided by `block.divisor`, appended to
+    /// `out`: the same values as that many calls of [`ChannelModel::sample_gain`] (a model
+    /// may compute what the draws share once).
     fn sample_gains(
         &self,
-        (ground, aerial): (&Ground, &Aerial),
+        link: Link<'_>,
         rng: &mut StreamRng,
-        (count, scale): (usize, f64),
+        block: GainBlock,
         out: &mut Vec<f64>,
     ) {
-        sample_one_by_one(self, (ground, aerial), rng, (count, scale), out);
+        sample_one_by_one(self, link, rng, block, out);
     }
+}
+
+/// The two ends of a user–UAV link.
+#[derive(Debug, Clone, Copy)]
+pub struct Link<'a> {
+    /// The user's point.
+    pub ground: &'a Ground,
+    /// The UAV's point.
+    pub aerial: &'a Aerial,
+}
+
+/// A block of gains drawn in a row ([`ChannelModel::sample_gains`]): how many (one per
+/// subchannel), and what each is divided by (the noise power, for normalized gains).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainBlock {
+    /// Gains to draw.
+    pub count: usize,
+    /// What each is divided by.
+    pub divisor: f64,
 }
 
 /// [`ChannelModel::sample_gains`] by `count` calls of [`ChannelModel::sample_gain`].
 fn sample_one_by_one<M: ChannelModel + ?Sized>(
     model: &M,
-    (ground, aerial): (&Ground, &Aerial),
+    link: Link<'_>,
     rng: &mut StreamRng,
-    (count, scale): (usize, f64),
+    block: GainBlock,
     out: &mut Vec<f64>,
 ) {
-    for _ in 0..count {
-        out.push(model.sample_gain(ground, aerial, rng) / scale);
+    for _ in 0..block.count {
+        out.push(model.sample_gain(link.ground, link.aerial, rng) / block.divisor);
     }
 }
 
@@ -134,14 +154,33 @@ pub enum Environment {
     HighRiseUrban,
 }
 
+/// Al-Hourani's fitted constants of one environment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirToGroundParameters {
+    /// `a` of the LoS probability's S-curve.
+    pub a: f64,
+    /// `b` of the LoS probability's S-curve.
+    pub b: f64,
+    /// The excess loss of a line of sight, dB.
+    pub eta_los_db: f64,
+    /// The excess loss without one, dB.
+    pub eta_nlos_db: f64,
+}
+
 impl Environment {
-    /// `(a, b, η_LoS dB, η_NLoS dB)`.
-    pub fn parameters(self) -> (f64, f64, f64, f64) {
-        match self {
+    /// Its constants.
+    pub fn parameters(self) -> AirToGroundParameters {
+        let (a, b, eta_los_db, eta_nlos_db) = match self {
             Environment::Suburban => (4.88, 0.43, 0.1, 21.0),
             Environment::Urban => (9.61, 0.16, 1.0, 20.0),
             Environment::DenseUrban => (12.08, 0.11, 1.6, 23.0),
             Environment::HighRiseUrban => (27.23, 0.08, 2.3, 34.0),
+        };
+        AirToGroundParameters {
+            a,
+            b,
+            eta_los_db,
+            eta_nlos_db,
         }
     }
 }
@@ -160,7 +199,7 @@ pub struct AirToGround {
 impl AirToGround {
     /// The probability of a line of sight.
     pub fn los_probability(&self, ground: &Ground, aerial: &Aerial) -> f64 {
-        let (a, b, _, _) = self.environment.parameters();
+        let AirToGroundParameters { a, b, .. } = self.environment.parameters();
         let theta = elevation_deg(ground, aerial);
         1.0 / (1.0 + a * (-b * (theta - a)).exp())
     }
@@ -174,9 +213,12 @@ impl AirToGround {
 
     /// The gains `(LoS, NLoS)` at this geometry.
     pub fn conditional_gains(&self, ground: &Ground, aerial: &Aerial) -> (f64, f64) {
-        let (_, _, eta_los, eta_nlos) = self.environment.parameters();
+        let p = self.environment.parameters();
         let fs = self.free_space_gain(ground, aerial);
-        (fs * Db(-eta_los).linear(), fs * Db(-eta_nlos).linear())
+        (
+            fs * Db(-p.eta_los_db).linear(),
+            fs * Db(-p.eta_nlos_db).linear(),
+        )
     }
 }
 
@@ -250,18 +292,18 @@ impl<C: ChannelModel> ChannelModel for Faded<C> {
 
     fn sample_gains(
         &self,
-        (ground, aerial): (&Ground, &Aerial),
+        link: Link<'_>,
         rng: &mut StreamRng,
-        (count, scale): (usize, f64),
+        block: GainBlock,
         out: &mut Vec<f64>,
     ) {
         if !self.base.is_deterministic() {
-            return sample_one_by_one(self, (ground, aerial), rng, (count, scale), out);
+            return sample_one_by_one(self, link, rng, block, out);
         }
         // The large-scale gain once for the block; the same products as one draw at a time.
-        let mean = self.base.mean_gain(ground, aerial);
-        for _ in 0..count {
-            out.push(mean * self.fading.sample(rng) / scale);
+        let mean = self.base.mean_gain(link.ground, link.aerial);
+        for _ in 0..block.count {
+            out.push(mean * self.fading.sample(rng) / block.divisor);
         }
     }
 }
@@ -310,13 +352,13 @@ impl ChannelConfig {
         }
     }
 
-    /// Every value out of its range, as `(field, message)`.
-    pub fn validate(&self) -> Vec<(&'static str, String)> {
+    /// Every value out of its range, each with its path (relative to this part).
+    pub fn validate(&self) -> Vec<Issue> {
         let mut bad = Vec::new();
         match self.path_loss {
             PathLossConfig::FreeSpace(m) => {
                 if !(m.beta0.0.is_finite() && m.beta0.0 <= 0.0) {
-                    bad.push((
+                    bad.push(Issue::new(
                         "path_loss.beta0",
                         format!("must be a finite gain ≤ 0 dB, got {}", m.beta0.0),
                     ));
@@ -324,7 +366,7 @@ impl ChannelConfig {
             }
             PathLossConfig::AirToGround(m) => {
                 if !(m.carrier_hz.is_finite() && m.carrier_hz > 0.0) {
-                    bad.push((
+                    bad.push(Issue::new(
                         "path_loss.carrier_hz",
                         format!("must be > 0 Hz, got {}", m.carrier_hz),
                     ));
@@ -334,7 +376,7 @@ impl ChannelConfig {
         if let Fading::Rician { k_factor } = self.fading
             && !(k_factor.is_finite() && k_factor >= 0.0)
         {
-            bad.push((
+            bad.push(Issue::new(
                 "fading.k_factor",
                 format!("must be a finite number ≥ 0, got {k_factor}"),
             ));
@@ -403,7 +445,7 @@ mod tests {
             }),
             fading: Fading::Rician { k_factor: -1.0 },
         };
-        let fields: Vec<_> = c.validate().into_iter().map(|(f, _)| f).collect();
+        let fields: Vec<_> = c.validate().into_iter().map(|i| i.path).collect();
         assert_eq!(fields, ["path_loss.carrier_hz", "fading.k_factor"]);
     }
 }

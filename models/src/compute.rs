@@ -88,6 +88,20 @@ pub fn decode_share(action: f64) -> f64 {
     ((action + 1.0) / 2.0).clamp(0.0, 1.0)
 }
 
+/// The action value that decodes to `share` (clipped into `[0, 1]`): the inverse of
+/// [`decode_share`].
+///
+/// ```
+/// use ntnsim_models::compute::{decode_share, encode_share};
+/// assert_eq!(encode_share(0.0), -1.0);
+/// assert_eq!(encode_share(0.75), 0.5);
+/// assert_eq!(decode_share(f64::from(encode_share(0.25))), 0.25);
+/// ```
+#[inline]
+pub fn encode_share(share: f64) -> f32 {
+    (2.0 * share.clamp(0.0, 1.0) - 1.0) as f32
+}
+
 /// Decodes a binary choice: 1 where the value is `≥ 0`.
 #[inline]
 pub fn decode_binary(action: f64) -> bool {
@@ -145,8 +159,13 @@ pub fn uav_compute(
                 *c = ((s * scale * a as f64).floor() as u64).min(a);
             }
             // Rounding each share down can leave whole bits of capacity unused; never more
-            // than the capacity is spent.
-            debug_assert!(computed.iter().sum::<u64>() as f64 <= capacity.max(wanted) + 1.0);
+            // than the capacity (over-subscribed) or than was asked (not) is spent, but for
+            // the rounding of the sums themselves.
+            let spent = computed.iter().sum::<u64>() as f64;
+            debug_assert!(
+                spent <= capacity.min(wanted) * (1.0 + 1e-9) + 1e-9,
+                "{spent} bits computed, capacity {capacity}, asked {wanted}"
+            );
         }
         TransmissionMode::Fixed => {
             let mut left = cpu.cycles_per_slot;

@@ -4,9 +4,11 @@
 //! the physical limits beside them); every projection is counted here, per constraint, so
 //! that a policy's violations can be reported next to its AoI.
 
+use std::collections::BTreeMap;
 use std::fmt;
 
-use serde::{Serialize, Serializer, ser::SerializeMap};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer, ser::SerializeMap};
 
 /// A constraint that a projection can enforce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -139,6 +141,32 @@ impl Serialize for ConstraintCounters {
             map.serialize_entry(c.name(), &n)?;
         }
         map.end()
+    }
+}
+
+/// The map [`Serialize`] writes, every constraint once by name: what a typed run record reads
+/// back.
+impl<'de> Deserialize<'de> for ConstraintCounters {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let named = BTreeMap::<String, u64>::deserialize(d)?;
+        let mut counters = ConstraintCounters::default();
+        for (name, count) in &named {
+            let c = Constraint::ALL
+                .iter()
+                .find(|c| c.name() == name)
+                .ok_or_else(|| D::Error::custom(format!("unknown constraint {name:?}")))?;
+            counters.counts[*c as usize] = *count;
+        }
+        if let Some(missing) = Constraint::ALL
+            .iter()
+            .find(|c| !named.contains_key(c.name()))
+        {
+            return Err(D::Error::custom(format!(
+                "missing constraint {:?}",
+                missing.name()
+            )));
+        }
+        Ok(counters)
     }
 }
 

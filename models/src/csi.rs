@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, Normal};
 
 use crate::units::shannon_rate_bps;
+use crate::validate::Issue;
 
 /// The CSI error model of a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -42,17 +43,17 @@ fn standard_normal() -> Normal {
 }
 
 impl CsiModel {
-    /// Every value out of its range, as `(field, message)`.
-    pub fn validate(&self) -> Vec<(&'static str, String)> {
+    /// Every value out of its range, each with its path (relative to this part).
+    pub fn validate(&self) -> Vec<Issue> {
         let mut bad = Vec::new();
         if !(self.sigma_e.is_finite() && self.sigma_e >= 0.0) {
-            bad.push((
+            bad.push(Issue::new(
                 "sigma_e",
                 format!("must be a finite number ≥ 0, got {}", self.sigma_e),
             ));
         }
         if !(self.outage_probability > 0.0 && self.outage_probability < 1.0) {
-            bad.push((
+            bad.push(Issue::new(
                 "outage_probability",
                 format!("must lie in (0, 1), got {}", self.outage_probability),
             ));

@@ -23,6 +23,19 @@ macro_rules! id_type {
             pub fn from_index(index: usize) -> Option<Self> {
                 <$inner>::try_from(index).ok().map($name)
             }
+
+            /// The id of the entity at `index` of a world. A world's counts are validated to
+            /// fit every id (`MAX_USERS`, `MAX_UAVS` and `MAX_SUBCHANNELS` of
+            /// [`crate::world::config`]), so an index of one always fits; one that did not
+            /// would be a bug, caught in debug builds.
+            #[inline]
+            pub fn at(index: usize) -> Self {
+                debug_assert!(
+                    <$inner>::try_from(index).is_ok(),
+                    "index {index} beyond the id's range"
+                );
+                $name(index as $inner)
+            }
         }
 
         impl fmt::Display for $name {
@@ -57,8 +70,9 @@ pub struct TaskId {
 
 impl TaskId {
     /// Its position `s` among its user's `S` task slots of the observation and action
-    /// vectors: its index, and the last slot for every task beyond the `S`-th (an episode cut
-    /// by the horizon may generate more tasks than the vectors have slots).
+    /// vectors: its index. A user is given at most `S` tasks (the next slot's tasks are drawn
+    /// only while it has had fewer), so the index is always below `S`; the clamp to the last
+    /// slot only keeps a task that broke that rule inside the vectors instead of past them.
     ///
     /// ```
     /// use ntnsim_models::ids::{TaskId, UserId};

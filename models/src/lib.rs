@@ -4,7 +4,10 @@
 //! [`units`] (dB, noise, constants), [`ids`], [`geometry`], [`mobility`] (users),
 //! [`kinematics`] (UAVs; C1, C2), [`channel`] (`(channel gain)`), [`csi`] (C7 and robust
 //! rates), [`noma`] (`(userdatarate)`), [`backhaul`] (`(rateU2U)`, C4), [`compute`] (C5, C6),
-//! [`tasks`], [`aoi`] (`(aooi)`), and [`counters`] of constraint projections.
+//! [`tasks`], [`aoi`] (`(aooi)`), [`counters`] of constraint projections, [`validate`] (the
+//! one [`validate::Issue`] type every configuration check reports), [`bound`] (the lower bound
+//! on mean slot AoI, `docs/bound.md`), and [`world`]: the NTN world as a kernel model and the
+//! multi-agent environment around it.
 //!
 //! Models know nothing of neural networks or files; randomness comes in as the kernel's
 //! [`ntnsim_engine::StreamRng`] streams.

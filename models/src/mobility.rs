@@ -16,6 +16,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Area, Ground};
+use crate::validate::Issue;
 
 /// The state a mobility model keeps for one user.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -212,12 +213,15 @@ impl MobilityConfig {
         }
     }
 
-    /// Every value out of its range, as `(field, message)`.
-    pub fn validate(&self) -> Vec<(&'static str, String)> {
+    /// Every value out of its range, each with its path (relative to this part).
+    pub fn validate(&self) -> Vec<Issue> {
         let mut bad = Vec::new();
         let mut nonneg = |field, v: f64| {
             if !(v.is_finite() && v >= 0.0) {
-                bad.push((field, format!("must be a finite number ≥ 0, got {v}")));
+                bad.push(Issue::new(
+                    field,
+                    format!("must be a finite number ≥ 0, got {v}"),
+                ));
             }
         };
         match *self {
@@ -228,7 +232,7 @@ impl MobilityConfig {
                 nonneg("speed_max_m_per_s", m.speed_max_m_per_s);
                 nonneg("pause_s", m.pause_s);
                 if m.speed_max_m_per_s < m.speed_min_m_per_s {
-                    bad.push((
+                    bad.push(Issue::new(
                         "speed_max_m_per_s",
                         "must be at least speed_min_m_per_s".into(),
                     ));
@@ -239,7 +243,10 @@ impl MobilityConfig {
                 nonneg("speed_std_m_per_s", m.speed_std_m_per_s);
                 nonneg("heading_std_rad", m.heading_std_rad);
                 if !(0.0..=1.0).contains(&m.alpha) {
-                    bad.push(("alpha", format!("must lie in [0, 1], got {}", m.alpha)));
+                    bad.push(Issue::new(
+                        "alpha",
+                        format!("must lie in [0, 1], got {}", m.alpha),
+                    ));
                 }
             }
         }
@@ -332,7 +339,7 @@ mod tests {
             speed_std_m_per_s: 0.0,
             heading_std_rad: 0.0,
         });
-        let fields: Vec<_> = bad.validate().into_iter().map(|(f, _)| f).collect();
+        let fields: Vec<_> = bad.validate().into_iter().map(|i| i.path).collect();
         assert_eq!(fields, ["mean_speed_m_per_s", "alpha"]);
     }
 }

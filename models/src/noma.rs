@@ -204,7 +204,7 @@ impl NomaGrid {
             let (est, tru) = if v == u {
                 (0.0, 0.0)
             } else {
-                cross(UavId(v as u16))
+                cross(UavId::at(v))
             };
             self.cross_est[base + v] = est;
             self.cross_true[base + v] = tru;

@@ -103,6 +103,27 @@ impl Task {
         }
     }
 
+    /// This task's storage made into a new task, as [`Task::new`] makes it (for a world of
+    /// as many UAVs as this one had): a finished task's per-UAV counters are reused, so a
+    /// new task costs no allocation.
+    pub fn renew(
+        &mut self,
+        id: TaskId,
+        size_bits: u64,
+        generated_at: SimTime,
+        generated_slot: u64,
+    ) {
+        let mut buffered = std::mem::take(&mut self.buffered_bits);
+        let mut fresh = std::mem::take(&mut self.fresh_bits);
+        buffered.fill(0);
+        fresh.fill(0);
+        *self = Task {
+            buffered_bits: buffered,
+            fresh_bits: fresh,
+            ..Task::new(id, size_bits, generated_at, generated_slot, 0)
+        };
+    }
+
     /// Which task.
     pub fn id(&self) -> TaskId {
         self.id

@@ -15,6 +15,14 @@ pub struct Issue {
 }
 
 impl Issue {
+    /// The issue of the value at `path`.
+    pub fn new(path: &str, message: String) -> Issue {
+        Issue {
+            path: path.to_owned(),
+            message,
+        }
+    }
+
     /// The same issue one level down: `prefix.path`.
     pub fn under(self, prefix: &str) -> Issue {
         Issue {
@@ -102,10 +110,9 @@ impl Checker {
         }
     }
 
-    /// The issues of a part (field names relative to it) under `prefix`.
-    pub fn nested(&mut self, prefix: &str, issues: Vec<(&'static str, String)>) {
-        for (field, message) in issues {
-            self.push(&format!("{prefix}.{field}"), message);
-        }
+    /// The issues of a part (paths relative to it) under `prefix`.
+    pub fn nested(&mut self, prefix: &str, issues: Vec<Issue>) {
+        self.issues
+            .extend(issues.into_iter().map(|issue| issue.under(prefix)));
     }
 }

@@ -3,7 +3,9 @@
 use ntnsim_engine::RandomStreams;
 use ntnsim_engine::SimTime;
 use ntnsim_models::aoi::{ContinuousAge, SlotAge};
-use ntnsim_models::channel::{AirToGround, ChannelModel, Environment, Fading, FreeSpace};
+use ntnsim_models::channel::{
+    AirToGround, ChannelModel, Environment, Fading, FreeSpace, GainBlock, Link,
+};
 use ntnsim_models::counters::ConstraintCounters;
 use ntnsim_models::csi::CsiModel;
 use ntnsim_models::geometry::{Aerial, BoundingBox, Ground};
@@ -469,7 +471,15 @@ fn a_block_of_gains_is_the_gains_one_at_a_time() {
                 .map(|_| model.sample_gain(&ground, &uav, &mut one) / scale)
                 .collect();
             let mut blocked = Vec::new();
-            model.sample_gains((&ground, &uav), &mut block, (40, scale), &mut blocked);
+            let link = Link {
+                ground: &ground,
+                aerial: &uav,
+            };
+            let gains = GainBlock {
+                count: 40,
+                divisor: scale,
+            };
+            model.sample_gains(link, &mut block, gains, &mut blocked);
             let bits = |v: &[f64]| v.iter().map(|g| g.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&singles), bits(&blocked), "{path_loss:?} {fading:?}");
             assert_eq!(one.get_word_pos(), block.get_word_pos());

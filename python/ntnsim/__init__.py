@@ -14,11 +14,11 @@
 import os as _os
 
 # candle (the learned policies' tensors) re-reads /proc/cpuinfo before every matrix product
-# unless RAYON_NUM_THREADS is set; the CLI sets it the same way (ntnsim::threads). Rayon's
+# unless RAYON_NUM_THREADS is set; the CLI sets it the same way (its main). Rayon's
 # default is this count already, and no result depends on it.
 _os.environ.setdefault("RAYON_NUM_THREADS", str(_os.cpu_count() or 1))
 
-from ._ntnsim import __version__, world_seed  # noqa: E402
+from ._ntnsim import __version__, episode_seed, world_seed  # noqa: E402
 from .env import ParallelEnv, parallel_env, policy  # noqa: E402
 from .runs import load_actors, run  # noqa: E402
 from .vector import VectorEnv  # noqa: E402
@@ -27,6 +27,7 @@ __all__ = [
     "ParallelEnv",
     "VectorEnv",
     "__version__",
+    "episode_seed",
     "load_actors",
     "parallel_env",
     "policy",

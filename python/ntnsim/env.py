@@ -22,7 +22,7 @@ class ParallelEnv(_PettingZooParallelEnv):
     The reward is the paper's, shared: ``-(1/M) Σ_m A_m(t)``.
 
     Seeds: ``reset(seed=s)`` plays seed ``s``; a later ``reset()`` without one plays
-    ``world_seed(s, k)`` for its ``k``-th episode since. The first ``reset()`` of a fresh env
+    ``episode_seed(s, k)`` (``derive_seed(s, k)``) for its ``k``-th episode since. The first ``reset()`` of a fresh env
     plays the scenario's own seed, so ``parallel_env(f).reset()`` stepped with greedy's actions
     is ``ntnsim run f`` (the same fingerprint).
 
@@ -86,7 +86,7 @@ class ParallelEnv(_PettingZooParallelEnv):
         else:
             self._episodes_since_seed += 1
         k = self._episodes_since_seed
-        episode_seed = self._base_seed if k == 0 else _ntnsim.world_seed(self._base_seed, k)
+        episode_seed = _ntnsim.episode_seed(self._base_seed, k)
         observations = self._env.reset(episode_seed)
         self.agents = list(self.possible_agents)
         infos = {a: {"seed": episode_seed} for a in self.agents}

@@ -4,12 +4,36 @@
 
 use std::time::Instant;
 
-use ntnsim::agents::Policy;
-use ntnsim::agents::baselines::RandomPolicy;
-use ntnsim::models::world::Env as RustEnv;
+use ntnsim_agents::baselines::RandomPolicy;
+use ntnsim_agents::episode::Player;
+use ntnsim_agents::{Policy, action_buffers};
+use ntnsim_engine::SeedPlan;
+use ntnsim_models::world::Env as RustEnv;
 use pyo3::prelude::*;
 
 use crate::{failed, load};
+
+/// Action sets drawn up front, played in turn (as the Python benchmark does).
+struct Replayed {
+    sets: Vec<Vec<Vec<f32>>>,
+    next: usize,
+}
+
+impl Policy for Replayed {
+    fn name(&self) -> &str {
+        "replayed random"
+    }
+
+    fn act(&mut self, _env: &RustEnv, actions: &mut [Vec<f32>]) {
+        for (out, set) in actions
+            .iter_mut()
+            .zip(&self.sets[self.next % self.sets.len()])
+        {
+            out.copy_from_slice(set);
+        }
+        self.next += 1;
+    }
+}
 
 /// Seconds that `steps` steps of the scenario file `scenario` take in Rust alone, with
 /// `sets` applied (a benchmark: wall-clock time, never a result).
@@ -23,24 +47,31 @@ pub(crate) fn bench_rust_steps(
 ) -> PyResult<f64> {
     let s = load(scenario, &sets, None)?;
     py.detach(|| {
+        let plan = SeedPlan::new(s.seed);
         let mut env = RustEnv::new(s.world.clone()).map_err(failed)?;
-        env.reset(s.seed).map_err(failed)?;
+        env.reset(plan.run()).map_err(failed)?;
         let mut random = RandomPolicy::default();
-        random.reset(s.seed);
-        let sets: Vec<Vec<Vec<f32>>> = (0..64)
+        random.reset(plan.run());
+        let sets = (0..64)
             .map(|_| {
-                let mut a = ntnsim::agents::action_buffers(&env);
+                let mut a = action_buffers(&env);
                 random.act(&env, &mut a);
                 a
             })
             .collect();
+        let mut replayed = Replayed { sets, next: 0 };
+        let mut player = Player::dense();
         let mut episode = 0;
+        player
+            .begin(&mut env, &mut replayed, plan.episode(episode))
+            .map_err(failed)?;
         let start = Instant::now();
-        for t in 0..steps {
-            let step = env.step(&sets[t as usize % sets.len()]).map_err(failed)?;
+        for _ in 0..steps {
+            let step = player.step(&mut env, &mut replayed).map_err(failed)?;
             if step.terminated || step.truncated {
                 episode += 1;
-                env.reset(ntnsim_engine::derive_seed(s.seed, episode))
+                player
+                    .begin(&mut env, &mut replayed, plan.episode(episode))
                     .map_err(failed)?;
             }
         }

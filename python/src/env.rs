@@ -6,18 +6,17 @@
 
 use std::collections::BTreeMap;
 
-use ntnsim::agents::Policy;
-use ntnsim::models::world::Env as RustEnv;
-use ntnsim::plot::Chart;
-use ntnsim::report::trajectories_chart;
-use ntnsim::run::build_policy;
-use ntnsim::scenario::{PolicySpec, Scenario};
+use ntnsim_agents::Policy;
+use ntnsim_experiment::plot::Chart;
+use ntnsim_experiment::run::trajectories_chart;
+use ntnsim_experiment::scenario::{PolicySpec, Scenario};
+use ntnsim_models::world::{Env as RustEnv, EnvError};
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::runs::json_to_py;
-use crate::{bad, failed, load};
+use crate::{bad, blamed, failed, load};
 
 /// Slots of positions a render keeps (the first ones; a longer episode draws them).
 const TRAIL_SLOTS: usize = 4096;
@@ -82,7 +81,7 @@ impl Env {
     #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false))]
     fn new(scenario: &str, sets: Vec<String>, seed: Option<u64>, trail: bool) -> PyResult<Env> {
         let scenario = load(scenario, &sets, seed)?;
-        let env = RustEnv::new(scenario.world.clone()).map_err(bad)?;
+        let env = RustEnv::new(scenario.world.clone()).map_err(blamed)?;
         Ok(Env {
             scenario,
             env,
@@ -163,8 +162,8 @@ impl Env {
     )> {
         let actions = owned(&actions)?;
         let step = self.env.step(&actions).map_err(|e| match e {
-            ntnsim::models::world::EnvError::Action(a) => bad(a),
-            ntnsim::models::world::EnvError::State(s) => bad(s),
+            EnvError::Action(a) => bad(a),
+            EnvError::State(s) => bad(s),
             other => failed(other),
         })?;
         self.record_positions();
@@ -177,7 +176,7 @@ impl Env {
         info.set_item("clips", json_to_py(py, &clips)?)?;
         Ok((
             arrays(py, self.env.observations()),
-            step.rewards,
+            vec![step.reward; self.env.agents().len()],
             step.terminated,
             step.truncated,
             info,
@@ -194,8 +193,8 @@ impl Env {
     /// says why it cannot be (`ValueError`).
     fn check_policy(&mut self, name: &str) -> PyResult<()> {
         if !self.baselines.iter().any(|(n, _)| n == name) {
-            let spec = PolicySpec::parse_arg(name).map_err(bad)?;
-            let mut policy = build_policy(&spec, &self.env).map_err(bad)?;
+            let spec = PolicySpec::parse(name).map_err(blamed)?;
+            let mut policy = spec.build(&self.env).map_err(blamed)?;
             if let Some(seed) = self.episode_seed {
                 policy.reset(seed);
             }
@@ -216,7 +215,7 @@ impl Env {
         if self.env.try_world().is_none() {
             return Err(bad("policy_actions called before reset"));
         }
-        let mut actions = ntnsim::agents::action_buffers(&self.env);
+        let mut actions = ntnsim_agents::action_buffers(&self.env);
         if let Some((_, policy)) = self.baselines.iter_mut().find(|(n, _)| n == name) {
             policy.act(&self.env, &mut actions);
         }
@@ -235,12 +234,12 @@ impl Env {
 
     /// The trajectories so far as an RGB image, `(height, width, 3)` `uint8`.
     fn render_rgb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let (pixels, (w, h)) = ntnsim::plot::rgb(&self.chart()).map_err(failed)?;
+        let (pixels, (w, h)) = ntnsim_experiment::plot::rgb(&self.chart()).map_err(failed)?;
         PyArray1::from_vec(py, pixels).reshape([h as usize, w as usize, 3])
     }
 
     /// Draws the trajectories so far to `stem.png` and `stem.svg`.
     fn render_png(&self, stem: &str) -> PyResult<()> {
-        ntnsim::plot::save(&self.chart(), std::path::Path::new(stem)).map_err(failed)
+        ntnsim_experiment::plot::save(&self.chart(), std::path::Path::new(stem)).map_err(failed)
     }
 }

@@ -16,7 +16,9 @@ mod vector;
 
 use std::path::Path;
 
-use ntnsim::scenario::Scenario;
+use ntnsim_engine::SeedPlan;
+use ntnsim_experiment::blame::Blame;
+use ntnsim_experiment::scenario::Scenario;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -30,18 +32,32 @@ pub(crate) fn failed(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
 
+/// A library error as the exception its [`Blame`] says: `ValueError` for bad input,
+/// `RuntimeError` for a failure (the command line's exit codes 2 and 1).
+pub(crate) fn blamed(e: impl Blame + std::fmt::Display) -> PyErr {
+    if e.is_bad_input() { bad(e) } else { failed(e) }
+}
+
 /// The scenario at `path`, with `sets` (`PATH=VALUE`, as `--set`) and `seed` applied, checked
 /// as `ntnsim run` checks it.
 pub(crate) fn load(path: &str, sets: &[String], seed: Option<u64>) -> PyResult<Scenario> {
-    ntnsim::load::resolve(Path::new(path), sets, seed, ntnsim::memory::limit_bytes()).map_err(bad)
+    let limit = ntnsim_experiment::memory::limit_bytes();
+    ntnsim_experiment::scenario::resolve(Path::new(path), sets, seed, limit).map_err(blamed)
 }
 
-/// The seed of world `index` of a vectorised environment of master seed `seed`: the seed a
-/// sweep gives its run `index` (`derive_seed(seed, index)`), so a world does not depend on how
-/// many run beside it.
+/// Episode `k` of the sequence that starts on `seed` ([`SeedPlan::episode`]: `seed` itself
+/// for `k = 0`, `derive_seed(seed, k)` after): the seeds a `ParallelEnv` resets to, and, with
+/// `seed` a vector world's own, that world's episodes.
+#[pyfunction]
+fn episode_seed(seed: u64, k: u64) -> u64 {
+    SeedPlan::new(seed).episode(k)
+}
+
+/// The master seed of world `index` of a vector env of master seed `seed`
+/// ([`SeedPlan::vector_world`]), so a world does not depend on how many run beside it.
 #[pyfunction]
 fn world_seed(seed: u64, index: u64) -> u64 {
-    ntnsim_engine::derive_seed(seed, index)
+    SeedPlan::new(seed).vector_world(index).master()
 }
 
 /// Panics, so that the tests can check that a panic becomes a Python exception.
@@ -56,6 +72,7 @@ fn _ntnsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::Env>()?;
     m.add_class::<vector::VectorEnv>()?;
     m.add_function(wrap_pyfunction!(world_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(episode_seed, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::load_actors, m)?)?;

@@ -4,15 +4,15 @@
 
 use std::path::Path;
 
-use ntnsim::run::{SlotRow, run_streaming};
-use ntnsim::scenario::PolicySpec;
+use ntnsim_experiment::run::{RowSink, SlotRow, run_streaming};
+use ntnsim_experiment::scenario::PolicySpec;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 
-use crate::{bad, failed, load};
+use crate::{bad, blamed, failed, load};
 
 /// A JSON value as the Python object `json.loads` would make of it.
 pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
@@ -57,7 +57,7 @@ pub(crate) fn run<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
     let mut s = load(scenario, &sets, seed)?;
     if let Some(name) = policy {
-        s.policy = PolicySpec::parse_arg(name).map_err(bad)?;
+        s.policy = PolicySpec::parse(name).map_err(blamed)?;
     }
     let mut rows: Vec<SlotRow> = Vec::new();
     let out = py
@@ -66,17 +66,10 @@ pub(crate) fn run<'py>(
                 rows.extend_from_slice(slot);
                 Ok(())
             };
-            let sink: Option<&mut ntnsim::run::RowSink<'_>> =
-                if per_slot { Some(&mut collect) } else { None };
+            let sink: Option<&mut RowSink<'_>> = if per_slot { Some(&mut collect) } else { None };
             run_streaming(&s, s.seed, sink)
         })
-        .map_err(|e| {
-            if ntnsim::exit::Blame::is_bad_input(&e) {
-                bad(e)
-            } else {
-                failed(e)
-            }
-        })?;
+        .map_err(blamed)?;
     let summary = serde_json::to_value(&out.summary).map_err(failed)?;
     let rows = if per_slot {
         let value = serde_json::to_value(&rows).map_err(failed)?;

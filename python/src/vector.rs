@@ -1,12 +1,12 @@
 //! Many worlds of one scenario stepped in one call, in Rust, on all cores with the GIL released:
-//! what a reinforcement-learning loop spends its time in. World `i`'s first episode runs on
-//! `derive_seed(seed, i)` (a sweep's run `i`), its `k`-th later one on
-//! `derive_seed(derive_seed(seed, i), k)`; a world that ends is reset at once (its next
+//! what a reinforcement-learning loop spends its time in. World `i` plays the episodes of its
+//! own seed plan ([`SeedPlan::vector_world`]): its first on `derive_seed(seed, i)`, its `k`-th
+//! later one on `derive_seed(derive_seed(seed, i), k)`; a world that ends is reset at once (its next
 //! episode's first observation is returned in its row, and `done` says so). A world's
 //! trajectory therefore depends neither on how many run beside it nor on the thread count.
 
-use ntnsim::models::world::Env as RustEnv;
-use ntnsim_engine::derive_seed;
+use ntnsim_engine::SeedPlan;
+use ntnsim_models::world::{Env as RustEnv, EnvError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -32,8 +32,7 @@ pub struct VectorEnv {
 
 /// The seed of world `i`'s episode `k`.
 fn episode_seed(seed: u64, i: usize, k: u64) -> u64 {
-    let world = derive_seed(seed, i as u64);
-    if k == 0 { world } else { derive_seed(world, k) }
+    SeedPlan::new(seed).vector_world(i as u64).episode(k)
 }
 
 /// What one world's step returns.
@@ -152,7 +151,7 @@ fn step_world(
     let mut rows = slot.rows;
     copy_rows(slot.env, &mut rows);
     Ok(Stepped {
-        reward: step.rewards[0],
+        reward: step.reward,
         terminated: step.terminated,
         truncated: step.truncated,
         mean_slot_aoi: step.info.mean_slot_aoi,
@@ -252,7 +251,7 @@ impl VectorEnv {
                     .try_for_each(|(i, (env, mut rows))| {
                         env.reset(episode_seed(seed, i, 0))?;
                         copy_rows(env, &mut rows);
-                        Ok::<(), ntnsim::models::world::EnvError>(())
+                        Ok::<(), EnvError>(())
                     })
             })
         });

@@ -5,6 +5,7 @@
 //! tensors (the critic's and actor's updates, with gradients).
 
 use candle_core::{Result, Tensor};
+use ntnsim_models::compute::{decode_share, encode_share};
 
 /// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`.
 ///
@@ -25,14 +26,16 @@ pub fn compose_residual(demo: &[f32], scale: f64, raw: &mut [f32]) {
 /// One value of [`compose_residual`]: the demonstrator's action value `demo` corrected by the
 /// actor's output `raw`.
 pub fn residual_value(demo: f32, scale: f64, raw: f32) -> f32 {
-    let share = ((demo + 1.0) / 2.0).clamp(0.0, 1.0);
+    // Decoded and encoded in f64 and rounded once to f32: the same values as the f32
+    // arithmetic, since 2x − 1 and (x + 1)/2 of an f32 are exact in f64.
+    let share = decode_share(f64::from(demo)) as f32;
     let toward = scale as f32 * raw;
     let moved = if toward >= 0.0 {
         share + toward * (1.0 - share)
     } else {
         share * (1.0 + toward)
     };
-    (2.0 * moved - 1.0).clamp(-1.0, 1.0)
+    encode_share(f64::from(moved))
 }
 
 /// [`compose_residual`] on a batch of tensors, differentiable in `raw`.

@@ -6,7 +6,9 @@
 //! - [`replay`]: the replay buffer; [`guide`]: the residual composition of guided actors;
 //!   [`priority`]: the played actions of priority-residual actors;
 //! - [`maddpg`]: the MADDPG trainer, which [`vfrl`] extends to P2P-VFRL; [`search`]:
-//!   evolution strategies over the actors;
+//!   evolution strategies over the actors; [`compose`]: the priority and ranked compositions
+//!   of actors' outputs into actions; [`chain`]: a delayed-reward chain with a known optimum,
+//!   for testing credit assignment;
 //! - [`training`]: one training episode; [`checkpoint`]: saving and loading;
 //!   [`policy`]: a trained policy at run time.
 

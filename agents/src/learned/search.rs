@@ -18,7 +18,7 @@
 //! what a checkpoint saves, so `--resume` continues bit for bit (ES keeps no replay buffer).
 
 use candle_core::{Result, Tensor, backprop::GradStore};
-use ntnsim_engine::derive_seed;
+use ntnsim_engine::SeedPlan;
 use ntnsim_models::world::{Env, WorldConfig};
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
@@ -110,8 +110,10 @@ impl Trainer {
                     .collect()
             })
             .collect();
-        let seeds: Vec<u64> = (0..cfg.episodes.max(1))
-            .map(|j| derive_seed(master_seed, (generation - 1) * cfg.episodes.max(1) + j + 1))
+        let per_generation = cfg.episodes.max(1);
+        let plan = SeedPlan::new(master_seed);
+        let seeds: Vec<u64> = (0..per_generation)
+            .map(|j| plan.generation_episode(generation, per_generation, j))
             .collect();
         let sigma = cfg.sigma as f32;
         let this = &*self;

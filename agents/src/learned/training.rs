@@ -8,7 +8,7 @@
 //! plays, of every network after. When the last demonstration episode ends, the critics are
 //! pretrained for `pretrain_updates` updates.
 
-use ntnsim_engine::derive_seed;
+use ntnsim_engine::SeedPlan;
 use ntnsim_models::world::{Env, EnvError};
 
 use super::compose::Composer;
@@ -89,7 +89,7 @@ impl EpisodeRunner {
         episode: u64,
         master_seed: u64,
     ) -> Result<EpisodeOutcome, TrainingError> {
-        let seed = derive_seed(master_seed, episode);
+        let seed = SeedPlan::new(master_seed).training_episode(episode);
         env.reset(seed)?;
         let demonstrated = self
             .guide
@@ -162,7 +162,7 @@ impl EpisodeRunner {
             None => env.step(&self.actions)?,
         };
         outcome.steps += 1;
-        let r = step.rewards[0];
+        let r = step.reward;
         outcome.reward += f64::from(r);
         if let Some(d) = self.demo.as_mut() {
             if env.is_done() {
@@ -185,8 +185,8 @@ impl EpisodeRunner {
     }
 }
 
-/// Seeds apart from the training seeds (`derive_seed(master, episode)`) and from each other:
-/// index offsets 2^40 and 2^41 of the same derivation.
+/// Seeds apart from the training seeds and from each other ([`SeedPlan::evaluation`],
+/// [`SeedPlan::validation`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HeldOutSeeds {
     /// The final evaluation's.
@@ -198,11 +198,11 @@ pub enum HeldOutSeeds {
 impl HeldOutSeeds {
     /// The `k`-th seed of this set, for a run of master seed `master_seed`.
     pub fn seed(self, master_seed: u64, k: u64) -> u64 {
-        let offset = match self {
-            HeldOutSeeds::Evaluation => 1 << 40,
-            HeldOutSeeds::Validation => 1 << 41,
-        };
-        derive_seed(master_seed, offset + k)
+        let plan = SeedPlan::new(master_seed);
+        match self {
+            HeldOutSeeds::Evaluation => plan.evaluation(k),
+            HeldOutSeeds::Validation => plan.validation(k),
+        }
     }
 }
 

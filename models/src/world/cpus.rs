@@ -63,20 +63,26 @@ impl World {
         let mut left_bits = ((cpu.cycles_per_slot - used) / cpu.cycles_per_bit)
             .floor()
             .max(0.0) as u64;
-        let order = self.oldest_first(|t| t.buffered_bits()[u] > 0);
+        let mut order = std::mem::take(&mut self.scratch.order);
+        self.oldest_first_into(|t| t.buffered_bits()[u] > 0, &mut order);
         let mut spent = 0u64;
-        for m in order {
+        for &m in &order {
             let Some(task) = self.users[m].task.as_mut() else {
                 continue;
             };
             let held = task.buffered_bits()[u];
             let bits = within_budget(self.cfg.mode, held, left_bits).unwrap_or(0);
             if bits > 0 {
-                task.compute_buffered_at_uav(uav, bits)?;
+                let computed = task.compute_buffered_at_uav(uav, bits);
+                if let Err(e) = computed {
+                    self.scratch.order = order;
+                    return Err(e.into());
+                }
                 left_bits -= bits;
                 spent += bits;
             }
         }
+        self.scratch.order = order;
         Ok(spent as f64 * cpu.cycles_per_bit)
     }
 

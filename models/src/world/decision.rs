@@ -12,7 +12,7 @@
 //! they share.
 
 use super::World;
-use super::env::ActionError;
+use super::action_error::ActionError;
 use super::observe::ActionLayout;
 use crate::compute::{decode_binary, decode_share, decode_task_share};
 use crate::counters::{Constraint, ConstraintCounters};
@@ -280,9 +280,9 @@ impl World {
                     let power_w =
                         decode_share(clip(a[layout.power(m, n)], &mut self.counters)) * p_max;
                     self.plan.requests.push(LinkRequest {
-                        user: UserId(m as u32),
-                        uav: UavId(u as u16),
-                        subchannel: SubchannelId(n as u16),
+                        user: UserId::at(m),
+                        uav: UavId::at(u),
+                        subchannel: SubchannelId::at(n),
                         power_w,
                     });
                 }

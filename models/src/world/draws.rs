@@ -16,6 +16,7 @@
 //! Mobility draws are made in order, once per user and slot, and need no seeking.
 
 use super::World;
+use crate::channel::{GainBlock, Link};
 use crate::csi::CsiModel;
 
 /// Words (32-bit) of a user's fading substream reserved for one `(slot, UAV)` block: a
@@ -44,54 +45,77 @@ pub fn task_word(slot: u64) -> u128 {
     u128::from(slot) * TASK_SLOT_WORDS
 }
 
+/// The coordinates a link's draws are addressed by: a user's link towards a UAV in a slot
+/// (the subchannel, where one is meant, beside it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct DrawAt {
+    /// The user, by index.
+    pub(super) user: usize,
+    /// The UAV, by index.
+    pub(super) uav: usize,
+    /// The slot.
+    pub(super) slot: u64,
+}
+
+impl DrawAt {
+    /// The same user and slot towards another UAV.
+    pub(super) fn towards(self, uav: usize) -> DrawAt {
+        DrawAt { uav, ..self }
+    }
+}
+
 impl World {
-    /// The normalized estimated gain `Ĝ` of `user` towards `uav` on the first `subchannels`
-    /// subchannels in slot `slot`, drawn at its coordinates, into `out` (the user's own
-    /// `gains_est` if `None`). The block is drawn in subchannel order, so the first `k` gains
-    /// are the same whatever `subchannels ≥ k` is asked for.
+    /// The normalized estimated gain `Ĝ` of the link `at` on the first `subchannels`
+    /// subchannels, drawn at its coordinates, into `out` (the user's own `gains_est` if
+    /// `None`). The block is drawn in subchannel order, so the first `k` gains are the same
+    /// whatever `subchannels ≥ k` is asked for.
     pub(super) fn draw_estimates(
         &mut self,
-        (user, uav, slot): (usize, usize, u64),
+        at: DrawAt,
         subchannels: usize,
         out: Option<&mut Vec<f64>>,
     ) {
-        let u = &mut self.users[user];
+        let u = &mut self.users[at.user];
         u.rng_fading
-            .set_word_pos(fading_word(slot, self.uavs.len(), uav));
+            .set_word_pos(fading_word(at.slot, self.uavs.len(), at.uav));
         let ground = u.mobility.position;
-        let aerial = self.uavs[uav].position;
-        let noise = self.derived.noise_w;
+        let aerial = self.uavs[at.uav].position;
         let gains = match out {
             Some(v) => v,
             None => &mut u.gains_est,
         };
         gains.clear();
-        let count = subchannels.min(self.cfg.radio.subchannels);
+        let block = GainBlock {
+            count: subchannels.min(self.cfg.radio.subchannels),
+            divisor: self.derived.noise_w,
+        };
+        let link = Link {
+            ground: &ground,
+            aerial: &aerial,
+        };
         self.channel
-            .sample_gains((&ground, &aerial), &mut u.rng_fading, (count, noise), gains);
+            .sample_gains(link, &mut u.rng_fading, block, gains);
     }
 
-    /// The true gain around `estimate` for `(slot, user, uav, subchannel)`.
+    /// The true gain around `estimate` of the link `at` on `subchannel`.
     pub(super) fn draw_true(
         &mut self,
         csi: &CsiModel,
-        user: usize,
-        uav: usize,
+        at: DrawAt,
         subchannel: usize,
-        slot: u64,
         estimate: f64,
     ) -> f64 {
         if csi.is_perfect() {
             return estimate;
         }
         let word = csi_word(
-            slot,
+            at.slot,
             self.uavs.len(),
-            uav,
+            at.uav,
             self.cfg.radio.subchannels,
             subchannel,
         );
-        let u = &mut self.users[user];
+        let u = &mut self.users[at.user];
         u.rng_csi.set_word_pos(word);
         csi.draw_true_gain(estimate, &mut u.rng_csi)
     }

@@ -24,13 +24,14 @@
 //! env.reset(7).unwrap();
 //! let actions: Vec<Vec<f32>> = env.agents().iter().map(|a| vec![0.0; a.action_size]).collect();
 //! let step = env.step(&actions).unwrap();
-//! assert_eq!(step.rewards.len(), 3);
+//! assert!(step.reward <= 0.0);
 //! assert_eq!(env.world().slot(), 2);
 //! ```
 
 use ntnsim_engine::{Fingerprint, Record, Recorder, SimTime, Simulation};
 use serde::Serialize;
 
+use super::action_error::ActionError;
 use super::decision::{Decision, LinkChoice};
 use super::observe::{ActionLayout, AgentSizes};
 use super::{World, WorldConfig, WorldError, WorldEvent};
@@ -47,69 +48,6 @@ pub struct AgentSpec {
     pub observation_size: usize,
     /// Values in its action.
     pub action_size: usize,
-}
-
-/// A bad action, named precisely.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ActionError {
-    /// Not one action vector per agent.
-    #[error("expected one action vector per agent ({expected}), got {got}")]
-    AgentCount {
-        /// Agents.
-        expected: usize,
-        /// Vectors given.
-        got: usize,
-    },
-    /// An action vector of the wrong length.
-    #[error("agent {agent}: expected {expected} action values, got {got}")]
-    Length {
-        /// The agent's name.
-        agent: String,
-        /// Its action size.
-        expected: usize,
-        /// The length given.
-        got: usize,
-    },
-    /// A NaN or infinite value.
-    #[error("agent {agent}: action value {index} is {value}, not a finite number")]
-    NotFinite {
-        /// The agent's name.
-        agent: String,
-        /// The index in its vector.
-        index: usize,
-        /// The value.
-        value: f32,
-    },
-    /// A [`Decision`] field of the wrong length.
-    #[error("decision: {field} has {got} values, expected {expected}")]
-    DecisionLength {
-        /// The field.
-        field: &'static str,
-        /// Its length for this environment.
-        expected: usize,
-        /// What was given.
-        got: usize,
-    },
-    /// A NaN or infinite value in a [`Decision`].
-    #[error("decision: {field}[{index}] is {value}, not a finite number")]
-    DecisionNotFinite {
-        /// The field.
-        field: &'static str,
-        /// The index in it.
-        index: usize,
-        /// The value.
-        value: f32,
-    },
-    /// A chosen link the slot cannot have.
-    #[error("decision: the link of user {user} on subchannel {subchannel}: {reason}")]
-    DecisionLink {
-        /// The user.
-        user: u32,
-        /// The subchannel.
-        subchannel: u16,
-        /// Why it is refused.
-        reason: String,
-    },
 }
 
 /// What can go wrong with the environment.
@@ -147,8 +85,8 @@ pub struct StepInfo {
 /// The result of one step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepResult {
-    /// One reward per agent (shared: `−(1/M) Σ A_m`).
-    pub rewards: Vec<f32>,
+    /// The reward every agent gets (the paper's is shared: `−(1/M) Σ A_m`).
+    pub reward: f32,
     /// Every user has completed all its tasks.
     pub terminated: bool,
     /// The horizon was reached first.
@@ -222,16 +160,30 @@ impl Env {
     /// Starts an episode seeded with `seed` and returns the first observations.
     pub fn reset(&mut self, seed: u64) -> Result<&[Vec<f32>], EnvError> {
         // The old episode goes first, so two worlds are never held at once (at 10⁵ users a
-        // world is hundreds of MiB).
-        self.sim = None;
-        let world = World::new(self.cfg.clone(), seed).map_err(EnvError::Config)?;
-        let recorder = self.trace_limit.map(Recorder::with_limit);
-        let mut sim = Simulation::with_observer(world, (Fingerprint::new(), recorder));
+        // world is hundreds of MiB); its reusable buffers (the world's scratch, the queue's
+        // buckets) go on into the new one, which so allocates nothing the last one warmed.
+        let old = self.sim.take().map(|sim| {
+            let (world, queue) = sim.into_queue();
+            (world.into_buffers(), queue)
+        });
+        let mut world = World::new(self.cfg.clone(), seed).map_err(EnvError::Config)?;
+        let queue = old.map(|(buffers, queue)| {
+            world.reuse(buffers);
+            queue
+        });
+        let observer = (
+            Fingerprint::new(),
+            self.trace_limit.map(Recorder::with_limit),
+        );
+        let mut sim = match queue {
+            Some(queue) => Simulation::reusing(world, observer, queue),
+            None => Simulation::with_observer(world, observer),
+        };
         for m in 0..self.cfg.users.count {
             sim.schedule(
                 SimTime::ZERO,
                 WorldEvent::TaskArrival {
-                    user: UserId(m as u32),
+                    user: UserId::at(m),
                 },
             )
             .map_err(WorldError::from)?;
@@ -432,7 +384,7 @@ impl Env {
         };
         self.observe_if_observing();
         Ok(StepResult {
-            rewards: vec![reward; self.agents.len()],
+            reward,
             terminated,
             truncated,
             info,

@@ -66,6 +66,27 @@ pub(super) struct FlowState {
     sums: Vec<LinkSum>,
     /// The requests of the users still sending (reused at every flow's end).
     remaining: Vec<LinkRequest>,
+    /// The users with a link this slot, in link order (reused).
+    senders: Vec<UserId>,
+    /// The HAP's candidates with bits to compute, and their shares (reused).
+    active: Vec<(UserId, f64)>,
+}
+
+impl FlowState {
+    /// The state of a new world's ([`FlowState::default`]), on this one's buffers.
+    pub(super) fn emptied(mut self) -> FlowState {
+        self.flows.clear();
+        self.finished.clear();
+        self.hap.clear();
+        self.hap_candidates.clear();
+        self.hap_used = 0.0;
+        self.forwards.clear();
+        self.sums.clear();
+        self.remaining.clear();
+        self.senders.clear();
+        self.active.clear();
+        self
+    }
 }
 
 /// One user's links of the slot, summed.
@@ -105,10 +126,12 @@ impl World {
         self.flows.flows.clear();
         self.flows.finished.clear();
         self.flows.finished.resize(self.users.len(), false);
-        let mut users: Vec<UserId> = self.plan.links.iter().map(|l| l.user).collect();
+        let mut users = std::mem::take(&mut self.flows.senders);
+        users.clear();
+        users.extend(self.plan.links.iter().map(|l| l.user));
         users.dedup();
         self.sum_links();
-        for user in users {
+        for &user in &users {
             let LinkSum {
                 rate_bps: rate,
                 uav,
@@ -131,6 +154,7 @@ impl World {
                 });
             }
         }
+        self.flows.senders = users;
         self.reschedule_flows(sched)?;
         self.start_hap_flows(sched)?;
         let end = self.slot_end_time(self.slot)?;
@@ -145,36 +169,20 @@ impl World {
     /// At the decision epoch: the backhaul's FIFO transfers and the HAP's shares.
     fn start_hap_flows(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
         let now = sched.now();
-        // Each UAV sends its tasks one after the other at its backhaul rate; a task's bits
-        // join the HAP's queue the instant its last bit has crossed.
         self.flows.forwards.clear();
         for u in 0..self.uavs.len() {
-            let uav = UavId(u as u16);
+            let uav = UavId::at(u);
             self.uavs[u].forwarded_bits = 0;
             let plan = self.forward_plan(uav);
-            let rate = self.uavs[u].backhaul_rate_bps;
-            let mut sent = 0u64;
-            for (m, bits) in plan {
-                sent += bits;
-                // The budget is the rate times the slot: rounding up never leaves the slot.
-                let end = self.slot_end_time(self.slot)?;
-                let at = SimDuration::from_secs(sent as f64 / rate, Rounding::Up)
-                    .ok()
-                    .and_then(|d| now.checked_add(d).ok())
-                    .ok_or(WorldError::Time(self.slot))?
-                    .min(end);
-                let user = UserId(m as u32);
-                self.flows.forwards.push((uav, user, bits));
-                sched.at(at, WorldEvent::ForwardEnd { uav, user })?;
-            }
+            let scheduled = self.schedule_forwards(uav, &plan, now, sched);
+            self.scratch.forwards = plan;
+            scheduled?;
         }
         // Who holds a share of the HAP's CPU this slot, oldest task first.
+        let mut order = std::mem::take(&mut self.scratch.order);
         let shares = &self.plan.hap_share;
-        let mut order: Vec<usize> = self
-            .oldest_first(|_| true)
-            .into_iter()
-            .filter(|&m| shares[m] > 0.0)
-            .collect();
+        self.oldest_first_into(|_| true, &mut order);
+        order.retain(|&m| shares[m] > 0.0);
         let fixed = self.cfg.mode == TransmissionMode::Fixed;
         if fixed && order.len() > 1 {
             // All of the CPU to the first task with a share of one.
@@ -189,12 +197,43 @@ impl World {
             let total: f64 = order.iter().map(|&m| self.plan.hap_share[m]).sum();
             scale_hap_shares(total, &mut self.counters).used
         };
-        self.flows.hap_candidates = order
-            .iter()
-            .map(|&m| (UserId(m as u32), self.plan.hap_share[m]))
-            .collect();
+        self.flows.hap_candidates.clear();
+        self.flows.hap_candidates.extend(
+            order
+                .iter()
+                .map(|&m| (UserId::at(m), self.plan.hap_share[m])),
+        );
+        self.scratch.order = order;
         self.flows.hap.clear();
         self.refresh_hap(sched)
+    }
+
+    /// The end of each of `uav`'s forwards (`plan`, in order), one after the other at its
+    /// backhaul rate from `now`: a task's bits join the HAP's queue the instant its last bit
+    /// has crossed.
+    fn schedule_forwards(
+        &mut self,
+        uav: UavId,
+        plan: &[(usize, u64)],
+        now: SimTime,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let rate = self.uavs[uav.index()].backhaul_rate_bps;
+        let mut sent = 0u64;
+        for &(m, bits) in plan {
+            sent += bits;
+            // The budget is the rate times the slot: rounding up never leaves the slot.
+            let end = self.slot_end_time(self.slot)?;
+            let at = SimDuration::from_secs(sent as f64 / rate, Rounding::Up)
+                .ok()
+                .and_then(|d| now.checked_add(d).ok())
+                .ok_or(WorldError::Time(self.slot))?
+                .min(end);
+            let user = UserId::at(m);
+            self.flows.forwards.push((uav, user, bits));
+            sched.at(at, WorldEvent::ForwardEnd { uav, user })?;
+        }
+        Ok(())
     }
 
     /// Settles the HAP's flows to now, then gives the used CPU to the candidates that have
@@ -209,22 +248,31 @@ impl World {
         }
         self.flows.hap.clear();
         let users = &self.users;
-        let active: Vec<(UserId, f64)> = self
-            .flows
-            .hap_candidates
-            .iter()
-            .copied()
-            .filter(|(u, _)| {
-                users[u.index()]
-                    .task
-                    .as_ref()
-                    .is_some_and(|t| t.at_hap_bits() > 0)
-            })
-            .collect();
+        let mut active = std::mem::take(&mut self.flows.active);
+        active.clear();
+        active.extend(self.flows.hap_candidates.iter().copied().filter(|(u, _)| {
+            users[u.index()]
+                .task
+                .as_ref()
+                .is_some_and(|t| t.at_hap_bits() > 0)
+        }));
+        let scheduled = self.schedule_hap_flows(&active, sched);
+        self.flows.active = active;
+        scheduled
+    }
+
+    /// The HAP's flows of `active` (users and shares) from now: each task's rate its share
+    /// of the used CPU, its end an event where it falls within the slot.
+    fn schedule_hap_flows(
+        &mut self,
+        active: &[(UserId, f64)],
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let now = sched.now();
         let weights: f64 = active.iter().map(|a| a.1).sum();
         let capacity = self.hap_bits_per_second() * self.flows.hap_used;
         let end = self.slot_end_time(self.slot)?;
-        for (user, share) in active {
+        for &(user, share) in active {
             let rate_bps = capacity * share / weights.max(f64::MIN_POSITIVE);
             let left = self.users[user.index()]
                 .task
@@ -399,9 +447,8 @@ impl World {
                 .iter()
                 .filter(|r| !finished[r.user.index()]),
         );
-        let computed = self.compute_rates(&remaining, self.slot, false);
+        self.compute_rates(&remaining, self.slot, false);
         self.flows.remaining = remaining;
-        computed?;
         self.sum_links();
         for f in &mut self.flows.flows {
             f.rate_bps = self.flows.sums[f.user.index()].rate_bps;

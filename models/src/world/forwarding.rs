@@ -13,18 +13,21 @@ impl World {
     pub(super) fn forward(&mut self, uav: UavId) -> Result<(), WorldError> {
         let mode = self.cfg.mode;
         let mut forwarded = 0;
-        for (m, bits) in self.forward_plan(uav) {
+        let plan = self.forward_plan(uav);
+        for &(m, bits) in &plan {
             if let Some(task) = self.users[m].task.as_mut() {
                 task.forward(mode, uav, bits)?;
                 forwarded += bits;
             }
         }
+        self.scratch.forwards = plan;
         self.uavs[uav.index()].forwarded_bits = forwarded;
         Ok(())
     }
 
     /// What `uav` forwards this slot, oldest task first within the backhaul's per-slot budget
-    /// (whole tasks only in Fixed mode), as `(user, bits)`; sets its backhaul rate.
+    /// (whole tasks only in Fixed mode), as `(user, bits)`; sets its backhaul rate. The plan
+    /// is the world's reused buffer: hand it back (`scratch.forwards`) when done.
     pub(super) fn forward_plan(&mut self, uav: UavId) -> Vec<(usize, u64)> {
         let u = uav.index();
         let power = self.plan.backhaul_power_w[u];
@@ -36,9 +39,11 @@ impl World {
         self.uavs[u].backhaul_rate_bps = rate;
         let mut budget = (rate * self.cfg.slot_s).floor() as u64;
         let mode = self.cfg.mode;
-        let order = self.oldest_first(|t| t.buffered_bits()[u] > 0);
-        let mut plan = Vec::new();
-        for m in order {
+        let mut order = std::mem::take(&mut self.scratch.order);
+        self.oldest_first_into(|t| t.buffered_bits()[u] > 0, &mut order);
+        let mut plan = std::mem::take(&mut self.scratch.forwards);
+        plan.clear();
+        for &m in &order {
             if budget == 0 {
                 break;
             }
@@ -53,6 +58,7 @@ impl World {
             budget -= bits;
             plan.push((m, bits));
         }
+        self.scratch.order = order;
         plan
     }
 }

@@ -16,6 +16,7 @@
 //! | event timing: uplinks, forwards and the HAP as fluid flows | `flows` |
 //! | the agents' observations and action layout | `observe` |
 //! | a slot's decisions by id, the sparse twin of the action vectors | `decision` |
+//! | a bad action or decision, named precisely | `action_error` |
 //! | the PettingZoo-shaped environment | `env` |
 //!
 //! In [`Timing::Slotted`] the events of steps 3–8 all fall on the slot's last instant. In
@@ -29,6 +30,7 @@
 //! realizations face every policy (common random numbers), whatever the association or the
 //! thread.
 
+mod action_error;
 pub mod config;
 mod cpus;
 mod decision;
@@ -46,10 +48,11 @@ use nalgebra::Vector3;
 use ntnsim_engine::{Model, RandomStreams, Rounding, Scheduler, SimDuration, SimTime, StreamRng};
 use rand::RngExt;
 
+pub use action_error::ActionError;
 pub use config::{HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConfig, WorldConfig};
 pub use decision::{Decision, LinkChoice, UNSET};
 pub use draws::{CSI_CELL_WORDS, FADING_BLOCK_WORDS, TASK_SLOT_WORDS};
-pub use env::{ActionError, AgentSpec, Env, EnvError, StepInfo, StepResult};
+pub use env::{AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use events::{EVENT_TABLE, EventRow, WorldEvent};
 pub use observe::{
     ActionLayout, AgentSizes, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
@@ -124,7 +127,11 @@ pub struct World {
     scratch: Scratch,
 }
 
-/// Buffers reused from slot to slot, so that a step allocates nothing once warm.
+/// Buffers reused from slot to slot, and from one episode's world to the next (with the
+/// NOMA grid and solver, the event timing's flows, the plan's requests and links and the
+/// UAVs' arrivals: [`Buffers`]),
+/// so that a step allocates nothing once warm (`agents/tests/allocations.rs` counts). Every
+/// use clears or overwrites what it reads.
 #[derive(Debug, Clone, Default)]
 struct Scratch {
     /// Per task handed to a CPU: the bits it may compute.
@@ -135,6 +142,10 @@ struct Scratch {
     computed: Vec<u64>,
     /// Users, in the order a step serves them.
     order: Vec<usize>,
+    /// Users associated with each UAV so far (association).
+    load: Vec<usize>,
+    /// The UAVs' positions while they move.
+    positions: Vec<Aerial>,
     /// `(mean gain, UAV)` of one user, best first (association).
     ranked: Vec<(f64, usize)>,
     /// Estimated gains of one user to each other UAV on every subchannel (`[v][n]`), drawn
@@ -144,6 +155,19 @@ struct Scratch {
     pairs: Vec<(f64, f64)>,
     /// The slot's link draws, for the recomputes within it.
     link_draws: uplink::LinkDraws,
+    /// A UAV's forwards this slot, `(user, bits)`.
+    forwards: Vec<(usize, u64)>,
+}
+
+/// A world's working buffers, carried from one episode's world to the next ([`Env::reset`]).
+struct Buffers {
+    scratch: Scratch,
+    flows: flows::FlowState,
+    grid: NomaGrid,
+    solver: NomaSolver,
+    requests: Vec<crate::noma::LinkRequest>,
+    links: Vec<ScheduledLink>,
+    arrivals: Vec<Vec<(crate::ids::UserId, u64)>>,
 }
 
 /// The starting position of entity `i`: the given one, or uniform in the area.
@@ -236,6 +260,7 @@ impl World {
                     gains_est: vec![0.0; cfg.radio.subchannels],
                     sent_bits: 0,
                     outage: false,
+                    finished_task: None,
                     rng_mobility: streams.substream("mobility", i as u64),
                     rng_fading: streams.substream("fading", i as u64),
                     rng_csi: streams.substream("csi", i as u64),
@@ -354,15 +379,47 @@ impl World {
         b
     }
 
-    /// The users whose pending task satisfies `keep`, oldest task first (ties: lower id) —
-    /// the order in which every CPU and the backhaul serve tasks.
-    pub(super) fn oldest_first(&self, keep: impl Fn(&Task) -> bool) -> Vec<usize> {
-        let mut order = Vec::new();
-        self.oldest_first_into(keep, &mut order);
-        order
+    /// The world's working buffers, emptied, for the next episode's world of the same
+    /// configuration ([`World::reuse`]).
+    fn into_buffers(self) -> Buffers {
+        let mut plan = self.plan;
+        plan.requests.clear();
+        plan.links.clear();
+        Buffers {
+            scratch: self.scratch,
+            flows: self.flows.emptied(),
+            grid: self.grid,
+            solver: self.solver,
+            requests: plan.requests,
+            links: plan.links,
+            arrivals: self
+                .uavs
+                .into_iter()
+                .map(|mut u| {
+                    u.arrivals.clear();
+                    u.arrivals
+                })
+                .collect(),
+        }
     }
 
-    /// [`World::oldest_first`] into a reused buffer.
+    /// Takes over an earlier world's working buffers (of this world's configuration): what
+    /// each holds is cleared or overwritten before it is read, so this world runs as it would
+    /// on new ones, without allocating what the earlier one warmed.
+    fn reuse(&mut self, b: Buffers) {
+        self.scratch = b.scratch;
+        self.flows = b.flows;
+        self.grid = b.grid;
+        self.solver = b.solver;
+        self.plan.requests = b.requests;
+        self.plan.links = b.links;
+        for (uav, arrivals) in self.uavs.iter_mut().zip(b.arrivals) {
+            uav.arrivals = arrivals;
+        }
+    }
+
+    /// The users whose pending task satisfies `keep`, oldest task first (ties: lower id) —
+    /// the order in which every CPU and the backhaul serve tasks — into `order`.
     pub(super) fn oldest_first_into(&self, keep: impl Fn(&Task) -> bool, order: &mut Vec<usize>) {
         order.clear();
         order.extend(

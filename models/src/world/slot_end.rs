@@ -7,7 +7,7 @@ use rand::RngExt;
 
 use super::draws::task_word;
 use super::{World, WorldError, WorldEvent};
-use crate::geometry::{Aerial, BoundingBox};
+use crate::geometry::BoundingBox;
 use crate::ids::{TaskId, UserId};
 use crate::tasks::Task;
 
@@ -46,7 +46,7 @@ impl World {
                     user.completed_tasks += 1;
                     self.stats.tasks_completed += 1;
                     self.stats.completed_bits += task.size_bits();
-                    user.task = None;
+                    user.finished_task = user.task.take();
                 }
             }
             user.slot_age.end_slot(slot, newest);
@@ -75,7 +75,7 @@ impl World {
                     sched.at(
                         now,
                         WorldEvent::TaskArrival {
-                            user: UserId(m as u32),
+                            user: UserId::at(m),
                         },
                     )?;
                 }
@@ -93,7 +93,9 @@ impl World {
                 .step(&mut user.mobility, &area, dt, &mut user.rng_mobility);
         }
         let bbox = BoundingBox::of(self.users.iter().map(|u| &u.mobility.position));
-        let mut positions: Vec<Aerial> = self.uavs.iter().map(|u| u.position).collect();
+        let mut positions = std::mem::take(&mut self.scratch.positions);
+        positions.clear();
+        positions.extend(self.uavs.iter().map(|u| u.position));
         self.cfg.uavs.kinematics.step(
             &mut positions,
             &self.plan.uav_velocity,
@@ -101,9 +103,10 @@ impl World {
             bbox.as_ref(),
             &mut self.counters,
         );
-        for (u, p) in self.uavs.iter_mut().zip(positions) {
-            u.position = p;
+        for (u, p) in self.uavs.iter_mut().zip(&positions) {
+            u.position = *p;
         }
+        self.scratch.positions = positions;
     }
 
     /// Step 1: a new task appears at `user`. At a slot boundary `TaskArrival` comes before the
@@ -116,16 +119,17 @@ impl World {
             return;
         }
         let size = self.cfg.tasks.size_bits;
-        u.task = Some(Task::new(
-            TaskId {
-                user,
-                index: u.generated_tasks,
-            },
-            size,
-            now,
-            generated_slot,
-            self.uavs.len(),
-        ));
+        let id = TaskId {
+            user,
+            index: u.generated_tasks,
+        };
+        u.task = Some(match u.finished_task.take() {
+            Some(mut task) => {
+                task.renew(id, size, now, generated_slot);
+                task
+            }
+            None => Task::new(id, size, now, generated_slot, self.uavs.len()),
+        });
         u.generated_tasks += 1;
         self.stats.tasks_generated += 1;
         self.stats.generated_bits += size;

@@ -91,6 +91,8 @@ pub struct UserState {
     pub sent_bits: u64,
     /// Whether one of its links was in outage this slot.
     pub outage: bool,
+    /// Its last finished task, whose storage its next one reuses.
+    pub(super) finished_task: Option<Task>,
     pub(super) rng_mobility: StreamRng,
     pub(super) rng_fading: StreamRng,
     pub(super) rng_csi: StreamRng,
@@ -131,6 +133,14 @@ pub struct WorldStats {
     pub sum_mean_slot_aoi: f64,
     /// Slots played.
     pub slots: u64,
+}
+
+impl WorldStats {
+    /// The paper's objective so far: the mean over the slots played of the mean slot AoI,
+    /// in slots (0 before the first slot).
+    pub fn mean_slot_aoi(&self) -> f64 {
+        self.sum_mean_slot_aoi / self.slots.max(1) as f64
+    }
 }
 
 /// Where every generated bit is (the conservation identity's terms).

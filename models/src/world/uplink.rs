@@ -10,6 +10,7 @@
 
 use ntnsim_engine::{Scheduler, SimTime};
 
+use super::draws::DrawAt;
 use super::{ScheduledLink, Timing, World, WorldError, WorldEvent};
 use crate::compute::TransmissionMode;
 use crate::counters::Constraint;
@@ -24,7 +25,9 @@ impl World {
         let users = self.users.len();
         let uavs = self.uavs.len();
         // Association by the large-scale gain, best first; ties to the lower UAV id.
-        let mut load = vec![0usize; uavs];
+        let mut load = std::mem::take(&mut self.scratch.load);
+        load.clear();
+        load.resize(uavs, 0);
         let cap = self.cfg.uavs.max_users.unwrap_or(usize::MAX);
         self.scratch.order.clear();
         self.scratch.order.extend((0..users).filter(|&m| {
@@ -58,10 +61,16 @@ impl World {
             if let Some((_, u)) = best {
                 load[u] += 1;
                 self.users[m].serving = UavId::from_index(u);
-                self.draw_estimates((m, u, slot), self.cfg.radio.subchannels, None);
+                let at = DrawAt {
+                    user: m,
+                    uav: u,
+                    slot,
+                };
+                self.draw_estimates(at, self.cfg.radio.subchannels, None);
             }
         }
         self.scratch.order = order;
+        self.scratch.load = load;
         self.scratch.ranked = ranked;
         self.awaiting_actions = true;
     }
@@ -84,7 +93,7 @@ impl World {
         }
         let mut requests = std::mem::take(&mut self.plan.requests);
         project_requests(&mut requests, &caps, &mut self.counters);
-        self.compute_rates(&requests, slot, true)?;
+        self.compute_rates(&requests, slot, true);
         self.plan.requests = requests;
         match self.cfg.timing {
             Timing::Slotted => self.schedule_slotted(sched),
@@ -94,12 +103,7 @@ impl World {
 
     /// NOMA rates of the projected requests: fills `plan.links`. `count` is false when the
     /// rates are recomputed within a slot (the projections were counted the first time).
-    pub(super) fn compute_rates(
-        &mut self,
-        requests: &[LinkRequest],
-        slot: u64,
-        count: bool,
-    ) -> Result<(), WorldError> {
+    pub(super) fn compute_rates(&mut self, requests: &[LinkRequest], slot: u64, count: bool) {
         let q = self.derived.robust_factor;
         let min_rate = self.cfg.radio.min_rate_bps;
         let b_n = self.derived.subchannel_bandwidth_hz;
@@ -169,7 +173,6 @@ impl World {
             link.rate_bps = rate.rate_bps;
             link.outage = rate.outage;
         }
-        Ok(())
     }
 
     /// The true gain of the first of `requests` (estimated at `est`), its cross pairs left in
@@ -186,7 +189,12 @@ impl World {
             return b.draws.true_gain[k];
         }
         let csi = self.cfg.csi;
-        let tru = self.draw_true(&csi, m, u, n, b.slot, est);
+        let at = DrawAt {
+            user: m,
+            uav: u,
+            slot: b.slot,
+        };
+        let tru = self.draw_true(&csi, at, n, est);
         if self.cfg.radio.inter_cell_interference && self.uavs.len() > 1 {
             if b.cross_of != Some(m) {
                 // Up to the highest subchannel of this user's run of requests: a user's
@@ -197,10 +205,10 @@ impl World {
                     .map(|x| x.subchannel.index() + 1)
                     .max()
                     .unwrap_or(n + 1);
-                self.draw_cross_estimates((m, u, b.slot), needed, &mut b.cross);
+                self.draw_cross_estimates(at, needed, &mut b.cross);
                 b.cross_of = Some(m);
             }
-            self.cross_pairs(&csi, (m, u, n), b.slot, &b.cross, &mut b.pairs);
+            self.cross_pairs(&csi, at, n, &b.cross, &mut b.pairs);
         }
         if !b.reuse {
             b.draws.push(key, tru, &b.pairs);
@@ -208,40 +216,35 @@ impl World {
         tru
     }
 
-    /// The estimated gains of user `m` towards every UAV but its own `u`, on the first
-    /// `subchannels` subchannels (`cross[v][n]`): drawn at their own coordinates, so they are
-    /// the same whoever else transmits and however many are drawn, and once per user and
-    /// slot however many of its links need them.
-    fn draw_cross_estimates(
-        &mut self,
-        (m, u, slot): (usize, usize, u64),
-        subchannels: usize,
-        cross: &mut [Vec<f64>],
-    ) {
+    /// The estimated gains of the user of link `own` towards every UAV but its own, on the
+    /// first `subchannels` subchannels (`cross[v][n]`): drawn at their own coordinates, so
+    /// they are the same whoever else transmits and however many are drawn, and once per
+    /// user and slot however many of its links need them.
+    fn draw_cross_estimates(&mut self, own: DrawAt, subchannels: usize, cross: &mut [Vec<f64>]) {
         for (v, gains) in cross.iter_mut().enumerate() {
-            if v != u {
-                self.draw_estimates((m, v, slot), subchannels, Some(gains));
+            if v != own.uav {
+                self.draw_estimates(own.towards(v), subchannels, Some(gains));
             }
         }
     }
 
-    /// `(estimated, true)` gains of user `m`'s link `(u, n)` towards every UAV `v` on
-    /// subchannel `n`, `(0, 0)` for its own: the interference it causes at the other cells.
+    /// `(estimated, true)` gains of the link `own` on subchannel `n` towards every UAV `v`,
+    /// `(0, 0)` for its own: the interference it causes at the other cells.
     fn cross_pairs(
         &mut self,
         csi: &CsiModel,
-        (m, u, n): (usize, usize, usize),
-        slot: u64,
+        own: DrawAt,
+        n: usize,
         cross: &[Vec<f64>],
         pairs: &mut Vec<(f64, f64)>,
     ) {
         for (v, gains) in cross.iter().enumerate() {
-            if v == u {
+            if v == own.uav {
                 pairs.push((0.0, 0.0));
                 continue;
             }
             let e = gains[n];
-            let t = self.draw_true(csi, m, v, n, slot, e);
+            let t = self.draw_true(csi, own.towards(v), n, e);
             pairs.push((e, t));
         }
     }
@@ -276,7 +279,7 @@ impl World {
         end: SimTime,
     ) -> Result<(), WorldError> {
         for u in 0..self.uavs.len() {
-            let uav = UavId(u as u16);
+            let uav = UavId::at(u);
             sched.at(end, WorldEvent::UavCompute { uav })?;
             if self.cfg.timing == Timing::Slotted {
                 sched.at(end, WorldEvent::Forward { uav })?;
@@ -302,7 +305,7 @@ impl World {
         let arrivals = &mut self.uavs[uav.index()].arrivals;
         match arrivals.iter_mut().find(|(u, _)| u.index() == user) {
             Some(a) => a.1 += bits,
-            None => arrivals.push((UserId(user as u32), bits)),
+            None => arrivals.push((UserId::at(user), bits)),
         }
         Ok(())
     }

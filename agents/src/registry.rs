@@ -1,0 +1,139 @@
+//! The policy registry: every policy a scenario's `policy:` or `--policy` can name, under one
+//! name each, parsed, listed and built here.
+//!
+//! A built-in's name is its type's own ([`GreedyPolicy::NAME`], [`RandomPolicy::NAME`],
+//! [`IndexRule::name`], [`full_power_name`]), so the name a summary reports is the name that
+//! selects it; a checkpoint is named by its folder. `full_power+NAME` is Baseline 1 over the
+//! built-in `NAME`.
+
+use std::path::Path;
+
+use ntnsim_models::world::Env;
+use serde::{Deserialize, Serialize};
+
+use crate::Policy;
+use crate::baselines::{FullPower, GreedyPolicy, RandomPolicy, full_power_name};
+use crate::classical::IndexPolicy;
+use crate::classical::index::IndexRule;
+use crate::learned::checkpoint::{self, CheckpointError};
+
+/// Which policy drives the agents.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum PolicySpec {
+    /// MODEL.md's age-aware heuristic.
+    #[default]
+    Greedy,
+    /// Uniform random actions.
+    Random,
+    /// Baseline 1: full power, other decisions random.
+    FullPower,
+    /// Max-Age-First (Kadota et al. 2018) at every decision.
+    MaxAge,
+    /// Max-Weight on the drift of `Σ h²`, per remaining bit.
+    MaxWeight,
+    /// The Whittle index, adapted to multi-slot tasks.
+    Whittle,
+    /// The age drop per remaining CPU cycle.
+    AgeDropPerCycle,
+    /// Baseline 1 over another policy: full power, its other decisions kept.
+    FullPowerOf(Box<PolicySpec>),
+    /// A trained checkpoint folder (from `ntnsim train` or `ntnsim export`).
+    Checkpoint(String),
+}
+
+/// An argument that names no policy.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected {}, full_power+NAME (Baseline 1 over a built-in), or a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write), got {argument:?}",
+    PolicySpec::built_in_names().join(", ")
+)]
+pub struct UnknownPolicy {
+    /// What was given.
+    pub argument: String,
+}
+
+/// The built-in policies, in the order `--policy`'s help lists them.
+const BUILT_IN: [PolicySpec; 7] = [
+    PolicySpec::Greedy,
+    PolicySpec::Random,
+    PolicySpec::FullPower,
+    PolicySpec::MaxAge,
+    PolicySpec::MaxWeight,
+    PolicySpec::Whittle,
+    PolicySpec::AgeDropPerCycle,
+];
+
+impl PolicySpec {
+    /// Every built-in policy.
+    pub fn built_in() -> &'static [PolicySpec] {
+        &BUILT_IN
+    }
+
+    /// Every built-in's name, as `--policy` takes it.
+    pub fn built_in_names() -> Vec<String> {
+        BUILT_IN.iter().map(PolicySpec::name).collect()
+    }
+
+    /// The policy's one name: what `--policy` takes to select it, and, for a built-in, what
+    /// the built policy reports ([`Policy::name`]). A checkpoint's is its folder.
+    pub fn name(&self) -> String {
+        let rule = |r: IndexRule| r.name().to_owned();
+        match self {
+            PolicySpec::Greedy => GreedyPolicy::NAME.to_owned(),
+            PolicySpec::Random => RandomPolicy::NAME.to_owned(),
+            PolicySpec::FullPower => full_power_name(RandomPolicy::NAME),
+            PolicySpec::MaxAge => rule(IndexRule::MaxAge),
+            PolicySpec::MaxWeight => rule(IndexRule::MaxWeight),
+            PolicySpec::Whittle => rule(IndexRule::Whittle),
+            PolicySpec::AgeDropPerCycle => rule(IndexRule::AgeDropPerCycle),
+            PolicySpec::FullPowerOf(inner) => full_power_name(&inner.name()),
+            PolicySpec::Checkpoint(path) => path.clone(),
+        }
+    }
+
+    /// The built-in named `name` (`full_power+NAME` composing Baseline 1 with the built-in
+    /// `NAME`; over random, that is Baseline 1 itself), if there is one.
+    pub fn built_in_named(name: &str) -> Option<PolicySpec> {
+        let plain = |n: &str| BUILT_IN.iter().find(|spec| spec.name() == n).cloned();
+        if let Some(spec) = plain(name) {
+            return Some(spec);
+        }
+        let inner = plain(name.strip_prefix("full_power+")?)?;
+        Some(match inner {
+            PolicySpec::Random => PolicySpec::FullPower,
+            other => PolicySpec::FullPowerOf(Box::new(other)),
+        })
+    }
+
+    /// `--policy`'s parser: a built-in's name, or a folder that holds a checkpoint.
+    pub fn parse(argument: &str) -> Result<PolicySpec, UnknownPolicy> {
+        if let Some(spec) = PolicySpec::built_in_named(argument) {
+            return Ok(spec);
+        }
+        if Path::new(argument).join("checkpoint.json").is_file() {
+            return Ok(PolicySpec::Checkpoint(argument.to_owned()));
+        }
+        Err(UnknownPolicy {
+            argument: argument.to_owned(),
+        })
+    }
+
+    /// The policy, built for `env`'s agents (a checkpoint is loaded and checked against them).
+    pub fn build(&self, env: &Env) -> Result<Box<dyn Policy>, CheckpointError> {
+        let index = |rule| -> Box<dyn Policy> { Box::new(IndexPolicy::new(rule)) };
+        Ok(match self {
+            PolicySpec::Greedy => Box::new(GreedyPolicy::default()),
+            PolicySpec::Random => Box::new(RandomPolicy::default()),
+            PolicySpec::FullPower => Box::new(FullPower::new(RandomPolicy::default())),
+            PolicySpec::MaxAge => index(IndexRule::MaxAge),
+            PolicySpec::MaxWeight => index(IndexRule::MaxWeight),
+            PolicySpec::Whittle => index(IndexRule::Whittle),
+            PolicySpec::AgeDropPerCycle => index(IndexRule::AgeDropPerCycle),
+            PolicySpec::FullPowerOf(inner) => Box::new(FullPower::new(inner.build(env)?)),
+            PolicySpec::Checkpoint(path) => {
+                let loaded = checkpoint::load(Path::new(path))?;
+                Box::new(loaded.policy_for(env)?)
+            }
+        })
+    }
+}

@@ -1,0 +1,131 @@
+//! `ntnsim bench train`: milliseconds per full MADDPG update (every agent's critic and actor,
+//! and the soft updates), at the paper's network sizes.
+
+use std::time::Instant;
+
+use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
+use ntnsim_agents::learned::maddpg::Trainer;
+use ntnsim_agents::learned::replay::Transition;
+use ntnsim_engine::{RandomStreams, SeedPlan};
+use ntnsim_models::world::{Env, EnvError, WorldConfig};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use super::{MachineInfo, median};
+
+/// The master seed of the benchmark's networks and transitions: every build times the same
+/// weights.
+const SEEDS: SeedPlan = SeedPlan::new(1);
+
+/// Errors of the training benchmark.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainBenchError {
+    /// The arguments are out of range.
+    #[error("{0}")]
+    Argument(String),
+    /// The paper scenario's environment could not be built (a bug, never input).
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// A tensor operation failed.
+    #[error("update failed: {0}")]
+    Tensor(#[from] candle_core::Error),
+}
+
+/// What one `bench train` invocation measured.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrainBenchReport {
+    /// Mini-batch size.
+    pub batch: usize,
+    /// Observation sizes.
+    pub obs_sizes: Vec<usize>,
+    /// Action sizes.
+    pub act_sizes: Vec<usize>,
+    /// Updates per timed run.
+    pub updates: u64,
+    /// Median milliseconds per update.
+    pub ms_per_update: f64,
+    /// A digest of every actor weight after the runs (equal on every machine and thread
+    /// count for equal arguments).
+    pub weights_digest: String,
+    /// The machine.
+    pub machine: MachineInfo,
+}
+
+/// Times `updates` updates, `runs` times, on random transitions of the given shapes; `None`
+/// shapes mean the paper scenario's agents.
+pub fn run(
+    batch: usize,
+    shapes: Option<(usize, usize, usize)>,
+    updates: u64,
+    runs: usize,
+) -> Result<TrainBenchReport, TrainBenchError> {
+    let argument = |text: &str| Err(TrainBenchError::Argument(text.to_owned()));
+    if batch == 0 || updates == 0 || runs == 0 {
+        return argument("--batch, --updates and --runs must be at least 1");
+    }
+    let (obs_sizes, act_sizes): (Vec<usize>, Vec<usize>) = match shapes {
+        Some((o, a, k)) if o > 0 && a > 0 && k > 0 => (vec![o; k], vec![a; k]),
+        Some(_) => return argument("--obs, --act and --agents must be at least 1"),
+        None => {
+            let env = Env::new(WorldConfig::default())?;
+            env.agents()
+                .iter()
+                .map(|a| (a.observation_size, a.action_size))
+                .unzip()
+        }
+    };
+    let config = LearnConfig {
+        batch,
+        warmup: batch,
+        buffer: 4 * batch.max(64),
+        ..LearnConfig::default()
+    };
+    let mut m = Trainer::new(
+        Algorithm::Maddpg,
+        config,
+        &obs_sizes,
+        &act_sizes,
+        SEEDS.run(),
+    )?;
+    let mut rng = RandomStreams::new(SEEDS.run()).stream("bench");
+    let mut random =
+        |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect() };
+    for _ in 0..4 * batch.max(64) {
+        let o: Vec<Vec<f32>> = obs_sizes.iter().map(|&n| random(n)).collect();
+        let a: Vec<Vec<f32>> = act_sizes.iter().map(|&n| random(n)).collect();
+        let r = random(1)[0];
+        m.remember(&Transition {
+            obs: &o,
+            actions: &a,
+            guide: None,
+            next_guide: None,
+            reward: r,
+            next_obs: &o,
+            done: false,
+        });
+    }
+    m.update()?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        for _ in 0..updates {
+            m.update()?;
+        }
+        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
+    }
+    let mut h = ntnsim_engine::FNV_OFFSET;
+    for l in &m.learners {
+        for v in l.actor.flat_values()? {
+            h = ntnsim_engine::fnv1a(h, &v.to_bits().to_le_bytes());
+        }
+    }
+    Ok(TrainBenchReport {
+        batch,
+        obs_sizes,
+        act_sizes,
+        updates,
+        ms_per_update: median(&times).unwrap_or(f64::NAN),
+        weights_digest: format!("{h:016x}"),
+        machine: MachineInfo::current(),
+    })
+}

@@ -1,0 +1,145 @@
+//! Paired comparisons of policies on one scenario (`ntnsim compare`): every policy plays the
+//! same seeds — seed `r` is [`SeedPlan::replication`]`(first + r)`, the seed a sweep with
+//! `seeds: PerReplication` gives replication `first + r` — so the difference between two
+//! policies is measured on common random numbers (the same channels, arrivals and motion),
+//! and its standard error is that of the paired differences, far smaller than the two means'.
+//! By default `first` is [`SeedPlan::COMPARISON_FIRST`], a range no training, validation or
+//! evaluation plays. The AoI lower bound of [`ntnsim_models::bound`] is reported beside them
+//! ([`bound`]).
+//!
+//! Episodes run in parallel; results are gathered in (policy, seed) order, so the report is
+//! the same bytes at any thread count.
+
+use ntnsim_agents::episode::run_episode;
+use ntnsim_engine::SeedPlan;
+use ntnsim_models::bound::{AoiBound, BoundInputs, lower_bound};
+use ntnsim_models::world::Env;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::run::RunError;
+use crate::scenario::{PolicySpec, Scenario};
+use crate::stats::{mean_se, paired_difference};
+
+/// One policy's line of a comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PolicyRow {
+    /// The policy's name.
+    pub policy: String,
+    /// Mean over seeds of the episode's mean slot AoI, slots.
+    pub mean_slot_aoi: f64,
+    /// Its standard error.
+    pub std_error: f64,
+    /// The paired difference from the reference policy (the first), slots.
+    pub difference: f64,
+    /// Its standard error (of the paired differences).
+    pub difference_std_error: f64,
+    /// The difference relative to the reference's mean, percent.
+    pub difference_percent: f64,
+    /// How far above the episode bound, relative to it, percent.
+    pub above_bound_percent: f64,
+    /// Episodes whose AoI is below the bound (a bug if ever non-zero).
+    pub below_bound: usize,
+    /// Every seed's mean slot AoI, in seed order.
+    pub per_seed: Vec<f64>,
+}
+
+/// A whole comparison (`ntnsim compare --json` writes it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The digest of the resolved scenario.
+    pub scenario_digest: String,
+    /// The seed indices played: `first_seed .. first_seed + seeds`.
+    pub first_seed: u64,
+    /// How many paired seeds.
+    pub seeds: u64,
+    /// The policy every difference is taken from.
+    pub reference: String,
+    /// One row per policy, in the order given.
+    pub rows: Vec<PolicyRow>,
+    /// The lower bound on any policy's mean slot AoI.
+    pub bound: AoiBound,
+}
+
+/// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
+/// the classical schedulers, random and Baseline 1.
+pub fn default_policies() -> Vec<PolicySpec> {
+    vec![
+        PolicySpec::Greedy,
+        PolicySpec::MaxAge,
+        PolicySpec::MaxWeight,
+        PolicySpec::Whittle,
+        PolicySpec::AgeDropPerCycle,
+        PolicySpec::Random,
+        PolicySpec::FullPower,
+    ]
+}
+
+/// The lower bound on any policy's mean slot AoI in `scenario`'s world (`ntnsim bound`).
+pub fn bound(scenario: &Scenario) -> AoiBound {
+    lower_bound(&BoundInputs::of(&scenario.world))
+}
+
+/// Plays every policy on the same `seeds` seeds from index `first_seed` (parallel, on the
+/// current rayon pool) and compares them with the first.
+pub fn compare(
+    scenario: &Scenario,
+    policies: &[PolicySpec],
+    first_seed: u64,
+    seeds: u64,
+) -> Result<Comparison, RunError> {
+    let jobs: Vec<(usize, u64)> = (0..policies.len())
+        .flat_map(|p| (0..seeds).map(move |r| (p, r)))
+        .collect();
+    let plan = SeedPlan::new(scenario.seed);
+    let results: Vec<(String, f64)> = jobs
+        .par_iter()
+        .map(|&(p, r)| {
+            let mut env = Env::new(scenario.world.clone())?;
+            let mut policy = policies[p].build(&env)?;
+            let seed = plan.replication(first_seed + r);
+            let episode = run_episode(&mut env, policy.as_mut(), seed, |_, _| {})?;
+            Ok((policy.name().to_owned(), episode.mean_slot_aoi))
+        })
+        .collect::<Result<_, RunError>>()?;
+    let bound = bound(scenario);
+    let per_policy: Vec<(&str, Vec<f64>)> = results
+        .chunks(seeds.max(1) as usize)
+        .map(|c| (c[0].0.as_str(), c.iter().map(|x| x.1).collect()))
+        .collect();
+    let reference = per_policy.first().map(|p| p.1.clone()).unwrap_or_default();
+    let (reference_mean, _) = mean_se(&reference);
+    let rows = per_policy
+        .iter()
+        .map(|(name, xs)| {
+            let (mean, se) = mean_se(xs);
+            let (d, d_se) = paired_difference(xs, &reference);
+            let floor = bound.episode_mean_slot_aoi;
+            PolicyRow {
+                policy: (*name).to_owned(),
+                mean_slot_aoi: mean,
+                std_error: se,
+                difference: d,
+                difference_std_error: d_se,
+                difference_percent: 100.0 * d / reference_mean,
+                above_bound_percent: 100.0 * (mean - floor) / floor,
+                below_bound: xs.iter().filter(|&&x| x < floor - 1e-9).count(),
+                per_seed: xs.clone(),
+            }
+        })
+        .collect();
+    Ok(Comparison {
+        scenario: scenario.name.clone(),
+        scenario_digest: scenario.digest(),
+        first_seed,
+        seeds,
+        reference: per_policy
+            .first()
+            .map(|p| p.0.to_owned())
+            .unwrap_or_default(),
+        rows,
+        bound,
+    })
+}

@@ -1,0 +1,33 @@
+//! # ntnsim-experiment: experiments on the simulator
+//!
+//! What a study is made of, above the world and the policies and below any front end (the
+//! command line, the Python package): nothing here draws to a terminal — long work reports
+//! through [`progress::Progress`] — and every error says whose it is ([`blame::Blame`]).
+//!
+//! | module | what it is |
+//! |---|---|
+//! | [`scenario`] | scenario files: the schema, parsing with positions, overrides, validation, [`scenario::resolve`] |
+//! | [`run`] | one run: its summary, its per-slot rows, its result folder and plots |
+//! | [`sweep`] | sweeps: expansion and seeds, shards, records, tables, paired tables, plots, merges |
+//! | [`compare`] | policies on paired seeds, and the lower bound beside them |
+//! | [`train`] | a training run's files: episodes, checkpoints, selection, evaluation, curves |
+//! | [`output`] | files written whole, result folders claimed and replaced by ntnsim's rules |
+//! | [`plot`] | charts as PNG, SVG or pixels, in the bundled font |
+//! | [`stats`] | means, standard errors, intervals, paired differences |
+//! | [`progress`], [`threads`], [`memory`], [`blame`] | progress reports, worker pools, the memory limit, exit codes |
+//!
+//! Dependencies point one way: `engine ← models ← agents ← experiment ← {reproduce, bench,
+//! python, the binary}`.
+
+pub mod blame;
+pub mod compare;
+pub mod memory;
+pub mod output;
+pub mod plot;
+pub mod progress;
+pub mod run;
+pub mod scenario;
+pub mod stats;
+pub mod sweep;
+pub mod threads;
+pub mod train;

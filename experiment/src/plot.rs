@@ -1,0 +1,186 @@
+//! Plots, as PNG and SVG, drawn with plotters and the bundled DejaVu Sans font (so a machine
+//! without fonts draws the same pictures).
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::output::OutputError;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+fn ensure_font() {
+    static DONE: OnceLock<()> = OnceLock::new();
+    DONE.get_or_init(|| {
+        // The bundled font is valid; if registration failed, text would be missing, not wrong.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// One line of a chart.
+pub struct Series {
+    /// Legend label; empty for none.
+    pub label: String,
+    /// The points.
+    pub points: Vec<(f64, f64)>,
+    /// The colour.
+    pub color: RGBColor,
+    /// Stroke width, px.
+    pub width: u32,
+    /// Error bars `(x, low, high)`, drawn if not empty.
+    pub error_bars: Vec<(f64, f64, f64)>,
+    /// Drawn dashed (a second policy beside the solid first).
+    pub dashed: bool,
+}
+
+/// A chart: title, axis labels, ranges and lines.
+pub struct Chart {
+    /// Title.
+    pub title: String,
+    /// The x axis' label.
+    pub x_label: String,
+    /// The y axis' label.
+    pub y_label: String,
+    /// The x range.
+    pub x_range: (f64, f64),
+    /// The y range.
+    pub y_range: (f64, f64),
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Whether both axes share a scale (maps).
+    pub square: bool,
+}
+
+/// Background lines (users).
+pub const LIGHT_GREY: RGBColor = RGBColor(190, 190, 190);
+
+/// A palette that stays readable on white.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let pad = |(a, b): (f64, f64)| {
+        if (b - a).abs() < 1e-12 {
+            (a - 1.0, b + 1.0)
+        } else {
+            (a, b)
+        }
+    };
+    let (x0, x1) = pad(chart.x_range);
+    let (y0, y1) = pad(chart.y_range);
+    let mut ctx = ChartBuilder::on(&root)
+        .caption(&chart.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    ctx.configure_mesh()
+        .x_desc(&chart.x_label)
+        .y_desc(&chart.y_label)
+        .label_style(("sans-serif", 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let mut labelled = false;
+    for s in &chart.series {
+        let style = ShapeStyle::from(&s.color).stroke_width(s.width);
+        let drawn = if s.dashed {
+            ctx.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
+        } else {
+            ctx.draw_series(LineSeries::new(s.points.iter().copied(), style))
+        }
+        .map_err(|e| e.to_string())?;
+        if !s.label.is_empty() {
+            labelled = true;
+            let (color, dashed) = (s.color, s.dashed);
+            drawn.label(&s.label).legend(move |(x, y)| {
+                let end = if dashed { x + 8 } else { x + 18 };
+                PathElement::new(vec![(x, y), (end, y)], color.stroke_width(3))
+            });
+        }
+        if !s.error_bars.is_empty() {
+            ctx.draw_series(s.error_bars.iter().map(|&(x, lo, hi)| {
+                ErrorBar::new_vertical(x, lo, (lo + hi) / 2.0, hi, s.color.filled(), 8)
+            }))
+            .map_err(|e| e.to_string())?;
+            ctx.draw_series(
+                s.points
+                    .iter()
+                    .map(|&p| Circle::new(p, 3, s.color.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        }
+    }
+    if labelled {
+        ctx.configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// A chart's size in pixels.
+fn size(chart: &Chart) -> (u32, u32) {
+    if chart.square {
+        (900, 860)
+    } else {
+        (1000, 620)
+    }
+}
+
+/// Draws `chart` into an RGB buffer: its pixels, row by row, and `(width, height)`.
+pub fn rgb(chart: &Chart) -> Result<(Vec<u8>, (u32, u32)), String> {
+    ensure_font();
+    let (w, h) = size(chart);
+    let mut pixels = vec![0u8; w as usize * h as usize * 3];
+    draw(
+        BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area(),
+        chart,
+    )?;
+    Ok((pixels, (w, h)))
+}
+
+/// Draws `chart` to `stem.png` and `stem.svg`.
+pub fn save(chart: &Chart, stem: &Path) -> Result<(), OutputError> {
+    ensure_font();
+    let (w, h) = size(chart);
+    let png = stem.with_extension("png");
+    draw(BitMapBackend::new(&png, (w, h)).into_drawing_area(), chart).map_err(|message| {
+        OutputError::Plot {
+            path: png.clone(),
+            message,
+        }
+    })?;
+    let svg = stem.with_extension("svg");
+    draw(SVGBackend::new(&svg, (w, h)).into_drawing_area(), chart).map_err(|message| {
+        OutputError::Plot {
+            path: svg.clone(),
+            message,
+        }
+    })
+}
+
+/// The range of the values, or `(0, 1)` if there are none.
+pub fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) }
+}

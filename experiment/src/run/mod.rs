@@ -1,0 +1,160 @@
+//! Running one scenario: the episode, its summary ([`Summary`], `summary.json`) and its
+//! per-slot rows ([`rows`], `slots.csv`), streamed to whoever writes them; [`folder`] writes a
+//! run's result folder.
+
+pub mod folder;
+mod plots;
+pub mod rows;
+
+use ntnsim_agents::episode::try_run_episode;
+use ntnsim_agents::learned::checkpoint::CheckpointError;
+use ntnsim_models::counters::ConstraintCounters;
+use ntnsim_models::world::{Env, EnvError};
+use serde::{Deserialize, Serialize};
+
+pub use plots::{PlotSampler, TrackPoint, plot_run, trajectories_chart};
+pub use rows::{Entity, RowSink, SlotRow};
+
+use crate::output::OutputError;
+use crate::scenario::Scenario;
+
+/// Why a run could not happen.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The environment refused (an invalid world is bad input).
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// The policy's checkpoint is unusable (bad input).
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// Streaming the per-slot rows failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// What a run reports (`summary.json`, and each run record of a sweep). No wall-clock time:
+/// equal inputs, equal bytes. Read back typed, every field required, so a renamed field is an
+/// error, never an empty column.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// The version of ntnsim that produced it.
+    pub ntnsim_version: String,
+    /// The scenario's name.
+    pub scenario: String,
+    /// The digest of the resolved scenario.
+    pub scenario_digest: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// The policy.
+    pub policy: String,
+    /// Slots played.
+    pub slots: u64,
+    /// Simulated time, s.
+    pub simulated_s: f64,
+    /// The paper's objective: the mean over slots of the mean slot AoI, in slots.
+    pub mean_slot_aoi: f64,
+    /// The time-average continuous AoI, averaged over users, s.
+    pub mean_continuous_aoi_s: f64,
+    /// The mean peak AoI over every refresh of every user, s.
+    pub mean_peak_aoi_s: Option<f64>,
+    /// Tasks generated.
+    pub tasks_generated: u64,
+    /// Tasks completed.
+    pub tasks_completed: u64,
+    /// Every user completed every task before the horizon.
+    pub terminated: bool,
+    /// Link-slots in outage.
+    pub outages: u64,
+    /// Fixed-mode transmission failures.
+    pub fixed_failures: u64,
+    /// Constraint projections, per constraint.
+    pub constraint_clips: ConstraintCounters,
+    /// The fingerprint of the delivered events.
+    pub fingerprint: String,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The summary.
+    pub summary: Summary,
+    /// The delivered events, if the scenario records a trace.
+    pub trace: Vec<ntnsim_engine::Record>,
+    /// Events past `record.trace_limit`, not in the trace.
+    pub trace_dropped: u64,
+}
+
+/// Runs `scenario`'s episode from `seed` with its policy, summary only.
+pub fn run(scenario: &Scenario, seed: u64) -> Result<RunOutput, RunError> {
+    run_streaming(scenario, seed, None)
+}
+
+/// Runs `scenario`'s episode from `seed`, handing each slot's rows to `rows` as the run goes
+/// (so memory does not grow with the horizon) and recording the trace if the scenario asks.
+pub fn run_streaming(
+    scenario: &Scenario,
+    seed: u64,
+    mut rows: Option<&mut RowSink<'_>>,
+) -> Result<RunOutput, RunError> {
+    let mut env = Env::new(scenario.world.clone())?;
+    if scenario.record.trace && rows.is_some() {
+        env.set_trace(Some(scenario.record.trace_limit));
+    }
+    let mut policy = scenario.policy.build(&env)?;
+    let mut slot_rows = Vec::new();
+    let episode = try_run_episode(&mut env, policy.as_mut(), seed, |env, step| {
+        if let Some(sink) = rows.as_mut() {
+            slot_rows.clear();
+            let reward = f64::from(step.reward);
+            rows::record(
+                env.world(),
+                env.now(),
+                step.info.slot,
+                reward,
+                &mut slot_rows,
+            );
+            sink(&slot_rows)?;
+        }
+        Ok::<(), RunError>(())
+    })?;
+    let world = env.world();
+    let users = world.users();
+    let mean_continuous_aoi_s =
+        users.iter().map(|u| u.continuous_age.mean_s()).sum::<f64>() / users.len() as f64;
+    let (peak_sum, peaks) = users.iter().fold((0.0, 0u64), |(s, n), u| {
+        match u.continuous_age.mean_peak_s() {
+            Some(p) => (
+                s + p * u.continuous_age.peaks() as f64,
+                n + u.continuous_age.peaks(),
+            ),
+            None => (s, n),
+        }
+    });
+    let stats = world.stats();
+    let summary = Summary {
+        ntnsim_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scenario: scenario.name.clone(),
+        scenario_digest: scenario.digest(),
+        seed,
+        policy: policy.name().to_owned(),
+        slots: episode.slots,
+        simulated_s: env.now().as_secs_f64(),
+        mean_slot_aoi: episode.mean_slot_aoi,
+        mean_continuous_aoi_s,
+        mean_peak_aoi_s: (peaks > 0).then(|| peak_sum / peaks as f64),
+        tasks_generated: stats.tasks_generated,
+        tasks_completed: stats.tasks_completed,
+        terminated: episode.terminated,
+        outages: stats.outages,
+        fixed_failures: stats.fixed_failures,
+        constraint_clips: *world.counters(),
+        fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
+    };
+    let trace = env.trace().map(<[_]>::to_vec).unwrap_or_default();
+    Ok(RunOutput {
+        summary,
+        trace,
+        trace_dropped: env.trace_dropped(),
+    })
+}

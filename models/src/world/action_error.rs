@@ -1,0 +1,68 @@
+//! A bad action, named precisely: the wrong number of agents or values, a NaN or an
+//! infinity, a decision field of the wrong length or a link the slot cannot have. Both the
+//! dense action vectors ([`super::Env::step`]) and the sparse decisions
+//! ([`super::Env::step_decision`]) are checked before anything changes, and refused with one
+//! of these.
+
+/// A bad action, named precisely.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ActionError {
+    /// Not one action vector per agent.
+    #[error("expected one action vector per agent ({expected}), got {got}")]
+    AgentCount {
+        /// Agents.
+        expected: usize,
+        /// Vectors given.
+        got: usize,
+    },
+    /// An action vector of the wrong length.
+    #[error("agent {agent}: expected {expected} action values, got {got}")]
+    Length {
+        /// The agent's name.
+        agent: String,
+        /// Its action size.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A NaN or infinite value.
+    #[error("agent {agent}: action value {index} is {value}, not a finite number")]
+    NotFinite {
+        /// The agent's name.
+        agent: String,
+        /// The index in its vector.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
+    /// A [`super::Decision`] field of the wrong length.
+    #[error("decision: {field} has {got} values, expected {expected}")]
+    DecisionLength {
+        /// The field.
+        field: &'static str,
+        /// Its length for this environment.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A NaN or infinite value in a [`super::Decision`].
+    #[error("decision: {field}[{index}] is {value}, not a finite number")]
+    DecisionNotFinite {
+        /// The field.
+        field: &'static str,
+        /// The index in it.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
+    /// A chosen link the slot cannot have.
+    #[error("decision: the link of user {user} on subchannel {subchannel}: {reason}")]
+    DecisionLink {
+        /// The user.
+        user: u32,
+        /// The subchannel.
+        subchannel: u16,
+        /// Why it is refused.
+        reason: String,
+    },
+}

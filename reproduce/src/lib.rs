@@ -1,0 +1,262 @@
+//! # ntnsim-reproduce: the paper study
+//!
+//! `ntnsim reproduce`: the paper's section V — every figure, the convergence figure, the table
+//! `tab:performancereward` and a claims table — run and written up as `REPORT.md` with its
+//! figures. The figures' runs are paired sweeps (see [`figures`]) in one work folder,
+//! resumable and parallel as every sweep is (one progress bar over all of them); the report is
+//! rebuilt from the run files, so it is the same bytes at any thread count and after any
+//! interruption, but for its first lines (the commit, the command and the wall time).
+
+pub mod charts;
+pub mod claims;
+pub mod convergence;
+pub mod explain;
+pub mod figures;
+pub mod markdown;
+pub mod results;
+
+use std::path::PathBuf;
+
+use ntnsim_experiment::blame::Blame;
+use ntnsim_experiment::output::{OutputError, StagedFolder};
+use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::run::RunError;
+use ntnsim_experiment::scenario::{PolicySpec, Scenario, ScenarioError};
+use ntnsim_experiment::sweep::{self, Prepared, SweepError};
+use ntnsim_experiment::threads::ThreadPoolError;
+use ntnsim_models::world::Env;
+
+use figures::{Figure, LEARNED_USERS, Scale, Setup, USER_COUNTS, figures, sweep_scenario};
+use results::Results;
+
+/// Why a reproduction could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproduceError {
+    /// A generated scenario or a training's scenario is unusable.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A sweep failed or its folder is another's.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// Writing failed, or the report folder is not ours to replace.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Evaluating a training's policy failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A thread pool could not be built.
+    #[error(transparent)]
+    Threads(#[from] ThreadPoolError),
+}
+
+impl Blame for ReproduceError {
+    fn is_bad_input(&self) -> bool {
+        match self {
+            ReproduceError::Scenario(e) => e.is_bad_input(),
+            ReproduceError::Sweep(e) => e.is_bad_input(),
+            ReproduceError::Output(e) => e.is_bad_input(),
+            ReproduceError::Run(e) => e.is_bad_input(),
+            ReproduceError::Threads(e) => e.is_bad_input(),
+        }
+    }
+}
+
+/// What to reproduce, where.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The work folder: one sweep folder per figure and setup (resumed when run again).
+    pub out: PathBuf,
+    /// Where `REPORT.md` and its figures go (default `OUT/report`).
+    pub report: Option<PathBuf>,
+    /// A few seconds of small replications (2 seeds, 30 slots, two x values, 10 and 40
+    /// users), for tests.
+    pub quick: bool,
+    /// Worker threads (default all cores); the results do not depend on it.
+    pub threads: Option<usize>,
+    /// The learned policy of the figures (an MLP over the paper's flat layout: it runs only
+    /// at the sizes it was trained for).
+    pub learned: PathBuf,
+    /// The trainings of the convergence figure and table.
+    pub trainings: PathBuf,
+    /// Replications per point (the full run's default 50).
+    pub replications: u32,
+    /// Replace sweep folders holding another sweep.
+    pub force: bool,
+    /// What the report's header says: the command, the commit.
+    pub provenance: Provenance,
+}
+
+/// The report's first lines: how it was made.
+#[derive(Debug, Clone, Default)]
+pub struct Provenance {
+    /// The command line.
+    pub command: String,
+    /// The commit of the code (and whether the tree had changes).
+    pub commit: String,
+}
+
+/// One sweep of the plan.
+pub struct Experiment {
+    /// Which figure (index into [`figures`]).
+    pub figure: usize,
+    /// Which setup.
+    pub setup: Setup,
+    /// The sweep scenario.
+    pub scenario: Scenario,
+    /// Its folder.
+    pub folder: PathBuf,
+}
+
+/// What a reproduction did.
+pub struct Outcome {
+    /// Runs done now, and found done.
+    pub runs: (usize, usize),
+    /// The report's folder.
+    pub report: PathBuf,
+}
+
+fn scale(opts: &Options) -> Scale {
+    if opts.quick {
+        Scale {
+            replications: 2,
+            horizon_slots: Some(30),
+            reduced: true,
+        }
+    } else {
+        Scale {
+            replications: opts.replications,
+            horizon_slots: None,
+            reduced: false,
+        }
+    }
+}
+
+/// Whether the learned policy fits the world of `scenario` at point `x` (an MLP over the
+/// paper's flat layout is sized for one number of users, UAVs and subchannels).
+fn learned_fits(figure: &Figure, base: &Scenario, x: f64, learned: &PolicySpec) -> bool {
+    let Ok(s) = base
+        .with_override(figure.axis, figure.x_json(x))
+        .and_then(|s| s.with_override("world.users.count", LEARNED_USERS.into()))
+    else {
+        return false;
+    };
+    Env::new(s.world)
+        .map(|env| learned.build(&env).is_ok())
+        .unwrap_or(false)
+}
+
+/// The plan: for every figure and setup, the sweep of the classical policies over every user
+/// count, and the sweep of the learned policy (if there is one) where it fits.
+pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
+    let scale = scale(opts);
+    let users: Vec<u32> = if opts.quick {
+        vec![USER_COUNTS[0], LEARNED_USERS]
+    } else {
+        USER_COUNTS.to_vec()
+    };
+    let learned = opts
+        .learned
+        .join("checkpoint.json")
+        .is_file()
+        .then(|| PolicySpec::Checkpoint(opts.learned.display().to_string()));
+    let mut plan = Vec::new();
+    for (k, figure) in figures().iter().enumerate() {
+        for setup in figure.setups() {
+            let mut classical = vec![PolicySpec::MaxAge, PolicySpec::Greedy];
+            if figure.baseline1 {
+                classical.push(PolicySpec::FullPowerOf(Box::new(PolicySpec::Greedy)));
+            }
+            let name = format!("reproduce_{}_{}", figure.id, setup.name());
+            let s = sweep_scenario(figure, setup, None, &users, &classical, scale, &name)?;
+            let folder = opts.out.join(&name);
+            plan.push(Experiment {
+                figure: k,
+                setup,
+                scenario: s,
+                folder,
+            });
+            let Some(l) = &learned else { continue };
+            let mut policies = vec![l.clone()];
+            if figure.baseline1 {
+                policies.push(PolicySpec::FullPowerOf(Box::new(l.clone())));
+            }
+            // Only the sizes matter to the fit: the setup's world, without the sweep.
+            let base = figure.base(setup)?;
+            let xs: Vec<f64> = figures::xs(figure, setup, scale)
+                .into_iter()
+                .filter(|&x| learned_fits(figure, &base, x, l))
+                .collect();
+            if xs.is_empty() {
+                continue;
+            }
+            let name = format!("{name}_learned");
+            let s = sweep_scenario(
+                figure,
+                setup,
+                Some(&xs),
+                &[LEARNED_USERS],
+                &policies,
+                scale,
+                &name,
+            )?;
+            // The learned runs are the slow ones: first in the plan, so no core waits on
+            // them at the end.
+            plan.insert(
+                0,
+                Experiment {
+                    figure: k,
+                    setup,
+                    scenario: s,
+                    folder: opts.out.join(&name),
+                },
+            );
+        }
+    }
+    Ok(plan)
+}
+
+/// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
+pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, ReproduceError> {
+    let wall = std::time::Instant::now();
+    let report_dir = opts
+        .report
+        .clone()
+        .unwrap_or_else(|| opts.out.join("report"));
+    // A report folder that is not ntnsim's is refused before anything runs.
+    ntnsim_experiment::output::refuse_existing(&report_dir, true)?;
+    let plan = plan(opts)?;
+    let prepared: Vec<Prepared> = plan
+        .iter()
+        .map(|e| sweep::prepare(&e.scenario, &e.folder, None, opts.force))
+        .collect::<Result<_, _>>()?;
+    let total: usize = prepared.iter().map(Prepared::points).sum();
+    let todo: usize = prepared.iter().map(Prepared::todo).sum();
+    progress.start(total as u64, (total - todo) as u64);
+    let ran = sweep::execute(&prepared, opts.threads, progress);
+    progress.finish();
+    ran?;
+    let all = figures();
+    let mut results = Results::default();
+    for (e, p) in plan.iter().zip(&prepared) {
+        let records = sweep::finish(p)?;
+        results.add(all[e.figure].id, e.setup, &e.scenario, &records)?;
+    }
+    let seeds = if opts.quick { 3 } else { 100 };
+    let work = || convergence::read(&opts.trainings, seeds);
+    let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
+    let staged = StagedFolder::new(&report_dir, report_dir.exists())?;
+    let page = markdown::Page {
+        opts,
+        figures: &all,
+        results: &results,
+        convergence: &convergence,
+        wall_s: wall.elapsed().as_secs_f64(),
+        runs: (todo, total - todo),
+    };
+    markdown::write(&page, staged.dir())?;
+    let report = staged.commit()?;
+    Ok(Outcome {
+        runs: (todo, total - todo),
+        report,
+    })
+}

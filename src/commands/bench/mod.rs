@@ -1,0 +1,255 @@
+//! `ntnsim bench …`: the benchmarks of `ntnsim-bench`, their flags and their printed lines
+//! (`--json`: the same report as one JSON object).
+
+mod scale;
+
+use clap::{Args, Subcommand};
+use ntnsim_bench::hold::HoldReport;
+use ntnsim_bench::noma::NomaReport;
+use ntnsim_bench::slots::{SlotsReport, SlotsSetup};
+use ntnsim_bench::train::TrainBenchReport;
+use ntnsim_models::world::Timing;
+
+use super::{Failure, blamed, print_json};
+
+#[derive(Subcommand, Debug)]
+pub(crate) enum BenchCommand {
+    /// The hold model (Jones 1986): pop the earliest of N pending events, push one Exp(1) later.
+    ///
+    /// Example: ntnsim bench hold --pending 100000 --events 20000000 --runs 5 --json
+    Hold(HoldArgs),
+    /// The uplink NOMA rate computation (SIC, intra- and inter-cell interference), all users
+    /// scheduled up to the caps (2 subchannels per user, 4 users per subchannel).
+    ///
+    /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
+    Noma(NomaArgs),
+    /// Milliseconds per full MADDPG update (every agent's critic and actor, soft updates).
+    ///
+    /// Example: ntnsim bench train --batch 8 --json   (the paper scenario's shapes)
+    ///          ntnsim bench train --batch 256 --obs 64 --act 16 --agents 1
+    Train(TrainBenchArgs),
+    /// Environment slots per second on the paper scenario at a given size, policy included.
+    ///
+    /// Example: ntnsim bench slots --users 1000 --uavs 8 --subchannels 32 --policy greedy --json
+    Slots(SlotsArgs),
+    /// The scaling study of docs/performance.md: slots/s and peak memory against users (each
+    /// point a `bench slots` child), events/s against pending events; CSV, JSON and plots.
+    ///
+    /// Example: ntnsim bench scale --out results/scale
+    ///          ntnsim bench scale --users 10,100,1000 --policy greedy --pending 1000 --out results/quick
+    Scale(scale::ScaleArgs),
+}
+
+pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
+    match command {
+        BenchCommand::Hold(a) => {
+            let r = ntnsim_bench::hold::run(a.pending, a.events, a.runs, a.seed).map_err(blamed)?;
+            report(a.json, &r, hold)
+        }
+        BenchCommand::Noma(a) => {
+            let s = &a.size;
+            let r = ntnsim_bench::noma::run(s.users, s.uavs, s.subchannels, a.calls, a.runs)
+                .map_err(blamed)?;
+            report(a.json, &r, noma)
+        }
+        BenchCommand::Slots(a) => {
+            let r = ntnsim_bench::slots::run(&a.setup(), a.slots, a.runs).map_err(blamed)?;
+            report(a.json, &r, slots)
+        }
+        BenchCommand::Scale(a) => scale::execute(a),
+        BenchCommand::Train(a) => {
+            let shapes = a.obs.zip(a.act).zip(a.agents).map(|((o, x), k)| (o, x, k));
+            let r = ntnsim_bench::train::run(a.batch, shapes, a.updates, a.runs).map_err(blamed)?;
+            report(a.json, &r, train)
+        }
+    }
+}
+
+/// A benchmark's report, as JSON or as text.
+fn report<R: serde::Serialize>(json: bool, r: &R, text: fn(&R) -> String) -> Result<(), Failure> {
+    if json {
+        return print_json(r);
+    }
+    print!("{}", text(r));
+    Ok(())
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct TrainBenchArgs {
+    /// Mini-batch size.
+    #[arg(long, default_value_t = 8, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=65536))]
+    batch: usize,
+    /// Observation size of every agent (with --act and --agents; default: the paper's agents).
+    #[arg(long, requires_all = ["act", "agents"])]
+    #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=65536))]
+    obs: Option<usize>,
+    /// Action size of every agent.
+    #[arg(long, requires_all = ["obs", "agents"])]
+    #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=65536))]
+    act: Option<usize>,
+    /// Number of agents.
+    #[arg(long, requires_all = ["obs", "act"])]
+    #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    agents: Option<usize>,
+    /// Updates per timed run.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    updates: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A world's size for the benchmarks (the paper scenario otherwise).
+#[derive(Args, Debug)]
+pub(crate) struct SizeArgs {
+    /// Ground users.
+    #[arg(long, default_value_t = 40, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100000))]
+    users: usize,
+    /// UAV base stations.
+    #[arg(long, default_value_t = 2, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    uavs: usize,
+    /// Subchannels per UAV.
+    #[arg(long, default_value_t = 8, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    subchannels: usize,
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct SlotsArgs {
+    #[command(flatten)]
+    size: SizeArgs,
+    /// Any policy `run` takes: a built-in name, full_power+NAME, or a policy folder.
+    #[arg(long, default_value = "greedy")]
+    policy: String,
+    /// Event timing instead of the paper's slotted one.
+    #[arg(long)]
+    event: bool,
+    /// Play the dense action vectors and observations (as a learner or Python sees the
+    /// environment) even for a policy with the sparse path (greedy, the classical schedulers).
+    #[arg(long)]
+    dense: bool,
+    /// Slots per timed run.
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    slots: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+impl SlotsArgs {
+    fn setup(&self) -> SlotsSetup {
+        let s = &self.size;
+        SlotsSetup {
+            size: (s.users, s.uavs, s.subchannels),
+            policy: self.policy.clone(),
+            timing: if self.event {
+                Timing::Event
+            } else {
+                Timing::Slotted
+            },
+            dense: self.dense,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct NomaArgs {
+    #[command(flatten)]
+    size: SizeArgs,
+    /// Solver calls per timed run.
+    #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    calls: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    runs: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+pub(crate) struct HoldArgs {
+    /// Events pending throughout.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
+    pending: u32,
+    /// Events delivered per timed run.
+    #[arg(long, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000_000))]
+    events: u64,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
+    runs: usize,
+    /// Master seed of the delays.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `bench hold`.
+pub(crate) fn hold(r: &HoldReport) -> String {
+    format!(
+        "hold: {} pending, {} events x {} runs: median {:.3} s, {:.2} M events/s; BinaryHeap in the same runs {:.2} M events/s ({:.2}x) ({} CPUs, {})\n",
+        r.pending,
+        r.events,
+        r.runs,
+        r.seconds,
+        r.events_per_sec / 1e6,
+        r.binary_heap_events_per_sec / 1e6,
+        r.speedup_over_binary_heap,
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench noma`.
+fn noma(r: &NomaReport) -> String {
+    format!(
+        "noma: {} users, {} UAVs, {} subchannels, {} links: median {:.0} ns/call, {:.0} calls/s ({} CPUs, {})\n",
+        r.users,
+        r.uavs,
+        r.subchannels,
+        r.links,
+        r.ns_per_call,
+        r.calls_per_sec,
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench slots`.
+fn slots(r: &SlotsReport) -> String {
+    format!(
+        "slots: {} users, {} UAVs, {} subchannels, {} policy, {} timing, {} path: median {:.0} slots/s, peak memory {} ({} CPUs, {})\n",
+        r.users,
+        r.uavs,
+        r.subchannels,
+        r.policy,
+        r.timing,
+        r.path,
+        r.slots_per_sec,
+        r.peak_rss_bytes.map_or("unknown".to_owned(), |b| format!(
+            "{:.1} MiB",
+            b as f64 / 1048576.0
+        )),
+        r.machine.cpus,
+        r.machine.arch,
+    )
+}
+
+/// `bench train`.
+fn train(r: &TrainBenchReport) -> String {
+    format!(
+        "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {} ({} CPUs)\n",
+        r.batch,
+        r.obs_sizes.iter().zip(&r.act_sizes).collect::<Vec<_>>(),
+        r.ms_per_update,
+        r.weights_digest,
+        r.machine.cpus
+    )
+}

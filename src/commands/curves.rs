@@ -1,0 +1,48 @@
+//! `ntnsim curves`: the learning curves of training folders on one chart.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use ntnsim_experiment::output::OutputError;
+use ntnsim_experiment::train::{plot_curves, read_curve};
+
+use super::{Failure, bad, blamed, say};
+
+#[derive(Args, Debug)]
+pub(crate) struct CurvesArgs {
+    /// Folders written by `ntnsim train`.
+    #[arg(required = true)]
+    folders: Vec<PathBuf>,
+    /// The chart's path without extension (.png and .svg are written).
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing chart.
+    #[arg(long)]
+    force: bool,
+}
+
+pub(crate) fn execute(a: CurvesArgs, quiet: bool) -> Result<(), Failure> {
+    let curves = a
+        .folders
+        .iter()
+        .map(|f| read_curve(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| bad(e.to_string()))?;
+    if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty())
+        && !parent.is_dir()
+    {
+        return Err(bad(format!(
+            "{}: no such folder for the chart (create it first)",
+            parent.display()
+        )));
+    }
+    for ext in ["png", "svg"] {
+        let file = a.out.with_extension(ext);
+        if file.exists() && !a.force {
+            return Err(blamed(OutputError::Exists(file)));
+        }
+    }
+    plot_curves(&curves, &a.out).map_err(blamed)?;
+    say(quiet, format!("{0}.png, {0}.svg\n", a.out.display()));
+    Ok(())
+}

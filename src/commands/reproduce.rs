@@ -1,0 +1,88 @@
+//! `ntnsim reproduce`: the paper's section V run and written up as REPORT.md, with the
+//! command and the commit it was made by.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use ntnsim_reproduce::{Options, Provenance, reproduce};
+
+use super::{Failure, blamed, say};
+use crate::progress::Bar;
+
+#[derive(Args, Debug)]
+pub(crate) struct ReproduceArgs {
+    /// The work folder: one sweep folder per figure and setup, resumed when run again.
+    #[arg(long, default_value = "results/reproduction")]
+    out: PathBuf,
+    /// Where REPORT.md and its figures go (default: OUT/report). A folder ntnsim did not
+    /// write is never replaced.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// A few seconds of tiny runs (2 seeds, 30 slots, two x values, 10 and 40 users): the
+    /// whole path, for tests.
+    #[arg(long)]
+    quick: bool,
+    /// Paired seeds per point of the full run.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(2..=10_000))]
+    replications: u32,
+    /// The learned policy of the figures.
+    #[arg(long, default_value = "policies/paper-maddpg")]
+    learned: PathBuf,
+    /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20).
+    #[arg(long, default_value = "policies/convergence")]
+    trainings: PathBuf,
+    /// Worker threads (default: all cores); the report does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    threads: Option<u64>,
+    /// Replace sweep folders that hold another sweep (ntnsim's own only).
+    #[arg(long)]
+    force: bool,
+}
+
+pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
+    let opts = Options {
+        out: a.out,
+        report: a.report,
+        quick: a.quick,
+        threads: a.threads.map(|n| n as usize),
+        learned: a.learned,
+        trainings: a.trainings,
+        replications: a.replications,
+        force: a.force,
+        provenance: Provenance {
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            commit: commit(),
+        },
+    };
+    let outcome = reproduce(&opts, &Bar::runs(quiet)).map_err(blamed)?;
+    say(
+        quiet,
+        format!(
+            "{} runs done now, {} found done\nreport: {}",
+            outcome.runs.0,
+            outcome.runs.1,
+            outcome.report.join("REPORT.md").display()
+        ),
+    );
+    Ok(())
+}
+
+/// The commit of the working folder's repository (`git`), with a mark if its tracked files
+/// changed since; "unknown" outside one.
+fn commit() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(head) => match git(&["status", "--porcelain", "--untracked-files=no"]) {
+            Some(changes) if !changes.is_empty() => format!("{head} (with uncommitted changes)"),
+            _ => head,
+        },
+        None => "unknown".to_owned(),
+    }
+}
