@@ -2,6 +2,9 @@
 //! every output, results are byte-identical across runs, thread counts and shards, an
 //! interrupted sweep resumes, and bad input gets exit code 2 with a message that says where.
 
+// A command-line test reads as the session it replays, top to bottom, in one function.
+#![allow(clippy::too_many_lines)]
+
 use std::fs;
 use std::path::Path;
 use std::process::Output;

@@ -29,11 +29,52 @@ fn op() -> impl Strategy<Value = Op> {
     ]
 }
 
+/// Plays `ops` on `q`; what each op returned, in order (pops' events, cancels' outcomes).
+fn play(q: &mut EventQueue<u64>, ops: &[Op]) -> Vec<(u64, u64, bool)> {
+    let mut handles = Vec::new();
+    let mut out = Vec::new();
+    for op in ops {
+        match *op {
+            Op::Push { time, rank } => {
+                let seq = q.inserted();
+                handles.push(q.push(SimTime::from_nanos(time), Rank(rank), seq).unwrap());
+            }
+            Op::Cancel { which } if !handles.is_empty() => {
+                out.push((0, 0, q.cancel(handles[which % handles.len()])));
+            }
+            Op::Cancel { .. } => {}
+            Op::Pop => {
+                if let Some(p) = q.pop() {
+                    out.push((p.time.as_nanos(), p.event, true));
+                }
+            }
+        }
+    }
+    out
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// The queue behaves exactly like a sorted set of `(time, rank, seq)`: every pop is the
     /// set's minimum, a cancelled event never comes out, every other one comes out once.
+    /// A cleared queue is a new one: after any history, [`EventQueue::clear`] leaves a queue
+    /// that answers every sequence of operations as a new queue does (the same pops, the
+    /// same handles' fates), only with its buffers already made.
+    #[test]
+    fn a_cleared_queue_behaves_as_a_new_one(
+        before in prop::collection::vec(op(), 0..300),
+        after in prop::collection::vec(op(), 1..300),
+    ) {
+        let mut used = EventQueue::new();
+        play(&mut used, &before);
+        used.clear();
+        prop_assert_eq!(used.len(), 0);
+        prop_assert_eq!(used.inserted(), 0);
+        let mut fresh = EventQueue::new();
+        prop_assert_eq!(play(&mut used, &after), play(&mut fresh, &after));
+    }
+
     #[test]
     fn queue_matches_a_sorted_reference(ops in prop::collection::vec(op(), 1..400)) {
         let mut q = EventQueue::new();

@@ -10,6 +10,8 @@
 
 use std::path::{Path, PathBuf};
 
+use ntnsim_engine::SeedPlan;
+
 use ntnsim_experiment::compare::compare;
 use ntnsim_experiment::output::{OutputError, io_at};
 use ntnsim_experiment::plot::{Chart, PALETTE, Series, range, save};
@@ -29,9 +31,9 @@ pub const TRAININGS: [(&str, &str, f64); 6] = [
     ("vfrl-csi20", "P2P-VFRL", 0.2),
 ];
 
-/// The first held-out seed index: `ntnsim train`'s evaluation seeds (`HeldOutSeeds`), apart
-/// from its training and validation seeds.
-pub const EVALUATION_SEEDS: u64 = 1 << 40;
+/// The first held-out seed index: `ntnsim train`'s evaluation seeds, apart from its training
+/// and validation seeds.
+pub const EVALUATION_SEEDS: u64 = SeedPlan::EVALUATION_FIRST;
 
 /// Points of the moving mean drawn for each training's reward.
 const SMOOTHING: usize = 10;

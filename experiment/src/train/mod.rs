@@ -101,12 +101,11 @@ pub fn train(
     let scenario_path = opts.out.join("scenario.ron");
     write_atomic(&scenario_path, scenario.to_ron().as_bytes())?;
     let csv_path = opts.out.join("episodes.csv");
-    let mut rows: Vec<EpisodeRow> = Vec::new();
-    if opts.resume.is_some() && csv_path.exists() {
-        // Keep the earlier episodes' rows of the run being resumed.
-        rows = read_rows(&csv_path)?;
-        rows.retain(|r| r.episode <= start_episode);
-    }
+    // A resumed run keeps the earlier episodes' rows.
+    let mut rows = match opts.resume {
+        Some(_) => records::rows_up_to(&csv_path, start_episode)?,
+        None => Vec::new(),
+    };
     progress.start(opts.episodes, start_episode);
     let mut runner = EpisodeRunner::new(&env, &scenario.learn);
     let mut best = setup::best_so_far(opts)?;

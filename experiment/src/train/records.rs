@@ -119,6 +119,16 @@ pub(crate) fn write_best(out: &Path, best: BestScore) -> Result<(), OutputError>
     write_atomic(&path, text.as_bytes())
 }
 
+/// The rows of episodes up to `episode` of an `episodes.csv`, if there is one.
+pub(crate) fn rows_up_to(path: &Path, episode: u64) -> Result<Vec<EpisodeRow>, OutputError> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut rows = read_rows(path)?;
+    rows.retain(|r| r.episode <= episode);
+    Ok(rows)
+}
+
 /// Reads an `episodes.csv`.
 pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>, OutputError> {
     let csv_error = |source| OutputError::Csv {

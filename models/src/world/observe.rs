@@ -41,11 +41,15 @@ pub struct AgentSizes {
 }
 
 impl AgentSizes {
-    /// An estimate of the memory one environment of `cfg` holds, bytes: every agent's
-    /// observation and action vectors (with the copies a step and a policy keep, four in all)
-    /// and each user's per-UAV, per-subchannel gains (true, estimated, faded: three `f64`)
-    /// plus its state, over a fixed 64 MiB for the program. Measured against it (max RSS):
-    /// 100 000 users, 2 UAVs, 8 subchannels estimate 285 MiB and ran in 250 MiB.
+    /// An estimate of the memory one environment of `cfg` holds, bytes, meant as an upper
+    /// bound (what refusing a world up front needs): a fixed 64 MiB for the program; every
+    /// agent's observation and action vectors counted four times (the env's, a step's and a
+    /// policy's copies, on the dense path; the sparse path allocates none of them); and per
+    /// user an allowance of `24·U·N + 512` bytes for its state — its four stream generators,
+    /// its estimated gains towards the serving UAV (`N` values), its task's per-UAV counters,
+    /// the slot's link draws. Measured (peak RSS of `ntnsim bench slots --slots 3`, greedy,
+    /// 2 UAVs, 8 subchannels): 10⁴ users estimate 93 MiB and ran in 43 MiB dense, 41 MiB
+    /// sparse; 10⁵ users estimate 358 MiB and ran in 267 MiB dense, 255 MiB sparse.
     pub fn memory_estimate_bytes(cfg: &WorldConfig) -> u128 {
         let s = AgentSizes::of(cfg);
         let uavs = cfg.uavs.count as u128;
