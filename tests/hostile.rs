@@ -246,8 +246,11 @@ fn messages_say_what_is_wrong_once() {
     // exists"; a policy typo said "Greedy/checkpoint.json: No such file or directory".
     let tmp = scratch();
     let dir = tmp.path();
-    let e = stderr(&ntnsim(&["plot", "nowhere"], dir));
-    assert_eq!(e.matches("No such file or directory").count(), 1, "{e}");
+    let o = ntnsim(&["plot", "nowhere"], dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(e.matches("nowhere").count(), 1, "{e}");
+    assert!(e.contains("no such run folder"), "{e}");
     fs::write(dir.join("afile"), "x").unwrap();
     let e = stderr(&ntnsim(
         &["run", &scenario("smoke.ron"), "--out", "afile", "-q"],
@@ -421,21 +424,43 @@ fn a_bench_at_one_subchannel_runs() {
 
 #[test]
 fn a_killed_run_leaves_nothing_behind_for_long() {
-    // Case 12: the staging folder of a killed run was never cleaned. The next run to the same
-    // place removes it (its process is gone, and it holds ntnsim's marker); a folder of the
-    // same shape without the marker is not ntnsim's and stays.
+    // #25 13 (and the session before's 12): the staging folder of a killed run was never
+    // cleaned. A run killed after its third durable write (NTNSIM_FAULT_AFTER_WRITES: the
+    // manifest, then two of its files) leaves one; the next run in the same parent removes it
+    // (its process is gone, and its manifest lists all it holds); a folder of the same shape
+    // ntnsim did not write stays.
     let tmp = scratch();
     let dir = tmp.path();
-    let stale = dir.join(".r.tmp-999999999");
-    fs::create_dir_all(&stale).unwrap();
-    fs::write(stale.join(".ntnsim"), "").unwrap();
+    let killed = assert_cmd::Command::new(env!("CARGO_BIN_EXE_ntnsim"))
+        .args(["run", &scenario("smoke.ron"), "--out", "r", "-q"])
+        .current_dir(dir)
+        .env("NTNSIM_FAULT_AFTER_WRITES", "3")
+        .output()
+        .unwrap();
+    assert!(!killed.status.success(), "the run was to be killed");
+    let staging: Vec<_> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(".r.tmp-")
+        })
+        .collect();
+    assert_eq!(staging.len(), 1, "the killed run left its staging folder");
+    assert!(!dir.join("r").exists(), "no half result folder");
     let foreign = dir.join(".r.tmp-999999998");
     fs::create_dir_all(&foreign).unwrap();
-    let o = ntnsim(&["run", &scenario("smoke.ron"), "--out", "r", "-q"], dir);
+    fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    let o = ntnsim(
+        &["run", &scenario("smoke.ron"), "--out", "other", "-q"],
+        dir,
+    );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!stale.exists(), "the stale staging folder stayed");
+    assert!(!staging[0].exists(), "the stale staging folder stayed");
     assert!(
-        foreign.exists(),
+        foreign.join("notes.txt").exists(),
         "a folder ntnsim did not write was removed"
     );
 }

@@ -164,13 +164,14 @@ pub fn run_episode(
     })
 }
 
-/// [`run_episode`] whose `on_step` may fail (a full disk while streaming rows): the episode
-/// stops at the first error, which is returned.
+/// [`run_episode`] whose `on_step` may fail (a full disk while streaming rows) and may take
+/// out what the environment recorded (its trace): the episode stops at the first error,
+/// which is returned.
 pub fn try_run_episode<E: From<EnvError>>(
     env: &mut Env,
     policy: &mut dyn Policy,
     seed: u64,
-    mut on_step: impl FnMut(&Env, &StepResult) -> Result<(), E>,
+    mut on_step: impl FnMut(&mut Env, &StepResult) -> Result<(), E>,
 ) -> Result<EpisodeSummary, E> {
     let mut player = Player::new();
     player.begin(env, policy, seed)?;
@@ -194,7 +195,7 @@ fn play_to_end<E: From<EnvError>>(
     player: &mut Player,
     env: &mut Env,
     policy: &mut dyn Policy,
-    on_step: &mut impl FnMut(&Env, &StepResult) -> Result<(), E>,
+    on_step: &mut impl FnMut(&mut Env, &StepResult) -> Result<(), E>,
 ) -> Result<(f64, bool), E> {
     let (mut total_reward, mut terminated) = (0.0, false);
     while !env.is_done() {

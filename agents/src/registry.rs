@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use ntnsim_models::world::Env;
+use ntnsim_models::world::{Env, WorldConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::Policy;
@@ -116,6 +116,16 @@ impl PolicySpec {
         Err(UnknownPolicy {
             argument: argument.to_owned(),
         })
+    }
+
+    /// Whether the policy can play a world of `cfg` (a built-in can; a checkpoint must load and
+    /// fit its agents), without building the world: what `check` refuses, a run would.
+    pub fn check_fits(&self, cfg: &WorldConfig) -> Result<(), CheckpointError> {
+        match self {
+            PolicySpec::FullPowerOf(inner) => inner.check_fits(cfg),
+            PolicySpec::Checkpoint(path) => checkpoint::load(Path::new(path))?.check_fits(cfg),
+            _ => Ok(()),
+        }
     }
 
     /// The policy, built for `env`'s agents (a checkpoint is loaded and checked against them).

@@ -65,7 +65,7 @@ fn shared_config(algorithm_search: bool) -> LearnConfig {
         },
         batch: 4,
         warmup: 4,
-        buffer: if algorithm_search { 1 } else { 64 },
+        buffer: if algorithm_search { 4 } else { 64 },
         ..LearnConfig::default()
     }
 }

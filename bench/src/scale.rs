@@ -9,13 +9,11 @@
 //! line runs each in a child `ntnsim bench slots` — through the `measure` it passes to
 //! [`run`].
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use ntnsim_agents::PolicySpec;
-use ntnsim_experiment::output::{
-    OutputError, csv_bytes, io_at, mark, refuse_existing, write_atomic,
-};
-use ntnsim_experiment::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save};
+use ntnsim_experiment::output::{FolderKind, OutputError, StagedFolder, csv_bytes, io_at};
+use ntnsim_experiment::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save_in};
 use ntnsim_models::world::Timing;
 use serde::Serialize;
 
@@ -98,8 +96,8 @@ pub struct SlotsJob {
 /// Errors of the study.
 #[derive(Debug, thiserror::Error)]
 pub enum ScaleError {
-    /// A policy argument names no policy.
-    #[error("--policy: {0}")]
+    /// An argument is out of its range or names no policy.
+    #[error("{0}")]
     Argument(String),
     /// A slots point could not be measured.
     #[error("{job}: {message}")]
@@ -123,9 +121,13 @@ pub fn run(
     measure: &mut dyn FnMut(&SlotsJob) -> Result<SlotsReport, String>,
 ) -> Result<ScaleReport, ScaleError> {
     for policy in &setup.policies {
-        PolicySpec::parse(policy).map_err(|e| ScaleError::Argument(e.to_string()))?;
+        PolicySpec::parse(policy).map_err(|e| ScaleError::Argument(format!("--policy: {e}")))?;
     }
-    refuse_existing(&setup.out, setup.force)?;
+    check_distinct("--users", &setup.users)?;
+    check_distinct("--pending", &setup.pending)?;
+    check_distinct("--policy", &setup.policies)?;
+    // Refused before anything is measured; staged beside --out and moved into place whole.
+    let mut folder = StagedFolder::new(&setup.out, setup.force, FolderKind::Scale)?;
     let mut slots = Vec::new();
     for policy in &setup.policies {
         for timing in [Timing::Slotted, Timing::Event] {
@@ -145,8 +147,25 @@ pub fn run(
         hold: hold_points,
         machine: MachineInfo::current(),
     };
-    write(&report, &setup.out)?;
+    write(&report, &mut folder)?;
+    folder.commit()?;
     Ok(report)
+}
+
+/// Refuses a list that names a value twice (its points would be measured twice and drawn
+/// on top of each other).
+fn check_distinct<T: PartialEq + std::fmt::Debug>(
+    flag: &str,
+    values: &[T],
+) -> Result<(), ScaleError> {
+    for (i, v) in values.iter().enumerate() {
+        if values[..i].contains(v) {
+            return Err(ScaleError::Argument(format!(
+                "{flag}: {v:?} is given twice"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// One point, measured by `measure`.
@@ -216,10 +235,8 @@ pub fn slope(xy: &[(f64, f64)]) -> Option<f64> {
 }
 
 /// The CSV files, the JSON report and the three plots.
-fn write(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
-    std::fs::create_dir_all(out).map_err(io_at(out))?;
-    mark(out)?;
-    write_csv(&out.join("scale.csv"), &report.slots)?;
+fn write(report: &ScaleReport, out: &mut StagedFolder) -> Result<(), OutputError> {
+    write_csv(out, "scale.csv", &report.slots)?;
     let hold_rows: Vec<HoldRow> = report
         .hold
         .iter()
@@ -230,10 +247,10 @@ fn write(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
             speedup: h.speedup_over_binary_heap,
         })
         .collect();
-    write_csv(&out.join("hold.csv"), &hold_rows)?;
-    let json =
-        serde_json::to_vec_pretty(report).map_err(|e| io_at(out)(std::io::Error::other(e)))?;
-    write_atomic(&out.join("scale.json"), &json)?;
+    write_csv(out, "hold.csv", &hold_rows)?;
+    let json = serde_json::to_vec_pretty(report)
+        .map_err(|e| io_at(out.dir())(std::io::Error::other(e)))?;
+    out.write("scale.json", &json)?;
     plot_slots(report, out)?;
     plot_hold(report, out)
 }
@@ -247,9 +264,14 @@ struct HoldRow {
     speedup: f64,
 }
 
-/// `rows` as a CSV file with a header, written whole.
-fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), OutputError> {
-    write_atomic(path, &csv_bytes(rows, path)?)
+/// `rows` as the CSV file `name` of the folder, with a header, written whole.
+fn write_csv<T: Serialize>(
+    out: &mut StagedFolder,
+    name: &str,
+    rows: &[T],
+) -> Result<(), OutputError> {
+    let bytes = csv_bytes(rows, &out.dir().join(name))?;
+    out.write(name, &bytes)
 }
 
 /// One log-log line per policy and timing of `value` against users.
@@ -291,7 +313,7 @@ fn chart(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Char
     }
 }
 
-fn plot_slots(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
+fn plot_slots(report: &ScaleReport, out: &mut StagedFolder) -> Result<(), OutputError> {
     let mut series = user_series(report, |p| Some(p.slots_per_sec));
     // The slope of linear work (slots/s ∝ 1/users), through the first line's largest point.
     if let Some(&(x, y)) = series.first().and_then(|s| s.points.last()) {
@@ -311,17 +333,17 @@ fn plot_slots(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
         "log10 slots per second",
         series,
     );
-    save(&c, &out.join("slots"))?;
+    save_in(out, "slots", &c)?;
     let c = chart(
         "Peak memory against users",
         "log10 users",
         "log10 peak resident memory (MiB)",
         user_series(report, |p| p.peak_rss_mib),
     );
-    save(&c, &out.join("memory"))
+    save_in(out, "memory", &c)
 }
 
-fn plot_hold(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
+fn plot_hold(report: &ScaleReport, out: &mut StagedFolder) -> Result<(), OutputError> {
     let line = |label: &str, k: usize, v: &dyn Fn(&HoldReport) -> f64| Series {
         label: label.into(),
         points: report
@@ -346,5 +368,5 @@ fn plot_hold(report: &ScaleReport, out: &Path) -> Result<(), OutputError> {
         "log10 million events per second",
         series,
     );
-    save(&c, &out.join("hold"))
+    save_in(out, "hold", &c)
 }

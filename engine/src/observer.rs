@@ -146,6 +146,9 @@ impl FieldVisitor for FieldCollector<'_> {
 pub struct Recorder {
     limit: usize,
     records: Vec<Record>,
+    /// Records kept in all, taken out or not.
+    #[serde(default)]
+    kept: usize,
     /// Events delivered past the limit, counted so that a cut trace says so.
     #[serde(default)]
     dropped: u64,
@@ -157,13 +160,25 @@ impl Recorder {
         Recorder {
             limit,
             records: Vec::new(),
+            kept: 0,
             dropped: 0,
         }
     }
 
-    /// The records kept so far.
+    /// The records kept and not yet taken out.
     pub fn records(&self) -> &[Record] {
         &self.records
+    }
+
+    /// Takes out the records kept since the last call: a writer that streams them holds a
+    /// few at a time, whatever the limit.
+    pub fn take_records(&mut self) -> Vec<Record> {
+        std::mem::take(&mut self.records)
+    }
+
+    /// Records kept in all (the first `limit` delivered), taken out or not.
+    pub fn kept(&self) -> usize {
+        self.kept
     }
 
     /// How many delivered events were not kept (past the limit).
@@ -179,10 +194,11 @@ impl Recorder {
 
 impl<E: Event> Observer<E> for Recorder {
     fn on_event(&mut self, now: SimTime, seq: u64, event: &E) {
-        if self.records.len() >= self.limit {
+        if self.kept >= self.limit {
             self.dropped += 1;
             return;
         }
+        self.kept += 1;
         let mut fields = Vec::new();
         event.visit_fields(&mut FieldCollector(&mut fields));
         self.records.push(Record {

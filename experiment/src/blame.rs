@@ -36,8 +36,9 @@ impl Blame for UnknownPolicy {
 
 impl Blame for CheckpointError {
     fn is_bad_input(&self) -> bool {
-        // A checkpoint is always given by the user: missing, corrupt or mismatched, it is input.
-        true
+        // A checkpoint read is always given by the user: missing, corrupt or mismatched, it is
+        // input. One that could not be written (a full disk) is a failure.
+        !matches!(self, CheckpointError::Write { .. })
     }
 }
 
@@ -56,7 +57,10 @@ impl Blame for ThreadPoolError {
 
 impl Blame for OutputError {
     fn is_bad_input(&self) -> bool {
-        matches!(self, OutputError::Exists(_) | OutputError::Refused { .. })
+        matches!(
+            self,
+            OutputError::Exists(_) | OutputError::Refused { .. } | OutputError::Input { .. }
+        )
     }
 }
 

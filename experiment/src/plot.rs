@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::OutputError;
+use crate::output::{Listing, OutputError, write_atomic};
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
@@ -155,24 +155,54 @@ pub fn rgb(chart: &Chart) -> Result<(Vec<u8>, (u32, u32)), String> {
     Ok((pixels, (w, h)))
 }
 
-/// Draws `chart` to `stem.png` and `stem.svg`.
+/// `chart` as PNG bytes (encoded as plotters encodes a PNG file) and as SVG text.
+pub fn render(chart: &Chart) -> Result<(Vec<u8>, String), String> {
+    let (pixels, (w, h)) = rgb(chart)?;
+    let mut png = std::io::Cursor::new(Vec::new());
+    image::write_buffer_with_format(
+        &mut png,
+        &pixels,
+        w,
+        h,
+        image::ColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| e.to_string())?;
+    let mut svg = String::new();
+    draw(
+        SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
+        chart,
+    )?;
+    Ok((png.into_inner(), svg))
+}
+
+/// Draws `chart` to `stem.png` and `stem.svg`, each written whole ([`write_atomic`]): an
+/// interrupted or failed drawing leaves the files as they were, and a symbolic link in their
+/// place is replaced, never written through.
 pub fn save(chart: &Chart, stem: &Path) -> Result<(), OutputError> {
-    ensure_font();
-    let (w, h) = size(chart);
-    let png = stem.with_extension("png");
-    draw(BitMapBackend::new(&png, (w, h)).into_drawing_area(), chart).map_err(|message| {
-        OutputError::Plot {
-            path: png.clone(),
-            message,
-        }
+    let png = with_suffix(stem, ".png");
+    let (png_bytes, svg) = render(chart).map_err(|message| OutputError::Plot {
+        path: png.clone(),
+        message,
     })?;
-    let svg = stem.with_extension("svg");
-    draw(SVGBackend::new(&svg, (w, h)).into_drawing_area(), chart).map_err(|message| {
-        OutputError::Plot {
-            path: svg.clone(),
-            message,
-        }
-    })
+    write_atomic(&png, &png_bytes)?;
+    write_atomic(&with_suffix(stem, ".svg"), svg.as_bytes())
+}
+
+/// `stem` with `suffix` appended to its last component (`a/fig.v2` → `a/fig.v2.png`, where
+/// `with_extension` would make `a/fig.png`).
+pub fn with_suffix(stem: &Path, suffix: &str) -> std::path::PathBuf {
+    let mut name = stem.as_os_str().to_owned();
+    name.push(suffix);
+    name.into()
+}
+
+/// Draws `chart` as `stem.png` and `stem.svg` into `folder`, listed in its manifest first.
+pub fn save_in(folder: &mut dyn Listing, stem: &str, chart: &Chart) -> Result<(), OutputError> {
+    let png = folder.file(&format!("{stem}.png"))?;
+    folder.file(&format!("{stem}.svg"))?;
+    let stem = png.with_file_name(stem.rsplit('/').next().unwrap_or(stem));
+    save(chart, &stem)
 }
 
 /// The range of the values, or `(0, 1)` if there are none.

@@ -188,12 +188,22 @@ impl Environment {
 /// Al-Hourani's air-to-ground model: `P_LoS(θ) = 1 / (1 + a·exp(−b(θ − a)))` with `θ` the
 /// elevation in degrees; path loss `FSPL(d, f) + η_LoS` or `+ η_NLoS` dB.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct AirToGround {
-    /// The propagation environment.
+    /// The propagation environment (default urban).
     pub environment: Environment,
-    /// Carrier frequency, Hz.
+    /// Carrier frequency, Hz (default 2 GHz, the S band the paper's scenario sits in; the
+    /// paper states no carrier for the users' links).
     pub carrier_hz: f64,
+}
+
+impl Default for AirToGround {
+    fn default() -> Self {
+        AirToGround {
+            environment: Environment::Urban,
+            carrier_hz: 2e9,
+        }
+    }
 }
 
 impl AirToGround {

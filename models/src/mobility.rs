@@ -16,7 +16,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{Area, Ground};
-use crate::validate::Issue;
+use crate::validate::{Checker, Issue};
 
 /// The state a mobility model keeps for one user.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -59,12 +59,21 @@ impl UserMobility for Static {
     }
 }
 
+/// The fastest a user may move, m/s (the UAVs' bound too).
+pub const MAX_SPEED: f64 = 1e4;
+
 /// A new uniform heading each step at a constant speed, reflected at the border.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct RandomWalk {
-    /// Walking speed, m/s.
+    /// Walking speed, m/s (MODEL.md's `v_user`: 1 m/s).
     pub speed_m_per_s: f64,
+}
+
+impl Default for RandomWalk {
+    fn default() -> Self {
+        RandomWalk { speed_m_per_s: 1.0 }
+    }
 }
 
 impl UserMobility for RandomWalk {
@@ -198,7 +207,7 @@ pub enum MobilityConfig {
 impl Default for MobilityConfig {
     /// MODEL.md's paper scenario: a random walk at 1 m/s.
     fn default() -> Self {
-        MobilityConfig::RandomWalk(RandomWalk { speed_m_per_s: 1.0 })
+        MobilityConfig::RandomWalk(RandomWalk::default())
     }
 }
 
@@ -213,44 +222,35 @@ impl MobilityConfig {
         }
     }
 
-    /// Every value out of its range, each with its path (relative to this part).
+    /// Every value out of its range, each with its path (relative to this part). Speeds
+    /// are bounded as the UAVs' are (10⁴ m/s: past it a step leaves any area and the
+    /// reflection at the border overflows), a heading's noise at 10³ rad, a pause at a year.
     pub fn validate(&self) -> Vec<Issue> {
-        let mut bad = Vec::new();
-        let mut nonneg = |field, v: f64| {
-            if !(v.is_finite() && v >= 0.0) {
-                bad.push(Issue::new(
-                    field,
-                    format!("must be a finite number ≥ 0, got {v}"),
-                ));
-            }
-        };
+        let mut c = Checker::default();
         match *self {
             MobilityConfig::Static => {}
-            MobilityConfig::RandomWalk(m) => nonneg("speed_m_per_s", m.speed_m_per_s),
+            MobilityConfig::RandomWalk(m) => {
+                c.within("speed_m_per_s", m.speed_m_per_s, 0.0, MAX_SPEED)
+            }
             MobilityConfig::RandomWaypoint(m) => {
-                nonneg("speed_min_m_per_s", m.speed_min_m_per_s);
-                nonneg("speed_max_m_per_s", m.speed_max_m_per_s);
-                nonneg("pause_s", m.pause_s);
+                c.within("speed_min_m_per_s", m.speed_min_m_per_s, 0.0, MAX_SPEED);
+                c.within("speed_max_m_per_s", m.speed_max_m_per_s, 0.0, MAX_SPEED);
+                c.within("pause_s", m.pause_s, 0.0, 3.2e7);
                 if m.speed_max_m_per_s < m.speed_min_m_per_s {
-                    bad.push(Issue::new(
+                    c.push(
                         "speed_max_m_per_s",
                         "must be at least speed_min_m_per_s".into(),
-                    ));
+                    );
                 }
             }
             MobilityConfig::GaussMarkov(m) => {
-                nonneg("mean_speed_m_per_s", m.mean_speed_m_per_s);
-                nonneg("speed_std_m_per_s", m.speed_std_m_per_s);
-                nonneg("heading_std_rad", m.heading_std_rad);
-                if !(0.0..=1.0).contains(&m.alpha) {
-                    bad.push(Issue::new(
-                        "alpha",
-                        format!("must lie in [0, 1], got {}", m.alpha),
-                    ));
-                }
+                c.within("mean_speed_m_per_s", m.mean_speed_m_per_s, 0.0, MAX_SPEED);
+                c.within("speed_std_m_per_s", m.speed_std_m_per_s, 0.0, MAX_SPEED);
+                c.within("heading_std_rad", m.heading_std_rad, 0.0, 1e3);
+                c.within("alpha", m.alpha, 0.0, 1.0);
             }
         }
-        bad
+        c.issues
     }
 }
 

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium.spaces import Box
 from pettingzoo import ParallelEnv as _PettingZooParallelEnv
 
-from . import _ntnsim
+from . import _checks, _ntnsim
 from ._sets import as_sets
 
 
@@ -43,6 +43,8 @@ class ParallelEnv(_PettingZooParallelEnv):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self._thread = _checks.OwnerThread()
+        seed = _checks.seed("seed", seed)
         self._env = _ntnsim.Env(str(scenario), as_sets(overrides), seed, render_mode is not None)
         self._policy = policy
         if policy is not None:
@@ -80,14 +82,13 @@ class ParallelEnv(_PettingZooParallelEnv):
     # -- the episode --------------------------------------------------------------------------
 
     def reset(self, seed: int | None = None, options: dict | None = None):
-        if seed is not None:
-            self._base_seed = int(seed)
-            self._episodes_since_seed = 0
-        else:
-            self._episodes_since_seed += 1
-        k = self._episodes_since_seed
-        episode_seed = _ntnsim.episode_seed(self._base_seed, k)
+        self._thread.check("reset")
+        # Checked before anything changes: a refused reset leaves the seeds as they were.
+        seed = _checks.seed("seed", seed)
+        base, k = (seed, 0) if seed is not None else (self._base_seed, self._episodes_since_seed + 1)
+        episode_seed = _ntnsim.episode_seed(base, k)
         observations = self._env.reset(episode_seed)
+        self._base_seed, self._episodes_since_seed = base, k
         self.agents = list(self.possible_agents)
         infos = {a: {"seed": episode_seed} for a in self.agents}
         return dict(zip(self.agents, observations)), infos
@@ -103,17 +104,16 @@ class ParallelEnv(_PettingZooParallelEnv):
         out = []
         for agent, n in zip(self.possible_agents, self._env.action_sizes):
             if agent in actions:
-                a = np.ascontiguousarray(actions[agent], dtype=np.float32)
+                a = _checks.action(agent, actions[agent], (n,))
             elif agent in filled:
                 a = filled[agent]
             else:
                 raise ValueError(f"agent {agent}: no action given (and no policy= to supply it)")
-            if a.shape != (n,):
-                raise ValueError(f"agent {agent}: expected an action of shape ({n},), got {a.shape}")
             out.append(a)
         return out
 
     def step(self, actions: Mapping[str, Any]):
+        self._thread.check("step")
         if not self.agents:
             raise ValueError("step called with no live agents: call reset")
         observations, rewards, terminated, truncated, info = self._env.step(self._actions(actions))
@@ -130,6 +130,9 @@ class ParallelEnv(_PettingZooParallelEnv):
 
     def state(self) -> np.ndarray:
         """Every agent's observation, concatenated (``state_space``): for centralised critics."""
+        self._thread.check("state")
+        if self._episodes_since_seed < 0:
+            raise ValueError("state called before reset")
         return self._env.state()
 
     def fingerprint(self) -> str | None:

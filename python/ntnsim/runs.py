@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import _ntnsim
+from . import _checks, _ntnsim
 from ._sets import as_sets
 
 
@@ -22,7 +22,8 @@ def run(
     ``summary.json`` of ``ntnsim run``, the same fingerprint. With ``per_slot`` the summary's
     ``"per_slot"`` holds the per-slot table (the columns of ``slots.csv``): a pandas DataFrame when
     pandas is installed, else a list of dicts."""
-    summary, rows = _ntnsim.run(str(scenario), policy, seed, as_sets(overrides), per_slot)
+    seed = _checks.seed("seed", seed)
+    summary, rows = _ntnsim.run(str(scenario), policy, seed, as_sets(overrides), bool(per_slot))
     if per_slot:
         try:
             import pandas

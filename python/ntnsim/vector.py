@@ -7,7 +7,7 @@ from typing import Any, Mapping
 import numpy as np
 from gymnasium.spaces import Box
 
-from . import _ntnsim
+from . import _checks, _ntnsim
 from ._sets import as_sets
 
 
@@ -33,8 +33,11 @@ class VectorEnv:
         overrides: Mapping[str, Any] | None = None,
         threads: int | None = None,
     ) -> None:
-        self._env = _ntnsim.VectorEnv(int(n), str(scenario), as_sets(overrides), seed, threads)
-        self.num_envs = int(n)
+        n = _checks.whole("n", n, 1, 4096)
+        seed = _checks.seed("seed", seed)
+        threads = _checks.threads(threads)
+        self._env = _ntnsim.VectorEnv(n, str(scenario), as_sets(overrides), seed, threads)
+        self.num_envs = n
         self.possible_agents: list[str] = list(self._env.agents)
         self.agents = list(self.possible_agents)
         self._observation_spaces = {
@@ -66,7 +69,8 @@ class VectorEnv:
         missing = [a for a in self.possible_agents if a not in actions]
         if missing:
             raise ValueError(f"agent {missing[0]}: no actions given")
-        arrays = [np.ascontiguousarray(actions[a], dtype=np.float32) for a in self.possible_agents]
+        shapes = [(self.num_envs, k) for k in self._env.action_sizes]
+        arrays = [_checks.action(a, actions[a], shape) for a, shape in zip(self.possible_agents, shapes)]
         observations, rewards, terminated, truncated, aoi = self._env.step(arrays)
         return (
             dict(zip(self.possible_agents, observations)),

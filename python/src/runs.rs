@@ -4,10 +4,12 @@
 
 use std::path::Path;
 
-use ntnsim_experiment::run::{RowSink, SlotRow, run_streaming};
-use ntnsim_experiment::scenario::PolicySpec;
+use ntnsim_experiment::output::OutputError;
+use ntnsim_experiment::run::{RunSink, SlotRow, run_streaming};
+use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
@@ -42,6 +44,37 @@ pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py,
     })
 }
 
+/// Bytes a per-slot row takes as a Python dict of its 17 columns (measured: about 4.6 KB).
+const ROW_BYTES: u128 = 4600;
+
+/// Refuses a per-slot table that would not fit this machine's memory: one row per slot and
+/// entity, held whole (a run's `slots.csv` streams to disk instead).
+fn check_rows_fit(s: &Scenario) -> PyResult<()> {
+    let w = &s.world;
+    let rows = u128::from(w.horizon_slots) * (w.users.count + w.uavs.count) as u128;
+    let limit = ntnsim_experiment::memory::limit_bytes();
+    if rows.saturating_mul(ROW_BYTES) > limit {
+        return Err(PyMemoryError::new_err(format!(
+            "per_slot: up to {rows} rows ({} MiB as Python objects), more than the {} MiB this \
+             machine has; run it with `ntnsim run` (slots.csv streams to disk), or a shorter \
+             horizon",
+            rows.saturating_mul(ROW_BYTES) >> 20,
+            limit >> 20
+        )));
+    }
+    Ok(())
+}
+
+/// The per-slot rows of a run, kept.
+struct Rows(Vec<SlotRow>);
+
+impl RunSink for Rows {
+    fn slot(&mut self, slot: &[SlotRow]) -> Result<(), OutputError> {
+        self.0.extend_from_slice(slot);
+        Ok(())
+    }
+}
+
 /// Runs the scenario file `scenario` (with `sets` and `seed` applied, and `policy` instead of
 /// its own if given) as `ntnsim run` does; returns `(summary, rows)`, the rows (one dict per
 /// slot and entity, the columns of `slots.csv`) only if `per_slot`.
@@ -59,17 +92,17 @@ pub(crate) fn run<'py>(
     if let Some(name) = policy {
         s.policy = PolicySpec::parse(name).map_err(blamed)?;
     }
-    let mut rows: Vec<SlotRow> = Vec::new();
+    if per_slot {
+        check_rows_fit(&s)?;
+    }
+    let mut rows = Rows(Vec::new());
     let out = py
         .detach(|| {
-            let mut collect = |slot: &[SlotRow]| {
-                rows.extend_from_slice(slot);
-                Ok(())
-            };
-            let sink: Option<&mut RowSink<'_>> = if per_slot { Some(&mut collect) } else { None };
+            let sink: Option<&mut dyn RunSink> = if per_slot { Some(&mut rows) } else { None };
             run_streaming(&s, s.seed, sink)
         })
         .map_err(blamed)?;
+    let rows = rows.0;
     let summary = serde_json::to_value(&out.summary).map_err(failed)?;
     let rows = if per_slot {
         let value = serde_json::to_value(&rows).map_err(failed)?;

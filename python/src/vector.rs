@@ -6,8 +6,9 @@
 //! trajectory therefore depends neither on how many run beside it nor on the thread count.
 
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::{Env as RustEnv, EnvError};
+use ntnsim_models::world::{AgentSizes, Env as RustEnv, EnvError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -185,14 +186,31 @@ impl VectorEnv {
             )));
         }
         let scenario = load(scenario, &sets, seed)?;
+        // n worlds at once: refused up front where they would not fit (one world's estimate
+        // is checked by `load`).
+        let world = AgentSizes::memory_estimate_bytes(&scenario.world);
+        let limit = ntnsim_experiment::memory::limit_bytes();
+        if world.saturating_mul(n as u128) > limit {
+            return Err(PyMemoryError::new_err(format!(
+                "n: {n} worlds of this scenario need about {} MiB, more than the {} MiB this \
+                 machine has; fewer worlds, users, UAVs or subchannels",
+                world.saturating_mul(n as u128) >> 20,
+                limit >> 20
+            )));
+        }
         let envs = (0..n)
             .map(|_| RustEnv::new(scenario.world.clone()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(bad)?;
         let pool = match threads {
+            Some(t) if !(1..=1024).contains(&t) => {
+                return Err(bad(format!(
+                    "threads: must be at least 1 and at most 1024, got {t}"
+                )));
+            }
             Some(t) if t > 1 => Some(
                 rayon::ThreadPoolBuilder::new()
-                    .num_threads(t.clamp(1, 1024))
+                    .num_threads(t)
                     .build()
                     .map_err(failed)?,
             ),

@@ -77,3 +77,81 @@ def test_step_after_the_end_is_refused(smoke):
 def test_a_rust_panic_is_a_python_exception():
     with pytest.raises(BaseException, match=r"deliberate panic"):
         _ntnsim._panic_for_test()
+
+
+def test_a_refused_seed_changes_nothing_and_names_the_parameter(smoke):
+    # #25 case 23: reset(seed=-1) was refused but changed the base seed, so every later reset()
+    # raised; negative seeds raised OverflowError naming nothing; '5' and 2.7 were accepted.
+    env = ntnsim.parallel_env(smoke)
+    env.reset(seed=3)
+    for bad in (-1, 2**64, "5", 2.7, True):
+        with pytest.raises(ValueError, match=r"seed: "):
+            env.reset(seed=bad)
+    _, infos = env.reset()
+    assert infos["hap"]["seed"] == ntnsim.episode_seed(3, 1), "the refused calls changed the seeds"
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match=r"seed: "):
+            ntnsim.parallel_env(smoke, seed=bad)
+
+
+def test_vector_arguments_and_actions_are_checked_by_name(smoke):
+    # #25 case 23: VectorEnv(-1) raised OverflowError; VectorEnv(2.5), threads=0 or 100000,
+    # and string or boolean actions were accepted.
+    for n in (-1, 0, 2.5, "2", True):
+        with pytest.raises(ValueError, match=r"^n: "):
+            ntnsim.VectorEnv(n, smoke)
+    for threads in (-1, 0, 100000, 1.5):
+        with pytest.raises(ValueError, match=r"^threads: "):
+            ntnsim.VectorEnv(2, smoke, threads=threads)
+    venv = ntnsim.VectorEnv(2, smoke, threads=1)
+    venv.reset()
+    actions = {a: np.zeros((2,) + venv.action_space(a).shape, np.float32) for a in venv.possible_agents}
+    for bad in ("text", True):
+        wrong = dict(actions)
+        wrong["hap"] = np.full(actions["hap"].shape, bad)
+        with pytest.raises(ValueError, match=r"agent hap: actions are numbers"):
+            venv.step(wrong)
+    env = ntnsim.parallel_env(smoke)
+    env.reset(seed=1)
+    single = {a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents}
+    single["uav0"] = np.full(single["uav0"].shape, "0.5")
+    with pytest.raises(ValueError, match=r"agent uav0: actions are numbers"):
+        env.step(single)
+
+
+def test_state_before_reset_is_an_error(smoke):
+    # #25 case 23: state() before reset() returned an array of shape (0,).
+    env = ntnsim.parallel_env(smoke)
+    with pytest.raises(ValueError, match=r"state called before reset"):
+        env.state()
+
+
+def test_an_env_used_from_another_thread_says_so(smoke):
+    # #25 case 24: stepping a ParallelEnv from another thread raised pyo3's PanicException, a
+    # BaseException that escapes `except Exception`.
+    import threading
+
+    env = ntnsim.parallel_env(smoke)
+    env.reset(seed=1)
+    caught = []
+
+    def step():
+        try:
+            env.step({a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents})
+        except Exception as e:  # noqa: BLE001 - the test is that it is an Exception
+            caught.append(e)
+
+    thread = threading.Thread(target=step)
+    thread.start()
+    thread.join()
+    assert len(caught) == 1 and isinstance(caught[0], RuntimeError), caught
+    assert "belongs to the thread that made it" in str(caught[0])
+
+
+def test_what_would_not_fit_memory_is_refused_up_front(smoke):
+    # #25 case 9: run(per_slot=True) on a long horizon grew without bound until the
+    # interpreter died; VectorEnv(4096, users=20000) aborted.
+    with pytest.raises(MemoryError, match=r"per_slot: up to"):
+        ntnsim.run(smoke, overrides={"world.horizon_slots": 10**9}, per_slot=True)
+    with pytest.raises(MemoryError, match=r"n: 4096 worlds"):
+        ntnsim.VectorEnv(4096, smoke, overrides={"world.users.count": 20000})

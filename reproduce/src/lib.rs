@@ -18,7 +18,7 @@ pub mod results;
 use std::path::PathBuf;
 
 use ntnsim_experiment::blame::Blame;
-use ntnsim_experiment::output::{OutputError, StagedFolder};
+use ntnsim_experiment::output::{FolderKind, OutputError, StagedFolder};
 use ntnsim_experiment::progress::Progress;
 use ntnsim_experiment::run::RunError;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario, ScenarioError};
@@ -44,6 +44,14 @@ pub enum ReproduceError {
     /// Evaluating a training's policy failed.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A policy or trainings folder asked for cannot be used.
+    #[error("{path}: {reason}")]
+    Input {
+        /// The folder.
+        path: PathBuf,
+        /// Why it cannot be used.
+        reason: String,
+    },
     /// A thread pool could not be built.
     #[error(transparent)]
     Threads(#[from] ThreadPoolError),
@@ -57,6 +65,7 @@ impl Blame for ReproduceError {
             ReproduceError::Output(e) => e.is_bad_input(),
             ReproduceError::Run(e) => e.is_bad_input(),
             ReproduceError::Threads(e) => e.is_bad_input(),
+            ReproduceError::Input { .. } => true,
         }
     }
 }
@@ -76,8 +85,13 @@ pub struct Options {
     /// The learned policy of the figures (an MLP over the paper's flat layout: it runs only
     /// at the sizes it was trained for).
     pub learned: PathBuf,
+    /// Whether `learned` was asked for (then it must be usable) or is the default (then its
+    /// absence is said, on standard error and in the report).
+    pub learned_given: bool,
     /// The trainings of the convergence figure and table.
     pub trainings: PathBuf,
+    /// Whether `trainings` was asked for (then it must hold some), or is the default.
+    pub trainings_given: bool,
     /// Replications per point (the full run's default 50).
     pub replications: u32,
     /// Replace sweep folders holding another sweep.
@@ -113,6 +127,45 @@ pub struct Outcome {
     pub runs: (usize, usize),
     /// The report's folder.
     pub report: PathBuf,
+    /// What the report lacks, and why (a default policy or trainings folder not there).
+    pub warnings: Vec<String>,
+}
+
+/// Refuses a policy or trainings folder asked for that cannot be used; says what the report
+/// lacks where a default one is not there.
+fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
+    let mut warnings = Vec::new();
+    if let Err(e) = ntnsim_agents::learned::checkpoint::load(&opts.learned) {
+        if opts.learned_given {
+            return Err(ReproduceError::Input {
+                path: opts.learned.clone(),
+                reason: format!("not a policy the figures can play: {e}"),
+            });
+        }
+        warnings.push(format!(
+            "{}: no learned policy there (run from the repository, or give --learned): the figures have no maddpg lines",
+            opts.learned.display()
+        ));
+    }
+    let found = convergence::TRAININGS
+        .iter()
+        .any(|t| opts.trainings.join(t.0).join("episodes.csv").is_file());
+    if !found {
+        if opts.trainings_given {
+            return Err(ReproduceError::Input {
+                path: opts.trainings.clone(),
+                reason: format!(
+                    "holds none of the trainings the convergence figure reads ({})",
+                    convergence::TRAININGS.map(|t| t.0).join(", ")
+                ),
+            });
+        }
+        warnings.push(format!(
+            "{}: no trainings there (run from the repository, or give --trainings): the report has no convergence figure",
+            opts.trainings.display()
+        ));
+    }
+    Ok(warnings)
 }
 
 fn scale(opts: &Options) -> Scale {
@@ -215,6 +268,25 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     Ok(plan)
 }
 
+/// Refuses a report folder that is not free and not a report ntnsim wrote (with nothing else
+/// in it): a run's folder, a training's, one of the study's own sweeps, anything of the user's.
+/// A report is made again on every run, so an earlier one is replaced without `--force`.
+fn check_report_folder(report: &std::path::Path) -> Result<(), ReproduceError> {
+    if let Some(manifest) = ntnsim_experiment::output::check_replaceable(report)?
+        && manifest.kind != FolderKind::Report
+    {
+        return Err(OutputError::Refused {
+            path: report.to_owned(),
+            reason: format!(
+                "holds a {} ntnsim wrote, not a report; give --report a folder of its own",
+                manifest.kind.name()
+            ),
+        }
+        .into());
+    }
+    Ok(())
+}
+
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
 pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, ReproduceError> {
     let wall = std::time::Instant::now();
@@ -222,10 +294,12 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         .report
         .clone()
         .unwrap_or_else(|| opts.out.join("report"));
-    // A report folder that is not ntnsim's is refused before anything runs.
-    ntnsim_experiment::output::refuse_existing(&report_dir, true)?;
+    // A report folder that is not a report ntnsim wrote is refused before anything runs.
+    check_report_folder(&report_dir)?;
+    ntnsim_experiment::output::check_path(&opts.out)?;
+    let warnings = check_inputs(opts)?;
     let plan = plan(opts)?;
-    let prepared: Vec<Prepared> = plan
+    let mut prepared: Vec<Prepared> = plan
         .iter()
         .map(|e| sweep::prepare(&e.scenario, &e.folder, None, opts.force))
         .collect::<Result<_, _>>()?;
@@ -237,14 +311,14 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     ran?;
     let all = figures();
     let mut results = Results::default();
-    for (e, p) in plan.iter().zip(&prepared) {
+    for (e, p) in plan.iter().zip(&mut prepared) {
         let records = sweep::finish(p)?;
         results.add(all[e.figure].id, e.setup, &e.scenario, &records)?;
     }
     let seeds = if opts.quick { 3 } else { 100 };
     let work = || convergence::read(&opts.trainings, seeds);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
-    let staged = StagedFolder::new(&report_dir, report_dir.exists())?;
+    let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,
         figures: &all,
@@ -253,10 +327,11 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         wall_s: wall.elapsed().as_secs_f64(),
         runs: (todo, total - todo),
     };
-    markdown::write(&page, staged.dir())?;
+    markdown::write(&page, &mut staged)?;
     let report = staged.commit()?;
     Ok(Outcome {
         runs: (todo, total - todo),
         report,
+        warnings,
     })
 }

@@ -4,9 +4,9 @@
 //! provenance line (command, commit, wall time) differs from one run to the next.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::PathBuf;
 
-use ntnsim_experiment::output::{OutputError, io_at, write_atomic};
+use ntnsim_experiment::output::{OutputError, StagedFolder};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
 
 use super::claims::{CLAIMS_POLICY, ClaimRow, Verdict, claims};
@@ -32,9 +32,7 @@ pub struct Page<'a> {
 }
 
 /// Writes `REPORT.md`, `cells.csv` and `figures/` into `dir`.
-pub fn write(page: &Page<'_>, dir: &Path) -> Result<(), ReproduceError> {
-    let figures_dir = dir.join("figures");
-    std::fs::create_dir_all(&figures_dir).map_err(io_at(&figures_dir))?;
+pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), ReproduceError> {
     let mut md = String::new();
     header(page, &mut md);
     let rows = claims(page.results);
@@ -42,12 +40,19 @@ pub fn write(page: &Page<'_>, dir: &Path) -> Result<(), ReproduceError> {
     limits_section(page.results, &rows, &mut md);
     explain::section(page.results, page.convergence, &mut md);
     for figure in page.figures {
-        figure_section(page, figure, &figures_dir, &mut md)?;
+        figure_section(page, figure, folder, &mut md)?;
     }
-    convergence_section(page.convergence, &figures_dir, &mut md)?;
-    write_atomic(&dir.join("REPORT.md"), md.as_bytes())?;
-    write_atomic(&dir.join("cells.csv"), cells_csv(page).as_bytes())?;
+    convergence_section(page.convergence, folder, &mut md)?;
+    folder.write("REPORT.md", md.as_bytes())?;
+    folder.write("cells.csv", cells_csv(page).as_bytes())?;
     Ok(())
+}
+
+/// The stem of `figures/NAME` in `folder`, its PNG and SVG listed in the manifest.
+fn figure_stem(folder: &mut StagedFolder, name: &str) -> Result<PathBuf, OutputError> {
+    folder.file(&format!("figures/{name}.svg"))?;
+    let png = folder.file(&format!("figures/{name}.png"))?;
+    Ok(png.with_file_name(name))
 }
 
 fn header(page: &Page<'_>, md: &mut String) {
@@ -261,7 +266,7 @@ fn line_summary(r: &Results, at: &Cell<'_>) -> Option<String> {
 fn figure_section(
     page: &Page<'_>,
     figure: &Figure,
-    dir: &Path,
+    folder: &mut StagedFolder,
     md: &mut String,
 ) -> Result<(), OutputError> {
     let _ = write!(md, "## {}\n\nx: `{}`.\n\n", figure.paper, figure.axis);
@@ -270,7 +275,7 @@ fn figure_section(
         if policies.is_empty() {
             continue;
         }
-        let stem = dir.join(format!("{}-{}", figure.id, setup.name()));
+        let stem = figure_stem(folder, &format!("{}-{}", figure.id, setup.name()))?;
         charts::draw_figure(page.results, figure, setup, &stem)?;
         let regime = match (setup, &figure.ours) {
             (Setup::Ours, Some(r)) => format!(" ({})", r.label),
@@ -329,7 +334,11 @@ fn gap_between(c: &Convergence, reference: &str, name: &str) -> Option<(f64, f64
     Some((100.0 * d / base, 100.0 * se / base))
 }
 
-fn convergence_section(c: &Convergence, dir: &Path, md: &mut String) -> Result<(), OutputError> {
+fn convergence_section(
+    c: &Convergence,
+    folder: &mut StagedFolder,
+    md: &mut String,
+) -> Result<(), OutputError> {
     let _ = write!(
         md,
         "## Fig. reward: convergence of MADDPG and P2P-VFRL, and Table tab:performancereward\n\n\
@@ -349,7 +358,7 @@ fn convergence_section(c: &Convergence, dir: &Path, md: &mut String) -> Result<(
     if c.trainings.is_empty() {
         return Ok(());
     }
-    convergence::draw(c, &dir.join("convergence"))?;
+    convergence::draw(c, &figure_stem(folder, "convergence")?)?;
     md.push_str(
         "![convergence](figures/convergence.png)\n\n\
          The AoI of each training's last actors, and, for context, of the actors its \

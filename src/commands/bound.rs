@@ -28,17 +28,30 @@ pub(crate) fn execute(a: BoundArgs) -> Result<(), Failure> {
 fn render(name: &str, b: &AoiBound) -> String {
     let mut out = format!("{name}: no policy's mean slot AoI is below these, on any seed\n");
     out += &format!(
-        "  episode (its tasks, then done)  {:.3} slots (at an episode of {} slots)\n",
-        b.episode_mean_slot_aoi, b.episode_slots
+        "  episode (its tasks, then done)  {} slots (at an episode of {} slots)\n",
+        slots(b.episode_mean_slot_aoi),
+        b.episode_slots
     );
     out += &format!(
-        "  long run (tasks forever)        {:.3} slots\n",
-        b.long_run_mean_slot_aoi
+        "  long run (tasks forever)        {} slots\n",
+        slots(b.long_run_mean_slot_aoi)
     );
     out += &format!(
-        "  from: {:.3} completions a slot (every CPU pooled, the HAP's capped by what the \
+        "  from: {} completions a slot (every CPU pooled, the HAP's capped by what the \
          backhaul brings), an age of at least {} slots after a completion, every task done in no fewer than {} slots (docs/bound.md)\n",
-        b.completions_per_slot, b.min_age_after_completion_slots, b.min_episode_slots
+        slots(b.completions_per_slot),
+        b.min_age_after_completion_slots,
+        b.min_episode_slots
     );
     out
+}
+
+/// A number of the bound: three decimals, or scientific past 10⁶ (a world whose tasks never
+/// come has a bound of 10³⁰⁸, not 309 digits).
+fn slots(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e6 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.3e}")
+    }
 }

@@ -14,8 +14,8 @@ pub(crate) struct CompareArgs {
     /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, or a checkpoint folder. Default: greedy, the classical schedulers, random and full power.
     #[arg(long = "policy", value_parser = parse_policy)]
     policies: Vec<PolicySpec>,
-    /// How many paired seeds.
-    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    /// How many paired seeds (at least 2: a standard error needs two).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(2..=100_000))]
     seeds: u64,
     /// The first seed index: seed r is derive_seed(seed, first + r). The default, 2^42, is a
     /// range no training, validation or evaluation plays, so a learned policy is never

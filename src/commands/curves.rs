@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use ntnsim_experiment::output::OutputError;
+use ntnsim_experiment::plot::with_suffix;
 use ntnsim_experiment::train::{plot_curves, read_curve};
 
 use super::{Failure, bad, blamed, say};
@@ -36,9 +37,15 @@ pub(crate) fn execute(a: CurvesArgs, quiet: bool) -> Result<(), Failure> {
             parent.display()
         )));
     }
-    for ext in ["png", "svg"] {
-        let file = a.out.with_extension(ext);
-        if file.exists() && !a.force {
+    for ext in [".png", ".svg"] {
+        let file = with_suffix(&a.out, ext);
+        if file.is_dir() {
+            return Err(bad(format!(
+                "{}: is a folder, not a chart; give --out another name",
+                file.display()
+            )));
+        }
+        if std::fs::symlink_metadata(&file).is_ok() && !a.force {
             return Err(blamed(OutputError::Exists(file)));
         }
     }

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use ntnsim_agents::learned::checkpoint;
-use ntnsim_experiment::output::{mark, refuse_existing};
+use ntnsim_experiment::output::{FolderKind, StagedFolder};
 
-use super::{Failure, bad, blamed, failed, say};
+use super::{Failure, bad, blamed, say};
 
 #[derive(Args, Debug)]
 pub(crate) struct ExportArgs {
@@ -21,7 +21,7 @@ pub(crate) struct ExportArgs {
 }
 
 pub(crate) fn execute(a: ExportArgs, quiet: bool) -> Result<(), Failure> {
-    refuse_existing(&a.out, a.force).map_err(blamed)?;
+    let mut staged = StagedFolder::new(&a.out, a.force, FolderKind::Policy).map_err(blamed)?;
     let loaded = checkpoint::load(&a.checkpoint).map_err(blamed)?;
     if loaded.meta.actors_only {
         return Err(bad(format!(
@@ -33,8 +33,11 @@ pub(crate) fn execute(a: ExportArgs, quiet: bool) -> Result<(), Failure> {
     let meta = &loaded.meta;
     let (digest, episode, seed) = (&meta.scenario_digest, meta.episode, meta.seed);
     let actors = checkpoint::Contents::Actors;
-    checkpoint::save_contents(&a.out, &m, digest, episode, seed, actors).map_err(failed)?;
-    mark(&a.out).map_err(blamed)?;
+    for file in [checkpoint::META_FILE, checkpoint::WEIGHTS_FILE] {
+        staged.file(file).map_err(blamed)?;
+    }
+    checkpoint::save_contents(staged.dir(), &m, digest, episode, seed, actors).map_err(blamed)?;
+    staged.commit().map_err(blamed)?;
     let (from, to) = (a.checkpoint.display(), a.out.display());
     say(
         quiet,

@@ -25,12 +25,14 @@ pub(crate) struct ReproduceArgs {
     /// Paired seeds per point of the full run.
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(2..=10_000))]
     replications: u32,
-    /// The learned policy of the figures.
-    #[arg(long, default_value = "policies/paper-maddpg")]
-    learned: PathBuf,
-    /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20).
-    #[arg(long, default_value = "policies/convergence")]
-    trainings: PathBuf,
+    /// The learned policy of the figures [default: policies/paper-maddpg; given, it must be
+    /// usable].
+    #[arg(long)]
+    learned: Option<PathBuf>,
+    /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20) [default:
+    /// policies/convergence; given, it must hold some].
+    #[arg(long)]
+    trainings: Option<PathBuf>,
     /// Worker threads (default: all cores); the report does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     threads: Option<u64>,
@@ -45,8 +47,10 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
         report: a.report,
         quick: a.quick,
         threads: a.threads.map(|n| n as usize),
-        learned: a.learned,
-        trainings: a.trainings,
+        learned_given: a.learned.is_some(),
+        learned: a.learned.unwrap_or_else(|| "policies/paper-maddpg".into()),
+        trainings_given: a.trainings.is_some(),
+        trainings: a.trainings.unwrap_or_else(|| "policies/convergence".into()),
         replications: a.replications,
         force: a.force,
         provenance: Provenance {
@@ -55,10 +59,13 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
         },
     };
     let outcome = reproduce(&opts, &Bar::runs(quiet)).map_err(blamed)?;
+    for warning in &outcome.warnings {
+        eprintln!("warning: {warning}");
+    }
     say(
         quiet,
         format!(
-            "{} runs done now, {} found done\nreport: {}",
+            "{} runs done now, {} found done\nreport: {}\n",
             outcome.runs.0,
             outcome.runs.1,
             outcome.report.join("REPORT.md").display()

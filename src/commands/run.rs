@@ -5,10 +5,11 @@ use std::time::Instant;
 
 use clap::Args;
 use ntnsim_agents::PolicySpec;
-use ntnsim_experiment::output::refuse_existing;
+use ntnsim_engine::Record;
+use ntnsim_experiment::output::{OutputError, refuse_existing};
 use ntnsim_experiment::progress::Progress;
 use ntnsim_experiment::run::folder::RunWriter;
-use ntnsim_experiment::run::{RowSink, SlotRow, Summary, run_streaming};
+use ntnsim_experiment::run::{RunSink, SlotRow, Summary, run_streaming};
 
 use super::{Failure, ScenarioArgs, blamed, default_out, parse_policy, say};
 use crate::progress::Bar;
@@ -43,12 +44,12 @@ pub(crate) fn execute(a: RunArgs, quiet: bool) -> Result<(), Failure> {
     // result folder, and its staging folder is cleared by the next run to the same place).
     let bar = Bar::slots(quiet || s.world.horizon_slots < BAR_FROM_SLOTS);
     bar.start(s.world.horizon_slots, 0);
-    let record = writer.wants_rows() || s.record.trace;
-    let mut sink = |rows: &[SlotRow]| {
-        bar.advance(1);
-        writer.slot(rows)
+    let record = writer.wants_rows();
+    let mut sink = Watched {
+        writer: &mut writer,
+        bar: &bar,
     };
-    let sink: Option<&mut RowSink<'_>> = if record { Some(&mut sink) } else { None };
+    let sink: Option<&mut dyn RunSink> = if record { Some(&mut sink) } else { None };
     let result = run_streaming(&s, s.seed, sink);
     bar.finish();
     let result = result.map_err(blamed)?;
@@ -56,8 +57,7 @@ pub(crate) fn execute(a: RunArgs, quiet: bool) -> Result<(), Failure> {
     if result.trace_dropped > 0 {
         eprintln!(
             "note: trace.jsonl holds the first {} events; {} more were not recorded (raise record.trace_limit)",
-            result.trace.len(),
-            result.trace_dropped
+            result.trace_kept, result.trace_dropped
         );
     }
     let wall_s = start.elapsed().as_secs_f64();
@@ -66,6 +66,23 @@ pub(crate) fn execute(a: RunArgs, quiet: bool) -> Result<(), Failure> {
         render(&s.name, &result.summary, wall_s, &folder, s.record.plots),
     );
     Ok(())
+}
+
+/// The run's folder, a slot of the bar per slot.
+struct Watched<'a> {
+    writer: &'a mut RunWriter,
+    bar: &'a Bar,
+}
+
+impl RunSink for Watched<'_> {
+    fn slot(&mut self, rows: &[SlotRow]) -> Result<(), OutputError> {
+        self.bar.advance(1);
+        self.writer.slot(rows)
+    }
+
+    fn events(&mut self, events: &[Record]) -> Result<(), OutputError> {
+        self.writer.events(events)
+    }
 }
 
 /// A finished run, with the folder it wrote.

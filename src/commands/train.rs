@@ -95,6 +95,7 @@ pub(crate) fn execute(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
         eval_episodes: a.eval_episodes,
         select_every: a.select_every,
         select_episodes: a.select_episodes,
+        force: a.force,
     };
     let start = Instant::now();
     let report = train(&s, &opts, &Bar::episodes(quiet)).map_err(blamed)?;

@@ -2,7 +2,7 @@
 //! and the optional guidance by a demonstrator (beyond the paper). A scenario's `learn: (...)`
 //! section is a [`LearnConfig`].
 
-use ntnsim_models::validate::{Checker, Issue};
+use ntnsim_models::validate::{Checker, Issue, readable};
 use serde::{Deserialize, Serialize};
 
 use super::architecture::Architecture;
@@ -206,7 +206,8 @@ pub struct GuideConfig {
     pub demonstrator: Demonstrator,
     /// How they shape the actors.
     pub mode: GuideMode,
-    /// The largest correction in [`GuideMode::Residual`] (action units).
+    /// The largest correction in [`GuideMode::Residual`]: the fraction of the way to 0 or 1
+    /// an actor's output of ±1 moves a demonstrated share, in `[0, 1]`.
     pub residual_scale: f64,
     /// Episodes the demonstrator plays before the actors do.
     pub demo_episodes: u64,
@@ -345,21 +346,6 @@ impl LearnConfig {
                 ),
             );
         }
-        for (name, v) in [
-            ("actor_lr", l.actor_lr),
-            ("critic_lr", l.critic_lr),
-            ("reward_scale", l.reward_scale),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                bad(name, format!("must be a finite number > 0, got {v}"));
-            }
-        }
-        if !(0.0..=1.0).contains(&l.gamma) {
-            bad("gamma", format!("must lie in [0, 1], got {}", l.gamma));
-        }
-        if !(l.tau > 0.0 && l.tau <= 1.0) {
-            bad("tau", format!("must lie in (0, 1], got {}", l.tau));
-        }
         if l.batch == 0 || l.buffer < l.batch {
             bad(
                 "batch",
@@ -369,34 +355,78 @@ impl LearnConfig {
                 ),
             );
         }
-        for (name, v) in [
-            ("noise_std", l.noise_std),
-            ("noise_min", l.noise_min),
-            ("noise_decay", l.noise_decay),
+        l.check_rates(&mut bad);
+        l.search.check(&mut bad);
+        l.check_architecture(&mut bad);
+        if let Some(g) = &l.guide {
+            g.check(&mut bad);
+        }
+        c.issues
+    }
+
+    /// The learning rates, the reward scale, the discount, the soft update, the noise and the
+    /// gradient clip: each bounded where it stops meaning anything.
+    fn check_rates(&self, bad: &mut impl FnMut(&str, String)) {
+        let l = self;
+        // A learning rate above 1 steps past every weight's scale, a reward scaled by more
+        // than 10⁶ overflows the critic's f32 targets.
+        for (name, v, max) in [
+            ("actor_lr", l.actor_lr, 1.0),
+            ("critic_lr", l.critic_lr, 1.0),
+            ("reward_scale", l.reward_scale, 1e6),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                bad(name, format!("must be a finite number ≥ 0, got {v}"));
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                bad(
+                    name,
+                    format!("must lie in (0, {}], got {}", readable(max), readable(v)),
+                );
+            }
+        }
+        if !(0.0..=1.0).contains(&l.gamma) {
+            bad("gamma", format!("must lie in [0, 1], got {}", l.gamma));
+        }
+        if !(l.tau > 0.0 && l.tau <= 1.0) {
+            bad("tau", format!("must lie in (0, 1], got {}", l.tau));
+        }
+        // The noise is added to actions in [-1, 1]; its decay is a factor per episode.
+        for (name, v, max) in [
+            ("noise_std", l.noise_std, 100.0),
+            ("noise_min", l.noise_min, 100.0),
+            ("noise_decay", l.noise_decay, 1.0),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                bad(
+                    name,
+                    format!("must lie in [0, {}], got {}", readable(max), readable(v)),
+                );
             }
         }
         if let Some(g) = l.max_grad_norm
-            && !(g.is_finite() && g > 0.0)
+            && !(g.is_finite() && g > 0.0 && g <= 1e12)
         {
             bad(
                 "max_grad_norm",
-                format!("must be a finite number > 0 (or None), got {g}"),
+                format!("must lie in (0, 1e12] (or None), got {}", readable(g)),
             );
         }
-        l.search.check(&mut bad);
-        l.check_architecture(&mut bad);
-        if let Some(g) = &l.guide
-            && !(g.q_weight.is_finite() && g.q_weight >= 0.0)
-        {
+    }
+}
+
+impl GuideConfig {
+    fn check(&self, bad: &mut impl FnMut(&str, String)) {
+        if !(self.q_weight.is_finite() && (0.0..=1e6).contains(&self.q_weight)) {
             bad(
                 "guide.q_weight",
-                format!("must be a finite number ≥ 0, got {}", g.q_weight),
+                format!("must lie in [0, 1e6], got {}", readable(self.q_weight)),
             );
         }
-        c.issues
+        // A correction moves a share at most all the way to 0 or 1.
+        if !(self.residual_scale.is_finite() && (0.0..=1.0).contains(&self.residual_scale)) {
+            bad(
+                "guide.residual_scale",
+                format!("must lie in [0, 1], got {}", readable(self.residual_scale)),
+            );
+        }
     }
 }
 
@@ -414,12 +444,26 @@ impl SearchConfig {
                 format!("must be 1 to 1000 episodes, got {}", self.episodes),
             );
         }
-        for (name, v) in [
-            ("search.sigma", self.sigma),
-            ("search.learning_rate", self.learning_rate),
+        // Perturbations and steps of the weights themselves, which start within ±1; the
+        // gradient estimate divides by σ, in f32, so it must stay well above f32's least.
+        for (name, v, min) in [
+            ("search.sigma", self.sigma, 1e-6),
+            (
+                "search.learning_rate",
+                self.learning_rate,
+                f64::MIN_POSITIVE,
+            ),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                bad(name, format!("must be a finite number > 0, got {v}"));
+            if !(v.is_finite() && v >= min && v <= 100.0) {
+                let low = if min > f64::MIN_POSITIVE {
+                    format!("[{}", readable(min))
+                } else {
+                    "(0".to_owned()
+                };
+                bad(
+                    name,
+                    format!("must lie in {low}, 100], got {}", readable(v)),
+                );
             }
         }
         if !(self.weight_decay.is_finite() && (0.0..1.0).contains(&self.weight_decay)) {

@@ -1,172 +1,342 @@
-//! Result folders: claimed, replaced and committed whole.
+//! Result folders: claimed, replaced and gone on writing into by one set of rules.
 //!
-//! A run's files are written into a fresh temporary folder beside the target, which is then
-//! renamed into place: an interrupted run leaves no torn file and no half folder. Every
-//! result folder holds a marker file, [`MARKER_FILE`]; an existing folder is replaced only
-//! when the caller forces it **and** it holds the marker (ntnsim wrote it), and never when it
-//! is the working folder or one of its ancestors ([`check_replaceable`]), whichever command
-//! asks.
+//! - A target that does not exist, or is an empty folder (a mount point, `mktemp -d`), is
+//!   free. A symbolic link, a file, or a path through a file is refused, naming it.
+//! - An existing folder is replaced only when the caller forces it, when its manifest says
+//!   ntnsim wrote it ([`Manifest`]) and when it holds nothing else: `--force` removes exactly
+//!   the files ntnsim listed and refuses, naming them, if any other is there. Never the
+//!   working folder or one of its ancestors.
+//! - A folder written over time (a sweep, a training: [`ResultFolder`]) lists each file in
+//!   its manifest before writing it, the manifest first of all.
+//! - A folder written at once (a run, a merge, a report, an exported policy, a study:
+//!   [`super::StagedFolder`]) is staged beside its target and renamed into place whole.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use super::manifest::{FolderKind, MARKER_FILE, Manifest};
 use super::{OutputError, io_at, write_atomic};
 
-/// The marker file in every folder ntnsim writes.
-pub const MARKER_FILE: &str = ".ntnsim";
-
-/// Marks `folder` as a result folder ntnsim wrote (so `--force` may replace it later).
-pub fn mark(folder: &Path) -> Result<(), OutputError> {
-    write_atomic(
-        &folder.join(MARKER_FILE),
-        b"This folder was written by ntnsim; `--force` may replace it.\n",
-    )
+fn refused(path: &Path, reason: impl Into<String>) -> OutputError {
+    OutputError::Refused {
+        path: path.to_owned(),
+        reason: reason.into(),
+    }
 }
 
-/// Whether `target` may be replaced: it does not exist, or it is a folder holding
-/// [`MARKER_FILE`] that is neither the working folder nor one of its ancestors.
-pub fn check_replaceable(target: &Path) -> Result<(), OutputError> {
-    if !target.exists() {
-        return Ok(());
+/// Refuses `target` if it, or a folder on the way to it, cannot be one: a symbolic link, a
+/// file, a path through a file.
+pub fn check_path(target: &Path) -> Result<(), OutputError> {
+    for ancestor in target.ancestors().skip(1) {
+        if ancestor.as_os_str().is_empty() {
+            break;
+        }
+        if let Ok(meta) = fs::metadata(ancestor)
+            && !meta.is_dir()
+        {
+            return Err(refused(
+                target,
+                format!("{} is a file, not a folder", ancestor.display()),
+            ));
+        }
     }
-    let refused = |reason: &str| OutputError::Refused {
-        path: target.to_owned(),
-        reason: reason.to_owned(),
-    };
+    match fs::symlink_metadata(target) {
+        Ok(meta) if meta.file_type().is_symlink() => Err(refused(
+            target,
+            "is a symbolic link; give the folder itself",
+        )),
+        Ok(meta) if !meta.is_dir() => Err(refused(target, "is a file, not a result folder")),
+        _ => Ok(()),
+    }
+}
+
+/// Whether `folder` exists and holds nothing.
+pub fn is_empty_folder(folder: &Path) -> bool {
+    fs::read_dir(folder).is_ok_and(|mut entries| entries.next().is_none())
+}
+
+/// Every entry below `folder` (not following links), as `/`-separated relative paths with
+/// whether each is a folder; deepest first within each folder.
+fn entries(folder: &Path) -> Result<Vec<(String, bool)>, OutputError> {
+    let mut out = Vec::new();
+    let mut stack = vec![(folder.to_owned(), String::new())];
+    while let Some((dir, prefix)) = stack.pop() {
+        let mut names: Vec<_> = fs::read_dir(&dir)
+            .map_err(io_at(&dir))?
+            .filter_map(|e| e.ok())
+            .collect();
+        names.sort_by_key(|e| e.file_name());
+        for entry in names {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let relative = format!("{prefix}{name}");
+            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+            if is_dir {
+                stack.push((entry.path(), format!("{relative}/")));
+            }
+            out.push((relative, is_dir));
+        }
+    }
+    Ok(out)
+}
+
+/// The entries of `folder` its manifest does not own, at most `limit` of them.
+fn foreign(folder: &Path, manifest: &Manifest, limit: usize) -> Result<Vec<String>, OutputError> {
+    Ok(entries(folder)?
+        .into_iter()
+        .filter(|(relative, _)| !manifest.owns(relative))
+        .map(|(relative, _)| relative)
+        .take(limit)
+        .collect())
+}
+
+/// Whether `target` may be replaced, and the manifest of what ntnsim wrote there (`None` for
+/// a target that does not exist or is empty).
+pub fn check_replaceable(target: &Path) -> Result<Option<Manifest>, OutputError> {
+    check_path(target)?;
+    if !target.exists() || is_empty_folder(target) {
+        return Ok(None);
+    }
     let canonical = target.canonicalize().map_err(io_at(target))?;
     let here = std::env::current_dir()
         .and_then(|d| d.canonicalize())
         .map_err(io_at(Path::new(".")))?;
     if here.starts_with(&canonical) {
         return Err(refused(
+            target,
             "is the working folder or one of its ancestors, which --force never replaces",
         ));
     }
-    if !canonical.is_dir() {
-        return Err(refused("is a file, not a result folder"));
+    let Some(manifest) = Manifest::read(target)? else {
+        return Err(refused(
+            target,
+            format!(
+                "was not written by ntnsim (it holds no {MARKER_FILE} manifest), so --force does not replace it"
+            ),
+        ));
+    };
+    let others = foreign(target, &manifest, 6)?;
+    if !others.is_empty() {
+        let shown: Vec<&str> = others.iter().take(5).map(String::as_str).collect();
+        let more = if others.len() > 5 { ", …" } else { "" };
+        return Err(refused(
+            target,
+            format!(
+                "holds files ntnsim did not write ({}{more}), so --force does not replace it; move them away first",
+                shown.join(", ")
+            ),
+        ));
     }
-    if !canonical.join(MARKER_FILE).is_file() {
-        return Err(refused(&format!(
-            "was not written by ntnsim (it holds no {MARKER_FILE} marker), so --force does not replace it"
-        )));
-    }
-    Ok(())
+    Ok(Some(manifest))
 }
 
-/// Refuses an existing `target` unless `force` is given and it may be replaced.
+/// Refuses an existing `target` unless `force` is given and it may be replaced; an empty
+/// folder is free.
 pub fn refuse_existing(target: &Path, force: bool) -> Result<(), OutputError> {
-    if target.is_file() {
-        return Err(OutputError::Refused {
-            path: target.to_owned(),
-            reason: "is a file, not a result folder".to_owned(),
-        });
+    check_path(target)?;
+    if !target.exists() || is_empty_folder(target) {
+        return Ok(());
     }
-    match (target.exists(), force) {
-        (false, _) => Ok(()),
-        (true, false) => Err(OutputError::Exists(target.to_owned())),
-        (true, true) => check_replaceable(target),
+    if !force {
+        return Err(OutputError::Exists(target.to_owned()));
     }
+    check_replaceable(target).map(|_| ())
 }
 
-fn temporary_sibling(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+/// Empties `target` of what ntnsim wrote there, once [`check_replaceable`] has said it holds
+/// nothing else (it checks again: nothing is removed if anything else appeared); the folder
+/// itself stays, empty.
+pub fn empty_owned(target: &Path) -> Result<(), OutputError> {
+    if check_replaceable(target)?.is_none() {
+        return Ok(());
+    }
+    // Deepest first: files before the folders that hold them; the manifest last, so an
+    // interrupted removal still lists what is left.
+    let mut all = entries(target)?;
+    all.sort_by_key(|(relative, _)| std::cmp::Reverse(relative.matches('/').count()));
+    for (relative, is_dir) in all.iter().filter(|(r, _)| r != MARKER_FILE) {
+        let path = target.join(relative);
+        if *is_dir {
+            fs::remove_dir(&path).map_err(io_at(&path))?;
+        } else {
+            fs::remove_file(&path).map_err(io_at(&path))?;
+        }
+    }
+    let marker = target.join(MARKER_FILE);
+    fs::remove_file(&marker).map_err(io_at(&marker))
 }
 
-/// Removes the staging folders a killed run left beside `target` (`.NAME.tmp-PID` whose
-/// process is gone, as `/proc` tells; elsewhere nothing is removed). Each holds the marker, so
-/// only what ntnsim wrote is ever removed.
-fn remove_stale_staging(target: &Path) {
-    let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
-        return;
-    };
-    let parent = if parent.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        parent
-    };
-    let prefix = format!(".{}.tmp-", name.to_string_lossy());
-    let Ok(entries) = fs::read_dir(parent) else {
+/// Removes from `dir` and the folders below it the temporaries of writes whose process is
+/// gone (a killed run's): ntnsim's own by their names ([`ntnsim_files::temporary_of`]);
+/// nothing else is touched, links are not followed, and a failure to remove one is no error.
+pub fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
-        let file_name = entry.file_name().to_string_lossy().into_owned();
-        let Some(pid) = file_name.strip_prefix(&prefix) else {
+        let Ok(kind) = entry.file_type() else {
             continue;
         };
-        let gone = Path::new("/proc").is_dir() && !Path::new("/proc").join(pid).exists();
-        if gone && pid.parse::<u32>().is_ok() && entry.path().join(MARKER_FILE).is_file() {
-            let _ = fs::remove_dir_all(entry.path());
+        if kind.is_dir() {
+            remove_stale_temporaries(&entry.path());
+            continue;
+        }
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let stale = ntnsim_files::temporary_of(&name)
+            .is_some_and(|(_, pid)| ntnsim_files::process_is_gone(pid));
+        if stale && kind.is_file() {
+            let _ = fs::remove_file(entry.path());
         }
     }
 }
 
-/// A folder being written: files go into a temporary sibling, and [`StagedFolder::commit`]
-/// renames it into place.
-pub struct StagedFolder {
-    target: PathBuf,
-    staging: PathBuf,
-    force: bool,
+/// A result folder written over time — a sweep's, a training's — whose manifest lists every
+/// file before it is written.
+#[derive(Debug)]
+pub struct ResultFolder {
+    root: PathBuf,
+    manifest: Manifest,
 }
 
-impl StagedFolder {
-    /// Starts writing `target`. Fails at once if it exists and `force` is false.
-    pub fn new(target: &Path, force: bool) -> Result<StagedFolder, OutputError> {
-        refuse_existing(target, force)?;
-        if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
-            fs::create_dir_all(parent).map_err(io_at(parent))?;
+/// What [`ResultFolder::claim`] found at a path.
+#[derive(Debug)]
+pub enum Claim {
+    /// Nothing (or an empty folder): a new folder of the kind, its manifest written.
+    New(ResultFolder),
+    /// A folder of the kind holding only what ntnsim wrote: go on writing into it.
+    Existing(ResultFolder),
+}
+
+impl ResultFolder {
+    /// A new folder of `kind` at `root`: `root` must be free, or (with `force`) one ntnsim
+    /// may replace, whose files are removed first. Its manifest is its first file.
+    pub fn create(root: &Path, kind: FolderKind, force: bool) -> Result<ResultFolder, OutputError> {
+        refuse_existing(root, force)?;
+        if root.exists() {
+            empty_owned(root)?;
         }
-        let staging = temporary_sibling(target);
-        if staging.exists() {
-            fs::remove_dir_all(&staging).map_err(io_at(&staging))?;
+        fs::create_dir_all(root).map_err(io_at(root))?;
+        let folder = ResultFolder {
+            root: root.to_owned(),
+            manifest: Manifest::new(kind),
+        };
+        folder.manifest.write(root)?;
+        Ok(folder)
+    }
+
+    /// The folder of `kind` at `root`, to go on writing into, or a new one where `root` is
+    /// free; refused (naming why) if it is another kind's or holds files ntnsim did not write.
+    pub fn claim(root: &Path, kind: FolderKind) -> Result<Claim, OutputError> {
+        check_path(root)?;
+        if !root.exists() || is_empty_folder(root) {
+            return ResultFolder::create(root, kind, false).map(Claim::New);
         }
-        remove_stale_staging(target);
-        fs::create_dir_all(&staging).map_err(io_at(&staging))?;
-        mark(&staging)?;
-        Ok(StagedFolder {
-            target: target.to_owned(),
-            staging,
-            force,
+        let Some(manifest) = check_replaceable(root)? else {
+            return ResultFolder::create(root, kind, false).map(Claim::New);
+        };
+        if manifest.kind != kind {
+            return Err(refused(
+                root,
+                format!(
+                    "holds a {} ntnsim wrote, not a {}",
+                    manifest.kind.name(),
+                    kind.name()
+                ),
+            ));
+        }
+        Ok(Claim::Existing(ResultFolder {
+            root: root.to_owned(),
+            manifest,
+        }))
+    }
+
+    /// The existing folder of `kind` at `root` (one given as input: to redraw, to read),
+    /// refused as bad input if it is missing, not ntnsim's, another kind's, or holds files
+    /// ntnsim did not write.
+    pub fn open(root: &Path, kind: FolderKind) -> Result<ResultFolder, OutputError> {
+        let input = |reason: String| OutputError::Input {
+            path: root.to_owned(),
+            reason,
+        };
+        if !root.is_dir() {
+            return Err(input(format!("no such {} folder", kind.name())));
+        }
+        let manifest = match check_replaceable(root) {
+            Ok(Some(m)) => m,
+            Ok(None) => {
+                return Err(input(format!(
+                    "an empty folder, not a {} folder",
+                    kind.name()
+                )));
+            }
+            Err(OutputError::Refused { reason, .. }) => {
+                return Err(input(format!(
+                    "not a {} folder ntnsim wrote ({reason})",
+                    kind.name()
+                )));
+            }
+            Err(e) => return Err(e),
+        };
+        if manifest.kind != kind {
+            return Err(input(format!(
+                "a {} folder, not a {} folder",
+                manifest.kind.name(),
+                kind.name()
+            )));
+        }
+        Ok(ResultFolder {
+            root: root.to_owned(),
+            manifest,
         })
     }
 
-    /// The staging folder itself, for writers that take a folder.
-    pub fn dir(&self) -> &Path {
-        &self.staging
+    /// The folder.
+    pub fn root(&self) -> &Path {
+        &self.root
     }
 
-    /// The path of `name` inside the staging folder.
-    pub fn path(&self, name: &str) -> PathBuf {
-        self.staging.join(name)
-    }
-
-    /// Writes one file into the folder.
-    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
-        write_atomic(&self.path(name), bytes)
-    }
-
-    /// Moves the folder into place (replacing an existing one only if forced).
-    pub fn commit(self) -> Result<PathBuf, OutputError> {
-        if self.target.exists() {
-            if !self.force {
-                return Err(OutputError::Exists(self.target.clone()));
-            }
-            check_replaceable(&self.target)?;
-            fs::remove_dir_all(&self.target).map_err(io_at(&self.target))?;
+    /// The path of `relative` (`/`-separated) in the folder, listed in the manifest first,
+    /// for a writer that writes it itself (a plot, a checkpoint, a streamed table).
+    pub fn file(&mut self, relative: &str) -> Result<PathBuf, OutputError> {
+        if !self.manifest.owns(relative) {
+            self.manifest.files.insert(relative.to_owned());
+            self.manifest.write(&self.root)?;
         }
-        fs::rename(&self.staging, &self.target).map_err(io_at(&self.target))?;
-        Ok(self.target.clone())
+        Ok(self.root.join(relative))
     }
-}
 
-impl Drop for StagedFolder {
-    fn drop(&mut self) {
-        // A folder that was not committed is removed, so a failed run leaves nothing behind.
-        if self.staging.exists() {
-            let _ = fs::remove_dir_all(&self.staging);
+    /// Writes `bytes` to `relative`, whole (its folders made as needed).
+    pub fn write(&mut self, relative: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let path = self.file(relative)?;
+        if let Some(parent) = path.parent() {
+            fs::create_dir_all(parent).map_err(io_at(parent))?;
+        }
+        write_atomic(&path, bytes)
+    }
+
+    /// Removes `relative` (a file, or a folder with everything in it) if it is there; it
+    /// must be the folder's own.
+    pub fn remove(&mut self, relative: &str) -> Result<(), OutputError> {
+        let path = self.root.join(relative);
+        let Ok(meta) = fs::symlink_metadata(&path) else {
+            return Ok(());
+        };
+        if !self.manifest.owns(relative) {
+            return Err(refused(&path, "was not written by ntnsim; left as it is"));
+        }
+        if meta.is_dir() {
+            let inside = entries(&path)?;
+            if let Some((other, _)) = inside
+                .iter()
+                .find(|(r, _)| !self.manifest.owns(&format!("{relative}/{r}")))
+            {
+                return Err(refused(
+                    &path,
+                    format!("holds {other}, which ntnsim did not write; left as it is"),
+                ));
+            }
+            fs::remove_dir_all(&path).map_err(io_at(&path))
+        } else {
+            fs::remove_file(&path).map_err(io_at(&path))
         }
     }
 }

@@ -1,12 +1,38 @@
 //! What ntnsim writes, written whole: every file through [`write_atomic`] (a temporary file,
-//! fsync, rename), every result folder claimed and replaced by the rules of [`folder`], and
-//! the one error type of writing ([`OutputError`]).
+//! fsync, rename), every result folder listed in its manifest ([`manifest`]) and claimed,
+//! replaced and gone on writing into by the rules of [`folder`] and [`staged`], and the one
+//! error type of writing ([`OutputError`]).
 
-mod folder;
+pub mod folder;
+pub mod manifest;
+pub mod staged;
 
 use std::path::{Path, PathBuf};
 
-pub use folder::{MARKER_FILE, StagedFolder, check_replaceable, mark, refuse_existing};
+pub use folder::{
+    Claim, ResultFolder, check_path, check_replaceable, refuse_existing, remove_stale_temporaries,
+};
+pub use manifest::{FolderKind, MARKER_FILE, Manifest};
+pub use staged::StagedFolder;
+
+/// A result folder whose manifest lists each file before it is written.
+pub trait Listing {
+    /// The path of `relative` (`/`-separated) in the folder, listed first, for a writer that
+    /// writes the file itself.
+    fn file(&mut self, relative: &str) -> Result<PathBuf, OutputError>;
+}
+
+impl Listing for StagedFolder {
+    fn file(&mut self, relative: &str) -> Result<PathBuf, OutputError> {
+        StagedFolder::file(self, relative)
+    }
+}
+
+impl Listing for ResultFolder {
+    fn file(&mut self, relative: &str) -> Result<PathBuf, OutputError> {
+        ResultFolder::file(self, relative)
+    }
+}
 
 /// What can go wrong writing results.
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +46,15 @@ pub enum OutputError {
         /// The target.
         path: PathBuf,
         /// Why it is not ntnsim's to replace.
+        reason: String,
+    },
+    /// A folder or file given as input is not what it should be: missing, not a result
+    /// folder, not ntnsim's format (bad input: exit code 2).
+    #[error("{path}: {reason}")]
+    Input {
+        /// The file or folder.
+        path: PathBuf,
+        /// What is wrong with it.
         reason: String,
     },
     /// An I/O failure, with the path.

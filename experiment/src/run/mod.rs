@@ -13,7 +13,7 @@ use ntnsim_models::world::{Env, EnvError};
 use serde::{Deserialize, Serialize};
 
 pub use plots::{PlotSampler, TrackPoint, plot_run, trajectories_chart};
-pub use rows::{Entity, RowSink, SlotRow};
+pub use rows::{Entity, RunSink, SlotRow};
 
 use crate::output::OutputError;
 use crate::scenario::Scenario;
@@ -79,8 +79,8 @@ pub struct Summary {
 pub struct RunOutput {
     /// The summary.
     pub summary: Summary,
-    /// The delivered events, if the scenario records a trace.
-    pub trace: Vec<ntnsim_engine::Record>,
+    /// Trace events handed to the sink (the first `record.trace_limit` delivered).
+    pub trace_kept: usize,
     /// Events past `record.trace_limit`, not in the trace.
     pub trace_dropped: u64,
 }
@@ -90,21 +90,23 @@ pub fn run(scenario: &Scenario, seed: u64) -> Result<RunOutput, RunError> {
     run_streaming(scenario, seed, None)
 }
 
-/// Runs `scenario`'s episode from `seed`, handing each slot's rows to `rows` as the run goes
-/// (so memory does not grow with the horizon) and recording the trace if the scenario asks.
+/// Runs `scenario`'s episode from `seed`, handing each slot's rows (and, if the scenario
+/// records a trace, its events) to `sink` as the run goes, so memory does not grow with the
+/// horizon.
 pub fn run_streaming(
     scenario: &Scenario,
     seed: u64,
-    mut rows: Option<&mut RowSink<'_>>,
+    mut sink: Option<&mut dyn RunSink>,
 ) -> Result<RunOutput, RunError> {
     let mut env = Env::new(scenario.world.clone())?;
-    if scenario.record.trace && rows.is_some() {
+    if scenario.record.trace && sink.is_some() {
         env.set_trace(Some(scenario.record.trace_limit));
     }
     let mut policy = scenario.policy.build(&env)?;
     let mut slot_rows = Vec::new();
     let episode = try_run_episode(&mut env, policy.as_mut(), seed, |env, step| {
-        if let Some(sink) = rows.as_mut() {
+        if let Some(sink) = sink.as_mut() {
+            sink.events(&env.take_trace())?;
             slot_rows.clear();
             let reward = f64::from(step.reward);
             rows::record(
@@ -114,10 +116,13 @@ pub fn run_streaming(
                 reward,
                 &mut slot_rows,
             );
-            sink(&slot_rows)?;
+            sink.slot(&slot_rows)?;
         }
         Ok::<(), RunError>(())
     })?;
+    if let Some(sink) = sink.as_mut() {
+        sink.events(&env.take_trace())?;
+    }
     let world = env.world();
     let users = world.users();
     let mean_continuous_aoi_s =
@@ -151,10 +156,9 @@ pub fn run_streaming(
         constraint_clips: *world.counters(),
         fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
     };
-    let trace = env.trace().map(<[_]>::to_vec).unwrap_or_default();
     Ok(RunOutput {
         summary,
-        trace,
+        trace_kept: env.trace_kept(),
         trace_dropped: env.trace_dropped(),
     })
 }

@@ -3,13 +3,12 @@
 //! sampled so that a plot's memory does not grow with the horizon.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use super::rows::{Entity, SlotRow};
-use crate::output::OutputError;
-use crate::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save};
+use crate::output::{Listing, OutputError};
+use crate::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save_in};
 
 /// The most slots a run's plots draw: longer runs are sampled every `k`-th slot, `k` a power of
 /// two that doubles as the run goes, so a plot's memory does not grow with the horizon.
@@ -86,12 +85,11 @@ impl From<&SlotRow> for TrackPoint {
     }
 }
 
-/// Draws `aoi` and `trajectories` (PNG and SVG) from per-slot points; `path(name)` says where.
-pub fn plot_run(
+/// The charts of a run, `aoi` and `trajectories`, from its per-slot points.
+pub fn run_charts(
     points: &[TrackPoint],
     area: &ntnsim_models::geometry::Area,
-    path: &dyn Fn(&str) -> PathBuf,
-) -> Result<(), OutputError> {
+) -> [(&'static str, Chart); 2] {
     let mut per_slot: BTreeMap<u64, (f64, u64)> = BTreeMap::new();
     let mut users: BTreeMap<u32, Vec<(f64, f64)>> = BTreeMap::new();
     let mut tracks: BTreeMap<(bool, u32), Vec<(f64, f64)>> = BTreeMap::new();
@@ -145,17 +143,22 @@ pub fn plot_run(
         series,
         square: false,
     };
-    save(&aoi, &path("aoi"))?;
-    plot_trajectories(&tracks, area, &path("trajectories"))
+    [
+        ("aoi", aoi),
+        ("trajectories", trajectories_chart(&tracks, area)),
+    ]
 }
 
-/// Every user's track in grey and every UAV's in its colour, on the area, into `stem`.
-fn plot_trajectories(
-    tracks: &BTreeMap<(bool, u32), Vec<(f64, f64)>>,
+/// Draws a run's charts (PNG and SVG) into its folder, each listed in its manifest first.
+pub fn plot_run(
+    points: &[TrackPoint],
     area: &ntnsim_models::geometry::Area,
-    stem: &Path,
+    folder: &mut dyn Listing,
 ) -> Result<(), OutputError> {
-    save(&trajectories_chart(tracks, area), stem)
+    for (stem, chart) in run_charts(points, area) {
+        save_in(folder, stem, &chart)?;
+    }
+    Ok(())
 }
 
 /// The map of the tracks (keyed by whether a UAV's, and the id): users in grey, UAVs in

@@ -2,7 +2,7 @@
 //! its position, AoI, rates, bits moved and bits waiting, taken from the world at each slot's
 //! end.
 
-use ntnsim_engine::SimTime;
+use ntnsim_engine::{Record, SimTime};
 use ntnsim_models::world::World;
 use serde::Serialize;
 
@@ -55,8 +55,19 @@ pub struct SlotRow {
     pub reward: f64,
 }
 
-/// Where a streaming run hands each slot's rows.
-pub type RowSink<'a> = dyn FnMut(&[SlotRow]) -> Result<(), OutputError> + 'a;
+/// Where a streaming run hands what it records as it goes: each slot's rows and, when the
+/// scenario records a trace, the events delivered since the last slot. Nothing is held for
+/// the whole run, whatever its horizon.
+pub trait RunSink {
+    /// One slot's rows.
+    fn slot(&mut self, rows: &[SlotRow]) -> Result<(), OutputError>;
+
+    /// Trace events delivered since the last call.
+    fn events(&mut self, events: &[Record]) -> Result<(), OutputError> {
+        let _ = events;
+        Ok(())
+    }
+}
 
 /// Appends the rows of `world` at the end of slot `slot` (at time `now`) to `rows`.
 pub(crate) fn record(world: &World, now: SimTime, slot: u64, reward: f64, rows: &mut Vec<SlotRow>) {

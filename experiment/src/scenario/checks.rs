@@ -37,6 +37,13 @@ impl Scenario {
         if let Some(issue) = name_issue(&self.name) {
             issues.push(issue);
         }
+        // A checkpoint that is not there or does not fit the world is refused here, as the
+        // run would refuse it (once the world itself is valid: its sizes are what is checked).
+        if issues.is_empty()
+            && let Err(e) = self.policy.check_fits(&self.world)
+        {
+            issues.push(Issue::new("policy", e.to_string()));
+        }
         if let Some(sweep) = &self.sweep {
             self.sweep_issues(sweep, &mut issues);
         }
@@ -73,10 +80,24 @@ impl Scenario {
         };
         let base_issues = base.issues();
         for (i, axis) in sweep.axes.iter().enumerate() {
-            if sweep.axes[..i].iter().any(|a| a.path == axis.path) {
+            // One field swept twice, or a field and a part of it (`world.users` and
+            // `world.users.count`): the later axis would set what the earlier one set.
+            let within = |a: &str, b: &str| a == b || b.starts_with(&format!("{a}."));
+            if let Some(earlier) = sweep.axes[..i]
+                .iter()
+                .find(|a| within(&a.path, &axis.path) || within(&axis.path, &a.path))
+            {
+                let message = if earlier.path == axis.path {
+                    format!("{:?} is swept twice", axis.path)
+                } else {
+                    format!(
+                        "{:?} and {:?} sweep the same field (one holds the other)",
+                        earlier.path, axis.path
+                    )
+                };
                 issues.push(Issue {
                     path: format!("sweep.axes[{i}].path"),
-                    message: format!("{:?} is swept twice", axis.path),
+                    message,
                 });
             }
             if axis.values.is_empty() {

@@ -3,14 +3,16 @@
 //! every run is there. Several sweeps run on one pool ([`execute`]): `ntnsim reproduce` is a
 //! set of them.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rayon::prelude::*;
 
 use super::records::{read_records, run_file, write_record};
 use super::table::write_table;
 use super::{Shard, SweepError, SweepPoint, SweepRecord, expand, point_scenario};
-use crate::output::{io_at, write_atomic};
+use crate::output::{
+    Claim, FolderKind, OutputError, ResultFolder, io_at, remove_stale_temporaries,
+};
 use crate::progress::Progress;
 use crate::run::run;
 use crate::scenario::Scenario;
@@ -18,7 +20,7 @@ use crate::scenario::Scenario;
 /// A sweep folder claimed and ready to run: its base scenario and the points still to do.
 pub struct Prepared<'a> {
     base: &'a Scenario,
-    folder: PathBuf,
+    folder: ResultFolder,
     digest: String,
     shard: Option<Shard>,
     todo: Vec<SweepPoint>,
@@ -38,7 +40,8 @@ impl Prepared<'_> {
 }
 
 /// Claims `folder` for `base`'s sweep (or one shard of it) and finds the runs not yet done:
-/// a folder holding another sweep is refused, or replaced with `force`.
+/// a folder holding another sweep is refused, or replaced with `force`; one holding another
+/// shard's runs is refused up front.
 pub fn prepare<'a>(
     base: &'a Scenario,
     folder: &Path,
@@ -46,15 +49,27 @@ pub fn prepare<'a>(
     force: bool,
 ) -> Result<Prepared<'a>, SweepError> {
     let digest = base.digest();
-    let stamp = folder.join("sweep.ron");
-    claim_folder(folder, &stamp, &digest, force)?;
-    let runs = folder.join("runs");
+    let mut claimed = claim_folder(folder, &digest, force)?;
+    let root = claimed.root().to_owned();
+    // The description first, then the records' folder: a folder killed at any point is one
+    // the next run resumes.
+    claimed.write("sweep.ron", base.to_ron().as_bytes())?;
+    let runs = root.join("runs");
     std::fs::create_dir_all(&runs).map_err(io_at(&runs))?;
-    crate::output::mark(folder)?;
-    write_atomic(&stamp, base.to_ron().as_bytes())?;
-    // Records already there must be this sweep's, each under its own name, before any is
-    // counted as done.
-    read_records(folder, base)?;
+    remove_stale_temporaries(&root);
+    // Records already there must be this sweep's, each under its own name, and this shard's,
+    // before any is counted as done.
+    let found = read_records(&root, base)?;
+    let other = |s: Shard| found.iter().find(|r| !s.holds(r.point.index));
+    if let Some((s, other)) = shard.and_then(|s| Some((s, other(s)?))) {
+        return Err(SweepError::Mismatch(format!(
+            "{}: holds run {} of another shard than {}/{}; give each shard its own --out",
+            folder.display(),
+            other.point.index,
+            s.index,
+            s.count
+        )));
+    }
     let points: Vec<SweepPoint> = expand(base)
         .into_iter()
         .filter(|p| shard.is_none_or(|s| s.holds(p.index)))
@@ -62,16 +77,49 @@ pub fn prepare<'a>(
     let total = points.len();
     let todo = points
         .into_iter()
-        .filter(|p| !run_file(folder, p.index).exists())
+        .filter(|p| !run_file(&root, p.index).exists())
         .collect();
     Ok(Prepared {
         base,
-        folder: folder.to_owned(),
+        folder: claimed,
         digest,
         shard,
         todo,
         points: total,
     })
+}
+
+/// The sweep folder at `path` for the sweep of `digest`: a new one; one of this sweep (its
+/// `sweep.ron` says so, or it has none yet: a start cut short) to resume; with `force`, any
+/// folder ntnsim may replace, emptied. Anything else is refused.
+fn claim_folder(path: &Path, digest: &str, force: bool) -> Result<ResultFolder, SweepError> {
+    let replace = || ResultFolder::create(path, FolderKind::Sweep, true).map_err(SweepError::from);
+    let existing = match ResultFolder::claim(path, FolderKind::Sweep) {
+        Ok(Claim::New(folder)) => return Ok(folder),
+        Ok(Claim::Existing(folder)) => folder,
+        Err(OutputError::Refused { .. }) if force => return replace(),
+        Err(OutputError::Refused { reason, .. }) => {
+            return Err(SweepError::Mismatch(format!(
+                "{}: exists and is not a sweep folder ({reason}); pass --force to replace it, or --out another folder",
+                path.display()
+            )));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let stamp = path.join("sweep.ron");
+    let same = match std::fs::read_to_string(&stamp) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => true,
+        Ok(text) => Scenario::parse(&text, "sweep.ron").is_ok_and(|s| s.digest() == digest),
+        Err(e) => return Err(io_at(&stamp)(e).into()),
+    };
+    match (same, force) {
+        (true, _) => Ok(existing),
+        (false, true) => replace(),
+        (false, false) => Err(SweepError::Mismatch(format!(
+            "{}: holds a different sweep; pass --force to replace it, or --out another folder",
+            path.display()
+        ))),
+    }
 }
 
 /// Runs every point still to do of every sweep in `sweeps`, in parallel on one pool of
@@ -88,7 +136,7 @@ pub fn execute(
     let work = || {
         jobs.par_iter()
             .try_for_each(|(s, p)| -> Result<(), SweepError> {
-                run_point(s.base, &s.folder, p, &s.digest)?;
+                run_point(s.base, s.folder.root(), p, &s.digest)?;
                 progress.advance(1);
                 Ok(())
             })
@@ -111,44 +159,12 @@ pub fn run_sweep(
     let prepared = prepare(base, folder, shard, force)?;
     let (total, todo) = (prepared.points(), prepared.todo());
     progress.start(total as u64, (total - todo) as u64);
-    let sweeps = [prepared];
+    let mut sweeps = [prepared];
     let ran = execute(&sweeps, threads, progress);
     progress.finish();
     ran?;
-    finish(&sweeps[0])?;
+    finish(&mut sweeps[0])?;
     Ok((todo, total - todo))
-}
-
-/// Checks that `folder`, if it exists, holds this sweep (its `sweep.ron` has `digest`); with
-/// `force` a folder holding anything else is removed.
-fn claim_folder(folder: &Path, stamp: &Path, digest: &str, force: bool) -> Result<(), SweepError> {
-    if folder.exists() {
-        match std::fs::read_to_string(stamp) {
-            Ok(text)
-                if Scenario::parse(&text, "sweep.ron")
-                    .map(|s| s.digest())
-                    .ok()
-                    .as_deref()
-                    == Some(digest) => {}
-            _ if force => {
-                crate::output::check_replaceable(folder)?;
-                std::fs::remove_dir_all(folder).map_err(io_at(folder))?
-            }
-            Ok(_) => {
-                return Err(SweepError::Mismatch(format!(
-                    "{}: holds a different sweep; pass --force to replace it, or --out another folder",
-                    folder.display()
-                )));
-            }
-            Err(_) => {
-                return Err(SweepError::Mismatch(format!(
-                    "{}: exists and is not a sweep folder; pass --force to replace it",
-                    folder.display()
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Runs one point of the sweep and writes its record.
@@ -173,9 +189,10 @@ fn run_point(
 
 /// Writes `sweep.csv` (and `paired.csv`, the sweep plot) from the run files, once every run
 /// of the sweep (or shard) is there; returns the records in index order.
-pub fn finish(prepared: &Prepared) -> Result<Vec<SweepRecord>, SweepError> {
-    let (base, folder, shard) = (prepared.base, prepared.folder.as_path(), prepared.shard);
-    let records = read_records(folder, base)?;
+pub fn finish(prepared: &mut Prepared) -> Result<Vec<SweepRecord>, SweepError> {
+    let (base, shard) = (prepared.base, prepared.shard);
+    let folder = prepared.folder.root().to_owned();
+    let records = read_records(&folder, base)?;
     let total = expand(base).len();
     let expected = (0..total)
         .filter(|&i| shard.is_none_or(|s| s.holds(i)))
@@ -188,6 +205,6 @@ pub fn finish(prepared: &Prepared) -> Result<Vec<SweepRecord>, SweepError> {
             expected
         )));
     }
-    write_table(base, folder, &records)?;
+    write_table(base, &mut prepared.folder, &records)?;
     Ok(records)
 }

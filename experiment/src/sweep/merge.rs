@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::records::{read_records, write_record};
 use super::table::write_table;
 use super::{SweepError, SweepRecord, expand};
-use crate::output::{StagedFolder, io_at, write_atomic};
+use crate::output::{FolderKind, StagedFolder, io_at};
 use crate::scenario::Scenario;
 
 /// Joins shard folders into `out`: every run exactly once, all of one sweep.
@@ -61,16 +61,16 @@ pub fn merge(shards: &[PathBuf], out: &Path, force: bool) -> Result<usize, Sweep
         )));
     }
     // Written like a run's folder: staged beside `out` and renamed into place whole.
-    let staged = StagedFolder::new(out, force)?;
+    let mut staged = StagedFolder::new(out, force, FolderKind::Sweep)?;
+    staged.write("sweep.ron", base.to_ron().as_bytes())?;
     let folder = staged.dir().to_owned();
     let runs = folder.join("runs");
     std::fs::create_dir_all(&runs).map_err(io_at(&runs))?;
-    write_atomic(&folder.join("sweep.ron"), base.to_ron().as_bytes())?;
     for r in all.values() {
         write_record(&folder, r)?;
     }
     let records: Vec<SweepRecord> = all.into_values().collect();
-    write_table(&base, &folder, &records)?;
+    write_table(&base, &mut staged, &records)?;
     staged.commit()?;
     Ok(total)
 }

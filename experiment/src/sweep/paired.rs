@@ -4,10 +4,10 @@
 //! standard error of the differences (common random numbers), beside each combination's own
 //! mean and standard error.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::{SweepRecord, value_text};
-use crate::output::{OutputError, csv_bytes, write_atomic};
+use crate::output::{Listing, OutputError, csv_bytes, write_atomic};
 use crate::stats::{mean_se, paired_difference};
 
 /// One combination's line.
@@ -45,7 +45,7 @@ fn combinations(records: &[SweepRecord], axes: &[String]) -> Vec<(String, Vec<f6
 /// Writes `paired.csv` into `folder` (records must be the whole sweep, in index order) and
 /// returns its path; a sweep of no runs has none.
 pub(crate) fn write_paired(
-    folder: &Path,
+    folder: &mut dyn Listing,
     records: &[SweepRecord],
     axes: &[String],
 ) -> Result<Option<PathBuf>, OutputError> {
@@ -70,7 +70,7 @@ pub(crate) fn write_paired(
             }
         })
         .collect();
-    let path = folder.join("paired.csv");
+    let path = folder.file("paired.csv")?;
     write_atomic(&path, &csv_bytes(&rows, &path)?)?;
     Ok(Some(path))
 }

@@ -2,10 +2,11 @@
 //! line per combination of the others, with 95 % intervals over replications.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::{SweepError, SweepRecord, value_text};
-use crate::plot::{Chart, PALETTE, Series, range, save};
+use crate::output::Listing;
+use crate::plot::{Chart, PALETTE, Series, range, save_in};
 use crate::stats::mean_ci95;
 
 /// AoI against the first axis, one line per combination of the others, with 95 % intervals
@@ -13,7 +14,7 @@ use crate::stats::mean_ci95;
 pub(crate) fn plot_sweep(
     axes: &[String],
     records: &[SweepRecord],
-    folder: &Path,
+    folder: &mut dyn Listing,
 ) -> Result<Vec<PathBuf>, SweepError> {
     let mut groups: BTreeMap<String, BTreeMap<String, (f64, Vec<f64>)>> = BTreeMap::new();
     for (i, r) in records.iter().enumerate() {
@@ -71,7 +72,6 @@ pub(crate) fn plot_sweep(
         series,
         square: false,
     };
-    let stem = folder.join("sweep");
-    save(&chart, &stem)?;
-    Ok(vec![stem.with_extension("png"), stem.with_extension("svg")])
+    save_in(folder, "sweep", &chart)?;
+    Ok(vec![folder.file("sweep.png")?, folder.file("sweep.svg")?])
 }

@@ -70,7 +70,7 @@ pub fn read_records(folder: &Path, base: &Scenario) -> Result<Vec<SweepRecord>, 
                 )));
             }
             match points.get(r.point.index) {
-                Some(expected) if expected.seed == r.point.seed => Ok(r),
+                Some(expected) if *expected == r.point => Ok(r),
                 _ => Err(foreign(format!(
                     "run {} does not match this sweep's point {0}",
                     r.point.index

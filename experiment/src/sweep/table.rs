@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 
 use super::records::read_records;
 use super::{SweepError, SweepRecord, value_text};
-use crate::output::{OutputError, io_at, write_atomic};
+use crate::output::{FolderKind, Listing, OutputError, ResultFolder, write_atomic};
 use crate::run::Summary;
 use crate::scenario::{Scenario, SeedScheme};
 
@@ -41,11 +41,11 @@ pub(crate) fn axis_paths(base: &Scenario) -> Vec<String> {
 /// with axes that records plots) into `folder`; returns the files written.
 pub(crate) fn write_table(
     base: &Scenario,
-    folder: &Path,
+    folder: &mut dyn Listing,
     records: &[SweepRecord],
 ) -> Result<Vec<PathBuf>, SweepError> {
     let axes = axis_paths(base);
-    let path = folder.join("sweep.csv");
+    let path = folder.file("sweep.csv")?;
     let csv_err = |source| OutputError::Csv {
         path: path.clone(),
         source,
@@ -91,9 +91,13 @@ pub(crate) fn write_table(
 /// Rebuilds `sweep.csv` (and `paired.csv`, the plot) of a sweep folder from its run files;
 /// returns the files written.
 pub fn refresh(folder: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    let mut sweep = ResultFolder::open(folder, FolderKind::Sweep)?;
     let stamp = folder.join("sweep.ron");
-    let text = std::fs::read_to_string(&stamp).map_err(io_at(&stamp))?;
+    let text = std::fs::read_to_string(&stamp).map_err(|e| OutputError::Input {
+        path: stamp.clone(),
+        reason: format!("a sweep folder's description: {e}"),
+    })?;
     let base = Scenario::parse(&text, &stamp.display().to_string())?;
     let records = read_records(folder, &base)?;
-    write_table(&base, folder, &records)
+    write_table(&base, &mut sweep, &records)
 }

@@ -7,8 +7,8 @@ use ntnsim_agents::learned::config::Algorithm;
 use plotters::style::RGBColor;
 
 use super::records::Curve;
-use crate::output::OutputError;
-use crate::plot::{Chart, PALETTE, Series, range, save};
+use crate::output::{Listing, OutputError};
+use crate::plot::{Chart, PALETTE, Series, range, save, save_in};
 
 /// Episodes in the moving mean of the learning curves.
 const SMOOTHING_EPISODES: usize = 10;
@@ -17,6 +17,20 @@ const SMOOTHING_EPISODES: usize = 10;
 /// [`SMOOTHING_EPISODES`]), each trained policy's evaluated level, and the baselines' levels
 /// (those of the first evaluated run's seeds), into `stem`.png/.svg.
 pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
+    save(&curves_chart(curves), stem)
+}
+
+/// [`plot_curves`] as `stem.png` and `stem.svg` of a result folder, listed in its manifest.
+pub fn save_curves(
+    curves: &[Curve],
+    folder: &mut dyn Listing,
+    stem: &str,
+) -> Result<(), OutputError> {
+    save_in(folder, stem, &curves_chart(curves))
+}
+
+/// The chart of [`plot_curves`].
+fn curves_chart(curves: &[Curve]) -> Chart {
     let mut series = Vec::new();
     let mut ys = Vec::new();
     let episodes = curves
@@ -70,7 +84,7 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
         "episode"
     };
     let (lo, hi) = range(ys.into_iter());
-    let chart = Chart {
+    Chart {
         title: "Learning curves".into(),
         x_label: x_label.into(),
         y_label: "mean slot AoI (slots)".into(),
@@ -78,8 +92,7 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
         y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
         series,
         square: false,
-    };
-    save(&chart, stem)
+    }
 }
 
 /// A horizontal level across the chart.

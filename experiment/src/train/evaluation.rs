@@ -10,7 +10,7 @@ use ntnsim_models::world::Env;
 
 use super::records::{BestScore, TrainReport};
 use super::{TrainError, TrainOptions};
-use crate::output::write_atomic;
+use crate::output::ResultFolder;
 use crate::scenario::Scenario;
 
 /// The current actors' score on the validation seeds.
@@ -48,6 +48,7 @@ pub(crate) fn finish(
     done: &Done<'_>,
     scenario: &Scenario,
     opts: &TrainOptions,
+    folder: &mut ResultFolder,
 ) -> Result<TrainReport, TrainError> {
     let (seed, digest) = (scenario.seed, done.digest);
     checkpoint::save(&opts.out.join("final"), &m, digest, done.last_episode, seed)?;
@@ -100,6 +101,6 @@ pub(crate) fn finish(
     let mut text =
         serde_json::to_string_pretty(&report).map_err(|e| TrainError::Input(e.to_string()))?;
     text.push('\n');
-    write_atomic(&opts.out.join("evaluation.json"), text.as_bytes())?;
+    folder.write("evaluation.json", text.as_bytes())?;
     Ok(report)
 }

@@ -30,7 +30,7 @@ use ntnsim_models::world::{Env, EnvError};
 pub use curves::plot_curves;
 pub use records::{BestScore, Curve, EpisodeRow, TrainReport, read_curve, read_rows};
 
-use crate::output::{OutputError, csv_bytes, io_at, write_atomic};
+use crate::output::{OutputError, csv_bytes, write_atomic};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 
@@ -54,6 +54,8 @@ pub struct TrainOptions {
     pub select_every: u64,
     /// Validation episodes per score.
     pub select_episodes: u64,
+    /// Replace an existing folder (ntnsim's only) instead of refusing it, or of resuming in it.
+    pub force: bool,
 }
 
 /// Errors of training.
@@ -94,13 +96,11 @@ pub fn train(
     let mut env = Env::new(scenario.world.clone())?;
     let digest = scenario.digest();
     let (mut m, start_episode) = setup::start(scenario, opts, &env, &digest)?;
-    std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
-    crate::output::mark(&opts.out)?;
+    let mut folder = setup::folder(opts, start_episode)?;
     // What was trained on, every default filled in: evaluating the policy later (as
     // `ntnsim reproduce` does) needs the same world.
-    let scenario_path = opts.out.join("scenario.ron");
-    write_atomic(&scenario_path, scenario.to_ron().as_bytes())?;
-    let csv_path = opts.out.join("episodes.csv");
+    folder.write("scenario.ron", scenario.to_ron().as_bytes())?;
+    let csv_path = folder.file("episodes.csv")?;
     // A resumed run keeps the earlier episodes' rows.
     let mut rows = match opts.resume {
         Some(_) => records::rows_up_to(&csv_path, start_episode)?,
@@ -108,7 +108,7 @@ pub fn train(
     };
     progress.start(opts.episodes, start_episode);
     let mut runner = EpisodeRunner::new(&env, &scenario.learn);
-    let mut best = setup::best_so_far(opts)?;
+    let mut best = setup::best_so_far(opts, &opts.out);
     let wall = Instant::now();
     let mut steps = 0u64;
     for e in start_episode + 1..=opts.episodes {
@@ -133,7 +133,7 @@ pub fn train(
                     episode: e,
                     validation_mean_slot_aoi: score,
                 };
-                records::write_best(&opts.out, new_best)?;
+                records::write_best(&mut folder, new_best)?;
                 best = Some(new_best);
             }
             row.validation_mean_slot_aoi = Some(score);
@@ -154,14 +154,14 @@ pub fn train(
         last_episode,
         digest: &digest,
     };
-    let mut report = evaluation::finish(&mut env, m, &done, scenario, opts)?;
+    let mut report = evaluation::finish(&mut env, m, &done, scenario, opts, &mut folder)?;
     report.steps_per_sec = steps_per_sec;
     let curve = Curve {
         label: report.algorithm.label().into(),
         rows,
         report: Some(report.clone()),
     };
-    plot_curves(&[curve], &opts.out.join("learning_curve"))?;
+    curves::save_curves(&[curve], &mut folder, "learning_curve")?;
     Ok(report)
 }
 

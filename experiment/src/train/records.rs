@@ -8,7 +8,7 @@ use ntnsim_agents::learned::config::Algorithm;
 use ntnsim_agents::learned::training::EpisodeOutcome;
 use serde::{Deserialize, Serialize};
 
-use crate::output::{OutputError, io_at, write_atomic};
+use crate::output::{OutputError, ResultFolder, io_at};
 
 /// One row of `episodes.csv`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -111,12 +111,11 @@ pub(crate) fn read_best(out: &Path) -> Option<BestScore> {
 }
 
 /// Writes `best/score.json`.
-pub(crate) fn write_best(out: &Path, best: BestScore) -> Result<(), OutputError> {
-    let path = out.join("best").join("score.json");
-    let mut text =
-        serde_json::to_string_pretty(&best).map_err(|e| io_at(&path)(std::io::Error::other(e)))?;
+pub(crate) fn write_best(folder: &mut ResultFolder, best: BestScore) -> Result<(), OutputError> {
+    let mut text = serde_json::to_string_pretty(&best)
+        .map_err(|e| io_at(folder.root())(std::io::Error::other(e)))?;
     text.push('\n');
-    write_atomic(&path, text.as_bytes())
+    folder.write("best/score.json", text.as_bytes())
 }
 
 /// The rows of episodes up to `episode` of an `episodes.csv`, if there is one.
@@ -155,20 +154,32 @@ pub struct Curve {
 
 /// Reads a training folder's curve (`episodes.csv`, and `evaluation.json` once written).
 pub fn read_curve(folder: &Path) -> Result<Curve, OutputError> {
-    let rows = read_rows(&folder.join("episodes.csv"))?;
-    let path = folder.join("evaluation.json");
-    let report = match std::fs::read_to_string(&path) {
-        Ok(text) => {
-            Some(
-                serde_json::from_str::<TrainReport>(&text).map_err(|e| OutputError::Plot {
-                    path: path.clone(),
-                    message: format!("not an evaluation.json of `ntnsim train`: {e}"),
-                })?,
-            )
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => return Err(io_at(&path)(e)),
+    let episodes = folder.join("episodes.csv");
+    let input = |path: &Path, reason: String| OutputError::Input {
+        path: path.to_owned(),
+        reason,
     };
+    let rows = read_rows(&episodes).map_err(|e| {
+        input(
+            &episodes,
+            format!("not the episodes.csv of an `ntnsim train` folder ({e})"),
+        )
+    })?;
+    if rows.is_empty() {
+        return Err(input(&episodes, "holds no episodes to draw".into()));
+    }
+    let path = folder.join("evaluation.json");
+    let report =
+        match std::fs::read_to_string(&path) {
+            Ok(text) => Some(serde_json::from_str::<TrainReport>(&text).map_err(|e| {
+                OutputError::Input {
+                    path: path.clone(),
+                    reason: format!("not an evaluation.json of `ntnsim train`: {e}"),
+                }
+            })?),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(io_at(&path)(e)),
+        };
     let name = folder
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

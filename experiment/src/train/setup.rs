@@ -1,7 +1,9 @@
 //! A training's start: the trainer from a checkpoint (`--resume`, checked against the
 //! environment, the algorithm, the episodes asked for and the scenario) or fresh from the
-//! scenario's seed, with the memory it needs checked up front; and the best validation score
-//! of the run being resumed.
+//! scenario's seed, with the memory it needs checked up front; its folder, new or the one it
+//! resumes in; and the best validation score of the run being resumed.
+
+use std::path::Path;
 
 use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::config::Algorithm;
@@ -11,7 +13,7 @@ use ntnsim_models::world::{Env, NetworkSize};
 
 use super::records::{BestScore, read_best};
 use super::{TrainError, TrainOptions};
-use crate::output::io_at;
+use crate::output::{Claim, FolderKind, ResultFolder, remove_stale_temporaries};
 use crate::scenario::Scenario;
 
 /// The trainer and the episodes already done: a checkpoint's (`--resume`) or fresh ones.
@@ -33,10 +35,12 @@ pub(crate) fn start(
                 format!("{:?}", loaded.meta.algorithm).to_lowercase()
             )));
         }
-        if loaded.meta.episode >= opts.episodes {
+        // Equal: no episode left, but the final checkpoint and the evaluation are made (a
+        // training killed after its last episode is finished so).
+        if loaded.meta.episode > opts.episodes {
             return Err(TrainError::Input(format!(
-                "{}: already trained {} episodes, so --episodes {} leaves nothing to do; \
-                 give more episodes than that",
+                "{}: already trained {} episodes, more than --episodes {}; give at least \
+                 that many",
                 path.display(),
                 loaded.meta.episode,
                 opts.episodes
@@ -100,15 +104,83 @@ fn check_search_memory(m: &Trainer, limit: u128) -> Result<(), TrainError> {
     Ok(())
 }
 
-/// The best validation score of the run being resumed; a fresh run must not mistake an
-/// older run's `best/` in the same folder for its own, and drops it.
-pub(crate) fn best_so_far(opts: &TrainOptions) -> Result<Option<BestScore>, TrainError> {
-    if opts.resume.is_some() {
-        return Ok(read_best(&opts.out));
+/// The training folder: a new one (an existing one replaced only with `--force`), or, when
+/// resuming, the folder of the training the checkpoint belongs to (or a new one). A resume
+/// into a folder drops what the abandoned timeline wrote after the checkpoint's episode: later
+/// checkpoints, a later best or final, and the finished training's outputs, made again at its
+/// end.
+pub(crate) fn folder(opts: &TrainOptions, start_episode: u64) -> Result<ResultFolder, TrainError> {
+    let Some(checkpoint) = opts.resume.as_deref().filter(|_| !opts.force) else {
+        return Ok(ResultFolder::create(
+            &opts.out,
+            FolderKind::Training,
+            opts.force,
+        )?);
+    };
+    let mut folder = match ResultFolder::claim(&opts.out, FolderKind::Training)? {
+        Claim::New(folder) => return Ok(folder),
+        Claim::Existing(folder) => folder,
+    };
+    let inside = |a: &Path, b: &Path| {
+        let (Ok(a), Ok(b)) = (a.canonicalize(), b.canonicalize()) else {
+            return false;
+        };
+        a.starts_with(b)
+    };
+    if !inside(checkpoint, &opts.out) {
+        return Err(TrainError::Input(format!(
+            "{}: not a checkpoint of the training in {}; resume a training in its own folder, or give a new --out",
+            checkpoint.display(),
+            opts.out.display()
+        )));
     }
-    let stale = opts.out.join("best");
-    if stale.exists() {
-        std::fs::remove_dir_all(&stale).map_err(io_at(&stale))?;
+    remove_stale_temporaries(folder.root());
+    drop_later(&mut folder, start_episode)?;
+    Ok(folder)
+}
+
+/// Removes what a training wrote after episode `episode` (see [`folder`]).
+fn drop_later(folder: &mut ResultFolder, episode: u64) -> Result<(), TrainError> {
+    let root = folder.root().to_owned();
+    let later = |dir: &Path| {
+        checkpoint::read_meta(dir)
+            .map(|m| m.episode > episode)
+            .unwrap_or(false)
+    };
+    if read_best(&root).is_some_and(|b| b.episode > episode) || later(&root.join("best")) {
+        folder.remove("best")?;
     }
-    Ok(None)
+    if later(&root.join("final")) {
+        folder.remove("final")?;
+    }
+    if let Ok(entries) = std::fs::read_dir(root.join("checkpoints")) {
+        let mut names: Vec<String> = entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        for name in names {
+            let done = name
+                .strip_prefix("episode-")
+                .and_then(|n| n.parse::<u64>().ok());
+            if done.is_some_and(|n| n > episode) {
+                folder.remove(&format!("checkpoints/{name}"))?;
+            }
+        }
+    }
+    for finished in [
+        "policy",
+        "evaluation.json",
+        "learning_curve.png",
+        "learning_curve.svg",
+    ] {
+        folder.remove(finished)?;
+    }
+    Ok(())
+}
+
+/// The best validation score of the run being resumed (none for a new run).
+pub(crate) fn best_so_far(opts: &TrainOptions, out: &Path) -> Option<BestScore> {
+    opts.resume.as_ref()?;
+    read_best(out)
 }

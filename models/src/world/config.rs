@@ -261,8 +261,14 @@ impl WorldConfig {
     }
 
     fn check_hap(&self, c: &mut Checker) {
-        for (i, v) in self.hap.position_m.iter().enumerate() {
-            c.finite(&format!("hap.position_m[{i}]"), *v);
+        // The HAP may stand off the area, not beyond where a link budget means anything.
+        for i in 0..2 {
+            c.within(
+                &format!("hap.position_m[{i}]"),
+                self.hap.position_m[i],
+                -1e8,
+                1e8,
+            );
         }
         c.within("hap.position_m[2]", self.hap.position_m[2], 1.0, 1e6);
         c.within(
@@ -287,13 +293,14 @@ impl WorldConfig {
             1e6,
         );
         c.within("hap.backhaul.max_power_w", b.max_power_w, 0.0, 1e4);
-        c.finite("hap.backhaul.antenna_gain", b.antenna_gain.0);
-        if !(b.additional_loss.0.is_finite() && b.additional_loss.0 >= 0.0) {
-            c.push(
-                "hap.backhaul.additional_loss",
-                format!("must be a finite loss ≥ 0 dB, got {}", b.additional_loss.0),
-            );
-        }
+        // Gains and losses in dB: ±100 dB spans every antenna and loss a link budget has.
+        c.within("hap.backhaul.antenna_gain", b.antenna_gain.0, -100.0, 100.0);
+        c.within(
+            "hap.backhaul.additional_loss",
+            b.additional_loss.0,
+            0.0,
+            300.0,
+        );
     }
 
     fn check_uavs(&self, c: &mut Checker) {

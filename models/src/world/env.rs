@@ -50,6 +50,26 @@ pub struct AgentSpec {
     pub action_size: usize,
 }
 
+impl AgentSpec {
+    /// The agents of a world of `cfg`, UAVs first then the HAP, known without building it.
+    pub fn all_of(cfg: &WorldConfig) -> Vec<AgentSpec> {
+        let sizes = AgentSizes::of(cfg);
+        let mut agents: Vec<AgentSpec> = (0..cfg.uavs.count)
+            .map(|u| AgentSpec {
+                name: format!("uav{u}"),
+                observation_size: sizes.uav_observation,
+                action_size: sizes.uav_action,
+            })
+            .collect();
+        agents.push(AgentSpec {
+            name: "hap".into(),
+            observation_size: sizes.hap_observation,
+            action_size: sizes.hap_action,
+        });
+        agents
+    }
+}
+
 /// What can go wrong with the environment.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
@@ -116,19 +136,7 @@ impl Env {
         if !issues.is_empty() {
             return Err(EnvError::Config(issues));
         }
-        let sizes = AgentSizes::of(&cfg);
-        let mut agents: Vec<AgentSpec> = (0..cfg.uavs.count)
-            .map(|u| AgentSpec {
-                name: format!("uav{u}"),
-                observation_size: sizes.uav_observation,
-                action_size: sizes.uav_action,
-            })
-            .collect();
-        agents.push(AgentSpec {
-            name: "hap".into(),
-            observation_size: sizes.hap_observation,
-            action_size: sizes.hap_action,
-        });
+        let agents = AgentSpec::all_of(&cfg);
         let observations = vec![Vec::new(); agents.len()];
         Ok(Env {
             layout: ActionLayout::of(&cfg),
@@ -246,6 +254,23 @@ impl Env {
             .as_ref()
             .and_then(|s| s.observer().1.as_ref())
             .map(|r| r.records())
+    }
+
+    /// Takes out the trace's events delivered since the last call (a writer streams them).
+    pub fn take_trace(&mut self) -> Vec<Record> {
+        self.sim
+            .as_mut()
+            .and_then(|s| s.observer_mut().1.as_mut())
+            .map(Recorder::take_records)
+            .unwrap_or_default()
+    }
+
+    /// Events the trace kept in all, taken out or not.
+    pub fn trace_kept(&self) -> usize {
+        self.sim
+            .as_ref()
+            .and_then(|s| s.observer().1.as_ref())
+            .map_or(0, Recorder::kept)
     }
 
     /// Delivered events the trace did not keep (past its limit).

@@ -10,95 +10,15 @@ use std::path::{Path, PathBuf};
 use candle_core::{Device, Tensor};
 use ntnsim_engine::RandomStreams;
 use ntnsim_models::world::{AgentSpec, Env, NetworkSize};
-use serde::{Deserialize, Serialize};
+
+mod meta;
+
+pub use meta::{CheckpointError, META_FILE, Meta, WEIGHTS_FILE, read_meta};
 
 use super::adam::Adam;
 use super::architecture::{Architecture, Net};
-use super::config::{Algorithm, LearnConfig};
 use super::maddpg::{Trainer, actor_shape};
 use super::policy::LearnedPolicy;
-
-/// The metadata file's name inside a checkpoint folder.
-pub const META_FILE: &str = "checkpoint.json";
-/// The weights file's name inside a checkpoint folder.
-pub const WEIGHTS_FILE: &str = "weights.safetensors";
-
-/// What a checkpoint says about itself.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Meta {
-    /// Format version (1).
-    pub format: u32,
-    /// MADDPG or P2P-VFRL.
-    pub algorithm: Algorithm,
-    /// The hyperparameters.
-    pub config: LearnConfig,
-    /// Observation size per agent.
-    pub obs_sizes: Vec<usize>,
-    /// Action size per agent.
-    pub act_sizes: Vec<usize>,
-    /// The digest of the scenario it was trained on.
-    pub scenario_digest: String,
-    /// Episodes trained.
-    pub episode: u64,
-    /// The training seed.
-    pub seed: u64,
-    /// Updates done.
-    pub updates: u64,
-    /// The exploration noise at save time.
-    pub noise_std: f64,
-    /// Word positions of the replay and exploration streams (decimal, they are 68-bit).
-    pub stream_positions: [String; 2],
-    /// Whether only the actors are stored (a policy to run or ship, which cannot resume).
-    #[serde(default)]
-    pub actors_only: bool,
-    /// Steps of each agent's actor and critic optimisers (they differ from `updates` with
-    /// critic-only pretraining or delayed actor updates); absent in older checkpoints.
-    #[serde(default)]
-    pub optimizer_steps: Vec<[u64; 2]>,
-    /// The network size trained at (absent in older checkpoints); a shared policy runs at
-    /// any other.
-    #[serde(default)]
-    pub size: Option<NetworkSize>,
-}
-
-/// Why a checkpoint could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckpointError {
-    /// A file is missing or unreadable.
-    #[error("{path}: {reason}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The reason.
-        reason: String,
-    },
-    /// A file is truncated or corrupt.
-    #[error("{path}: not a valid checkpoint file: {reason}")]
-    Corrupt {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A policy (actors only) where a full checkpoint is needed.
-    #[error(
-        "{path}: holds only the actors (a policy to run), so training cannot resume from it; \
-         use a full checkpoint (final/ or checkpoints/episode-N/)"
-    )]
-    ActorsOnly {
-        /// The metadata file.
-        path: PathBuf,
-    },
-    /// The checkpoint's agents do not match the scenario's.
-    #[error("{path}: the checkpoint's agents do not match the scenario: {detail}")]
-    Mismatch {
-        /// The checkpoint.
-        path: PathBuf,
-        /// Both sizes.
-        detail: String,
-    },
-}
 
 fn names(i: usize, net: &str) -> String {
     format!("agent{i}.{net}")
@@ -135,22 +55,48 @@ pub fn save_contents(
     seed: u64,
     contents: Contents,
 ) -> Result<(), CheckpointError> {
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+    let made = !dir.exists();
+    let saved = write_contents(dir, m, scenario_digest, episode, seed, contents);
+    if saved.is_err() && made {
+        // A folder this save made and could not fill goes again, rather than stay empty.
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    saved
+}
+
+fn write_contents(
+    dir: &Path,
+    m: &Trainer,
+    scenario_digest: &str,
+    episode: u64,
+    seed: u64,
+    contents: Contents,
+) -> Result<(), CheckpointError> {
+    std::fs::create_dir_all(dir).map_err(|e| write_error(dir, &e))?;
     let weights = dir.join(WEIGHTS_FILE);
     // safetensors orders the tensors by itself (by dtype, then name): the bytes do not depend
     // on the order they are listed in.
     let bytes = safetensors::serialize(tensors_of(m, contents, dir)?, None)
-        .map_err(|e| io_error(&weights, &e))?;
-    ntnsim_files::write_atomic(&weights, &bytes).map_err(|e| io_error(&weights, &e))?;
-    let meta = meta_of(m, scenario_digest, episode, seed, contents);
+        .map_err(|e| write_error(&weights, &e))?;
+    ntnsim_files::write_atomic(&weights, &bytes).map_err(|e| write_error(&weights, &e))?;
+    let mut meta = meta_of(m, scenario_digest, episode, seed, contents);
+    meta.weights_digest = Some(weights_digest(&bytes));
     let path = dir.join(META_FILE);
-    let mut text = serde_json::to_string_pretty(&meta).map_err(|e| io_error(&path, &e))?;
+    let mut text = serde_json::to_string_pretty(&meta).map_err(|e| write_error(&path, &e))?;
     text.push('\n');
-    ntnsim_files::write_atomic(&path, text.as_bytes()).map_err(|e| io_error(&path, &e))
+    ntnsim_files::write_atomic(&path, text.as_bytes()).map_err(|e| write_error(&path, &e))
 }
 
-fn io_error(path: &Path, e: &dyn std::fmt::Display) -> CheckpointError {
-    CheckpointError::Io {
+/// The digest a checkpoint's metadata keeps of its weights file.
+fn weights_digest(bytes: &[u8]) -> String {
+    format!(
+        "{:016x}",
+        ntnsim_engine::fnv1a(ntnsim_engine::FNV_OFFSET, bytes)
+    )
+}
+
+fn write_error(path: &Path, e: &dyn std::fmt::Display) -> CheckpointError {
+    CheckpointError::Write {
         path: path.to_owned(),
         reason: e.to_string(),
     }
@@ -206,7 +152,7 @@ fn adam_moments(
         for (kind, moment) in [("m", ms.get(k)), ("v", vs.get(k))] {
             let values = moment.unwrap_or(&zeros).clone();
             let t = Tensor::from_vec(values, shape.clone(), &Device::Cpu)
-                .map_err(|e| io_error(dir, &e))?;
+                .map_err(|e| write_error(dir, &e))?;
             tensors.push((format!("{prefix}.adam_{kind}.{k}"), t));
         }
     }
@@ -221,7 +167,7 @@ fn meta_of(
     contents: Contents,
 ) -> Meta {
     Meta {
-        format: 1,
+        format: meta::FORMAT,
         algorithm: m.algorithm,
         config: m.config.clone(),
         obs_sizes: m.obs_sizes.clone(),
@@ -242,6 +188,7 @@ fn meta_of(
             .map(|l| [l.actor_opt.steps(), l.critic_opt.steps()])
             .collect(),
         size: m.size,
+        weights_digest: None,
     }
 }
 
@@ -260,32 +207,48 @@ pub fn load(path: &Path) -> Result<Loaded, CheckpointError> {
     } else {
         path.to_owned()
     };
-    let meta_path = dir.join(META_FILE);
-    let text = std::fs::read_to_string(&meta_path).map_err(|e| CheckpointError::Io {
-        path: meta_path.clone(),
-        reason: e.to_string(),
-    })?;
-    let meta: Meta = serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
-        path: meta_path.clone(),
-        reason: e.to_string(),
-    })?;
+    let meta = read_meta(&dir)?;
     let weights = dir.join(WEIGHTS_FILE);
     let bytes = std::fs::read(&weights).map_err(|e| CheckpointError::Io {
         path: weights.clone(),
         reason: e.to_string(),
     })?;
-    // Parse with safetensors first: it reports a truncated or corrupt file as an error.
-    safetensors::SafeTensors::deserialize(&bytes).map_err(|e| CheckpointError::Corrupt {
+    let corrupt = |reason: String| CheckpointError::Corrupt {
         path: weights.clone(),
-        reason: e.to_string(),
-    })?;
-    let tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu).map_err(|e| {
-        CheckpointError::Corrupt {
-            path: weights.clone(),
-            reason: e.to_string(),
-        }
-    })?;
+        reason,
+    };
+    if let Some(digest) = &meta.weights_digest
+        && *digest != weights_digest(&bytes)
+    {
+        return Err(corrupt(format!(
+            "not the weights its {META_FILE} describes (digest {}, {digest} expected): a save \
+             cut short? use another checkpoint",
+            weights_digest(&bytes)
+        )));
+    }
+    // Parse with safetensors first: it reports a truncated or corrupt file as an error.
+    safetensors::SafeTensors::deserialize(&bytes).map_err(|e| corrupt(e.to_string()))?;
+    let tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu)
+        .map_err(|e| corrupt(e.to_string()))?;
+    if let Some(name) = first_not_finite(&tensors) {
+        return Err(corrupt(format!("tensor {name} holds a NaN or an infinity")));
+    }
     Ok(Loaded { meta, tensors, dir })
+}
+
+/// The name of the first tensor (in name order) holding a value that is not finite.
+fn first_not_finite(tensors: &HashMap<String, Tensor>) -> Option<String> {
+    let mut names: Vec<&String> = tensors.keys().collect();
+    names.sort();
+    names
+        .into_iter()
+        .find(|name| {
+            tensors[*name]
+                .flatten_all()
+                .and_then(|t| t.to_vec1::<f32>())
+                .map_or(true, |v| v.iter().any(|x| !x.is_finite()))
+        })
+        .cloned()
 }
 
 impl Loaded {
@@ -337,6 +300,22 @@ impl Loaded {
             var.set(t).map_err(|e| self.corrupt(e.to_string()))?;
         }
         Ok(())
+    }
+
+    /// Whether the actors can play a world of `cfg`: the paper's MLPs only at the sizes they
+    /// were trained at, shared actors at any.
+    pub fn check_fits(
+        &self,
+        cfg: &ntnsim_models::world::WorldConfig,
+    ) -> Result<(), CheckpointError> {
+        match self.meta.config.architecture {
+            Architecture::Mlp => self.check_agents(&AgentSpec::all_of(cfg)),
+            Architecture::Shared(_) => self
+                .meta
+                .size
+                .map(|_| ())
+                .ok_or_else(|| self.corrupt("a shared policy without its size".to_owned())),
+        }
     }
 
     /// The actors, as a policy for `env`'s agents: the paper's MLPs only at the sizes they
@@ -400,22 +379,33 @@ impl Loaded {
             self.fill(&l.critic, &names(i, "critic"))?;
             self.fill(&l.target_actor, &names(i, "target_actor"))?;
             self.fill(&l.target_critic, &names(i, "target_critic"))?;
-            for (net, vars) in [
-                ("actor", l.actor.vars().len()),
-                ("critic", l.critic.vars().len()),
-            ] {
+            let sizes = |net: &Net| -> Vec<usize> {
+                net.vars()
+                    .iter()
+                    .map(|v| v.as_tensor().elem_count())
+                    .collect()
+            };
+            for (net, vars) in [("actor", sizes(&l.actor)), ("critic", sizes(&l.critic))] {
                 let mut ms = Vec::new();
                 let mut vs = Vec::new();
-                for k in 0..vars {
+                for (k, &len) in vars.iter().enumerate() {
                     let get = |kind: &str| -> Result<Vec<f32>, CheckpointError> {
                         let name = format!("{}.{kind}.{k}", names(i, net));
                         let t = self
                             .tensors
                             .get(&name)
                             .ok_or_else(|| self.corrupt(format!("tensor {name} is missing")))?;
-                        t.flatten_all()
+                        let values = t
+                            .flatten_all()
                             .and_then(|t| t.to_vec1::<f32>())
-                            .map_err(|e| self.corrupt(e.to_string()))
+                            .map_err(|e| self.corrupt(e.to_string()))?;
+                        if values.len() != len {
+                            return Err(self.corrupt(format!(
+                                "tensor {name} has {} values, its variable {len}",
+                                values.len()
+                            )));
+                        }
+                        Ok(values)
                     };
                     ms.push(get("adam_m")?);
                     vs.push(get("adam_v")?);
