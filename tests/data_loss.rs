@@ -6,34 +6,16 @@ use std::fs;
 use std::path::Path;
 
 mod common;
-use common::{ntnsim_in, scenario, scratch, stderr};
+use common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
 
 fn ntnsim(args: &[&str], dir: &Path) -> std::process::Output {
     ntnsim_in(args, dir, Some("1"))
 }
 
-/// A training small enough for a test: 3 users, 4-slot episodes, 8-unit networks.
-const TINY: [&str; 12] = [
-    "--set",
-    "world.horizon_slots=4",
-    "--set",
-    "world.users.count=3",
-    "--set",
-    "learn.actor_hidden=[8]",
-    "--set",
-    "learn.critic_hidden=[8]",
-    "--set",
-    "learn.warmup=4",
-    "--set",
-    "learn.batch=4",
-];
-
 fn train(dir: &Path, args: &[&str]) -> std::process::Output {
-    let t = scenario("train_small.ron");
-    let mut all = vec!["train", t.as_str(), "-q", "--eval-episodes", "1"];
-    all.extend(TINY);
+    let mut all = vec!["--eval-episodes", "1"];
     all.extend(args);
-    ntnsim(&all, dir)
+    train_tiny(dir, &all)
 }
 
 fn thesis(dir: &Path) -> std::path::PathBuf {

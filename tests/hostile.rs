@@ -4,35 +4,10 @@
 use std::fs;
 
 mod common;
-use common::{ntnsim_in, scenario, scratch, stderr};
+use common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
 
 fn ntnsim(args: &[&str], dir: &std::path::Path) -> std::process::Output {
     ntnsim_in(args, dir, None)
-}
-
-/// A training small enough for a test: 3 users, 4-slot episodes, 8-unit networks.
-const TINY: [&str; 12] = [
-    "--set",
-    "world.horizon_slots=4",
-    "--set",
-    "world.users.count=3",
-    "--set",
-    "learn.actor_hidden=[8]",
-    "--set",
-    "learn.critic_hidden=[8]",
-    "--set",
-    "learn.warmup=4",
-    "--set",
-    "learn.batch=4",
-];
-
-/// `ntnsim train train_small.ron TINY args…` in `dir`, on one thread.
-fn train_tiny(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    let t = scenario("train_small.ron");
-    let mut all = vec!["train", t.as_str(), "-q"];
-    all.extend(TINY);
-    all.extend(args);
-    ntnsim_in(&all, dir, Some("1"))
 }
 
 /// A project folder with a file of the user's in it.

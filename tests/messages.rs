@@ -7,7 +7,7 @@ use std::fs;
 use std::path::Path;
 
 mod common;
-use common::{ntnsim_in, scenario, scratch, stderr};
+use common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
 
 fn ntnsim(args: &[&str], dir: &Path) -> std::process::Output {
     ntnsim_in(args, dir, Some("1"))
@@ -148,36 +148,11 @@ fn output_paths_that_cannot_be_a_folder_say_why() {
         "symbolic link",
     );
     fs::create_dir_all(dir.join("chart.png")).unwrap();
-    assert!(
-        ntnsim(
-            &[
-                "train",
-                &scenario("train_small.ron"),
-                "--episodes",
-                "1",
-                "--eval-episodes",
-                "1",
-                "--set",
-                "world.horizon_slots=4",
-                "--set",
-                "world.users.count=3",
-                "--set",
-                "learn.actor_hidden=[8]",
-                "--set",
-                "learn.critic_hidden=[8]",
-                "--set",
-                "learn.warmup=4",
-                "--set",
-                "learn.batch=4",
-                "--out",
-                "t",
-                "-q"
-            ],
-            dir
-        )
-        .status
-        .success()
+    let trained = train_tiny(
+        dir,
+        &["--episodes", "1", "--eval-episodes", "1", "--out", "t"],
     );
+    assert!(trained.status.success(), "{}", stderr(&trained));
     bad_input(
         &["curves", "t", "--out", "chart"],
         dir,

@@ -35,3 +35,28 @@ pub fn stderr(o: &Output) -> String {
 pub fn scenario(name: &str) -> String {
     root().join("scenarios").join(name).display().to_string()
 }
+
+/// A training small enough for a test: 3 users, 4-slot episodes, 8-unit networks.
+pub const TINY: [&str; 12] = [
+    "--set",
+    "world.horizon_slots=4",
+    "--set",
+    "world.users.count=3",
+    "--set",
+    "learn.actor_hidden=[8]",
+    "--set",
+    "learn.critic_hidden=[8]",
+    "--set",
+    "learn.warmup=4",
+    "--set",
+    "learn.batch=4",
+];
+
+/// `ntnsim train train_small.ron TINY args… -q` in `dir`, on one thread.
+pub fn train_tiny(dir: &Path, args: &[&str]) -> Output {
+    let t = scenario("train_small.ron");
+    let mut all = vec!["train", t.as_str(), "-q"];
+    all.extend(TINY);
+    all.extend(args);
+    ntnsim_in(&all, dir, Some("1"))
+}
