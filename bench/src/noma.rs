@@ -3,8 +3,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use ntnsim_engine::RandomStreams;
-use ntnsim_models::channel::{ChannelModel, Fading, FreeSpace};
+use ntnsim_engine::{RandomStreams, StreamRng};
+use ntnsim_models::channel::{Fading, FreeSpace, LargeScale};
 use ntnsim_models::geometry::{Aerial, Ground};
 use ntnsim_models::ids::{SubchannelId, UavId, UserId};
 use ntnsim_models::noma::{GridError, NomaGrid, NomaParams, NomaSolver, SicOrder, Transmission};
@@ -98,9 +98,10 @@ pub fn paper_like_grid(
             )
         })
         .collect();
-    let channel = ntnsim_models::channel::Faded {
-        base: FreeSpace::default(),
-        fading: Fading::Rayleigh,
+    // Free space with Rayleigh fading, the paper's channel, one gain at a time.
+    let free_space = FreeSpace::default();
+    let channel = |ground: &Ground, uav: &Aerial, rng: &mut StreamRng| {
+        free_space.mean_gain(ground, uav) * Fading::Rayleigh.sample(rng)
     };
     let sigma2 = noise_power_w(Dbm(-174.0), 10e6 / subchannels as f64);
     let mut grid = NomaGrid::new(uavs, subchannels, USERS_PER_CELL)?;
@@ -115,7 +116,7 @@ pub fn paper_like_grid(
             }
             links_of_uav[u] += 1;
             let n = link % subchannels;
-            let own = channel.sample_gain(ground, &uav_positions[u], &mut fading) / sigma2;
+            let own = channel(ground, &uav_positions[u], &mut fading) / sigma2;
             let tx = Transmission {
                 user: UserId::at(m),
                 power_w: 0.1,
@@ -125,7 +126,7 @@ pub fn paper_like_grid(
             };
             let fading = &mut fading;
             grid.push(UavId::at(u), SubchannelId::at(n), tx, |v| {
-                let g = channel.sample_gain(ground, &uav_positions[v.index()], fading) / sigma2;
+                let g = channel(ground, &uav_positions[v.index()], fading) / sigma2;
                 (g, g)
             })?;
         }

@@ -85,6 +85,12 @@ fn meaningless_magnitudes_are_refused_by_name() {
             "world.hap.backhaul.antenna_gain=1e300",
             "world.hap.backhaul.antenna_gain",
         ),
+        // Found by the fuzz test in CI: 40 users × 5 tasks of u64::MAX bits overflowed the
+        // generated-bits counter at the first task.
+        (
+            "world.tasks.size_bits=18446744073709551615",
+            "world.tasks.size_bits",
+        ),
     ] {
         refused(set, path);
     }

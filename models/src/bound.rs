@@ -35,6 +35,7 @@
 
 use serde::Serialize;
 
+use crate::geometry::Aerial;
 use crate::world::WorldConfig;
 
 /// What the bound reads of a scenario.
@@ -61,9 +62,11 @@ impl BoundInputs {
     pub fn of(cfg: &WorldConfig) -> BoundInputs {
         let uav = cfg.uavs.cpu.bits_per_slot();
         let backhaul = &cfg.hap.backhaul;
-        let nearest_m = cfg.hap.position_m[2] - cfg.uavs.kinematics.altitude_max_m;
+        // The best a UAV's backhaul can do: straight below the HAP, as high as UAVs fly.
+        let [x, y, z] = cfg.hap.position_m;
+        let below = Aerial::new(x, y, cfg.uavs.kinematics.altitude_max_m);
         let feed = cfg.uavs.count as f64
-            * backhaul.rate_at_distance_bps(backhaul.max_power_w, nearest_m.max(1.0))
+            * backhaul.rate_bps(backhaul.max_power_w, &below, &Aerial::new(x, y, z))
             * cfg.slot_s;
         let hap = cfg.hap.cpu.bits_per_slot().min(feed);
         BoundInputs {

@@ -2,7 +2,8 @@
 //!
 //! One module per part of the model, each citing the paper's equation it implements:
 //! [`units`] (dB, noise, constants), [`ids`], [`geometry`], [`mobility`] (users),
-//! [`kinematics`] (UAVs; C1, C2), [`channel`] (`(channel gain)`), [`csi`] (C7 and robust
+//! [`kinematics`] (UAVs; C1, C2), [`channel`] (`(channel gain)`: the paper's and the
+//! standard's, TR 36.777 and TR 38.811), [`atmosphere`] (gases, scintillation, rain), [`csi`] (C7 and robust
 //! rates), [`noma`] (`(userdatarate)`), [`backhaul`] (`(rateU2U)`, C4), [`compute`] (C5, C6),
 //! [`tasks`], [`aoi`] (`(aooi)`), [`counters`] of constraint projections, [`validate`] (the
 //! one [`validate::Issue`] type every configuration check reports), [`bound`] (the lower bound
@@ -13,6 +14,7 @@
 //! [`ntnsim_engine::StreamRng`] streams.
 
 pub mod aoi;
+pub mod atmosphere;
 pub mod backhaul;
 pub mod bound;
 pub mod channel;

@@ -3,9 +3,7 @@
 use ntnsim_engine::RandomStreams;
 use ntnsim_engine::SimTime;
 use ntnsim_models::aoi::{ContinuousAge, SlotAge};
-use ntnsim_models::channel::{
-    AirToGround, ChannelModel, Environment, Fading, FreeSpace, GainBlock, Link,
-};
+use ntnsim_models::channel::{Fading, FreeSpace, LargeScale};
 use ntnsim_models::counters::ConstraintCounters;
 use ntnsim_models::csi::CsiModel;
 use ntnsim_models::geometry::{Aerial, BoundingBox, Ground};
@@ -228,17 +226,6 @@ proptest! {
     }
 
     #[test]
-    fn mean_gain_falls_with_distance(r1 in 0.0f64..5_000.0, extra in 1.0f64..5_000.0, h in 100.0f64..500.0, env in 0usize..4) {
-        let ground = |r: f64| Ground::new(r, 0.0);
-        let uav = Aerial::new(0.0, 0.0, h);
-        let fs = FreeSpace::default();
-        prop_assert!(fs.mean_gain(&ground(r1 + extra), &uav) < fs.mean_gain(&ground(r1), &uav));
-        let environment = [Environment::Suburban, Environment::Urban, Environment::DenseUrban, Environment::HighRiseUrban][env];
-        let a2g = AirToGround { environment, carrier_hz: 2e9 };
-        prop_assert!(a2g.mean_gain(&ground(r1 + extra), &uav) < a2g.mean_gain(&ground(r1), &uav));
-    }
-
-    #[test]
     fn projected_requests_respect_every_cap(
         raw in prop::collection::vec((0u32..12, 0u16..3, 0u16..4, -0.1f64..0.3), 0..80),
         per_user in 1usize..3, per_cell in 1usize..5,
@@ -415,74 +402,5 @@ fn robust_rate_outage_frequency_is_epsilon() {
             (freq - eps).abs() < tol,
             "σ_e {sigma_e}: outage {freq} vs ε {eps} ± {tol}"
         );
-    }
-}
-
-#[test]
-fn line_of_sight_frequency_matches_the_formula() {
-    let n = 100_000;
-    let model = AirToGround {
-        environment: Environment::DenseUrban,
-        carrier_hz: 2e9,
-    };
-    let ground = Ground::new(0.0, 0.0);
-    let mut rng = RandomStreams::new(3).stream("fading");
-    for x in [100.0, 400.0, 1500.0] {
-        let uav = Aerial::new(x, 0.0, 300.0);
-        let p = model.los_probability(&ground, &uav);
-        let (los, _) = model.conditional_gains(&ground, &uav);
-        let hits = (0..n)
-            .filter(|_| model.sample_gain(&ground, &uav, &mut rng) == los)
-            .count();
-        let freq = hits as f64 / n as f64;
-        assert!(
-            (freq - p).abs() < tolerance((p * (1.0 - p)).sqrt().max(1e-3), n),
-            "x = {x}: {freq} vs {p}"
-        );
-    }
-}
-
-/// A block of gains drawn at once is, bit for bit, the gains drawn one at a time (the world
-/// draws its estimates in blocks; free space computes the large-scale gain once per block).
-#[test]
-fn a_block_of_gains_is_the_gains_one_at_a_time() {
-    use ntnsim_models::channel::{ChannelConfig, PathLossConfig};
-    let ground = Ground::new(120.0, 340.0);
-    let uav = Aerial::new(400.0, 90.0, 150.0);
-    let fadings = [
-        Fading::None,
-        Fading::Rayleigh,
-        Fading::Rician { k_factor: 3.0 },
-    ];
-    let losses = [
-        PathLossConfig::FreeSpace(FreeSpace::default()),
-        PathLossConfig::AirToGround(AirToGround {
-            environment: Environment::Urban,
-            carrier_hz: 2e9,
-        }),
-    ];
-    for path_loss in losses {
-        for fading in fadings {
-            let model = ChannelConfig { path_loss, fading }.build();
-            let streams = RandomStreams::new(17);
-            let (mut one, mut block) = (streams.stream("fading"), streams.stream("fading"));
-            let scale = 3.5e-14;
-            let singles: Vec<f64> = (0..40)
-                .map(|_| model.sample_gain(&ground, &uav, &mut one) / scale)
-                .collect();
-            let mut blocked = Vec::new();
-            let link = Link {
-                ground: &ground,
-                aerial: &uav,
-            };
-            let gains = GainBlock {
-                count: 40,
-                divisor: scale,
-            };
-            model.sample_gains(link, &mut block, gains, &mut blocked);
-            let bits = |v: &[f64]| v.iter().map(|g| g.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&singles), bits(&blocked), "{path_loss:?} {fading:?}");
-            assert_eq!(one.get_word_pos(), block.get_word_pos());
-        }
     }
 }

@@ -13,6 +13,7 @@ use super::results::{
 };
 use ntnsim_experiment::scenario::Scenario;
 use ntnsim_experiment::stats::mean_se;
+use ntnsim_models::geometry::Aerial;
 
 /// The 40-user line of `policy` in `mode`.
 fn at(
@@ -95,8 +96,13 @@ fn backhaul_paragraph(r: &Results, md: &mut String) {
         return;
     };
     let w = &paper.world;
-    let distance_m = w.hap.position_m[2] - w.uavs.initial_altitude_m;
-    let rate = |p: f64| w.hap.backhaul.rate_at_distance_bps(p, distance_m) / 1e6;
+    let [x, y, z] = w.hap.position_m;
+    let distance_m = z - w.uavs.initial_altitude_m;
+    let (uav, hap) = (
+        Aerial::new(x, y, w.uavs.initial_altitude_m),
+        Aerial::new(x, y, z),
+    );
+    let rate = |p: f64| w.hap.backhaul.rate_bps(p, &uav, &hap) / 1e6;
     let hap_bits = w.hap.cpu.cycles_per_slot / w.hap.cpu.cycles_per_bit / 1e6;
     let (_, lit) = or_dash(moved(r, "uav_power", Setup::Literal, 0.1, 0.5));
     let (_, model) = or_dash(moved(r, "uav_power", Setup::Model, 0.1, 0.5));

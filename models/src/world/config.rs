@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::backhaul::BackhaulLink;
-use crate::channel::ChannelConfig;
+use crate::channel::{ChannelConfig, Reach};
 use crate::compute::{Cpu, TransmissionMode};
 use crate::csi::CsiModel;
 use crate::geometry::Area;
@@ -222,6 +222,8 @@ pub const MAX_USERS: usize = 100_000;
 pub const MAX_UAVS: usize = 1024;
 /// The most subchannels.
 pub const MAX_SUBCHANNELS: usize = 4096;
+/// The most bits one episode may generate (`2^62`: sums of them never overflow a u64).
+pub const MAX_EPISODE_BITS: u128 = 1 << 62;
 /// The most tasks per user.
 pub const MAX_TASKS_PER_USER: u32 = 10_000;
 /// The largest observation or action vector of one agent, in values.
@@ -255,6 +257,9 @@ impl WorldConfig {
         c.nested("channel", self.channel.validate());
         c.nested("csi", self.csi.validate());
         if c.issues.is_empty() {
+            self.check_reach(&mut c);
+        }
+        if c.issues.is_empty() {
             self.check_vector_sizes(&mut c);
         }
         c.issues
@@ -283,24 +288,24 @@ impl WorldConfig {
             1e-3,
             1e9,
         );
-        let b = &self.hap.backhaul;
-        c.within("hap.backhaul.bandwidth_hz", b.bandwidth_hz, 1.0, 1e12);
-        c.within("hap.backhaul.carrier_hz", b.carrier_hz, 1e3, 1e13);
-        c.within(
-            "hap.backhaul.noise_temperature_k",
-            b.noise_temperature_k,
-            1e-3,
-            1e6,
-        );
-        c.within("hap.backhaul.max_power_w", b.max_power_w, 0.0, 1e4);
-        // Gains and losses in dB: ±100 dB spans every antenna and loss a link budget has.
-        c.within("hap.backhaul.antenna_gain", b.antenna_gain.0, -100.0, 100.0);
-        c.within(
-            "hap.backhaul.additional_loss",
-            b.additional_loss.0,
-            0.0,
-            300.0,
-        );
+        c.nested("hap.backhaul", self.hap.backhaul.validate());
+    }
+
+    /// The standard's models against where the UAVs can fly.
+    fn check_reach(&self, c: &mut Checker) {
+        let k = &self.uavs.kinematics;
+        let reach = Reach {
+            altitude_min_m: k.altitude_min_m,
+            altitude_max_m: k.altitude_max_m,
+            max_horizontal_m: self.area.width_m.hypot(self.area.height_m),
+        };
+        c.issues
+            .extend(self.channel.validate_reach(reach, "world.channel"));
+        c.issues.extend(self.hap.backhaul.validate_reach(
+            self.hap.position_m,
+            &self.area,
+            k.altitude_max_m,
+        ));
     }
 
     fn check_uavs(&self, c: &mut Checker) {
@@ -377,6 +382,19 @@ impl WorldConfig {
         let t = &self.tasks;
         if t.size_bits == 0 {
             c.push("tasks.size_bits", "must be at least 1, got 0".into());
+        }
+        // Every bit an episode generates is counted in u64 sums: their total must fit.
+        let total =
+            u128::from(t.size_bits) * u128::from(t.tasks_per_user) * self.users.count as u128;
+        if total > MAX_EPISODE_BITS {
+            c.push(
+                "tasks.size_bits",
+                format!(
+                    "users × tasks_per_user × size_bits = {total} bits exceeds the {MAX_EPISODE_BITS} \
+                     an episode's bit counters hold, got size_bits {}",
+                    t.size_bits
+                ),
+            );
         }
         if !(0.0..=1.0).contains(&t.generation_probability) {
             c.push(

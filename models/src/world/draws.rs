@@ -1,7 +1,7 @@
 //! Where every random draw of the world comes from: coordinates in seeded substreams.
 //!
-//! Each user owns four substreams of the run's seed (`"fading"`, `"csi"`, `"tasks"`,
-//! `"mobility"`, indexed by the user). A draw is addressed by its coordinates — the slot, the
+//! Each user owns five substreams of the run's seed (`"fading"`, the channel's large-scale
+//! stream, `"csi"`, `"tasks"`, `"mobility"`, indexed by the user). A draw is addressed by its coordinates — the slot, the
 //! UAV, the subchannel — by seeking the substream to a fixed word offset before drawing, so a
 //! draw never depends on which other draws were made: the same fading realizations face
 //! every policy (common random numbers), whatever the association, the events of the slot or
@@ -9,20 +9,26 @@
 //!
 //! | stream | block | words per block | what one block holds |
 //! |---|---|---|---|
-//! | `"fading"` | `(slot, uav)` | [`FADING_BLOCK_WORDS`] | the `N` estimated gains `Ĝ` towards that UAV |
+//! | `"fading"` | `(slot, uav)` | [`FADING_BLOCK_WORDS`] | the fading of the `N` estimated gains `Ĝ` towards that UAV |
+//! | the large-scale model's (`"tr38811"`, …) | `(slot, uav)` | [`LARGE_SCALE_BLOCK_WORDS`] | the link's LoS state and shadowing (a uniform, a normal) |
 //! | `"csi"` | `(slot, uav, subchannel)` | [`CSI_CELL_WORDS`] | the true gain around one estimate (a truncated normal by rejection) |
 //! | `"tasks"` | `slot` | [`TASK_SLOT_WORDS`] | whether a new task appears at the slot's end |
 //!
 //! Mobility draws are made in order, once per user and slot, and need no seeking.
 
 use super::World;
-use crate::channel::{GainBlock, Link};
+use crate::channel::{GainBlock, Link, LinkDraws};
 use crate::csi::CsiModel;
 
 /// Words (32-bit) of a user's fading substream reserved for one `(slot, UAV)` block: a
 /// Rayleigh gain takes two words (one `f64`), so a block holds 2048 subchannels' gains
 /// before it would run into the next block.
 pub const FADING_BLOCK_WORDS: u128 = 1 << 12;
+/// Words of a user's large-scale substream reserved for one `(slot, UAV)` block: a uniform
+/// and a normal (two words each, a ziggurat normal rarely more).
+pub const LARGE_SCALE_BLOCK_WORDS: u128 = 64;
+/// The stream name of a deterministic large-scale model's users, who never draw from it.
+pub const LARGE_SCALE_UNUSED: &str = "large_scale";
 /// Words of a user's CSI substream reserved for one `(slot, UAV, subchannel)` cell: a
 /// truncated normal by rejection needs two normals at most in nearly every case.
 pub const CSI_CELL_WORDS: u128 = 64;
@@ -32,6 +38,11 @@ pub const TASK_SLOT_WORDS: u128 = 16;
 /// The first word of the `(slot, uav)` block of a fading substream, in a world of `uavs`.
 pub fn fading_word(slot: u64, uavs: usize, uav: usize) -> u128 {
     (u128::from(slot) * uavs as u128 + uav as u128) * FADING_BLOCK_WORDS
+}
+
+/// The first word of the `(slot, uav)` block of a large-scale substream.
+pub fn large_scale_word(slot: u64, uavs: usize, uav: usize) -> u128 {
+    (u128::from(slot) * uavs as u128 + uav as u128) * LARGE_SCALE_BLOCK_WORDS
 }
 
 /// The first word of the `(slot, uav, subchannel)` cell of a CSI substream.
@@ -78,6 +89,10 @@ impl World {
         let u = &mut self.users[at.user];
         u.rng_fading
             .set_word_pos(fading_word(at.slot, self.uavs.len(), at.uav));
+        if self.channel.large_scale_stream().is_some() {
+            u.rng_large_scale
+                .set_word_pos(large_scale_word(at.slot, self.uavs.len(), at.uav));
+        }
         let ground = u.mobility.position;
         let aerial = self.uavs[at.uav].position;
         let gains = match out {
@@ -93,8 +108,11 @@ impl World {
             ground: &ground,
             aerial: &aerial,
         };
-        self.channel
-            .sample_gains(link, &mut u.rng_fading, block, gains);
+        let draws = LinkDraws {
+            large_scale: &mut u.rng_large_scale,
+            fading: &mut u.rng_fading,
+        };
+        self.channel.sample_gains(link, draws, block, gains);
     }
 
     /// The true gain around `estimate` of the link `at` on `subchannel`.

@@ -32,8 +32,7 @@ impl World {
         let u = uav.index();
         let power = self.plan.backhaul_power_w[u];
         let rate = self
-            .cfg
-            .hap
+            .derived
             .backhaul
             .rate_bps(power, &self.uavs[u].position, &self.derived.hap);
         self.uavs[u].backhaul_rate_bps = rate;

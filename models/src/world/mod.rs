@@ -61,7 +61,9 @@ pub use state::{
     BitsBreakdown, ScheduledLink, SlotPlan, UavState, UserState, WorldError, WorldStats,
 };
 
+use self::draws::LARGE_SCALE_UNUSED;
 use crate::aoi::{ContinuousAge, SlotAge};
+use crate::backhaul::Backhaul;
 use crate::channel::ChannelModel;
 use crate::counters::ConstraintCounters;
 use crate::geometry::{Aerial, Ground};
@@ -79,6 +81,7 @@ struct Derived {
     robust_factor: f64,
     slot: SimDuration,
     hap: Aerial,
+    backhaul: Backhaul,
 }
 
 impl Derived {
@@ -102,6 +105,7 @@ impl Derived {
             robust_factor: cfg.csi.robust_factor(),
             slot,
             hap: Aerial::new(x, y, z),
+            backhaul: cfg.hap.backhaul.prepare(),
         })
     }
 }
@@ -198,7 +202,9 @@ impl World {
         let streams = RandomStreams::new(seed);
         // Users are placed first, then UAVs, from one `"init"` stream.
         let mut init = streams.stream("init");
-        let users = World::initial_users(&cfg, &streams, &mut init);
+        let channel = cfg.channel.build();
+        let large_scale = channel.large_scale_stream().unwrap_or(LARGE_SCALE_UNUSED);
+        let users = World::initial_users(&cfg, &streams, &mut init, large_scale);
         let uavs = World::initial_uavs(&cfg, &mut init);
         let grid = NomaGrid::new(
             cfg.uavs.count,
@@ -221,7 +227,7 @@ impl World {
         };
         Ok(World {
             mobility: cfg.users.mobility.build(),
-            channel: cfg.channel.build(),
+            channel,
             derived,
             users,
             uavs,
@@ -244,6 +250,7 @@ impl World {
         cfg: &WorldConfig,
         streams: &RandomStreams,
         init: &mut StreamRng,
+        large_scale: &str,
     ) -> Vec<UserState> {
         (0..cfg.users.count)
             .map(|i| {
@@ -263,6 +270,7 @@ impl World {
                     finished_task: None,
                     rng_mobility: streams.substream("mobility", i as u64),
                     rng_fading: streams.substream("fading", i as u64),
+                    rng_large_scale: streams.substream(large_scale, i as u64),
                     rng_csi: streams.substream("csi", i as u64),
                     rng_tasks: streams.substream("tasks", i as u64),
                 }

@@ -95,6 +95,8 @@ pub struct UserState {
     pub(super) finished_task: Option<Task>,
     pub(super) rng_mobility: StreamRng,
     pub(super) rng_fading: StreamRng,
+    /// The channel's large-scale model's own stream (LoS state, shadowing).
+    pub(super) rng_large_scale: StreamRng,
     pub(super) rng_csi: StreamRng,
     pub(super) rng_tasks: StreamRng,
 }
