@@ -10,6 +10,7 @@ use ntnsim_agents::learned::checkpoint::CheckpointError;
 use ntnsim_models::world::EnvError;
 
 use crate::output::OutputError;
+use crate::probe::ProbeError;
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
 use crate::sweep::SweepError;
@@ -24,6 +25,13 @@ pub trait Blame {
 
 impl Blame for ScenarioError {
     fn is_bad_input(&self) -> bool {
+        true
+    }
+}
+
+impl Blame for ProbeError {
+    fn is_bad_input(&self) -> bool {
+        // Every probe error is a geometry flag out of its range.
         true
     }
 }

@@ -4,6 +4,7 @@
 
 mod bench;
 mod bound;
+mod channel;
 mod check;
 mod compare;
 mod curves;
@@ -63,6 +64,15 @@ pub(crate) enum Command {
     ///
     /// Example: ntnsim bound scenarios/paper.ron --set world.users.count=20
     Bound(bound::BoundArgs),
+    /// Print the scenario's channel at one geometry (or at each elevation of the standard's
+    /// tables): LoS probability, path loss with and without a line of sight, shadow fading,
+    /// clutter and atmospheric losses, the mean gain; --plot draws every model side by side.
+    ///
+    /// Examples:
+    ///   ntnsim channel scenarios/ntn_3gpp_tr38811_urban.ron --elevation-deg 30 --json
+    ///   ntnsim channel scenarios/paper.ron --distance-m 500 --height-m 250
+    ///   ntnsim channel scenarios/ntn_3gpp_ka_rain.ron --link uav-hap --plot results/backhaul
+    Channel(channel::ChannelArgs),
     /// Compare policies on the same (paired) seeds: mean slot AoI ± standard error, the paired
     /// difference from the first policy ± its standard error, and the distance to the bound.
     ///
@@ -118,6 +128,7 @@ impl Command {
             Command::Merge(a) => merge::execute(a, quiet),
             Command::Check(a) => check::execute(a),
             Command::Bound(a) => bound::execute(a),
+            Command::Channel(a) => channel::execute(a, quiet),
             Command::Compare(a) => compare::execute(a, quiet),
             Command::Reproduce(a) => reproduce::execute(a, quiet),
             Command::Train(a) => train::execute(a, quiet),
