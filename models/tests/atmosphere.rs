@@ -59,14 +59,15 @@ fn rain_attenuation_by_hand() {
         low_m: 400.0,
         high_m: 20_000.0,
     };
+    let at_30 = rain::Coefficients::at(30.0);
     for (p, want) in [(0.01, 25.9481), (0.1, 9.58551), (1.0, 2.49548)] {
-        let got = rain::attenuation_db(&rain, 30.0, path, p);
+        let got = rain::attenuation_db(&rain, &at_30, path, p);
         assert!(relative(got, want) < 1e-5, "{p} %: {got} vs {want}");
     }
     // A path that ends below the rain height stops there; one above it sees no rain.
     let low = rain::attenuation_db(
         &rain,
-        30.0,
+        &at_30,
         RainPath {
             high_m: 1400.0,
             ..path
@@ -76,7 +77,7 @@ fn rain_attenuation_by_hand() {
     assert!(low > 0.0 && low < 25.9481);
     let above = rain::attenuation_db(
         &rain,
-        30.0,
+        &at_30,
         RainPath {
             low_m: 4000.0,
             ..path

@@ -16,7 +16,7 @@ pub mod scintillation;
 use serde::{Deserialize, Serialize};
 
 use self::gases::{GasAbsorption, MAX_GAS_FREQUENCY_GHZ, MIN_GAS_FREQUENCY_GHZ, SurfaceAir};
-use self::rain::{Rain, RainPath};
+use self::rain::{Coefficients, Rain, RainPath};
 use crate::validate::{Checker, Issue};
 
 /// The air along a link and the percentage of time its fades are planned for. The defaults
@@ -139,6 +139,7 @@ pub struct AtmosphereAt {
     frequency_ghz: f64,
     gases: GasAbsorption,
     wet_refractivity: f64,
+    rain: Option<(Rain, Coefficients)>,
 }
 
 impl AtmosphereAt {
@@ -154,6 +155,9 @@ impl AtmosphereAt {
                 air.vapour_pressure_hpa(),
                 air.temperature_k,
             ),
+            rain: atmosphere
+                .rain
+                .map(|r| (r, Coefficients::at(frequency_ghz))),
         }
     }
 
@@ -180,13 +184,13 @@ impl AtmosphereAt {
             } else {
                 0.0
             };
-        let rain_db = a.rain.as_ref().map_or(0.0, |r| {
+        let rain_db = self.rain.as_ref().map_or(0.0, |(r, coefficients)| {
             let geometry = RainPath {
                 elevation_deg: path.elevation_deg,
                 low_m: path.low_m,
                 high_m: path.high_m,
             };
-            rain::attenuation_db(r, self.frequency_ghz, geometry, a.exceedance_percent)
+            rain::attenuation_db(r, coefficients, geometry, a.exceedance_percent)
         });
         AtmosphericLosses {
             gases_db,

@@ -112,24 +112,57 @@ const ALPHA_V: Regression = Regression {
     intercept: 0.83433,
 };
 
-/// `(k, α)` of P.838-3 at `frequency_ghz` (1–1000 GHz) for a path at `elevation_deg`.
+/// P.838-3's coefficients at one frequency, for both polarizations: what a carrier fixes, so a
+/// link computes them once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// The frequency, GHz.
+    pub frequency_ghz: f64,
+    /// `k_H`.
+    pub k_h: f64,
+    /// `k_V`.
+    pub k_v: f64,
+    /// `α_H`.
+    pub alpha_h: f64,
+    /// `α_V`.
+    pub alpha_v: f64,
+}
+
+impl Coefficients {
+    /// At `frequency_ghz` (1–1000 GHz), eqs. (2)–(3).
+    pub fn at(frequency_ghz: f64) -> Coefficients {
+        let log_f = frequency_ghz.log10();
+        Coefficients {
+            frequency_ghz,
+            k_h: 10f64.powf(K_H.at(log_f)),
+            k_v: 10f64.powf(K_V.at(log_f)),
+            alpha_h: ALPHA_H.at(log_f),
+            alpha_v: ALPHA_V.at(log_f),
+        }
+    }
+
+    /// `(k, α)` for a path at `elevation_deg` in `polarization`, eqs. (4)–(5).
+    pub fn for_path(&self, elevation_deg: f64, polarization: Polarization) -> (f64, f64) {
+        let (k_h, k_v, a_h, a_v) = (self.k_h, self.k_v, self.alpha_h, self.alpha_v);
+        let cos2_tau = match polarization {
+            Polarization::Circular => 0.0,
+            Polarization::Horizontal => 1.0,
+            Polarization::Vertical => -1.0,
+        };
+        let tilt = elevation_deg.to_radians().cos().powi(2) * cos2_tau;
+        let k = (k_h + k_v + (k_h - k_v) * tilt) / 2.0;
+        let alpha = (k_h * a_h + k_v * a_v + (k_h * a_h - k_v * a_v) * tilt) / (2.0 * k);
+        (k, alpha)
+    }
+}
+
+/// `(k, α)` of P.838-3 at `frequency_ghz` for a path at `elevation_deg`.
 pub fn coefficients(
     frequency_ghz: f64,
     elevation_deg: f64,
     polarization: Polarization,
 ) -> (f64, f64) {
-    let log_f = frequency_ghz.log10();
-    let (k_h, k_v) = (10f64.powf(K_H.at(log_f)), 10f64.powf(K_V.at(log_f)));
-    let (a_h, a_v) = (ALPHA_H.at(log_f), ALPHA_V.at(log_f));
-    let cos2_tau = match polarization {
-        Polarization::Circular => 0.0,
-        Polarization::Horizontal => 1.0,
-        Polarization::Vertical => -1.0,
-    };
-    let tilt = elevation_deg.to_radians().cos().powi(2) * cos2_tau;
-    let k = (k_h + k_v + (k_h - k_v) * tilt) / 2.0;
-    let alpha = (k_h * a_h + k_v * a_v + (k_h * a_h - k_v * a_v) * tilt) / (2.0 * k);
-    (k, alpha)
+    Coefficients::at(frequency_ghz).for_path(elevation_deg, polarization)
 }
 
 /// The geometry of a slant path for P.618: the elevation and the heights it spans, m.
@@ -144,13 +177,15 @@ pub struct RainPath {
 }
 
 /// The rain attenuation, dB, exceeded `exceedance_percent` (0.001–5) of the time on `path`
-/// at `frequency_ghz` (P.618 §2.2.1.1, steps 2–10; flat-earth slant length, see the module).
+/// at the frequency of `coefficients` (P.618 §2.2.1.1, steps 2–10; flat-earth slant length,
+/// see the module).
 pub fn attenuation_db(
     rain: &Rain,
-    frequency_ghz: f64,
+    coefficients: &Coefficients,
     path: RainPath,
     exceedance_percent: f64,
 ) -> f64 {
+    let frequency_ghz = coefficients.frequency_ghz;
     let theta = path.elevation_deg;
     let (sin_t, cos_t) = (theta.to_radians().sin(), theta.to_radians().cos());
     // Steps 1–2: the part of the path below the rain height, km.
@@ -160,7 +195,7 @@ pub fn attenuation_db(
     }
     let slant_km = rain_rise_km / sin_t;
     let ground_km = slant_km * cos_t; // step 3
-    let (k, alpha) = coefficients(frequency_ghz, theta, rain.polarization);
+    let (k, alpha) = coefficients.for_path(theta, rain.polarization);
     let gamma = k * rain.rate_mm_per_h.powf(alpha); // step 5
     // Step 6: the horizontal reduction factor.
     let r001 = 1.0
