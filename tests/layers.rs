@@ -8,14 +8,20 @@ use std::path::{Path, PathBuf};
 
 /// Every crate of the workspace: its folder, its package name, and the workspace crates it
 /// may depend on (the layers below it).
-const CRATES: [(&str, &str, &[&str]); 9] = [
+const CRATES: [(&str, &str, &[&str]); 10] = [
     ("engine", "ntnsim-engine", &[]),
     ("files", "ntnsim-files", &[]),
+    ("shipped", "ntnsim-shipped", &[]),
     ("models", "ntnsim-models", &["ntnsim-engine"]),
     (
         "agents",
         "ntnsim-agents",
-        &["ntnsim-engine", "ntnsim-models", "ntnsim-files"],
+        &[
+            "ntnsim-engine",
+            "ntnsim-models",
+            "ntnsim-files",
+            "ntnsim-shipped",
+        ],
     ),
     ("experiment", "ntnsim-experiment", &LIBRARY),
     ("reproduce", "ntnsim-reproduce", &EXPERIMENT),
@@ -24,24 +30,27 @@ const CRATES: [(&str, &str, &[&str]); 9] = [
     (".", "ntnsim", &BINARY),
 ];
 
-const LIBRARY: [&str; 4] = [
+const LIBRARY: [&str; 5] = [
     "ntnsim-engine",
     "ntnsim-models",
     "ntnsim-agents",
     "ntnsim-files",
+    "ntnsim-shipped",
 ];
-const EXPERIMENT: [&str; 5] = [
+const EXPERIMENT: [&str; 6] = [
     "ntnsim-engine",
     "ntnsim-models",
     "ntnsim-agents",
     "ntnsim-files",
+    "ntnsim-shipped",
     "ntnsim-experiment",
 ];
-const BINARY: [&str; 7] = [
+const BINARY: [&str; 8] = [
     "ntnsim-engine",
     "ntnsim-models",
     "ntnsim-agents",
     "ntnsim-files",
+    "ntnsim-shipped",
     "ntnsim-experiment",
     "ntnsim-reproduce",
     "ntnsim-bench",

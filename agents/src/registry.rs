@@ -39,13 +39,17 @@ pub enum PolicySpec {
     FullPowerOf(Box<PolicySpec>),
     /// A trained checkpoint folder (from `ntnsim train` or `ntnsim export`).
     Checkpoint(String),
+    /// A policy ntnsim ships, by name (`paper-shared`): the files of `policies/NAME/`,
+    /// compiled in, so it runs away from the repository.
+    Shipped(String),
 }
 
 /// An argument that names no policy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "expected {}, full_power+NAME (Baseline 1 over a built-in), or a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write), got {argument:?}",
-    PolicySpec::built_in_names().join(", ")
+    "expected {}, full_power+NAME (Baseline 1 over a built-in), a shipped policy ({}), or a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write), got {argument:?}",
+    PolicySpec::built_in_names().join(", "),
+    ntnsim_shipped::policy_names().join(", ")
 )]
 pub struct UnknownPolicy {
     /// What was given.
@@ -88,6 +92,7 @@ impl PolicySpec {
             PolicySpec::AgeDropPerCycle => rule(IndexRule::AgeDropPerCycle),
             PolicySpec::FullPowerOf(inner) => full_power_name(&inner.name()),
             PolicySpec::Checkpoint(path) => path.clone(),
+            PolicySpec::Shipped(name) => name.clone(),
         }
     }
 
@@ -105,13 +110,17 @@ impl PolicySpec {
         })
     }
 
-    /// `--policy`'s parser: a built-in's name, or a folder that holds a checkpoint.
+    /// `--policy`'s parser: a built-in's name, a folder that holds a checkpoint, or a shipped
+    /// policy's name (a folder of that name wins: it is what the user has at hand).
     pub fn parse(argument: &str) -> Result<PolicySpec, UnknownPolicy> {
         if let Some(spec) = PolicySpec::built_in_named(argument) {
             return Ok(spec);
         }
         if Path::new(argument).join("checkpoint.json").is_file() {
             return Ok(PolicySpec::Checkpoint(argument.to_owned()));
+        }
+        if ntnsim_shipped::policy(argument).is_some() {
+            return Ok(PolicySpec::Shipped(argument.to_owned()));
         }
         Err(UnknownPolicy {
             argument: argument.to_owned(),
@@ -123,7 +132,7 @@ impl PolicySpec {
     pub fn check_fits(&self, cfg: &WorldConfig) -> Result<(), CheckpointError> {
         match self {
             PolicySpec::FullPowerOf(inner) => inner.check_fits(cfg),
-            PolicySpec::Checkpoint(path) => checkpoint::load(Path::new(path))?.check_fits(cfg),
+            PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => self.load()?.check_fits(cfg),
             _ => Ok(()),
         }
     }
@@ -140,10 +149,30 @@ impl PolicySpec {
             PolicySpec::Whittle => index(IndexRule::Whittle),
             PolicySpec::AgeDropPerCycle => index(IndexRule::AgeDropPerCycle),
             PolicySpec::FullPowerOf(inner) => Box::new(FullPower::new(inner.build(env)?)),
-            PolicySpec::Checkpoint(path) => {
-                let loaded = checkpoint::load(Path::new(path))?;
-                Box::new(loaded.policy_for(env)?)
+            PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => {
+                Box::new(self.load()?.policy_for(env)?)
             }
         })
+    }
+
+    /// The checkpoint a learned spec names, read (a folder's files, or a shipped policy's).
+    fn load(&self) -> Result<checkpoint::Loaded, CheckpointError> {
+        match self {
+            PolicySpec::Shipped(name) => match ntnsim_shipped::policy(name) {
+                Some(p) => checkpoint::load_shipped(p),
+                None => Err(CheckpointError::Io {
+                    path: Path::new("shipped").join(name),
+                    reason: format!(
+                        "no shipped policy of this name (shipped: {})",
+                        ntnsim_shipped::policy_names().join(", ")
+                    ),
+                }),
+            },
+            PolicySpec::Checkpoint(path) => checkpoint::load(Path::new(path)),
+            other => Err(CheckpointError::Io {
+                path: Path::new(&other.name()).to_owned(),
+                reason: "a built-in policy has no checkpoint".into(),
+            }),
+        }
     }
 }

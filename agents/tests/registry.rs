@@ -76,3 +76,26 @@ fn a_checkpoint_is_named_by_its_folder() {
     assert_eq!(spec, PolicySpec::Checkpoint(path.clone()));
     assert_eq!(spec.name(), path);
 }
+
+#[test]
+fn a_shipped_policy_is_named_by_its_folder_and_runs_away_from_the_repository() {
+    // `policies/paper-shared` is compiled in: its name alone selects it, and it fits the paper.
+    let spec = PolicySpec::parse("paper-shared").expect("a shipped policy");
+    assert_eq!(spec, PolicySpec::Shipped("paper-shared".into()));
+    assert_eq!(spec.name(), "paper-shared");
+    spec.check_fits(&ntnsim_models::world::WorldConfig::default())
+        .expect("the paper's world");
+    let env = ntnsim_models::world::Env::new(ntnsim_models::world::WorldConfig::default())
+        .expect("the paper's world");
+    assert!(spec.build(&env).is_ok());
+    // The shipped list is the folders' (every one with a checkpoint), and an unknown name's
+    // message lists them.
+    assert_eq!(
+        ntnsim_shipped::policy_names(),
+        ["paper-maddpg", "paper-shared"]
+    );
+    let e = PolicySpec::parse("paper-sharde")
+        .expect_err("a typo")
+        .to_string();
+    assert!(e.contains("paper-maddpg, paper-shared"), "{e}");
+}

@@ -174,7 +174,7 @@ fn bad_actions_are_named_errors() {
     let mut actions = action_buffers(&env);
     actions[0][5] = f32::NAN;
     let e = env.step(&actions).unwrap_err().to_string();
-    assert_eq!(e, "agent uav0: action value 5 is NaN, not a finite number");
+    assert_eq!(e, "agent uav_0: action value 5 is NaN, not a finite number");
     // Nothing changed: the slot is still the first.
     assert_eq!(env.world().slot(), 1);
 }

@@ -1,5 +1,5 @@
 """Independent learners in PyTorch on ntnsim's VectorEnv: one Gaussian policy per agent
-(uav0, uav1, hap), trained by REINFORCE with a per-slot baseline on the shared reward. A sketch
+(uav_0, uav_1, hap), trained by REINFORCE with a per-slot baseline on the shared reward. A sketch
 of how an RL loop drives ntnsim from Python, not a tuned agent; needs `pip install torch`.
 
     python python/examples/train_torch.py --scenario scenarios/train_small.ron --iterations 50

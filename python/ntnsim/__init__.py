@@ -4,7 +4,7 @@
 >>> env = ntnsim.parallel_env("scenarios/paper.ron", seed=1)
 >>> observations, infos = env.reset()
 
-* :func:`parallel_env` — a PettingZoo ``ParallelEnv`` (agents ``uav0``, ``uav1``, …, ``hap``).
+* :func:`parallel_env` — a PettingZoo ``ParallelEnv`` (agents ``uav_0``, ``uav_1``, …, ``hap``).
 * :class:`VectorEnv` — many worlds stepped in one call, in Rust, on all cores.
 * :func:`run` — a whole run with a built-in or shipped policy, as ``ntnsim run`` does.
 * :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.

@@ -14,7 +14,7 @@ from ._sets import as_sets
 
 
 class ParallelEnv(_PettingZooParallelEnv):
-    """The agents ``uav0``, ``uav1``, …, ``hap`` of one scenario, stepped together.
+    """The agents ``uav_0``, ``uav_1``, …, ``hap`` of one scenario, stepped together.
 
     Observations are ``float32`` vectors (``observation_space(agent)``, unbounded); actions are
     ``float32`` vectors in ``[-1, 1]`` (``action_space(agent)``), decoded and projected onto the

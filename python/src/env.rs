@@ -92,7 +92,7 @@ impl Env {
         })
     }
 
-    /// The agents' names: `uav0`, `uav1`, …, `hap`.
+    /// The agents' names: `uav_0`, `uav_1`, …, `hap`.
     #[getter]
     fn agents(&self) -> Vec<String> {
         self.env.agents().iter().map(|a| a.name.clone()).collect()

@@ -62,7 +62,7 @@ def test_infos_carry_aoi_clips_outages_and_completions(smoke):
     env = ntnsim.parallel_env(smoke, policy="greedy")
     env.reset()
     _, _, _, _, infos = env.step({})
-    info = infos["uav0"]
+    info = infos["uav_0"]
     for key in ("aoi", "mean_slot_aoi", "completions", "outages", "clips", "slot"):
         assert key in info
     assert info["slot"] == 1 and isinstance(info["clips"], dict)

@@ -33,22 +33,22 @@ def test_bad_actions_name_the_agent_and_index_and_change_nothing(smoke):
     obs, _ = env.reset(seed=1)
     twin.reset(seed=1)
     good = {a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents}
-    with pytest.raises(ValueError, match=r"no agent 'uav9'"):
-        env.step({**good, "uav9": good["uav0"]})
+    with pytest.raises(ValueError, match=r"no agent 'uav_9'"):
+        env.step({**good, "uav_9": good["uav_0"]})
     with pytest.raises(ValueError, match=r"agent hap: expected an action of shape"):
         env.step({**good, "hap": np.zeros(3, np.float32)})
     nan = dict(good)
-    nan["uav1"] = good["uav1"].copy()
-    nan["uav1"][4] = np.nan
-    with pytest.raises(ValueError, match=r"agent uav1: action value 4 is NaN"):
+    nan["uav_1"] = good["uav_1"].copy()
+    nan["uav_1"][4] = np.nan
+    with pytest.raises(ValueError, match=r"agent uav_1: action value 4 is NaN"):
         env.step(nan)
     inf = dict(good)
     inf["hap"] = good["hap"].copy()
     inf["hap"][0] = np.inf
     with pytest.raises(ValueError, match=r"agent hap: action value 0 is inf"):
         env.step(inf)
-    with pytest.raises(ValueError, match=r"agent uav0: no action given"):
-        env.step({"uav1": good["uav1"], "hap": good["hap"]})
+    with pytest.raises(ValueError, match=r"agent uav_0: no action given"):
+        env.step({"uav_1": good["uav_1"], "hap": good["hap"]})
     # Nothing changed: the env steps exactly as its twin that saw no bad call.
     a = env.step(good)
     b = twin.step(good)
@@ -114,8 +114,8 @@ def test_vector_arguments_and_actions_are_checked_by_name(smoke):
     env = ntnsim.parallel_env(smoke)
     env.reset(seed=1)
     single = {a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents}
-    single["uav0"] = np.full(single["uav0"].shape, "0.5")
-    with pytest.raises(ValueError, match=r"agent uav0: actions are numbers"):
+    single["uav_0"] = np.full(single["uav_0"].shape, "0.5")
+    with pytest.raises(ValueError, match=r"agent uav_0: actions are numbers"):
         env.step(single)
 
 

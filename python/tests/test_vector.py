@@ -57,9 +57,9 @@ def test_bad_vector_actions_name_the_agent_and_world(smoke):
     venv = ntnsim.VectorEnv(3, smoke)
     venv.reset()
     actions = {a: np.zeros((3,) + venv.action_space(a).shape, np.float32) for a in venv.possible_agents}
-    actions["uav1"][2, 5] = np.nan
-    with pytest.raises(ValueError, match=r"agent uav1: world 2, action value 5 is NaN"):
+    actions["uav_1"][2, 5] = np.nan
+    with pytest.raises(ValueError, match=r"agent uav_1: world 2, action value 5 is NaN"):
         venv.step(actions)
-    actions["uav1"] = actions["uav1"][:2]
-    with pytest.raises(ValueError, match=r"agent uav1: expected actions of shape \(3, "):
+    actions["uav_1"] = actions["uav_1"][:2]
+    with pytest.raises(ValueError, match=r"agent uav_1: expected actions of shape \(3, "):
         venv.step(actions)

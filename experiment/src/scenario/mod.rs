@@ -18,7 +18,7 @@ use ntnsim_models::validate::Issue;
 use ntnsim_models::world::WorldConfig;
 use serde::{Deserialize, Serialize};
 
-pub use resolve::resolve;
+pub use resolve::{Source, resolve, resolve_source};
 
 /// The largest scenario file read (16 MiB).
 pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
@@ -187,6 +187,18 @@ impl Scenario {
                     code => code.to_string(),
                 },
             })
+    }
+
+    /// Parses JSON `text` of the scenario's structure (what a Python dict becomes; every
+    /// field optional, enums as `{"Variant": {...}}` or `"Variant"`); `label` names it in
+    /// errors.
+    pub fn parse_json(text: &str, label: &str) -> Result<Scenario, ScenarioError> {
+        serde_json::from_str(text).map_err(|e| ScenarioError::Syntax {
+            file: label.to_owned(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })
     }
 
     /// Reads and parses a scenario file (not yet validated); a file over

@@ -1,6 +1,6 @@
 //! The multi-agent environment, in the shape of PettingZoo's parallel API.
 //!
-//! Agents are named `uav0`, `uav1`, …, `hap`; their observation and action sizes are known
+//! Agents are named `uav_0`, `uav_1`, …, `hap`; their observation and action sizes are known
 //! from the configuration before the first step. `reset(seed)` starts an episode and returns
 //! the first observations; `step(actions)` applies one action vector per agent, runs the world
 //! to the next decision epoch and returns the rewards, the `terminated` / `truncated` flags and
@@ -20,7 +20,7 @@
 //! cfg.users.count = 4;
 //! cfg.horizon_slots = 3;
 //! let mut env = Env::new(cfg).unwrap();
-//! assert_eq!(env.agents().iter().map(|a| a.name.as_str()).collect::<Vec<_>>(), ["uav0", "uav1", "hap"]);
+//! assert_eq!(env.agents().iter().map(|a| a.name.as_str()).collect::<Vec<_>>(), ["uav_0", "uav_1", "hap"]);
 //! env.reset(7).unwrap();
 //! let actions: Vec<Vec<f32>> = env.agents().iter().map(|a| vec![0.0; a.action_size]).collect();
 //! let step = env.step(&actions).unwrap();
@@ -42,7 +42,7 @@ use crate::validate::Issue;
 /// One agent's name and sizes.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct AgentSpec {
-    /// `uav0`, `uav1`, …, or `hap`.
+    /// `uav_0`, `uav_1`, …, or `hap` (PettingZoo's `name_index`).
     pub name: String,
     /// Values in its observation.
     pub observation_size: usize,
@@ -56,7 +56,7 @@ impl AgentSpec {
         let sizes = AgentSizes::of(cfg);
         let mut agents: Vec<AgentSpec> = (0..cfg.uavs.count)
             .map(|u| AgentSpec {
-                name: format!("uav{u}"),
+                name: format!("uav_{u}"),
                 observation_size: sizes.uav_observation,
                 action_size: sizes.uav_action,
             })

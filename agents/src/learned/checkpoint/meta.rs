@@ -227,9 +227,14 @@ pub fn read_meta(dir: &Path) -> Result<Meta, CheckpointError> {
         path: path.clone(),
         reason: e.to_string(),
     })?;
-    let meta: Meta = serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
-        path: path.clone(),
+    parse_meta(&text, &path)
+}
+
+/// A checkpoint's metadata from its text; `path` names it in errors.
+pub fn parse_meta(text: &str, path: &Path) -> Result<Meta, CheckpointError> {
+    let meta: Meta = serde_json::from_str(text).map_err(|e| CheckpointError::Corrupt {
+        path: path.to_owned(),
         reason: e.to_string(),
     })?;
-    meta.checked(&path)
+    meta.checked(path)
 }

@@ -13,7 +13,7 @@ use ntnsim_models::world::{AgentSpec, Env, NetworkSize};
 
 mod meta;
 
-pub use meta::{CheckpointError, META_FILE, Meta, WEIGHTS_FILE, read_meta};
+pub use meta::{CheckpointError, META_FILE, Meta, WEIGHTS_FILE, parse_meta, read_meta};
 
 use super::adam::Adam;
 use super::architecture::{Architecture, Net};
@@ -213,22 +213,36 @@ pub fn load(path: &Path) -> Result<Loaded, CheckpointError> {
         path: weights.clone(),
         reason: e.to_string(),
     })?;
+    from_contents(meta, &bytes, dir)
+}
+
+/// A shipped policy ([`ntnsim_shipped`]), checked as a folder's would be; its errors name it
+/// as `shipped/NAME`.
+pub fn load_shipped(policy: &ntnsim_shipped::Policy) -> Result<Loaded, CheckpointError> {
+    let dir = Path::new("shipped").join(policy.name);
+    let meta = parse_meta(policy.checkpoint, &dir.join(META_FILE))?;
+    from_contents(meta, policy.weights, dir)
+}
+
+/// A checkpoint from its metadata and its weights' bytes (`dir` names it in errors).
+fn from_contents(meta: Meta, bytes: &[u8], dir: PathBuf) -> Result<Loaded, CheckpointError> {
+    let weights = dir.join(WEIGHTS_FILE);
     let corrupt = |reason: String| CheckpointError::Corrupt {
         path: weights.clone(),
         reason,
     };
     if let Some(digest) = &meta.weights_digest
-        && *digest != weights_digest(&bytes)
+        && *digest != weights_digest(bytes)
     {
         return Err(corrupt(format!(
             "not the weights its {META_FILE} describes (digest {}, {digest} expected): a save \
              cut short? use another checkpoint",
-            weights_digest(&bytes)
+            weights_digest(bytes)
         )));
     }
     // Parse with safetensors first: it reports a truncated or corrupt file as an error.
-    safetensors::SafeTensors::deserialize(&bytes).map_err(|e| corrupt(e.to_string()))?;
-    let tensors = candle_core::safetensors::load_buffer(&bytes, &Device::Cpu)
+    safetensors::SafeTensors::deserialize(bytes).map_err(|e| corrupt(e.to_string()))?;
+    let tensors = candle_core::safetensors::load_buffer(bytes, &Device::Cpu)
         .map_err(|e| corrupt(e.to_string()))?;
     if let Some(name) = first_not_finite(&tensors) {
         return Err(corrupt(format!("tensor {name} holds a NaN or an infinity")));
