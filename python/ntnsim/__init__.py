@@ -1,12 +1,15 @@
 """ntnsim from Python: the paper's NOMA NTN environment on the Rust core.
 
 >>> import ntnsim
->>> env = ntnsim.parallel_env("scenarios/paper.ron", seed=1)
+>>> env = ntnsim.parallel_env("paper", seed=1)          # a shipped scenario, a file, RON or a dict
 >>> observations, infos = env.reset()
 
-* :func:`parallel_env` — a PettingZoo ``ParallelEnv`` (agents ``uav_0``, ``uav_1``, …, ``hap``).
+* :func:`parallel_env` — a PettingZoo ``ParallelEnv`` (agents ``uav_0``, ``uav_1``, …, ``hap``);
+  :func:`env` its AEC form.
 * :class:`VectorEnv` — many worlds stepped in one call, in Rust, on all cores.
+* :mod:`ntnsim.gym` — Gymnasium's ``Env`` and ``VectorEnv`` (``gymnasium.make("ntnsim/Ntn-v0")``).
 * :func:`run` — a whole run with a built-in or shipped policy, as ``ntnsim run`` does.
+* :func:`scenarios`, :func:`policies` — what ships inside the package, usable by name.
 * :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.
 * :func:`load_actors` — a checkpoint's actors as NumPy arrays.
 """
@@ -18,19 +21,28 @@ import os as _os
 # default is this count already, and no result depends on it.
 _os.environ.setdefault("RAYON_NUM_THREADS", str(_os.cpu_count() or 1))
 
+from . import gym  # noqa: E402  (registers ntnsim/Ntn-v0)
 from ._ntnsim import __version__, episode_seed, world_seed  # noqa: E402
-from .env import ParallelEnv, parallel_env, policy  # noqa: E402
+from .env import ParallelEnv, env, parallel_env, policy  # noqa: E402
+from .layout import Layout  # noqa: E402
 from .runs import load_actors, run  # noqa: E402
+from .shipped import policies, scenario_text, scenarios  # noqa: E402
 from .vector import VectorEnv  # noqa: E402
 
 __all__ = [
+    "Layout",
     "ParallelEnv",
     "VectorEnv",
     "__version__",
+    "env",
     "episode_seed",
+    "gym",
     "load_actors",
     "parallel_env",
+    "policies",
     "policy",
     "run",
+    "scenario_text",
+    "scenarios",
     "world_seed",
 ]

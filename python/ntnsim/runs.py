@@ -8,22 +8,25 @@ import numpy as np
 
 from . import _checks, _ntnsim
 from ._sets import as_sets
+from ._source import ScenarioLike, source
 
 
 def run(
-    scenario: str,
+    scenario: ScenarioLike,
     policy: str | None = None,
     seed: int | None = None,
     overrides: Mapping[str, Any] | None = None,
     per_slot: bool = False,
 ) -> dict[str, Any]:
-    """Runs the scenario file ``scenario`` as ``ntnsim run`` does (``policy`` instead of the
-    scenario's: a built-in name or a checkpoint folder) and returns its summary — the
+    """Runs ``scenario`` (a file, a shipped name, RON text or a dict) as ``ntnsim run`` does
+    (``policy`` instead of the scenario's: a built-in name, a shipped policy or a checkpoint
+    folder) and returns its summary — the
     ``summary.json`` of ``ntnsim run``, the same fingerprint. With ``per_slot`` the summary's
     ``"per_slot"`` holds the per-slot table (the columns of ``slots.csv``): a pandas DataFrame when
     pandas is installed, else a list of dicts."""
     seed = _checks.seed("seed", seed)
-    summary, rows = _ntnsim.run(str(scenario), policy, seed, as_sets(overrides), bool(per_slot))
+    text, kind = source(scenario)
+    summary, rows = _ntnsim.run(text, policy, seed, as_sets(overrides), bool(per_slot), kind)
     if per_slot:
         try:
             import pandas

@@ -2,52 +2,68 @@
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Dict, List, Mapping, Optional
 
 import numpy as np
 from gymnasium.spaces import Box
 
 from . import _checks, _ntnsim
 from ._sets import as_sets
+from ._source import ScenarioLike, source
+from .layout import Layout
 
 
 class VectorEnv:
-    """``n`` worlds of the scenario file ``scenario``, stepped together with autoreset.
+    """``n`` worlds of ``scenario`` (a file, a shipped name, RON text or a dict), every agent's
+    view, stepped together with autoreset.
 
     World ``i``'s first episode plays ``world_seed(seed, i)`` (the seed a sweep gives its run
     ``i``; ``seed`` is the scenario's unless given), its ``k``-th later one
     ``world_seed(world_seed(seed, i), k)``: a world's trajectory depends neither on ``n`` nor on
-    ``threads``. A world whose episode ends is reset in the same call: its row of the returned
-    observations is its next episode's first, and ``terminated | truncated`` marks it.
+    ``threads``.
 
-    ``reset()`` → ``{agent: (n, obs) array}``; ``step({agent: (n, act) array})`` →
-    ``(observations, rewards (n,), terminated (n,), truncated (n,), infos)`` with
-    ``infos["mean_slot_aoi"]`` an ``(n,)`` array.
+    ``autoreset="same_step"`` (the default): a world whose episode ends is reset in the same call,
+    its row of the observations is its next episode's first, ``terminated | truncated`` marks
+    it, and ``infos["final_observation"]`` holds the ended episode's last observation
+    (``infos["_final_observation"]`` the worlds that have one). ``"next_step"``: the ended
+    world's row is its last observation, and the next call resets it (its actions ignored,
+    reward 0), as Gymnasium 1.x's next-step autoreset does.
+
+    ``reset(seed=None)`` → ``{agent: (n, obs) array}``; ``step({agent: (n, act) array})`` →
+    ``(observations, rewards (n,), terminated (n,), truncated (n,), infos)``; ``infos`` holds
+    ``mean_slot_aoi`` and ``seed`` (each world's episode seed, ``uint64``) as ``(n,)`` arrays.
+    It pickles by its scenario and each world's episode so far, replayed on load.
     """
 
     def __init__(
         self,
         n: int,
-        scenario: str,
-        seed: int | None = None,
-        overrides: Mapping[str, Any] | None = None,
-        threads: int | None = None,
+        scenario: ScenarioLike = "paper",
+        seed: Optional[int] = None,
+        overrides: Optional[Mapping[str, Any]] = None,
+        threads: Optional[int] = None,
+        autoreset: str = "same_step",
     ) -> None:
         n = _checks.whole("n", n, 1, 4096)
         seed = _checks.seed("seed", seed)
         threads = _checks.threads(threads)
-        self._env = _ntnsim.VectorEnv(n, str(scenario), as_sets(overrides), seed, threads)
+        text, kind = source(scenario)
+        self._env = _ntnsim.VectorEnv(n, text, as_sets(overrides), seed, threads, kind, autoreset)
+        # The scenario as resolved (for pickling) and the agents' layouts, read from one world.
+        one = _ntnsim.Env(text, as_sets(overrides), seed, False, kind)
+        self._scenario = one.scenario_ron()
+        self._threads, self.autoreset = threads, autoreset
         self.num_envs = n
-        self.possible_agents: list[str] = list(self._env.agents)
+        self.possible_agents: List[str] = list(self._env.agents)
         self.agents = list(self.possible_agents)
-        self._observation_spaces = {
-            a: Box(-np.inf, np.inf, shape=(k,), dtype=np.float32)
-            for a, k in zip(self.possible_agents, self._env.observation_sizes)
-        }
+        self._layouts = {a: Layout.of(raw) for a, raw in zip(self.possible_agents, one.layouts())}
+        self._observation_spaces = {a: Box(*self._layouts[a].observation.bounds(), dtype=np.float32) for a in self.possible_agents}
         self._action_spaces = {
-            a: Box(-1.0, 1.0, shape=(k,), dtype=np.float32)
-            for a, k in zip(self.possible_agents, self._env.action_sizes)
+            a: Box(-1.0, 1.0, shape=(k,), dtype=np.float32) for a, k in zip(self.possible_agents, self._env.action_sizes)
         }
+        # Each world's actions since its episode began: what a pickled copy replays.
+        self._history: List[List[List[np.ndarray]]] = [[] for _ in range(n)]
+        self._started = False
 
     def observation_space(self, agent: str) -> Box:
         """One world's observation space of ``agent``."""
@@ -57,10 +73,22 @@ class VectorEnv:
         """One world's action space of ``agent``."""
         return self._action_spaces[agent]
 
-    def reset(self) -> dict[str, np.ndarray]:
-        return dict(zip(self.possible_agents, self._env.reset()))
+    def layout(self, agent: str) -> Layout:
+        """What every index of ``agent``'s observation and action means."""
+        return self._layouts[agent]
 
-    def step(self, actions: Mapping[str, Any]):
+    def reset(self, seed: Optional[int] = None) -> Dict[str, np.ndarray]:
+        seed = _checks.seed("seed", seed)
+        observations = self._env.reset(seed)
+        self._history = [[] for _ in range(self.num_envs)]
+        self._started = True
+        return dict(zip(self.possible_agents, observations))
+
+    def episode_seeds(self) -> np.ndarray:
+        """The seed each world's current episode plays, ``(n,)`` ``uint64``."""
+        return np.array(self._env.episode_seeds(), dtype=np.uint64)
+
+    def _checked(self, actions: Mapping[str, Any]) -> List[np.ndarray]:
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions: expected a dict of agent → (n, act) array, got {type(actions).__name__}")
         unknown = [a for a in actions if a not in self._action_spaces]
@@ -70,15 +98,49 @@ class VectorEnv:
         if missing:
             raise ValueError(f"agent {missing[0]}: no actions given")
         shapes = [(self.num_envs, k) for k in self._env.action_sizes]
-        arrays = [_checks.action(a, actions[a], shape) for a, shape in zip(self.possible_agents, shapes)]
-        observations, rewards, terminated, truncated, aoi = self._env.step(arrays)
-        return (
-            dict(zip(self.possible_agents, observations)),
-            rewards,
-            terminated,
-            truncated,
-            {"mean_slot_aoi": aoi},
-        )
+        return [_checks.action(a, actions[a], shape) for a, shape in zip(self.possible_agents, shapes)]
+
+    def step(self, actions: Mapping[str, Any]):
+        arrays = self._checked(actions)
+        observations, rewards, terminated, truncated, aoi, reset, finals = self._env.step(arrays)
+        for i in range(self.num_envs):
+            # A world this call reset begins its episode with no step played.
+            if reset[i]:
+                self._history[i] = []
+            else:
+                self._history[i].append([a[i].copy() for a in arrays])
+        infos: Dict[str, Any] = {"mean_slot_aoi": aoi, "seed": self.episode_seeds()}
+        if finals is not None:
+            done = np.logical_or(terminated, truncated)
+            infos["final_observation"] = dict(zip(self.possible_agents, finals))
+            infos["_final_observation"] = done
+        return dict(zip(self.possible_agents, observations)), rewards, terminated, truncated, infos
+
+    def close(self) -> None:
+        pass
 
     def __len__(self) -> int:
         return self.num_envs
+
+    def __getstate__(self) -> Dict[str, Any]:
+        return {
+            "n": self.num_envs,
+            "scenario": self._scenario,
+            "seed": self._env.seed,
+            "threads": self._threads,
+            "autoreset": self.autoreset,
+            "started": self._started,
+            "episodes": list(self._env.episodes),
+            "pending": list(self._env.pending),
+            "history": self._history,
+        }
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__init__(state["n"], state["scenario"], threads=state["threads"], autoreset=state["autoreset"])
+        if not state["started"]:
+            return
+        self._env.reset(state["seed"])
+        self._started = True
+        for i, (episode, pending, steps) in enumerate(zip(state["episodes"], state["pending"], state["history"])):
+            self._env.restore(i, episode, [[np.asarray(a, dtype=np.float32) for a in s] for s in steps], pending)
+        self._history = state["history"]

@@ -45,7 +45,7 @@ pub(crate) fn bench_rust_steps(
     steps: u64,
     sets: Vec<String>,
 ) -> PyResult<f64> {
-    let s = load(scenario, &sets, None)?;
+    let s = load(scenario, "path", &sets, None)?;
     py.detach(|| {
         let plan = SeedPlan::new(s.seed);
         let mut env = RustEnv::new(s.world.clone()).map_err(failed)?;

@@ -10,7 +10,7 @@ use ntnsim_agents::Policy;
 use ntnsim_experiment::plot::Chart;
 use ntnsim_experiment::run::trajectories_chart;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
-use ntnsim_models::world::{Env as RustEnv, EnvError};
+use ntnsim_models::world::{Env as RustEnv, EnvError, spaces};
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -74,13 +74,19 @@ impl Env {
 
 #[pymethods]
 impl Env {
-    /// The environment of the scenario file `scenario`, with `sets` (`PATH=VALUE`, the
-    /// command line's `--set`) and `seed` (the master seed) applied; `trail` keeps the
-    /// positions `render_rgb` and `render_png` draw.
+    /// The environment of the scenario `scenario` (of `kind` `path`, `ron` or `json`: see
+    /// `load`), with `sets` (`PATH=VALUE`, the command line's `--set`) and `seed` (the master
+    /// seed) applied; `trail` keeps the positions `render_rgb` and `render_png` draw.
     #[new]
-    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false))]
-    fn new(scenario: &str, sets: Vec<String>, seed: Option<u64>, trail: bool) -> PyResult<Env> {
-        let scenario = load(scenario, &sets, seed)?;
+    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false, kind = "path"))]
+    fn new(
+        scenario: &str,
+        sets: Vec<String>,
+        seed: Option<u64>,
+        trail: bool,
+        kind: &str,
+    ) -> PyResult<Env> {
+        let scenario = load(scenario, kind, &sets, seed)?;
         let env = RustEnv::new(scenario.world.clone()).map_err(blamed)?;
         Ok(Env {
             scenario,
@@ -181,6 +187,25 @@ impl Env {
             step.truncated,
             info,
         ))
+    }
+
+    /// Every agent's layout (`ntnsim_models::world::spaces`): per agent, the named segments of
+    /// its observation and action with their bounds, as plain Python lists of dicts.
+    fn layouts<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        let cfg = &self.scenario.world;
+        let (uav, hap) = (spaces::uav_layout(cfg), spaces::hap_layout(cfg));
+        let mut out = Vec::new();
+        for _ in 0..cfg.uavs.count {
+            out.push(json_to_py(
+                py,
+                &serde_json::to_value(&uav).map_err(failed)?,
+            )?);
+        }
+        out.push(json_to_py(
+            py,
+            &serde_json::to_value(&hap).map_err(failed)?,
+        )?);
+        Ok(out)
     }
 
     /// The global state for centralised critics: every agent's observation, concatenated.

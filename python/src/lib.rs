@@ -18,7 +18,7 @@ use std::path::Path;
 
 use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::blame::Blame;
-use ntnsim_experiment::scenario::Scenario;
+use ntnsim_experiment::scenario::{Scenario, Source};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -38,11 +38,58 @@ pub(crate) fn blamed(e: impl Blame + std::fmt::Display) -> PyErr {
     if e.is_bad_input() { bad(e) } else { failed(e) }
 }
 
-/// The scenario at `path`, with `sets` (`PATH=VALUE`, as `--set`) and `seed` applied, checked
-/// as `ntnsim run` checks it.
-pub(crate) fn load(path: &str, sets: &[String], seed: Option<u64>) -> PyResult<Scenario> {
+/// The scenario `scenario` — a file or a shipped scenario's name (`kind` `"path"`), RON text
+/// (`"ron"`) or JSON text (`"json"`, a Python dict) — with `sets` (`PATH=VALUE`, as `--set`)
+/// and `seed` applied, checked as `ntnsim run` checks it.
+pub(crate) fn load(
+    scenario: &str,
+    kind: &str,
+    sets: &[String],
+    seed: Option<u64>,
+) -> PyResult<Scenario> {
     let limit = ntnsim_experiment::memory::limit_bytes();
-    ntnsim_experiment::scenario::resolve(Path::new(path), sets, seed, limit).map_err(blamed)
+    let source = match kind {
+        "path" => Source::Path(Path::new(scenario)),
+        "ron" => Source::Ron {
+            text: scenario,
+            label: "<scenario text>",
+        },
+        "json" => Source::Json {
+            text: scenario,
+            label: "<scenario dict>",
+        },
+        other => {
+            return Err(bad(format!(
+                "kind: expected path, ron or json, got {other:?}"
+            )));
+        }
+    };
+    ntnsim_experiment::scenario::resolve_source(source, sets, seed, limit).map_err(blamed)
+}
+
+/// The shipped scenarios' names (`ntnsim.scenarios()`).
+#[pyfunction]
+fn shipped_scenarios() -> Vec<&'static str> {
+    ntnsim_shipped::scenario_names()
+}
+
+/// The shipped policies' names (`ntnsim.policies()`).
+#[pyfunction]
+fn shipped_policies() -> Vec<&'static str> {
+    ntnsim_shipped::policy_names()
+}
+
+/// The RON text of the shipped scenario `name`.
+#[pyfunction]
+fn shipped_scenario_text(name: &str) -> PyResult<&'static str> {
+    ntnsim_shipped::scenario(name)
+        .map(|s| s.text)
+        .ok_or_else(|| {
+            bad(format!(
+                "no shipped scenario {name:?}; shipped: {}",
+                ntnsim_shipped::scenario_names().join(", ")
+            ))
+        })
 }
 
 /// Episode `k` of the sequence that starts on `seed` ([`SeedPlan::episode`]: `seed` itself
@@ -77,6 +124,9 @@ fn _ntnsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::load_actors, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped_policies, m)?)?;
+    m.add_function(wrap_pyfunction!(shipped_scenario_text, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

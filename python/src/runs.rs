@@ -75,11 +75,11 @@ impl RunSink for Rows {
     }
 }
 
-/// Runs the scenario file `scenario` (with `sets` and `seed` applied, and `policy` instead of
+/// Runs the scenario `scenario` (of `kind` `path`, `ron` or `json`; with `sets` and `seed` applied, and `policy` instead of
 /// its own if given) as `ntnsim run` does; returns `(summary, rows)`, the rows (one dict per
 /// slot and entity, the columns of `slots.csv`) only if `per_slot`.
 #[pyfunction]
-#[pyo3(signature = (scenario, policy = None, seed = None, sets = Vec::new(), per_slot = false))]
+#[pyo3(signature = (scenario, policy = None, seed = None, sets = Vec::new(), per_slot = false, kind = "path"))]
 pub(crate) fn run<'py>(
     py: Python<'py>,
     scenario: &str,
@@ -87,8 +87,9 @@ pub(crate) fn run<'py>(
     seed: Option<u64>,
     sets: Vec<String>,
     per_slot: bool,
+    kind: &str,
 ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
-    let mut s = load(scenario, &sets, seed)?;
+    let mut s = load(scenario, kind, &sets, seed)?;
     if let Some(name) = policy {
         s.policy = PolicySpec::parse(name).map_err(blamed)?;
     }

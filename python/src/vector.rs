@@ -29,6 +29,21 @@ pub struct VectorEnv {
     /// `threads=1`: step in the calling thread (handing the work to a one-thread pool and
     /// waiting costs 20 µs a call, measured).
     sequential: bool,
+    /// How a world that ends starts its next episode.
+    autoreset: Autoreset,
+    /// Under [`Autoreset::NextStep`], the worlds whose episode ended last step.
+    pending: Vec<bool>,
+}
+
+/// Gymnasium 1.x's autoreset modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Autoreset {
+    /// A world that ends is reset in the same call: its row holds its next episode's first
+    /// observation, and the last one of the ended episode is returned beside it.
+    SameStep,
+    /// A world that ends returns its last observation; the next call resets it (its actions
+    /// ignored, reward 0, not done) and returns the new episode's first.
+    NextStep,
 }
 
 /// The seed of world `i`'s episode `k`.
@@ -42,6 +57,10 @@ struct Stepped {
     terminated: bool,
     truncated: bool,
     mean_slot_aoi: f64,
+    /// The ended episode's last observation (same-step autoreset), one per agent.
+    final_observation: Option<Vec<Vec<f32>>>,
+    /// Whether this call reset the world (its row is a first observation).
+    reset: bool,
 }
 
 impl VectorEnv {
@@ -102,6 +121,7 @@ impl VectorEnv {
 struct Slot<'a> {
     env: &'a mut RustEnv,
     episode: &'a mut u64,
+    pending: &'a mut bool,
     actions: &'a mut Vec<Vec<f32>>,
     rows: Vec<&'a mut [f32]>,
 }
@@ -130,32 +150,58 @@ fn copy_rows(env: &RustEnv, rows: &mut [&mut [f32]]) {
     }
 }
 
-/// Steps world `i` with its rows of the agents' flat actions, resets it into its next
-/// episode if this one ended, and copies its observations into its rows of the output.
+/// Steps world `i` with its rows of the agents' flat actions (or, under next-step autoreset
+/// with its episode ended, resets it and ignores them), resets it into its next episode if
+/// this one ended and the mode says so, and copies its observations into its rows.
 fn step_world(
     slot: Slot<'_>,
     seed: u64,
     i: usize,
     flat: &[&[f32]],
     sizes: &[usize],
+    autoreset: Autoreset,
 ) -> Result<Stepped, String> {
+    let mut rows = slot.rows;
+    if *slot.pending {
+        *slot.pending = false;
+        *slot.episode += 1;
+        let seed = episode_seed(seed, i, *slot.episode);
+        slot.env.reset(seed).map_err(|e| e.to_string())?;
+        copy_rows(slot.env, &mut rows);
+        return Ok(Stepped {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            mean_slot_aoi: 0.0,
+            final_observation: None,
+            reset: true,
+        });
+    }
     for ((buffer, values), &k) in slot.actions.iter_mut().zip(flat).zip(sizes) {
         buffer.copy_from_slice(&values[i * k..(i + 1) * k]);
     }
     let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
-    if step.terminated || step.truncated {
+    let ended = step.terminated || step.truncated;
+    let mut final_observation = None;
+    let mut reset = false;
+    if ended && autoreset == Autoreset::SameStep {
+        final_observation = Some(slot.env.observations().to_vec());
         *slot.episode += 1;
         slot.env
             .reset(episode_seed(seed, i, *slot.episode))
             .map_err(|e| e.to_string())?;
+        reset = true;
+    } else if ended {
+        *slot.pending = true;
     }
-    let mut rows = slot.rows;
     copy_rows(slot.env, &mut rows);
     Ok(Stepped {
         reward: step.reward,
         terminated: step.terminated,
         truncated: step.truncated,
         mean_slot_aoi: step.info.mean_slot_aoi,
+        final_observation,
+        reset,
     })
 }
 
@@ -167,55 +213,145 @@ fn in_pool<R: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> R +
     }
 }
 
+/// A step's per-world results, as NumPy arrays.
+type StepArrays<'py> = (
+    Vec<Bound<'py, PyArray2<f32>>>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Option<Vec<Bound<'py, PyArray2<f32>>>>,
+);
+
+impl VectorEnv {
+    /// The ended episodes' last observations, stacked like the observations (rows of the
+    /// worlds that did not end are zero); `None` if no world ended with one.
+    fn final_observations(&self, stepped: &[Stepped]) -> Option<Vec<Vec<f32>>> {
+        if stepped.iter().all(|s| s.final_observation.is_none()) {
+            return None;
+        }
+        let n = self.envs.len();
+        let mut out = buffers(n, &self.obs_sizes);
+        for (i, s) in stepped.iter().enumerate() {
+            if let Some(last) = &s.final_observation {
+                for ((buffer, obs), &k) in out.iter_mut().zip(last).zip(&self.obs_sizes) {
+                    buffer[i * k..(i + 1) * k].copy_from_slice(obs);
+                }
+            }
+        }
+        Some(out)
+    }
+
+    /// Plays one slot in every world (the GIL released).
+    fn play(
+        &mut self,
+        py: Python<'_>,
+        flat: &[&[f32]],
+        out: &mut [Vec<f32>],
+    ) -> Result<Vec<Stepped>, String> {
+        let (seed, n) = (self.seed, self.envs.len());
+        let rows = rows(n, out, &self.obs_sizes);
+        let slots: Vec<Slot> = self
+            .envs
+            .iter_mut()
+            .zip(self.episodes.iter_mut())
+            .zip(self.pending.iter_mut())
+            .zip(self.action_buffers.iter_mut())
+            .zip(rows)
+            .map(|((((env, episode), pending), actions), rows)| Slot {
+                env,
+                episode,
+                pending,
+                actions,
+                rows,
+            })
+            .collect();
+        let (pool, sequential) = (self.pool.as_ref(), self.sequential);
+        let (sizes, autoreset) = (&self.act_sizes, self.autoreset);
+        py.detach(|| {
+            let play = |(i, slot): (usize, Slot)| step_world(slot, seed, i, flat, sizes, autoreset);
+            if sequential {
+                return slots.into_iter().enumerate().map(play).collect();
+            }
+            in_pool(pool, || {
+                slots.into_par_iter().enumerate().map(play).collect()
+            })
+        })
+    }
+}
+
+/// The worker pool for `threads` (none: rayon's global pool; one: the calling thread).
+fn pool_for(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match threads {
+        Some(t) if !(1..=1024).contains(&t) => Err(bad(format!(
+            "threads: must be at least 1 and at most 1024, got {t}"
+        ))),
+        Some(t) if t > 1 => Ok(Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(failed)?,
+        )),
+        _ => Ok(None),
+    }
+}
+
+/// `n` worlds of `scenario` fit this machine's memory, or a `MemoryError` says how much
+/// they would need.
+fn check_memory(n: usize, world: &ntnsim_models::world::WorldConfig) -> PyResult<()> {
+    let one = AgentSizes::memory_estimate_bytes(world);
+    let limit = ntnsim_experiment::memory::limit_bytes();
+    if one.saturating_mul(n as u128) > limit {
+        return Err(PyMemoryError::new_err(format!(
+            "n: {n} worlds of this scenario need about {} MiB, more than the {} MiB this \
+             machine has; fewer worlds, users, UAVs or subchannels",
+            one.saturating_mul(n as u128) >> 20,
+            limit >> 20
+        )));
+    }
+    Ok(())
+}
+
 #[pymethods]
 impl VectorEnv {
-    /// `n` worlds of the scenario file `scenario` (with `sets` and `seed` applied), stepped on
-    /// `threads` threads (all cores if none).
+    /// `n` worlds of the scenario `scenario` (of `kind` `path`, `ron` or `json`), with `sets`
+    /// and `seed` applied, stepped on `threads` threads (all cores if none), reset in the same
+    /// call when they end (`autoreset="same_step"`) or in the next one (`"next_step"`).
     #[new]
-    #[pyo3(signature = (n, scenario, sets = Vec::new(), seed = None, threads = None))]
+    #[pyo3(signature = (n, scenario, sets = Vec::new(), seed = None, threads = None, kind = "path", autoreset = "same_step"))]
     fn new(
         n: usize,
         scenario: &str,
         sets: Vec<String>,
         seed: Option<u64>,
         threads: Option<usize>,
+        kind: &str,
+        autoreset: &str,
     ) -> PyResult<VectorEnv> {
         if !(1..=4096).contains(&n) {
             return Err(bad(format!(
                 "n: must be at least 1 and at most 4096, got {n}"
             )));
         }
-        let scenario = load(scenario, &sets, seed)?;
+        let autoreset = match autoreset {
+            "same_step" => Autoreset::SameStep,
+            "next_step" => Autoreset::NextStep,
+            other => {
+                return Err(bad(format!(
+                    "autoreset: expected same_step or next_step, got {other:?}"
+                )));
+            }
+        };
+        let scenario = load(scenario, kind, &sets, seed)?;
         // n worlds at once: refused up front where they would not fit (one world's estimate
         // is checked by `load`).
-        let world = AgentSizes::memory_estimate_bytes(&scenario.world);
-        let limit = ntnsim_experiment::memory::limit_bytes();
-        if world.saturating_mul(n as u128) > limit {
-            return Err(PyMemoryError::new_err(format!(
-                "n: {n} worlds of this scenario need about {} MiB, more than the {} MiB this \
-                 machine has; fewer worlds, users, UAVs or subchannels",
-                world.saturating_mul(n as u128) >> 20,
-                limit >> 20
-            )));
-        }
+        check_memory(n, &scenario.world)?;
         let envs = (0..n)
             .map(|_| RustEnv::new(scenario.world.clone()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(bad)?;
-        let pool = match threads {
-            Some(t) if !(1..=1024).contains(&t) => {
-                return Err(bad(format!(
-                    "threads: must be at least 1 and at most 1024, got {t}"
-                )));
-            }
-            Some(t) if t > 1 => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(failed)?,
-            ),
-            _ => None,
-        };
+        let pool = pool_for(threads)?;
         let agents = envs[0].agents().to_vec();
         Ok(VectorEnv {
             envs,
@@ -227,6 +363,8 @@ impl VectorEnv {
             act_sizes: agents.iter().map(|a| a.action_size).collect(),
             pool,
             sequential: threads == Some(1),
+            autoreset,
+            pending: vec![false; n],
         })
     }
 
@@ -253,10 +391,46 @@ impl VectorEnv {
         self.act_sizes.clone()
     }
 
-    /// Starts every world's first episode; returns one `(n, observation)` array per agent.
-    fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
+    /// The master seed the worlds' seeds derive from.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Each world's episode count since the last `reset` (its episode `k` plays
+    /// `world_seed(world_seed(seed, i), k)`).
+    #[getter]
+    fn episodes(&self) -> Vec<u64> {
+        self.episodes.clone()
+    }
+
+    /// The worlds whose episode ended and that the next step resets (next-step autoreset).
+    #[getter]
+    fn pending(&self) -> Vec<bool> {
+        self.pending.clone()
+    }
+
+    /// The seed each world's current episode plays.
+    fn episode_seeds(&self) -> Vec<u64> {
+        (0..self.envs.len())
+            .map(|i| episode_seed(self.seed, i, self.episodes[i]))
+            .collect()
+    }
+
+    /// Starts every world's first episode (from master seed `seed` if given, the last one
+    /// otherwise); returns one `(n, observation)` array per agent.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
+        if let Some(seed) = seed {
+            self.seed = seed;
+        }
         let (seed, n) = (self.seed, self.envs.len());
         self.episodes.iter_mut().for_each(|k| *k = 0);
+        self.pending.iter_mut().for_each(|p| *p = false);
         let mut out = buffers(n, &self.obs_sizes);
         let rows = rows(n, &mut out, &self.obs_sizes);
         let envs = &mut self.envs;
@@ -277,59 +451,70 @@ impl VectorEnv {
         self.arrays(py, out)
     }
 
+    /// Puts world `world` back where a pickled vector left it: episode `episode` of its seed
+    /// plan, replayed through `steps` (each one action vector per agent), and `pending` its
+    /// next-step reset.
+    fn restore(
+        &mut self,
+        world: usize,
+        episode: u64,
+        steps: Vec<Vec<Vec<f32>>>,
+        pending: bool,
+    ) -> PyResult<()> {
+        let n = self.envs.len();
+        if world >= n {
+            return Err(bad(format!("world: must be below {n}, got {world}")));
+        }
+        let env = &mut self.envs[world];
+        env.reset(episode_seed(self.seed, world, episode))
+            .map_err(failed)?;
+        for actions in &steps {
+            env.step(actions).map_err(bad)?;
+        }
+        self.episodes[world] = episode;
+        self.pending[world] = pending;
+        Ok(())
+    }
+
+    /// Every world's current observations, one `(n, observation)` array per agent.
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
+        let n = self.envs.len();
+        let mut out = buffers(n, &self.obs_sizes);
+        for (env, mut rows) in self.envs.iter().zip(rows(n, &mut out, &self.obs_sizes)) {
+            copy_rows(env, &mut rows);
+        }
+        self.arrays(py, out)
+    }
+
     /// Plays one slot in every world: `(observations, rewards, terminated, truncated,
-    /// mean_slot_aoi)`, the first one `(n, observation)` array per agent, the others `(n,)`.
-    #[allow(clippy::type_complexity)]
+    /// mean_slot_aoi, reset, final_observations)` — one `(n, observation)` array per agent,
+    /// then `(n,)` arrays (`reset`: the world began a new episode in this call), then the
+    /// ended episodes' last observations (same-step autoreset; `None` if none ended).
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: Vec<PyReadonlyArray2<'py, f32>>,
-    ) -> PyResult<(
-        Vec<Bound<'py, PyArray2<f32>>>,
-        Bound<'py, PyArray1<f32>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    ) -> PyResult<StepArrays<'py>> {
         let flat = self.actions(&actions)?;
         if self.envs.iter().any(|e| e.try_world().is_none()) {
             return Err(bad("step called before reset"));
         }
-        let (seed, n) = (self.seed, self.envs.len());
-        let mut out = buffers(n, &self.obs_sizes);
-        let rows = rows(n, &mut out, &self.obs_sizes);
-        let slots: Vec<Slot> = self
-            .envs
-            .iter_mut()
-            .zip(self.episodes.iter_mut())
-            .zip(self.action_buffers.iter_mut())
-            .zip(rows)
-            .map(|(((env, episode), actions), rows)| Slot {
-                env,
-                episode,
-                actions,
-                rows,
-            })
-            .collect();
-        let pool = self.pool.as_ref();
-        let sequential = self.sequential;
-        let sizes = &self.act_sizes;
-        let result: Result<Vec<Stepped>, String> = py.detach(|| {
-            let play = |(i, slot): (usize, Slot)| step_world(slot, seed, i, &flat, sizes);
-            if sequential {
-                return slots.into_iter().enumerate().map(play).collect();
-            }
-            in_pool(pool, || {
-                slots.into_par_iter().enumerate().map(play).collect()
-            })
-        });
-        let stepped = result.map_err(failed)?;
+        let mut out = buffers(self.envs.len(), &self.obs_sizes);
+        let stepped = self.play(py, &flat, &mut out).map_err(failed)?;
+        let finals = self
+            .final_observations(&stepped)
+            .map(|f| self.arrays(py, f))
+            .transpose()?;
+        let column =
+            |f: fn(&Stepped) -> bool| PyArray1::from_vec(py, stepped.iter().map(f).collect());
         Ok((
             self.arrays(py, out)?,
             PyArray1::from_vec(py, stepped.iter().map(|s| s.reward).collect()),
-            PyArray1::from_vec(py, stepped.iter().map(|s| s.terminated).collect()),
-            PyArray1::from_vec(py, stepped.iter().map(|s| s.truncated).collect()),
+            column(|s| s.terminated),
+            column(|s| s.truncated),
             PyArray1::from_vec(py, stepped.iter().map(|s| s.mean_slot_aoi).collect()),
+            column(|s| s.reset),
+            finals,
         ))
     }
 }

@@ -41,6 +41,7 @@ mod flows;
 mod forwarding;
 mod observe;
 mod slot_end;
+pub mod spaces;
 mod state;
 mod uplink;
 

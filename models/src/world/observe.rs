@@ -1,7 +1,8 @@
 //! Observation and action vectors (the paper's `(uavstate)`, `(hapstate)`, `(uavhapaction)`).
 //!
 //! Observations are `f32`, scaled to moderate ranges: positions by the area (altitudes by
-//! `h_max`), bits by the task size `α`, cycles by the CPU's capacity, AoI by 10 slots.
+//! `h_max`), bits by the task size `α`, cycles by the CPU's capacity, AoI by 10 slots; each
+//! segment's name and bounds are `spaces`'.
 //!
 //! UAV `u` sees, in this order: every UAV's position (3U), every user's position (2M), and
 //! per user task (M·S each) the task indicator `I_{m,s}`, the UAV cycles spent on it so far
@@ -262,9 +263,13 @@ impl ActionLayout {
     }
 }
 
-const AOI_SCALE: f32 = 10.0;
+/// Ages are observed over this many slots.
+pub(super) const AOI_SCALE: f32 = 10.0;
 /// Spectral efficiencies (bit/s/Hz) are observed over this scale.
 const SPECTRAL_EFFICIENCY_SCALE: f64 = 10.0;
+/// The highest spectral efficiency observed, over its scale: 100 bit/s/Hz, an SNR of 10³⁰
+/// that no physical link reaches, so the observation space is bounded (`spaces`).
+pub(super) const SPECTRAL_EFFICIENCY_CAP: f32 = 10.0;
 
 impl World {
     /// The index `s` of user `m`'s current task among its `S`.
@@ -332,7 +337,8 @@ impl World {
         for user in &self.users {
             if user.serving.is_some_and(|s| s.index() == u) {
                 out.extend(user.gains_est.iter().map(|&g| {
-                    (planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32
+                    ((planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32)
+                        .min(SPECTRAL_EFFICIENCY_CAP)
                 }));
             } else {
                 out.extend(std::iter::repeat_n(0.0, self.cfg.radio.subchannels));
