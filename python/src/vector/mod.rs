@@ -1,11 +1,13 @@
 //! Many worlds of one scenario stepped in one call, in Rust, on all cores with the GIL released:
 //! what a reinforcement-learning loop spends its time in. World `i` plays the episodes of its
-//! own seed plan ([`SeedPlan::vector_world`]): its first on `derive_seed(seed, i)`, its `k`-th
-//! later one on `derive_seed(derive_seed(seed, i), k)`; a world that ends is reset at once (its next
-//! episode's first observation is returned in its row, and `done` says so). A world's
-//! trajectory therefore depends neither on how many run beside it nor on the thread count.
+//! own seed plan ([`ntnsim_engine::SeedPlan::vector_world`]): its first on `derive_seed(seed, i)`,
+//! its `k`-th later one on `derive_seed(derive_seed(seed, i), k)`. A world that ends starts its
+//! next episode as Gymnasium's autoreset mode says (same step or next step, see
+//! [`world_step`]). A world's trajectory therefore depends neither on how many run beside it nor
+//! on the thread count.
 
-use ntnsim_engine::SeedPlan;
+mod world_step;
+
 use ntnsim_models::world::{AgentSizes, Env as RustEnv, EnvError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyMemoryError;
@@ -13,6 +15,9 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use crate::{bad, failed, load};
+use world_step::{
+    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, in_pool, pool_for, rows, step_world,
+};
 
 /// Worlds of one scenario, stepped together.
 #[pyclass(module = "ntnsim._ntnsim")]
@@ -33,34 +38,6 @@ pub struct VectorEnv {
     autoreset: Autoreset,
     /// Under [`Autoreset::NextStep`], the worlds whose episode ended last step.
     pending: Vec<bool>,
-}
-
-/// Gymnasium 1.x's autoreset modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Autoreset {
-    /// A world that ends is reset in the same call: its row holds its next episode's first
-    /// observation, and the last one of the ended episode is returned beside it.
-    SameStep,
-    /// A world that ends returns its last observation; the next call resets it (its actions
-    /// ignored, reward 0, not done) and returns the new episode's first.
-    NextStep,
-}
-
-/// The seed of world `i`'s episode `k`.
-fn episode_seed(seed: u64, i: usize, k: u64) -> u64 {
-    SeedPlan::new(seed).vector_world(i as u64).episode(k)
-}
-
-/// What one world's step returns.
-struct Stepped {
-    reward: f32,
-    terminated: bool,
-    truncated: bool,
-    mean_slot_aoi: f64,
-    /// The ended episode's last observation (same-step autoreset), one per agent.
-    final_observation: Option<Vec<Vec<f32>>>,
-    /// Whether this call reset the world (its row is a first observation).
-    reset: bool,
 }
 
 impl VectorEnv {
@@ -113,103 +90,6 @@ impl VectorEnv {
             flat.push(values);
         }
         Ok(flat)
-    }
-}
-
-/// One world's share of a step: its env, episode count and action buffers, its rows of the
-/// stacked observations.
-struct Slot<'a> {
-    env: &'a mut RustEnv,
-    episode: &'a mut u64,
-    pending: &'a mut bool,
-    actions: &'a mut Vec<Vec<f32>>,
-    rows: Vec<&'a mut [f32]>,
-}
-
-/// Empty stacked observations, one `(n × obs)` buffer per agent.
-fn buffers(n: usize, obs_sizes: &[usize]) -> Vec<Vec<f32>> {
-    obs_sizes.iter().map(|&k| vec![0.0; n * k]).collect()
-}
-
-/// Each world's rows of the stacked buffers.
-fn rows<'a>(n: usize, buffers: &'a mut [Vec<f32>], obs_sizes: &[usize]) -> Vec<Vec<&'a mut [f32]>> {
-    let mut rows: Vec<Vec<&mut [f32]>> =
-        (0..n).map(|_| Vec::with_capacity(buffers.len())).collect();
-    for (buffer, &k) in buffers.iter_mut().zip(obs_sizes) {
-        for (w, chunk) in buffer.chunks_mut(k.max(1)).enumerate().take(n) {
-            rows[w].push(chunk);
-        }
-    }
-    rows
-}
-
-/// Copies an env's observations into its rows.
-fn copy_rows(env: &RustEnv, rows: &mut [&mut [f32]]) {
-    for (row, obs) in rows.iter_mut().zip(env.observations()) {
-        row.copy_from_slice(obs);
-    }
-}
-
-/// Steps world `i` with its rows of the agents' flat actions (or, under next-step autoreset
-/// with its episode ended, resets it and ignores them), resets it into its next episode if
-/// this one ended and the mode says so, and copies its observations into its rows.
-fn step_world(
-    slot: Slot<'_>,
-    seed: u64,
-    i: usize,
-    flat: &[&[f32]],
-    sizes: &[usize],
-    autoreset: Autoreset,
-) -> Result<Stepped, String> {
-    let mut rows = slot.rows;
-    if *slot.pending {
-        *slot.pending = false;
-        *slot.episode += 1;
-        let seed = episode_seed(seed, i, *slot.episode);
-        slot.env.reset(seed).map_err(|e| e.to_string())?;
-        copy_rows(slot.env, &mut rows);
-        return Ok(Stepped {
-            reward: 0.0,
-            terminated: false,
-            truncated: false,
-            mean_slot_aoi: 0.0,
-            final_observation: None,
-            reset: true,
-        });
-    }
-    for ((buffer, values), &k) in slot.actions.iter_mut().zip(flat).zip(sizes) {
-        buffer.copy_from_slice(&values[i * k..(i + 1) * k]);
-    }
-    let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
-    let ended = step.terminated || step.truncated;
-    let mut final_observation = None;
-    let mut reset = false;
-    if ended && autoreset == Autoreset::SameStep {
-        final_observation = Some(slot.env.observations().to_vec());
-        *slot.episode += 1;
-        slot.env
-            .reset(episode_seed(seed, i, *slot.episode))
-            .map_err(|e| e.to_string())?;
-        reset = true;
-    } else if ended {
-        *slot.pending = true;
-    }
-    copy_rows(slot.env, &mut rows);
-    Ok(Stepped {
-        reward: step.reward,
-        terminated: step.terminated,
-        truncated: step.truncated,
-        mean_slot_aoi: step.info.mean_slot_aoi,
-        final_observation,
-        reset,
-    })
-}
-
-/// Runs `work` on `pool`, or on rayon's global pool.
-fn in_pool<R: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> R + Send) -> R {
-    match pool {
-        Some(pool) => pool.install(work),
-        None => work(),
     }
 }
 
@@ -278,22 +158,6 @@ impl VectorEnv {
                 slots.into_par_iter().enumerate().map(play).collect()
             })
         })
-    }
-}
-
-/// The worker pool for `threads` (none: rayon's global pool; one: the calling thread).
-fn pool_for(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
-    match threads {
-        Some(t) if !(1..=1024).contains(&t) => Err(bad(format!(
-            "threads: must be at least 1 and at most 1024, got {t}"
-        ))),
-        Some(t) if t > 1 => Ok(Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map_err(failed)?,
-        )),
-        _ => Ok(None),
     }
 }
 

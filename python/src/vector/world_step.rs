@@ -1,0 +1,156 @@
+//! One world's share of a vector step: its autoreset, its episodes' seeds, its rows of the
+//! stacked observations, and the worker pool the worlds are stepped on.
+
+use ntnsim_engine::SeedPlan;
+use ntnsim_models::world::Env as RustEnv;
+use pyo3::prelude::*;
+
+use crate::{bad, failed};
+
+/// Gymnasium 1.x's autoreset modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Autoreset {
+    /// A world that ends is reset in the same call: its row holds its next episode's first
+    /// observation, and the last one of the ended episode is returned beside it.
+    SameStep,
+    /// A world that ends returns its last observation; the next call resets it (its actions
+    /// ignored, reward 0, not done) and returns the new episode's first.
+    NextStep,
+}
+
+/// The seed of world `i`'s episode `k`.
+pub(super) fn episode_seed(seed: u64, i: usize, k: u64) -> u64 {
+    SeedPlan::new(seed).vector_world(i as u64).episode(k)
+}
+
+/// What one world's step returns.
+pub(super) struct Stepped {
+    pub(super) reward: f32,
+    pub(super) terminated: bool,
+    pub(super) truncated: bool,
+    pub(super) mean_slot_aoi: f64,
+    /// The ended episode's last observation (same-step autoreset), one per agent.
+    pub(super) final_observation: Option<Vec<Vec<f32>>>,
+    /// Whether this call reset the world (its row is a first observation).
+    pub(super) reset: bool,
+}
+
+/// One world's share of a step: its env, episode count and action buffers, its rows of the
+/// stacked observations.
+pub(super) struct Slot<'a> {
+    pub(super) env: &'a mut RustEnv,
+    pub(super) episode: &'a mut u64,
+    pub(super) pending: &'a mut bool,
+    pub(super) actions: &'a mut Vec<Vec<f32>>,
+    pub(super) rows: Vec<&'a mut [f32]>,
+}
+
+/// Empty stacked observations, one `(n × obs)` buffer per agent.
+pub(super) fn buffers(n: usize, obs_sizes: &[usize]) -> Vec<Vec<f32>> {
+    obs_sizes.iter().map(|&k| vec![0.0; n * k]).collect()
+}
+
+/// Each world's rows of the stacked buffers.
+pub(super) fn rows<'a>(
+    n: usize,
+    buffers: &'a mut [Vec<f32>],
+    obs_sizes: &[usize],
+) -> Vec<Vec<&'a mut [f32]>> {
+    let mut rows: Vec<Vec<&mut [f32]>> =
+        (0..n).map(|_| Vec::with_capacity(buffers.len())).collect();
+    for (buffer, &k) in buffers.iter_mut().zip(obs_sizes) {
+        for (w, chunk) in buffer.chunks_mut(k.max(1)).enumerate().take(n) {
+            rows[w].push(chunk);
+        }
+    }
+    rows
+}
+
+/// Copies an env's observations into its rows.
+pub(super) fn copy_rows(env: &RustEnv, rows: &mut [&mut [f32]]) {
+    for (row, obs) in rows.iter_mut().zip(env.observations()) {
+        row.copy_from_slice(obs);
+    }
+}
+
+/// Steps world `i` with its rows of the agents' flat actions (or, under next-step autoreset
+/// with its episode ended, resets it and ignores them), resets it into its next episode if
+/// this one ended and the mode says so, and copies its observations into its rows.
+pub(super) fn step_world(
+    slot: Slot<'_>,
+    seed: u64,
+    i: usize,
+    flat: &[&[f32]],
+    sizes: &[usize],
+    autoreset: Autoreset,
+) -> Result<Stepped, String> {
+    let mut rows = slot.rows;
+    if *slot.pending {
+        *slot.pending = false;
+        *slot.episode += 1;
+        let seed = episode_seed(seed, i, *slot.episode);
+        slot.env.reset(seed).map_err(|e| e.to_string())?;
+        copy_rows(slot.env, &mut rows);
+        return Ok(Stepped {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            mean_slot_aoi: 0.0,
+            final_observation: None,
+            reset: true,
+        });
+    }
+    for ((buffer, values), &k) in slot.actions.iter_mut().zip(flat).zip(sizes) {
+        buffer.copy_from_slice(&values[i * k..(i + 1) * k]);
+    }
+    let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
+    let ended = step.terminated || step.truncated;
+    let mut final_observation = None;
+    let mut reset = false;
+    if ended && autoreset == Autoreset::SameStep {
+        final_observation = Some(slot.env.observations().to_vec());
+        *slot.episode += 1;
+        slot.env
+            .reset(episode_seed(seed, i, *slot.episode))
+            .map_err(|e| e.to_string())?;
+        reset = true;
+    } else if ended {
+        *slot.pending = true;
+    }
+    copy_rows(slot.env, &mut rows);
+    Ok(Stepped {
+        reward: step.reward,
+        terminated: step.terminated,
+        truncated: step.truncated,
+        mean_slot_aoi: step.info.mean_slot_aoi,
+        final_observation,
+        reset,
+    })
+}
+
+/// Runs `work` on `pool`, or on rayon's global pool.
+pub(super) fn in_pool<R: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    work: impl FnOnce() -> R + Send,
+) -> R {
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
+}
+
+/// The worker pool for `threads` (none: rayon's global pool; one: the calling thread).
+pub(super) fn pool_for(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match threads {
+        Some(t) if !(1..=1024).contains(&t) => Err(bad(format!(
+            "threads: must be at least 1 and at most 1024, got {t}"
+        ))),
+        Some(t) if t > 1 => Ok(Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(failed)?,
+        )),
+        _ => Ok(None),
+    }
+}
