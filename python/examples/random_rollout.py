@@ -13,4 +13,6 @@ while env.agents:
     observations, rewards, terminations, truncations, infos = env.step(actions)
     total += rewards["hap"]
 print(f"random: {infos['hap']['slot']} slots, return {total:.1f}, last AoI {infos['hap']['aoi']:.2f}")
-print("trajectories image:", env.render().shape)
+frame = env.render()
+assert frame is not None  # render_mode="rgb_array"
+print("trajectories image:", frame.shape)

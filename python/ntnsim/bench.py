@@ -15,15 +15,22 @@ import platform
 import statistics
 import time
 
+from typing import Callable, Dict, List, Mapping, Optional, Tuple
+
 import numpy as np
+from gymnasium.spaces import Box
 
 from . import _ntnsim
 from .env import ParallelEnv
 from .vector import VectorEnv
 
 
-def _actions(spaces, sets, rng, batch=None):
-    shape = (lambda s: s.shape) if batch is None else (lambda s: (batch,) + s.shape)
+def _actions(
+    spaces: Mapping[str, Box], sets: int, rng: np.random.Generator, batch: Optional[int] = None
+) -> List[Dict[str, np.ndarray]]:
+    def shape(space: Box) -> Tuple[int, ...]:
+        return space.shape if batch is None else (batch,) + space.shape
+
     return [{a: rng.uniform(-1, 1, shape(sp)).astype(np.float32) for a, sp in spaces.items()} for _ in range(sets)]
 
 
@@ -62,7 +69,9 @@ def main() -> None:
     p.add_argument("--runs", type=int, default=5)
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
-    med = lambda f: statistics.median(f() for _ in range(a.runs))  # noqa: E731
+    def med(f: Callable[[], float]) -> float:
+        return statistics.median(f() for _ in range(a.runs))
+
     rust_s = med(lambda: _ntnsim.bench_rust_steps(a.scenario, a.steps))
     py_s = med(lambda: one_env(a.scenario, a.steps))
     vec_steps = max(1, a.steps // a.vector)

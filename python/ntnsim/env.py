@@ -45,7 +45,7 @@ class ParallelEnv(_PettingZooParallelEnv):
     far, replayed on load: the copy continues exactly as the original would.
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "name": "ntnsim_v0", "is_parallelizable": True}
+    metadata: Dict[str, Any] = {"render_modes": ["rgb_array", "human"], "name": "ntnsim_v0", "is_parallelizable": True}
 
     def __init__(
         self,
@@ -103,7 +103,9 @@ class ParallelEnv(_PettingZooParallelEnv):
 
     # -- the episode --------------------------------------------------------------------------
 
-    def reset(self, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(
+        self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[Dict[str, np.ndarray], Dict[str, Dict[str, Any]]]:
         self._thread.check("reset")
         # Checked before anything changes: a refused reset leaves the seeds as they were.
         seed = _checks.seed("seed", seed)
@@ -144,7 +146,9 @@ class ParallelEnv(_PettingZooParallelEnv):
             out.append(a)
         return out
 
-    def step(self, actions: Mapping[str, Any]):
+    def step(self, actions: Mapping[str, Any]) -> Tuple[
+        Dict[str, np.ndarray], Dict[str, float], Dict[str, bool], Dict[str, bool], Dict[str, Dict[str, Any]]
+    ]:
         self._thread.check("step")
         if not self.agents:
             raise ValueError("step called with no live agents: call reset")
@@ -181,7 +185,7 @@ class ParallelEnv(_PettingZooParallelEnv):
         this env's scenario, overrides and seed included."""
         return self._env.scenario_ron()
 
-    def render(self):
+    def render(self) -> Optional[np.ndarray]:
         if self.render_mode is None:
             gymnasium.logger.warn("render() called with no render_mode: pass render_mode='rgb_array' or 'human'")
             return None
@@ -214,7 +218,8 @@ class ParallelEnv(_PettingZooParallelEnv):
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
-        self.__init__(
+        ParallelEnv.__init__(
+            self,
             state["scenario"],
             policy=state["policy"],
             render_mode=state["render_mode"],
@@ -259,7 +264,7 @@ def parallel_env(
     )
 
 
-def env(**kwargs: Any):
+def env(**kwargs: Any) -> Any:
     """The same environment in PettingZoo's AEC form (agents act in turn): ``parallel_env``'s
     arguments, through ``pettingzoo.utils.parallel_to_aec``."""
     from pettingzoo.utils.conversions import parallel_to_aec

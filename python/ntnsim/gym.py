@@ -22,6 +22,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from ._source import ScenarioLike
+from .layout import Layout
 from .env import ParallelEnv
 from .vector import VectorEnv
 
@@ -58,21 +59,21 @@ class NtnEnv(gymnasium.Env):
     def _joined(self, observations: Mapping[str, np.ndarray]) -> np.ndarray:
         return np.concatenate([observations[a] for a in self.agents]).astype(np.float32)
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> Tuple[np.ndarray, dict]:
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         super().reset(seed=seed)
         observations, infos = self._env.reset(seed=seed, options=options)
         return self._joined(observations), dict(infos[self.agents[0]])
 
-    def step(self, action: np.ndarray):
+    def step(self, action: np.ndarray) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         actions = _split(action, self.agents, self._sizes, axis=0)
         observations, rewards, terms, truncs, infos = self._env.step(actions)
         a = self.agents[0]
         return self._joined(observations), rewards[a], terms[a], truncs[a], infos[a]
 
-    def render(self):
+    def render(self) -> Optional[np.ndarray]:
         return self._env.render()
 
-    def layout(self, agent: str):
+    def layout(self, agent: str) -> Layout:
         """``agent``'s observation and action layout (its part of the joined vectors follows the
         agents before it, in ``agents`` order)."""
         return self._env.layout(agent)
@@ -125,13 +126,13 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
             infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
         return infos
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> Tuple[np.ndarray, dict]:
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         if isinstance(seed, (list, tuple)):
             raise ValueError("seed: one master seed (world i plays world_seed(seed, i)), not one per world")
         self._observations = self._joined(self._vec.reset(seed=seed))
         return self._observations, self._infos(seed=self._vec.episode_seeds())
 
-    def step(self, actions: np.ndarray):
+    def step(self, actions: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         actions = np.asarray(actions, dtype=np.float32)
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions: expected shape {self.action_space.shape}, got {actions.shape}")

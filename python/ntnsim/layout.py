@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Dict, List, Mapping
+from typing import Any, Dict, Iterator, List, Mapping
 
 import numpy as np
 
@@ -46,7 +46,7 @@ class Segments(Mapping[str, slice]):
         except KeyError:
             raise KeyError(f"no segment {name!r}; the segments are {', '.join(self._by_name)}") from None
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[str]:
         return iter(self._by_name)
 
     def __len__(self) -> int:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 from gymnasium.spaces import Box
@@ -100,7 +100,9 @@ class VectorEnv:
         shapes = [(self.num_envs, k) for k in self._env.action_sizes]
         return [_checks.action(a, actions[a], shape) for a, shape in zip(self.possible_agents, shapes)]
 
-    def step(self, actions: Mapping[str, Any]):
+    def step(
+        self, actions: Mapping[str, Any]
+    ) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         arrays = self._checked(actions)
         observations, rewards, terminated, truncated, aoi, reset, finals = self._env.step(arrays)
         for i in range(self.num_envs):
@@ -136,7 +138,7 @@ class VectorEnv:
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
-        self.__init__(state["n"], state["scenario"], threads=state["threads"], autoreset=state["autoreset"])
+        VectorEnv.__init__(self, state["n"], state["scenario"], threads=state["threads"], autoreset=state["autoreset"])
         if not state["started"]:
             return
         self._env.reset(state["seed"])
