@@ -12,6 +12,8 @@
 * :func:`scenarios`, :func:`policies` — what ships inside the package, usable by name.
 * :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.
 * :func:`load_actors` — a checkpoint's actors as NumPy arrays.
+* :func:`compare`, :func:`bound`, :func:`sweep` — the studies of ``ntnsim compare``, ``bound``
+  and ``sweep``, as pandas DataFrames when pandas is installed.
 """
 
 import os as _os
@@ -27,6 +29,7 @@ from .env import ParallelEnv, env, parallel_env, policy  # noqa: E402
 from .layout import Layout  # noqa: E402
 from .runs import load_actors, run  # noqa: E402
 from .shipped import policies, scenario_text, scenarios  # noqa: E402
+from .studies import bound, compare, sweep  # noqa: E402
 from .vector import VectorEnv  # noqa: E402
 
 __all__ = [
@@ -34,6 +37,8 @@ __all__ = [
     "ParallelEnv",
     "VectorEnv",
     "__version__",
+    "bound",
+    "compare",
     "env",
     "episode_seed",
     "gym",
@@ -44,5 +49,6 @@ __all__ = [
     "run",
     "scenario_text",
     "scenarios",
+    "sweep",
     "world_seed",
 ]

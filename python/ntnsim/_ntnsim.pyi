@@ -20,6 +20,9 @@ __all__ = [
     "run",
     "load_actors",
     "bench_rust_steps",
+    "compare",
+    "bound",
+    "sweep",
     "shipped_scenarios",
     "shipped_policies",
     "shipped_scenario_text",
@@ -112,6 +115,26 @@ def run(
 ) -> Tuple[dict[str, Any], Optional[List[dict[str, Any]]]]: ...
 def load_actors(path: str) -> Tuple[dict[str, npt.NDArray[np.float32]], dict[str, Any]]: ...
 def bench_rust_steps(scenario: str, steps: int, sets: List[str] = ...) -> float: ...
+def compare(
+    scenario: str,
+    policies: List[str] = ...,
+    seeds: int = 30,
+    first_seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    sets: List[str] = ...,
+    seed: Optional[int] = None,
+    kind: str = "path",
+) -> dict[str, Any]: ...
+def bound(scenario: str, sets: List[str] = ..., kind: str = "path") -> dict[str, Any]: ...
+def sweep(
+    scenario: str,
+    folder: str,
+    threads: Optional[int] = None,
+    force: bool = False,
+    sets: List[str] = ...,
+    seed: Optional[int] = None,
+    kind: str = "path",
+) -> dict[str, Any]: ...
 def shipped_scenarios() -> List[str]: ...
 def shipped_policies() -> List[str]: ...
 def shipped_scenario_text(name: str) -> str: ...

@@ -3,7 +3,7 @@
 //! and a few functions; this module holds what must be fast or must be the simulator's own:
 //! the environment ([`env::Env`]), many of them stepped at once on all cores with the GIL
 //! released ([`vector::VectorEnv`]), runs with a built-in or shipped policy, and checkpoints
-//! read as arrays ([`runs`]).
+//! read as arrays ([`runs`]), and the studies: compare, bound and sweep ([`studies`]).
 //!
 //! Errors cross the boundary as Python exceptions: bad input (a scenario, an action, an agent
 //! name) as `ValueError` with the same located message as the command line, a failure as
@@ -12,6 +12,7 @@
 mod bench;
 mod env;
 mod runs;
+mod studies;
 mod vector;
 
 use std::path::Path;
@@ -124,6 +125,9 @@ fn _ntnsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::load_actors, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::bound, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_policies, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_scenario_text, m)?)?;
