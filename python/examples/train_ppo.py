@@ -2,7 +2,7 @@
 
 Each agent (uav_0, uav_1, hap) has its own Gaussian actor and critic (two tanh layers of 64),
 learns from its own observation and the shared reward (minus the slot's mean AoI), with GAE,
-the clipped surrogate, Adam and running observation normalisation. Episodes that end by the
+the clipped surrogate, Adam, running observation normalisation and reward scaling. Episodes that end by the
 horizon are bootstrapped from Gymnasium's final observation (same-step autoreset).
 
     python python/examples/train_ppo.py --scenario train_small --seconds 120
@@ -10,8 +10,8 @@ horizon are bootstrapped from Gymnasium's final observation (same-step autoreset
 Then it scores the learned policy (its mean action) against random actions and the greedy
 scheduler on held-out seeds, the same seeds for all three (paired), and prints the mean slot
 AoI of each, the paired differences and their standard errors. Training plays the episodes of
-`VectorEnv(seed=--seed)`; the held-out seeds are 2**40 + 0, 1, … (a range no world of that plan
-draws). The README's "From Python" gives the result on a 2-core machine.
+`VectorEnv(seed=--seed)`; the held-out seeds are 2**40 + 100, 101, … (a range no world of that
+plan draws, apart from the seeds the settings were chosen on). The README's "From Python" gives the result on a 2-core machine.
 """
 
 from __future__ import annotations
@@ -29,7 +29,9 @@ import numpy.typing as npt
 import ntnsim
 
 Array = npt.NDArray[np.float64]
-HELD_OUT = 2**40
+# The evaluation seeds: 2**40 + 100 + k. The settings (lr 1e-3, γ 0.99, the reward scaling) were
+# chosen on 2**40 + k, k < 20, so the seeds a result is reported on took no part in choosing them.
+HELD_OUT = 2**40 + 100
 
 
 class Adam:
@@ -113,6 +115,21 @@ class Normaliser:
         return np.clip((x - self.mean) / np.sqrt(self.var + 1e-8), -10, 10)
 
 
+class RewardScaler:
+    """Divides rewards by the running standard deviation of the discounted return (Gymnasium's
+    NormalizeReward, which CleanRL's PPO uses): the critic then fits values of order one."""
+
+    def __init__(self, worlds: int, gamma: float) -> None:
+        self.returns, self.gamma = np.zeros(worlds), gamma
+        self.stats = Normaliser(np.zeros(1), np.ones(1))
+
+    def __call__(self, reward: Array, ended: Array) -> Array:
+        self.returns = self.returns * self.gamma + reward
+        self.stats.update(self.returns[:, None])
+        self.returns = np.where(ended, 0.0, self.returns)
+        return np.asarray(reward / np.sqrt(self.stats.var[0] + 1e-8))
+
+
 @dataclass
 class Learner:
     """One agent's actor, critic, log standard deviations and optimiser."""
@@ -121,10 +138,11 @@ class Learner:
     critic: Mlp
     log_std: Array
     norm: Normaliser
+    lr: float = 3e-4
     optimiser: Adam = field(init=False)
 
     def __post_init__(self) -> None:
-        self.optimiser = Adam(self.actor.params + self.critic.params + [self.log_std], lr=3e-4)
+        self.optimiser = Adam(self.actor.params + self.critic.params + [self.log_std], lr=self.lr)
 
     def act(self, rng: np.random.Generator, obs: Array) -> Tuple[Array, Array, Array]:
         """Sampled actions, their log-probabilities and the values of `obs` (normalised)."""
@@ -158,10 +176,10 @@ def _log_prob(action: Array, mean: Array, log_std: Array) -> Array:
     return np.asarray(-(0.5 * z**2 + log_std + 0.5 * math.log(2 * math.pi)).sum(axis=1))
 
 
-def gae(rewards: Array, values: Array, next_values: Array, ends: Array) -> Tuple[Array, Array]:
-    """Advantages and returns (γ = 0.99, λ = 0.95) of a `(T, n)` rollout; `next_values` holds
+def gae(rewards: Array, values: Array, next_values: Array, ends: Array, gamma: float = 0.99) -> Tuple[Array, Array]:
+    """Advantages and returns (discount γ, λ = 0.95) of a `(T, n)` rollout; `next_values` holds
     each step's bootstrap (0 where the episode terminated), `ends` where an episode ended."""
-    gamma, lam = 0.99, 0.95
+    lam = 0.95
     adv = np.zeros_like(rewards)
     last = np.zeros(rewards.shape[1])
     for t in reversed(range(len(rewards))):
@@ -171,7 +189,21 @@ def gae(rewards: Array, values: Array, next_values: Array, ends: Array) -> Tuple
     return adv, adv + values
 
 
-def train(scenario: str, worlds: int, seconds: float, seed: int, iterations: int = 10**9) -> Dict[str, Learner]:
+@dataclass
+class Settings:
+    """What a training run is given."""
+
+    scenario: str = "train_small"
+    worlds: int = 16
+    seconds: float = 120.0
+    seed: int = 0
+    iterations: int = 10**9
+    lr: float = 1e-3
+    gamma: float = 0.99
+
+
+def train(settings: Settings) -> Dict[str, Learner]:
+    scenario, worlds, seconds, seed, iterations = settings.scenario, settings.worlds, settings.seconds, settings.seed, settings.iterations
     rng = np.random.default_rng(seed)
     venv = ntnsim.VectorEnv(worlds, scenario, seed=seed)
     learners = {
@@ -180,10 +212,12 @@ def train(scenario: str, worlds: int, seconds: float, seed: int, iterations: int
             Mlp(rng, (venv.observation_space(a).shape[0], 1), 1.0),
             np.full(venv.action_space(a).shape[0], -0.5),
             Normaliser(np.zeros(venv.observation_space(a).shape[0]), np.ones(venv.observation_space(a).shape[0])),
+            lr=settings.lr,
         )
         for a in venv.possible_agents
     }
     obs = {a: o.astype(np.float64) for a, o in venv.reset().items()}
+    scale = RewardScaler(worlds, settings.gamma)
     start, iteration, steps = time.perf_counter(), 0, 64
     while time.perf_counter() - start < seconds and iteration < iterations:
         rollout: Dict[str, Dict[str, List[Array]]] = {a: {k: [] for k in ("obs", "act", "logp", "val", "next")} for a in learners}
@@ -203,13 +237,14 @@ def train(scenario: str, worlds: int, seconds: float, seed: int, iterations: int
                 last = np.where(truncated[:, None], finals.get(a, new_obs[a]), new_obs[a]).astype(np.float64)
                 _, _, bootstrap = learner.act(rng, learner.norm(last))
                 rollout[a]["next"].append(np.where(terminated, 0.0, bootstrap))
-            rewards.append(reward.astype(np.float64))
-            ends.append((terminated | truncated).astype(np.float64))
+            ended = terminated | truncated
+            rewards.append(scale(reward.astype(np.float64), ended))
+            ends.append(ended.astype(np.float64))
             aoi.append(float(np.mean(info["mean_slot_aoi"])))
             obs = {a: o.astype(np.float64) for a, o in new_obs.items()}
         for a, learner in learners.items():
             r = {k: np.stack(v) for k, v in rollout[a].items()}
-            adv, ret = gae(np.stack(rewards), r["val"], r["next"], np.stack(ends))
+            adv, ret = gae(np.stack(rewards), r["val"], r["next"], np.stack(ends), settings.gamma)
             flat = {"obs": r["obs"], "act": r["act"], "logp": r["logp"], "adv": adv, "ret": ret}
             flat = {k: v.reshape((steps * worlds,) + v.shape[2:]) for k, v in flat.items()}
             for _ in range(4):
@@ -245,9 +280,11 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=120.0, help="training time")
     p.add_argument("--iterations", type=int, default=10**9, help="at most this many iterations")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--eval-seeds", type=int, default=30)
     a = p.parse_args()
-    learners = train(a.scenario, a.worlds, a.seconds, a.seed, a.iterations)
+    learners = train(Settings(a.scenario, a.worlds, a.seconds, a.seed, a.iterations, a.lr, a.gamma))
     seeds = [HELD_OUT + k for k in range(a.eval_seeds)]
     rng = np.random.default_rng(a.seed + 1)
 
