@@ -21,6 +21,7 @@ mod execute;
 mod expand;
 mod merge;
 mod paired;
+pub mod plan;
 mod plot;
 mod records;
 mod shard;
