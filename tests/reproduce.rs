@@ -1,7 +1,7 @@
 //! `ntnsim reproduce --quick`: the whole path (every figure's sweeps in every setup, the
 //! learned policy where it fits, the shipped trainings' evaluation, the report), its
-//! independence of the thread count, its resumption, and its refusal to replace a folder it
-//! did not write.
+//! independence of the thread count and of its spreading over machines (`--shard`, `--merge`),
+//! its resumption, and its refusal to replace a folder it did not write.
 
 mod common;
 
@@ -37,8 +37,54 @@ fn body(report: &Path) -> String {
         .join("\n")
 }
 
+/// Shards `0/n … n−1/n` of the quick reproduction into `dir/s<i>`, merged into `dir/merged`
+/// with the report at `report`.
+fn reproduce_sharded(dir: &Path, n: usize, report: &Path) {
+    let mut shards = Vec::new();
+    for i in 0..n {
+        let out = dir.join(format!("s{i}")).display().to_string();
+        let shard = format!("{i}/{n}");
+        let o = ntnsim_in(
+            &[
+                "reproduce",
+                "--quick",
+                "-q",
+                "--shard",
+                &shard,
+                "--out",
+                &out,
+            ],
+            &root(),
+            Some("1"),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            !Path::new(&out).join("report").exists(),
+            "a shard writes no report"
+        );
+        shards.push(out);
+    }
+    let (out, report) = (
+        dir.join("merged").display().to_string(),
+        report.display().to_string(),
+    );
+    let mut args = vec![
+        "reproduce",
+        "--quick",
+        "-q",
+        "--out",
+        &out,
+        "--report",
+        &report,
+    ];
+    args.push("--merge");
+    args.extend(shards.iter().map(String::as_str));
+    let o = ntnsim_in(&args, &root(), None);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 #[test]
-fn quick_reproduction_writes_every_section_the_same_at_any_thread_count() {
+fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_across_shards() {
     let dir = scratch();
     let (w1, r1) = (dir.path().join("w1"), dir.path().join("r1"));
     let (w2, r2) = (dir.path().join("w2"), dir.path().join("r2"));
@@ -50,6 +96,17 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count() {
     assert_eq!(text, body(&r2), "the report depends on the thread count");
     let cells = |r: &Path| std::fs::read(r.join("cells.csv")).expect("cells.csv");
     assert_eq!(cells(&r1), cells(&r2));
+    // Three machines' shards (the study's runs numbered across its sweeps), merged: the same
+    // report, cells and charts, byte for byte, but the provenance line.
+    let r3 = dir.path().join("r3");
+    reproduce_sharded(dir.path(), 3, &r3);
+    assert_eq!(text, body(&r3), "the sharded study's report differs");
+    assert_eq!(cells(&r1), cells(&r3));
+    for chart in std::fs::read_dir(r1.join("figures")).expect("figures") {
+        let name = chart.expect("an entry").file_name();
+        let read = |r: &Path| std::fs::read(r.join("figures").join(&name)).expect("a chart");
+        assert!(read(&r1) == read(&r3), "{name:?} differs");
+    }
     for section in [
         "## Claims",
         "## What limits the AoI in each setup",

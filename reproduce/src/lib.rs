@@ -14,6 +14,7 @@ pub mod explain;
 pub mod figures;
 pub mod markdown;
 pub mod results;
+pub mod spread;
 
 use std::path::PathBuf;
 

@@ -4,9 +4,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use ntnsim_experiment::sweep::Shard;
+use ntnsim_reproduce::spread::{merge_shards, run_shard};
 use ntnsim_reproduce::{Options, Provenance, reproduce};
 
-use super::{Failure, blamed, say};
+use super::{Failure, bad, blamed, say};
 use crate::progress::Bar;
 
 #[derive(Args, Debug)]
@@ -39,12 +41,21 @@ pub(crate) struct ReproduceArgs {
     /// Replace sweep folders that hold another sweep (ntnsim's own only).
     #[arg(long)]
     force: bool,
+    /// Run only shard i of n of the whole study (its runs numbered across every figure's
+    /// sweeps, shard i taking those ≡ i mod n) into OUT, without a report: one machine of n,
+    /// e.g. a Slurm array task. Then --merge joins the shards' OUT folders.
+    #[arg(long, conflicts_with_all = ["merge", "report"])]
+    shard: Option<String>,
+    /// Join the work folders of every shard (`--shard i/n` for i in 0..n) into OUT, then
+    /// write the report as a one-machine run would (nothing is run again).
+    #[arg(long, num_args = 1.., value_name = "SHARD_OUT")]
+    merge: Vec<PathBuf>,
 }
 
 pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
     let opts = Options {
-        out: a.out,
-        report: a.report,
+        out: a.out.clone(),
+        report: a.report.clone(),
         quick: a.quick,
         threads: a.threads.map(|n| n as usize),
         learned_given: a.learned.is_some(),
@@ -58,6 +69,28 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
             commit: commit(),
         },
     };
+    if let Some(text) = &a.shard {
+        let shard: Shard = text.parse().map_err(bad)?;
+        let (done, found) = run_shard(&opts, shard, &Bar::runs(quiet)).map_err(blamed)?;
+        say(
+            quiet,
+            format!(
+                "shard {}/{}: {done} runs done now, {found} found done, in {}\n\
+                 once every shard is done: ntnsim reproduce --merge SHARD_OUT… --out OUT\n",
+                shard.index,
+                shard.count,
+                opts.out.display()
+            ),
+        );
+        return Ok(());
+    }
+    if !a.merge.is_empty() {
+        let runs = merge_shards(&opts, &a.merge).map_err(blamed)?;
+        say(
+            quiet,
+            format!("merged {runs} runs from {} shards\n", a.merge.len()),
+        );
+    }
     let outcome = reproduce(&opts, &Bar::runs(quiet)).map_err(blamed)?;
     for warning in &outcome.warnings {
         eprintln!("warning: {warning}");

@@ -1,0 +1,83 @@
+//! The reproduction over several machines (`ntnsim reproduce --shard i/n`, then `--merge`):
+//! every sweep of the plan is numbered into one index space — the plan's first sweep holds
+//! runs `0..p₀`, the next `p₀..p₀+p₁`, … — and shard `i` of `n` runs the runs whose global
+//! index is `i mod n`, so the machines get equal shares of the whole however the sweeps' sizes
+//! fall. In each sweep that is an ordinary shard of it (`--shard` of `ntnsim sweep`, rotated
+//! by the sweep's offset), so a shard's work folder holds one shard folder per sweep, and
+//! `merge` joins them sweep by sweep into the work folder a one-machine run would have left;
+//! the report is then written from it exactly as after one machine's run.
+
+use std::path::{Path, PathBuf};
+
+use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::sweep::{self, Prepared, Shard, expand};
+
+use crate::{Experiment, Options, ReproduceError, plan};
+
+/// Each sweep's share of the global shard `global`: sweep `e`, whose runs begin at global
+/// index `offset_e`, holds its run `k` in `global` when `(offset_e + k) mod n = i`, i.e. its
+/// own shard `(i − offset_e) mod n` of `n`.
+pub fn sweep_shards(sizes: &[usize], global: Shard) -> Vec<Shard> {
+    let n = global.count;
+    let mut offset = 0usize;
+    sizes
+        .iter()
+        .map(|&size| {
+            let index = (global.index + n - offset % n) % n;
+            offset += size;
+            Shard { index, count: n }
+        })
+        .collect()
+}
+
+/// The number of runs of each sweep of the plan, in plan order.
+fn sizes(plan: &[Experiment]) -> Vec<usize> {
+    plan.iter().map(|e| expand(&e.scenario).len()).collect()
+}
+
+/// Runs shard `global` of the whole reproduction into `opts.out` (one shard folder per sweep,
+/// resumed when run again); writes no report. Returns the runs done now and found done.
+pub fn run_shard(
+    opts: &Options,
+    global: Shard,
+    progress: &dyn Progress,
+) -> Result<(usize, usize), ReproduceError> {
+    ntnsim_experiment::output::check_path(&opts.out)?;
+    let plan = plan(opts)?;
+    let shards = sweep_shards(&sizes(&plan), global);
+    let mut prepared: Vec<Prepared> = plan
+        .iter()
+        .zip(&shards)
+        .map(|(e, &s)| sweep::prepare(&e.scenario, &e.folder, Some(s), opts.force))
+        .collect::<Result<_, _>>()?;
+    let total: usize = prepared.iter().map(Prepared::points).sum();
+    let todo: usize = prepared.iter().map(Prepared::todo).sum();
+    progress.start(total as u64, (total - todo) as u64);
+    let ran = sweep::execute(&prepared, opts.threads, progress);
+    progress.finish();
+    ran?;
+    for p in &mut prepared {
+        sweep::finish(p)?;
+    }
+    Ok((todo, total - todo))
+}
+
+/// Joins the shards' work folders (`folders`, one per shard, every shard of one `n`) into
+/// `opts.out`, sweep by sweep, as `ntnsim merge` does; a sweep folder already in `opts.out`
+/// is refused unless `opts.force`. Returns the runs merged.
+pub fn merge_shards(opts: &Options, folders: &[PathBuf]) -> Result<usize, ReproduceError> {
+    ntnsim_experiment::output::check_path(&opts.out)?;
+    let plan = plan(opts)?;
+    let mut runs = 0;
+    for e in &plan {
+        let name = sweep_name(&e.folder);
+        let parts: Vec<PathBuf> = folders.iter().map(|f| f.join(name)).collect();
+        runs += sweep::merge(&parts, &e.folder, opts.force)?;
+    }
+    Ok(runs)
+}
+
+/// A sweep folder's own name (the plan puts every sweep at `OUT/NAME`).
+fn sweep_name(folder: &Path) -> &std::ffi::OsStr {
+    folder.file_name().unwrap_or(folder.as_os_str())
+}
