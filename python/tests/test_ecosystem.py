@@ -15,7 +15,7 @@ import supersuit as ss
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers.vector import RecordEpisodeStatistics
-from pettingzoo.test import api_test, max_cycles_test, parallel_api_test
+from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, render_test
 
 import ntnsim
 
@@ -159,6 +159,14 @@ def test_pettingzoos_parallel_aec_and_max_cycles_tests():
     parallel_api_test(ntnsim.parallel_env(SMALL), num_cycles=60)
     api_test(ntnsim.env(scenario=SMALL), num_cycles=30)
     max_cycles_test(ntnsim)
+
+
+def test_pettingzoos_render_test(tmp_path, monkeypatch):
+    # Both modes on the AEC form: an RGB frame, and "human" returning None (its PNG drawn
+    # into a temporary folder, never the working one).
+    monkeypatch.chdir(tmp_path)
+    render_test(lambda render_mode=None: ntnsim.env(scenario=SMALL, overrides={"world.horizon_slots": 4}, render_mode=render_mode))
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_supersuits_vectors_on_two_processes():
