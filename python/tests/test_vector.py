@@ -20,9 +20,11 @@ def single(smoke, seed, steps, actions):
     return out
 
 
-@pytest.mark.parametrize("threads", [1, 2])
-def test_world_i_is_a_single_env_on_its_seed(smoke, threads):
-    n, steps = 4, 12
+# Threads 3 and 5 split 4 and 5 worlds into uneven shares (the calling thread steps the first,
+# the pool the rest); None is rayon's global pool.
+@pytest.mark.parametrize("threads, n", [(1, 4), (2, 4), (3, 4), (5, 5), (None, 5)])
+def test_world_i_is_a_single_env_on_its_seed(smoke, threads, n):
+    steps = 12
     venv = ntnsim.VectorEnv(n, smoke, seed=11, threads=threads)
     rng = np.random.default_rng(1)
     actions = [
