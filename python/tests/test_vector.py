@@ -20,8 +20,8 @@ def single(smoke, seed, steps, actions):
     return out
 
 
-# Threads 3 and 5 split 4 and 5 worlds into uneven shares (the calling thread steps the first,
-# the pool the rest); None is rayon's global pool.
+# More threads than worlds, uneven splits, and rayon's global pool (None): no world depends on
+# which thread steps it.
 @pytest.mark.parametrize("threads, n", [(1, 4), (2, 4), (3, 4), (5, 5), (None, 5)])
 def test_world_i_is_a_single_env_on_its_seed(smoke, threads, n):
     steps = 12

@@ -16,8 +16,7 @@ use rayon::prelude::*;
 
 use crate::{bad, failed, load};
 use world_step::{
-    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, in_pool, play_split, pool_for,
-    rows, step_world,
+    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, in_pool, pool_for, rows, step_world,
 };
 
 /// Worlds of one scenario, stepped together.
@@ -151,15 +150,13 @@ impl VectorEnv {
         let (pool, sequential) = (self.pool.as_ref(), self.sequential);
         let (sizes, autoreset) = (&self.act_sizes, self.autoreset);
         py.detach(|| {
-            let play = |i: usize, slot: Slot| step_world(slot, seed, i, flat, sizes, autoreset);
+            let play = |(i, slot): (usize, Slot)| step_world(slot, seed, i, flat, sizes, autoreset);
             if sequential {
-                return slots
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, s)| play(i, s))
-                    .collect();
+                return slots.into_iter().enumerate().map(play).collect();
             }
-            play_split(pool, slots, &play).into_iter().collect()
+            in_pool(pool, || {
+                slots.into_par_iter().enumerate().map(play).collect()
+            })
         })
     }
 }

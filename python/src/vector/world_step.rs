@@ -128,59 +128,6 @@ pub(super) fn step_world(
     })
 }
 
-/// Steps every world, `work(i, slot)` for world `i`, split into one contiguous share per
-/// thread of `pool` (rayon's global pool if none): the calling thread steps the first share
-/// while the pool's workers step the others, instead of handing all of them over and sleeping
-/// until they are done (a `VectorEnv` call is a few hundred µs, so the hand-over and the two
-/// wake-ups cost a visible part of it). Results come back in world order, so nothing depends
-/// on the split.
-pub(super) fn play_split<'a, R: Send>(
-    pool: Option<&rayon::ThreadPool>,
-    slots: Vec<Slot<'a>>,
-    work: &(impl Fn(usize, Slot<'a>) -> R + Sync),
-) -> Vec<R> {
-    let threads = pool.map_or_else(
-        rayon::current_num_threads,
-        rayon::ThreadPool::current_num_threads,
-    );
-    let share = slots.len().div_ceil(threads.max(1)).max(1);
-    let mut shares: Vec<Vec<(usize, Slot<'a>)>> = Vec::with_capacity(threads);
-    for (i, slot) in slots.into_iter().enumerate() {
-        if i % share == 0 {
-            shares.push(Vec::with_capacity(share));
-        }
-        if let Some(last) = shares.last_mut() {
-            last.push((i, slot));
-        }
-    }
-    let mut results: Vec<Vec<R>> = (0..shares.len()).map(|_| Vec::new()).collect();
-    let pairs: Vec<_> = shares.into_iter().zip(results.iter_mut()).collect();
-    match pool {
-        Some(pool) => pool.in_place_scope(|scope| play_shares(scope, pairs, work)),
-        None => rayon::in_place_scope(|scope| play_shares(scope, pairs, work)),
-    }
-    results.into_iter().flatten().collect()
-}
-
-/// Some worlds by index, and where their results go.
-type Share<'a, 'out, R> = (Vec<(usize, Slot<'a>)>, &'out mut Vec<R>);
-
-/// The shares after the first spawned onto `scope`'s pool, the first played here.
-fn play_shares<'scope, 'a: 'scope, R: Send + 'scope>(
-    scope: &rayon::Scope<'scope>,
-    pairs: Vec<Share<'a, 'scope, R>>,
-    work: &'scope (impl Fn(usize, Slot<'a>) -> R + Sync),
-) {
-    let mut pairs = pairs.into_iter();
-    let first = pairs.next();
-    for (share, out) in pairs {
-        scope.spawn(move |_| *out = share.into_iter().map(|(i, s)| work(i, s)).collect());
-    }
-    if let Some((share, out)) = first {
-        *out = share.into_iter().map(|(i, s)| work(i, s)).collect();
-    }
-}
-
 /// Runs `work` on `pool`, or on rayon's global pool.
 pub(super) fn in_pool<R: Send>(
     pool: Option<&rayon::ThreadPool>,
