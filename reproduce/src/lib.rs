@@ -288,6 +288,29 @@ fn check_report_folder(report: &std::path::Path) -> Result<(), ReproduceError> {
     Ok(())
 }
 
+/// Claims every sweep folder of `plan` (sweep `e` only its `shards[e]`, if given), runs what
+/// is not done yet on all threads, one step of `progress` a run; returns the prepared sweeps
+/// and the runs done now and found done.
+pub(crate) fn run_plan<'a>(
+    plan: &'a [Experiment],
+    shards: &[Option<sweep::Shard>],
+    opts: &Options,
+    progress: &dyn Progress,
+) -> Result<(Vec<Prepared<'a>>, (usize, usize)), ReproduceError> {
+    let prepared: Vec<Prepared> = plan
+        .iter()
+        .zip(shards)
+        .map(|(e, &s)| sweep::prepare(&e.scenario, &e.folder, s, opts.force))
+        .collect::<Result<_, _>>()?;
+    let total: usize = prepared.iter().map(Prepared::points).sum();
+    let todo: usize = prepared.iter().map(Prepared::todo).sum();
+    progress.start(total as u64, (total - todo) as u64);
+    let ran = sweep::execute(&prepared, opts.threads, progress);
+    progress.finish();
+    ran?;
+    Ok((prepared, (todo, total - todo)))
+}
+
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
 pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, ReproduceError> {
     let wall = std::time::Instant::now();
@@ -300,16 +323,8 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     ntnsim_experiment::output::check_path(&opts.out)?;
     let warnings = check_inputs(opts)?;
     let plan = plan(opts)?;
-    let mut prepared: Vec<Prepared> = plan
-        .iter()
-        .map(|e| sweep::prepare(&e.scenario, &e.folder, None, opts.force))
-        .collect::<Result<_, _>>()?;
-    let total: usize = prepared.iter().map(Prepared::points).sum();
-    let todo: usize = prepared.iter().map(Prepared::todo).sum();
-    progress.start(total as u64, (total - todo) as u64);
-    let ran = sweep::execute(&prepared, opts.threads, progress);
-    progress.finish();
-    ran?;
+    let (mut prepared, (todo, found)) = run_plan(&plan, &vec![None; plan.len()], opts, progress)?;
+    let total = todo + found;
     let all = figures();
     let mut results = Results::default();
     for (e, p) in plan.iter().zip(&mut prepared) {

@@ -10,9 +10,9 @@
 use std::path::{Path, PathBuf};
 
 use ntnsim_experiment::progress::Progress;
-use ntnsim_experiment::sweep::{self, Prepared, Shard, expand};
+use ntnsim_experiment::sweep::{self, Shard, expand};
 
-use crate::{Experiment, Options, ReproduceError, plan};
+use crate::{Experiment, Options, ReproduceError, plan, run_plan};
 
 /// Each sweep's share of the global shard `global`: sweep `e`, whose runs begin at global
 /// index `offset_e`, holds its run `k` in `global` when `(offset_e + k) mod n = i`, i.e. its
@@ -44,22 +44,15 @@ pub fn run_shard(
 ) -> Result<(usize, usize), ReproduceError> {
     ntnsim_experiment::output::check_path(&opts.out)?;
     let plan = plan(opts)?;
-    let shards = sweep_shards(&sizes(&plan), global);
-    let mut prepared: Vec<Prepared> = plan
-        .iter()
-        .zip(&shards)
-        .map(|(e, &s)| sweep::prepare(&e.scenario, &e.folder, Some(s), opts.force))
-        .collect::<Result<_, _>>()?;
-    let total: usize = prepared.iter().map(Prepared::points).sum();
-    let todo: usize = prepared.iter().map(Prepared::todo).sum();
-    progress.start(total as u64, (total - todo) as u64);
-    let ran = sweep::execute(&prepared, opts.threads, progress);
-    progress.finish();
-    ran?;
+    let shards: Vec<Option<Shard>> = sweep_shards(&sizes(&plan), global)
+        .into_iter()
+        .map(Some)
+        .collect();
+    let (mut prepared, runs) = run_plan(&plan, &shards, opts, progress)?;
     for p in &mut prepared {
         sweep::finish(p)?;
     }
-    Ok((todo, total - todo))
+    Ok(runs)
 }
 
 /// Joins the shards' work folders (`folders`, one per shard, every shard of one `n`) into
