@@ -21,6 +21,7 @@ import numpy as np
 from gymnasium.spaces import Box
 
 from . import _ntnsim
+from ._source import source
 from .env import ParallelEnv
 from .vector import VectorEnv
 
@@ -60,6 +61,20 @@ def vector_env(scenario: str, n: int, steps: int, threads: int | None) -> float:
     return time.perf_counter() - start
 
 
+def vector_rust(scenario: str, n: int, steps: int, threads: int | None) -> float:
+    """Seconds for `steps` steps of the extension's VectorEnv itself: no Python wrapper (its
+    action checks, its step history for pickling, its dicts), so what is left is Rust's."""
+    text, kind = source(scenario)
+    venv = _ntnsim.VectorEnv(n, text, [], 1, threads, kind)
+    rng = np.random.default_rng(0)
+    actions = [[rng.uniform(-1, 1, (n, k)).astype(np.float32) for k in venv.action_sizes] for _ in range(8)]
+    venv.reset(1)
+    start = time.perf_counter()
+    for t in range(steps):
+        venv.step(actions[t % 8])
+    return time.perf_counter() - start
+
+
 def main() -> None:
     p = argparse.ArgumentParser(prog="python -m ntnsim.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--scenario", default="scenarios/paper.ron")
@@ -76,6 +91,7 @@ def main() -> None:
     py_s = med(lambda: one_env(a.scenario, a.steps))
     vec_steps = max(1, a.steps // a.vector)
     vec_s = med(lambda: vector_env(a.scenario, a.vector, vec_steps, a.threads))
+    vec_rust_s = med(lambda: vector_rust(a.scenario, a.vector, vec_steps, a.threads))
     cores = os.cpu_count() or 1
     result = {
         "machine": f"{platform.processor() or platform.machine()}, {cores} cores, Python {platform.python_version()}",
@@ -86,6 +102,8 @@ def main() -> None:
         "ffi_overhead_us_per_step": 1e6 * (py_s - rust_s) / a.steps,
         "vector_world_steps_per_s": a.vector * vec_steps / vec_s,
         "vector_over_one_env_per_core": (a.vector * vec_steps / vec_s) / (a.steps / py_s) / min(cores, a.threads or cores),
+        "vector_rust_world_steps_per_s": a.vector * vec_steps / vec_rust_s,
+        "vector_wrapper_share": 1 - vec_rust_s / vec_s,
         "runs": a.runs,
     }
     if a.json:
@@ -97,6 +115,8 @@ def main() -> None:
           f"({100 * result['python_over_rust']:.0f} % of Rust; {result['ffi_overhead_us_per_step']:.1f} µs a step over it)")
     print(f"  VectorEnv({a.vector})         {result['vector_world_steps_per_s']:10.0f} world-steps/s  "
           f"({result['vector_over_one_env_per_core']:.2f}× one env per core)")
+    print(f"  its Rust part alone   {result['vector_rust_world_steps_per_s']:10.0f} world-steps/s  "
+          f"(the Python wrapper takes {100 * result['vector_wrapper_share']:.0f} % of a VectorEnv step)")
 
 
 if __name__ == "__main__":

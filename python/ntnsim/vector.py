@@ -61,8 +61,7 @@ class VectorEnv:
         self._action_spaces = {
             a: Box(-1.0, 1.0, shape=(k,), dtype=np.float32) for a, k in zip(self.possible_agents, self._env.action_sizes)
         }
-        # Each world's actions since its episode began: what a pickled copy replays.
-        self._history: List[List[List[np.ndarray]]] = [[] for _ in range(n)]
+        self._forget_history()
         self._started = False
 
     def observation_space(self, agent: str) -> Box:
@@ -80,7 +79,7 @@ class VectorEnv:
     def reset(self, seed: Optional[int] = None) -> Dict[str, np.ndarray]:
         seed = _checks.seed("seed", seed)
         observations = self._env.reset(seed)
-        self._history = [[] for _ in range(self.num_envs)]
+        self._forget_history()
         self._started = True
         return dict(zip(self.possible_agents, observations))
 
@@ -105,12 +104,7 @@ class VectorEnv:
     ) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         arrays = self._checked(actions)
         observations, rewards, terminated, truncated, aoi, reset, finals = self._env.step(arrays)
-        for i in range(self.num_envs):
-            # A world this call reset begins its episode with no step played.
-            if reset[i]:
-                self._history[i] = []
-            else:
-                self._history[i].append([a[i].copy() for a in arrays])
+        self._record(arrays, reset)
         infos: Dict[str, Any] = {"mean_slot_aoi": aoi, "seed": self.episode_seeds()}
         if finals is not None:
             done = np.logical_or(terminated, truncated)
@@ -120,6 +114,35 @@ class VectorEnv:
 
     def close(self) -> None:
         pass
+
+    # -- what a pickled copy replays: each world's actions since its episode began ------------
+
+    def _forget_history(self) -> None:
+        # The steps' stacked actions, copied once a step (not once per world: at 16 worlds
+        # the per-world copies were a tenth of a step), from global step `_log_start`; world i's
+        # episode began at global step `_since[i]`, after the steps `_carried[i]` (an unpickled
+        # copy's replayed prefix).
+        self._log: List[List[np.ndarray]] = []
+        self._log_start = 0
+        self._steps = 0
+        self._since = [0] * self.num_envs
+        self._carried: List[List[List[np.ndarray]]] = [[] for _ in range(self.num_envs)]
+
+    def _record(self, arrays: List[np.ndarray], reset: np.ndarray) -> None:
+        self._log.append([a.copy() for a in arrays])
+        self._steps += 1
+        # A world this call reset begins its episode with no step played.
+        for i in np.flatnonzero(reset):
+            self._since[i] = self._steps
+            self._carried[i] = []
+        first = min(self._since)
+        if first > self._log_start:
+            del self._log[: first - self._log_start]
+            self._log_start = first
+
+    def _history(self, i: int) -> List[List[np.ndarray]]:
+        logged = self._log[self._since[i] - self._log_start :]
+        return self._carried[i] + [[a[i].copy() for a in step] for step in logged]
 
     def __len__(self) -> int:
         return self.num_envs
@@ -134,7 +157,7 @@ class VectorEnv:
             "started": self._started,
             "episodes": list(self._env.episodes),
             "pending": list(self._env.pending),
-            "history": self._history,
+            "history": [self._history(i) for i in range(self.num_envs)],
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
@@ -145,4 +168,4 @@ class VectorEnv:
         self._started = True
         for i, (episode, pending, steps) in enumerate(zip(state["episodes"], state["pending"], state["history"])):
             self._env.restore(i, episode, [[np.asarray(a, dtype=np.float32) for a in s] for s in steps], pending)
-        self._history = state["history"]
+        self._carried = [list(steps) for steps in state["history"]]

@@ -1,5 +1,7 @@
 """VectorEnv: world i of n equals one env on world i's seed, at any thread count."""
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -65,3 +67,31 @@ def test_bad_vector_actions_name_the_agent_and_world(smoke):
     actions["uav_1"] = actions["uav_1"][:2]
     with pytest.raises(ValueError, match=r"agent uav_1: expected actions of shape \(3, "):
         venv.step(actions)
+
+
+def test_a_copy_of_a_copy_continues_across_autoresets(smoke):
+    # The history a pickle carries is the copy's replayed prefix plus the steps it logged since
+    # (stacked once a step): a copy of a copy, taken mid-episode, still plays like the original,
+    # through every world's later episodes; the log keeps only what an unfinished episode needs.
+    venv = ntnsim.VectorEnv(3, smoke, seed=5, threads=2)
+    venv.reset(seed=5)
+    rng = np.random.default_rng(0)
+    actions = [
+        {a: rng.uniform(-1, 1, (3,) + venv.action_space(a).shape).astype(np.float32) for a in venv.possible_agents}
+        for _ in range(60)
+    ]
+    for t in range(7):
+        venv.step(actions[t])
+    first = pickle.loads(pickle.dumps(venv))
+    for t in range(7, 20):
+        venv.step(actions[t])
+        first.step(actions[t])
+    second = pickle.loads(pickle.dumps(first))
+    for t in range(20, 60):
+        mine, rewards, *_ = venv.step(actions[t])
+        theirs, their_rewards, *_ = second.step(actions[t])
+        for a in venv.possible_agents:
+            assert np.array_equal(mine[a], theirs[a]), (t, a)
+        assert np.array_equal(rewards, their_rewards)
+    assert min(venv._env.episodes) >= 2, "the test must cross autoresets"
+    assert len(venv._log) < 60
