@@ -6,11 +6,9 @@
 
 use std::f64::consts::PI;
 
-use ntnsim_engine::StreamRng;
 use serde::{Deserialize, Serialize};
 
-use super::shadowing::{Conditional, TwoState};
-use super::{LargeScale, LinkBudget};
+use super::shadowing::{Conditional, TwoState, TwoStateModel};
 use crate::atmosphere::AtmosphericLosses;
 use crate::geometry::{Aerial, Ground, distance_m, elevation_deg};
 use crate::units::SPEED_OF_LIGHT_M_PER_S;
@@ -120,20 +118,10 @@ impl AirToGround {
     }
 }
 
-impl LargeScale for AirToGround {
-    fn stream(&self) -> Option<&'static str> {
-        Some("air_to_ground")
-    }
+impl TwoStateModel for AirToGround {
+    const STREAM: &'static str = "air_to_ground";
 
-    fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
-        self.states(ground, aerial).mean_gain()
-    }
-
-    fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
-        self.states(ground, aerial).sample(rng)
-    }
-
-    fn budget(&self, ground: &Ground, aerial: &Aerial) -> LinkBudget {
-        self.states(ground, aerial).budget()
+    fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
+        self.states(ground, aerial)
     }
 }

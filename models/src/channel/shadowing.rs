@@ -11,8 +11,9 @@ use ntnsim_engine::StreamRng;
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::LinkBudget;
+use super::{LargeScale, LinkBudget};
 use crate::atmosphere::AtmosphericLosses;
+use crate::geometry::{Aerial, Ground};
 use crate::units::Db;
 
 /// `E[10^(−X/10)]` for `X ~ N(0, σ²)` in dB: `exp((σ ln10 / 10)² / 2)`.
@@ -39,6 +40,34 @@ impl Conditional {
     /// The gain with the shadowing at `z` standard deviations.
     pub fn gain_at(&self, z: f64) -> f64 {
         Db(-(self.path_loss_db + self.sigma_db * z)).linear()
+    }
+}
+
+/// A stochastic model whose link is a [`TwoState`] at each geometry (Al-Hourani's, TR 36.777's,
+/// TR 38.811's): its [`LargeScale`] behaviour — mean, draw, budget — is that of its states, so
+/// it is written once here.
+pub trait TwoStateModel: std::fmt::Debug + Send + Sync {
+    /// The name of the per-user stream its states and shadowing draw from.
+    const STREAM: &'static str;
+    /// The link's two states at this geometry.
+    fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState;
+}
+
+impl<T: TwoStateModel> LargeScale for T {
+    fn stream(&self) -> Option<&'static str> {
+        Some(T::STREAM)
+    }
+
+    fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
+        self.two_state(ground, aerial).mean_gain()
+    }
+
+    fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
+        self.two_state(ground, aerial).sample(rng)
+    }
+
+    fn budget(&self, ground: &Ground, aerial: &Aerial) -> LinkBudget {
+        self.two_state(ground, aerial).budget()
     }
 }
 

@@ -17,11 +17,9 @@
 
 use std::f64::consts::PI;
 
-use ntnsim_engine::StreamRng;
 use serde::{Deserialize, Serialize};
 
-use super::shadowing::{Conditional, TwoState};
-use super::{LargeScale, LinkBudget};
+use super::shadowing::{Conditional, TwoState, TwoStateModel};
 use crate::atmosphere::AtmosphericLosses;
 use crate::geometry::{Aerial, Ground, distance_m, horizontal_distance_m};
 
@@ -185,20 +183,10 @@ impl Tr36777 {
     }
 }
 
-impl LargeScale for Tr36777 {
-    fn stream(&self) -> Option<&'static str> {
-        Some("tr36777")
-    }
+impl TwoStateModel for Tr36777 {
+    const STREAM: &'static str = "tr36777";
 
-    fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
-        self.states(ground, aerial).mean_gain()
-    }
-
-    fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
-        self.states(ground, aerial).sample(rng)
-    }
-
-    fn budget(&self, ground: &Ground, aerial: &Aerial) -> LinkBudget {
-        self.states(ground, aerial).budget()
+    fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
+        self.states(ground, aerial)
     }
 }

@@ -22,11 +22,9 @@
 //! The state and the shadowing are drawn once per slot, user and UAV from the model's own
 //! stream, `"tr38811"`.
 
-use ntnsim_engine::StreamRng;
 use serde::{Deserialize, Serialize};
 
-use super::shadowing::{Conditional, TwoState};
-use super::{LargeScale, LinkBudget};
+use super::shadowing::{Conditional, TwoState, TwoStateModel};
 use crate::atmosphere::scintillation::effective_diameter_m;
 use crate::atmosphere::{Atmosphere, AtmosphereAt, AtmosphericLosses, SlantPath};
 use crate::geometry::{Aerial, Ground, distance_m, elevation_deg};
@@ -264,20 +262,10 @@ impl Tr38811Model {
     }
 }
 
-impl LargeScale for Tr38811Model {
-    fn stream(&self) -> Option<&'static str> {
-        Some("tr38811")
-    }
+impl TwoStateModel for Tr38811Model {
+    const STREAM: &'static str = "tr38811";
 
-    fn mean_gain(&self, ground: &Ground, aerial: &Aerial) -> f64 {
-        self.states(ground, aerial).mean_gain()
-    }
-
-    fn sample_gain(&self, ground: &Ground, aerial: &Aerial, rng: &mut StreamRng) -> f64 {
-        self.states(ground, aerial).sample(rng)
-    }
-
-    fn budget(&self, ground: &Ground, aerial: &Aerial) -> LinkBudget {
-        self.states(ground, aerial).budget()
+    fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
+        self.states(ground, aerial)
     }
 }
