@@ -1,5 +1,5 @@
 //! Embeds the repository's `scenarios/*.ron` and the policy folders of `policies/` (those
-//! holding a `checkpoint.json` and its `weights.safetensors`) into the library, in name order,
+//! holding a `checkpoint.json` and its `weights.safetensors`, or a learned index's `index.json`) into the library, in name order,
 //! so the list never drifts from the folders.
 
 use std::fmt::Write as _;
@@ -52,6 +52,22 @@ fn main() {
                 "    Policy {{ name: {name:?}, checkpoint: include_str!({:?}), weights: include_bytes!({:?}) }},",
                 meta.display().to_string(),
                 weights.display().to_string()
+            );
+        }
+    }
+    out.push_str("];\n/// The shipped learned-index policies, by name.\npub static INDEX_POLICIES: &[IndexPolicy] = &[\n");
+    for dir in sorted(&policies) {
+        let index = dir.join("index.json");
+        if index.is_file() {
+            println!("cargo:rerun-if-changed={}", index.display());
+            let name = dir
+                .file_name()
+                .and_then(|s| s.to_str())
+                .expect("a UTF-8 name");
+            let _ = writeln!(
+                out,
+                "    IndexPolicy {{ name: {name:?}, index: include_str!({:?}) }},",
+                index.display().to_string()
             );
         }
     }

@@ -15,6 +15,7 @@
 pub mod baselines;
 pub mod classical;
 pub mod episode;
+pub mod generalist;
 pub mod learned;
 pub mod planner;
 pub mod registry;

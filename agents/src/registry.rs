@@ -15,6 +15,7 @@ use crate::Policy;
 use crate::baselines::{FullPower, GreedyPolicy, RandomPolicy, full_power_name};
 use crate::classical::IndexPolicy;
 use crate::classical::index::IndexRule;
+use crate::generalist::{self, LearnedIndexPolicy, file::IndexFile};
 use crate::learned::checkpoint::{self, CheckpointError};
 
 /// Which policy drives the agents.
@@ -39,6 +40,9 @@ pub enum PolicySpec {
     FullPowerOf(Box<PolicySpec>),
     /// A trained checkpoint folder (from `ntnsim train` or `ntnsim export`).
     Checkpoint(String),
+    /// A learned index (`crate::generalist`): a folder holding `index.json`, or the name of
+    /// a shipped one (`generalist`).
+    LearnedIndex(String),
     /// A policy ntnsim ships, by name (`paper-shared`): the files of `policies/NAME/`,
     /// compiled in, so it runs away from the repository.
     Shipped(String),
@@ -47,7 +51,7 @@ pub enum PolicySpec {
 /// An argument that names no policy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "expected {}, full_power+NAME (Baseline 1 over a built-in), a shipped policy ({}), or a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write), got {argument:?}",
+    "expected {}, full_power+NAME (Baseline 1 over a built-in), a shipped policy ({}), a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write) or a learned-index folder (one holding index.json, as `ntnsim train-generalist` writes), got {argument:?}",
     PolicySpec::built_in_names().join(", "),
     ntnsim_shipped::policy_names().join(", ")
 )]
@@ -91,7 +95,7 @@ impl PolicySpec {
             PolicySpec::Whittle => rule(IndexRule::Whittle),
             PolicySpec::AgeDropPerCycle => rule(IndexRule::AgeDropPerCycle),
             PolicySpec::FullPowerOf(inner) => full_power_name(&inner.name()),
-            PolicySpec::Checkpoint(path) => path.clone(),
+            PolicySpec::Checkpoint(path) | PolicySpec::LearnedIndex(path) => path.clone(),
             PolicySpec::Shipped(name) => name.clone(),
         }
     }
@@ -119,6 +123,11 @@ impl PolicySpec {
         if Path::new(argument).join("checkpoint.json").is_file() {
             return Ok(PolicySpec::Checkpoint(argument.to_owned()));
         }
+        if Path::new(argument).join(generalist::file::FILE_NAME).is_file()
+            || (!Path::new(argument).exists() && ntnsim_shipped::index_policy(argument).is_some())
+        {
+            return Ok(PolicySpec::LearnedIndex(argument.to_owned()));
+        }
         if ntnsim_shipped::policy(argument).is_some() {
             return Ok(PolicySpec::Shipped(argument.to_owned()));
         }
@@ -133,6 +142,7 @@ impl PolicySpec {
         match self {
             PolicySpec::FullPowerOf(inner) => inner.check_fits(cfg),
             PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => self.load()?.check_fits(cfg),
+            PolicySpec::LearnedIndex(name) => load_index(name).map(|_| ()),
             _ => Ok(()),
         }
     }
@@ -151,6 +161,9 @@ impl PolicySpec {
             PolicySpec::FullPowerOf(inner) => Box::new(FullPower::new(inner.build(env)?)),
             PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => {
                 Box::new(self.load()?.policy_for(env)?)
+            }
+            PolicySpec::LearnedIndex(name) => {
+                Box::new(LearnedIndexPolicy::new(name.clone(), load_index(name)?.net))
             }
         })
     }
@@ -174,5 +187,20 @@ impl PolicySpec {
                 reason: "a built-in policy has no checkpoint".into(),
             }),
         }
+    }
+}
+
+/// The learned index `name` names: its folder's `index.json`, or the shipped one of that name.
+fn load_index(name: &str) -> Result<IndexFile, CheckpointError> {
+    let folder = Path::new(name);
+    if folder.exists() {
+        return IndexFile::load(folder);
+    }
+    match ntnsim_shipped::index_policy(name) {
+        Some(p) => IndexFile::parse(p.index, &Path::new("shipped").join(name).join("index.json")),
+        None => Err(CheckpointError::Io {
+            path: folder.join(generalist::file::FILE_NAME),
+            reason: "no such folder, and no shipped learned index of this name".into(),
+        }),
     }
 }

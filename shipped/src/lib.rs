@@ -26,6 +26,15 @@ pub struct Policy {
     pub weights: &'static [u8],
 }
 
+/// A shipped learned-index policy (`policies/NAME/index.json`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IndexPolicy {
+    /// The folder's name: `generalist` for `policies/generalist/`.
+    pub name: &'static str,
+    /// `index.json`'s text.
+    pub index: &'static str,
+}
+
 include!(concat!(env!("OUT_DIR"), "/shipped.rs"));
 
 /// The shipped scenario `name` (a file's stem, with or without `.ron`).
@@ -39,6 +48,11 @@ pub fn policy(name: &str) -> Option<&'static Policy> {
     POLICIES.iter().find(|p| p.name == name)
 }
 
+/// The shipped learned-index policy `name`.
+pub fn index_policy(name: &str) -> Option<&'static IndexPolicy> {
+    INDEX_POLICIES.iter().find(|p| p.name == name)
+}
+
 /// Every shipped scenario's name, in order.
 pub fn scenario_names() -> Vec<&'static str> {
     SCENARIOS.iter().map(|s| s.name).collect()
@@ -46,5 +60,8 @@ pub fn scenario_names() -> Vec<&'static str> {
 
 /// Every shipped policy's name, in order.
 pub fn policy_names() -> Vec<&'static str> {
-    POLICIES.iter().map(|p| p.name).collect()
+    let mut names: Vec<&'static str> = POLICIES.iter().map(|p| p.name).collect();
+    names.extend(INDEX_POLICIES.iter().map(|p| p.name));
+    names.sort_unstable();
+    names
 }

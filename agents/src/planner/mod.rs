@@ -26,8 +26,13 @@ use ntnsim_models::world::{Decision, Env, LinkChoice, UserState, World};
 
 use crate::classical::index::{IndexInputs, IndexRule};
 
+mod order;
+
+pub use order::{Stage, TaskScorer};
+use order::{sort_by_index, sort_by_score, sort_by_scorer};
+
 /// The order in which users are served, at every decision of the plan.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub enum Ranking<'a> {
     /// MODEL.md's greedy: radio by largest AoI (then oldest task), CPUs by oldest task
     /// (earliest generation), optionally shifted by learned offsets.
@@ -38,6 +43,9 @@ pub enum Ranking<'a> {
     /// the agent's score at the task's share position (one vector per agent, laid out as its
     /// action), largest first; ties in greedy's order.
     Scores(&'a [Vec<f32>]),
+    /// A learned index ([`crate::generalist`]): radio and every CPU by the scorer's score of
+    /// each task's features at that decision, largest first; ties in greedy's order.
+    Scorer(&'a dyn TaskScorer),
 }
 
 /// Shifts of the greedy CPU order: task `(m, s)`'s key, its generation slot `F` (oldest
@@ -61,7 +69,7 @@ impl PriorityOffsets<'_> {
 
 /// Which CPU a decision is about (the index rules weigh a task by that CPU's capacity).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Cpu {
+pub(crate) enum Cpu {
     Uav,
     Hap,
 }
@@ -75,7 +83,7 @@ fn best_free(gains: &[f64], load: &[usize], limit: usize, taken: &[usize]) -> Op
 }
 
 /// The index inputs of user `m`'s pending task, as seen by `cpu` at the current slot.
-fn index_inputs(world: &World, m: usize, cpu: Cpu) -> Option<IndexInputs> {
+pub(crate) fn index_inputs(world: &World, m: usize, cpu: Cpu) -> Option<IndexInputs> {
     let cfg = world.config();
     let user = &world.users()[m];
     let task = user.task.as_ref()?;
@@ -145,6 +153,16 @@ impl Planner {
                 sort_by_score(world, &scores[agent], cpu, env, &mut order, &mut self.keys);
                 self.order = order;
             }
+            Ranking::Scorer(scorer) => {
+                self.sort_oldest_first(world, agent, cpu, env, None);
+                let stage = match cpu {
+                    Cpu::Uav => Stage::UavCpu,
+                    Cpu::Hap => Stage::HapCpu,
+                };
+                let mut order = std::mem::take(&mut self.order);
+                sort_by_scorer(world, scorer, stage, &mut order, &mut self.keys);
+                self.order = order;
+            }
         }
     }
 
@@ -211,6 +229,19 @@ impl Planner {
                 &mut self.waiting,
                 &mut self.index_keys,
             ),
+            Ranking::Scorer(scorer) => {
+                self.waiting.sort_by_key(|&m| {
+                    let t = users[m].task.as_ref().map(|t| t.generated_at());
+                    (Reverse(users[m].slot_age.get()), t, m)
+                });
+                sort_by_scorer(
+                    world,
+                    scorer,
+                    Stage::Radio,
+                    &mut self.waiting,
+                    &mut self.keys,
+                );
+            }
             Ranking::Scores(scores) => {
                 self.waiting.sort_by_key(|&m| {
                     let t = users[m].task.as_ref().map(|t| t.generated_at());
@@ -388,67 +419,3 @@ impl Planner {
     }
 }
 
-/// Sorts `users` (stably) by the score in `scores` at each one's task's share position for
-/// `cpu`, largest first; users without a task last. `keys` is reused from slot to slot.
-fn sort_by_score(
-    world: &World,
-    scores: &[f32],
-    cpu: Cpu,
-    env: &Env,
-    users: &mut [usize],
-    keys: &mut Vec<f64>,
-) {
-    let layout = env.layout();
-    let tasks_per_user = world.config().tasks.tasks_per_user;
-    keys.clear();
-    keys.resize(world.users().len(), f64::NEG_INFINITY);
-    for &m in users.iter() {
-        if let Some(t) = world.users()[m].task.as_ref() {
-            let s = t.id().share_index(tasks_per_user);
-            let at = match cpu {
-                Cpu::Uav => layout.uav_share(m, s),
-                Cpu::Hap => layout.hap_share(m, s),
-            };
-            // A NaN score (a diverged network) ranks last, never first.
-            keys[m] = scores.get(at).map_or(f64::NEG_INFINITY, |&x| {
-                if x.is_nan() {
-                    f64::NEG_INFINITY
-                } else {
-                    f64::from(x)
-                }
-            });
-        }
-    }
-    let keys = &*keys;
-    users.sort_by(|&x, &y| keys[y].total_cmp(&keys[x]));
-}
-
-/// Sorts `users` by `rule`'s key for `cpu`, largest first; users without a task last; ties
-/// to the lower index (so the order is total and the run deterministic). Each key is computed
-/// once, into `keys` (indexed by user, reused from slot to slot).
-fn sort_by_index(
-    world: &World,
-    rule: IndexRule,
-    cpu: Cpu,
-    users: &mut [usize],
-    keys: &mut Vec<Option<[f64; 3]>>,
-) {
-    keys.clear();
-    keys.resize(world.users().len(), None);
-    for &m in users.iter() {
-        keys[m] = index_inputs(world, m, cpu).map(|i| rule.key(&i));
-    }
-    let keys = &*keys;
-    users.sort_by(|&x, &y| match (keys[x], keys[y]) {
-        (Some(kx), Some(ky)) => ky
-            .iter()
-            .zip(&kx)
-            .map(|(b, a)| b.total_cmp(a))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-            .then(x.cmp(&y)),
-        (Some(_), None) => std::cmp::Ordering::Less,
-        (None, Some(_)) => std::cmp::Ordering::Greater,
-        (None, None) => x.cmp(&y),
-    });
-}

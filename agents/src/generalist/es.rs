@@ -1,0 +1,250 @@
+//! Evolution strategies for the learned index over a distribution of worlds: the trainer of
+//! the generalist. As [`crate::learned::search`] (antithetic perturbations, centred ranks,
+//! Adam), with two differences that make one set of weights serve every regime:
+//!
+//! - a generation's episodes are drawn across the training worlds (episode `j` of generation
+//!   `g` plays world `(g·E + j) mod W` on that world's training seed), and every candidate plays
+//!   the same ones (common random numbers);
+//! - a candidate's fitness is the mean over its episodes of `ln(mean slot AoI)`: a 1 % gain
+//!   counts the same in a world at AoI 7 as in one at AoI 70, so heavy worlds do not drown the
+//!   light ones (subtracting the classical schedulers' levels would change no rank: they are the
+//!   same for every candidate of a generation).
+//!
+//! The perturbations of generation `g` come from the substream `("generalist-noise", g)` of the
+//! master seed, so a generation depends only on the state it starts from: `--resume` continues
+//! bit for bit. Candidates play in parallel (rayon) and are collected in order; every sum runs
+//! in a fixed order, so a generation is the same bits at any thread count.
+
+use ntnsim_engine::{RandomStreams, SeedPlan};
+use ntnsim_models::world::{Env, EnvError, WorldConfig};
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::net::IndexNet;
+use super::policy::LearnedIndexPolicy;
+use crate::episode::run_episode;
+use crate::learned::search::centred_ranks;
+
+/// The search's settings (a suite's `generalist:` section).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EsConfig {
+    /// Hidden units of the network (1 to 256).
+    pub hidden: usize,
+    /// Antithetic pairs per generation (1 to 1024).
+    pub population: usize,
+    /// The perturbations' standard deviation (0, 10].
+    pub sigma: f64,
+    /// Adam's learning rate (0, 10].
+    pub learning_rate: f64,
+    /// Episodes every candidate plays per generation, across the training worlds (1 to 1024).
+    pub episodes: usize,
+    /// Weight decay `λ` in the step on `−g + λθ` ([0, 1]).
+    pub weight_decay: f64,
+}
+
+impl Default for EsConfig {
+    fn default() -> Self {
+        EsConfig {
+            hidden: 16,
+            population: 12,
+            sigma: 0.05,
+            learning_rate: 0.02,
+            episodes: 12,
+            weight_decay: 0.0,
+        }
+    }
+}
+
+impl EsConfig {
+    /// Every setting out of its range, as `(field, allowed range, value)`.
+    pub fn problems(&self) -> Vec<(&'static str, &'static str, String)> {
+        let mut out = Vec::new();
+        let mut count = |field, max: usize, value: usize| {
+            if value == 0 || value > max {
+                out.push((field, if max == 256 { "1 to 256" } else { "1 to 1024" }, value.to_string()));
+            }
+        };
+        count("hidden", 256, self.hidden);
+        count("population", 1024, self.population);
+        count("episodes", 1024, self.episodes);
+        for (field, value) in [("sigma", self.sigma), ("learning_rate", self.learning_rate)] {
+            if !(value > 0.0 && value <= 10.0) {
+                out.push((field, "(0, 10]", value.to_string()));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.weight_decay) {
+            out.push(("weight_decay", "[0, 1]", self.weight_decay.to_string()));
+        }
+        out
+    }
+}
+
+/// One world a generalist trains in, with the master seed its training episodes derive from.
+#[derive(Debug, Clone)]
+pub struct TrainingWorld {
+    /// Its name (a suite's regime).
+    pub name: String,
+    /// The world.
+    pub world: WorldConfig,
+    /// Its seeds (the regime's scenario's master seed).
+    pub seeds: SeedPlan,
+}
+
+/// Everything a search continues from: the generation done, the weights, Adam's moments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EsState {
+    /// Generations done.
+    pub generation: u64,
+    /// The current weights.
+    pub net: IndexNet,
+    /// Adam's first moments.
+    pub adam_m: Vec<f64>,
+    /// Adam's second moments.
+    pub adam_v: Vec<f64>,
+}
+
+impl EsState {
+    /// A fresh search: random weights from the master seed's `"generalist-init"` stream.
+    pub fn new(cfg: &EsConfig, master_seed: u64) -> EsState {
+        let mut rng = RandomStreams::new(master_seed).stream("generalist-init");
+        let net = IndexNet::random(cfg.hidden, &mut rng);
+        let n = net.weights.len();
+        EsState {
+            generation: 0,
+            net,
+            adam_m: vec![0.0; n],
+            adam_v: vec![0.0; n],
+        }
+    }
+
+    /// Whether the state is whole: moments of the weights' size, every value finite.
+    pub fn is_consistent(&self) -> bool {
+        let n = self.net.weights.len();
+        self.net.is_consistent()
+            && self.adam_m.len() == n
+            && self.adam_v.len() == n
+            && self.adam_m.iter().chain(&self.adam_v).all(|x| x.is_finite())
+    }
+}
+
+/// What one generation did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Generation {
+    /// Its number, from 1.
+    pub generation: u64,
+    /// Every candidate's fitness, the mean `ln(AoI)` (`θ + σε_k` at `2k`, `θ − σε_k` at `2k+1`).
+    pub candidate_log_aoi: Vec<f64>,
+    /// The mean over candidates.
+    pub mean_log_aoi: f64,
+    /// Slots played, every candidate's.
+    pub slots: u64,
+}
+
+/// The episodes of generation `g`: `(world index, seed)`, the same for every candidate.
+pub fn generation_episodes(worlds: &[TrainingWorld], g: u64, per: usize) -> Vec<(usize, u64)> {
+    (0..per as u64)
+        .map(|j| {
+            let w = ((g.saturating_sub(1) * per as u64 + j) % worlds.len().max(1) as u64) as usize;
+            (w, worlds[w].seeds.generation_episode(g, per as u64, j))
+        })
+        .collect()
+}
+
+/// Mean `ln(mean slot AoI)` of `net` over `episodes` (played on one thread, in order).
+pub fn log_aoi(
+    net: &IndexNet,
+    worlds: &[TrainingWorld],
+    episodes: &[(usize, u64)],
+) -> Result<(f64, u64), EnvError> {
+    let mut policy = LearnedIndexPolicy::new("candidate", net.clone());
+    let (mut sum, mut slots) = (0.0, 0);
+    for &(w, seed) in episodes {
+        let mut env = Env::new(worlds[w].world.clone())?;
+        let r = run_episode(&mut env, &mut policy, seed, |_, _| {})?;
+        sum += r.mean_slot_aoi.max(f64::MIN_POSITIVE).ln();
+        slots += r.slots;
+    }
+    Ok((sum / episodes.len().max(1) as f64, slots))
+}
+
+/// One generation: perturb, play every candidate on the generation's episodes, step by Adam.
+pub fn generation(
+    state: &mut EsState,
+    cfg: &EsConfig,
+    worlds: &[TrainingWorld],
+    master_seed: u64,
+) -> Result<Generation, EnvError> {
+    let g = state.generation + 1;
+    let theta = state.net.weights.clone();
+    let mut rng = RandomStreams::new(master_seed).substream("generalist-noise", g);
+    let noise: Vec<Vec<f64>> = (0..cfg.population)
+        .map(|_| {
+            (0..theta.len())
+                .map(|_| StandardNormal.sample(&mut rng))
+                .collect()
+        })
+        .collect();
+    let episodes = generation_episodes(worlds, g, cfg.episodes);
+    let scores: Vec<Result<(f64, u64), EnvError>> = (0..2 * cfg.population)
+        .into_par_iter()
+        .map(|k| {
+            let sign = if k % 2 == 0 { cfg.sigma } else { -cfg.sigma };
+            let weights = theta
+                .iter()
+                .zip(&noise[k / 2])
+                .map(|(t, e)| t + sign * e)
+                .collect();
+            let net = IndexNet {
+                hidden: state.net.hidden,
+                weights,
+            };
+            log_aoi(&net, worlds, &episodes)
+        })
+        .collect();
+    let mut out = Generation {
+        generation: g,
+        candidate_log_aoi: Vec::with_capacity(scores.len()),
+        mean_log_aoi: 0.0,
+        slots: 0,
+    };
+    for s in scores {
+        let (fitness, slots) = s?;
+        out.candidate_log_aoi.push(fitness);
+        out.slots += slots;
+    }
+    out.mean_log_aoi =
+        out.candidate_log_aoi.iter().sum::<f64>() / out.candidate_log_aoi.len().max(1) as f64;
+    let gradient = ascent(&theta, &noise, &centred_ranks(&out.candidate_log_aoi), cfg);
+    adam_step(state, &gradient, cfg.learning_rate, g);
+    state.generation = g;
+    Ok(out)
+}
+
+/// The gradient of the loss, `−Σ_k (u⁺_k − u⁻_k) ε_k / (2Pσ) + λθ`, summed in `k` order.
+fn ascent(theta: &[f64], noise: &[Vec<f64>], utility: &[f64], cfg: &EsConfig) -> Vec<f64> {
+    let scale = 1.0 / (2.0 * noise.len() as f64 * cfg.sigma);
+    let mut gradient: Vec<f64> = theta.iter().map(|t| cfg.weight_decay * t).collect();
+    for (k, eps) in noise.iter().enumerate() {
+        let w = (utility[2 * k] - utility[2 * k + 1]) * scale;
+        for (g, e) in gradient.iter_mut().zip(eps) {
+            *g -= w * e;
+        }
+    }
+    gradient
+}
+
+/// Adam (`β1 = 0.9`, `β2 = 0.999`, `ε = 10⁻⁸`) at step `t` on the weights, in `f64`: the
+/// generalist's weights are few, and `f64` keeps a resumed search exact through JSON.
+fn adam_step(state: &mut EsState, gradient: &[f64], lr: f64, t: u64) {
+    let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8);
+    let t = i32::try_from(t).unwrap_or(i32::MAX);
+    let step = lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t));
+    let moments = state.adam_m.iter_mut().zip(state.adam_v.iter_mut());
+    for ((w, g), (m, v)) in state.net.weights.iter_mut().zip(gradient).zip(moments) {
+        *m = b1 * *m + (1.0 - b1) * g;
+        *v = b2 * *v + (1.0 - b2) * g * g;
+        *w -= step * *m / (v.sqrt() + eps);
+    }
+}
