@@ -13,6 +13,8 @@ use crate::output::OutputError;
 use crate::probe::ProbeError;
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
+use crate::suite::SuiteError;
+use crate::suite::training::GeneralistError;
 use crate::sweep::SweepError;
 use crate::threads::ThreadPoolError;
 use crate::train::TrainError;
@@ -101,6 +103,22 @@ impl Blame for TrainError {
             TrainError::Env(e) => e.is_bad_input(),
             TrainError::Output(e) => e.is_bad_input(),
             TrainError::Tensor(_) => false,
+        }
+    }
+}
+
+impl Blame for SuiteError {
+    fn is_bad_input(&self) -> bool {
+        true
+    }
+}
+
+impl Blame for GeneralistError {
+    fn is_bad_input(&self) -> bool {
+        match self {
+            GeneralistError::Output(e) => e.is_bad_input(),
+            GeneralistError::Run(e) => e.is_bad_input(),
+            GeneralistError::Resume { .. } => true,
         }
     }
 }

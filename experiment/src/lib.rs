@@ -10,6 +10,7 @@
 //! | [`run`] | one run: its summary, its per-slot rows, its result folder and plots |
 //! | [`sweep`] | sweeps: expansion and seeds, shards, records, tables, paired tables, plots, merges |
 //! | [`compare`] | policies on paired seeds, and the lower bound beside them |
+//! | [`suite`] | regime suites: every policy against the classical schedulers in named worlds; the generalist's training over them |
 //! | [`train`] | a training run's files: episodes, checkpoints, selection, evaluation, curves |
 //! | [`output`] | files written whole, result folders claimed and replaced by ntnsim's rules |
 //! | [`plot`] | charts as PNG, SVG or pixels, in the bundled font |
@@ -30,6 +31,7 @@ pub mod progress;
 pub mod run;
 pub mod scenario;
 pub mod stats;
+pub mod suite;
 pub mod sweep;
 pub mod threads;
 pub mod train;

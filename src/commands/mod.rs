@@ -13,8 +13,10 @@ mod merge;
 mod plot;
 mod reproduce;
 mod run;
+mod suite;
 mod sweep;
 mod train;
+mod train_generalist;
 
 use std::path::{Path, PathBuf};
 
@@ -80,6 +82,15 @@ pub(crate) enum Command {
     ///   ntnsim compare scenarios/paper.ron --seeds 100
     ///   ntnsim compare scenarios/paper.ron --policy greedy --policy max_age --policy policies/paper-maddpg
     Compare(compare::CompareArgs),
+    /// Hold policies against every classical scheduler in every regime of a suite (named
+    /// worlds: small and large networks, Fixed mode, radio- and compute-limited), on paired
+    /// held-out seeds: each regime's best classical scheduler, each policy's paired difference
+    /// from it and a verdict (below, level, above).
+    ///
+    /// Examples:
+    ///   ntnsim suite scenarios/suite.ron --policy generalist --policy paper-shared
+    ///   ntnsim suite scenarios/suite.ron --policy generalist --regime fixed --markdown
+    Suite(suite::SuiteArgs),
     /// Reproduce the paper's section V: every figure (per user count, with the policies the
     /// paper compares, in the paper's literal setup, MODEL.md's and ntnsim's regimes), the
     /// convergence figure, the table of AoI gaps and a claims table, written to REPORT.md.
@@ -101,6 +112,15 @@ pub(crate) enum Command {
     /// demonstrations (a learned reordering of greedy's CPU queues, a residual correction of
     /// greedy's actions, or TD3+BC cloning; see README).
     Train(train::TrainArgs),
+    /// Train one learned index (a small network that ranks every decision of the shared plan)
+    /// over every `train: true` regime of a suite by evolution strategies, selecting on each
+    /// regime's validation seeds against its best classical scheduler.
+    ///
+    /// Examples:
+    ///   ntnsim train-generalist scenarios/suite.ron --out runs/generalist
+    ///   ntnsim train-generalist scenarios/suite.ron --out runs/generalist --resume --generations 800
+    ///   ntnsim suite scenarios/suite.ron --policy runs/generalist
+    TrainGeneralist(train_generalist::TrainGeneralistArgs),
     /// Keep only the actors of a checkpoint: a policy to run or ship, about a sixth of the size.
     ///
     /// Example: ntnsim export runs/maddpg/checkpoints/episode-00040 --out policies/maddpg
@@ -130,6 +150,8 @@ impl Command {
             Command::Bound(a) => bound::execute(a),
             Command::Channel(a) => channel::execute(a, quiet),
             Command::Compare(a) => compare::execute(a, quiet),
+            Command::Suite(a) => suite::execute(a, quiet),
+            Command::TrainGeneralist(a) => train_generalist::execute(a, quiet),
             Command::Reproduce(a) => reproduce::execute(a, quiet),
             Command::Train(a) => train::execute(a, quiet),
             Command::Export(a) => export::execute(a, quiet),

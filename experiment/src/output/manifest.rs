@@ -34,6 +34,8 @@ pub enum FolderKind {
     Report,
     /// `ntnsim bench scale`'s study.
     Scale,
+    /// `ntnsim train-generalist`'s training of a learned index.
+    Generalist,
 }
 
 impl FolderKind {
@@ -46,6 +48,7 @@ impl FolderKind {
             FolderKind::Policy => "policy",
             FolderKind::Report => "report",
             FolderKind::Scale => "scaling study",
+            FolderKind::Generalist => "generalist training",
         }
     }
 

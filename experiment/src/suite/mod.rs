@@ -1,0 +1,252 @@
+//! Regime suites: named worlds, each a scenario with `--set` overrides, in one RON file
+//! (`scenarios/suite.ron`). `ntnsim compare --suite` plays every policy against every
+//! classical scheduler and the bound in each ([`table`]); `ntnsim train-generalist` trains one
+//! learned index over the regimes marked `train: true` ([`training`]) and keeps the others
+//! as held-out worlds.
+//!
+//! ```ron
+//! (
+//!     name: "regimes",
+//!     regimes: [
+//!         (name: "paper", scenario: "paper.ron"),
+//!         (name: "users-10", scenario: "paper.ron", set: ["world.users.count=10"]),
+//!         (name: "fixed", scenario: "paper.ron", set: ["world.mode=Fixed"], train: false),
+//!     ],
+//! )
+//! ```
+//!
+//! A regime's `scenario` is a path relative to the suite file's folder, or a shipped
+//! scenario's name; its own `sweep` is ignored (a regime is one world).
+
+pub mod table;
+pub mod training;
+
+use std::path::{Path, PathBuf};
+
+use ntnsim_agents::generalist::es::EsConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::scenario::{Scenario, ScenarioError, resolve};
+
+/// One regime as the file gives it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegimeSpec {
+    /// Its name (unique in the suite; letters, digits, `-`, `_`, `.`).
+    pub name: String,
+    /// Its scenario: a path relative to the suite file's folder, or a shipped scenario's name.
+    pub scenario: String,
+    /// `--set` overrides, applied in order.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Whether a generalist trains in it (`false`: held out, evaluated only).
+    #[serde(default = "yes")]
+    pub train: bool,
+    /// What it is for.
+    #[serde(default)]
+    pub description: String,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// How `ntnsim train-generalist` trains over the suite.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingSpec {
+    /// The master seed of the search (its noise and its initial weights).
+    pub seed: u64,
+    /// Generations (1 to 100 000).
+    pub generations: u64,
+    /// Validate (and keep the best weights) every this many generations (1 to 100 000).
+    pub validate_every: u64,
+    /// Validation seeds per training regime (1 to 1 000).
+    pub validation_seeds: u64,
+}
+
+impl Default for TrainingSpec {
+    fn default() -> Self {
+        TrainingSpec {
+            seed: 1,
+            generations: 300,
+            validate_every: 10,
+            validation_seeds: 4,
+        }
+    }
+}
+
+/// A suite file's contents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteFile {
+    /// The suite's name.
+    pub name: String,
+    /// What it is for.
+    #[serde(default)]
+    pub description: String,
+    /// The regimes, in the order tables list them.
+    pub regimes: Vec<RegimeSpec>,
+    /// The search's settings.
+    #[serde(default)]
+    pub generalist: EsConfig,
+    /// The training's length and validation.
+    #[serde(default)]
+    pub training: TrainingSpec,
+}
+
+/// A regime, resolved.
+#[derive(Debug, Clone)]
+pub struct Regime {
+    /// Its name.
+    pub name: String,
+    /// Its scenario, overrides applied and validated.
+    pub scenario: Scenario,
+    /// Whether a generalist trains in it.
+    pub train: bool,
+    /// What it is for.
+    pub description: String,
+}
+
+/// A suite, every regime resolved.
+#[derive(Debug, Clone)]
+pub struct Suite {
+    /// The file as read.
+    pub file: SuiteFile,
+    /// Its regimes, in file order.
+    pub regimes: Vec<Regime>,
+    /// The digest of the file's contents (FNV-1a of its canonical JSON), for provenance.
+    pub digest: String,
+}
+
+/// Why a suite could not be used (all bad input).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SuiteError {
+    /// The file itself: unreadable, a syntax error, or a field out of range.
+    #[error(transparent)]
+    File(#[from] ScenarioError),
+    /// A regime's scenario does not resolve.
+    #[error("{file}: regime {index} ({name:?}): {source}")]
+    Regime {
+        /// The suite file.
+        file: String,
+        /// The regime's position, from 0.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// What its scenario said.
+        source: Box<ScenarioError>,
+    },
+}
+
+impl Suite {
+    /// Reads `path` and resolves every regime (each refused beyond `memory_limit_bytes`).
+    pub fn load(path: &Path, memory_limit_bytes: u128) -> Result<Suite, SuiteError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            file: label.clone(),
+            reason: e.to_string(),
+        })?;
+        let file: SuiteFile = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str(text.strip_prefix('\u{feff}').unwrap_or(&text))
+            .map_err(|e: ron::error::SpannedError| ScenarioError::Syntax {
+                file: label.clone(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })?;
+        check_file(&file, &label)?;
+        let folder = path.parent().unwrap_or(Path::new("."));
+        let regimes = file
+            .regimes
+            .iter()
+            .enumerate()
+            .map(|(index, r)| {
+                let scenario = resolve(&scenario_path(folder, &r.scenario), &r.set, None, memory_limit_bytes)
+                    .map_err(|e| SuiteError::Regime {
+                        file: label.clone(),
+                        index,
+                        name: r.name.clone(),
+                        source: Box::new(e),
+                    })?;
+                Ok(Regime {
+                    name: r.name.clone(),
+                    scenario,
+                    train: r.train,
+                    description: r.description.clone(),
+                })
+            })
+            .collect::<Result<Vec<_>, SuiteError>>()?;
+        let canonical = serde_json::to_vec(&file).unwrap_or_default();
+        let digest = format!("{:016x}", ntnsim_engine::streams::fnv1a(0xcbf2_9ce4_8422_2325, &canonical));
+        Ok(Suite {
+            file,
+            regimes,
+            digest,
+        })
+    }
+
+    /// The regimes a generalist trains in.
+    pub fn training_regimes(&self) -> impl Iterator<Item = &Regime> {
+        self.regimes.iter().filter(|r| r.train)
+    }
+}
+
+/// A regime's scenario: the file beside the suite if there is one, else the name as given
+/// (a shipped scenario's).
+fn scenario_path(folder: &Path, scenario: &str) -> PathBuf {
+    let beside = folder.join(scenario);
+    if beside.exists() {
+        beside
+    } else {
+        PathBuf::from(scenario)
+    }
+}
+
+/// Every problem of the file's own fields, all at once.
+fn check_file(file: &SuiteFile, label: &str) -> Result<(), ScenarioError> {
+    let mut issues = Vec::new();
+    let mut push = |path: String, message: String| {
+        issues.push(ntnsim_models::validate::Issue { path, message });
+    };
+    if file.regimes.is_empty() {
+        push("regimes".into(), "must list at least one regime".into());
+    }
+    for (i, r) in file.regimes.iter().enumerate() {
+        let ok = !r.name.is_empty()
+            && r.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+        if !ok {
+            push(
+                format!("regimes[{i}].name"),
+                format!("must be letters, digits, '-', '_' or '.', got {:?}", r.name),
+            );
+        }
+        if file.regimes[..i].iter().any(|o| o.name == r.name) {
+            push(format!("regimes[{i}].name"), format!("{:?} is named twice", r.name));
+        }
+    }
+    for (field, range, value) in file.generalist.problems() {
+        push(format!("generalist.{field}"), format!("must be {range}, got {value}"));
+    }
+    let t = &file.training;
+    for (field, max, value) in [
+        ("generations", 100_000, t.generations),
+        ("validate_every", 100_000, t.validate_every),
+        ("validation_seeds", 1_000, t.validation_seeds),
+    ] {
+        if value == 0 || value > max {
+            push(format!("training.{field}"), format!("must be 1 to {max}, got {value}"));
+        }
+    }
+    if issues.is_empty() {
+        Ok(())
+    } else {
+        Err(ScenarioError::Invalid {
+            file: label.to_owned(),
+            issues,
+        })
+    }
+}

@@ -1,0 +1,249 @@
+//! `ntnsim train-generalist`: one learned index trained by evolution strategies
+//! ([`ntnsim_agents::generalist::es`]) over every regime of a suite marked `train: true`.
+//!
+//! Every `validate_every` generations the current weights play each training regime's
+//! validation seeds ([`SeedPlan::validation`], apart from the training and comparison
+//! ranges); their score is, per regime, `mean ln AoI − min over the classical schedulers of
+//! theirs` on the same seeds (0: level with the best rule of that regime; −0.03: about 3 %
+//! below it), and the selection score is the mean over regimes plus the worst regime's, so a
+//! network that gains in most regimes by losing one is not kept. The best weights so far are
+//! `index.json` (the policy); `state.json` is everything the search continues from, so
+//! `--resume` goes on bit for bit; `curve.csv` has a row per generation.
+
+use std::path::Path;
+
+use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::generalist::es::{self, EsState, TrainingWorld};
+use ntnsim_agents::generalist::file::{FILE_NAME, IndexFile};
+use ntnsim_agents::generalist::net::IndexNet;
+use ntnsim_agents::Policy;
+use ntnsim_agents::generalist::LearnedIndexPolicy;
+use ntnsim_engine::SeedPlan;
+use ntnsim_models::world::Env;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::Suite;
+use super::table::classical;
+use crate::output::{FolderKind, OutputError, ResultFolder, csv_bytes};
+use crate::run::RunError;
+
+/// One generation's row of `curve.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// The generation, from 1.
+    pub generation: u64,
+    /// The candidates' mean `ln(mean slot AoI)` on the generation's episodes.
+    pub mean_log_aoi: f64,
+    /// The validation score's mean over regimes (log ratio to the best classical), if validated.
+    pub validation_mean: Option<f64>,
+    /// Its worst regime, if validated.
+    pub validation_worst: Option<f64>,
+}
+
+/// `state.json`: the search and its selection, whole.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingState {
+    /// The suite's digest: a resume with another suite is refused.
+    pub suite_digest: String,
+    /// The search.
+    pub search: EsState,
+    /// The best weights by the selection score, and that score.
+    pub best: Option<(IndexNet, f64)>,
+    /// Every generation's row.
+    pub curve: Vec<CurveRow>,
+}
+
+/// Why a generalist training stopped (the folder or a world: see [`crate::blame`]).
+#[derive(Debug, thiserror::Error)]
+pub enum GeneralistError {
+    /// The folder.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A world or a policy.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A `--resume` that cannot continue (bad input).
+    #[error("{path}: cannot resume: {reason}")]
+    Resume {
+        /// The state file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The validation episodes: every training regime's `(world index, seed)`, regime-major.
+fn validation_episodes(worlds: &[TrainingWorld], per: u64) -> Vec<(usize, u64)> {
+    (0..worlds.len())
+        .flat_map(|w| (0..per).map(move |k| (w, worlds[w].seeds.validation(k))))
+        .collect()
+}
+
+/// `ln(mean slot AoI)` of the policy `make` builds, on each episode (parallel, in order).
+fn log_aoi_each<P: Policy>(
+    worlds: &[TrainingWorld],
+    episodes: &[(usize, u64)],
+    make: impl Fn(&Env) -> Result<P, RunError> + Sync,
+) -> Result<Vec<f64>, RunError> {
+    episodes
+        .par_iter()
+        .map(|&(w, seed)| {
+            let mut env = Env::new(worlds[w].world.clone())?;
+            let mut policy = make(&env)?;
+            let r = run_episode(&mut env, &mut policy, seed, |_, _| {})?;
+            Ok(r.mean_slot_aoi.max(f64::MIN_POSITIVE).ln())
+        })
+        .collect()
+}
+
+/// Per regime, the lowest mean `ln AoI` of the classical schedulers on the validation seeds.
+fn classical_levels(worlds: &[TrainingWorld], per: u64) -> Result<Vec<f64>, RunError> {
+    let episodes = validation_episodes(worlds, per);
+    let mut best = vec![f64::INFINITY; worlds.len()];
+    for spec in classical() {
+        let each = log_aoi_each(worlds, &episodes, |env| Ok(spec.build(env)?))?;
+        for (w, chunk) in each.chunks(per as usize).enumerate() {
+            best[w] = best[w].min(chunk.iter().sum::<f64>() / per as f64);
+        }
+    }
+    Ok(best)
+}
+
+/// The validation score of `net`: (mean over regimes, worst regime) of the log ratio to
+/// `levels`.
+fn validate(
+    net: &IndexNet,
+    worlds: &[TrainingWorld],
+    per: u64,
+    levels: &[f64],
+) -> Result<(f64, f64), RunError> {
+    let episodes = validation_episodes(worlds, per);
+    let each = log_aoi_each(worlds, &episodes, |_| {
+        Ok(LearnedIndexPolicy::new("candidate", net.clone()))
+    })?;
+    let ratios: Vec<f64> = each
+        .chunks(per as usize)
+        .zip(levels)
+        .map(|(chunk, level)| chunk.iter().sum::<f64>() / per as f64 - level)
+        .collect();
+    let mean = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
+    Ok((mean, ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max)))
+}
+
+/// What the caller hears after each generation: its row.
+pub type OnGeneration<'a> = &'a mut dyn FnMut(&CurveRow);
+
+/// Trains (or, with `resume`, goes on training) the suite's generalist into `out`, up to the
+/// suite's `training.generations`; returns the final state.
+pub fn train_generalist(
+    suite: &Suite,
+    suite_text: &str,
+    out: &Path,
+    resume: bool,
+    force: bool,
+    on_generation: OnGeneration<'_>,
+) -> Result<TrainingState, GeneralistError> {
+    let worlds: Vec<TrainingWorld> = suite
+        .training_regimes()
+        .map(|r| TrainingWorld {
+            name: r.name.clone(),
+            world: r.scenario.world.clone(),
+            seeds: SeedPlan::new(r.scenario.seed),
+        })
+        .collect();
+    if worlds.is_empty() {
+        return Err(GeneralistError::Resume {
+            path: suite.file.name.clone(),
+            reason: "no regime has train: true".into(),
+        });
+    }
+    let (cfg, spec) = (&suite.file.generalist, &suite.file.training);
+    let (mut folder, mut state) = if resume {
+        open_state(out, &suite.digest)?
+    } else {
+        let mut folder = ResultFolder::create(out, FolderKind::Generalist, force)?;
+        folder.write("suite.ron", suite_text.as_bytes())?;
+        let state = TrainingState {
+            suite_digest: suite.digest.clone(),
+            search: EsState::new(cfg, spec.seed),
+            best: None,
+            curve: Vec::new(),
+        };
+        (folder, state)
+    };
+    let levels = classical_levels(&worlds, spec.validation_seeds)?;
+    while state.search.generation < spec.generations {
+        let g = es::generation(&mut state.search, cfg, &worlds, spec.seed)
+            .map_err(RunError::from)?;
+        let mut row = CurveRow {
+            generation: g.generation,
+            mean_log_aoi: g.mean_log_aoi,
+            validation_mean: None,
+            validation_worst: None,
+        };
+        let last = g.generation == spec.generations;
+        if g.generation % spec.validate_every == 0 || last {
+            let (mean, worst) = validate(&state.search.net, &worlds, spec.validation_seeds, &levels)?;
+            row.validation_mean = Some(mean);
+            row.validation_worst = Some(worst);
+            if state.best.as_ref().is_none_or(|(_, s)| mean + worst < *s) {
+                state.best = Some((state.search.net.clone(), mean + worst));
+            }
+        }
+        on_generation(&row);
+        state.curve.push(row.clone());
+        if row.validation_mean.is_some() {
+            save(&mut folder, &state, suite)?;
+        }
+    }
+    Ok(state)
+}
+
+/// The folder and state a `--resume` continues.
+fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState), GeneralistError> {
+    let folder = ResultFolder::open(out, FolderKind::Generalist)?;
+    let path = out.join("state.json");
+    let resume_error = |reason: String| GeneralistError::Resume {
+        path: path.display().to_string(),
+        reason,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| resume_error(e.to_string()))?;
+    let state: TrainingState = serde_json::from_str(&text).map_err(|e| resume_error(e.to_string()))?;
+    if state.suite_digest != digest {
+        return Err(resume_error(format!(
+            "trained on suite {}, not this one ({digest})",
+            state.suite_digest
+        )));
+    }
+    if !state.search.is_consistent() {
+        return Err(resume_error("the search's weights or moments are not whole".into()));
+    }
+    Ok((folder, state))
+}
+
+/// Writes `state.json`, `curve.csv` and the best weights' `index.json`, each whole.
+fn save(folder: &mut ResultFolder, state: &TrainingState, suite: &Suite) -> Result<(), GeneralistError> {
+    let json = |e: serde_json::Error| OutputError::Io {
+        path: folder.root().join("state.json"),
+        source: std::io::Error::other(e),
+    };
+    let text = serde_json::to_string(state).map_err(json)?;
+    folder.write("state.json", text.as_bytes())?;
+    let curve_path = folder.root().join("curve.csv");
+    folder.write("curve.csv", &csv_bytes(&state.curve, &curve_path)?)?;
+    if let Some((net, score)) = &state.best {
+        let trained = serde_json::json!({
+            "suite": suite.file.name,
+            "suite_digest": suite.digest,
+            "generations": state.search.generation,
+            "selection_score": score,
+            "training_regimes": suite.training_regimes().map(|r| r.name.clone()).collect::<Vec<_>>(),
+            "ntnsim_version": env!("CARGO_PKG_VERSION"),
+        });
+        let file = IndexFile::new(net.clone(), trained);
+        folder.write(FILE_NAME, file.to_json().as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,69 @@
+//! `ntnsim train-generalist`: one learned index trained over a suite's regimes.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use ntnsim_experiment::suite::Suite;
+use ntnsim_experiment::suite::training::{CurveRow, train_generalist};
+
+use super::{Failure, blamed, failed, say};
+
+#[derive(Args, Debug)]
+pub(crate) struct TrainGeneralistArgs {
+    /// The suite file (RON): its `train: true` regimes, `generalist:` and `training:`.
+    suite: PathBuf,
+    /// The training folder (index.json, the policy; state.json; curve.csv; suite.ron).
+    #[arg(long)]
+    out: PathBuf,
+    /// Go on training the folder's search up to the suite's generations.
+    #[arg(long)]
+    resume: bool,
+    /// Replace a folder ntnsim wrote.
+    #[arg(long, conflicts_with = "resume")]
+    force: bool,
+    /// Override the suite's `training.generations`.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    generations: Option<u64>,
+    /// Worker threads (default: all cores); the result does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    threads: Option<u64>,
+}
+
+pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(&a.suite)
+        .map_err(|e| super::bad(format!("{}: cannot read: {e}", a.suite.display())))?;
+    let mut suite = Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
+    if let Some(g) = a.generations {
+        suite.file.training.generations = g;
+    }
+    let start = Instant::now();
+    let mut on_generation = |row: &CurveRow| {
+        if let (false, Some(mean), Some(worst)) = (quiet, row.validation_mean, row.validation_worst) {
+            eprintln!(
+                "generation {:>6}  training ln AoI {:.4}  validation vs best classical: mean {:+.2} %, worst regime {:+.2} %  ({:.0} s)",
+                row.generation,
+                row.mean_log_aoi,
+                100.0 * mean.exp_m1(),
+                100.0 * worst.exp_m1(),
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let work = || train_generalist(&suite, &text, &a.out, a.resume, a.force, &mut on_generation);
+    let state = ntnsim_experiment::threads::install(a.threads.map(|n| n as usize), work)
+        .map_err(blamed)?
+        .map_err(blamed)?;
+    let best = state.best.as_ref().map(|b| b.1).ok_or_else(|| failed(anyhow::anyhow!("no validation ran")))?;
+    say(
+        quiet,
+        format!(
+            "{} generations in {:.0} s; best selection score {:+.4}; the policy: {}\n",
+            state.search.generation,
+            start.elapsed().as_secs_f64(),
+            best,
+            a.out.display()
+        ),
+    );
+    Ok(())
+}
