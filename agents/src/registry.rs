@@ -123,7 +123,9 @@ impl PolicySpec {
         if Path::new(argument).join("checkpoint.json").is_file() {
             return Ok(PolicySpec::Checkpoint(argument.to_owned()));
         }
-        if Path::new(argument).join(generalist::file::FILE_NAME).is_file()
+        if Path::new(argument)
+            .join(generalist::file::FILE_NAME)
+            .is_file()
             || (!Path::new(argument).exists() && ntnsim_shipped::index_policy(argument).is_some())
         {
             return Ok(PolicySpec::LearnedIndex(argument.to_owned()));

@@ -8,13 +8,13 @@ use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::classical::index::IndexInputs;
 use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_agents::generalist::es::{self, EsConfig, EsState, TrainingWorld};
 use ntnsim_agents::generalist::features::{
     INPUTS, SlotContext, TASK_FEATURES, WorldContext, task_inputs,
 };
 use ntnsim_agents::generalist::file::IndexFile;
 use ntnsim_agents::generalist::net::IndexNet;
-use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_agents::planner::Stage;
 use ntnsim_agents::registry::PolicySpec;
 use ntnsim_engine::SeedPlan;
@@ -83,7 +83,10 @@ fn task_features_by_hand_and_scale_free() {
     assert!((x[3] - 3f64.ln()).abs() < 1e-12, "ln(r / C) = ln 3");
     // Whittle: p = 1/3, W = (p/2)·5·(5 + 6 − 1) = 50/6 = 8.333…; ln(1 + W) = ln(9.333…).
     assert!((x[4] - (1.0 + 50.0 / 6.0f64).ln()).abs() < 1e-12);
-    assert!((x[5] - (10f64.ln() - 1.0)).abs() < 1e-12, "age against the slot's mean");
+    assert!(
+        (x[5] - (10f64.ln() - 1.0)).abs() < 1e-12,
+        "age against the slot's mean"
+    );
     assert!((0.0..=1.0).contains(&x[6]) && (0.0..=1.0).contains(&x[7]));
     assert_eq!(x[TASK_FEATURES + 5], 0.5, "the slot's progress");
     assert!(x.iter().all(|v| v.is_finite()));
@@ -234,7 +237,14 @@ fn index_files_are_checked_whole() {
 #[test]
 fn a_folder_with_index_json_is_a_policy() {
     let dir = tempfile::tempdir().expect("a folder");
-    let net = EsState::new(&EsConfig { hidden: 3, ..EsConfig::default() }, 1).net;
+    let net = EsState::new(
+        &EsConfig {
+            hidden: 3,
+            ..EsConfig::default()
+        },
+        1,
+    )
+    .net;
     let file = IndexFile::new(net, serde_json::Value::Null);
     std::fs::write(dir.path().join("index.json"), file.to_json()).expect("written");
     let name = dir.path().display().to_string();

@@ -48,10 +48,20 @@ fn a_suite_file_names_what_is_wrong() {
         dir.path(),
         &format!("(name: \"a b\", scenario: {SMOKE:?}), (name: \"a b\", scenario: {SMOKE:?})"),
     );
-    let e = Suite::load(&path, u128::MAX).expect_err("bad names").to_string();
-    assert!(e.contains("regimes[0].name") && e.contains("named twice"), "{e}");
-    let path = write_suite(dir.path(), &format!("(name: \"x\", scenario: {SMOKE:?}, sett: [])"));
-    let e = Suite::load(&path, u128::MAX).expect_err("an unknown field").to_string();
+    let e = Suite::load(&path, u128::MAX)
+        .expect_err("bad names")
+        .to_string();
+    assert!(
+        e.contains("regimes[0].name") && e.contains("named twice"),
+        "{e}"
+    );
+    let path = write_suite(
+        dir.path(),
+        &format!("(name: \"x\", scenario: {SMOKE:?}, sett: [])"),
+    );
+    let e = Suite::load(&path, u128::MAX)
+        .expect_err("an unknown field")
+        .to_string();
     assert!(e.contains("suite.ron:1:") && e.contains("`sett`"), "{e}");
     let path = write_suite(
         dir.path(),
@@ -60,9 +70,17 @@ fn a_suite_file_names_what_is_wrong() {
     let e = Suite::load(&path, u128::MAX).expect_err("an invalid regime");
     assert!(matches!(e, SuiteError::Regime { index: 0, .. }), "{e}");
     assert!(e.to_string().contains("users.count"), "{e}");
-    let path = write_suite(dir.path(), "(name: \"x\", scenario: \"no-such-scenario.ron\")");
-    let e = Suite::load(&path, u128::MAX).expect_err("a missing scenario").to_string();
-    assert!(e.contains("regime 0") && e.contains("no-such-scenario"), "{e}");
+    let path = write_suite(
+        dir.path(),
+        "(name: \"x\", scenario: \"no-such-scenario.ron\")",
+    );
+    let e = Suite::load(&path, u128::MAX)
+        .expect_err("a missing scenario")
+        .to_string();
+    assert!(
+        e.contains("regime 0") && e.contains("no-such-scenario"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -91,7 +109,10 @@ fn the_table_picks_the_best_classical_on_the_same_seeds() {
     }
     assert!(!table.regimes[2].trained);
     let md = table.markdown();
-    assert!(md.contains("| held | held out |") && md.contains("random vs best"), "{md}");
+    assert!(
+        md.contains("| held | held out |") && md.contains("random vs best"),
+        "{md}"
+    );
 }
 
 fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize) -> String {
@@ -106,7 +127,10 @@ fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize
     pool.install(|| {
         train_generalist(&suite, &text, out, resume, false, &mut |_| rows += 1).expect("trains")
     });
-    assert_eq!(rows as u64, if resume { generations - 2 } else { generations });
+    assert_eq!(
+        rows as u64,
+        if resume { generations - 2 } else { generations }
+    );
     std::fs::read_to_string(out.join("state.json")).expect("a state")
 }
 
@@ -114,7 +138,11 @@ fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize
 fn a_resumed_or_two_thread_training_is_the_same_bytes() {
     let dir = tempfile::tempdir().expect("a folder");
     let path = tiny(dir.path());
-    let (a, b, c) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("c"));
+    let (a, b, c) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("c"),
+    );
     let whole = train(&path, &a, 4, false, 1);
     train(&path, &b, 2, false, 2);
     let resumed = train(&path, &b, 4, true, 2);

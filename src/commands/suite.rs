@@ -40,7 +40,8 @@ pub(crate) struct SuiteArgs {
 }
 
 pub(crate) fn execute(a: SuiteArgs, quiet: bool) -> Result<(), Failure> {
-    let mut suite = Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
+    let mut suite =
+        Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
     if !a.regimes.is_empty() {
         let names: Vec<String> = suite.regimes.iter().map(|r| r.name.clone()).collect();
         if let Some(missing) = a.regimes.iter().find(|r| !names.contains(r)) {

@@ -33,13 +33,15 @@ pub(crate) struct TrainGeneralistArgs {
 pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&a.suite)
         .map_err(|e| super::bad(format!("{}: cannot read: {e}", a.suite.display())))?;
-    let mut suite = Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
+    let mut suite =
+        Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
     if let Some(g) = a.generations {
         suite.file.training.generations = g;
     }
     let start = Instant::now();
     let mut on_generation = |row: &CurveRow| {
-        if let (false, Some(mean), Some(worst)) = (quiet, row.validation_mean, row.validation_worst) {
+        if let (false, Some(mean), Some(worst)) = (quiet, row.validation_mean, row.validation_worst)
+        {
             eprintln!(
                 "generation {:>6}  training ln AoI {:.4}  validation vs best classical: mean {:+.2} %, worst regime {:+.2} %  ({:.0} s)",
                 row.generation,
@@ -54,7 +56,11 @@ pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure
     let state = ntnsim_experiment::threads::install(a.threads.map(|n| n as usize), work)
         .map_err(blamed)?
         .map_err(blamed)?;
-    let best = state.best.as_ref().map(|b| b.1).ok_or_else(|| failed(anyhow::anyhow!("no validation ran")))?;
+    let best = state
+        .best
+        .as_ref()
+        .map(|b| b.1)
+        .ok_or_else(|| failed(anyhow::anyhow!("no validation ran")))?;
     say(
         quiet,
         format!(

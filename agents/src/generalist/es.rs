@@ -63,7 +63,11 @@ impl EsConfig {
         let mut out = Vec::new();
         let mut count = |field, max: usize, value: usize| {
             if value == 0 || value > max {
-                out.push((field, if max == 256 { "1 to 256" } else { "1 to 1024" }, value.to_string()));
+                out.push((
+                    field,
+                    if max == 256 { "1 to 256" } else { "1 to 1024" },
+                    value.to_string(),
+                ));
             }
         };
         count("hidden", 256, self.hidden);
@@ -125,7 +129,11 @@ impl EsState {
         self.net.is_consistent()
             && self.adam_m.len() == n
             && self.adam_v.len() == n
-            && self.adam_m.iter().chain(&self.adam_v).all(|x| x.is_finite())
+            && self
+                .adam_m
+                .iter()
+                .chain(&self.adam_v)
+                .all(|x| x.is_finite())
     }
 }
 

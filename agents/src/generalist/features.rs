@@ -29,7 +29,11 @@ const LOG_LIMIT: f64 = 12.0;
 
 fn ln_ratio(numerator: f64, denominator: f64) -> f64 {
     if denominator <= 0.0 || numerator <= 0.0 {
-        return if numerator > 0.0 { LOG_LIMIT } else { -LOG_LIMIT };
+        return if numerator > 0.0 {
+            LOG_LIMIT
+        } else {
+            -LOG_LIMIT
+        };
     }
     (numerator / denominator).ln().clamp(-LOG_LIMIT, LOG_LIMIT)
 }

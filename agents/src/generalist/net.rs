@@ -39,10 +39,16 @@ impl IndexNet {
         let scale_in = (1.0 / INPUTS as f64).sqrt();
         let scale_out = (0.01 / hidden.max(1) as f64).sqrt();
         for w in &mut weights[..first] {
-            *w = scale_in * { let x: f64 = StandardNormal.sample(rng); x };
+            *w = scale_in * {
+                let x: f64 = StandardNormal.sample(rng);
+                x
+            };
         }
         for w in &mut weights[second..second + OUTPUTS * hidden] {
-            *w = scale_out * { let x: f64 = StandardNormal.sample(rng); x };
+            *w = scale_out * {
+                let x: f64 = StandardNormal.sample(rng);
+                x
+            };
         }
         IndexNet { hidden, weights }
     }

@@ -163,13 +163,18 @@ impl Suite {
             .iter()
             .enumerate()
             .map(|(index, r)| {
-                let scenario = resolve(&scenario_path(folder, &r.scenario), &r.set, None, memory_limit_bytes)
-                    .map_err(|e| SuiteError::Regime {
-                        file: label.clone(),
-                        index,
-                        name: r.name.clone(),
-                        source: Box::new(e),
-                    })?;
+                let scenario = resolve(
+                    &scenario_path(folder, &r.scenario),
+                    &r.set,
+                    None,
+                    memory_limit_bytes,
+                )
+                .map_err(|e| SuiteError::Regime {
+                    file: label.clone(),
+                    index,
+                    name: r.name.clone(),
+                    source: Box::new(e),
+                })?;
                 Ok(Regime {
                     name: r.name.clone(),
                     scenario,
@@ -179,7 +184,10 @@ impl Suite {
             })
             .collect::<Result<Vec<_>, SuiteError>>()?;
         let canonical = serde_json::to_vec(&file).unwrap_or_default();
-        let digest = format!("{:016x}", ntnsim_engine::streams::fnv1a(0xcbf2_9ce4_8422_2325, &canonical));
+        let digest = format!(
+            "{:016x}",
+            ntnsim_engine::streams::fnv1a(0xcbf2_9ce4_8422_2325, &canonical)
+        );
         Ok(Suite {
             file,
             regimes,
@@ -225,11 +233,17 @@ fn check_file(file: &SuiteFile, label: &str) -> Result<(), ScenarioError> {
             );
         }
         if file.regimes[..i].iter().any(|o| o.name == r.name) {
-            push(format!("regimes[{i}].name"), format!("{:?} is named twice", r.name));
+            push(
+                format!("regimes[{i}].name"),
+                format!("{:?} is named twice", r.name),
+            );
         }
     }
     for (field, range, value) in file.generalist.problems() {
-        push(format!("generalist.{field}"), format!("must be {range}, got {value}"));
+        push(
+            format!("generalist.{field}"),
+            format!("must be {range}, got {value}"),
+        );
     }
     let t = &file.training;
     for (field, max, value) in [
@@ -238,7 +252,10 @@ fn check_file(file: &SuiteFile, label: &str) -> Result<(), ScenarioError> {
         ("validation_seeds", 1_000, t.validation_seeds),
     ] {
         if value == 0 || value > max {
-            push(format!("training.{field}"), format!("must be 1 to {max}, got {value}"));
+            push(
+                format!("training.{field}"),
+                format!("must be 1 to {max}, got {value}"),
+            );
         }
     }
     if issues.is_empty() {

@@ -176,9 +176,18 @@ impl SuiteTable {
         };
         let n_classical = first.policies.len() - first.versus_best.len();
         let mut head = vec!["regime".to_owned(), "trained".to_owned()];
-        head.extend(first.policies[..n_classical].iter().map(|p| p.policy.clone()));
+        head.extend(
+            first.policies[..n_classical]
+                .iter()
+                .map(|p| p.policy.clone()),
+        );
         head.push("best classical".into());
-        head.extend(first.versus_best.iter().map(|v| format!("{} vs best", v.policy)));
+        head.extend(
+            first
+                .versus_best
+                .iter()
+                .map(|v| format!("{} vs best", v.policy)),
+        );
         head.push("bound".into());
         let mut out = format!(
             "{} paired seeds per regime (indices {}..{}), mean slot AoI in slots; verdicts: below = d + 2 s.e. < 0, level = d ≤ 1 s.e., above otherwise\n\n",
@@ -189,8 +198,15 @@ impl SuiteTable {
         out += &format!("| {} |\n", head.join(" | "));
         out += &format!("|{}\n", "---|".repeat(head.len()));
         for r in &self.regimes {
-            let mut cells = vec![r.regime.clone(), if r.trained { "yes" } else { "held out" }.into()];
-            cells.extend(r.policies[..n_classical].iter().map(|p| format!("{:.2}", p.mean_slot_aoi)));
+            let mut cells = vec![
+                r.regime.clone(),
+                if r.trained { "yes" } else { "held out" }.into(),
+            ];
+            cells.extend(
+                r.policies[..n_classical]
+                    .iter()
+                    .map(|p| format!("{:.2}", p.mean_slot_aoi)),
+            );
             cells.push(format!("{} {:.2}", r.best_classical, r.best_classical_mean));
             for (v, p) in r.versus_best.iter().zip(&r.policies[n_classical..]) {
                 cells.push(format!(

@@ -12,12 +12,12 @@
 
 use std::path::Path;
 
+use ntnsim_agents::Policy;
 use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_agents::generalist::es::{self, EsState, TrainingWorld};
 use ntnsim_agents::generalist::file::{FILE_NAME, IndexFile};
 use ntnsim_agents::generalist::net::IndexNet;
-use ntnsim_agents::Policy;
-use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_engine::SeedPlan;
 use ntnsim_models::world::Env;
 use rayon::prelude::*;
@@ -129,7 +129,10 @@ fn validate(
         .map(|(chunk, level)| chunk.iter().sum::<f64>() / per as f64 - level)
         .collect();
     let mean = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
-    Ok((mean, ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max)))
+    Ok((
+        mean,
+        ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    ))
 }
 
 /// What the caller hears after each generation: its row.
@@ -175,8 +178,8 @@ pub fn train_generalist(
     };
     let levels = classical_levels(&worlds, spec.validation_seeds)?;
     while state.search.generation < spec.generations {
-        let g = es::generation(&mut state.search, cfg, &worlds, spec.seed)
-            .map_err(RunError::from)?;
+        let g =
+            es::generation(&mut state.search, cfg, &worlds, spec.seed).map_err(RunError::from)?;
         let mut row = CurveRow {
             generation: g.generation,
             mean_log_aoi: g.mean_log_aoi,
@@ -185,7 +188,8 @@ pub fn train_generalist(
         };
         let last = g.generation == spec.generations;
         if g.generation % spec.validate_every == 0 || last {
-            let (mean, worst) = validate(&state.search.net, &worlds, spec.validation_seeds, &levels)?;
+            let (mean, worst) =
+                validate(&state.search.net, &worlds, spec.validation_seeds, &levels)?;
             row.validation_mean = Some(mean);
             row.validation_worst = Some(worst);
             if state.best.as_ref().is_none_or(|(_, s)| mean + worst < *s) {
@@ -210,7 +214,8 @@ fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState),
         reason,
     };
     let text = std::fs::read_to_string(&path).map_err(|e| resume_error(e.to_string()))?;
-    let state: TrainingState = serde_json::from_str(&text).map_err(|e| resume_error(e.to_string()))?;
+    let state: TrainingState =
+        serde_json::from_str(&text).map_err(|e| resume_error(e.to_string()))?;
     if state.suite_digest != digest {
         return Err(resume_error(format!(
             "trained on suite {}, not this one ({digest})",
@@ -218,13 +223,19 @@ fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState),
         )));
     }
     if !state.search.is_consistent() {
-        return Err(resume_error("the search's weights or moments are not whole".into()));
+        return Err(resume_error(
+            "the search's weights or moments are not whole".into(),
+        ));
     }
     Ok((folder, state))
 }
 
 /// Writes `state.json`, `curve.csv` and the best weights' `index.json`, each whole.
-fn save(folder: &mut ResultFolder, state: &TrainingState, suite: &Suite) -> Result<(), GeneralistError> {
+fn save(
+    folder: &mut ResultFolder,
+    state: &TrainingState,
+    suite: &Suite,
+) -> Result<(), GeneralistError> {
     let json = |e: serde_json::Error| OutputError::Io {
         path: folder.root().join("state.json"),
         source: std::io::Error::other(e),
