@@ -108,16 +108,19 @@ fn task_features_by_hand_and_scale_free() {
 
 #[test]
 fn the_network_by_hand() {
-    // hidden 1: a = tanh(w·x + b1); each stage's output w2[stage]·a + b2[stage].
+    // hidden 1: a = tanh(w·x + b1); each stage's output w2[stage]·a + b2[stage]; the layout
+    // W1 [1 × INPUTS], b1 [1], W2 [4 × 1], b2 [4].
     let h = 1;
     let mut weights = vec![0.0; IndexNet::weight_count(h)];
-    assert_eq!(weights.len(), INPUTS + 1 + 3 + 3);
+    assert_eq!(weights.len(), INPUTS + 1 + 4 + 4);
+    let (w2, b2) = (INPUTS + 1, INPUTS + 5);
     weights[0] = 1.0; // reads x[0]
     weights[INPUTS] = 0.5; // b1
-    weights[INPUTS + 1] = 2.0; // radio's output weight
-    weights[INPUTS + 2] = -1.0; // UAV CPU's
-    weights[INPUTS + 3] = 0.0; // HAP CPU's
-    weights[INPUTS + 6] = 0.25; // HAP CPU's bias
+    weights[w2] = 2.0; // radio's output weight
+    weights[w2 + 1] = -1.0; // UAV CPU's
+    weights[w2 + 2] = 0.0; // HAP CPU's
+    weights[w2 + 3] = 3.0; // the pull's
+    weights[b2 + 2] = 0.25; // HAP CPU's bias
     let net = IndexNet { hidden: h, weights };
     let mut x = [0.0; INPUTS];
     x[0] = 0.5;
@@ -126,6 +129,7 @@ fn the_network_by_hand() {
     assert!((net.score(&x, Stage::Radio) - 2.0 * a).abs() < 1e-15);
     assert!((net.score(&x, Stage::UavCpu) + a).abs() < 1e-15);
     assert_eq!(net.score(&x, Stage::HapCpu), 0.25);
+    assert!((net.score(&x, Stage::Steer) - 3.0 * a).abs() < 1e-15);
 }
 
 #[test]

@@ -1,5 +1,6 @@
-//! The learned index's network: one small MLP, `inputs → hidden (tanh) → 3`, the three
-//! outputs the task's score at the radio, the UAV's CPU and the HAP's CPU. Plain `f64`
+//! The learned index's network: one small MLP, `inputs → hidden (tanh) → 4`, the four
+//! outputs the task's score at the radio, the UAV's CPU and the HAP's CPU, and its pull on
+//! the UAV's motion. Plain `f64`
 //! arithmetic in a fixed order (no candle: a forward pass is a few hundred multiply-adds per
 //! task, and evolution strategies need no gradient), so its scores are the same bits on every
 //! machine and thread count.
@@ -12,7 +13,7 @@ use super::features::INPUTS;
 use crate::planner::Stage;
 
 /// Outputs: one score per [`Stage`].
-pub const OUTPUTS: usize = 3;
+pub const OUTPUTS: usize = 4;
 
 /// The network: its width and its weights, laid out `W1 [hidden × INPUTS]`, `b1 [hidden]`,
 /// `W2 [OUTPUTS × hidden]`, `b2 [OUTPUTS]` (row-major).
@@ -70,6 +71,7 @@ impl IndexNet {
             Stage::Radio => 0,
             Stage::UavCpu => 1,
             Stage::HapCpu => 2,
+            Stage::Steer => 3,
         };
         let mut y = b2[out];
         for j in 0..h {

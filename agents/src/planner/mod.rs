@@ -281,7 +281,7 @@ impl Planner {
         }
         self.rank(world, ranking, Cpu::Uav, u, env);
         self.plan_uav_cpu(world, d);
-        self.steer(world, u, d);
+        self.steer(world, u, d, ranking);
     }
 
     /// Each waiting user's subchannels, best estimated gain first: orthogonal ones (one user
@@ -349,14 +349,24 @@ impl Planner {
         }
     }
 
-    /// Fly toward the AoI-weighted centroid of the waiting users, and down.
-    fn steer(&self, world: &World, u: usize, d: &mut Decision) {
+    /// Fly toward the AoI-weighted centroid of the waiting users, and down. A learned index
+    /// ([`Ranking::Scorer`]) scales each user's weight `h + 1` by `exp(s)`, `s` its score at
+    /// [`Stage::Steer`] (clamped to ±20; a score of 0 keeps greedy's centroid exactly).
+    fn steer(&self, world: &World, u: usize, d: &mut Decision, ranking: Ranking<'_>) {
         let cfg = world.config();
         let users = world.users();
         let me = world.uavs()[u].position;
         let (mut wx, mut wy, mut wsum) = (0.0, 0.0, 0.0);
         for &m in &self.waiting {
-            let w = users[m].slot_age.get() as f64 + 1.0;
+            let mut w = users[m].slot_age.get() as f64 + 1.0;
+            if let Ranking::Scorer(scorer) = ranking
+                && let Some(inputs) = index_inputs(world, m, Cpu::Uav)
+            {
+                let s = scorer.score(world, m, Stage::Steer, &inputs);
+                if s.is_finite() {
+                    w *= s.clamp(-20.0, 20.0).exp();
+                }
+            }
             wx += w * users[m].mobility.position.x;
             wy += w * users[m].mobility.position.y;
             wsum += w;

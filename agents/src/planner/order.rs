@@ -17,12 +17,16 @@ pub enum Stage {
     UavCpu,
     /// Who gets the HAP's CPU first.
     HapCpu,
+    /// How strongly each waiting user pulls its UAV (a weight, not an order: see the plan's
+    /// motion).
+    Steer,
 }
 
 /// Scores each pending task at each decision; the plan serves the largest first.
 pub trait TaskScorer {
     /// User `m`'s pending task at `stage`, with what the index rules read of it (at the UAV's
-    /// CPU for [`Stage::Radio`] and [`Stage::UavCpu`], the HAP's for [`Stage::HapCpu`]).
+    /// CPU for [`Stage::Radio`], [`Stage::UavCpu`] and [`Stage::Steer`], the HAP's for
+    /// [`Stage::HapCpu`]).
     fn score(&self, world: &World, m: usize, stage: Stage, inputs: &IndexInputs) -> f64;
 }
 
@@ -101,7 +105,7 @@ pub(super) fn sort_by_scorer(
     keys: &mut Vec<f64>,
 ) {
     let cpu = match stage {
-        Stage::Radio | Stage::UavCpu => Cpu::Uav,
+        Stage::Radio | Stage::UavCpu | Stage::Steer => Cpu::Uav,
         Stage::HapCpu => Cpu::Hap,
     };
     keys.clear();
