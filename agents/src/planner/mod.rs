@@ -216,11 +216,15 @@ impl Planner {
             users[m].serving.map(|s| s.index()) == Some(u)
                 && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
         }));
-        match ranking {
-            Ranking::Greedy(_) => self.waiting.sort_by_key(|&m| {
+        // Greedy's radio order first: the order the learned rankings' ties fall to.
+        if !matches!(ranking, Ranking::Index(_)) {
+            self.waiting.sort_by_key(|&m| {
                 let t = users[m].task.as_ref().map(|t| t.generated_at());
                 (Reverse(users[m].slot_age.get()), t, m)
-            }),
+            });
+        }
+        match ranking {
+            Ranking::Greedy(_) => {}
             // A user's uplink is worth what the UAV's CPU makes of it first.
             Ranking::Index(rule) => sort_by_index(
                 world,
@@ -229,33 +233,21 @@ impl Planner {
                 &mut self.waiting,
                 &mut self.index_keys,
             ),
-            Ranking::Scorer(scorer) => {
-                self.waiting.sort_by_key(|&m| {
-                    let t = users[m].task.as_ref().map(|t| t.generated_at());
-                    (Reverse(users[m].slot_age.get()), t, m)
-                });
-                sort_by_scorer(
-                    world,
-                    scorer,
-                    Stage::Radio,
-                    &mut self.waiting,
-                    &mut self.keys,
-                );
-            }
-            Ranking::Scores(scores) => {
-                self.waiting.sort_by_key(|&m| {
-                    let t = users[m].task.as_ref().map(|t| t.generated_at());
-                    (Reverse(users[m].slot_age.get()), t, m)
-                });
-                sort_by_score(
-                    world,
-                    &scores[u],
-                    Cpu::Uav,
-                    env,
-                    &mut self.waiting,
-                    &mut self.keys,
-                );
-            }
+            Ranking::Scorer(scorer) => sort_by_scorer(
+                world,
+                scorer,
+                Stage::Radio,
+                &mut self.waiting,
+                &mut self.keys,
+            ),
+            Ranking::Scores(scores) => sort_by_score(
+                world,
+                &scores[u],
+                Cpu::Uav,
+                env,
+                &mut self.waiting,
+                &mut self.keys,
+            ),
         }
         self.load.clear();
         self.load.resize(n_sub, 0);
