@@ -149,9 +149,7 @@ pub fn task_inputs(
         at_user / size,
         downstream / size,
         match stage {
-            Stage::Radio | Stage::UavCpu | Stage::Steer => {
-                ln_ratio(upload_bits, at_user.max(1.0))
-            }
+            Stage::Radio | Stage::UavCpu | Stage::Steer => ln_ratio(upload_bits, at_user.max(1.0)),
             Stage::HapCpu => ln_ratio(downstream.max(1.0), capacity),
         },
         w.users_per_subchannel,

@@ -8,7 +8,8 @@
 //! below it), and the selection score is the mean over regimes plus the worst regime's, so a
 //! network that gains in most regimes by losing one is not kept. The best weights so far are
 //! `index.json` (the policy); `state.json` is everything the search continues from, so
-//! `--resume` goes on bit for bit; `curve.csv` has a row per generation.
+//! `--resume` goes on bit for bit; `curve.csv` has a row per generation and `curve.png` (and
+//! `.svg`) charts the validation scores.
 
 use std::path::Path;
 
@@ -26,7 +27,9 @@ use serde::{Deserialize, Serialize};
 use super::Suite;
 use super::table::classical;
 use crate::output::{FolderKind, OutputError, ResultFolder, csv_bytes};
+use crate::plot::{Chart, PALETTE, Series, range};
 use crate::run::RunError;
+use plotters::style::RGBColor;
 
 /// One generation's row of `curve.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -205,6 +208,52 @@ pub fn train_generalist(
     Ok(state)
 }
 
+/// The validation scores against the generation, as percent above the best classical
+/// scheduler of each regime (mean over regimes, and the worst regime), and that level.
+fn chart(curve: &[CurveRow]) -> Chart {
+    let percent = |x: f64| 100.0 * x.exp_m1();
+    let line = |label: &str, color, pick: &dyn Fn(&CurveRow) -> Option<f64>| Series {
+        label: label.to_owned(),
+        points: curve
+            .iter()
+            .filter_map(|r| pick(r).map(|v| (r.generation as f64, percent(v))))
+            .collect(),
+        color,
+        width: 2,
+        error_bars: Vec::new(),
+        dashed: false,
+    };
+    let mean = line("mean over training regimes", PALETTE[0], &|r| {
+        r.validation_mean
+    });
+    let worst = line("worst training regime", PALETTE[1], &|r| r.validation_worst);
+    let last = curve.last().map_or(1.0, |r| r.generation as f64);
+    let level = Series {
+        label: "best classical scheduler (per regime)".into(),
+        points: vec![(0.0, 0.0), (last, 0.0)],
+        color: RGBColor(0, 0, 0),
+        width: 1,
+        error_bars: Vec::new(),
+        dashed: true,
+    };
+    let (lo, hi) = range(
+        mean.points
+            .iter()
+            .chain(&worst.points)
+            .map(|p| p.1)
+            .chain([0.0]),
+    );
+    Chart {
+        title: "Learned index: validation against the best classical scheduler".into(),
+        x_label: "generation".into(),
+        y_label: "mean slot AoI vs the best classical, %".into(),
+        x_range: (0.0, last),
+        y_range: (lo - 0.5, hi + 0.5),
+        series: vec![mean, worst, level],
+        square: false,
+    }
+}
+
 /// The folder and state a `--resume` continues.
 fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState), GeneralistError> {
     let folder = ResultFolder::open(out, FolderKind::Generalist)?;
@@ -244,6 +293,7 @@ fn save(
     folder.write("state.json", text.as_bytes())?;
     let curve_path = folder.root().join("curve.csv");
     folder.write("curve.csv", &csv_bytes(&state.curve, &curve_path)?)?;
+    crate::plot::save_in(folder, "curve", &chart(&state.curve))?;
     if let Some((net, score)) = &state.best {
         let trained = serde_json::json!({
             "suite": suite.file.name,
