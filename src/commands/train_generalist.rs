@@ -59,15 +59,15 @@ pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure
     let best = state
         .best
         .as_ref()
-        .map(|b| b.1)
         .ok_or_else(|| failed(anyhow::anyhow!("no validation ran")))?;
     say(
         quiet,
         format!(
-            "{} generations in {:.0} s; best selection score {:+.4}; the policy: {}\n",
+            "{} generations in {:.0} s; kept generation {} (selection score {:+.4}); the policy: {}\n",
             state.search.generation,
             start.elapsed().as_secs_f64(),
-            best,
+            best.generation,
+            best.score,
             a.out.display()
         ),
     );

@@ -52,10 +52,22 @@ pub struct TrainingState {
     pub suite_digest: String,
     /// The search.
     pub search: EsState,
-    /// The best weights by the selection score, and that score.
-    pub best: Option<(IndexNet, f64)>,
+    /// The best weights by the selection score.
+    pub best: Option<Best>,
     /// Every generation's row.
     pub curve: Vec<CurveRow>,
+}
+
+/// The weights a training keeps: the best by the selection score so far.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Best {
+    /// The generation they are from.
+    pub generation: u64,
+    /// Their selection score (mean over regimes plus the worst regime's log ratio).
+    pub score: f64,
+    /// The weights.
+    pub net: IndexNet,
 }
 
 /// Why a generalist training stopped (the folder or a world: see [`crate::blame`]).
@@ -195,8 +207,12 @@ pub fn train_generalist(
                 validate(&state.search.net, &worlds, spec.validation_seeds, &levels)?;
             row.validation_mean = Some(mean);
             row.validation_worst = Some(worst);
-            if state.best.as_ref().is_none_or(|(_, s)| mean + worst < *s) {
-                state.best = Some((state.search.net.clone(), mean + worst));
+            if state.best.as_ref().is_none_or(|b| mean + worst < b.score) {
+                state.best = Some(Best {
+                    generation: g.generation,
+                    score: mean + worst,
+                    net: state.search.net.clone(),
+                });
             }
         }
         on_generation(&row);
@@ -294,16 +310,17 @@ fn save(
     let curve_path = folder.root().join("curve.csv");
     folder.write("curve.csv", &csv_bytes(&state.curve, &curve_path)?)?;
     crate::plot::save_in(folder, "curve", &chart(&state.curve))?;
-    if let Some((net, score)) = &state.best {
+    if let Some(best) = &state.best {
         let trained = serde_json::json!({
             "suite": suite.file.name,
             "suite_digest": suite.digest,
-            "generations": state.search.generation,
-            "selection_score": score,
+            "generations_run": state.search.generation,
+            "selected_generation": best.generation,
+            "selection_score": best.score,
             "training_regimes": suite.training_regimes().map(|r| r.name.clone()).collect::<Vec<_>>(),
             "ntnsim_version": env!("CARGO_PKG_VERSION"),
         });
-        let file = IndexFile::new(net.clone(), trained);
+        let file = IndexFile::new(best.net.clone(), trained);
         folder.write(FILE_NAME, file.to_json().as_bytes())?;
     }
     Ok(())
