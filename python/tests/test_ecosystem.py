@@ -25,7 +25,7 @@ SMALL = "train_small"
 def test_shipped_scenarios_build_by_name_text_or_dict_in_any_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # no scenarios/ here
     assert "paper" in ntnsim.scenarios() and "ntn_3gpp_urban" in ntnsim.scenarios()
-    assert ntnsim.policies() == ["paper-maddpg", "paper-shared"]
+    assert ntnsim.policies() == ["generalist", "paper-maddpg", "paper-shared"]
     by_name = ntnsim.parallel_env("paper")
     text = ntnsim.scenario_text("paper")
     by_text = ntnsim.parallel_env(text)
@@ -35,6 +35,8 @@ def test_shipped_scenarios_build_by_name_text_or_dict_in_any_folder(tmp_path, mo
     # The shipped policy runs by name, and the run is the CLI's main job.
     summary = ntnsim.run("paper", policy="paper-shared")
     assert summary["mean_slot_aoi"] < ntnsim.run("paper")["mean_slot_aoi"]
+    # The generalist (a learned index) too: on the paper's seed 25.17 against 26.19.
+    assert ntnsim.run("paper", policy="generalist")["mean_slot_aoi"] < summary["mean_slot_aoi"]
     with pytest.raises(ValueError, match="papr"):
         ntnsim.parallel_env("papr")
     with pytest.raises(ValueError, match=r"(?s)<scenario dict>.*world.users.count"):

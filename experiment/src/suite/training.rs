@@ -325,3 +325,21 @@ fn save(
     }
     Ok(())
 }
+
+/// Redraws `curve.png`/`.svg` of a generalist training folder from its `curve.csv`
+/// (`ntnsim plot`); returns the files written.
+pub fn replot(dir: &Path) -> Result<Vec<std::path::PathBuf>, GeneralistError> {
+    let mut folder = ResultFolder::open(dir, FolderKind::Generalist)?;
+    let path = dir.join("curve.csv");
+    let input = |reason: String| OutputError::Input {
+        path: path.clone(),
+        reason,
+    };
+    let mut reader = csv::Reader::from_path(&path).map_err(|e| input(e.to_string()))?;
+    let curve = reader
+        .deserialize()
+        .collect::<Result<Vec<CurveRow>, _>>()
+        .map_err(|e| input(e.to_string()))?;
+    crate::plot::save_in(&mut folder, "curve", &chart(&curve))?;
+    Ok(vec![dir.join("curve.png"), dir.join("curve.svg")])
+}
