@@ -70,7 +70,7 @@ fn the_shipped_suite_plays_the_shipped_generalist() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let summary = fs::read_to_string(out.join("summary.json")).unwrap();
-    assert!(summary.contains("\"policy\":\"generalist\""), "{summary}");
+    assert!(summary.contains("\"policy\": \"generalist\""), "{summary}");
 }
 
 #[test]
