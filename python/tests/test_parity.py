@@ -24,7 +24,7 @@ def test_run_matches_the_command_line_shipped_checkpoint(paper, tmp_path):
 
 
 def test_run_matches_the_command_line_shared_policy_at_another_size(paper, tmp_path):
-    # policies/paper-shared (the main job's) runs at any network size, from Python too.
+    # policies/paper-shared (shared networks) runs at any network size, from Python too.
     policy = str(ROOT / "policies" / "paper-shared")
     size = {"world.users.count": 12, "world.uavs.count": 3}
     sets = [a for k, v in size.items() for a in ("--set", f"{k}={v}")]
