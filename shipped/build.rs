@@ -14,6 +14,13 @@ fn sorted(dir: &Path) -> Vec<PathBuf> {
     entries
 }
 
+/// A file or folder's name, as the Rust source names it.
+fn name_of(path: &Path) -> &str {
+    path.file_name()
+        .and_then(|s| s.to_str())
+        .expect("a UTF-8 name")
+}
+
 fn main() {
     let root =
         PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it")).join("..");
@@ -43,10 +50,7 @@ fn main() {
         if meta.is_file() && weights.is_file() {
             println!("cargo:rerun-if-changed={}", meta.display());
             println!("cargo:rerun-if-changed={}", weights.display());
-            let name = dir
-                .file_name()
-                .and_then(|s| s.to_str())
-                .expect("a UTF-8 name");
+            let name = name_of(&dir);
             let _ = writeln!(
                 out,
                 "    Policy {{ name: {name:?}, checkpoint: include_str!({:?}), weights: include_bytes!({:?}) }},",
@@ -60,10 +64,7 @@ fn main() {
         let index = dir.join("index.json");
         if index.is_file() {
             println!("cargo:rerun-if-changed={}", index.display());
-            let name = dir
-                .file_name()
-                .and_then(|s| s.to_str())
-                .expect("a UTF-8 name");
+            let name = name_of(&dir);
             let _ = writeln!(
                 out,
                 "    IndexPolicy {{ name: {name:?}, index: include_str!({:?}) }},",

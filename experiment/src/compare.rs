@@ -63,18 +63,24 @@ pub struct Comparison {
     pub bound: AoiBound,
 }
 
-/// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
-/// the classical schedulers, random and Baseline 1.
-pub fn default_policies() -> Vec<PolicySpec> {
+/// Greedy and the classical schedulers, in the order tables list them: the yardstick every
+/// comparison and every regime of a suite holds a policy to.
+pub fn classical() -> Vec<PolicySpec> {
     vec![
         PolicySpec::Greedy,
         PolicySpec::MaxAge,
         PolicySpec::MaxWeight,
         PolicySpec::Whittle,
         PolicySpec::AgeDropPerCycle,
-        PolicySpec::Random,
-        PolicySpec::FullPower,
     ]
+}
+
+/// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
+/// the classical schedulers, random and Baseline 1.
+pub fn default_policies() -> Vec<PolicySpec> {
+    let mut all = classical();
+    all.extend([PolicySpec::Random, PolicySpec::FullPower]);
+    all
 }
 
 /// The lower bound on any policy's mean slot AoI in `scenario`'s world (`ntnsim bound`).

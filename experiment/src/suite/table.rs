@@ -14,21 +14,10 @@
 use serde::Serialize;
 
 use super::Suite;
-use crate::compare::{PolicyRow, compare};
+use crate::compare::{PolicyRow, classical, compare};
 use crate::run::RunError;
 use crate::scenario::PolicySpec;
 use crate::stats::paired_difference;
-
-/// The classical schedulers every regime plays, in table order.
-pub fn classical() -> Vec<PolicySpec> {
-    vec![
-        PolicySpec::Greedy,
-        PolicySpec::MaxAge,
-        PolicySpec::MaxWeight,
-        PolicySpec::Whittle,
-        PolicySpec::AgeDropPerCycle,
-    ]
-}
 
 /// A policy's standing against the best classical scheduler of a regime.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

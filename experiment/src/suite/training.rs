@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Suite;
-use super::table::classical;
+use crate::compare::classical;
 use crate::output::{FolderKind, OutputError, ResultFolder, csv_bytes};
 use crate::plot::{Chart, PALETTE, Series, range};
 use crate::run::RunError;
