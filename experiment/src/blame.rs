@@ -118,7 +118,8 @@ impl Blame for GeneralistError {
         match self {
             GeneralistError::Output(e) => e.is_bad_input(),
             GeneralistError::Run(e) => e.is_bad_input(),
-            GeneralistError::Resume { .. } => true,
+            GeneralistError::Resume { .. } | GeneralistError::Exchange { .. } => true,
+            GeneralistError::Workers(_) => false,
         }
     }
 }

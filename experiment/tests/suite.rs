@@ -125,7 +125,8 @@ fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize
         .expect("a pool");
     let mut rows = 0;
     pool.install(|| {
-        train_generalist(&suite, &text, out, resume, false, &mut |_| rows += 1).expect("trains")
+        train_generalist(&suite, &text, out, resume, false, None, &mut |_| rows += 1)
+            .expect("trains")
     });
     assert_eq!(
         rows as u64,
@@ -158,12 +159,53 @@ fn a_resumed_or_two_thread_training_is_the_same_bytes() {
     assert!(matches!(spec, PolicySpec::LearnedIndex(_)));
     // A new training refuses the folder; a resume of another suite is refused.
     let suite = Suite::load(&path, u128::MAX).expect("loads");
-    let e = train_generalist(&suite, "", &a, false, false, &mut |_| {}).expect_err("exists");
+    let e = train_generalist(&suite, "", &a, false, false, None, &mut |_| {}).expect_err("exists");
     assert!(e.to_string().contains(&a.display().to_string()), "{e}");
     let elsewhere = dir.path().join("other");
     std::fs::create_dir(&elsewhere).expect("a folder");
     let other = write_suite(&elsewhere, &format!("(name: \"z\", scenario: {SMOKE:?})"));
     let other = Suite::load(&other, u128::MAX).expect("loads");
-    let e = train_generalist(&other, "", &a, true, false, &mut |_| {}).expect_err("another suite");
+    let e = train_generalist(&other, "", &a, true, false, None, &mut |_| {})
+        .expect_err("another suite");
     assert!(e.to_string().contains("cannot resume"), "{e}");
+}
+
+#[test]
+fn a_training_whose_candidates_workers_play_is_the_same_bytes() {
+    use ntnsim_experiment::suite::workers::Exchange;
+    use std::time::Duration;
+    let dir = tempfile::tempdir().expect("a folder");
+    let path = tiny(dir.path());
+    let here = dir.path().join("here");
+    let whole = train(&path, &here, 4, false, 1);
+    let text = std::fs::read_to_string(&path).expect("the suite");
+    let suite = Suite::load(&path, u128::MAX).expect("loads");
+    let shared = dir.path().join("shared");
+    let exchange = Exchange::new(&shared, Duration::from_secs(120)).expect("an exchange");
+    let out = dir.path().join("spread");
+    let played = std::thread::scope(|scope| {
+        // Worker 1 starts late: worker 0 plays its share, the coordinator waits for the rest.
+        let w0 = scope.spawn(|| exchange.work(&suite, 0, 2));
+        let w1 = scope.spawn(|| {
+            std::thread::sleep(Duration::from_millis(300));
+            exchange.work(&suite, 1, 2)
+        });
+        train_generalist(&suite, &text, &out, false, false, Some(&exchange), &mut |_| {})
+            .expect("coordinates");
+        (w0.join().expect("joins").expect("works"), w1.join().expect("joins").expect("works"))
+    });
+    // 4 generations × 4 candidates, two each per generation.
+    assert_eq!(played, (8, 8));
+    assert_eq!(std::fs::read_to_string(out.join("state.json")).expect("a state"), whole);
+    for file in ["index.json", "curve.csv"] {
+        let x = std::fs::read(here.join(file)).expect("written");
+        assert_eq!(x, std::fs::read(out.join(file)).expect("written"), "{file}");
+    }
+    // A worker given another suite refuses the coordinator's generations.
+    let elsewhere = dir.path().join("other");
+    std::fs::create_dir(&elsewhere).expect("a folder");
+    let other = write_suite(&elsewhere, &format!("(name: \"z\", scenario: {SMOKE:?})"));
+    let other = Suite::load(&other, u128::MAX).expect("loads");
+    let e = exchange.work(&other, 0, 1).expect_err("another suite's generations");
+    assert!(e.to_string().contains("not of this one"), "{e}");
 }

@@ -177,7 +177,49 @@ pub fn log_aoi(
     Ok((sum / episodes.len().max(1) as f64, slots))
 }
 
-/// One generation: perturb, play every candidate on the generation's episodes, step by Adam.
+/// Generation `g`'s perturbations `ε_k` (one per antithetic pair), from the master seed's
+/// substream `("generalist-noise", g)`: what a worker anywhere draws the same.
+pub fn perturbations(cfg: &EsConfig, weights: usize, master_seed: u64, g: u64) -> Vec<Vec<f64>> {
+    let mut rng = RandomStreams::new(master_seed).substream("generalist-noise", g);
+    (0..cfg.population)
+        .map(|_| {
+            (0..weights)
+                .map(|_| StandardNormal.sample(&mut rng))
+                .collect()
+        })
+        .collect()
+}
+
+/// Candidate `k` of weights `theta`: `θ + σε_{k/2}` for even `k`, `θ − σε_{k/2}` for odd.
+pub fn candidate(theta: &IndexNet, noise: &[Vec<f64>], sigma: f64, k: usize) -> IndexNet {
+    let sign = if k % 2 == 0 { sigma } else { -sigma };
+    IndexNet {
+        hidden: theta.hidden,
+        weights: theta
+            .weights
+            .iter()
+            .zip(&noise[k / 2])
+            .map(|(t, e)| t + sign * e)
+            .collect(),
+    }
+}
+
+/// Candidate `k`'s fitness at generation `g` from weights `theta`: its mean `ln AoI` over the
+/// generation's episodes and the slots it played. The same bits wherever it is computed.
+pub fn candidate_fitness(
+    theta: &IndexNet,
+    cfg: &EsConfig,
+    worlds: &[TrainingWorld],
+    master_seed: u64,
+    g: u64,
+    k: usize,
+) -> Result<(f64, u64), EnvError> {
+    let noise = perturbations(cfg, theta.weights.len(), master_seed, g);
+    let episodes = generation_episodes(worlds, g, cfg.episodes);
+    log_aoi(&candidate(theta, &noise, cfg.sigma, k), worlds, &episodes)
+}
+
+/// One generation, its candidates played here in parallel: perturb, play, step.
 pub fn generation(
     state: &mut EsState,
     cfg: &EsConfig,
@@ -185,49 +227,43 @@ pub fn generation(
     master_seed: u64,
 ) -> Result<Generation, EnvError> {
     let g = state.generation + 1;
-    let theta = state.net.weights.clone();
-    let mut rng = RandomStreams::new(master_seed).substream("generalist-noise", g);
-    let noise: Vec<Vec<f64>> = (0..cfg.population)
-        .map(|_| {
-            (0..theta.len())
-                .map(|_| StandardNormal.sample(&mut rng))
-                .collect()
-        })
-        .collect();
+    let noise = perturbations(cfg, state.net.weights.len(), master_seed, g);
     let episodes = generation_episodes(worlds, g, cfg.episodes);
+    let theta = &state.net;
     let scores: Vec<Result<(f64, u64), EnvError>> = (0..2 * cfg.population)
         .into_par_iter()
-        .map(|k| {
-            let sign = if k % 2 == 0 { cfg.sigma } else { -cfg.sigma };
-            let weights = theta
-                .iter()
-                .zip(&noise[k / 2])
-                .map(|(t, e)| t + sign * e)
-                .collect();
-            let net = IndexNet {
-                hidden: state.net.hidden,
-                weights,
-            };
-            log_aoi(&net, worlds, &episodes)
-        })
+        .map(|k| log_aoi(&candidate(theta, &noise, cfg.sigma, k), worlds, &episodes))
         .collect();
-    let mut out = Generation {
+    let scores = scores.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(step(state, cfg, master_seed, &scores))
+}
+
+/// Ends generation `state.generation + 1` with every candidate's `(fitness, slots)`, in
+/// candidate order (played here, or by workers elsewhere): the rank-weighted step by Adam.
+pub fn step(
+    state: &mut EsState,
+    cfg: &EsConfig,
+    master_seed: u64,
+    scores: &[(f64, u64)],
+) -> Generation {
+    let g = state.generation + 1;
+    let noise = perturbations(cfg, state.net.weights.len(), master_seed, g);
+    let candidate_log_aoi: Vec<f64> = scores.iter().map(|s| s.0).collect();
+    let out = Generation {
         generation: g,
-        candidate_log_aoi: Vec::with_capacity(scores.len()),
-        mean_log_aoi: 0.0,
-        slots: 0,
+        mean_log_aoi: candidate_log_aoi.iter().sum::<f64>() / candidate_log_aoi.len().max(1) as f64,
+        slots: scores.iter().map(|s| s.1).sum(),
+        candidate_log_aoi,
     };
-    for s in scores {
-        let (fitness, slots) = s?;
-        out.candidate_log_aoi.push(fitness);
-        out.slots += slots;
-    }
-    out.mean_log_aoi =
-        out.candidate_log_aoi.iter().sum::<f64>() / out.candidate_log_aoi.len().max(1) as f64;
-    let gradient = ascent(&theta, &noise, &centred_ranks(&out.candidate_log_aoi), cfg);
+    let gradient = ascent(
+        &state.net.weights,
+        &noise,
+        &centred_ranks(&out.candidate_log_aoi),
+        cfg,
+    );
     adam_step(state, &gradient, cfg.learning_rate, g);
     state.generation = g;
-    Ok(out)
+    out
 }
 
 /// The gradient of the loss, `−Σ_k (u⁺_k − u⁻_k) ε_k / (2Pσ) + λθ`, summed in `k` order.

@@ -20,6 +20,7 @@
 
 pub mod table;
 pub mod training;
+pub mod workers;
 
 use std::path::{Path, PathBuf};
 

@@ -13,13 +13,13 @@
 
 use std::path::Path;
 
+use super::workers::{Exchange, training_worlds};
 use ntnsim_agents::Policy;
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_agents::generalist::es::{self, EsState, TrainingWorld};
 use ntnsim_agents::generalist::file::{FILE_NAME, IndexFile};
 use ntnsim_agents::generalist::net::IndexNet;
-use ntnsim_engine::SeedPlan;
 use ntnsim_models::world::Env;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -79,6 +79,18 @@ pub enum GeneralistError {
     /// A world or a policy.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A file of the workers' exchange that is another suite's or not the exchange's (bad
+    /// input).
+    #[error("{path}: {reason}")]
+    Exchange {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The other side of the exchange did not answer in time (a failure).
+    #[error("{0}")]
+    Workers(String),
     /// A `--resume` that cannot continue (bad input).
     #[error("{path}: cannot resume: {reason}")]
     Resume {
@@ -154,23 +166,18 @@ fn validate(
 pub type OnGeneration<'a> = &'a mut dyn FnMut(&CurveRow);
 
 /// Trains (or, with `resume`, goes on training) the suite's generalist into `out`, up to the
-/// suite's `training.generations`; returns the final state.
+/// suite's `training.generations`, its candidates played here or, with `workers`, by the
+/// workers of that exchange ([`super::workers`]: the same bytes); returns the final state.
 pub fn train_generalist(
     suite: &Suite,
     suite_text: &str,
     out: &Path,
     resume: bool,
     force: bool,
+    workers: Option<&Exchange>,
     on_generation: OnGeneration<'_>,
 ) -> Result<TrainingState, GeneralistError> {
-    let worlds: Vec<TrainingWorld> = suite
-        .training_regimes()
-        .map(|r| TrainingWorld {
-            name: r.name.clone(),
-            world: r.scenario.world.clone(),
-            seeds: SeedPlan::new(r.scenario.seed),
-        })
-        .collect();
+    let worlds = training_worlds(suite);
     if worlds.is_empty() {
         return Err(GeneralistError::Resume {
             path: suite.file.name.clone(),
@@ -193,8 +200,17 @@ pub fn train_generalist(
     };
     let levels = classical_levels(&worlds, spec.validation_seeds)?;
     while state.search.generation < spec.generations {
-        let g =
-            es::generation(&mut state.search, cfg, &worlds, spec.seed).map_err(RunError::from)?;
+        let g = match workers {
+            None => es::generation(&mut state.search, cfg, &worlds, spec.seed)
+                .map_err(RunError::from)?,
+            Some(exchange) => {
+                let next = state.search.generation + 1;
+                let candidates = 2 * cfg.population;
+                let scores =
+                    exchange.evaluate(&suite.digest, next, &state.search.net, candidates)?;
+                es::step(&mut state.search, cfg, spec.seed, &scores)
+            }
+        };
         let mut row = CurveRow {
             generation: g.generation,
             mean_log_aoi: g.mean_log_aoi,
@@ -220,6 +236,9 @@ pub fn train_generalist(
         if row.validation_mean.is_some() {
             save(&mut folder, &state, suite)?;
         }
+    }
+    if let Some(exchange) = workers {
+        exchange.finish()?;
     }
     Ok(state)
 }
