@@ -190,13 +190,27 @@ fn a_training_whose_candidates_workers_play_is_the_same_bytes() {
             std::thread::sleep(Duration::from_millis(300));
             exchange.work(&suite, 1, 2)
         });
-        train_generalist(&suite, &text, &out, false, false, Some(&exchange), &mut |_| {})
-            .expect("coordinates");
-        (w0.join().expect("joins").expect("works"), w1.join().expect("joins").expect("works"))
+        train_generalist(
+            &suite,
+            &text,
+            &out,
+            false,
+            false,
+            Some(&exchange),
+            &mut |_| {},
+        )
+        .expect("coordinates");
+        (
+            w0.join().expect("joins").expect("works"),
+            w1.join().expect("joins").expect("works"),
+        )
     });
     // 4 generations × 4 candidates, two each per generation.
     assert_eq!(played, (8, 8));
-    assert_eq!(std::fs::read_to_string(out.join("state.json")).expect("a state"), whole);
+    assert_eq!(
+        std::fs::read_to_string(out.join("state.json")).expect("a state"),
+        whole
+    );
     for file in ["index.json", "curve.csv"] {
         let x = std::fs::read(here.join(file)).expect("written");
         assert_eq!(x, std::fs::read(out.join(file)).expect("written"), "{file}");
@@ -206,6 +220,8 @@ fn a_training_whose_candidates_workers_play_is_the_same_bytes() {
     std::fs::create_dir(&elsewhere).expect("a folder");
     let other = write_suite(&elsewhere, &format!("(name: \"z\", scenario: {SMOKE:?})"));
     let other = Suite::load(&other, u128::MAX).expect("loads");
-    let e = exchange.work(&other, 0, 1).expect_err("another suite's generations");
+    let e = exchange
+        .work(&other, 0, 1)
+        .expect_err("another suite's generations");
     assert!(e.to_string().contains("not of this one"), "{e}");
 }

@@ -192,7 +192,7 @@ pub fn perturbations(cfg: &EsConfig, weights: usize, master_seed: u64, g: u64) -
 
 /// Candidate `k` of weights `theta`: `θ + σε_{k/2}` for even `k`, `θ − σε_{k/2}` for odd.
 pub fn candidate(theta: &IndexNet, noise: &[Vec<f64>], sigma: f64, k: usize) -> IndexNet {
-    let sign = if k % 2 == 0 { sigma } else { -sigma };
+    let sign = if k.is_multiple_of(2) { sigma } else { -sigma };
     IndexNet {
         hidden: theta.hidden,
         weights: theta
