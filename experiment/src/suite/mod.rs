@@ -24,9 +24,11 @@ pub mod workers;
 
 use std::path::{Path, PathBuf};
 
-use ntnsim_agents::generalist::es::EsConfig;
+use ntnsim_agents::generalist::es::{EsConfig, TrainingWorld};
 use serde::{Deserialize, Serialize};
 
+use crate::output::OutputError;
+use crate::run::RunError;
 use crate::scenario::{Scenario, ScenarioError, resolve};
 
 /// One regime as the file gives it.
@@ -140,6 +142,37 @@ pub enum SuiteError {
     },
 }
 
+/// Why a generalist training stopped (the folder or a world: see [`crate::blame`]).
+#[derive(Debug, thiserror::Error)]
+pub enum GeneralistError {
+    /// The folder.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A world or a policy.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A file of the workers' exchange that is another suite's or not the exchange's (bad
+    /// input).
+    #[error("{path}: {reason}")]
+    Exchange {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The other side of the exchange did not answer in time (a failure).
+    #[error("{0}")]
+    Workers(String),
+    /// A `--resume` that cannot continue (bad input).
+    #[error("{path}: cannot resume: {reason}")]
+    Resume {
+        /// The state file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+}
+
 impl Suite {
     /// Reads `path` and resolves every regime (each refused beyond `memory_limit_bytes`).
     pub fn load(path: &Path, memory_limit_bytes: u128) -> Result<Suite, SuiteError> {
@@ -199,6 +232,17 @@ impl Suite {
     /// The regimes a generalist trains in.
     pub fn training_regimes(&self) -> impl Iterator<Item = &Regime> {
         self.regimes.iter().filter(|r| r.train)
+    }
+
+    /// The training regimes as the search plays them (each with its scenario's seeds).
+    pub fn training_worlds(&self) -> Vec<TrainingWorld> {
+        self.training_regimes()
+            .map(|r| TrainingWorld {
+                name: r.name.clone(),
+                world: r.scenario.world.clone(),
+                seeds: ntnsim_engine::SeedPlan::new(r.scenario.seed),
+            })
+            .collect()
     }
 }
 

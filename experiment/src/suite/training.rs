@@ -13,7 +13,6 @@
 
 use std::path::Path;
 
-use super::workers::{Exchange, training_worlds};
 use ntnsim_agents::Policy;
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::generalist::LearnedIndexPolicy;
@@ -21,15 +20,16 @@ use ntnsim_agents::generalist::es::{self, EsState, TrainingWorld};
 use ntnsim_agents::generalist::file::{FILE_NAME, IndexFile};
 use ntnsim_agents::generalist::net::IndexNet;
 use ntnsim_models::world::Env;
+use plotters::style::RGBColor;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::Suite;
+use super::workers::Exchange;
+use super::{GeneralistError, Suite};
 use crate::compare::classical;
 use crate::output::{FolderKind, OutputError, ResultFolder, csv_bytes};
 use crate::plot::{Chart, PALETTE, Series, range};
 use crate::run::RunError;
-use plotters::style::RGBColor;
 
 /// One generation's row of `curve.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -68,37 +68,6 @@ pub struct Best {
     pub score: f64,
     /// The weights.
     pub net: IndexNet,
-}
-
-/// Why a generalist training stopped (the folder or a world: see [`crate::blame`]).
-#[derive(Debug, thiserror::Error)]
-pub enum GeneralistError {
-    /// The folder.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// A world or a policy.
-    #[error(transparent)]
-    Run(#[from] RunError),
-    /// A file of the workers' exchange that is another suite's or not the exchange's (bad
-    /// input).
-    #[error("{path}: {reason}")]
-    Exchange {
-        /// The file.
-        path: String,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The other side of the exchange did not answer in time (a failure).
-    #[error("{0}")]
-    Workers(String),
-    /// A `--resume` that cannot continue (bad input).
-    #[error("{path}: cannot resume: {reason}")]
-    Resume {
-        /// The state file.
-        path: String,
-        /// Why.
-        reason: String,
-    },
 }
 
 /// The validation episodes: every training regime's `(world index, seed)`, regime-major.
@@ -177,7 +146,7 @@ pub fn train_generalist(
     workers: Option<&Exchange>,
     on_generation: OnGeneration<'_>,
 ) -> Result<TrainingState, GeneralistError> {
-    let worlds = training_worlds(suite);
+    let worlds = suite.training_worlds();
     if worlds.is_empty() {
         return Err(GeneralistError::Resume {
             path: suite.file.name.clone(),

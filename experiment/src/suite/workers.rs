@@ -15,12 +15,11 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use ntnsim_agents::generalist::es::{self, TrainingWorld};
+use ntnsim_agents::generalist::es;
 use ntnsim_agents::generalist::net::IndexNet;
 use serde::{Deserialize, Serialize};
 
-use super::Suite;
-use super::training::GeneralistError;
+use super::{GeneralistError, Suite};
 use crate::output::{OutputError, io_at, write_atomic};
 use crate::run::RunError;
 
@@ -140,7 +139,7 @@ impl Exchange {
     /// Worker `index` of `of`: plays its candidates of every published generation until the
     /// coordinator finishes (or nothing new comes for the timeout); returns how many it played.
     pub fn work(&self, suite: &Suite, index: usize, of: usize) -> Result<u64, GeneralistError> {
-        let worlds = training_worlds(suite);
+        let worlds = suite.training_worlds();
         let (cfg, seed) = (&suite.file.generalist, suite.file.training.seed);
         let (mut played, mut g, mut idle) = (0, 1, Instant::now());
         loop {
@@ -192,16 +191,4 @@ impl Exchange {
             }
         }
     }
-}
-
-/// The suite's training regimes as the search plays them.
-pub fn training_worlds(suite: &Suite) -> Vec<TrainingWorld> {
-    suite
-        .training_regimes()
-        .map(|r| TrainingWorld {
-            name: r.name.clone(),
-            world: r.scenario.world.clone(),
-            seeds: ntnsim_engine::SeedPlan::new(r.scenario.seed),
-        })
-        .collect()
 }
