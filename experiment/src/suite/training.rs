@@ -2,7 +2,7 @@
 //! ([`ntnsim_agents::generalist::es`]) over every regime of a suite marked `train: true`.
 //!
 //! Every `validate_every` generations the current weights play each training regime's
-//! validation seeds ([`SeedPlan::validation`], apart from the training and comparison
+//! validation seeds ([`ntnsim_engine::SeedPlan::validation`], apart from the training and comparison
 //! ranges); their score is, per regime, `mean ln AoI − min over the classical schedulers of
 //! theirs` on the same seeds (0: level with the best rule of that regime; −0.03: about 3 %
 //! below it), and the selection score is the mean over regimes plus the worst regime's, so a

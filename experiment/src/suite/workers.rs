@@ -39,6 +39,7 @@ struct Published {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Fitness {
+    suite_digest: String,
     generation: u64,
     candidate: usize,
     log_aoi: f64,
@@ -99,6 +100,18 @@ impl Exchange {
         candidates: usize,
     ) -> Result<Vec<(f64, u64)>, GeneralistError> {
         let path = generation_file(&self.dir, g);
+        if path.is_file() {
+            let earlier: Published = read_json(&path)?;
+            if earlier.suite_digest != digest {
+                return Err(GeneralistError::Exchange {
+                    path: path.display().to_string(),
+                    reason: format!(
+                        "another training's generation (suite {}); give this training an empty exchange folder",
+                        earlier.suite_digest
+                    ),
+                });
+            }
+        }
         let published = Published {
             suite_digest: digest.to_owned(),
             generation: g,
@@ -112,6 +125,15 @@ impl Exchange {
                 let file = candidate_file(&self.dir, g, k);
                 if score.is_none() && file.is_file() {
                     let f: Fitness = read_json(&file)?;
+                    if f.suite_digest != digest || f.generation != g || f.candidate != k {
+                        return Err(GeneralistError::Exchange {
+                            path: file.display().to_string(),
+                            reason: format!(
+                                "another training's result (suite {}); give this training an empty exchange folder",
+                                f.suite_digest
+                            ),
+                        });
+                    }
                     *score = Some((f.log_aoi, f.slots));
                 }
             }
@@ -165,6 +187,7 @@ impl Exchange {
                         es::candidate_fitness(&p.theta, cfg, &worlds, seed, g, k)
                             .map_err(RunError::from)?;
                     let f = Fitness {
+                        suite_digest: suite.digest.clone(),
                         generation: g,
                         candidate: k,
                         log_aoi,
