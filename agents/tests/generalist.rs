@@ -230,6 +230,12 @@ fn index_files_are_checked_whole() {
     );
     let e = IndexFile::parse(&short.to_json(), path).expect_err("a weight count off");
     assert!(e.to_string().contains("expected"), "{e}");
+    // A width no search writes is refused before any weight count is computed from it.
+    let wide = file
+        .to_json()
+        .replacen("\"hidden\": 2", "\"hidden\": 18446744073709551615", 1);
+    let e = IndexFile::parse(&wide, path).expect_err("too wide");
+    assert!(e.to_string().contains("hidden must be 1 to 256"), "{e}");
     let text = file.to_json();
     let e = IndexFile::parse(&text[..text.len() / 2], path).expect_err("truncated");
     assert!(e.to_string().contains("index.json"), "{e}");

@@ -116,7 +116,6 @@ fn the_table_picks_the_best_classical_on_the_same_seeds() {
 }
 
 fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize) -> String {
-    let text = std::fs::read_to_string(path).expect("the suite");
     let mut suite = Suite::load(path, u128::MAX).expect("loads");
     suite.file.training.generations = generations;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -125,8 +124,7 @@ fn train(path: &Path, out: &Path, generations: u64, resume: bool, threads: usize
         .expect("a pool");
     let mut rows = 0;
     pool.install(|| {
-        train_generalist(&suite, &text, out, resume, false, None, &mut |_| rows += 1)
-            .expect("trains")
+        train_generalist(&suite, out, resume, false, None, &mut |_| rows += 1).expect("trains")
     });
     assert_eq!(
         rows as u64,
@@ -159,14 +157,14 @@ fn a_resumed_or_two_thread_training_is_the_same_bytes() {
     assert!(matches!(spec, PolicySpec::LearnedIndex(_)));
     // A new training refuses the folder; a resume of another suite is refused.
     let suite = Suite::load(&path, u128::MAX).expect("loads");
-    let e = train_generalist(&suite, "", &a, false, false, None, &mut |_| {}).expect_err("exists");
+    let e = train_generalist(&suite, &a, false, false, None, &mut |_| {}).expect_err("exists");
     assert!(e.to_string().contains(&a.display().to_string()), "{e}");
     let elsewhere = dir.path().join("other");
     std::fs::create_dir(&elsewhere).expect("a folder");
     let other = write_suite(&elsewhere, &format!("(name: \"z\", scenario: {SMOKE:?})"));
     let other = Suite::load(&other, u128::MAX).expect("loads");
-    let e = train_generalist(&other, "", &a, true, false, None, &mut |_| {})
-        .expect_err("another suite");
+    let e =
+        train_generalist(&other, &a, true, false, None, &mut |_| {}).expect_err("another suite");
     assert!(e.to_string().contains("cannot resume"), "{e}");
 }
 
@@ -178,7 +176,6 @@ fn a_training_whose_candidates_workers_play_is_the_same_bytes() {
     let path = tiny(dir.path());
     let here = dir.path().join("here");
     let whole = train(&path, &here, 4, false, 1);
-    let text = std::fs::read_to_string(&path).expect("the suite");
     let suite = Suite::load(&path, u128::MAX).expect("loads");
     let shared = dir.path().join("shared");
     let exchange = Exchange::new(&shared, Duration::from_secs(120)).expect("an exchange");
@@ -190,16 +187,8 @@ fn a_training_whose_candidates_workers_play_is_the_same_bytes() {
             std::thread::sleep(Duration::from_millis(300));
             exchange.work(&suite, 1, 2)
         });
-        train_generalist(
-            &suite,
-            &text,
-            &out,
-            false,
-            false,
-            Some(&exchange),
-            &mut |_| {},
-        )
-        .expect("coordinates");
+        train_generalist(&suite, &out, false, false, Some(&exchange), &mut |_| {})
+            .expect("coordinates");
         (
             w0.join().expect("joins").expect("works"),
             w1.join().expect("joins").expect("works"),

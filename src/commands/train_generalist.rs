@@ -49,8 +49,6 @@ pub(crate) struct TrainGeneralistArgs {
 }
 
 pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(&a.suite)
-        .map_err(|e| super::bad(format!("{}: cannot read: {e}", a.suite.display())))?;
     let mut suite =
         Suite::load(&a.suite, ntnsim_experiment::memory::limit_bytes()).map_err(blamed)?;
     if let Some(g) = a.generations {
@@ -100,7 +98,6 @@ pub(crate) fn execute(a: TrainGeneralistArgs, quiet: bool) -> Result<(), Failure
     let work = || {
         train_generalist(
             &suite,
-            &text,
             &out,
             a.resume,
             a.force,

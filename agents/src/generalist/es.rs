@@ -152,9 +152,12 @@ pub struct Generation {
 
 /// The episodes of generation `g`: `(world index, seed)`, the same for every candidate.
 pub fn generation_episodes(worlds: &[TrainingWorld], g: u64, per: usize) -> Vec<(usize, u64)> {
+    if worlds.is_empty() {
+        return Vec::new();
+    }
     (0..per as u64)
         .map(|j| {
-            let w = ((g.saturating_sub(1) * per as u64 + j) % worlds.len().max(1) as u64) as usize;
+            let w = ((g.saturating_sub(1) * per as u64 + j) % worlds.len() as u64) as usize;
             (w, worlds[w].seeds.generation_episode(g, per as u64, j))
         })
         .collect()
@@ -204,21 +207,6 @@ pub fn candidate(theta: &IndexNet, noise: &[Vec<f64>], sigma: f64, k: usize) -> 
     }
 }
 
-/// Candidate `k`'s fitness at generation `g` from weights `theta`: its mean `ln AoI` over the
-/// generation's episodes and the slots it played. The same bits wherever it is computed.
-pub fn candidate_fitness(
-    theta: &IndexNet,
-    cfg: &EsConfig,
-    worlds: &[TrainingWorld],
-    master_seed: u64,
-    g: u64,
-    k: usize,
-) -> Result<(f64, u64), EnvError> {
-    let noise = perturbations(cfg, theta.weights.len(), master_seed, g);
-    let episodes = generation_episodes(worlds, g, cfg.episodes);
-    log_aoi(&candidate(theta, &noise, cfg.sigma, k), worlds, &episodes)
-}
-
 /// One generation, its candidates played here in parallel: perturb, play, step.
 pub fn generation(
     state: &mut EsState,
@@ -235,19 +223,19 @@ pub fn generation(
         .map(|k| log_aoi(&candidate(theta, &noise, cfg.sigma, k), worlds, &episodes))
         .collect();
     let scores = scores.into_iter().collect::<Result<Vec<_>, _>>()?;
-    Ok(step(state, cfg, master_seed, &scores))
+    Ok(step(state, cfg, &noise, &scores))
 }
 
-/// Ends generation `state.generation + 1` with every candidate's `(fitness, slots)`, in
-/// candidate order (played here, or by workers elsewhere): the rank-weighted step by Adam.
+/// Ends generation `state.generation + 1`, of perturbations `noise`, with every candidate's
+/// `(fitness, slots)` in candidate order (played here, or by workers elsewhere): the
+/// rank-weighted step by Adam.
 pub fn step(
     state: &mut EsState,
     cfg: &EsConfig,
-    master_seed: u64,
+    noise: &[Vec<f64>],
     scores: &[(f64, u64)],
 ) -> Generation {
     let g = state.generation + 1;
-    let noise = perturbations(cfg, state.net.weights.len(), master_seed, g);
     let candidate_log_aoi: Vec<f64> = scores.iter().map(|s| s.0).collect();
     let out = Generation {
         generation: g,
@@ -257,7 +245,7 @@ pub fn step(
     };
     let gradient = ascent(
         &state.net.weights,
-        &noise,
+        noise,
         &centred_ranks(&out.candidate_log_aoi),
         cfg,
     );

@@ -61,10 +61,11 @@ impl IndexFile {
         }
         if !file.net.is_consistent() {
             return Err(corrupt(format!(
-                "net: {} weights for hidden {} (expected {}, every one finite, hidden ≥ 1)",
+                "net: {} weights for hidden {} (hidden must be 1 to {}; expected {} weights for it, every one finite)",
                 file.net.weights.len(),
                 file.net.hidden,
-                IndexNet::weight_count(file.net.hidden)
+                IndexNet::MAX_HIDDEN,
+                IndexNet::weight_count(file.net.hidden.min(IndexNet::MAX_HIDDEN))
             )));
         }
         Ok(file)

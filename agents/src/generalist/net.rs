@@ -54,9 +54,13 @@ impl IndexNet {
         IndexNet { hidden, weights }
     }
 
-    /// Whether the weights fit the width (a file's network is checked with it).
+    /// The widest network a file may hold (the search's own limit).
+    pub const MAX_HIDDEN: usize = 256;
+
+    /// Whether the weights fit the width, itself 1 to [`IndexNet::MAX_HIDDEN`] (a file's
+    /// network is checked with it: [`IndexNet::score`] reads exactly that many weights).
     pub fn is_consistent(&self) -> bool {
-        self.hidden > 0
+        (1..=IndexNet::MAX_HIDDEN).contains(&self.hidden)
             && self.weights.len() == IndexNet::weight_count(self.hidden)
             && self.weights.iter().all(|w| w.is_finite())
     }

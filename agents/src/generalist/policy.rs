@@ -25,6 +25,16 @@ struct Scoring<'a> {
     slot: SlotContext,
 }
 
+impl<'a> Scoring<'a> {
+    /// The scorer of `net` at `world`'s current slot.
+    fn of(net: &'a IndexNet, world: &World) -> Scoring<'a> {
+        Scoring {
+            net,
+            slot: SlotContext::of(world, WorldContext::of(world.config())),
+        }
+    }
+}
+
 impl TaskScorer for Scoring<'_> {
     fn score(&self, world: &World, m: usize, stage: Stage, inputs: &IndexInputs) -> f64 {
         self.net
@@ -54,20 +64,12 @@ impl Policy for LearnedIndexPolicy {
     }
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
-        let world = env.world();
-        let scoring = Scoring {
-            net: &self.net,
-            slot: SlotContext::of(world, WorldContext::of(world.config())),
-        };
+        let scoring = Scoring::of(&self.net, env.world());
         self.planner.plan(env, Ranking::Scorer(&scoring), actions);
     }
 
     fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
-        let world = env.world();
-        let scoring = Scoring {
-            net: &self.net,
-            slot: SlotContext::of(world, WorldContext::of(world.config())),
-        };
+        let scoring = Scoring::of(&self.net, env.world());
         self.planner
             .decide(env, Ranking::Scorer(&scoring), decision);
         true

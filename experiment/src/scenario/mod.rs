@@ -165,28 +165,65 @@ pub enum ScenarioError {
     Override(String),
 }
 
+/// Reads a RON file of ntnsim's (a scenario, a suite) as text; one over
+/// [`MAX_SCENARIO_BYTES`] is refused without reading it all.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    use std::io::Read;
+    let file = path.display().to_string();
+    let read_error = |e: std::io::Error| ScenarioError::Read {
+        file: file.clone(),
+        reason: e.to_string(),
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_SCENARIO_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(read_error)?;
+    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+        return Err(ScenarioError::Read {
+            file,
+            reason: format!(
+                "larger than {} MiB; a scenario file is a few kilobytes",
+                MAX_SCENARIO_BYTES >> 20
+            ),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| ScenarioError::Read {
+        file: file.clone(),
+        reason: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })
+}
+
+/// Parses RON `text` (a scenario's, a suite's) with ntnsim's options; `file` names it in
+/// errors, with the line and column.
+pub fn parse_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<T, ScenarioError> {
+    // A byte-order mark is not part of the RON; editors on some systems add one.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str(text)
+        .map_err(|e: ron::error::SpannedError| ScenarioError::Syntax {
+            file: file.to_owned(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: match e.code {
+                ron::error::Error::ExceededRecursionLimit => {
+                    "nested deeper than a scenario can be (more than 128 levels)".to_owned()
+                }
+                code => code.to_string(),
+            },
+        })
+}
+
 /// The most runs one sweep may expand to.
 pub const MAX_SWEEP_RUNS: usize = 1_000_000;
 
 impl Scenario {
     /// Parses RON `text`; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-        // A byte-order mark is not part of the RON; editors on some systems add one.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str(text)
-            .map_err(|e: ron::error::SpannedError| ScenarioError::Syntax {
-                file: file.to_owned(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: match e.code {
-                    ron::error::Error::ExceededRecursionLimit => {
-                        "nested deeper than a scenario can be (more than 128 levels)".to_owned()
-                    }
-                    code => code.to_string(),
-                },
-            })
+        parse_ron(text, file)
     }
 
     /// Parses JSON `text` of the scenario's structure (what a Python dict becomes; every
@@ -204,30 +241,7 @@ impl Scenario {
     /// Reads and parses a scenario file (not yet validated); a file over
     /// [`MAX_SCENARIO_BYTES`] is refused without reading it all.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        use std::io::Read;
-        let file = path.display().to_string();
-        let read_error = |e: std::io::Error| ScenarioError::Read {
-            file: file.clone(),
-            reason: e.to_string(),
-        };
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .and_then(|f| f.take(MAX_SCENARIO_BYTES + 1).read_to_end(&mut bytes))
-            .map_err(read_error)?;
-        if bytes.len() as u64 > MAX_SCENARIO_BYTES {
-            return Err(ScenarioError::Read {
-                file,
-                reason: format!(
-                    "larger than {} MiB; a scenario file is a few kilobytes",
-                    MAX_SCENARIO_BYTES >> 20
-                ),
-            });
-        }
-        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Read {
-            file: file.clone(),
-            reason: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-        })?;
-        Scenario::parse(&text, &file)
+        Scenario::parse(&read_text(path)?, &path.display().to_string())
     }
 
     /// The scenario as RON with every default filled in.

@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::output::OutputError;
 use crate::run::RunError;
-use crate::scenario::{Scenario, ScenarioError, resolve};
+use crate::scenario::{Scenario, ScenarioError, parse_ron, read_text, resolve};
 
 /// One regime as the file gives it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,6 +116,8 @@ pub struct Regime {
 pub struct Suite {
     /// The file as read.
     pub file: SuiteFile,
+    /// Its text (a training folder keeps a copy).
+    pub text: String,
     /// Its regimes, in file order.
     pub regimes: Vec<Regime>,
     /// The digest of the file's contents (FNV-1a of its canonical JSON), for provenance.
@@ -177,19 +179,8 @@ impl Suite {
     /// Reads `path` and resolves every regime (each refused beyond `memory_limit_bytes`).
     pub fn load(path: &Path, memory_limit_bytes: u128) -> Result<Suite, SuiteError> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-            file: label.clone(),
-            reason: e.to_string(),
-        })?;
-        let file: SuiteFile = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str(text.strip_prefix('\u{feff}').unwrap_or(&text))
-            .map_err(|e: ron::error::SpannedError| ScenarioError::Syntax {
-                file: label.clone(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: e.code.to_string(),
-            })?;
+        let text = read_text(path)?;
+        let file: SuiteFile = parse_ron(&text, &label)?;
         check_file(&file, &label)?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let regimes = file
@@ -224,6 +215,7 @@ impl Suite {
         );
         Ok(Suite {
             file,
+            text,
             regimes,
             digest,
         })

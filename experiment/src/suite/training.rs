@@ -139,7 +139,6 @@ pub type OnGeneration<'a> = &'a mut dyn FnMut(&CurveRow);
 /// workers of that exchange ([`super::workers`]: the same bytes); returns the final state.
 pub fn train_generalist(
     suite: &Suite,
-    suite_text: &str,
     out: &Path,
     resume: bool,
     force: bool,
@@ -158,7 +157,7 @@ pub fn train_generalist(
         open_state(out, &suite.digest)?
     } else {
         let mut folder = ResultFolder::create(out, FolderKind::Generalist, force)?;
-        folder.write("suite.ron", suite_text.as_bytes())?;
+        folder.write("suite.ron", suite.text.as_bytes())?;
         let state = TrainingState {
             suite_digest: suite.digest.clone(),
             search: EsState::new(cfg, spec.seed),
@@ -177,7 +176,9 @@ pub fn train_generalist(
                 let candidates = 2 * cfg.population;
                 let scores =
                     exchange.evaluate(&suite.digest, next, &state.search.net, candidates)?;
-                es::step(&mut state.search, cfg, spec.seed, &scores)
+                let weights = state.search.net.weights.len();
+                let noise = es::perturbations(cfg, weights, spec.seed, next);
+                es::step(&mut state.search, cfg, &noise, &scores)
             }
         };
         let mut row = CurveRow {

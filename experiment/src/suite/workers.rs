@@ -4,7 +4,7 @@
 //!
 //! For generation `g` the coordinator writes `generation-<g>.json` (the suite's digest and the
 //! weights `θ`); worker `i` of `n` plays candidates `k ≡ i (mod n)` — it draws generation `g`'s
-//! perturbations from the master seed itself ([`es::candidate_fitness`]) — and writes each
+//! perturbations from the master seed itself ([`es::perturbations`]) — and writes each
 //! fitness to `generation-<g>/candidate-<k>.json`, whole (a temporary file renamed). The
 //! coordinator waits for every candidate, then steps exactly as a one-machine search would:
 //! the fitness values are the same bits wherever they are computed, so the training is
@@ -177,15 +177,29 @@ impl Exchange {
                         ),
                     });
                 }
+                if p.theta.hidden != cfg.hidden || !p.theta.is_consistent() {
+                    return Err(GeneralistError::Exchange {
+                        path: path.display().to_string(),
+                        reason: format!(
+                            "weights for a network {} wide ({} values), not this suite's ({} wide)",
+                            p.theta.hidden,
+                            p.theta.weights.len(),
+                            cfg.hidden
+                        ),
+                    });
+                }
+                // The generation's perturbations and episodes, the coordinator's own.
+                let noise = es::perturbations(cfg, p.theta.weights.len(), seed, g);
+                let episodes = es::generation_episodes(&worlds, g, cfg.episodes);
                 let mine = (0..2 * cfg.population).filter(|k| k % of == index);
                 for k in mine {
                     let file = candidate_file(&self.dir, g, k);
                     if file.is_file() {
                         continue;
                     }
+                    let candidate = es::candidate(&p.theta, &noise, cfg.sigma, k);
                     let (log_aoi, slots) =
-                        es::candidate_fitness(&p.theta, cfg, &worlds, seed, g, k)
-                            .map_err(RunError::from)?;
+                        es::log_aoi(&candidate, &worlds, &episodes).map_err(RunError::from)?;
                     let f = Fitness {
                         suite_digest: suite.digest.clone(),
                         generation: g,
