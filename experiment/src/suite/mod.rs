@@ -1,5 +1,5 @@
 //! Regime suites: named worlds, each a scenario with `--set` overrides, in one RON file
-//! (`scenarios/suite.ron`). `ntnsim compare --suite` plays every policy against every
+//! (`suites/regimes.ron`). `ntnsim suite` plays every policy against every
 //! classical scheduler and the bound in each ([`table`]); `ntnsim train-generalist` trains one
 //! learned index over the regimes marked `train: true` ([`training`]) and keeps the others
 //! as held-out worlds.

@@ -1,4 +1,4 @@
-//! `ntnsim compare --suite`: in every regime, every classical scheduler and every given
+//! `ntnsim suite`: in every regime, every classical scheduler and every given
 //! policy on the same paired seeds (from [`SeedPlan::COMPARISON_FIRST`] by default: no
 //! training or validation plays them), the lower bound beside them, and each policy's paired
 //! difference from the regime's best classical scheduler.
@@ -6,6 +6,8 @@
 //! The best classical scheduler is the one of lowest mean on these same seeds, so the choice
 //! is biased in its favour (the minimum of five noisy means is optimistic): a policy that is
 //! level with it is at least as good as the best rule one could have picked knowing the seeds.
+//!
+//! A given policy that is one of the classical schedulers is played once, among them.
 //!
 //! Verdict of a policy in a regime, `d ± s` its paired difference from the best classical:
 //! **below** if `d + 2s < 0` (significantly better), **level** if `d ≤ s` (at or below within
