@@ -4,27 +4,17 @@
 //! completions a lower rank than the decision epoch), and `seq` is the insertion counter, so
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
-//! The structure is a radix heap (Ahuja, Mehlhorn, Orlin & Tarjan 1990) on the time with
-//! 8-bit digits, and a small binary heap for the events at the current instant. A
-//! discrete-event simulation never schedules into the past, so every key is at least the last
-//! one taken out: a key lives in the bucket of the highest digit in which it differs from that
-//! last time and of its value there, a push is O(1), and a pop moves the keys of the lowest
-//! non-empty bucket down a level, each key moving at most 8 times in its life (the 1-bit
-//! radix heap moved it up to 64 times), sequentially through memory. Ties at one instant come
-//! out of the small heap by `(rank, seq)`. A key earlier than the last one (possible through
-//! the public API, never through the kernel) is still correct: the buckets are rebuilt around
-//! it.
-//!
-//! Payloads live in a slab; buckets hold only 24-byte keys. Cancellation is O(1): the slab
-//! slot is vacated and its key becomes stale, dropped when it is next moved or reached. A
-//! handle carries the `seq` of the event it names, so a stale handle can never cancel a later
-//! event that reuses the slot. When stale keys outnumber live ones everything is rebuilt, so
-//! memory stays bounded by the live events even under heavy rescheduling.
+//! The keys are kept in a ladder queue ([`ladder`]): O(1) amortised a push and a pop, where a
+//! binary heap pays O(log n). Payloads live in a slab; the ladder holds only 24-byte keys.
+//! Cancellation is O(1): the slab slot is vacated and its key becomes stale, dropped when it
+//! reaches the front. A handle carries the `seq` of the event it names, so a stale handle can
+//! never cancel a later event that reuses the slot. When stale keys outnumber live ones every
+//! key is re-filed, so memory stays bounded by the live events even under heavy rescheduling.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+mod ladder;
 
 use crate::time::SimTime;
+use ladder::{Key, Ladder};
 
 /// Orders events that fall on the same instant: lower ranks are delivered first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
@@ -57,23 +47,8 @@ pub enum QueueError {
 
 const SEQ_BITS: u32 = 48;
 const SEQ_MASK: u64 = (1 << SEQ_BITS) - 1;
-/// Bits of the time a level of buckets splits on (8 was the fastest of 1–8 in `bench hold`
-/// at 10³ and 10⁶ pending): level `l` holds the keys whose time differs
-/// from `last` first in digit `l` (bits `l·R .. (l+1)·R`), one bucket per value of that digit.
-const RADIX_BITS: u32 = 8;
-const LEVELS: usize = 64usize.div_ceil(RADIX_BITS as usize);
-const BUCKETS: usize = LEVELS << RADIX_BITS;
-const OCCUPANCY_WORDS: usize = BUCKETS.div_ceil(64);
 /// Below this many stale keys nothing is rebuilt: a rebuild must pay for itself.
 const MIN_STALE_FOR_COMPACTION: usize = 1024;
-
-/// A key: the time, `rank << 48 | seq` (which orders ties), and the payload's slot.
-#[derive(Debug, Clone, Copy)]
-struct Key {
-    time: u64,
-    rank_seq: u64,
-    slot: u32,
-}
 
 #[derive(Debug)]
 struct Slot<E> {
@@ -111,14 +86,7 @@ pub struct Popped<E> {
 /// ```
 #[derive(Debug)]
 pub struct EventQueue<E> {
-    /// Every stored key is at least this time (the last one taken out).
-    last: u64,
-    /// Keys at time `last`, by `(rank_seq, slot)`.
-    ties: BinaryHeap<Reverse<(u64, u32)>>,
-    /// Bucket `b`: keys whose time differs from `last` first in bit `b`.
-    buckets: Vec<Vec<Key>>,
-    /// Which buckets may be non-empty.
-    occupied: Occupancy,
+    keys: Ladder,
     slots: Vec<Slot<E>>,
     free: Vec<u32>,
     next_seq: u64,
@@ -142,10 +110,7 @@ impl<E> EventQueue<E> {
     /// An empty queue with room for `n` pending events before its slab reallocates.
     pub fn with_capacity(n: usize) -> Self {
         EventQueue {
-            last: 0,
-            ties: BinaryHeap::new(),
-            buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
-            occupied: Occupancy::default(),
+            keys: Ladder::default(),
             slots: Vec::with_capacity(n),
             free: Vec::new(),
             next_seq: 0,
@@ -158,12 +123,7 @@ impl<E> EventQueue<E> {
     /// makes (sequence numbers start again at 0), with room already made. A simulation that
     /// restarts on it allocates nothing for the buckets and slots an earlier run warmed.
     pub fn clear(&mut self) {
-        self.last = 0;
-        self.ties.clear();
-        for bucket in &mut self.buckets {
-            bucket.clear();
-        }
-        self.occupied = Occupancy::default();
+        self.keys.clear();
         self.slots.clear();
         self.free.clear();
         self.next_seq = 0;
@@ -186,8 +146,8 @@ impl<E> EventQueue<E> {
         self.next_seq
     }
 
-    /// Schedules `event` at `time` with `rank`. O(1) (amortised O(n) for a time earlier than
-    /// the last one taken out, which a simulation never asks for).
+    /// Schedules `event` at `time` with `rank`. O(1) amortised (O(log n) for a time at or
+    /// before the events about to come out).
     pub fn push(&mut self, time: SimTime, rank: Rank, event: E) -> Result<EventHandle, QueueError> {
         let seq = self.next_seq;
         if seq > SEQ_MASK {
@@ -217,10 +177,7 @@ impl<E> EventQueue<E> {
             rank_seq: (u64::from(rank.0) << SEQ_BITS) | seq,
             slot,
         };
-        if key.time < self.last {
-            self.rebuild(key.time);
-        }
-        self.place(key);
+        self.keys.push(key);
         self.stored += 1;
         Ok(EventHandle { slot, seq })
     }
@@ -239,7 +196,7 @@ impl<E> EventQueue<E> {
         self.live -= 1;
         let stale = self.stored - self.live;
         if stale >= MIN_STALE_FOR_COMPACTION && stale > self.live {
-            self.rebuild(self.last);
+            self.compact();
         }
         true
     }
@@ -253,147 +210,64 @@ impl<E> EventQueue<E> {
 
     /// The earliest pending event, without removing it.
     pub fn peek(&mut self) -> Option<(SimTime, Rank, &E)> {
-        if !self.refill() {
-            return None;
-        }
-        let &Reverse((rank_seq, slot)) = self.ties.peek()?;
-        let event = self.slots[slot as usize].event.as_ref()?;
+        let key = self.first_live()?;
+        let event = self.slots[key.slot as usize].event.as_ref()?;
         Some((
-            SimTime::from_nanos(self.last),
-            Rank((rank_seq >> SEQ_BITS) as u16),
+            SimTime::from_nanos(key.time),
+            Rank((key.rank_seq >> SEQ_BITS) as u16),
             event,
         ))
     }
 
     /// The time of the earliest pending event.
     pub fn peek_time(&mut self) -> Option<SimTime> {
-        self.refill().then_some(SimTime::from_nanos(self.last))
+        self.first_live().map(|key| SimTime::from_nanos(key.time))
     }
 
     /// Removes and returns the earliest pending event.
+    #[inline]
     pub fn pop(&mut self) -> Option<Popped<E>> {
-        if !self.refill() {
-            return None;
-        }
-        let Reverse((rank_seq, slot)) = self.ties.pop()?;
+        let key = self.first_live()?;
+        self.keys.pop_first();
         self.stored -= 1;
-        let event = self.slots[slot as usize].event.take()?;
-        self.free.push(slot);
+        let event = self.slots[key.slot as usize].event.take()?;
+        self.free.push(key.slot);
         self.live -= 1;
         Some(Popped {
-            time: SimTime::from_nanos(self.last),
-            rank: Rank((rank_seq >> SEQ_BITS) as u16),
-            seq: rank_seq & SEQ_MASK,
+            time: SimTime::from_nanos(key.time),
+            rank: Rank((key.rank_seq >> SEQ_BITS) as u16),
+            seq: key.rank_seq & SEQ_MASK,
             event,
         })
     }
 
     #[inline]
-    fn is_stale(&self, rank_seq: u64, slot: u32) -> bool {
-        let s = &self.slots[slot as usize];
-        s.seq != (rank_seq & SEQ_MASK) || s.event.is_none()
+    fn is_stale(&self, key: &Key) -> bool {
+        let s = &self.slots[key.slot as usize];
+        s.seq != (key.rank_seq & SEQ_MASK) || s.event.is_none()
     }
 
+    /// The earliest live key, the stale ones before it dropped.
     #[inline]
-    fn place(&mut self, key: Key) {
-        let diff = key.time ^ self.last;
-        if diff == 0 {
-            self.ties.push(Reverse((key.rank_seq, key.slot)));
-        } else {
-            let level = (63 - diff.leading_zeros()) / RADIX_BITS;
-            let shift = level * RADIX_BITS;
-            let digit = (key.time >> shift) & ((1 << RADIX_BITS) - 1);
-            let b = ((level as usize) << RADIX_BITS) | digit as usize;
-            self.buckets[b].push(key);
-            self.occupied.set(b);
-        }
-    }
-
-    /// Makes the top of `ties` the earliest live key, moving `last` forward if needed.
-    /// Returns whether any live key exists.
-    fn refill(&mut self) -> bool {
+    fn first_live(&mut self) -> Option<Key> {
         loop {
-            while let Some(&Reverse((rank_seq, slot))) = self.ties.peek() {
-                if !self.is_stale(rank_seq, slot) {
-                    return true;
-                }
-                self.ties.pop();
-                self.stored -= 1;
+            let key = self.keys.first()?;
+            if !self.is_stale(&key) {
+                return Some(key);
             }
-            let Some(b) = self.occupied.take_first() else {
-                return false;
-            };
-            if let [key] = self.buckets[b][..] {
-                // The common case when few events are pending: no minimum to look for.
-                self.buckets[b].clear();
-                self.last = key.time;
-                self.ties.push(Reverse((key.rank_seq, key.slot)));
-                continue;
-            }
-            let mut keys = std::mem::take(&mut self.buckets[b]);
-            // Stale keys move along (checking each would touch the slab at random); they are
-            // dropped when they reach the top, or by a rebuild.
-            if let Some(min) = keys.iter().map(|k| k.time).min() {
-                // Every key of the lowest bucket now differs from `last` below its digit.
-                self.last = min;
-                for k in keys.drain(..) {
-                    self.place(k);
-                }
-            }
-            self.buckets[b] = keys;
+            self.keys.pop_first();
+            self.stored -= 1;
         }
     }
 
-    /// Re-files every live key around `last = min(last, floor)`, dropping stale ones.
-    fn rebuild(&mut self, floor: u64) {
-        let mut keys: Vec<Key> = Vec::with_capacity(self.live + 1);
-        let last = self.last;
-        keys.extend(self.ties.drain().map(|Reverse((rank_seq, slot))| Key {
-            time: last,
-            rank_seq,
-            slot,
-        }));
-        for bucket in &mut self.buckets {
-            keys.append(bucket);
-        }
-        self.occupied = Occupancy::default();
-        keys.retain(|k| !self.is_stale(k.rank_seq, k.slot));
+    /// Re-files every live key, dropping the stale ones.
+    fn compact(&mut self) {
+        let mut keys = self.keys.drain();
+        keys.retain(|k| !self.is_stale(k));
         self.stored = keys.len();
-        self.last = floor.min(self.last);
-        for k in keys {
-            self.place(k);
+        for key in keys {
+            self.keys.push(key);
         }
-    }
-}
-
-/// A bit per bucket, and a bit per word of those, so the lowest occupied bucket is two
-/// `trailing_zeros` away.
-#[derive(Debug, Default, Clone)]
-struct Occupancy {
-    words: [u64; OCCUPANCY_WORDS],
-    summary: u64,
-}
-
-impl Occupancy {
-    #[inline]
-    fn set(&mut self, b: usize) {
-        self.words[b / 64] |= 1 << (b % 64);
-        self.summary |= 1 << (b / 64);
-    }
-
-    /// The lowest occupied bucket, marked empty.
-    #[inline]
-    fn take_first(&mut self) -> Option<usize> {
-        if self.summary == 0 {
-            return None;
-        }
-        let w = self.summary.trailing_zeros() as usize;
-        let bit = self.words[w].trailing_zeros() as usize;
-        self.words[w] &= !(1 << bit);
-        if self.words[w] == 0 {
-            self.summary &= !(1 << w);
-        }
-        Some(w * 64 + bit)
     }
 }
 

@@ -1,0 +1,372 @@
+//! The ordering structure under the event queue: a ladder queue (Tang, Goh & Thng 2005) of
+//! 24-byte keys, with the slab of payloads left to [`super::EventQueue`].
+//!
+//! Three tiers hold the keys, each earlier in time than the next:
+//! - the **front**, a small binary heap of the keys about to come out, ordered whole by
+//!   `(time, rank_seq)`;
+//! - the **rungs**, each an array of unsorted buckets of one power-of-two width, the finer
+//!   rungs covering one bucket of the coarser: a key falls into its bucket by a subtraction
+//!   and a shift;
+//! - the **top**, an unsorted pile of the keys beyond every rung.
+//!
+//! When the front runs dry the deepest rung's next non-empty bucket becomes the front, or, if
+//! it holds more than [`SPAWN_THRESHOLD`] keys over more than one instant, is spread over a
+//! finer rung; when the rungs run dry the top is spread over a new one, sized to about
+//! [`KEYS_PER_BUCKET`] keys a bucket. So a key is appended once to the top, moved once or
+//! twice between rungs and ordered only in a front of a few keys: O(1) amortised a key,
+//! against the binary heap's O(log n). A key earlier than every rung (an event at the
+//! current instant, or before it through the public API) goes to the front, which orders
+//! it with the others; no case is left to rebuild.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Keys a new rung aims at per bucket (4 was the fastest of 1, 2, 3, 4, 6, 8 in the hold
+/// model at 10³ pending).
+const KEYS_PER_BUCKET: usize = 4;
+/// A bucket with more keys than this is spread over a finer rung instead of becoming the
+/// front (unless its keys share one instant, or the ladder is [`MAX_RUNGS`] deep).
+const SPAWN_THRESHOLD: usize = 32;
+/// The deepest the ladder grows; a deeper bucket becomes the front whatever its size.
+const MAX_RUNGS: usize = 8;
+/// The most buckets one rung has, `2¹²` (of 1–16 bits, 10–12 were the fastest at 10³–10⁶
+/// pending): few enough that the buckets' headers stay in cache; a bucket that collects
+/// more than [`SPAWN_THRESHOLD`] keys is spread over a finer rung.
+const MAX_BUCKET_BITS: u32 = 12;
+
+/// A key: the time, `rank << 48 | seq` (which orders ties), and the payload's slot.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Key {
+    pub(super) time: u64,
+    pub(super) rank_seq: u64,
+    pub(super) slot: u32,
+}
+
+impl PartialEq for Key {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Key {}
+
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Key {
+    /// Reversed `(time, rank_seq)`, so that `std`'s max-heap yields the earliest key and an
+    /// ascending sort puts it last; the sequence number is unique, so no two keys are equal.
+    fn cmp(&self, other: &Self) -> Ordering {
+        (other.time, other.rank_seq).cmp(&(self.time, self.rank_seq))
+    }
+}
+
+/// One rung: buckets `cur..nb` of width `2^shift` from `start` still hold keys.
+#[derive(Debug, Default)]
+struct Rung {
+    start: u64,
+    shift: u32,
+    /// The last instant this rung covers (inclusive, so the whole `u64` range fits).
+    last: u64,
+    /// The first bucket not yet taken.
+    cur: usize,
+    /// Buckets in use; `buckets` may hold more, empty, from an earlier use.
+    nb: usize,
+    buckets: Vec<Vec<Key>>,
+}
+
+impl Rung {
+    /// The earliest instant a key of this rung can have: the start of bucket `cur`.
+    #[inline]
+    fn pending_start(&self) -> u64 {
+        self.start + ((self.cur as u64) << self.shift)
+    }
+
+    #[inline]
+    fn insert(&mut self, key: Key) {
+        let b = ((key.time - self.start) >> self.shift) as usize;
+        self.buckets[b].push(key);
+    }
+
+    /// Spreads `keys` (all within `[min, span_last]`) over this rung, sized to
+    /// [`KEYS_PER_BUCKET`] keys a bucket, covering `min ..= span_last` and at most up to `cap`.
+    fn spread(&mut self, keys: &mut Vec<Key>, min: u64, span_last: u64, cap: u64) {
+        let wanted = (keys.len() / KEYS_PER_BUCKET).max(2);
+        let bucket_bits = (usize::BITS - (wanted - 1).leading_zeros()).min(MAX_BUCKET_BITS);
+        let span = span_last - min;
+        let shift = (u64::BITS - span.leading_zeros()).saturating_sub(bucket_bits);
+        self.lay_out(min, shift, span, cap);
+        for key in keys.drain(..) {
+            self.insert(key);
+        }
+    }
+
+    /// Buckets of width `2^shift` from `start`, enough to cover `start ..= start + span`
+    /// (`shift` must make that at most `2^MAX_BUCKET_BITS` of them), and no further than `cap`.
+    fn lay_out(&mut self, start: u64, shift: u32, span: u64, cap: u64) {
+        self.shift = shift;
+        self.start = start;
+        self.nb = (span >> shift) as usize + 1;
+        debug_assert!(self.nb <= 1 << MAX_BUCKET_BITS);
+        let covered = u128::from(start) + ((self.nb as u128) << shift) - 1;
+        self.last = covered.min(u128::from(cap)) as u64;
+        self.cur = 0;
+        if self.buckets.len() < self.nb {
+            self.buckets.resize_with(self.nb, Vec::new);
+        }
+    }
+
+    /// The last instant bucket `b` covers.
+    fn bucket_last(&self, b: usize) -> u64 {
+        let end = u128::from(self.start) + (((b + 1) as u128) << self.shift) - 1;
+        end.min(u128::from(self.last)) as u64
+    }
+}
+
+/// The keys of an event queue, earliest first; see the module's documentation.
+#[derive(Debug, Default)]
+pub(super) struct Ladder {
+    front: Front,
+    /// Coarsest first; each covers the bucket its parent took last.
+    rungs: Vec<Rung>,
+    /// Retired rungs, kept for their buckets' allocations.
+    spare: Vec<Rung>,
+    top: Vec<Key>,
+    /// Every key of the top is later than this; `None` while nothing was ever spread.
+    top_after: Option<u64>,
+}
+
+impl Ladder {
+    /// Empties the ladder, keeping its allocations.
+    pub(super) fn clear(&mut self) {
+        self.front.clear();
+        while let Some(mut rung) = self.rungs.pop() {
+            for bucket in &mut rung.buckets[rung.cur..rung.nb] {
+                bucket.clear();
+            }
+            self.spare.push(rung);
+        }
+        self.top.clear();
+        self.top_after = None;
+    }
+
+    /// Files `key` in the tier its time belongs to.
+    #[inline]
+    pub(super) fn push(&mut self, key: Key) {
+        match self.top_after {
+            Some(after) if key.time <= after => {}
+            _ => return self.top.push(key),
+        }
+        for rung in &mut self.rungs {
+            if key.time >= rung.pending_start() {
+                return rung.insert(key);
+            }
+        }
+        self.front.insert(key);
+    }
+
+    /// The earliest key, left in place.
+    #[inline]
+    pub(super) fn first(&mut self) -> Option<Key> {
+        loop {
+            if let Some(key) = self.front.first() {
+                return Some(key);
+            }
+            if !self.advance() {
+                return None;
+            }
+        }
+    }
+
+    /// Removes the key [`Ladder::first`] returned.
+    #[inline]
+    pub(super) fn pop_first(&mut self) {
+        self.front.pop_first();
+    }
+
+    /// Every key, in no particular order; the ladder is left empty.
+    pub(super) fn drain(&mut self) -> Vec<Key> {
+        let mut keys = self.front.drain();
+        for rung in &mut self.rungs {
+            for bucket in &mut rung.buckets[rung.cur..rung.nb] {
+                keys.append(bucket);
+            }
+        }
+        keys.append(&mut self.top);
+        self.clear();
+        keys
+    }
+
+    /// Refills the empty front from the deepest rung or, with none left, from the top.
+    /// Returns `false` if no key is left anywhere.
+    ///
+    /// Every rung on the ladder has a bucket left (`cur < nb`), and rung `i` ends where rung
+    /// `i − 1`'s untaken buckets begin (rung 0 at `top_after`), so a key's tier is the first
+    /// rung whose untaken buckets start at or before it.
+    fn advance(&mut self) -> bool {
+        loop {
+            let depth = self.rungs.len();
+            let Some(rung) = self.rungs.last_mut() else {
+                return self.spread_top();
+            };
+            while rung.buckets[rung.cur].is_empty() {
+                rung.cur += 1;
+                if rung.cur == rung.nb {
+                    break;
+                }
+            }
+            if rung.cur == rung.nb {
+                let spent = self.rungs.pop().unwrap_or_default();
+                self.spare.push(spent);
+                continue;
+            }
+            let b = rung.cur;
+            let bucket_last = rung.bucket_last(b);
+            let mut keys = std::mem::take(&mut rung.buckets[b]);
+            rung.cur += 1;
+            let spent = if rung.cur == rung.nb {
+                self.rungs.pop()
+            } else {
+                None
+            };
+            let (min, max) = bounds(&keys);
+            let spawn = keys.len() > SPAWN_THRESHOLD && min < max && depth < MAX_RUNGS;
+            if spawn {
+                let mut child = self.spare.pop().unwrap_or_default();
+                child.spread(&mut keys, min, bucket_last, bucket_last);
+                self.rungs.push(child);
+            } else {
+                self.front.fill(&mut keys);
+            }
+            match spent {
+                Some(mut spent) => {
+                    spent.buckets[b] = keys;
+                    self.spare.push(spent);
+                }
+                None => self.rungs[depth - 1].buckets[b] = keys,
+            }
+            if !spawn {
+                return true;
+            }
+        }
+    }
+
+    /// Spreads the top over a new coarsest rung (or, if it is small or one instant, makes it
+    /// the front). Returns `false` if the top is empty.
+    fn spread_top(&mut self) -> bool {
+        if self.top.is_empty() {
+            return false;
+        }
+        let (min, max) = bounds(&self.top);
+        self.top_after = Some(max);
+        if self.top.len() <= SPAWN_THRESHOLD || min == max {
+            self.front.fill(&mut self.top);
+            return true;
+        }
+        let mut rung = self.spare.pop().unwrap_or_default();
+        // Fine enough for the density at the front, coarse enough to cover the whole top.
+        let span = max - min;
+        let covering = (u64::BITS - span.leading_zeros()).saturating_sub(MAX_BUCKET_BITS);
+        let shift = top_shift(&mut self.top, min).max(covering);
+        rung.lay_out(min, shift, span, u64::MAX);
+        self.top_after = Some(rung.last);
+        for key in self.top.drain(..) {
+            rung.insert(key);
+        }
+        self.rungs.push(rung);
+        true
+    }
+}
+
+/// The keys about to come out: a sorted run, latest first, and a heap for the keys added to
+/// it once it is long (so that many events at one instant cost O(log n) each, not a shift of
+/// the run).
+#[derive(Debug, Default)]
+struct Front {
+    sorted: Vec<Key>,
+    extra: BinaryHeap<Key>,
+}
+
+/// Keys the sorted run takes by insertion; later ones go to the heap.
+const FRONT_INSERTS: usize = 64;
+
+impl Front {
+    fn clear(&mut self) {
+        self.sorted.clear();
+        self.extra.clear();
+    }
+
+    /// Makes the (empty) front hold `keys`, handing its allocation back to `keys`.
+    fn fill(&mut self, keys: &mut Vec<Key>) {
+        debug_assert!(self.sorted.is_empty() && self.extra.is_empty());
+        std::mem::swap(&mut self.sorted, keys);
+        self.sorted.sort_unstable();
+    }
+
+    #[inline]
+    fn insert(&mut self, key: Key) {
+        if self.sorted.len() < FRONT_INSERTS {
+            let at = self.sorted.partition_point(|k| *k < key);
+            self.sorted.insert(at, key);
+        } else {
+            self.extra.push(key);
+        }
+    }
+
+    /// Whether the earliest key is the sorted run's (else the heap's); `None` if empty.
+    #[inline]
+    fn earliest_in_sorted(&self) -> Option<bool> {
+        match (self.sorted.last(), self.extra.peek()) {
+            (Some(_), None) => Some(true),
+            (None, Some(_)) => Some(false),
+            (Some(a), Some(b)) => Some(a > b),
+            (None, None) => None,
+        }
+    }
+
+    #[inline]
+    fn first(&self) -> Option<Key> {
+        match self.earliest_in_sorted()? {
+            true => self.sorted.last().copied(),
+            false => self.extra.peek().copied(),
+        }
+    }
+
+    #[inline]
+    fn pop_first(&mut self) {
+        match self.earliest_in_sorted() {
+            Some(true) => drop(self.sorted.pop()),
+            Some(false) => drop(self.extra.pop()),
+            None => {}
+        }
+    }
+
+    fn drain(&mut self) -> Vec<Key> {
+        let mut keys = std::mem::take(&mut self.sorted);
+        keys.extend(self.extra.drain());
+        keys
+    }
+}
+
+/// The bucket width (as a power of two) for rung 0 over `top`, whose earliest time is `min`:
+/// [`KEYS_PER_BUCKET`] times the spacing of the earliest quarter of its keys. Not the spacing
+/// over the whole span: the keys a simulation adds while the rung is taken land near the
+/// front, where the pending events are densest (in the hold model, as dense as the first
+/// quarter), and a bucket sized for the mean spacing collects several times as many.
+fn top_shift(top: &mut [Key], min: u64) -> u32 {
+    let quarter = top.len() / 4;
+    let (_, &mut Key { time, .. }, _) = top.select_nth_unstable_by_key(quarter, |k| k.time);
+    let spacing = (time - min) / quarter.max(1) as u64;
+    let width = spacing.saturating_mul(KEYS_PER_BUCKET as u64).max(1);
+    u64::BITS - 1 - width.leading_zeros()
+}
+
+/// The earliest and latest time of a non-empty set of keys.
+fn bounds(keys: &[Key]) -> (u64, u64) {
+    keys.iter().fold((u64::MAX, 0), |(lo, hi), k| {
+        (lo.min(k.time), hi.max(k.time))
+    })
+}

@@ -1,0 +1,130 @@
+//! The event queue at the edges of its ladder: bursts at one instant, the ends of the time
+//! range, keys before the front, and a heavy-tailed workload, each against a sorted set.
+
+use std::collections::BTreeSet;
+
+use ntnsim_engine::{EventQueue, Rank, SimTime};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+type Reference = BTreeSet<(u64, u16, u64)>;
+
+fn push(q: &mut EventQueue<u64>, reference: &mut Reference, time: u64, rank: u16) {
+    let seq = q.inserted();
+    q.push(SimTime::from_nanos(time), Rank(rank), seq).unwrap();
+    reference.insert((time, rank, seq));
+}
+
+fn pop_matches(q: &mut EventQueue<u64>, reference: &mut Reference) -> Option<u64> {
+    let expected = reference.pop_first();
+    let got = q.pop().map(|p| (p.time.as_nanos(), p.rank.0, p.event));
+    assert_eq!(got, expected);
+    got.map(|g| g.0)
+}
+
+fn drain_matches(q: &mut EventQueue<u64>, reference: &mut Reference) {
+    while pop_matches(q, reference).is_some() {}
+    assert!(q.is_empty());
+}
+
+/// 10 000 events at one instant, half pushed while earlier ones of that instant are already
+/// at the front (past the sorted run's 64 insertions, into its heap), in three ranks: they
+/// come out by rank, then in insertion order.
+#[test]
+fn a_burst_at_one_instant_comes_out_by_rank_then_insertion() {
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    for i in 0..5_000u64 {
+        push(&mut q, &mut reference, 1_000, (i % 3) as u16);
+        push(&mut q, &mut reference, 2_000 + i, 0);
+    }
+    assert_eq!(pop_matches(&mut q, &mut reference), Some(1_000));
+    for i in 0..5_000u64 {
+        push(&mut q, &mut reference, 1_000, (i % 3) as u16);
+    }
+    drain_matches(&mut q, &mut reference);
+}
+
+/// Times at the ends of the range: 0 and `u64::MAX` ns in one rung, and an event at
+/// `u64::MAX` with a lower rank pushed after others of that instant reached the front.
+#[test]
+fn the_ends_of_the_time_range_keep_their_order() {
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    for i in 0..100u64 {
+        push(&mut q, &mut reference, u64::MAX - i % 4, 1);
+        push(&mut q, &mut reference, i, 1);
+    }
+    for _ in 0..150 {
+        pop_matches(&mut q, &mut reference);
+    }
+    push(&mut q, &mut reference, u64::MAX, 0);
+    push(&mut q, &mut reference, u64::MAX - 2, 0);
+    drain_matches(&mut q, &mut reference);
+}
+
+/// Keys earlier than the last one taken out (the public API allows it; a simulation never
+/// asks): they go to the front and come out first, in order.
+#[test]
+fn keys_before_the_front_come_out_first() {
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    for i in 0..1_000u64 {
+        push(&mut q, &mut reference, 1_000_000 + i * 997 % 10_000, 0);
+    }
+    for _ in 0..10 {
+        pop_matches(&mut q, &mut reference);
+    }
+    for i in 0..200u64 {
+        push(&mut q, &mut reference, i * 31 % 1_000, (i % 2) as u16);
+    }
+    drain_matches(&mut q, &mut reference);
+}
+
+/// A hold workload with Pareto delays (tail index 1.1: a few events are scheduled ~10⁶ times
+/// further out than the median), 5000 pending, 200 000 steps, with a cancellation every 7th:
+/// buckets of every size, rungs spawned and retired, the top re-spread many times.
+#[test]
+fn a_heavy_tailed_hold_workload_matches_the_sorted_set() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    let mut handles = Vec::new();
+    let delay = |rng: &mut ChaCha8Rng| {
+        let u: f64 = rng.random::<f64>().max(1e-12);
+        (1e3 * u.powf(-1.0 / 1.1)) as u64
+    };
+    for _ in 0..5_000 {
+        let t = delay(&mut rng);
+        let seq = q.inserted();
+        handles.push((
+            q.push(SimTime::from_nanos(t), Rank(0), seq).unwrap(),
+            (t, 0, seq),
+        ));
+        reference.insert((t, 0, seq));
+    }
+    for step in 0..200_000u64 {
+        let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
+        let t = now + delay(&mut rng);
+        let seq = q.inserted();
+        handles.push((
+            q.push(SimTime::from_nanos(t), Rank(0), seq).unwrap(),
+            (t, 0, seq),
+        ));
+        reference.insert((t, 0, seq));
+        if step % 7 == 0 {
+            let (h, key) = handles[rng.random_range(0..handles.len())];
+            assert_eq!(q.cancel(h), reference.remove(&key));
+            // Keep a live replacement so the set keeps its size.
+            let t = now + delay(&mut rng);
+            let seq = q.inserted();
+            handles.push((
+                q.push(SimTime::from_nanos(t), Rank(1), seq).unwrap(),
+                (t, 1, seq),
+            ));
+            reference.insert((t, 1, seq));
+        }
+        assert_eq!(q.len(), reference.len());
+    }
+    drain_matches(&mut q, &mut reference);
+}
