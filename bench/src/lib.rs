@@ -6,6 +6,7 @@
 //! | [`noma`] | the uplink NOMA rate computation |
 //! | [`slots`] | environment slots per second, policy included, and the peak memory |
 //! | [`train`] | one full MADDPG update |
+//! | [`torch`] | the same update in PyTorch, the reference of `bench train --reference torch` |
 //! | [`scale`] | the scaling study of `docs/performance.md` (its points measured by the caller) |
 //!
 //! Wall-clock time is measured here and only here: it is reported, never fed back into a
@@ -16,6 +17,7 @@ pub mod hold;
 pub mod noma;
 pub mod scale;
 pub mod slots;
+pub mod torch;
 pub mod train;
 
 use ntnsim_experiment::blame::Blame;

@@ -12,6 +12,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::{MachineInfo, median};
+use crate::torch::Reference;
 
 /// The master seed of the benchmark's networks and transitions: every build times the same
 /// weights.
@@ -47,17 +48,23 @@ pub struct TrainBenchReport {
     /// A digest of every actor weight after the runs (equal on every machine and thread
     /// count for equal arguments).
     pub weights_digest: String,
+    /// The reference measured in the same invocation, after ntnsim's runs, if asked for.
+    pub reference: Option<Reference>,
+    /// The reference's milliseconds over ntnsim's (above 1: ntnsim is faster), if measured.
+    pub speedup_over_reference: Option<f64>,
     /// The machine.
     pub machine: MachineInfo,
 }
 
 /// Times `updates` updates, `runs` times, on random transitions of the given shapes; `None`
-/// shapes mean the paper scenario's agents.
+/// shapes mean the paper scenario's agents. With `torch_python`, the PyTorch reference
+/// ([`crate::torch`]) is timed next under that Python, on the same shapes.
 pub fn run(
     batch: usize,
     shapes: Option<(usize, usize, usize)>,
     updates: u64,
     runs: usize,
+    torch_python: Option<&str>,
 ) -> Result<TrainBenchReport, TrainBenchError> {
     let argument = |text: &str| Err(TrainBenchError::Argument(text.to_owned()));
     if batch == 0 || updates == 0 || runs == 0 {
@@ -119,13 +126,23 @@ pub fn run(
             h = ntnsim_engine::fnv1a(h, &v.to_bits().to_le_bytes());
         }
     }
+    drop(m);
+    let ms_per_update = median(&times).unwrap_or(f64::NAN);
+    let reference = torch_python
+        .map(|python| crate::torch::measure(python, &obs_sizes, &act_sizes, batch, updates, runs));
+    let speedup_over_reference = match &reference {
+        Some(Reference::Measured(r)) => Some(r.ms_per_update / ms_per_update),
+        _ => None,
+    };
     Ok(TrainBenchReport {
         batch,
         obs_sizes,
         act_sizes,
         updates,
-        ms_per_update: median(&times).unwrap_or(f64::NAN),
+        ms_per_update,
         weights_digest: format!("{h:016x}"),
+        reference,
+        speedup_over_reference,
         machine: MachineInfo::current(),
     })
 }

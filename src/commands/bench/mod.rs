@@ -7,6 +7,7 @@ use clap::{Args, Subcommand};
 use ntnsim_bench::hold::HoldReport;
 use ntnsim_bench::noma::NomaReport;
 use ntnsim_bench::slots::{SlotsReport, SlotsSetup};
+use ntnsim_bench::torch::Reference;
 use ntnsim_bench::train::TrainBenchReport;
 use ntnsim_models::world::Timing;
 
@@ -59,7 +60,12 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
         BenchCommand::Scale(a) => scale::execute(a),
         BenchCommand::Train(a) => {
             let shapes = a.obs.zip(a.act).zip(a.agents).map(|((o, x), k)| (o, x, k));
-            let r = ntnsim_bench::train::run(a.batch, shapes, a.updates, a.runs).map_err(blamed)?;
+            let python = a.reference.map(|ReferenceArg::Torch| {
+                std::env::var("NTNSIM_TORCH_PYTHON")
+                    .unwrap_or_else(|_| ntnsim_bench::torch::DEFAULT_PYTHON.to_owned())
+            });
+            let r = ntnsim_bench::train::run(a.batch, shapes, a.updates, a.runs, python.as_deref())
+                .map_err(blamed)?;
             report(a.json, &r, train)
         }
     }
@@ -97,9 +103,20 @@ pub(crate) struct TrainBenchArgs {
     /// Timed runs; the median is reported.
     #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     runs: usize,
+    /// Time the same update in PyTorch next, in this invocation (under NTNSIM_TORCH_PYTHON,
+    /// else /usr/bin/python3; skipped, with the reason, where torch is missing).
+    #[arg(long, value_enum)]
+    reference: Option<ReferenceArg>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+}
+
+/// The references `bench train` can time beside ntnsim.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub(crate) enum ReferenceArg {
+    /// PyTorch (Debian's python3-torch).
+    Torch,
 }
 
 /// A world's size for the benchmarks (the paper scenario otherwise).
@@ -244,8 +261,19 @@ fn slots(r: &SlotsReport) -> String {
 
 /// `bench train`.
 fn train(r: &TrainBenchReport) -> String {
+    let reference = match &r.reference {
+        None => String::new(),
+        Some(Reference::Measured(t)) => format!(
+            "; PyTorch {} ({} threads) in the same invocation {:.2} ms ({:.2}x)",
+            t.torch,
+            t.threads,
+            t.ms_per_update,
+            r.speedup_over_reference.unwrap_or(f64::NAN)
+        ),
+        Some(Reference::Skipped(why)) => format!("; PyTorch reference skipped: {why}"),
+    };
     format!(
-        "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {} ({} CPUs)\n",
+        "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {}{reference} ({} CPUs)\n",
         r.batch,
         r.obs_sizes.iter().zip(&r.act_sizes).collect::<Vec<_>>(),
         r.ms_per_update,
