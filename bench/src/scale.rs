@@ -357,7 +357,7 @@ fn plot_hold(report: &ScaleReport, out: &mut StagedFolder) -> Result<(), OutputE
         dashed: k == 1,
     };
     let series = vec![
-        line("ntnsim kernel (radix heap)", 0, &|h| h.events_per_sec),
+        line("ntnsim kernel (ladder queue)", 0, &|h| h.events_per_sec),
         line("std BinaryHeap, same runs", 1, &|h| {
             h.binary_heap_events_per_sec
         }),

@@ -127,28 +127,34 @@ impl Rung {
 }
 
 /// The keys of an event queue, earliest first; see the module's documentation.
+///
+/// Every buffer keeps one role for the queue's life (rung `d` is always `rungs[d]`, a bucket
+/// is never moved, keys are copied between tiers), so once a simulation has run, playing it
+/// again allocates nothing.
 #[derive(Debug, Default)]
 pub(super) struct Ladder {
     front: Front,
-    /// Coarsest first; each covers the bucket its parent took last.
+    /// Coarsest first; each covers the bucket its parent took last. Only `rungs[..depth]`
+    /// are in use: the rest are kept for their buckets' allocations.
     rungs: Vec<Rung>,
-    /// Retired rungs, kept for their buckets' allocations.
-    spare: Vec<Rung>,
+    depth: usize,
     top: Vec<Key>,
     /// Every key of the top is later than this; `None` while nothing was ever spread.
     top_after: Option<u64>,
+    /// A bucket's keys on their way to a finer rung.
+    moving: Vec<Key>,
 }
 
 impl Ladder {
     /// Empties the ladder, keeping its allocations.
     pub(super) fn clear(&mut self) {
         self.front.clear();
-        while let Some(mut rung) = self.rungs.pop() {
+        for rung in &mut self.rungs[..self.depth] {
             for bucket in &mut rung.buckets[rung.cur..rung.nb] {
                 bucket.clear();
             }
-            self.spare.push(rung);
         }
+        self.depth = 0;
         self.top.clear();
         self.top_after = None;
     }
@@ -160,7 +166,7 @@ impl Ladder {
             Some(after) if key.time <= after => {}
             _ => return self.top.push(key),
         }
-        for rung in &mut self.rungs {
+        for rung in &mut self.rungs[..self.depth] {
             if key.time >= rung.pending_start() {
                 return rung.insert(key);
             }
@@ -190,12 +196,12 @@ impl Ladder {
     /// Every key, in no particular order; the ladder is left empty.
     pub(super) fn drain(&mut self) -> Vec<Key> {
         let mut keys = self.front.drain();
-        for rung in &mut self.rungs {
+        for rung in &mut self.rungs[..self.depth] {
             for bucket in &mut rung.buckets[rung.cur..rung.nb] {
-                keys.append(bucket);
+                keys.extend(bucket.drain(..));
             }
         }
-        keys.append(&mut self.top);
+        keys.extend(self.top.drain(..));
         self.clear();
         keys
     }
@@ -203,54 +209,41 @@ impl Ladder {
     /// Refills the empty front from the deepest rung or, with none left, from the top.
     /// Returns `false` if no key is left anywhere.
     ///
-    /// Every rung on the ladder has a bucket left (`cur < nb`), and rung `i` ends where rung
+    /// Every rung in use has a bucket left (`cur < nb`), and rung `i` ends where rung
     /// `i − 1`'s untaken buckets begin (rung 0 at `top_after`), so a key's tier is the first
     /// rung whose untaken buckets start at or before it.
     fn advance(&mut self) -> bool {
         loop {
-            let depth = self.rungs.len();
-            let Some(rung) = self.rungs.last_mut() else {
+            if self.depth == 0 {
                 return self.spread_top();
-            };
-            while rung.buckets[rung.cur].is_empty() {
+            }
+            let rung = &mut self.rungs[self.depth - 1];
+            while rung.cur < rung.nb && rung.buckets[rung.cur].is_empty() {
                 rung.cur += 1;
-                if rung.cur == rung.nb {
-                    break;
-                }
             }
             if rung.cur == rung.nb {
-                let spent = self.rungs.pop().unwrap_or_default();
-                self.spare.push(spent);
+                self.depth -= 1;
                 continue;
             }
             let b = rung.cur;
-            let bucket_last = rung.bucket_last(b);
-            let mut keys = std::mem::take(&mut rung.buckets[b]);
             rung.cur += 1;
-            let spent = if rung.cur == rung.nb {
-                self.rungs.pop()
-            } else {
-                None
-            };
-            let (min, max) = bounds(&keys);
-            let spawn = keys.len() > SPAWN_THRESHOLD && min < max && depth < MAX_RUNGS;
-            if spawn {
-                let mut child = self.spare.pop().unwrap_or_default();
-                child.spread(&mut keys, min, bucket_last, bucket_last);
-                self.rungs.push(child);
-            } else {
-                self.front.fill(&mut keys);
+            let bucket_last = rung.bucket_last(b);
+            if rung.cur == rung.nb {
+                // Spent: a finer rung for its last bucket takes its place.
+                self.depth -= 1;
             }
-            match spent {
-                Some(mut spent) => {
-                    spent.buckets[b] = keys;
-                    self.spare.push(spent);
-                }
-                None => self.rungs[depth - 1].buckets[b] = keys,
-            }
-            if !spawn {
+            let bucket = &mut rung.buckets[b];
+            let (min, max) = bounds(bucket);
+            if bucket.len() <= SPAWN_THRESHOLD || min == max || self.depth + 1 > MAX_RUNGS {
+                self.front.fill(bucket);
                 return true;
             }
+            self.moving.append(bucket);
+            if self.depth == self.rungs.len() {
+                self.rungs.push(Rung::default());
+            }
+            self.rungs[self.depth].spread(&mut self.moving, min, bucket_last, bucket_last);
+            self.depth += 1;
         }
     }
 
@@ -266,7 +259,10 @@ impl Ladder {
             self.front.fill(&mut self.top);
             return true;
         }
-        let mut rung = self.spare.pop().unwrap_or_default();
+        if self.rungs.is_empty() {
+            self.rungs.push(Rung::default());
+        }
+        let rung = &mut self.rungs[0];
         // Fine enough for the density at the front, coarse enough to cover the whole top.
         let span = max - min;
         let covering = (u64::BITS - span.leading_zeros()).saturating_sub(MAX_BUCKET_BITS);
@@ -276,7 +272,7 @@ impl Ladder {
         for key in self.top.drain(..) {
             rung.insert(key);
         }
-        self.rungs.push(rung);
+        self.depth = 1;
         true
     }
 }
@@ -299,10 +295,13 @@ impl Front {
         self.extra.clear();
     }
 
-    /// Makes the (empty) front hold `keys`, handing its allocation back to `keys`.
+    /// Makes the (empty) front hold `keys`, leaving `keys` empty. The keys are copied, not
+    /// the vectors swapped: each buffer keeps the capacity its own use needs, so a warm
+    /// simulation allocates nothing.
     fn fill(&mut self, keys: &mut Vec<Key>) {
         debug_assert!(self.sorted.is_empty() && self.extra.is_empty());
-        std::mem::swap(&mut self.sorted, keys);
+        self.sorted.extend_from_slice(keys);
+        keys.clear();
         self.sorted.sort_unstable();
     }
 
@@ -345,7 +344,7 @@ impl Front {
     }
 
     fn drain(&mut self) -> Vec<Key> {
-        let mut keys = std::mem::take(&mut self.sorted);
+        let mut keys: Vec<Key> = self.sorted.drain(..).collect();
         keys.extend(self.extra.drain());
         keys
     }
