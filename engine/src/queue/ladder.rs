@@ -198,10 +198,10 @@ impl Ladder {
         let mut keys = self.front.drain();
         for rung in &mut self.rungs[..self.depth] {
             for bucket in &mut rung.buckets[rung.cur..rung.nb] {
-                keys.extend(bucket.drain(..));
+                keys.append(bucket);
             }
         }
-        keys.extend(self.top.drain(..));
+        keys.append(&mut self.top);
         self.clear();
         keys
     }
