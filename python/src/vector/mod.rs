@@ -31,8 +31,9 @@ pub struct VectorEnv {
     obs_sizes: Vec<usize>,
     act_sizes: Vec<usize>,
     pool: Option<rayon::ThreadPool>,
-    /// `threads=1`: step in the calling thread (handing the work to a one-thread pool and
-    /// waiting costs 20 µs a call, measured).
+    /// `threads=1`, or a single world: step in the calling thread (handing the work to a
+    /// pool and waiting costs 15–20 µs a call, measured: one world of the paper scenario ran
+    /// 23.7 k steps/s through a 2-thread pool against 35.5 k on the calling thread).
     sequential: bool,
     /// How a world that ends starts its next episode.
     autoreset: Autoreset,
@@ -226,7 +227,7 @@ impl VectorEnv {
             obs_sizes: agents.iter().map(|a| a.observation_size).collect(),
             act_sizes: agents.iter().map(|a| a.action_size).collect(),
             pool,
-            sequential: threads == Some(1),
+            sequential: threads == Some(1) || n == 1,
             autoreset,
             pending: vec![false; n],
         })
