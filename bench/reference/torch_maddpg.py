@@ -8,13 +8,19 @@ the same buffer of random transitions, timed the same way: one untimed update, t
 runs of ``updates`` updates, the median milliseconds per update. Prints one JSON line.
 
 It runs under a Python that has ``torch`` (Debian's ``python3-torch``: ``apt-get install
-python3-torch``, then ``/usr/bin/python3`` or a venv made with ``--system-site-packages``).
+python3-torch libopenblas0-pthread``, then ``/usr/bin/python3`` or a venv made with
+``--system-site-packages``). Debian's build links the system BLAS (without OpenBLAS, the
+reference BLAS: several times slower) and starts with one OpenMP thread. The script times
+every thread count of ``--threads`` (one, and one per core, by default: at small shapes
+OpenMP's hand-offs make two threads slower than one here) and reports the fastest, PyTorch at
+its best on the machine, with each count's figure beside it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 
@@ -40,7 +46,24 @@ def main() -> None:
     p.add_argument("--batch", type=int, required=True)
     p.add_argument("--updates", type=int, required=True)
     p.add_argument("--runs", type=int, required=True)
+    p.add_argument("--threads", default=f"1,{os.cpu_count() or 1}", help="comma-separated")
     a = p.parse_args()
+    counts = sorted({int(x) for x in a.threads.split(",")})
+    results = {}
+    for threads in counts:
+        torch.set_num_threads(threads)
+        results[threads] = timed(a)
+    best = min(results, key=lambda t: results[t]["ms_per_update"])
+    print(json.dumps({
+        **results[best],
+        "torch": torch.__version__,
+        "threads": best,
+        "ms_by_threads": {str(t): r["ms_per_update"] for t, r in results.items()},
+    }))
+
+
+def timed(a: argparse.Namespace) -> dict:
+    """One untimed update, then `a.runs` timed runs of `a.updates` on fresh networks."""
     torch.manual_seed(1)
     obs = [int(x) for x in a.obs.split(",")]
     act = [int(x) for x in a.act.split(",")]
@@ -99,12 +122,7 @@ def main() -> None:
         for _ in range(a.updates):
             update()
         times.append((time.perf_counter() - start) * 1e3 / a.updates)
-    print(json.dumps({
-        "ms_per_update": statistics.median(times),
-        "run_ms": times,
-        "torch": torch.__version__,
-        "threads": torch.get_num_threads(),
-    }))
+    return {"ms_per_update": statistics.median(times), "run_ms": times}
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@
 //! `python3-torch` installs); where that Python or its `torch` is missing the reference is
 //! skipped with the reason, never failed.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::process::Command;
 
@@ -27,8 +28,10 @@ pub struct TorchReport {
     pub run_ms: Vec<f64>,
     /// `torch.__version__`.
     pub torch: String,
-    /// `torch.get_num_threads()` (its default on this machine).
+    /// The thread count of the fastest run (the script times one thread and one per core).
     pub threads: usize,
+    /// Median milliseconds per update at each thread count timed.
+    pub ms_by_threads: BTreeMap<String, f64>,
 }
 
 /// The reference's outcome: measured, or skipped with the reason.

@@ -264,10 +264,10 @@ fn train(r: &TrainBenchReport) -> String {
     let reference = match &r.reference {
         None => String::new(),
         Some(Reference::Measured(t)) => format!(
-            "; PyTorch {} ({} threads) in the same invocation {:.2} ms ({:.2}x)",
+            "; PyTorch {} in the same invocation {:.2} ms at its fastest, {} thread(s) ({:.2}x)",
             t.torch,
-            t.threads,
             t.ms_per_update,
+            t.threads,
             r.speedup_over_reference.unwrap_or(f64::NAN)
         ),
         Some(Reference::Skipped(why)) => format!("; PyTorch reference skipped: {why}"),
