@@ -24,7 +24,10 @@ fn skipped(reference: Reference) -> String {
 #[test]
 fn a_missing_python_is_a_skip_that_names_it() {
     let why = skipped(measure("/nonexistent/python3", &[4], &[2], 2, 1, 1));
-    assert!(why.contains("/nonexistent/python3 could not be started"), "{why}");
+    assert!(
+        why.contains("/nonexistent/python3 could not be started"),
+        "{why}"
+    );
 }
 
 #[test]
@@ -32,7 +35,10 @@ fn a_python_without_torch_is_a_skip_that_says_how_to_install_it() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let python = fake_python(dir.path(), "exit 1");
     let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
-    assert!(why.contains("has no torch") && why.contains("python3-torch"), "{why}");
+    assert!(
+        why.contains("has no torch") && why.contains("python3-torch"),
+        "{why}"
+    );
 }
 
 #[test]
@@ -44,10 +50,16 @@ fn a_script_that_fails_or_prints_no_report_is_a_skip_with_its_words() {
         r#"[ "$1" = "-c" ] && exit 0; echo "boom: no BLAS" >&2; exit 3"#,
     );
     let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
-    assert!(why.contains("the PyTorch script failed: boom: no BLAS"), "{why}");
+    assert!(
+        why.contains("the PyTorch script failed: boom: no BLAS"),
+        "{why}"
+    );
     let python = fake_python(dir.path(), r#"[ "$1" = "-c" ] && exit 0; echo "not json""#);
     let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
-    assert!(why.contains("printed no report") && why.contains("not json"), "{why}");
+    assert!(
+        why.contains("printed no report") && why.contains("not json"),
+        "{why}"
+    );
 }
 
 /// Where this machine has Debian's torch, the script runs and reports a time for every
@@ -59,7 +71,11 @@ fn the_script_measures_where_torch_is_installed() {
         Reference::Measured(r) => {
             assert!(r.ms_per_update > 0.0 && r.ms_per_update.is_finite());
             assert!(r.ms_by_threads.contains_key("1"), "{r:?}");
-            let best = r.ms_by_threads.values().copied().fold(f64::INFINITY, f64::min);
+            let best = r
+                .ms_by_threads
+                .values()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
             assert_eq!(r.ms_per_update, best, "the fastest count is reported");
         }
         Reference::Skipped(why) => eprintln!("skipped: {why}"),

@@ -6,7 +6,9 @@
 //!   `(time, rank_seq)`;
 //! - the **rungs**, each an array of unsorted buckets of one power-of-two width, the finer
 //!   rungs covering one bucket of the coarser: a key falls into its bucket by a subtraction
-//!   and a shift;
+//!   and a shift. A bucket is a list linked through the keys' slots (a 4-byte head; a push
+//!   writes only the slot the last pop freed), or, on a rung whose buckets will be long, a
+//!   vector (a long list is a chain of cache misses once the slab outgrows the cache);
 //! - the **top**, an unsorted pile of the keys beyond every rung.
 //!
 //! When the front runs dry the deepest rung's next non-empty bucket becomes the front, or, if
@@ -64,6 +66,19 @@ impl Ord for Key {
     }
 }
 
+/// No slot: the end of a bucket's list.
+const NIL: u32 = u32::MAX;
+
+/// A key's place in its bucket's list: the key, and the next slot of the same bucket. Indexed
+/// by the key's slot, so a push writes the slot the last pop freed (in cache) and a bucket is
+/// a 4-byte head, not an allocation of its own.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    time: u64,
+    rank_seq: u64,
+    next: u32,
+}
+
 /// One rung: buckets `cur..nb` of width `2^shift` from `start` still hold keys.
 #[derive(Debug, Default)]
 struct Rung {
@@ -73,9 +88,14 @@ struct Rung {
     last: u64,
     /// The first bucket not yet taken.
     cur: usize,
-    /// Buckets in use; `buckets` may hold more, empty, from an earlier use.
+    /// Buckets in use; `heads` may hold more, empty, from an earlier use.
     nb: usize,
-    buckets: Vec<Vec<Key>>,
+    /// Whether the buckets are vectors (`vecs`) rather than lists through the slots (`heads`).
+    dense: bool,
+    /// The first slot of each bucket's list, or [`NIL`].
+    heads: Vec<u32>,
+    /// Each bucket's keys, for a dense rung.
+    vecs: Vec<Vec<Key>>,
 }
 
 impl Rung {
@@ -86,27 +106,63 @@ impl Rung {
     }
 
     #[inline]
-    fn insert(&mut self, key: Key) {
+    fn insert(&mut self, links: &mut [Link], key: Key) {
         let b = ((key.time - self.start) >> self.shift) as usize;
-        self.buckets[b].push(key);
+        if self.dense {
+            return self.vecs[b].push(key);
+        }
+        links[key.slot as usize] = Link {
+            time: key.time,
+            rank_seq: key.rank_seq,
+            next: self.heads[b],
+        };
+        self.heads[b] = key.slot;
+    }
+
+    /// Moves bucket `b`'s keys to the end of `out`, leaving it empty.
+    fn take(&mut self, links: &[Link], b: usize, out: &mut Vec<Key>) {
+        if self.dense {
+            return out.append(&mut self.vecs[b]);
+        }
+        let mut slot = std::mem::replace(&mut self.heads[b], NIL);
+        while slot != NIL {
+            let link = links[slot as usize];
+            out.push(Key {
+                time: link.time,
+                rank_seq: link.rank_seq,
+                slot,
+            });
+            slot = link.next;
+        }
     }
 
     /// Spreads `keys` (all within `[min, span_last]`) over this rung, sized to
     /// [`KEYS_PER_BUCKET`] keys a bucket, covering `min ..= span_last` and at most up to `cap`.
-    fn spread(&mut self, keys: &mut Vec<Key>, min: u64, span_last: u64, cap: u64) {
+    fn spread(
+        &mut self,
+        links: &mut [Link],
+        keys: &mut Vec<Key>,
+        min: u64,
+        span_last: u64,
+        cap: u64,
+    ) {
         let wanted = (keys.len() / KEYS_PER_BUCKET).max(2);
         let bucket_bits = (usize::BITS - (wanted - 1).leading_zeros()).min(MAX_BUCKET_BITS);
         let span = span_last - min;
         let shift = (u64::BITS - span.leading_zeros()).saturating_sub(bucket_bits);
-        self.lay_out(min, shift, span, cap);
+        self.lay_out(min, shift, span, cap, keys.len());
         for key in keys.drain(..) {
-            self.insert(key);
+            self.insert(links, key);
         }
     }
 
     /// Buckets of width `2^shift` from `start`, enough to cover `start ..= start + span`
-    /// (`shift` must make that at most `2^MAX_BUCKET_BITS` of them), and no further than `cap`.
-    fn lay_out(&mut self, start: u64, shift: u32, span: u64, cap: u64) {
+    /// (`shift` must make that at most `2^MAX_BUCKET_BITS` of them), and no further than `cap`,
+    /// for `keys` keys: as vectors where the buckets will be long (walking a long list
+    /// through the slots is a chain of cache misses once the slab outgrows the cache: 10⁶
+    /// pending ran 20–30 % slower on lists), as lists otherwise (a push then writes only the
+    /// slot it reuses and a 4-byte head).
+    fn lay_out(&mut self, start: u64, shift: u32, span: u64, cap: u64, keys: usize) {
         self.shift = shift;
         self.start = start;
         self.nb = (span >> shift) as usize + 1;
@@ -114,8 +170,22 @@ impl Rung {
         let covered = u128::from(start) + ((self.nb as u128) << shift) - 1;
         self.last = covered.min(u128::from(cap)) as u64;
         self.cur = 0;
-        if self.buckets.len() < self.nb {
-            self.buckets.resize_with(self.nb, Vec::new);
+        self.dense = keys > SPAWN_THRESHOLD * self.nb;
+        if self.dense && self.vecs.len() < self.nb {
+            self.vecs.resize_with(self.nb, Vec::new);
+        }
+        if !self.dense && self.heads.len() < self.nb {
+            self.heads.resize(self.nb, NIL);
+        }
+    }
+
+    /// Whether bucket `b` holds no key.
+    #[inline]
+    fn is_empty(&self, b: usize) -> bool {
+        if self.dense {
+            self.vecs[b].is_empty()
+        } else {
+            self.heads[b] == NIL
         }
     }
 
@@ -141,8 +211,10 @@ pub(super) struct Ladder {
     top: Vec<Key>,
     /// Every key of the top is later than this; `None` while nothing was ever spread.
     top_after: Option<u64>,
-    /// A bucket's keys on their way to a finer rung.
+    /// A bucket's keys on their way to the front or a finer rung.
     moving: Vec<Key>,
+    /// Every key held by a rung, by its slot.
+    links: Vec<Link>,
 }
 
 impl Ladder {
@@ -150,8 +222,11 @@ impl Ladder {
     pub(super) fn clear(&mut self) {
         self.front.clear();
         for rung in &mut self.rungs[..self.depth] {
-            for bucket in &mut rung.buckets[rung.cur..rung.nb] {
-                bucket.clear();
+            let (cur, nb) = (rung.cur, rung.nb);
+            if rung.dense {
+                rung.vecs[cur..nb].iter_mut().for_each(Vec::clear);
+            } else {
+                rung.heads[cur..nb].fill(NIL);
             }
         }
         self.depth = 0;
@@ -168,7 +243,16 @@ impl Ladder {
         }
         for rung in &mut self.rungs[..self.depth] {
             if key.time >= rung.pending_start() {
-                return rung.insert(key);
+                let slot = key.slot as usize;
+                if slot >= self.links.len() {
+                    let blank = Link {
+                        time: 0,
+                        rank_seq: 0,
+                        next: NIL,
+                    };
+                    self.links.resize(slot + 1, blank);
+                }
+                return rung.insert(&mut self.links, key);
             }
         }
         self.front.insert(key);
@@ -197,8 +281,8 @@ impl Ladder {
     pub(super) fn drain(&mut self) -> Vec<Key> {
         let mut keys = self.front.drain();
         for rung in &mut self.rungs[..self.depth] {
-            for bucket in &mut rung.buckets[rung.cur..rung.nb] {
-                keys.append(bucket);
+            for b in rung.cur..rung.nb {
+                rung.take(&self.links, b, &mut keys);
             }
         }
         keys.append(&mut self.top);
@@ -218,7 +302,7 @@ impl Ladder {
                 return self.spread_top();
             }
             let rung = &mut self.rungs[self.depth - 1];
-            while rung.cur < rung.nb && rung.buckets[rung.cur].is_empty() {
+            while rung.cur < rung.nb && rung.is_empty(rung.cur) {
                 rung.cur += 1;
             }
             if rung.cur == rung.nb {
@@ -232,17 +316,24 @@ impl Ladder {
                 // Spent: a finer rung for its last bucket takes its place.
                 self.depth -= 1;
             }
-            let bucket = &mut rung.buckets[b];
-            let (min, max) = bounds(bucket);
-            if bucket.len() <= SPAWN_THRESHOLD || min == max || self.depth + 1 > MAX_RUNGS {
-                self.front.fill(bucket);
+            rung.take(&self.links, b, &mut self.moving);
+            let (min, max) = bounds(&self.moving);
+            let small = self.moving.len() <= SPAWN_THRESHOLD;
+            if small || min == max || self.depth + 1 > MAX_RUNGS {
+                self.front.fill(&mut self.moving);
                 return true;
             }
-            self.moving.append(bucket);
             if self.depth == self.rungs.len() {
                 self.rungs.push(Rung::default());
             }
-            self.rungs[self.depth].spread(&mut self.moving, min, bucket_last, bucket_last);
+            let child = &mut self.rungs[self.depth];
+            child.spread(
+                &mut self.links,
+                &mut self.moving,
+                min,
+                bucket_last,
+                bucket_last,
+            );
             self.depth += 1;
         }
     }
@@ -267,10 +358,22 @@ impl Ladder {
         let span = max - min;
         let covering = (u64::BITS - span.leading_zeros()).saturating_sub(MAX_BUCKET_BITS);
         let shift = top_shift(&mut self.top, min).max(covering);
-        rung.lay_out(min, shift, span, u64::MAX);
+        rung.lay_out(min, shift, span, u64::MAX, self.top.len());
         self.top_after = Some(rung.last);
+        if let Some(most) = self.top.iter().map(|k| k.slot as usize + 1).max()
+            && most > self.links.len()
+        {
+            self.links.resize(
+                most,
+                Link {
+                    time: 0,
+                    rank_seq: 0,
+                    next: NIL,
+                },
+            );
+        }
         for key in self.top.drain(..) {
-            rung.insert(key);
+            rung.insert(&mut self.links, key);
         }
         self.depth = 1;
         true

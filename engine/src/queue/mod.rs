@@ -5,9 +5,10 @@
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
 //! The keys are kept in a ladder queue ([`ladder`]): O(1) amortised a push and a pop, where a
-//! binary heap pays O(log n). Payloads live in a slab; the ladder holds only 24-byte keys.
-//! Cancellation is O(1): the slab slot is vacated and its key becomes stale, dropped when it
-//! reaches the front. A handle carries the `seq` of the event it names, so a stale handle can
+//! binary heap pays O(log n). Payloads live in a slab; the ladder holds only 24-byte keys,
+//! most of them linked through their slots. Cancellation is O(1): the slab slot is vacated and
+//! its key becomes stale, dropped (and only then the slot reused) when it reaches the front.
+//! A handle carries the `seq` of the event it names, so a stale handle can
 //! never cancel a later event that reuses the slot. When stale keys outnumber live ones every
 //! key is re-filed, so memory stays bounded by the live events even under heavy rescheduling.
 
@@ -191,8 +192,9 @@ impl<E> EventQueue<E> {
         if slot.seq != handle.seq || slot.event.is_none() {
             return false;
         }
+        // The slot stays taken until its key leaves the ladder: the ladder links keys
+        // through their slots, so a slot is reused only once nothing points at it.
         slot.event = None;
-        self.free.push(handle.slot);
         self.live -= 1;
         let stale = self.stored - self.live;
         if stale >= MIN_STALE_FOR_COMPACTION && stale > self.live {
@@ -257,12 +259,18 @@ impl<E> EventQueue<E> {
             }
             self.keys.pop_first();
             self.stored -= 1;
+            self.free.push(key.slot);
         }
     }
 
     /// Re-files every live key, dropping the stale ones.
     fn compact(&mut self) {
         let mut keys = self.keys.drain();
+        for key in &keys {
+            if self.is_stale(key) {
+                self.free.push(key.slot);
+            }
+        }
         keys.retain(|k| !self.is_stale(k));
         self.stored = keys.len();
         for key in keys {
