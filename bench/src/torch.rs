@@ -44,29 +44,40 @@ pub enum Reference {
     Skipped(String),
 }
 
-/// Times the PyTorch update for agents of `obs_sizes`/`act_sizes`, `runs` runs of `updates`.
-pub fn measure(
-    python: &str,
-    obs_sizes: &[usize],
-    act_sizes: &[usize],
-    batch: usize,
-    updates: u64,
-    runs: usize,
-) -> Reference {
-    match run_script(python, obs_sizes, act_sizes, batch, updates, runs) {
+impl Reference {
+    /// The measured milliseconds per update; `None` if skipped.
+    pub fn ms_per_update(&self) -> Option<f64> {
+        match self {
+            Reference::Measured(r) => Some(r.ms_per_update),
+            Reference::Skipped(_) => None,
+        }
+    }
+}
+
+/// What the reference times: the agents' shapes and the run counts of `bench train`.
+#[derive(Debug, Clone, Copy)]
+pub struct TorchJob<'a> {
+    /// Every agent's observation size.
+    pub obs_sizes: &'a [usize],
+    /// Every agent's action size.
+    pub act_sizes: &'a [usize],
+    /// Mini-batch size.
+    pub batch: usize,
+    /// Updates per timed run.
+    pub updates: u64,
+    /// Timed runs; the median is reported.
+    pub runs: usize,
+}
+
+/// Times the PyTorch update of `job` under `python`: measured, or skipped with the reason.
+pub fn measure(python: &str, job: &TorchJob<'_>) -> Reference {
+    match run_script(python, job) {
         Ok(report) => Reference::Measured(report),
         Err(reason) => Reference::Skipped(reason),
     }
 }
 
-fn run_script(
-    python: &str,
-    obs_sizes: &[usize],
-    act_sizes: &[usize],
-    batch: usize,
-    updates: u64,
-    runs: usize,
-) -> Result<TorchReport, String> {
+fn run_script(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
     let probe = Command::new(python)
         .args(["-c", "import torch"])
         .output()
@@ -87,14 +98,10 @@ fn run_script(
     let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
     let out = Command::new(python)
         .arg(script.path())
-        .args(["--obs", &list(obs_sizes), "--act", &list(act_sizes)])
-        .args([
-            "--batch",
-            &batch.to_string(),
-            "--updates",
-            &updates.to_string(),
-        ])
-        .args(["--runs", &runs.to_string()])
+        .args(["--obs", &list(job.obs_sizes), "--act", &list(job.act_sizes)])
+        .args(["--batch", &job.batch.to_string()])
+        .args(["--updates", &job.updates.to_string()])
+        .args(["--runs", &job.runs.to_string()])
         .output()
         .map_err(|e| format!("{python} could not be started: {e}"))?;
     if !out.status.success() {

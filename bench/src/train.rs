@@ -12,7 +12,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::{MachineInfo, median};
-use crate::torch::Reference;
+use crate::torch::{Reference, TorchJob};
 
 /// The master seed of the benchmark's networks and transitions: every build times the same
 /// weights.
@@ -94,10 +94,62 @@ pub fn run(
         &act_sizes,
         SEEDS.run(),
     )?;
+    fill_replay(&mut m, &obs_sizes, &act_sizes, 4 * batch.max(64));
+    m.update()?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        for _ in 0..updates {
+            m.update()?;
+        }
+        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
+    }
+    let weights_digest = actors_digest(&m)?;
+    drop(m);
+    let ms_per_update = median(&times).unwrap_or(f64::NAN);
+    let job = TorchJob {
+        obs_sizes: &obs_sizes,
+        act_sizes: &act_sizes,
+        batch,
+        updates,
+        runs,
+    };
+    let reference = torch_python.map(|python| crate::torch::measure(python, &job));
+    let speedup_over_reference = reference
+        .as_ref()
+        .and_then(Reference::ms_per_update)
+        .map(|theirs| theirs / ms_per_update);
+    Ok(TrainBenchReport {
+        batch,
+        obs_sizes,
+        act_sizes,
+        updates,
+        ms_per_update,
+        weights_digest,
+        reference,
+        speedup_over_reference,
+        machine: MachineInfo::current(),
+    })
+}
+
+/// FNV-1a of every actor weight's bits, in order.
+fn actors_digest(m: &Trainer) -> Result<String, TrainBenchError> {
+    let mut h = ntnsim_engine::FNV_OFFSET;
+    for l in &m.learners {
+        for v in l.actor.flat_values()? {
+            h = ntnsim_engine::fnv1a(h, &v.to_bits().to_le_bytes());
+        }
+    }
+    Ok(format!("{h:016x}"))
+}
+
+/// Fills the replay buffer with `transitions` random transitions of the agents' shapes, from
+/// the benchmark's stream.
+fn fill_replay(m: &mut Trainer, obs_sizes: &[usize], act_sizes: &[usize], transitions: usize) {
     let mut rng = RandomStreams::new(SEEDS.run()).stream("bench");
     let mut random =
         |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect() };
-    for _ in 0..4 * batch.max(64) {
+    for _ in 0..transitions {
         let o: Vec<Vec<f32>> = obs_sizes.iter().map(|&n| random(n)).collect();
         let a: Vec<Vec<f32>> = act_sizes.iter().map(|&n| random(n)).collect();
         let r = random(1)[0];
@@ -111,38 +163,4 @@ pub fn run(
             done: false,
         });
     }
-    m.update()?;
-    let mut times = Vec::with_capacity(runs);
-    for _ in 0..runs {
-        let start = Instant::now();
-        for _ in 0..updates {
-            m.update()?;
-        }
-        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
-    }
-    let mut h = ntnsim_engine::FNV_OFFSET;
-    for l in &m.learners {
-        for v in l.actor.flat_values()? {
-            h = ntnsim_engine::fnv1a(h, &v.to_bits().to_le_bytes());
-        }
-    }
-    drop(m);
-    let ms_per_update = median(&times).unwrap_or(f64::NAN);
-    let reference = torch_python
-        .map(|python| crate::torch::measure(python, &obs_sizes, &act_sizes, batch, updates, runs));
-    let speedup_over_reference = match &reference {
-        Some(Reference::Measured(r)) => Some(r.ms_per_update / ms_per_update),
-        _ => None,
-    };
-    Ok(TrainBenchReport {
-        batch,
-        obs_sizes,
-        act_sizes,
-        updates,
-        ms_per_update,
-        weights_digest: format!("{h:016x}"),
-        reference,
-        speedup_over_reference,
-        machine: MachineInfo::current(),
-    })
 }

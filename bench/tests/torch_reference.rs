@@ -4,7 +4,7 @@
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
-use ntnsim_bench::torch::{DEFAULT_PYTHON, Reference, measure};
+use ntnsim_bench::torch::{DEFAULT_PYTHON, Reference, TorchJob, measure};
 
 /// A stand-in "Python" that runs `body` as a shell script.
 fn fake_python(dir: &Path, body: &str) -> String {
@@ -13,6 +13,15 @@ fn fake_python(dir: &Path, body: &str) -> String {
     std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
     path.to_string_lossy().into_owned()
 }
+
+/// Two agents of tiny networks' inputs, one update, one run.
+const TINY: TorchJob<'static> = TorchJob {
+    obs_sizes: &[4, 3],
+    act_sizes: &[2, 1],
+    batch: 2,
+    updates: 1,
+    runs: 1,
+};
 
 fn skipped(reference: Reference) -> String {
     match reference {
@@ -23,7 +32,7 @@ fn skipped(reference: Reference) -> String {
 
 #[test]
 fn a_missing_python_is_a_skip_that_names_it() {
-    let why = skipped(measure("/nonexistent/python3", &[4], &[2], 2, 1, 1));
+    let why = skipped(measure("/nonexistent/python3", &TINY));
     assert!(
         why.contains("/nonexistent/python3 could not be started"),
         "{why}"
@@ -34,7 +43,7 @@ fn a_missing_python_is_a_skip_that_names_it() {
 fn a_python_without_torch_is_a_skip_that_says_how_to_install_it() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let python = fake_python(dir.path(), "exit 1");
-    let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
+    let why = skipped(measure(&python, &TINY));
     assert!(
         why.contains("has no torch") && why.contains("python3-torch"),
         "{why}"
@@ -49,13 +58,13 @@ fn a_script_that_fails_or_prints_no_report_is_a_skip_with_its_words() {
         dir.path(),
         r#"[ "$1" = "-c" ] && exit 0; echo "boom: no BLAS" >&2; exit 3"#,
     );
-    let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
+    let why = skipped(measure(&python, &TINY));
     assert!(
         why.contains("the PyTorch script failed: boom: no BLAS"),
         "{why}"
     );
     let python = fake_python(dir.path(), r#"[ "$1" = "-c" ] && exit 0; echo "not json""#);
-    let why = skipped(measure(&python, &[4], &[2], 2, 1, 1));
+    let why = skipped(measure(&python, &TINY));
     assert!(
         why.contains("printed no report") && why.contains("not json"),
         "{why}"
@@ -67,7 +76,7 @@ fn a_script_that_fails_or_prints_no_report_is_a_skip_with_its_words() {
 #[test]
 fn the_script_measures_where_torch_is_installed() {
     let python = std::env::var("NTNSIM_TORCH_PYTHON").unwrap_or_else(|_| DEFAULT_PYTHON.into());
-    match measure(&python, &[4, 3], &[2, 1], 2, 1, 1) {
+    match measure(&python, &TINY) {
         Reference::Measured(r) => {
             assert!(r.ms_per_update > 0.0 && r.ms_per_update.is_finite());
             assert!(r.ms_by_threads.contains_key("1"), "{r:?}");
