@@ -2,8 +2,8 @@
 //! 24-byte keys, with the slab of payloads left to [`super::EventQueue`].
 //!
 //! Three tiers hold the keys, each earlier in time than the next:
-//! - the **front**, a small binary heap of the keys about to come out, ordered whole by
-//!   `(time, rank_seq)`;
+//! - the **front**, the few keys about to come out, sorted whole by `(time, rank_seq)` (a
+//!   binary heap beside it takes the keys added to it once it is long);
 //! - the **rungs**, each an array of unsorted buckets of one power-of-two width, the finer
 //!   rungs covering one bucket of the coarser: a key falls into its bucket by a subtraction
 //!   and a shift. A bucket is a list linked through the keys' slots (a 4-byte head; a push
@@ -24,16 +24,16 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// Keys a new rung aims at per bucket (4 was the fastest of 1, 2, 3, 4, 6, 8 in the hold
-/// model at 10³ pending).
+/// model at 10³ pending, measured with vector buckets).
 const KEYS_PER_BUCKET: usize = 4;
 /// A bucket with more keys than this is spread over a finer rung instead of becoming the
 /// front (unless its keys share one instant, or the ladder is [`MAX_RUNGS`] deep).
 const SPAWN_THRESHOLD: usize = 32;
 /// The deepest the ladder grows; a deeper bucket becomes the front whatever its size.
 const MAX_RUNGS: usize = 8;
-/// The most buckets one rung has, `2¹²` (of 1–16 bits, 10–12 were the fastest at 10³–10⁶
-/// pending): few enough that the buckets' headers stay in cache; a bucket that collects
-/// more than [`SPAWN_THRESHOLD`] keys is spread over a finer rung.
+/// The most buckets one rung has, `2¹²` (of 8, 10, 12 and 14 bits, 10 and 12 were the
+/// fastest at 10³–10⁶ pending): few enough that the buckets' heads stay in cache; a bucket
+/// that collects more than [`SPAWN_THRESHOLD`] keys is spread over a finer rung.
 const MAX_BUCKET_BITS: u32 = 12;
 
 /// A key: the time, `rank << 48 | seq` (which orders ties), and the payload's slot.
