@@ -3,16 +3,23 @@
 
 use std::collections::BTreeSet;
 
-use ntnsim_engine::{EventQueue, Rank, SimTime};
+use ntnsim_engine::{EventHandle, EventQueue, Rank, SimTime};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 type Reference = BTreeSet<(u64, u16, u64)>;
 
-fn push(q: &mut EventQueue<u64>, reference: &mut Reference, time: u64, rank: u16) {
+/// Pushes an event (its payload its `seq`) and its key into the reference; returns both.
+fn push(
+    q: &mut EventQueue<u64>,
+    reference: &mut Reference,
+    time: u64,
+    rank: u16,
+) -> (EventHandle, (u64, u16, u64)) {
     let seq = q.inserted();
-    q.push(SimTime::from_nanos(time), Rank(rank), seq).unwrap();
+    let handle = q.push(SimTime::from_nanos(time), Rank(rank), seq).unwrap();
     reference.insert((time, rank, seq));
+    (handle, (time, rank, seq))
 }
 
 fn pop_matches(q: &mut EventQueue<u64>, reference: &mut Reference) -> Option<u64> {
@@ -81,6 +88,19 @@ fn keys_before_the_front_come_out_first() {
     drain_matches(&mut q, &mut reference);
 }
 
+type Handles = Vec<(EventHandle, (u64, u16, u64))>;
+
+/// Pushes like [`push`], keeping the handle and key for a later cancellation.
+fn push_held(
+    q: &mut EventQueue<u64>,
+    reference: &mut Reference,
+    handles: &mut Handles,
+    time: u64,
+    rank: u16,
+) {
+    handles.push(push(q, reference, time, rank));
+}
+
 /// A hold workload with Pareto delays (tail index 1.1: a few events are scheduled ~10⁶ times
 /// further out than the median), 5000 pending, 200 000 steps, with a cancellation every 7th:
 /// buckets of every size, rungs spawned and retired, the top re-spread many times.
@@ -89,40 +109,25 @@ fn a_heavy_tailed_hold_workload_matches_the_sorted_set() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut q = EventQueue::new();
     let mut reference = Reference::new();
-    let mut handles = Vec::new();
+    let mut handles = Handles::new();
     let delay = |rng: &mut ChaCha8Rng| {
         let u: f64 = rng.random::<f64>().max(1e-12);
         (1e3 * u.powf(-1.0 / 1.1)) as u64
     };
     for _ in 0..5_000 {
         let t = delay(&mut rng);
-        let seq = q.inserted();
-        handles.push((
-            q.push(SimTime::from_nanos(t), Rank(0), seq).unwrap(),
-            (t, 0, seq),
-        ));
-        reference.insert((t, 0, seq));
+        push_held(&mut q, &mut reference, &mut handles, t, 0);
     }
     for step in 0..200_000u64 {
         let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
         let t = now + delay(&mut rng);
-        let seq = q.inserted();
-        handles.push((
-            q.push(SimTime::from_nanos(t), Rank(0), seq).unwrap(),
-            (t, 0, seq),
-        ));
-        reference.insert((t, 0, seq));
+        push_held(&mut q, &mut reference, &mut handles, t, 0);
         if step % 7 == 0 {
             let (h, key) = handles[rng.random_range(0..handles.len())];
             assert_eq!(q.cancel(h), reference.remove(&key));
             // Keep a live replacement so the set keeps its size.
             let t = now + delay(&mut rng);
-            let seq = q.inserted();
-            handles.push((
-                q.push(SimTime::from_nanos(t), Rank(1), seq).unwrap(),
-                (t, 1, seq),
-            ));
-            reference.insert((t, 1, seq));
+            push_held(&mut q, &mut reference, &mut handles, t, 1);
         }
         assert_eq!(q.len(), reference.len());
     }

@@ -245,8 +245,7 @@ impl<E> EventQueue<E> {
 
     #[inline]
     fn is_stale(&self, key: &Key) -> bool {
-        let s = &self.slots[key.slot as usize];
-        s.seq != (key.rank_seq & SEQ_MASK) || s.event.is_none()
+        is_stale(&self.slots, key)
     }
 
     /// The earliest live key, the stale ones before it dropped.
@@ -266,17 +265,32 @@ impl<E> EventQueue<E> {
     /// Re-files every live key, dropping the stale ones.
     fn compact(&mut self) {
         let mut keys = self.keys.drain();
-        for key in &keys {
-            if self.is_stale(key) {
-                self.free.push(key.slot);
+        let (slots, free) = (&self.slots, &mut self.free);
+        keys.retain(|k| {
+            let stale = is_stale(slots, k);
+            if stale {
+                free.push(k.slot);
             }
-        }
-        keys.retain(|k| !self.is_stale(k));
+            !stale
+        });
         self.stored = keys.len();
         for key in keys {
             self.keys.push(key);
         }
     }
+}
+
+/// Whether `key`'s event was cancelled. A slot is reused only once its key has left the
+/// ladder, so a stored key's slot still holds its own event's `seq`.
+#[inline]
+fn is_stale<E>(slots: &[Slot<E>], key: &Key) -> bool {
+    let s = &slots[key.slot as usize];
+    debug_assert_eq!(
+        s.seq,
+        key.rank_seq & SEQ_MASK,
+        "a stored key's slot was reused"
+    );
+    s.event.is_none()
 }
 
 #[cfg(test)]
