@@ -11,8 +11,8 @@ It runs under a Python that has ``torch`` (Debian's ``python3-torch``: ``apt-get
 python3-torch libopenblas0-pthread``, then ``/usr/bin/python3`` or a venv made with
 ``--system-site-packages``). Debian's build links the system BLAS (without OpenBLAS, the
 reference BLAS: several times slower) and starts with one OpenMP thread. The script times
-every thread count of ``--threads`` (one, and one per core, by default: at small shapes
-OpenMP's hand-offs make two threads slower than one here) and reports the fastest, PyTorch at
+every thread count of ``--threads`` (one, and one per core, by default: at these shapes
+two threads were 2.3–4.7× slower than one here) and reports the fastest, PyTorch at
 its best on the machine, with each count's figure beside it.
 """
 
