@@ -26,6 +26,7 @@ pub mod ids;
 pub mod kinematics;
 pub mod mobility;
 pub mod noma;
+pub mod subchannel;
 pub mod tasks;
 pub mod units;
 pub mod validate;

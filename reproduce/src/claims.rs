@@ -50,6 +50,24 @@ impl Verdict {
     }
 }
 
+impl Verdict {
+    /// Baseline 2 "fails" at a task size when under 1 % of its tasks complete there (the
+    /// paper: none is sent); `done` is the percentage that completed.
+    pub fn of_share_failed(done: f64) -> Verdict {
+        if done < 1.0 {
+            Verdict::Agrees
+        } else {
+            Verdict::Opposite
+        }
+    }
+}
+
+/// The magnitude rule: the paper's number `paper` lies inside our 95 % interval `d ± 1.96 se`
+/// (a normal interval: every cell has ≥ 30 paired seeds in the full run).
+pub fn magnitude_agrees(paper: f64, d: f64, se: f64) -> bool {
+    (paper - d).abs() <= 1.96 * se
+}
+
 /// One setup's measurement of a claim.
 #[derive(Debug, Clone)]
 pub struct Measured {

@@ -7,12 +7,14 @@
 //! rebuilt from the run files, so it is the same bytes at any thread count and after any
 //! interruption, but for its first lines (the commit, the command and the wall time).
 
+pub mod calibrate;
 pub mod charts;
 pub mod claims;
 pub mod convergence;
 pub mod explain;
 pub mod figures;
 pub mod markdown;
+pub mod paper_numbers;
 pub mod results;
 pub mod spread;
 
@@ -350,4 +352,35 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         report,
         warnings,
     })
+}
+
+/// `ntnsim reproduce --calibrate`: scores every candidate setup (see [`calibrate`]) and
+/// writes `CALIBRATION.md`, `scores.csv` and `setup.ron` into the report folder (default
+/// `OUT/calibration`); returns that folder.
+pub fn calibrate_setups(
+    opts: &Options,
+    progress: &dyn Progress,
+) -> Result<PathBuf, ReproduceError> {
+    let dir = opts
+        .report
+        .clone()
+        .unwrap_or_else(|| opts.out.join("calibration"));
+    check_report_folder(&dir)?;
+    let scale = calibrate::CalibrationScale {
+        replications: if opts.quick { 2 } else { opts.replications },
+        horizon_slots: opts.quick.then_some(30),
+        quick: opts.quick,
+    };
+    let work = || calibrate::calibrate(scale, progress);
+    let c = ntnsim_experiment::threads::install(opts.threads, work)??;
+    let mut staged = StagedFolder::new(&dir, true, FolderKind::Report)?;
+    let mut page = calibrate::table::markdown(&c);
+    page.push_str(&format!(
+        "\nMade at commit `{}` by `{}`.\n",
+        opts.provenance.commit, opts.provenance.command
+    ));
+    staged.write("CALIBRATION.md", page.as_bytes())?;
+    staged.write("scores.csv", calibrate::table::csv(&c).as_bytes())?;
+    staged.write("setup.ron", calibrate::table::setup_ron(&c).as_bytes())?;
+    Ok(staged.commit()?)
 }

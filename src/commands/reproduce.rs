@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use ntnsim_experiment::sweep::Shard;
 use ntnsim_reproduce::spread::{merge_shards, run_shard};
-use ntnsim_reproduce::{Options, Provenance, reproduce};
+use ntnsim_reproduce::{Options, Provenance, calibrate_setups, reproduce};
 
 use super::{Failure, bad, blamed, say};
 use crate::progress::Bar;
@@ -41,6 +41,12 @@ pub(crate) struct ReproduceArgs {
     /// Replace sweep folders that hold another sweep (ntnsim's own only).
     #[arg(long)]
     force: bool,
+    /// Calibrate instead: score every candidate reading of what the paper leaves open (the
+    /// area, whether a UAV computes its buffer, B_n = B/N or fixed) on every claim, choose
+    /// the setup that reproduces the most, and write CALIBRATION.md, scores.csv and setup.ron
+    /// into --report (default OUT/calibration).
+    #[arg(long, conflicts_with_all = ["merge", "shard"])]
+    calibrate: bool,
     /// Run only shard i of n of the whole study (its runs numbered across every figure's
     /// sweeps, shard i taking those ≡ i mod n) into OUT, without a report: one machine of n,
     /// e.g. a Slurm array task. Then --merge joins the shards' OUT folders.
@@ -69,6 +75,14 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
             commit: commit(),
         },
     };
+    if a.calibrate {
+        let dir = calibrate_setups(&opts, &Bar::runs(quiet)).map_err(blamed)?;
+        say(
+            quiet,
+            format!("calibration: {}\n", dir.join("CALIBRATION.md").display()),
+        );
+        return Ok(());
+    }
     if let Some(text) = &a.shard {
         let shard: Shard = text.parse().map_err(bad)?;
         let (done, found) = run_shard(&opts, shard, &Bar::runs(quiet)).map_err(blamed)?;

@@ -11,6 +11,7 @@ use crate::geometry::Area;
 use crate::kinematics::UavKinematics;
 use crate::mobility::MobilityConfig;
 use crate::noma::{MAX_USERS_PER_CELL, SicOrder};
+use crate::subchannel::SubchannelBandwidth;
 use crate::units::Dbm;
 use crate::validate::{Checker, Issue};
 
@@ -150,6 +151,8 @@ pub struct RadioConfig {
     pub inter_cell_interference: bool,
     /// C7: a link whose robust rate is below this is not scheduled, bit/s (default 0).
     pub min_rate_bps: f64,
+    /// How a subchannel's bandwidth `B_n` follows from `bandwidth_hz` (the paper: `B/N`).
+    pub subchannel_bandwidth: SubchannelBandwidth,
 }
 
 impl Default for RadioConfig {
@@ -163,6 +166,7 @@ impl Default for RadioConfig {
             sic_order: SicOrder::AscendingGain,
             inter_cell_interference: true,
             min_rate_bps: 0.0,
+            subchannel_bandwidth: SubchannelBandwidth::Split,
         }
     }
 }
@@ -416,6 +420,9 @@ impl WorldConfig {
     fn check_radio(&self, c: &mut Checker) {
         let r = &self.radio;
         c.within("radio.bandwidth_hz", r.bandwidth_hz, 1.0, 1e12);
+        if let SubchannelBandwidth::Fixed(hz) = r.subchannel_bandwidth {
+            c.within("radio.subchannel_bandwidth.Fixed", hz, 1.0, 1e12);
+        }
         c.count("radio.subchannels", r.subchannels, 1, MAX_SUBCHANNELS);
         c.within("radio.noise_density", r.noise_density.0, -300.0, 0.0);
         c.count(

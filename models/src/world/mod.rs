@@ -87,7 +87,10 @@ struct Derived {
 
 impl Derived {
     fn of(cfg: &WorldConfig) -> Result<Derived, Vec<Issue>> {
-        let subchannel_bandwidth_hz = cfg.radio.bandwidth_hz / cfg.radio.subchannels as f64;
+        let subchannel_bandwidth_hz = cfg
+            .radio
+            .subchannel_bandwidth
+            .hz(cfg.radio.bandwidth_hz, cfg.radio.subchannels);
         let slot_issue = |message: String| {
             vec![Issue {
                 path: "slot_s".into(),

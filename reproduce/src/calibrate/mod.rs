@@ -1,0 +1,346 @@
+//! `ntnsim reproduce --calibrate`: which reading of what the paper leaves open reproduces the
+//! most of its section V. Every candidate setup (the area's side, whether a UAV computes its
+//! buffer, `B_n = B/N` or a fixed `B_n`) plays every claim's points with MaxAge on the same
+//! paired seeds, and is scored by the report's rules ([`score`]): one point a claim whose sign
+//! agrees, one more where the paper's number is inside our 95 % interval. The best candidate
+//! is **the** reproduction setup; one-at-a-time variations around it (slot length, horizon,
+//! UAV altitude, path-loss constant, the CSI outage level) are its sensitivity rows.
+//!
+//! The calibration's seeds (master seed [`CALIBRATION_MASTER`]) are not the report's (master
+//! seed 1): the setup is selected on one set of seeds and reported on another.
+
+pub mod score;
+pub mod table;
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use ntnsim_engine::SeedPlan;
+use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::run::run;
+use ntnsim_experiment::scenario::{PolicySpec, Scenario};
+
+use crate::ReproduceError;
+use crate::figures::PAPER_SCENARIO;
+use crate::results::RunStats;
+use score::{Outcome, Point, ScoredClaim, evaluate, scored_claims};
+
+/// The master seed of the calibration's runs (the report's figures use the paper
+/// scenario's, 1).
+pub const CALIBRATION_MASTER: u64 = 2;
+
+/// The areas' sides the grid tries, km (2: MODEL.md's; 200: the paper's text).
+pub const AREAS_KM: [f64; 9] = [2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0, 200.0];
+
+/// The fixed subchannel bandwidth tried, Hz: the paper's `B/N` at its N = 8.
+pub const FIXED_BN_HZ: f64 = 1.25e6;
+
+/// One reading of what the paper leaves open.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// The area's side, km (the HAP above its centre).
+    pub area_km: f64,
+    /// `world.uavs.compute_buffered`: whether a UAV computes bits it holds from earlier slots.
+    pub compute_buffered: bool,
+    /// Whether `B_n` stays 1.25 MHz at every N (else `B/N`).
+    pub fixed_bn: bool,
+    /// A sensitivity row's one further setting: its path, value and label.
+    pub extra: Option<(&'static str, Value, &'static str)>,
+}
+
+impl Candidate {
+    /// How the tables name it.
+    pub fn label(&self) -> String {
+        let mut s = format!(
+            "{} km, {}, B_n {}",
+            self.area_km,
+            if self.compute_buffered {
+                "buffer computed"
+            } else {
+                "buffer forwarded"
+            },
+            if self.fixed_bn { "fixed" } else { "B/N" }
+        );
+        if let Some((_, _, label)) = &self.extra {
+            s.push_str(", ");
+            s.push_str(label);
+        }
+        s
+    }
+
+    /// Its settings over the paper scenario.
+    pub fn overrides(&self) -> Vec<(&'static str, Value)> {
+        let side_m = self.area_km * 1000.0;
+        let mut set = vec![
+            ("world.area.width_m", json!(side_m)),
+            ("world.area.height_m", json!(side_m)),
+            (
+                "world.hap.position_m",
+                json!([side_m / 2.0, side_m / 2.0, 20000.0]),
+            ),
+            ("world.uavs.compute_buffered", json!(self.compute_buffered)),
+        ];
+        if self.fixed_bn {
+            set.push((
+                "world.radio.subchannel_bandwidth",
+                json!({ "Fixed": FIXED_BN_HZ }),
+            ));
+        }
+        if let Some((path, value, _)) = &self.extra {
+            set.push((path, value.clone()));
+        }
+        set
+    }
+}
+
+/// The grid: every area × buffer rule × `B_n` rule.
+pub fn grid(quick: bool) -> Vec<Candidate> {
+    let areas: &[f64] = if quick { &[2.0, 200.0] } else { &AREAS_KM };
+    let mut all = Vec::new();
+    for &area_km in areas {
+        for compute_buffered in [false, true] {
+            for fixed_bn in [false, true] {
+                all.push(Candidate {
+                    area_km,
+                    compute_buffered,
+                    fixed_bn,
+                    extra: None,
+                });
+            }
+        }
+    }
+    all
+}
+
+/// The sensitivity rows: `chosen` with one further choice changed at a time.
+pub fn variations(chosen: &Candidate, quick: bool) -> Vec<Candidate> {
+    let extras: Vec<(&'static str, Value, &'static str)> = vec![
+        ("world.slot_s", json!(0.5), "slot 0.5 s"),
+        ("world.slot_s", json!(2.0), "slot 2 s"),
+        ("world.horizon_slots", json!(100), "horizon 100 slots"),
+        ("world.horizon_slots", json!(400), "horizon 400 slots"),
+        (
+            "world.uavs.initial_altitude_m",
+            json!(100.0),
+            "UAVs start at 100 m",
+        ),
+        (
+            "world.uavs.initial_altitude_m",
+            json!(500.0),
+            "UAVs start at 500 m",
+        ),
+        (
+            "world.channel.path_loss",
+            json!({"FreeSpace": {"beta0": -50.0}}),
+            "β₀ −50 dB",
+        ),
+        (
+            "world.channel.path_loss",
+            json!({"FreeSpace": {"beta0": -70.0}}),
+            "β₀ −70 dB",
+        ),
+        (
+            "world.csi.outage_probability",
+            json!(0.01),
+            "CSI outage 1 %",
+        ),
+        (
+            "world.csi.outage_probability",
+            json!(0.2),
+            "CSI outage 20 %",
+        ),
+    ];
+    let take = if quick { 1 } else { extras.len() };
+    extras
+        .into_iter()
+        .take(take)
+        .map(|extra| Candidate {
+            extra: Some(extra),
+            ..chosen.clone()
+        })
+        .collect()
+}
+
+/// How much to run: paired seeds per point, and the horizon (quick: 30 slots).
+#[derive(Debug, Clone, Copy)]
+pub struct CalibrationScale {
+    /// Seeds per point.
+    pub replications: u32,
+    /// A shorter horizon, for tests.
+    pub horizon_slots: Option<u64>,
+    /// A two-area grid and one variation, for tests.
+    pub quick: bool,
+}
+
+/// The calibration: every candidate's outcome on every claim, the chosen one, its variations.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// The claims scored.
+    pub claims: Vec<ScoredClaim>,
+    /// Every grid candidate with its outcomes (in `claims`' order).
+    pub grid: Vec<(Candidate, Vec<Outcome>)>,
+    /// The index in `grid` of the setup chosen.
+    pub chosen: usize,
+    /// The sensitivity rows.
+    pub variations: Vec<(Candidate, Vec<Outcome>)>,
+    /// The scale it ran at.
+    pub scale: CalibrationScale,
+}
+
+/// A candidate's total score.
+pub fn total(outcomes: &[Outcome]) -> u32 {
+    outcomes.iter().map(Outcome::score).sum()
+}
+
+/// The best candidate: the highest score; then the most signs agreeing; then the fewest
+/// opposite; then the first in the grid's order (the smaller area).
+pub fn choose(grid: &[(Candidate, Vec<Outcome>)]) -> usize {
+    let key = |o: &[Outcome]| {
+        let agree = o
+            .iter()
+            .filter(|o| o.verdict == crate::claims::Verdict::Agrees)
+            .count();
+        let opposite = o
+            .iter()
+            .filter(|o| o.verdict == crate::claims::Verdict::Opposite)
+            .count();
+        (total(o), agree, usize::MAX - opposite)
+    };
+    let mut best = 0;
+    for (i, (_, o)) in grid.iter().enumerate() {
+        if key(o) > key(&grid[best].1) {
+            best = i;
+        }
+    }
+    best
+}
+
+/// The scenario a candidate's claim point runs: the paper's, MaxAge, the candidate's and the
+/// point's settings.
+fn point_scenario(
+    candidate: &Candidate,
+    point: &Point,
+    scale: CalibrationScale,
+) -> Result<Scenario, ReproduceError> {
+    let mut s = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
+    s.seed = CALIBRATION_MASTER;
+    s.policy = PolicySpec::MaxAge;
+    s.record.per_slot = false;
+    s.record.plots = false;
+    let users = ("world.users.count", json!(point.users));
+    for (path, value) in candidate
+        .overrides()
+        .into_iter()
+        .chain(point.set.clone())
+        .chain([users])
+    {
+        s = s.with_override(path, value)?;
+    }
+    if let Some(h) = scale.horizon_slots {
+        s.world.horizon_slots = h;
+    }
+    s.validate("calibration")?;
+    Ok(s)
+}
+
+/// Plays every candidate's points (each distinct world once) and scores them.
+pub fn score_candidates(
+    candidates: &[Candidate],
+    claims: &[ScoredClaim],
+    scale: CalibrationScale,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<Outcome>>, ReproduceError> {
+    // Distinct worlds, by their resolved text: at N = 8 a fixed B_n is B/N, so those points
+    // run once for both readings.
+    let mut worlds: BTreeMap<String, usize> = BTreeMap::new();
+    let mut scenarios = Vec::new();
+    let mut index = Vec::new();
+    for c in candidates {
+        let mut per_claim = Vec::new();
+        for claim in claims {
+            let mut ids = Vec::new();
+            for p in claim.test.points() {
+                let s = point_scenario(c, p, scale)?;
+                let key = serde_json::to_string(&s.world).map_err(|e| ReproduceError::Input {
+                    path: "calibration".into(),
+                    reason: e.to_string(),
+                })?;
+                let next = scenarios.len();
+                let id = *worlds.entry(key).or_insert(next);
+                if id == next {
+                    scenarios.push(s);
+                }
+                ids.push(id);
+            }
+            per_claim.push(ids);
+        }
+        index.push(per_claim);
+    }
+    let runs = play(&scenarios, scale.replications, progress)?;
+    Ok(index
+        .iter()
+        .map(|per_claim| {
+            per_claim
+                .iter()
+                .zip(claims)
+                .map(|(ids, claim)| {
+                    let of: Vec<&[RunStats]> = ids.iter().map(|&i| runs[i].as_slice()).collect();
+                    evaluate(&claim.test, &of)
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// Every scenario on `replications` paired seeds, in parallel, in a fixed order.
+fn play(
+    scenarios: &[Scenario],
+    replications: u32,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<RunStats>>, ReproduceError> {
+    let jobs: Vec<(usize, u64)> = (0..scenarios.len())
+        .flat_map(|s| (0..u64::from(replications)).map(move |r| (s, r)))
+        .collect();
+    progress.start(jobs.len() as u64, 0);
+    let stats: Vec<RunStats> = jobs
+        .par_iter()
+        .map(|&(s, r)| {
+            let seed = SeedPlan::new(CALIBRATION_MASTER).replication(r);
+            let out = run(&scenarios[s], seed)?;
+            progress.advance(1);
+            Ok(RunStats {
+                aoi: out.summary.mean_slot_aoi,
+                completed: out.summary.tasks_completed,
+                generated: out.summary.tasks_generated,
+            })
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    progress.finish();
+    Ok(stats
+        .chunks(replications as usize)
+        .map(<[RunStats]>::to_vec)
+        .collect())
+}
+
+/// The whole calibration: the grid, the choice, the variations around it.
+pub fn calibrate(
+    scale: CalibrationScale,
+    progress: &dyn Progress,
+) -> Result<Calibration, ReproduceError> {
+    let claims = scored_claims();
+    let candidates = grid(scale.quick);
+    let outcomes = score_candidates(&candidates, &claims, scale, progress)?;
+    let grid: Vec<(Candidate, Vec<Outcome>)> = candidates.into_iter().zip(outcomes).collect();
+    let chosen = choose(&grid);
+    let around = variations(&grid[chosen].0, scale.quick);
+    let outcomes = score_candidates(&around, &claims, scale, progress)?;
+    Ok(Calibration {
+        claims,
+        grid,
+        chosen,
+        variations: around.into_iter().zip(outcomes).collect(),
+        scale,
+    })
+}

@@ -1,0 +1,213 @@
+//! The calibration written down: `CALIBRATION.md` (the score surface, the chosen setup, every
+//! claim's outcome there and in the sensitivity rows), `scores.csv` (every candidate × claim)
+//! and `setup.ron` (the chosen setup as a scenario file, what `scenarios/paper_calibrated.ron`
+//! holds).
+
+use std::fmt::Write;
+
+use super::score::Outcome;
+use super::{AREAS_KM, CALIBRATION_MASTER, Calibration, Candidate, total};
+use crate::claims::Verdict;
+
+/// The largest score a candidate can reach: a point a claim, one more a stated number.
+pub fn max_score(c: &Calibration) -> u32 {
+    c.claims
+        .iter()
+        .map(|k| match &k.test {
+            super::score::Test::Change { paper: Some(_), .. }
+            | super::score::Test::Ratio { .. } => 2,
+            _ => 1,
+        })
+        .sum()
+}
+
+fn mark(o: &Outcome) -> String {
+    let sign = match o.verdict {
+        Verdict::Agrees => "✓",
+        Verdict::Flat => "·",
+        Verdict::Opposite | Verdict::Partly => "✗",
+    };
+    match o.magnitude {
+        Some(true) => format!("{sign}✓"),
+        Some(false) => format!("{sign}✗"),
+        None => sign.to_owned(),
+    }
+}
+
+fn counts(o: &[Outcome]) -> (usize, usize, usize) {
+    let n = |v: Verdict| o.iter().filter(|o| o.verdict == v).count();
+    let m = o.iter().filter(|o| o.magnitude == Some(true)).count();
+    (n(Verdict::Agrees), n(Verdict::Opposite), m)
+}
+
+/// The score surface: areas down, the two readings of the buffer and of `B_n` across.
+fn surface(c: &Calibration, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "| area | forwarded, B/N | forwarded, fixed B_n | computed, B/N | computed, fixed B_n |\n|---|---|---|---|---|"
+    );
+    for &area in &AREAS_KM {
+        let cells: Vec<String> = [(false, false), (false, true), (true, false), (true, true)]
+            .iter()
+            .map(|&(b, f)| {
+                c.grid
+                    .iter()
+                    .enumerate()
+                    .find(|(_, (k, _))| k.area_km == area && k.compute_buffered == b && k.fixed_bn == f)
+                    .map_or(String::new(), |(i, (_, o))| {
+                        let (agree, opposite, magnitude) = counts(o);
+                        let star = if i == c.chosen { " **(chosen)**" } else { "" };
+                        format!("**{}** ({agree} signs, {magnitude} numbers, {opposite} opposite){star}", total(o))
+                    })
+            })
+            .collect();
+        if cells.iter().all(String::is_empty) {
+            continue;
+        }
+        let _ = writeln!(out, "| {area} km | {} |", cells.join(" | "));
+    }
+}
+
+fn outcomes_table(c: &Calibration, rows: &[(&Candidate, &Vec<Outcome>)], out: &mut String) {
+    let _ = write!(out, "| claim |");
+    for (k, _) in rows {
+        let _ = write!(out, " {} |", k.label());
+    }
+    let _ = write!(out, "\n|---|");
+    for _ in rows {
+        let _ = write!(out, "---|");
+    }
+    out.push('\n');
+    for (i, claim) in c.claims.iter().enumerate() {
+        let _ = write!(out, "| {} |", claim.text);
+        for (_, o) in rows {
+            let _ = write!(out, " {} {} |", o[i].text, mark(&o[i]));
+        }
+        out.push('\n');
+    }
+    let _ = write!(out, "| **score** |");
+    for (_, o) in rows {
+        let _ = write!(out, " **{}** |", total(o));
+    }
+    out.push('\n');
+}
+
+/// `CALIBRATION.md`.
+pub fn markdown(c: &Calibration) -> String {
+    let mut out = String::new();
+    let chosen = &c.grid[c.chosen].0;
+    let _ = writeln!(
+        out,
+        "# Calibration: which reading of the paper reproduces the most of section V\n\n\
+         Made by `ntnsim reproduce --calibrate`. Every candidate plays every claim's worlds with MaxAge on {} paired seeds \
+         (replication r on seed `derive_seed({CALIBRATION_MASTER}, r)`; the report's figures use master seed 1, so the setup \
+         is chosen on other seeds than it is reported on){}. A claim scores one point when its sign agrees (the paired change \
+         beyond two standard errors in the paper's direction) and one more when the paper states a number and it lies inside \
+         our 95 % interval (change ± 1.96 s.e.; for \"roughly halves\", a ratio within 0.5 ± 0.1). At most {} points.\n",
+        c.scale.replications,
+        c.scale.horizon_slots.map_or(String::new(), |h| format!(
+            ", {h}-slot episodes (a quick run)"
+        )),
+        max_score(c)
+    );
+    let _ = writeln!(
+        out,
+        "**The reproduction setup: {}** (score {} of {}). `scenarios/paper_calibrated.ron` holds it.\n",
+        chosen.label(),
+        total(&c.grid[c.chosen].1),
+        max_score(c)
+    );
+    let _ = writeln!(out, "## The score surface\n");
+    surface(c, &mut out);
+    let _ = writeln!(
+        out,
+        "\n## Every claim in the chosen setup, MODEL.md's (2 km) and the paper's text (200 km)\n\n\
+         ✓ the sign agrees, · flat (within two s.e.), ✗ opposite; a second mark: the paper's number inside our interval (✓) or not (✗).\n"
+    );
+    let pick = |area: f64| {
+        c.grid
+            .iter()
+            .find(|(k, _)| k.area_km == area && !k.compute_buffered && !k.fixed_bn)
+    };
+    let mut rows: Vec<(&Candidate, &Vec<Outcome>)> =
+        vec![(&c.grid[c.chosen].0, &c.grid[c.chosen].1)];
+    for area in [2.0, 200.0] {
+        if let Some((k, o)) = pick(area)
+            && k != chosen
+        {
+            rows.push((k, o));
+        }
+    }
+    outcomes_table(c, &rows, &mut out);
+    let _ = writeln!(
+        out,
+        "\n## Sensitivity: the chosen setup with one further choice changed\n"
+    );
+    let mut rows: Vec<(&Candidate, &Vec<Outcome>)> =
+        vec![(&c.grid[c.chosen].0, &c.grid[c.chosen].1)];
+    rows.extend(c.variations.iter().map(|(k, o)| (k, o)));
+    for chunk in rows[1..].chunks(5) {
+        let mut part = vec![rows[0]];
+        part.extend_from_slice(chunk);
+        outcomes_table(c, &part, &mut out);
+        out.push('\n');
+    }
+    out
+}
+
+/// `scores.csv`: one row a candidate and claim.
+pub fn csv(c: &Calibration) -> String {
+    let mut out = String::from(
+        "candidate,area_km,compute_buffered,fixed_bn,extra,chosen,claim,value,sign,magnitude,score\n",
+    );
+    let all = c
+        .grid
+        .iter()
+        .enumerate()
+        .map(|(i, (k, o))| (k, o, i == c.chosen))
+        .chain(c.variations.iter().map(|(k, o)| (k, o, false)));
+    for (k, o, chosen) in all {
+        for (claim, o) in c.claims.iter().zip(o) {
+            let _ = writeln!(
+                out,
+                "\"{}\",{},{},{},\"{}\",{chosen},{},\"{}\",{},{},{}",
+                k.label(),
+                k.area_km,
+                k.compute_buffered,
+                k.fixed_bn,
+                k.extra.as_ref().map_or("", |e| e.2),
+                claim.id,
+                o.text,
+                o.verdict.word(),
+                o.magnitude
+                    .map_or("", |m| if m { "agrees" } else { "differs" }),
+                o.score()
+            );
+        }
+    }
+    out
+}
+
+/// The chosen setup as a scenario file: the paper scenario with the candidate's settings.
+pub fn setup_ron(c: &Calibration) -> String {
+    let k = &c.grid[c.chosen].0;
+    let side = k.area_km * 1000.0;
+    let bn = if k.fixed_bn {
+        format!(
+            "\n        radio: (subchannel_bandwidth: Fixed({:.1})),",
+            super::FIXED_BN_HZ
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "// The reproduction setup `ntnsim reproduce --calibrate` chose ({}): the paper scenario\n\
+         // (`paper.ron`) with the settings that reproduce the most of the paper's section V\n\
+         // (docs/reproduction/calibration/CALIBRATION.md has the score surface).\n\
+         (\n    name: \"paper_calibrated\",\n    description: \"The paper's scenario in the calibrated reproduction setup\",\n    seed: 1,\n    world: (\n        horizon_slots: 200,\n        area: (width_m: {side:.1}, height_m: {side:.1}),\n        hap: (position_m: ({:.1}, {:.1}, 20000.0)),\n        uavs: (count: 2, compute_buffered: {}),\n        users: (count: 40),{bn}\n    ),\n    policy: MaxAge,\n)\n",
+        k.label(),
+        side / 2.0,
+        side / 2.0,
+        k.compute_buffered
+    )
+}
