@@ -1,13 +1,13 @@
-//! What `ntnsim reproduce` runs: every figure of the paper's section V, in each setup that
-//! can reproduce it, as paired sweeps (`seeds: PerReplication`) over the figure's parameter,
-//! the user counts 10/20/30/40 and the policies compared.
+//! What `ntnsim reproduce` runs: every figure of the paper's section V, in each setup, as
+//! paired sweeps (`seeds: PerReplication`) over the figure's parameter, the user counts
+//! 10/20/30/40 and the policies compared.
 //!
-//! Three setups. **literal**: the paper's setup text as written (a 200 km × 200 km area, the
-//! HAP above its centre). **model**: MODEL.md's decision (a 2 km × 2 km area: at 200 km a user
-//! tens of km from a UAV gets kbit/s, and a 10 Mbit task never finishes). **ours**: the
-//! regimes ntnsim's own figure files chose so that the figure's resource is the bottleneck
-//! (`scenarios/fig_*.ron`), kept as extra rows and labelled as ours. Each setup's x values are
-//! the paper's where it states them.
+//! Three setups. **calibrated**: the reproduction setup, the reading of what the paper leaves
+//! open that reproduces the most of its section V (`ntnsim reproduce --calibrate`;
+//! `scenarios/paper_calibrated.ron`). **model**: MODEL.md's decision (a 2 km × 2 km area) and
+//! **literal**: the paper's setup text as written (200 km × 200 km), both kept as sensitivity
+//! rows. Each figure's x values are the paper's where it states them; where it does not, the
+//! figure says so ([`Figure::range_note`]).
 
 use serde_json::{Value, json};
 
@@ -21,49 +21,60 @@ pub const PAPER_SCENARIO: &str = include_str!("../../scenarios/paper.ron");
 /// The user counts of every figure (the paper's curves).
 pub const USER_COUNTS: [u32; 4] = [10, 20, 30, 40];
 
-/// The user count the shipped learned policy (an MLP over the paper's flat layout) was
-/// trained for.
-pub const LEARNED_USERS: u32 = 40;
+/// The master seed of the report's runs (replication `r` on `derive_seed(3, r)`): apart from
+/// the calibration's (2) and from the trainings' episodes (the paper scenario's seed, 1), so
+/// the setup is chosen and the policies are trained on other seeds than they are reported on.
+pub const REPORT_MASTER: u64 = 3;
 
 /// Which setup an experiment runs in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Setup {
-    /// The paper's setup text, 200 km × 200 km.
-    Literal,
+    /// The reproduction setup the calibration chose (`scenarios/paper_calibrated.ron`).
+    Calibrated,
     /// MODEL.md's paper scenario, 2 km × 2 km.
     Model,
-    /// ntnsim's regime for the figure (`scenarios/fig_*.ron`).
-    Ours,
+    /// The paper's setup text, 200 km × 200 km.
+    Literal,
 }
+
+/// Every setup, the reproduction's first.
+pub const SETUPS: [Setup; 3] = [Setup::Calibrated, Setup::Model, Setup::Literal];
+
+/// The reproduction setup, as `ntnsim reproduce --calibrate` wrote it.
+pub const CALIBRATED_SCENARIO: &str = include_str!("../../scenarios/paper_calibrated.ron");
 
 impl Setup {
     /// The short name used in folder names and tables.
     pub fn name(self) -> &'static str {
         match self {
-            Setup::Literal => "literal",
+            Setup::Calibrated => "calibrated",
             Setup::Model => "model",
-            Setup::Ours => "ours",
+            Setup::Literal => "literal",
         }
     }
-}
 
-/// A regime of ntnsim's own for one figure: the world of its `scenarios/fig_*.ron`.
-pub struct Regime {
-    /// What it is, for the report.
-    pub label: &'static str,
-    /// The scenario file's path, for messages.
-    pub path: &'static str,
-    /// The scenario file (its world is the regime's; its seed and sweep are not used).
-    pub text: &'static str,
-    /// Its x values: those of the file's first sweep axis (`tests/reproduce.rs` checks).
-    pub values: &'static [f64],
+    /// The setup's world: the paper scenario read the setup's way.
+    pub fn scenario(self) -> Result<Scenario, ScenarioError> {
+        let paper = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
+        match self {
+            Setup::Calibrated => {
+                let mut s = Scenario::parse(CALIBRATED_SCENARIO, "scenarios/paper_calibrated.ron")?;
+                s.policy = paper.policy;
+                Ok(s)
+            }
+            Setup::Model => Ok(paper),
+            Setup::Literal => literal()
+                .into_iter()
+                .try_fold(paper, |s, (path, value)| s.with_override(path, value)),
+        }
+    }
 }
 
 /// One figure of section V.
 pub struct Figure {
     /// Its id (folder and file names).
     pub id: &'static str,
-    /// The paper's label and caption.
+    /// The paper's label and its caption, word for word (`Fig. LABEL: CAPTION`).
     pub paper: &'static str,
     /// The parameter on the x axis.
     pub axis: &'static str,
@@ -77,15 +88,13 @@ pub struct Figure {
     pub modes: bool,
     /// Whether the figure compares with Baseline 1 (full power).
     pub baseline1: bool,
-    /// ntnsim's regime for it, if any.
-    pub ours: Option<Regime>,
+    /// Where the paper states no range for x: what ntnsim chose (the report marks it).
+    pub range_note: Option<&'static str>,
 }
 
 fn nothing() -> Vec<(&'static str, Value)> {
     vec![]
 }
-
-const RADIO: &str = "radio-limited: 6 km × 6 km, UAV CPU 5·10⁹, HAP CPU 2·10¹⁰ cycles/slot";
 
 /// Every figure, in the paper's order.
 pub fn figures() -> Vec<Figure> {
@@ -99,57 +108,49 @@ fn computing_and_power() -> Vec<Figure> {
     vec![
         Figure {
             id: "uav_cpu",
-            paper: "Fig. fig:uav: impact of the UAV-BSs' computation capability (C_HAP = 5·10⁹ cycles)",
+            paper: "Fig. fig:uav: Impact of UAV-BSs' computation capability (C_HAP^max = 5·10⁹ cycles)",
             axis: "world.uavs.cpu.cycles_per_slot",
             axis_label: "UAV CPU C_u^max (cycles per slot)",
             values: &[0.5e9, 1e9, 1.5e9, 2e9, 3e9],
             fixed: || vec![("world.hap.cpu.cycles_per_slot", json!(5e9))],
             modes: false,
             baseline1: false,
-            ours: None,
+            range_note: None,
         },
         Figure {
             id: "hap_cpu",
-            paper: "Fig. fig:HAP: impact of the HAP's computation capability (C_u = 10⁹ cycles)",
+            paper: "Fig. fig:HAP: Impact of HAP's computation capability (C_u^max = 10⁹ cycles)",
             axis: "world.hap.cpu.cycles_per_slot",
             axis_label: "HAP CPU C_HAP^max (cycles per slot)",
             values: &[2e9, 3.5e9, 5e9, 7.5e9, 10e9],
             fixed: || vec![("world.uavs.cpu.cycles_per_slot", json!(1e9))],
             modes: false,
             baseline1: false,
-            ours: None,
+            range_note: None,
         },
         Figure {
             id: "user_power",
-            paper: "Fig. fig:userp: impact of the users' transmission power, against Baseline 1",
+            paper: "Fig. fig:userp: Impact of users' transmission power",
             axis: "world.users.max_power_w",
             axis_label: "user power p_max (W)",
             values: &[0.1, 0.125, 0.15, 0.175, 0.2],
             fixed: nothing,
             modes: false,
             baseline1: true,
-            ours: Some(Regime {
-                label: RADIO,
-                path: "scenarios/fig_user_power.ron",
-                text: include_str!("../../scenarios/fig_user_power.ron"),
-                values: &[0.05, 0.1, 0.2, 0.4, 0.8],
-            }),
+            range_note: None,
         },
         Figure {
             id: "uav_power",
-            paper: "Fig. fig:uavp: impact of the UAV-BSs' transmission power, against Baseline 1",
+            paper: "Fig. fig:uavp: Impact of UAV-BSs' transmission power",
             axis: "world.hap.backhaul.max_power_w",
             axis_label: "UAV backhaul power p_u^max (W)",
             values: &[0.1, 0.2, 0.3, 0.4, 0.5],
             fixed: nothing,
             modes: false,
             baseline1: true,
-            ours: Some(Regime {
-                label: "backhaul-limited: UAV CPU 2·10⁸, HAP CPU 2·10¹⁰ cycles/slot",
-                path: "scenarios/fig_uav_power.ron",
-                text: include_str!("../../scenarios/fig_uav_power.ron"),
-                values: &[0.0005, 0.001, 0.002, 0.005, 0.01, 0.05, 0.5],
-            }),
+            range_note: Some(
+                "the paper states no powers for this figure (\"by allocating larger transmission power\"): 0.1 → 0.5 W is ntnsim's choice",
+            ),
         },
     ]
 }
@@ -159,51 +160,38 @@ fn tasks_radio_and_csi() -> Vec<Figure> {
     vec![
         Figure {
             id: "task_size",
-            paper: "Fig. tasksize: the Elastic scheme against Baseline 2 (Fixed) for different task sizes",
+            paper: "Fig. tasksize: Comparing our two methods to Baseline 2 for different task sizes",
             axis: "world.tasks.size_bits",
             axis_label: "task size α (bits)",
             values: &[1e5, 2e5, 4e5, 6e5, 8e5, 1e6],
             fixed: nothing,
             modes: true,
             baseline1: false,
-            ours: Some(Regime {
-                label: "MODEL.md's setup, tasks of 2–20 Mbit (the paper's setup states 10 Mbit)",
-                path: "scenarios/fig_task_size.ron",
-                text: include_str!("../../scenarios/fig_task_size.ron"),
-                values: &[2e6, 5e6, 10e6, 15e6, 20e6],
-            }),
+            range_note: None,
         },
         Figure {
             id: "subchannels",
-            paper: "Fig. subchannelimpact: impact of the number of subchannels N (B_n = B/N)",
+            paper: "Fig. subchannelimpact: Impact of number of subchannels on AoI-based NTN performance",
             axis: "world.radio.subchannels",
             axis_label: "subchannels N",
             values: &[2.0, 4.0, 8.0, 12.0, 16.0],
             fixed: nothing,
             modes: false,
             baseline1: false,
-            ours: Some(Regime {
-                label: RADIO,
-                path: "scenarios/fig_subchannels.ron",
-                text: include_str!("../../scenarios/fig_subchannels.ron"),
-                values: &[2.0, 4.0, 8.0, 12.0, 16.0],
-            }),
+            range_note: Some(
+                "the paper states no range of N for this figure: 2 → 16 is ntnsim's choice",
+            ),
         },
         Figure {
             id: "csi",
-            paper: "Fig. uncertaintyimpact: impact of the CSI uncertainty bound (0 to 20 %)",
+            paper: "Fig. uncertaintyimpact: Impact of uncertainty on network performance",
             axis: "world.csi.sigma_e",
             axis_label: "CSI uncertainty σ_e",
             values: &[0.0, 0.05, 0.1, 0.15, 0.2],
             fixed: nothing,
             modes: false,
             baseline1: false,
-            ours: Some(Regime {
-                label: RADIO,
-                path: "scenarios/fig_csi.ron",
-                text: include_str!("../../scenarios/fig_csi.ron"),
-                values: &[0.0, 0.05, 0.1, 0.15, 0.2],
-            }),
+            range_note: None,
         },
     ]
 }
@@ -223,38 +211,27 @@ fn literal() -> Vec<(&'static str, Value)> {
 impl Figure {
     /// The setups this figure runs in.
     pub fn setups(&self) -> Vec<Setup> {
-        let mut s = vec![Setup::Literal, Setup::Model];
-        if self.ours.is_some() {
-            s.push(Setup::Ours);
-        }
-        s
+        SETUPS.to_vec()
     }
 
-    /// The x values in `setup`.
-    pub fn values_in(&self, setup: Setup) -> &'static [f64] {
-        match (setup, &self.ours) {
-            (Setup::Ours, Some(r)) => r.values,
-            _ => self.values,
-        }
+    /// The x values (every setup's the same).
+    pub fn values_in(&self, _setup: Setup) -> &'static [f64] {
+        self.values
     }
 
-    /// The scenario `setup` runs this figure in: the paper's with the paper's fixed values
-    /// (and, for `literal`, its 200 km area), or the regime's own file, on the paper's seed.
+    /// The scenario `setup` runs this figure in: the setup's world with the paper's fixed
+    /// values of the figure.
     pub fn base(&self, setup: Setup) -> Result<Scenario, ScenarioError> {
-        let paper = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
-        let overrides = match (setup, &self.ours) {
-            (Setup::Ours, Some(r)) => {
-                let mut s = Scenario::parse(r.text, r.path)?;
-                s.seed = paper.seed;
-                s.sweep = None;
-                return Ok(s);
-            }
-            (Setup::Literal, _) => [literal(), (self.fixed)()].concat(),
-            _ => (self.fixed)(),
-        };
-        overrides
+        (self.fixed)()
             .into_iter()
-            .try_fold(paper, |s, (path, value)| s.with_override(path, value))
+            .try_fold(setup.scenario()?, |s, (path, value)| {
+                s.with_override(path, value)
+            })
+    }
+
+    /// The paper's caption alone: the chart's title.
+    pub fn caption(&self) -> &'static str {
+        self.paper.split_once(": ").map_or(self.paper, |(_, c)| c)
     }
 
     /// The x value as the scenario wants it (subchannels and task sizes are integers).
@@ -304,6 +281,7 @@ pub fn sweep_scenario(
         s.world.horizon_slots = h;
     }
     s.name = name.to_owned();
+    s.seed = REPORT_MASTER;
     s.description = format!(
         "ntnsim reproduce: {} ({} setup)",
         figure.paper,

@@ -11,12 +11,12 @@ pub mod calibrate;
 pub mod charts;
 pub mod claims;
 pub mod convergence;
-pub mod explain;
 pub mod figures;
 pub mod markdown;
 pub mod paper_numbers;
 pub mod results;
 pub mod spread;
+pub mod why;
 
 use std::path::PathBuf;
 
@@ -27,9 +27,8 @@ use ntnsim_experiment::run::RunError;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario, ScenarioError};
 use ntnsim_experiment::sweep::{self, Prepared, SweepError};
 use ntnsim_experiment::threads::ThreadPoolError;
-use ntnsim_models::world::Env;
 
-use figures::{Figure, LEARNED_USERS, Scale, Setup, USER_COUNTS, figures, sweep_scenario};
+use figures::{Scale, Setup, USER_COUNTS, figures, sweep_scenario};
 use results::Results;
 
 /// Why a reproduction could not be made.
@@ -85,8 +84,8 @@ pub struct Options {
     pub quick: bool,
     /// Worker threads (default all cores); the results do not depend on it.
     pub threads: Option<usize>,
-    /// The learned policy of the figures (an MLP over the paper's flat layout: it runs only
-    /// at the sizes it was trained for).
+    /// The paper's methods in the reproduction setup: a folder holding `maddpg/` and `vfrl/`,
+    /// each a policy `ntnsim export` wrote (shared networks: they run at every user count).
     pub learned: PathBuf,
     /// Whether `learned` was asked for (then it must be usable) or is the default (then its
     /// absence is said, on standard error and in the report).
@@ -138,17 +137,20 @@ pub struct Outcome {
 /// lacks where a default one is not there.
 fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
     let mut warnings = Vec::new();
-    if let Err(e) = ntnsim_agents::learned::checkpoint::load(&opts.learned) {
-        if opts.learned_given {
-            return Err(ReproduceError::Input {
-                path: opts.learned.clone(),
-                reason: format!("not a policy the figures can play: {e}"),
-            });
+    for name in METHODS.map(|m| m.0) {
+        let dir = opts.learned.join(name);
+        if let Err(e) = ntnsim_agents::learned::checkpoint::load(&dir) {
+            if opts.learned_given {
+                return Err(ReproduceError::Input {
+                    path: dir,
+                    reason: format!("not a policy the figures can play: {e}"),
+                });
+            }
+            warnings.push(format!(
+                "{}: no learned policy there (run from the repository, or give --learned): the figures have no {name} lines",
+                dir.display()
+            ));
         }
-        warnings.push(format!(
-            "{}: no learned policy there (run from the repository, or give --learned): the figures have no maddpg lines",
-            opts.learned.display()
-        ));
     }
     let found = convergence::TRAININGS
         .iter()
@@ -187,74 +189,64 @@ fn scale(opts: &Options) -> Scale {
     }
 }
 
-/// Whether the learned policy fits the world of `scenario` at point `x` (an MLP over the
-/// paper's flat layout is sized for one number of users, UAVs and subchannels).
-fn learned_fits(figure: &Figure, base: &Scenario, x: f64, learned: &PolicySpec) -> bool {
-    let Ok(s) = base
-        .with_override(figure.axis, figure.x_json(x))
-        .and_then(|s| s.with_override("world.users.count", LEARNED_USERS.into()))
-    else {
-        return false;
+/// The paper's methods: (folder under `--learned`, the report's label).
+pub const METHODS: [(&str, &str); 2] = [("maddpg", "maddpg"), ("vfrl", "p2p-vfrl")];
+
+/// The paper's methods found under `--learned`, as policies.
+pub fn methods(opts: &Options) -> claims::list::Methods {
+    let at = |name: &str| {
+        let dir = opts.learned.join(name);
+        dir.join("checkpoint.json")
+            .is_file()
+            .then(|| PolicySpec::Checkpoint(dir.display().to_string()))
     };
-    Env::new(s.world)
-        .map(|env| learned.build(&env).is_ok())
-        .unwrap_or(false)
+    claims::list::Methods {
+        maddpg: at(METHODS[0].0),
+        vfrl: at(METHODS[1].0),
+    }
 }
 
-/// The plan: for every figure and setup, the sweep of the classical policies over every user
-/// count, and the sweep of the learned policy (if there is one) where it fits.
+/// The plan: for every figure and setup, the sweep of the classical policies and the ES
+/// policy (`generalist`) over every user count, and, in the reproduction setup, the sweep of
+/// the paper's methods (with their Baseline 1 where the figure draws it).
 pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     let scale = scale(opts);
     let users: Vec<u32> = if opts.quick {
-        vec![USER_COUNTS[0], LEARNED_USERS]
+        vec![USER_COUNTS[0], USER_COUNTS[3]]
     } else {
         USER_COUNTS.to_vec()
     };
-    let learned = opts
-        .learned
-        .join("checkpoint.json")
-        .is_file()
-        .then(|| PolicySpec::Checkpoint(opts.learned.display().to_string()));
+    let m = methods(opts);
+    let learned: Vec<PolicySpec> = [m.maddpg, m.vfrl].into_iter().flatten().collect();
     let mut plan = Vec::new();
     for (k, figure) in figures().iter().enumerate() {
         for setup in figure.setups() {
-            let mut classical = vec![PolicySpec::MaxAge, PolicySpec::Greedy];
-            if figure.baseline1 {
-                classical.push(PolicySpec::FullPowerOf(Box::new(PolicySpec::Greedy)));
-            }
+            let classical = vec![
+                PolicySpec::MaxAge,
+                PolicySpec::Greedy,
+                PolicySpec::LearnedIndex("generalist".into()),
+            ];
             let name = format!("reproduce_{}_{}", figure.id, setup.name());
             let s = sweep_scenario(figure, setup, None, &users, &classical, scale, &name)?;
-            let folder = opts.out.join(&name);
             plan.push(Experiment {
                 figure: k,
                 setup,
                 scenario: s,
-                folder,
+                folder: opts.out.join(&name),
             });
-            let Some(l) = &learned else { continue };
-            let mut policies = vec![l.clone()];
-            if figure.baseline1 {
-                policies.push(PolicySpec::FullPowerOf(Box::new(l.clone())));
-            }
-            // Only the sizes matter to the fit: the setup's world, without the sweep.
-            let base = figure.base(setup)?;
-            let xs: Vec<f64> = figures::xs(figure, setup, scale)
-                .into_iter()
-                .filter(|&x| learned_fits(figure, &base, x, l))
-                .collect();
-            if xs.is_empty() {
+            if setup != Setup::Calibrated || learned.is_empty() {
                 continue;
             }
+            let mut policies = learned.clone();
+            if figure.baseline1 {
+                policies.extend(
+                    learned
+                        .iter()
+                        .map(|l| PolicySpec::FullPowerOf(Box::new(l.clone()))),
+                );
+            }
             let name = format!("{name}_learned");
-            let s = sweep_scenario(
-                figure,
-                setup,
-                Some(&xs),
-                &[LEARNED_USERS],
-                &policies,
-                scale,
-                &name,
-            )?;
+            let s = sweep_scenario(figure, setup, None, &users, &policies, scale, &name)?;
             // The learned runs are the slow ones: first in the plan, so no core waits on
             // them at the end.
             plan.insert(
@@ -336,12 +328,28 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     let seeds = if opts.quick { 3 } else { 100 };
     let work = || convergence::read(&opts.trainings, seeds);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
+    let mut claims = claims::list::report_claims(&methods(opts));
+    claims.extend(why::levers());
+    let sc = scale(opts);
+    let bases = figures::SETUPS
+        .iter()
+        .map(|s| s.scenario())
+        .collect::<Result<Vec<_>, _>>()?;
+    let claim_plan = claims::play::Plan {
+        replications: sc.replications,
+        master: figures::REPORT_MASTER,
+        horizon_slots: sc.horizon_slots,
+    };
+    let work = || claims::play::outcomes(&bases, &claims, claim_plan, progress);
+    let outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,
         figures: &all,
         results: &results,
         convergence: &convergence,
+        claims: &claims,
+        outcomes: &outcomes,
         wall_s: wall.elapsed().as_secs_f64(),
         runs: (todo, total - todo),
     };

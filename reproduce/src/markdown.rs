@@ -1,6 +1,7 @@
-//! `REPORT.md`: the claims table, what limits the AoI in each setup (the measured reasons for
-//! every disagreement), each figure with its chart per setup, the convergence figure and the
-//! table `tab:performancereward`. Every number comes from the runs; only the header's
+//! `REPORT.md`: the one-sentence verdict, the setups and policies, the claims table (every
+//! claim in every setup, by the rules of [`crate::claims`]), what limits the AoI and why the
+//! numbers differ ([`crate::why`]), each figure with its charts, the convergence figure and
+//! the table `tab:performancereward`. Every number comes from the runs; only the header's
 //! provenance line (command, commit, wall time) differs from one run to the next.
 
 use std::fmt::Write as _;
@@ -9,11 +10,13 @@ use std::path::PathBuf;
 use ntnsim_experiment::output::{OutputError, StagedFolder};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
 
-use super::claims::{CLAIMS_POLICY, ClaimRow, Verdict, claims};
+use super::claims::check::Outcome;
+use super::claims::{Claim, Verdict};
 use super::convergence::Convergence;
-use super::figures::{Figure, LEARNED_USERS, Setup, USER_COUNTS};
+use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
-use super::{Options, ReproduceError, charts, convergence, explain};
+use super::why::Checked;
+use super::{Options, ReproduceError, charts, convergence, why};
 
 /// Everything the report is made of.
 pub struct Page<'a> {
@@ -25,6 +28,10 @@ pub struct Page<'a> {
     pub results: &'a Results,
     /// The trainings.
     pub convergence: &'a Convergence,
+    /// The claims (those with a paper's number or word) and the levers (without).
+    pub claims: &'a [Claim],
+    /// `outcomes[setup][claim]`, setups in [`SETUPS`] order.
+    pub outcomes: &'a [Vec<Outcome>],
     /// Wall-clock seconds (the header only).
     pub wall_s: f64,
     /// Runs done by this invocation, and found done (the header only).
@@ -34,11 +41,13 @@ pub struct Page<'a> {
 /// Writes `REPORT.md`, `cells.csv` and `figures/` into `dir`.
 pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), ReproduceError> {
     let mut md = String::new();
-    header(page, &mut md);
-    let rows = claims(page.results);
-    claims_section(&rows, page.convergence, &mut md);
-    limits_section(page.results, &rows, &mut md);
-    explain::section(page.results, page.convergence, &mut md);
+    let checked = Checked {
+        claims: page.claims,
+        outcomes: page.outcomes,
+    };
+    header(page, &checked, &mut md);
+    claims_section(&checked, &mut md);
+    why::section(&checked, page.results, &mut md);
     for figure in page.figures {
         figure_section(page, figure, folder, &mut md)?;
     }
@@ -55,23 +64,69 @@ fn figure_stem(folder: &mut StagedFolder, name: &str) -> Result<PathBuf, OutputE
     Ok(png.with_file_name(name))
 }
 
-fn header(page: &Page<'_>, md: &mut String) {
+/// The claims of the table (the levers have no paper's word).
+fn table_claims<'a>(c: &'a Checked<'_>) -> impl Iterator<Item = (usize, &'a Claim)> {
+    c.claims
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| !k.paper.is_empty())
+}
+
+/// One sentence: what reproduces in a setup and what does not.
+pub fn verdict_sentence(c: &Checked<'_>, setup: Setup) -> String {
+    let s = SETUPS.iter().position(|&x| x == setup).unwrap_or(0);
+    let outcomes = &c.outcomes[s];
+    let (mut agree, mut testable, mut numbers, mut stated) = (0, 0, 0, 0);
+    let mut opposite = Vec::new();
+    let mut untestable = 0;
+    for (k, claim) in table_claims(c) {
+        let o = &outcomes[k];
+        match o.verdict {
+            Verdict::Untestable => untestable += 1,
+            v => {
+                testable += 1;
+                agree += usize::from(v == Verdict::Agrees);
+                if v == Verdict::Opposite {
+                    opposite.push(claim.id.as_str());
+                }
+            }
+        }
+        if let Some(m) = o.magnitude {
+            stated += 1;
+            numbers += usize::from(m);
+        }
+    }
+    format!(
+        "in the {} setup {agree} of the {testable} testable claims agree in sign and {numbers} of the {stated} \
+         numbers the paper states lie inside our 95 % interval; {} opposite ({}); {untestable} cannot be \
+         tested here",
+        setup.name(),
+        opposite.len(),
+        if opposite.is_empty() {
+            "none".to_owned()
+        } else {
+            opposite.join(", ")
+        },
+    )
+}
+
+fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
     let o = page.opts;
     let p = &o.provenance;
     let reps = if o.quick { 2 } else { o.replications };
     let _ = write!(
         md,
         "# The paper's section V, reproduced by ntnsim\n\n\
-         Made by `{}` at commit `{}` in {:.0} s wall-clock ({} runs run, {} found done), its \
-         runs in the sweep folders under `{}` (this line alone differs from one run to the \
-         next).\n\n\
-         Every point is {reps} paired seeds (`seeds: PerReplication`: replication `r` of every \
-         point of a figure runs on seed `derive_seed(1, r)`, so two points' difference is \
-         paired); ± is one standard error of a paired difference, bars are 95 % intervals. \
-         {} runs in all; each sweep folder is one `ntnsim sweep` can resume or `ntnsim merge` \
-         join, and every cell is in `cells.csv`.\n\n",
+         **In one sentence:** {}.\n\n\
+         Made by `{}` at commit `{}` (ntnsim {}) in {:.0} s wall-clock ({} runs run, {} found done), its runs in the \
+         sweep folders under `{}` (this line alone differs from one run to the next).\n\n\
+         Every point is {reps} paired seeds (replication `r` of every point runs on seed `derive_seed({REPORT_MASTER}, r)`, \
+         apart from the calibration's and the trainings' seeds); ± is one standard error of a paired difference. \
+         {} runs in the figures; every cell is in `cells.csv`.\n\n",
+        verdict_sentence(c, Setup::Calibrated),
         p.command,
         p.commit,
+        env!("CARGO_PKG_VERSION"),
         page.wall_s,
         page.runs.0,
         page.runs.1,
@@ -82,171 +137,73 @@ fn header(page: &Page<'_>, md: &mut String) {
         md,
         "## Setups and policies\n\n\
          | setup | what it is |\n|---|---|\n\
-         | **literal** | the paper's setup text as written: a 200 km × 200 km area, the HAP above its centre, Table `tabpar`'s values |\n\
-         | **model** | MODEL.md's paper scenario (`scenarios/paper.ron`): the same, in a 2 km × 2 km area (MODEL.md: at 200 km a user 50 km from a UAV gets about 28 kbit/s, so a 10 Mbit task never finishes) |\n\
-         | **ours** | ntnsim's regime for a figure (`scenarios/fig_*.ron`), where the figure's resource is the bottleneck; extra rows, not the paper's parameters |\n\n\
-         Policies: **{CLAIMS_POLICY}** (Max-Age-First, the best classical scheduler of \
-         `ntnsim compare`; the claims are measured with it, at every user count), **greedy** \
-         (MODEL.md's age-aware heuristic), **maddpg** (the shipped `{}`: MADDPG's actors, MLPs \
-         over the paper's flat observation layout (128/64 units), trained from greedy's \
-         demonstrations to reorder its CPU queues (README, \"Learned agents\"), sized for \
-         {LEARNED_USERS} users, 2 UAVs and 8 subchannels, so it runs only there; \
-         a shared network that runs at any size is issue #14's), **full_power+…** \
-         (Baseline 1: the policy with every power at its maximum), and **Fixed** \
-         (Baseline 2, `world.mode: Fixed`).\n\n",
+         | **calibrated** | **the reproduction setup**: the reading of what the paper leaves open that reproduces the most of section V, chosen by `ntnsim reproduce --calibrate` over the area's side, whether a UAV computes its buffer and B_n = B/N or fixed ([`calibration/CALIBRATION.md`](calibration/CALIBRATION.md): the score surface and the sensitivity rows); `scenarios/paper_calibrated.ron` |\n\
+         | **model** | MODEL.md's paper scenario (`scenarios/paper.ron`): a 2 km × 2 km area; a sensitivity row |\n\
+         | **literal** | the paper's setup text as written: a 200 km × 200 km area, the HAP above its centre; a sensitivity row |\n\n\
+         Policies, one line style each in every figure: **max_age** (Max-Age-First, the best classical scheduler of \
+         `ntnsim compare`; the claims that name no method are measured with it), **greedy** (MODEL.md's age-aware \
+         heuristic), **generalist** (the ES policy: one learned index trained by evolution strategies over a suite of \
+         worlds, `policies/generalist`), **maddpg** and **p2p-vfrl** (the paper's methods with shared networks, trained \
+         from scratch in the reproduction setup: `{}`, its README lists every deviation from the paper's hyperparameters \
+         and why; one training serves every point), **full_power+…** (Baseline 1: the policy with every power at its \
+         maximum) and **Fixed** (Baseline 2, `world.mode: Fixed`).\n\n",
         o.learned.display()
     );
-    if !o.learned.join("checkpoint.json").is_file() {
-        let _ = write!(
-            md,
-            "**No learned policy at `{}`**: the maddpg rows and lines are missing.\n\n",
-            o.learned.display()
-        );
-    }
 }
 
-fn cell_text(m: &Option<super::claims::Measured>) -> String {
-    match m {
-        Some(m) => format!("{} — **{}**", m.text, m.verdict.word()),
-        None => "not run".to_owned(),
-    }
-}
-
-/// Which setups reproduce which claims: the claims grouped by the setups where they agree.
-fn reproduced_by(rows: &[ClaimRow], md: &mut String) {
-    let mut groups: Vec<(String, Vec<&str>)> = Vec::new();
-    for r in rows.iter().filter(|r| !r.paper.starts_with('(')) {
-        let agreeing: Vec<&str> = r
-            .measured
-            .iter()
-            .filter(|(_, m)| m.as_ref().is_some_and(|m| m.verdict == Verdict::Agrees))
-            .map(|(s, _)| s.name())
-            .collect();
-        let key = if r.measured.iter().all(|(_, m)| m.is_none()) {
-            "not measured".to_owned()
-        } else if agreeing.is_empty() {
-            "no setup".to_owned()
-        } else {
-            agreeing.join(" and ")
-        };
-        match groups.iter_mut().find(|g| g.0 == key) {
-            Some(g) => g.1.push(&r.claim),
-            None => groups.push((key, vec![&r.claim])),
-        }
-    }
-    md.push_str("Which setup reproduces which trend (the claims whose trend agrees there):\n\n");
-    for (setups, claims) in groups {
-        let _ = writeln!(
-            md,
-            "- **{setups}** ({}): {}.",
-            claims.len(),
-            claims.join("; ")
-        );
-    }
-    md.push('\n');
-}
-
-fn claims_section(rows: &[ClaimRow], c: &Convergence, md: &mut String) {
-    md.push_str(
-        "## Claims\n\nEvery quantitative statement of section V and the conclusion. A trend \
-         **agrees** when the paired change has the paper's sign beyond two standard errors, is \
-         **flat** within two, **opposite** beyond two the other way. Changes are of the mean \
-         slot AoI (negative: it fell).\n\n\
-         | claim | paper | literal | model | ours |\n|---|---|---|---|---|\n",
-    );
-    for r in rows {
-        let cols: Vec<String> = r.measured.iter().map(|(_, m)| cell_text(m)).collect();
-        let _ = writeln!(md, "| {} | {} | {} |", r.claim, r.paper, cols.join(" | "));
-    }
-    if let Some((d, se)) = gap(c, "vfrl-csi0") {
-        let v = Verdict::of(-d, se, false);
-        let _ = writeln!(
-            md,
-            "| MADDPG beats P2P-VFRL (perfect CSI; `train_small.ron` trainings, {} evaluation seeds) | −16 % gap | | {} gap — **{}** | |",
-            c.seeds,
-            pm(d, se, 2),
-            v.word()
-        );
-    }
-    md.push('\n');
-    reproduced_by(rows, md);
-}
-
-/// A sensitivity of the limits table: (label, figure, from, to).
-const LEVERS: [(&str, &str, f64, f64); 6] = [
-    ("UAV CPU ×2", "uav_cpu", 1e9, 2e9),
-    ("HAP CPU ×2", "hap_cpu", 5e9, 10e9),
-    ("users' power ×2", "user_power", 0.1, 0.2),
-    ("UAVs' power ×5", "uav_power", 0.1, 0.5),
-    ("subchannels ×2", "subchannels", 8.0, 16.0),
-    ("CSI error 0 → 20 %", "csi", 0.0, 0.2),
-];
-
-fn lever(
-    r: &Results,
-    setup: Setup,
-    (_, figure, from, to): (&str, &'static str, f64, f64),
-) -> Option<(f64, f64)> {
-    r.change_along(
-        &Cell::new(figure, setup, LEARNED_USERS, CLAIMS_POLICY),
-        from,
-        to,
-    )
-}
-
-fn verdict_counts(rows: &[ClaimRow], setup: Setup) -> String {
-    let count = |v: Verdict| {
-        rows.iter()
-            .filter(|r| {
-                r.measured
-                    .iter()
-                    .any(|(s, m)| *s == setup && m.as_ref().is_some_and(|m| m.verdict == v))
-            })
-            .count()
+fn cell_text(o: &Outcome) -> String {
+    let number = match o.magnitude {
+        Some(true) => "; number **agrees**",
+        Some(false) => "; number differs",
+        None => "",
     };
-    format!(
-        "{} claims agree, {} are flat, {} opposite",
-        count(Verdict::Agrees),
-        count(Verdict::Flat),
-        count(Verdict::Opposite)
-    )
+    format!("{} — **{}**{number}", o.text, o.verdict.word())
 }
 
-fn limits_section(r: &Results, rows: &[ClaimRow], md: &mut String) {
+fn claims_section(c: &Checked<'_>, md: &mut String) {
     md.push_str(
-        "## What limits the AoI in each setup\n\nThe measured reason behind each disagreement: \
-         the AoI change when one resource grows from the table's value, everything else at \
-         Table `tabpar`'s ({CLAIMS}, 40 users), and the share of generated tasks that \
-         complete within the horizon. A resource that does not bound the AoI cannot show the \
-         paper's trend, whatever the physics of its formula.\n\n"
-            .replace("{CLAIMS}", CLAIMS_POLICY)
-            .as_str(),
+        "## Claims\n\nEvery statement of section V, the figures' captions, the abstract and the conclusion that a run \
+         can test, one row each. The rules (`reproduce/src/claims/mod.rs`, applied by code): the **sign agrees** when the \
+         paired change has the paper's sign beyond two standard errors, is **flat** within two and **opposite** beyond \
+         two the other way; where the paper states a number, the **number agrees** when it lies inside our 95 % interval \
+         (change ± 1.96 s.e.); \"roughly halves\" is a ratio within 0.5 ± 0.1 and Baseline 2 \"fails\" when under 1 % of \
+         its tasks complete (tolerances the paper does not give: ours); **untestable** where no run here can test it. \
+         Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \
+         state. The paper's overall figures (−10.81 %, −10.64 %) are the means of its four values, and so are ours.\n\n\
+         | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|\n",
     );
-    md.push_str("| setup | tasks completed |");
-    for l in LEVERS {
-        let _ = write!(md, " {} |", l.0);
+    for (k, claim) in table_claims(c) {
+        // An untestable claim's reason is said once, in the first setup's column.
+        let cols: Vec<String> = c
+            .outcomes
+            .iter()
+            .enumerate()
+            .map(|(s, o)| match o[k].verdict {
+                Verdict::Untestable if s > 0 => "**untestable**".to_owned(),
+                _ => cell_text(&o[k]),
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            claim.text,
+            claim.source.name(),
+            claim.paper,
+            cols.join(" | ")
+        );
     }
-    md.push_str(" verdicts |\n|---|---|");
-    md.push_str(&"---|".repeat(LEVERS.len() + 1));
     md.push('\n');
-    for setup in [Setup::Literal, Setup::Model] {
-        let base = Cell::new("uav_cpu", setup, LEARNED_USERS, CLAIMS_POLICY);
-        let done = r.cell(&base, 1e9).map_or("—".to_owned(), |c| {
-            format!("{:.1} %", completed_percent(c))
-        });
-        let _ = write!(md, "| {} | {done} |", setup.name());
-        for l in LEVERS {
-            let text = lever(r, setup, l).map_or("—".to_owned(), |(d, se)| pm(d, se, 2));
-            let _ = write!(md, " {text} |");
-        }
-        let _ = writeln!(md, " {} |", verdict_counts(rows, setup));
+    for setup in SETUPS {
+        let _ = writeln!(md, "- {}.", capitalise(&verdict_sentence(c, setup)));
     }
-    let _ = writeln!(
-        md,
-        "\nIn the **ours** column each radio figure runs in its own regime (its section says \
-         which): {}.\n",
-        verdict_counts(rows, Setup::Ours)
-    );
+    md.push('\n');
+}
+
+fn capitalise(s: &str) -> String {
+    let mut chars = s.chars();
+    chars.next().map_or(String::new(), |f| {
+        f.to_uppercase().collect::<String>() + chars.as_str()
+    })
 }
 
 fn line_summary(r: &Results, at: &Cell<'_>) -> Option<String> {
@@ -269,7 +226,11 @@ fn figure_section(
     folder: &mut StagedFolder,
     md: &mut String,
 ) -> Result<(), OutputError> {
-    let _ = write!(md, "## {}\n\nx: `{}`.\n\n", figure.paper, figure.axis);
+    let _ = write!(md, "## {}\n\nx: `{}`", figure.paper, figure.axis);
+    if let Some(note) = figure.range_note {
+        let _ = write!(md, " ({note})");
+    }
+    md.push_str(". Each panel is one user count; bars are the 95 % interval of the paired change from the first x.\n\n");
     for setup in figure.setups() {
         let policies = page.results.policies(figure.id, setup);
         if policies.is_empty() {
@@ -277,16 +238,11 @@ fn figure_section(
         }
         let stem = figure_stem(folder, &format!("{}-{}", figure.id, setup.name()))?;
         charts::draw_figure(page.results, figure, setup, &stem)?;
-        let regime = match (setup, &figure.ours) {
-            (Setup::Ours, Some(r)) => format!(" ({})", r.label),
-            _ => String::new(),
-        };
         let xs = figure.values_in(setup);
         let _ = write!(
             md,
-            "### {} setup{regime}\n\n![{} {}](figures/{}-{}.png)\n\n\
-             Mean slot AoI at x = {} → x = {}, the change, and the share of tasks done at the \
-             last x:\n\n| policy | mode |",
+            "### {} setup\n\n![{} {}](figures/{}-{}.png)\n\n\
+             Mean slot AoI at x = {} → x = {}, the change, and the share of tasks done at the last x:\n\n| policy | mode |",
             setup.name(),
             figure.id,
             setup.name(),
@@ -299,12 +255,13 @@ fn figure_section(
             let _ = write!(md, " {u} users |");
         }
         md.push_str("\n|---|---|---|---|---|---|\n");
+        let modes: &[&str] = if figure.modes {
+            &["Elastic", "Fixed"]
+        } else {
+            &["Elastic"]
+        };
         for policy in &policies {
-            for mode in if figure.modes {
-                &["Elastic", "Fixed"][..]
-            } else {
-                &["Elastic"][..]
-            } {
+            for mode in modes {
                 let _ = write!(md, "| {policy} | {mode} |");
                 for u in USER_COUNTS {
                     let at = Cell::new(figure.id, setup, u, policy).in_mode(mode);

@@ -42,11 +42,21 @@ pub struct CellKey {
     pub mode: String,
 }
 
-/// A policy's label in the report: a built-in's registry name; the shipped checkpoint is the
-/// report's `maddpg` line (Baseline 1 over it named by the registry's rule).
+/// A policy's label in the report: a built-in's registry name; a checkpoint of the paper's
+/// methods by its folder's name (`maddpg`, `p2p-vfrl`: [`crate::METHODS`]); Baseline 1 over
+/// either by the registry's rule.
 pub fn policy_label(spec: &PolicySpec) -> String {
     match spec {
-        PolicySpec::Checkpoint(_) => "maddpg".to_owned(),
+        PolicySpec::Checkpoint(path) => {
+            let folder = std::path::Path::new(path)
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            crate::METHODS
+                .iter()
+                .find(|m| m.0 == folder)
+                .map_or(folder, |m| m.1.to_owned())
+        }
         PolicySpec::FullPowerOf(inner) => full_power_name(&policy_label(inner)),
         other => other.name(),
     }

@@ -27,8 +27,9 @@ pub(crate) struct ReproduceArgs {
     /// Paired seeds per point of the full run.
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(2..=10_000))]
     replications: u32,
-    /// The learned policy of the figures [default: policies/paper-maddpg; given, it must be
-    /// usable].
+    /// The paper's methods in the reproduction setup: a folder holding maddpg/ and vfrl/,
+    /// each a policy `ntnsim export` wrote [default: policies/reproduction; given, both must
+    /// be usable].
     #[arg(long)]
     learned: Option<PathBuf>,
     /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20) [default:
@@ -65,7 +66,7 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
         quick: a.quick,
         threads: a.threads.map(|n| n as usize),
         learned_given: a.learned.is_some(),
-        learned: a.learned.unwrap_or_else(|| "policies/paper-maddpg".into()),
+        learned: a.learned.unwrap_or_else(|| "policies/reproduction".into()),
         trainings_given: a.trainings.is_some(),
         trainings: a.trainings.unwrap_or_else(|| "policies/convergence".into()),
         replications: a.replications,

@@ -1,7 +1,7 @@
 //! `ntnsim reproduce --calibrate`: which reading of what the paper leaves open reproduces the
 //! most of its section V. Every candidate setup (the area's side, whether a UAV computes its
 //! buffer, `B_n = B/N` or a fixed `B_n`) plays every claim's points with MaxAge on the same
-//! paired seeds, and is scored by the report's rules ([`score`]): one point a claim whose sign
+//! paired seeds, and is scored by the report's rules ([`crate::claims`]): one point a claim whose sign
 //! agrees, one more where the paper's number is inside our 95 % interval. The best candidate
 //! is **the** reproduction setup; one-at-a-time variations around it (slot length, horizon,
 //! UAV altitude, path-loss constant, the CSI outage level) are its sensitivity rows.
@@ -9,23 +9,19 @@
 //! The calibration's seeds (master seed [`CALIBRATION_MASTER`]) are not the report's (master
 //! seed 1): the setup is selected on one set of seeds and reported on another.
 
-pub mod score;
 pub mod table;
 
-use std::collections::BTreeMap;
-
-use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::progress::Progress;
-use ntnsim_experiment::run::run;
-use ntnsim_experiment::scenario::{PolicySpec, Scenario};
+use ntnsim_experiment::scenario::Scenario;
 
 use crate::ReproduceError;
+use crate::claims::check::Outcome;
+use crate::claims::list::calibration_claims;
+use crate::claims::play::{Plan, outcomes};
+use crate::claims::{Claim, Verdict};
 use crate::figures::PAPER_SCENARIO;
-use crate::results::RunStats;
-use score::{Outcome, Point, ScoredClaim, evaluate, scored_claims};
 
 /// The master seed of the calibration's runs (the report's figures use the paper
 /// scenario's, 1).
@@ -178,7 +174,7 @@ pub struct CalibrationScale {
 #[derive(Debug, Clone)]
 pub struct Calibration {
     /// The claims scored.
-    pub claims: Vec<ScoredClaim>,
+    pub claims: Vec<Claim>,
     /// Every grid candidate with its outcomes (in `claims`' order).
     pub grid: Vec<(Candidate, Vec<Outcome>)>,
     /// The index in `grid` of the setup chosen.
@@ -198,14 +194,8 @@ pub fn total(outcomes: &[Outcome]) -> u32 {
 /// opposite; then the first in the grid's order (the smaller area).
 pub fn choose(grid: &[(Candidate, Vec<Outcome>)]) -> usize {
     let key = |o: &[Outcome]| {
-        let agree = o
-            .iter()
-            .filter(|o| o.verdict == crate::claims::Verdict::Agrees)
-            .count();
-        let opposite = o
-            .iter()
-            .filter(|o| o.verdict == crate::claims::Verdict::Opposite)
-            .count();
+        let agree = o.iter().filter(|o| o.verdict == Verdict::Agrees).count();
+        let opposite = o.iter().filter(|o| o.verdict == Verdict::Opposite).count();
         (total(o), agree, usize::MAX - opposite)
     };
     let mut best = 0;
@@ -217,111 +207,30 @@ pub fn choose(grid: &[(Candidate, Vec<Outcome>)]) -> usize {
     best
 }
 
-/// The scenario a candidate's claim point runs: the paper's, MaxAge, the candidate's and the
-/// point's settings.
-fn point_scenario(
-    candidate: &Candidate,
-    point: &Point,
-    scale: CalibrationScale,
-) -> Result<Scenario, ReproduceError> {
-    let mut s = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
-    s.seed = CALIBRATION_MASTER;
-    s.policy = PolicySpec::MaxAge;
-    s.record.per_slot = false;
-    s.record.plots = false;
-    let users = ("world.users.count", json!(point.users));
-    for (path, value) in candidate
-        .overrides()
-        .into_iter()
-        .chain(point.set.clone())
-        .chain([users])
-    {
-        s = s.with_override(path, value)?;
-    }
-    if let Some(h) = scale.horizon_slots {
-        s.world.horizon_slots = h;
-    }
-    s.validate("calibration")?;
-    Ok(s)
-}
-
-/// Plays every candidate's points (each distinct world once) and scores them.
+/// Every candidate's outcome on every claim, on the calibration's seeds.
 pub fn score_candidates(
     candidates: &[Candidate],
-    claims: &[ScoredClaim],
+    claims: &[Claim],
     scale: CalibrationScale,
     progress: &dyn Progress,
 ) -> Result<Vec<Vec<Outcome>>, ReproduceError> {
-    // Distinct worlds, by their resolved text: at N = 8 a fixed B_n is B/N, so those points
-    // run once for both readings.
-    let mut worlds: BTreeMap<String, usize> = BTreeMap::new();
-    let mut scenarios = Vec::new();
-    let mut index = Vec::new();
-    for c in candidates {
-        let mut per_claim = Vec::new();
-        for claim in claims {
-            let mut ids = Vec::new();
-            for p in claim.test.points() {
-                let s = point_scenario(c, p, scale)?;
-                let key = serde_json::to_string(&s.world).map_err(|e| ReproduceError::Input {
-                    path: "calibration".into(),
-                    reason: e.to_string(),
-                })?;
-                let next = scenarios.len();
-                let id = *worlds.entry(key).or_insert(next);
-                if id == next {
-                    scenarios.push(s);
-                }
-                ids.push(id);
-            }
-            per_claim.push(ids);
-        }
-        index.push(per_claim);
-    }
-    let runs = play(&scenarios, scale.replications, progress)?;
-    Ok(index
+    let paper = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
+    let bases = candidates
         .iter()
-        .map(|per_claim| {
-            per_claim
-                .iter()
-                .zip(claims)
-                .map(|(ids, claim)| {
-                    let of: Vec<&[RunStats]> = ids.iter().map(|&i| runs[i].as_slice()).collect();
-                    evaluate(&claim.test, &of)
+        .map(|c| {
+            c.overrides()
+                .into_iter()
+                .try_fold(paper.clone(), |s, (path, value)| {
+                    s.with_override(path, value)
                 })
-                .collect()
         })
-        .collect())
-}
-
-/// Every scenario on `replications` paired seeds, in parallel, in a fixed order.
-fn play(
-    scenarios: &[Scenario],
-    replications: u32,
-    progress: &dyn Progress,
-) -> Result<Vec<Vec<RunStats>>, ReproduceError> {
-    let jobs: Vec<(usize, u64)> = (0..scenarios.len())
-        .flat_map(|s| (0..u64::from(replications)).map(move |r| (s, r)))
-        .collect();
-    progress.start(jobs.len() as u64, 0);
-    let stats: Vec<RunStats> = jobs
-        .par_iter()
-        .map(|&(s, r)| {
-            let seed = SeedPlan::new(CALIBRATION_MASTER).replication(r);
-            let out = run(&scenarios[s], seed)?;
-            progress.advance(1);
-            Ok(RunStats {
-                aoi: out.summary.mean_slot_aoi,
-                completed: out.summary.tasks_completed,
-                generated: out.summary.tasks_generated,
-            })
-        })
-        .collect::<Result<_, ReproduceError>>()?;
-    progress.finish();
-    Ok(stats
-        .chunks(replications as usize)
-        .map(<[RunStats]>::to_vec)
-        .collect())
+        .collect::<Result<Vec<Scenario>, _>>()?;
+    let plan = Plan {
+        replications: scale.replications,
+        master: CALIBRATION_MASTER,
+        horizon_slots: scale.horizon_slots,
+    };
+    outcomes(&bases, claims, plan, progress)
 }
 
 /// The whole calibration: the grid, the choice, the variations around it.
@@ -329,7 +238,7 @@ pub fn calibrate(
     scale: CalibrationScale,
     progress: &dyn Progress,
 ) -> Result<Calibration, ReproduceError> {
-    let claims = scored_claims();
+    let claims = calibration_claims();
     let candidates = grid(scale.quick);
     let outcomes = score_candidates(&candidates, &claims, scale, progress)?;
     let grid: Vec<(Candidate, Vec<Outcome>)> = candidates.into_iter().zip(outcomes).collect();

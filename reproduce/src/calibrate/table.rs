@@ -5,19 +5,15 @@
 
 use std::fmt::Write;
 
-use super::score::Outcome;
 use super::{AREAS_KM, CALIBRATION_MASTER, Calibration, Candidate, total};
 use crate::claims::Verdict;
+use crate::claims::check::Outcome;
 
 /// The largest score a candidate can reach: a point a claim, one more a stated number.
 pub fn max_score(c: &Calibration) -> u32 {
     c.claims
         .iter()
-        .map(|k| match &k.test {
-            super::score::Test::Change { paper: Some(_), .. }
-            | super::score::Test::Ratio { .. } => 2,
-            _ => 1,
-        })
+        .map(|k| 1 + u32::from(k.test.paper_number().is_some()))
         .sum()
 }
 
@@ -25,7 +21,8 @@ fn mark(o: &Outcome) -> String {
     let sign = match o.verdict {
         Verdict::Agrees => "✓",
         Verdict::Flat => "·",
-        Verdict::Opposite | Verdict::Partly => "✗",
+        Verdict::Opposite => "✗",
+        Verdict::Untestable => "–",
     };
     match o.magnitude {
         Some(true) => format!("{sign}✓"),

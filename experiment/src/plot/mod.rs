@@ -6,10 +6,13 @@ use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+pub use plotters::style::RGBColor as Rgb;
 
 use crate::output::{Listing, OutputError, write_atomic};
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+pub mod panels;
+
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 
 fn ensure_font() {
     static DONE: OnceLock<()> = OnceLock::new();
@@ -70,6 +73,50 @@ pub const PALETTE: [RGBColor; 8] = [
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    plot_on(&root, chart, true, 22)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// A tick label a reader can take in: `2·10⁹` for 2000000000, `5·10⁻⁴` for 0.0005, and the
+/// shortest plain form otherwise (`0.15`, not `0.15000000000000002`).
+pub fn tick(v: f64) -> String {
+    const SUPER: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let a = v.abs();
+    if v == 0.0 || (1e-3..1e4).contains(&a) {
+        let s = format!("{:.4}", v);
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        return if s == "-0" {
+            "0".to_owned()
+        } else {
+            s.to_owned()
+        };
+    }
+    let exp = a.log10().floor() as i32;
+    let mantissa = v / 10f64.powi(exp);
+    let digits: String = exp
+        .abs()
+        .to_string()
+        .chars()
+        .map(|c| SUPER[c.to_digit(10).unwrap_or(0) as usize])
+        .collect();
+    let sign = if exp < 0 { "⁻" } else { "" };
+    let m = format!("{mantissa:.2}");
+    let m = m.trim_end_matches('0').trim_end_matches('.');
+    if m == "1" {
+        format!("10{sign}{digits}")
+    } else {
+        format!("{m}·10{sign}{digits}")
+    }
+}
+
+/// Draws `chart` on `area`: its caption at `title_px`, the mesh with readable ticks, the
+/// lines and bars, and its own legend if `legend` (a panel of [`panels`] has the figure's).
+pub(crate) fn plot_on<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+    legend: bool,
+    title_px: u32,
+) -> Result<(), String> {
     let pad = |(a, b): (f64, f64)| {
         if (b - a).abs() < 1e-12 {
             (a - 1.0, b + 1.0)
@@ -79,8 +126,8 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
     };
     let (x0, x1) = pad(chart.x_range);
     let (y0, y1) = pad(chart.y_range);
-    let mut ctx = ChartBuilder::on(&root)
-        .caption(&chart.title, ("sans-serif", 22))
+    let mut ctx = ChartBuilder::on(area)
+        .caption(&chart.title, ("sans-serif", title_px))
         .margin(12)
         .x_label_area_size(42)
         .y_label_area_size(64)
@@ -90,6 +137,8 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
         .x_desc(&chart.x_label)
         .y_desc(&chart.y_label)
         .label_style(("sans-serif", 14))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())?;
@@ -123,7 +172,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
             .map_err(|e| e.to_string())?;
         }
     }
-    if labelled {
+    if labelled && legend {
         ctx.configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
@@ -131,7 +180,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &Chart) -> Resu
             .draw()
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }
 
 /// A chart's size in pixels.

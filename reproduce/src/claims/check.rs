@@ -1,0 +1,296 @@
+//! How a claim is checked: the worlds it compares ([`Point`]: settings over a setup's world,
+//! a user count, a policy) and what it tests on their paired runs ([`Test`]), turned into an
+//! [`Outcome`] by the report's written rules ([`Verdict::of`], [`magnitude_agrees`]).
+
+use serde_json::Value;
+
+use ntnsim_experiment::scenario::PolicySpec;
+use ntnsim_experiment::stats::mean_se;
+
+use super::{Verdict, magnitude_agrees};
+use crate::results::{RunStats, change_percent, completed_percent, pm};
+
+/// One world of a claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// `world.…` paths and values over the setup's world (the mode among them for Fixed).
+    pub set: Vec<(&'static str, Value)>,
+    /// Users.
+    pub users: u32,
+    /// The policy (none: the claims policy, MaxAge).
+    pub policy: Option<PolicySpec>,
+}
+
+impl Point {
+    /// `users` users, the claims policy, the settings `set`.
+    pub fn at(users: u32, set: &[(&'static str, Value)]) -> Point {
+        Point {
+            set: set.to_vec(),
+            users,
+            policy: None,
+        }
+    }
+
+    /// The same world played by `policy`.
+    pub fn by(&self, policy: &PolicySpec) -> Point {
+        Point {
+            policy: Some(policy.clone()),
+            ..self.clone()
+        }
+    }
+}
+
+/// What a claim tests on its points' runs.
+#[derive(Debug, Clone)]
+pub enum Test {
+    /// The AoI changes from `from` to `to`: falls (or grows), by `paper` percent if given.
+    Change {
+        /// The first world.
+        from: Point,
+        /// The second.
+        to: Point,
+        /// Whether the paper says the AoI falls.
+        falls: bool,
+        /// The paper's change, percent.
+        paper: Option<f64>,
+    },
+    /// The mean over several lines of their changes (the paper's "overall"), percent.
+    MeanChange {
+        /// (from, to) of each line.
+        lines: Vec<(Point, Point)>,
+        /// The paper's overall change.
+        paper: f64,
+    },
+    /// The change of `large` falls further than the change of `small` (a gain that grows).
+    FallsFurther {
+        /// The line where the paper's gain is smaller.
+        small: (Point, Point),
+        /// The line where it is larger.
+        large: (Point, Point),
+    },
+    /// A policy against its own Baseline 1 (`to` its full-power version): lower AoI. When the
+    /// two play the same on every seed the policy already sends at full power, and the claim
+    /// cannot be tested with it.
+    AgainstFullPower {
+        /// The full-power version.
+        full: Point,
+        /// The policy.
+        policy: Point,
+    },
+    /// A policy's gain over its Baseline 1 is larger at `large` users than at `small`:
+    /// each a (full power, policy) pair; untestable where the policy plays the same at full
+    /// power on every seed of both.
+    FullPowerLossGrows {
+        /// The smaller network's pair.
+        small: (Point, Point),
+        /// The larger network's.
+        large: (Point, Point),
+    },
+    /// Baseline 2 sends no task at these points: under 1 % of the tasks complete.
+    Fails(Vec<Point>),
+    /// `num`'s AoI over `den`'s is `target` (within `tolerance`), `num` lower.
+    Ratio {
+        /// The numerator's world.
+        num: Point,
+        /// The denominator's.
+        den: Point,
+        /// The paper's ratio.
+        target: f64,
+        /// How far from it still agrees (the paper gives no number).
+        tolerance: f64,
+    },
+    /// Fixed's AoI over Elastic's (per seed) grows from the small task to the large one.
+    RatioGrows {
+        /// The small task: (Elastic, Fixed).
+        small: (Point, Point),
+        /// The large task.
+        large: (Point, Point),
+    },
+    /// Nothing here can test it; why.
+    Untestable(&'static str),
+}
+
+impl Test {
+    /// Every point the test needs, in the order [`evaluate`] reads their runs.
+    pub fn points(&self) -> Vec<&Point> {
+        match self {
+            Test::Change { from, to, .. } => vec![from, to],
+            Test::MeanChange { lines, .. } => lines.iter().flat_map(|(a, b)| [a, b]).collect(),
+            Test::FallsFurther { small, large } => vec![&small.0, &small.1, &large.0, &large.1],
+            Test::AgainstFullPower { full, policy } => vec![full, policy],
+            Test::FullPowerLossGrows { small, large } => {
+                vec![&small.0, &small.1, &large.0, &large.1]
+            }
+            Test::Fails(points) => points.iter().collect(),
+            Test::Ratio { num, den, .. } => vec![num, den],
+            Test::RatioGrows { small, large } => vec![&small.0, &small.1, &large.0, &large.1],
+            Test::Untestable(_) => vec![],
+        }
+    }
+
+    /// The paper's number, where it states one (a change in percent, or a ratio).
+    pub fn paper_number(&self) -> Option<f64> {
+        match self {
+            Test::Change { paper, .. } => *paper,
+            Test::MeanChange { paper, .. } => Some(*paper),
+            Test::Ratio { target, .. } => Some(*target),
+            _ => None,
+        }
+    }
+}
+
+/// One claim's outcome in one setup.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Our number, as the table prints it.
+    pub text: String,
+    /// The sign.
+    pub verdict: Verdict,
+    /// Whether the paper's number is inside our interval (none where it gives none).
+    pub magnitude: Option<bool>,
+}
+
+impl Outcome {
+    /// The score: one for the sign, one for the number.
+    pub fn score(&self) -> u32 {
+        u32::from(self.verdict == Verdict::Agrees) + u32::from(self.magnitude == Some(true))
+    }
+}
+
+/// The per-seed ratio `a / b` of two points' AoI: its mean and standard error.
+fn ratio(a: &[RunStats], b: &[RunStats]) -> (f64, f64) {
+    let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a.aoi / b.aoi).collect();
+    mean_se(&r)
+}
+
+/// Per seed, the changes of several lines from their first point, percent of each line's
+/// mean there, averaged over the lines.
+fn mean_of_changes(runs: &[&[RunStats]]) -> (f64, f64) {
+    let lines: Vec<(&[RunStats], &[RunStats])> = runs.chunks(2).map(|p| (p[0], p[1])).collect();
+    let n = lines
+        .iter()
+        .map(|l| l.0.len().min(l.1.len()))
+        .min()
+        .unwrap_or(0);
+    let per_seed: Vec<f64> = (0..n)
+        .map(|r| {
+            lines
+                .iter()
+                .map(|(a, b)| {
+                    let base = mean_se(&a.iter().map(|s| s.aoi).collect::<Vec<_>>()).0;
+                    100.0 * (b[r].aoi - a[r].aoi) / base
+                })
+                .sum::<f64>()
+                / lines.len() as f64
+        })
+        .collect();
+    mean_se(&per_seed)
+}
+
+fn change_outcome(d: f64, se: f64, falls: bool, paper: Option<f64>) -> Outcome {
+    Outcome {
+        text: pm(d, se, 2),
+        verdict: Verdict::of(d, se, falls),
+        magnitude: paper.map(|p| magnitude_agrees(p, d, se)),
+    }
+}
+
+/// Scores `test` on its points' runs: `runs[k]` are the replications, in seed order, of the
+/// `k`-th of [`Test::points`].
+pub fn evaluate(test: &Test, runs: &[&[RunStats]]) -> Outcome {
+    match test {
+        Test::Change { falls, paper, .. } => {
+            let (d, se) = change_percent(runs[0], runs[1]);
+            change_outcome(d, se, *falls, *paper)
+        }
+        Test::MeanChange { paper, .. } => {
+            let (d, se) = mean_of_changes(runs);
+            change_outcome(d, se, true, Some(*paper))
+        }
+        Test::FullPowerLossGrows { .. } => {
+            if identical(runs[0], runs[1]) && identical(runs[2], runs[3]) {
+                return same_at_full_power();
+            }
+            falls_further(runs)
+        }
+        Test::FallsFurther { .. } => falls_further(runs),
+        Test::AgainstFullPower { .. } => {
+            if identical(runs[0], runs[1]) {
+                return same_at_full_power();
+            }
+            let (d, se) = change_percent(runs[0], runs[1]);
+            change_outcome(d, se, true, None)
+        }
+        Test::Fails(_) => {
+            let all: Vec<RunStats> = runs.iter().flat_map(|r| r.to_vec()).collect();
+            let done = completed_percent(&all);
+            Outcome {
+                text: format!("{done:.1} % of tasks completed"),
+                verdict: Verdict::of_share_failed(done),
+                magnitude: None,
+            }
+        }
+        Test::Ratio {
+            target, tolerance, ..
+        } => {
+            let (r, se) = ratio(runs[0], runs[1]);
+            let (d, dse) = change_percent(runs[1], runs[0]);
+            Outcome {
+                text: format!("{r:.2} ± {se:.2}"),
+                verdict: Verdict::of(d, dse, true),
+                magnitude: Some((r - target).abs() <= *tolerance),
+            }
+        }
+        Test::RatioGrows { .. } => ratio_grows(runs),
+        Test::Untestable(why) => Outcome {
+            text: (*why).to_owned(),
+            verdict: Verdict::Untestable,
+            magnitude: None,
+        },
+    }
+}
+
+fn identical(a: &[RunStats], b: &[RunStats]) -> bool {
+    a.iter().zip(b).all(|(a, b)| a.aoi == b.aoi)
+}
+
+fn same_at_full_power() -> Outcome {
+    Outcome {
+        text: "the same AoI at full power on every seed: the policy sends at full power".into(),
+        verdict: Verdict::Untestable,
+        magnitude: None,
+    }
+}
+
+/// The change of the second line (`runs[2]` → `runs[3]`) against the first's.
+fn falls_further(runs: &[&[RunStats]]) -> Outcome {
+    let (ds, ss) = change_percent(runs[0], runs[1]);
+    let (dl, sl) = change_percent(runs[2], runs[3]);
+    // Different user counts: their changes are not paired, so the variances add.
+    let se = (ss * ss + sl * sl).sqrt();
+    Outcome {
+        text: format!("{} vs {}", pm(dl, sl, 2), pm(ds, ss, 2)),
+        verdict: Verdict::of(dl - ds, se, true),
+        magnitude: None,
+    }
+}
+
+/// Per seed, Fixed's AoI over Elastic's at the small and the large task; the paired change.
+fn ratio_grows(runs: &[&[RunStats]]) -> Outcome {
+    let per_seed = |e: &[RunStats], f: &[RunStats]| -> Vec<f64> {
+        f.iter().zip(e).map(|(f, e)| f.aoi / e.aoi).collect()
+    };
+    let small = per_seed(runs[0], runs[1]);
+    let large = per_seed(runs[2], runs[3]);
+    let diff: Vec<f64> = large.iter().zip(&small).map(|(l, s)| l - s).collect();
+    let (d, se) = mean_se(&diff);
+    Outcome {
+        text: format!(
+            "Fixed/Elastic {:.2} → {:.2}",
+            mean_se(&small).0,
+            mean_se(&large).0
+        ),
+        verdict: Verdict::of(d, se, false),
+        magnitude: None,
+    }
+}

@@ -1,0 +1,128 @@
+//! Plays the claims' points in one or more setups and checks them: every distinct world once,
+//! on paired seeds (replication `r` on `derive_seed(master, r)` at every point), in parallel
+//! and collected in a fixed order, so the outcomes do not depend on the thread count.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde_json::json;
+
+use ntnsim_engine::SeedPlan;
+use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::run::run;
+use ntnsim_experiment::scenario::{PolicySpec, Scenario};
+
+use super::Claim;
+use super::check::{Outcome, Point, evaluate};
+use crate::ReproduceError;
+use crate::results::RunStats;
+
+/// How the points are played.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan {
+    /// Paired seeds per point.
+    pub replications: u32,
+    /// Their master seed.
+    pub master: u64,
+    /// A shorter horizon, for tests.
+    pub horizon_slots: Option<u64>,
+}
+
+/// The scenario of `point` in the setup `base`: its settings, users and policy.
+fn point_scenario(base: &Scenario, point: &Point, plan: Plan) -> Result<Scenario, ReproduceError> {
+    let mut s = base.clone();
+    s.seed = plan.master;
+    s.policy = point.policy.clone().unwrap_or(PolicySpec::MaxAge);
+    s.record.per_slot = false;
+    s.record.plots = false;
+    s.sweep = None;
+    let users = ("world.users.count", json!(point.users));
+    for (path, value) in point.set.iter().cloned().chain([users]) {
+        s = s.with_override(path, value)?;
+    }
+    if let Some(h) = plan.horizon_slots {
+        s.world.horizon_slots = h;
+    }
+    s.validate("claims")?;
+    Ok(s)
+}
+
+/// Every claim's outcome in every setup of `bases` (outer: the setups, in order).
+pub fn outcomes(
+    bases: &[Scenario],
+    claims: &[Claim],
+    plan: Plan,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<Outcome>>, ReproduceError> {
+    // Distinct (world, policy) pairs by their text: a point two claims or two readings share
+    // (a fixed B_n is B/N at N = 8) runs once.
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    let mut scenarios = Vec::new();
+    let mut index: Vec<Vec<Vec<usize>>> = Vec::new();
+    for base in bases {
+        let mut per_claim = Vec::new();
+        for claim in claims {
+            let mut ids = Vec::new();
+            for p in claim.test.points() {
+                let s = point_scenario(base, p, plan)?;
+                let key = serde_json::to_string(&(&s.world, &s.policy)).map_err(|e| {
+                    ReproduceError::Input {
+                        path: "claims".into(),
+                        reason: e.to_string(),
+                    }
+                })?;
+                let next = scenarios.len();
+                let id = *seen.entry(key).or_insert(next);
+                if id == next {
+                    scenarios.push(s);
+                }
+                ids.push(id);
+            }
+            per_claim.push(ids);
+        }
+        index.push(per_claim);
+    }
+    let runs = play(&scenarios, plan, progress)?;
+    Ok(index
+        .iter()
+        .map(|per_claim| {
+            per_claim
+                .iter()
+                .zip(claims)
+                .map(|(ids, claim)| {
+                    let of: Vec<&[RunStats]> = ids.iter().map(|&i| runs[i].as_slice()).collect();
+                    evaluate(&claim.test, &of)
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// Every scenario on the plan's paired seeds, in parallel, in a fixed order.
+fn play(
+    scenarios: &[Scenario],
+    plan: Plan,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<RunStats>>, ReproduceError> {
+    let jobs: Vec<(usize, u64)> = (0..scenarios.len())
+        .flat_map(|s| (0..u64::from(plan.replications)).map(move |r| (s, r)))
+        .collect();
+    progress.start(jobs.len() as u64, 0);
+    let stats: Vec<RunStats> = jobs
+        .par_iter()
+        .map(|&(s, r)| {
+            let out = run(&scenarios[s], SeedPlan::new(plan.master).replication(r))?;
+            progress.advance(1);
+            Ok(RunStats {
+                aoi: out.summary.mean_slot_aoi,
+                completed: out.summary.tasks_completed,
+                generated: out.summary.tasks_generated,
+            })
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    progress.finish();
+    Ok(stats
+        .chunks(plan.replications.max(1) as usize)
+        .map(<[RunStats]>::to_vec)
+        .collect())
+}

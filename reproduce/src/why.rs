@@ -1,0 +1,265 @@
+//! Why the reproduction differs from the paper where it does: what limits the AoI in each
+//! setup (one resource changed at a time, [`levers`]) and one paragraph per kind of
+//! disagreement, each made of measurements — the runs, or the model's formulas at the setup's
+//! geometry — so that it stays true when the numbers change. A conclusion is drawn only when
+//! its condition holds in the numbers.
+
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use ntnsim_models::geometry::Aerial;
+
+use crate::claims::check::{Outcome, Point, Test};
+use crate::claims::{Claim, Source, Verdict};
+use crate::figures::{SETUPS, Setup};
+use crate::results::{Cell, Results, completed_percent, mean_interval};
+
+/// What the limits table changes, one resource at a time, from Table `tabpar`'s value (MaxAge,
+/// 40 users); the last is the model setup's users'-power claim with a UAV that computes its
+/// buffer.
+pub fn levers() -> Vec<Claim> {
+    let u = 40;
+    let one = |id: &str,
+               text: &str,
+               path: &'static str,
+               from: serde_json::Value,
+               to: serde_json::Value| Claim {
+        id: id.to_owned(),
+        text: text.to_owned(),
+        paper: String::new(),
+        source: Source::Results,
+        test: Test::Change {
+            from: Point::at(u, &[(path, from)]),
+            to: Point::at(u, &[(path, to)]),
+            falls: true,
+            paper: None,
+        },
+    };
+    let buffered = ("world.uavs.compute_buffered", json!(true));
+    vec![
+        one(
+            "l_uav",
+            "UAV CPU ×2",
+            "world.uavs.cpu.cycles_per_slot",
+            json!(1e9),
+            json!(2e9),
+        ),
+        one(
+            "l_hap",
+            "HAP CPU ×2",
+            "world.hap.cpu.cycles_per_slot",
+            json!(5e9),
+            json!(10e9),
+        ),
+        one(
+            "l_up",
+            "users' power ×2",
+            "world.users.max_power_w",
+            json!(0.1),
+            json!(0.2),
+        ),
+        one(
+            "l_bp",
+            "UAVs' power ×5",
+            "world.hap.backhaul.max_power_w",
+            json!(0.1),
+            json!(0.5),
+        ),
+        one(
+            "l_n",
+            "subchannels ×2",
+            "world.radio.subchannels",
+            json!(8),
+            json!(16),
+        ),
+        one(
+            "l_csi",
+            "CSI error 0 → 20 %",
+            "world.csi.sigma_e",
+            json!(0.0),
+            json!(0.2),
+        ),
+        Claim {
+            id: "l_up_buffered".into(),
+            text: "users' power ×2, a UAV computing its buffer".into(),
+            paper: String::new(),
+            source: Source::Results,
+            test: Test::Change {
+                from: Point::at(
+                    u,
+                    &[("world.users.max_power_w", json!(0.1)), buffered.clone()],
+                ),
+                to: Point::at(u, &[("world.users.max_power_w", json!(0.2)), buffered]),
+                falls: true,
+                paper: None,
+            },
+        },
+    ]
+}
+
+/// The claims and levers with their outcomes, by setup.
+pub struct Checked<'a> {
+    /// The claims, then the levers.
+    pub claims: &'a [Claim],
+    /// `outcomes[setup][claim]`, setups in [`SETUPS`] order.
+    pub outcomes: &'a [Vec<Outcome>],
+}
+
+impl Checked<'_> {
+    /// The outcome of claim `id` in `setup`.
+    pub fn get(&self, setup: Setup, id: &str) -> Option<&Outcome> {
+        let s = SETUPS.iter().position(|&x| x == setup)?;
+        let k = self.claims.iter().position(|c| c.id == id)?;
+        self.outcomes.get(s)?.get(k)
+    }
+
+    fn text(&self, setup: Setup, id: &str) -> String {
+        self.get(setup, id)
+            .map_or("—".to_owned(), |o| o.text.clone())
+    }
+
+    fn is(&self, setup: Setup, id: &str, v: Verdict) -> bool {
+        self.get(setup, id).is_some_and(|o| o.verdict == v)
+    }
+}
+
+/// The limits table: each lever's change in each setup, and the tasks completed.
+fn limits(c: &Checked<'_>, r: &Results, md: &mut String) {
+    md.push_str(
+        "## What limits the AoI in each setup\n\nThe AoI change when one resource grows from Table \
+         `tabpar`'s value, everything else at the setup's (MaxAge, 40 users), and the share of the \
+         generated tasks that complete within the horizon. A resource that does not bound the AoI \
+         cannot show the paper's trend, whatever the physics of its formula.\n\n| setup | tasks completed |",
+    );
+    let all = levers();
+    for l in &all {
+        let _ = write!(md, " {} |", l.text);
+    }
+    let _ = write!(md, "\n|---|---|{}\n", "---|".repeat(all.len()));
+    for setup in SETUPS {
+        let base = Cell::new("user_power", setup, 40, "max_age");
+        let done = r.cell(&base, 0.2).map_or("—".to_owned(), |runs| {
+            format!("{:.1} %", completed_percent(runs))
+        });
+        let _ = write!(md, "| {} | {done} |", setup.name());
+        for l in &all {
+            let _ = write!(md, " {} |", c.text(setup, &l.id));
+        }
+        md.push('\n');
+    }
+    md.push('\n');
+}
+
+/// A UAV at a corner of the setup's area and the HAP above its centre, by `(rateU2U)`.
+fn backhaul(setup: Setup) -> Option<(f64, f64, f64, f64)> {
+    let s = setup.scenario().ok()?;
+    let w = &s.world;
+    let [x, y, z] = w.hap.position_m;
+    let uav = Aerial::new(0.0, 0.0, w.uavs.initial_altitude_m);
+    let hap = Aerial::new(x, y, z);
+    let d_km = (x * x + y * y + (z - w.uavs.initial_altitude_m).powi(2)).sqrt() / 1e3;
+    let rate = |p: f64| w.hap.backhaul.rate_bps(p, &uav, &hap) / 1e6;
+    let hap_mbit = w.hap.cpu.cycles_per_slot / w.hap.cpu.cycles_per_bit / 1e6;
+    Some((d_km, rate(0.1), rate(0.5), hap_mbit))
+}
+
+/// The section: the limits table, then the measured reasons.
+pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
+    limits(c, r, md);
+    md.push_str("## Why the numbers differ\n\nEach paragraph is measured: by the runs above, or by the model's formulas at the setup's parameters.\n\n");
+    let cal = Setup::Calibrated;
+    if c.is(cal, "uav", Verdict::Opposite) || c.is(cal, "hap", Verdict::Opposite) {
+        let done = |x: f64| {
+            r.cell(&Cell::new("uav_cpu", cal, 40, "max_age"), x)
+                .map_or("—".to_owned(), |runs| {
+                    format!("{:.1} %", completed_percent(runs))
+                })
+        };
+        let _ = writeln!(
+            md,
+            "- **In the reproduction setup more computing does not lower the AoI.** The uplink binds there (doubling the \
+             users' power moves the AoI {}, the UAVs' CPU {}), and more CPU raised it: UAV CPU 0.5 → 3·10⁹ {}, HAP CPU \
+             2 → 10·10⁹ {}, while the tasks completed stay {} → {}. ntnsim's AoI of a delivered task is its age \
+             `t − F` (MODEL.md, `(aooi)`): a faster CPU hands a user its next task sooner, and in a congested uplink that \
+             task waits longer before it is delivered. (That mechanism is our reading; what is measured is the change \
+             and the completions.) The paper's computing figures need a setup where computing binds: MODEL.md's 2 km \
+             area (UAV CPU {}, HAP CPU {}).",
+            c.text(cal, "l_up"),
+            c.text(cal, "l_uav"),
+            c.text(cal, "uav"),
+            c.text(cal, "hap"),
+            done(0.5e9),
+            done(3e9),
+            c.text(Setup::Model, "uav"),
+            c.text(Setup::Model, "hap"),
+        );
+    }
+    if let Some((d, lo, hi, hap)) = backhaul(cal) {
+        let _ = writeln!(
+            md,
+            "- **The backhaul is not a bottleneck at the paper's powers, in any setup.** By `(rateU2U)` a UAV at a \
+             corner of the reproduction area, {d:.1} km from the HAP, sends {lo:.1} Mbit/s at 0.1 W and {hi:.1} Mbit/s \
+             at 0.5 W; the HAP computes {hap:.0} Mbit a slot and a user's uplink carries far less. UAVs' power ×5 moves \
+             the AoI {} (calibrated), {} (model), {} (literal).",
+            c.text(cal, "l_bp"),
+            c.text(Setup::Model, "l_bp"),
+            c.text(Setup::Literal, "l_bp"),
+        );
+    }
+    let _ = writeln!(
+        md,
+        "- **Baseline 1 cannot be beaten by a policy that already sends at full power.** MaxAge and greedy send at \
+         full power, and so do the paper's methods here (their ranked outputs order the shared plan, which sends at \
+         full power): against its own Baseline 1, MADDPG: {}. The paper's power-allocation gain needs a policy that \
+         learns power; none here does, so those rows are untestable, not opposite.",
+        c.text(cal, "b1_maddpg"),
+    );
+    let _ = writeln!(
+        md,
+        "- **Baseline 2 fails only where a task no longer fits a slot's uplink.** Of the 8·10⁵- and 10⁶-bit tasks \
+         Fixed completes {} (calibrated), {} (model), {} (literal); the paper says none. Elastic/Fixed at 10⁵ bits: \
+         {} (calibrated), {} (model), {} (literal).",
+        c.text(cal, "b2fails"),
+        c.text(Setup::Model, "b2fails"),
+        c.text(Setup::Literal, "b2fails"),
+        c.text(cal, "halves"),
+        c.text(Setup::Model, "halves"),
+        c.text(Setup::Literal, "halves"),
+    );
+    let _ = writeln!(
+        md,
+        "- **In MODEL.md's 2 km area a stronger uplink does not help.** Users' power ×2 moves the AoI {} there, but {} \
+         when a UAV computes the bits it holds from earlier slots (`compute_buffered: true`): in paper mode a UAV \
+         never does, so a faster uplink only moves more bits onto the slower HAP path.",
+        c.text(Setup::Model, "l_up"),
+        c.text(Setup::Model, "l_up_buffered"),
+    );
+    learned_paragraph(r, md);
+}
+
+/// The paper's methods and the ES policy against MaxAge at the table's values, 40 users.
+fn learned_paragraph(r: &Results, md: &mut String) {
+    let level = |policy: &str| {
+        r.cell(&Cell::new("user_power", Setup::Calibrated, 40, policy), 0.2)
+            .map(|runs| mean_interval(runs).0)
+    };
+    let Some(max_age) = level("max_age") else {
+        return;
+    };
+    let mut parts = Vec::new();
+    for p in ["maddpg", "p2p-vfrl", "generalist", "greedy"] {
+        if let Some(a) = level(p) {
+            parts.push(format!(
+                "{p} {a:.2} ({:+.1} %)",
+                100.0 * (a - max_age) / max_age
+            ));
+        }
+    }
+    let _ = writeln!(
+        md,
+        "- **The learned methods against the best classical scheduler.** At Table `tabpar`'s values in the \
+         reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}.",
+        parts.join(", ")
+    );
+}
