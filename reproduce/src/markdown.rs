@@ -137,7 +137,7 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
         md,
         "## Setups and policies\n\n\
          | setup | what it is |\n|---|---|\n\
-         | **calibrated** | **the reproduction setup**: the reading of what the paper leaves open that reproduces the most of section V, chosen by `ntnsim reproduce --calibrate` over the area's side, whether a UAV computes its buffer and B_n = B/N or fixed ([`calibration/CALIBRATION.md`](calibration/CALIBRATION.md): the score surface and the sensitivity rows); `scenarios/paper_calibrated.ron` |\n\
+         | **calibrated** | **the reproduction setup**: the reading of what the paper leaves open that reproduces the most of section V, chosen by `ntnsim reproduce --calibrate` over the area's side, whether a UAV computes its buffer and B_n = B/N or fixed ([`docs/calibration/CALIBRATION.md`](../calibration/CALIBRATION.md): the score surface and the sensitivity rows); `scenarios/paper_calibrated.ron` |\n\
          | **model** | MODEL.md's paper scenario (`scenarios/paper.ron`): a 2 km × 2 km area; a sensitivity row |\n\
          | **literal** | the paper's setup text as written: a 200 km × 200 km area, the HAP above its centre; a sensitivity row |\n\n\
          Policies, one line style each in every figure: **max_age** (Max-Age-First, the best classical scheduler of \

@@ -200,7 +200,7 @@ pub fn setup_ron(c: &Calibration) -> String {
     format!(
         "// The reproduction setup `ntnsim reproduce --calibrate` chose ({}): the paper scenario\n\
          // (`paper.ron`) with the settings that reproduce the most of the paper's section V\n\
-         // (docs/reproduction/calibration/CALIBRATION.md has the score surface).\n\
+         // (docs/calibration/CALIBRATION.md has the score surface).\n\
          (\n    name: \"paper_calibrated\",\n    description: \"The paper's scenario in the calibrated reproduction setup\",\n    seed: 1,\n    world: (\n        horizon_slots: 200,\n        area: (width_m: {side:.1}, height_m: {side:.1}),\n        hap: (position_m: ({:.1}, {:.1}, 20000.0)),\n        uavs: (count: 2, compute_buffered: {}),\n        users: (count: 40),{bn}\n    ),\n    policy: MaxAge,\n)\n",
         k.label(),
         side / 2.0,
