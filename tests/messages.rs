@@ -69,7 +69,7 @@ fn inputs_that_cannot_be_used_are_refused_not_skipped() {
             "-q",
         ],
         dir,
-        "nowhere: not a policy",
+        "nowhere/maddpg: not a policy",
     );
     bad_input(
         &[
@@ -88,7 +88,7 @@ fn inputs_that_cannot_be_used_are_refused_not_skipped() {
     let o = ntnsim(&["reproduce", "--quick", "--out", "w", "-q"], dir);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("warning: policies/paper-maddpg: no learned policy"),
+        stderr(&o).contains("warning: policies/reproduction/maddpg: no learned policy"),
         "{}",
         stderr(&o)
     );

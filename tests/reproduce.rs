@@ -1,5 +1,6 @@
 //! `ntnsim reproduce --quick`: the whole path (every figure's sweeps in every setup, the
-//! learned policy where it fits, the shipped trainings' evaluation, the report), its
+//! paper's methods in the reproduction setup, the shipped trainings' evaluation, the report),
+//! the calibration, the committed reports' provenance, its
 //! independence of the thread count and of its spreading over machines (`--shard`, `--merge`),
 //! its resumption, and its refusal to replace a folder it did not write.
 
@@ -129,8 +130,11 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_acro
         let svg = png.replace(".png", ".svg");
         assert!(r1.join("figures").join(&svg).is_file(), "{svg} missing");
     }
-    // The learned policy ran at 40 users only, and the shipped trainings were read.
-    assert!(text.contains("| maddpg | Elastic |"));
+    // The paper's methods and the ES policy ran at every user count of the reproduction
+    // setup, and the shipped trainings were read.
+    for line in ["| maddpg | Elastic |", "| p2p-vfrl | Elastic |", "| generalist | Elastic |"] {
+        assert!(text.contains(line), "no {line:?} in the report");
+    }
     assert!(!text.contains("Missing trainings"), "{text}");
     // Every claim row has a measurement in the model setup or says why not.
     let claims = text.split("## Claims").nth(1).expect("claims");
@@ -178,4 +182,89 @@ fn a_report_folder_ntnsim_did_not_write_is_refused() {
         std::fs::read_to_string(report.join("notes.txt")).expect("kept"),
         "mine"
     );
+}
+
+/// The commit a committed report names (`at commit `X``), if it names one.
+fn named_commit(text: &str) -> Option<String> {
+    let after = text.split("at commit `").nth(1)?;
+    Some(after.split('`').next()?.to_owned())
+}
+
+#[test]
+fn the_committed_report_and_calibration_name_commits_that_exist() {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(root())
+            .output()
+            .ok()
+    };
+    // Outside a git checkout (a source tarball) there is no history to check against.
+    if !git(&["rev-parse", "--git-dir"]).is_some_and(|o| o.status.success()) {
+        return;
+    }
+    for file in [
+        "docs/reproduction/REPORT.md",
+        "docs/calibration/CALIBRATION.md",
+    ] {
+        let text = std::fs::read_to_string(root().join(file)).expect("a committed report");
+        let commit = named_commit(&text).unwrap_or_else(|| panic!("{file} names no commit"));
+        assert!(
+            !commit.contains("uncommitted") && !commit.contains("unknown"),
+            "{file} was made from a tree with changes: {commit}"
+        );
+        let spec = format!("{commit}^{{commit}}");
+        let found = git(&["cat-file", "-e", &spec]).is_some_and(|o| o.status.success());
+        assert!(
+            found,
+            "{file} names commit {commit}, which this repository does not have"
+        );
+    }
+}
+
+#[test]
+fn a_quick_calibration_is_the_same_at_any_thread_count() {
+    let dir = scratch();
+    let calibrate = |name: &str, threads: &str| {
+        let out = dir.path().join(name);
+        let o = ntnsim_in(
+            &[
+                "reproduce",
+                "--calibrate",
+                "--quick",
+                "-q",
+                "--out",
+                &out.display().to_string(),
+                "--threads",
+                threads,
+            ],
+            &root(),
+            None,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        out.join("calibration")
+    };
+    let (a, b) = (calibrate("one", "1"), calibrate("two", "2"));
+    for file in ["scores.csv", "setup.ron"] {
+        let read = |d: &Path| std::fs::read(d.join(file)).expect("a calibration file");
+        assert!(read(&a) == read(&b), "{file} depends on the thread count");
+    }
+    let page = |d: &Path| {
+        let text = std::fs::read_to_string(d.join("CALIBRATION.md")).expect("CALIBRATION.md");
+        text.lines()
+            .filter(|l| !l.starts_with("Made at commit"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let text = page(&a);
+    assert_eq!(text, page(&b));
+    for section in [
+        "**The reproduction setup:",
+        "## The score surface",
+        "## Sensitivity",
+    ] {
+        assert!(text.contains(section), "no {section:?} in CALIBRATION.md");
+    }
+    let setup = std::fs::read_to_string(a.join("setup.ron")).expect("setup.ron");
+    ntnsim_experiment::scenario::Scenario::parse(&setup, "setup.ron").expect("a scenario file");
 }

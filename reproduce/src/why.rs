@@ -211,30 +211,39 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
         md,
         "- **Baseline 1 cannot be beaten by a policy that already sends at full power.** MaxAge and greedy send at \
          full power, and so do the paper's methods here (their ranked outputs order the shared plan, which sends at \
-         full power): against its own Baseline 1, MADDPG: {}. The paper's power-allocation gain needs a policy that \
+         full power). MADDPG against its own Baseline 1: {}. The paper's power-allocation gain needs a policy that \
          learns power; none here does, so those rows are untestable, not opposite.",
         c.text(cal, "b1_maddpg"),
     );
     let _ = writeln!(
         md,
-        "- **Baseline 2 fails only where a task no longer fits a slot's uplink.** Of the 8·10⁵- and 10⁶-bit tasks \
-         Fixed completes {} (calibrated), {} (model), {} (literal); the paper says none. Elastic/Fixed at 10⁵ bits: \
+        "- **Baseline 2 fails only where a task no longer fits a slot's uplink.** Of its 8·10⁵- and 10⁶-bit tasks \
+         Fixed completes: {} (calibrated), {} (model), {} (literal); the paper says none. Elastic/Fixed at 10⁵ bits: \
          {} (calibrated), {} (model), {} (literal).",
-        c.text(cal, "b2fails"),
-        c.text(Setup::Model, "b2fails"),
-        c.text(Setup::Literal, "b2fails"),
+        c.text(cal, "b2fails").replace(" of tasks completed", ""),
+        c.text(Setup::Model, "b2fails").replace(" of tasks completed", ""),
+        c.text(Setup::Literal, "b2fails").replace(" of tasks completed", ""),
         c.text(cal, "halves"),
         c.text(Setup::Model, "halves"),
         c.text(Setup::Literal, "halves"),
     );
-    let _ = writeln!(
-        md,
-        "- **In MODEL.md's 2 km area a stronger uplink does not help.** Users' power ×2 moves the AoI {} there, but {} \
-         when a UAV computes the bits it holds from earlier slots (`compute_buffered: true`): in paper mode a UAV \
-         never does, so a faster uplink only moves more bits onto the slower HAP path.",
-        c.text(Setup::Model, "l_up"),
-        c.text(Setup::Model, "l_up_buffered"),
-    );
+    let model = Setup::Model;
+    if c.is(model, "l_up", Verdict::Opposite) {
+        let removed = !c.is(model, "l_up_buffered", Verdict::Opposite);
+        let _ = writeln!(
+            md,
+            "- **In MODEL.md's 2 km area a stronger uplink raises the AoI.** Users' power ×2 moves it {} there, and {} \
+             when a UAV also computes the bits it holds from earlier slots (`compute_buffered: true`){}",
+            c.text(model, "l_up"),
+            c.text(model, "l_up_buffered"),
+            if removed {
+                ": in paper mode a UAV never computes its buffer, so a faster uplink moves more bits onto the \
+                 slower HAP path."
+            } else {
+                "."
+            }
+        );
+    }
     learned_paragraph(r, md);
 }
 
