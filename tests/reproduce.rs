@@ -132,7 +132,11 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_acro
     }
     // The paper's methods and the ES policy ran at every user count of the reproduction
     // setup, and the shipped trainings were read.
-    for line in ["| maddpg | Elastic |", "| p2p-vfrl | Elastic |", "| generalist | Elastic |"] {
+    for line in [
+        "| maddpg | Elastic |",
+        "| p2p-vfrl | Elastic |",
+        "| generalist | Elastic |",
+    ] {
         assert!(text.contains(line), "no {line:?} in the report");
     }
     assert!(!text.contains("Missing trainings"), "{text}");

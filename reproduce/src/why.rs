@@ -164,10 +164,8 @@ fn backhaul(setup: Setup) -> Option<(f64, f64, f64, f64)> {
     Some((d_km, rate(0.1), rate(0.5), hap_mbit))
 }
 
-/// The section: the limits table, then the measured reasons.
-pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
-    limits(c, r, md);
-    md.push_str("## Why the numbers differ\n\nEach paragraph is measured: by the runs above, or by the model's formulas at the setup's parameters.\n\n");
+/// Where more computing does not lower the AoI in the reproduction setup: the numbers.
+fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
     let cal = Setup::Calibrated;
     if c.is(cal, "uav", Verdict::Opposite) || c.is(cal, "hap", Verdict::Opposite) {
         let done = |x: f64| {
@@ -195,6 +193,14 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
             c.text(Setup::Model, "hap"),
         );
     }
+}
+
+/// The section: the limits table, then the measured reasons.
+pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
+    limits(c, r, md);
+    md.push_str("## Why the numbers differ\n\nEach paragraph is measured: by the runs above, or by the model's formulas at the setup's parameters.\n\n");
+    let cal = Setup::Calibrated;
+    computing_paragraph(c, r, md);
     if let Some((d, lo, hi, hap)) = backhaul(cal) {
         let _ = writeln!(
             md,
@@ -221,8 +227,10 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
          Fixed completes: {} (calibrated), {} (model), {} (literal); the paper says none. Elastic/Fixed at 10⁵ bits: \
          {} (calibrated), {} (model), {} (literal).",
         c.text(cal, "b2fails").replace(" of tasks completed", ""),
-        c.text(Setup::Model, "b2fails").replace(" of tasks completed", ""),
-        c.text(Setup::Literal, "b2fails").replace(" of tasks completed", ""),
+        c.text(Setup::Model, "b2fails")
+            .replace(" of tasks completed", ""),
+        c.text(Setup::Literal, "b2fails")
+            .replace(" of tasks completed", ""),
         c.text(cal, "halves"),
         c.text(Setup::Model, "halves"),
         c.text(Setup::Literal, "halves"),

@@ -17,7 +17,8 @@ fn the_reproduction_setup_is_the_committed_calibrations_choice() {
         "scenarios/paper_calibrated.ron is not what docs/calibration chose: copy docs/calibration/setup.ron"
     );
     let scores = std::fs::read_to_string(repo("docs/calibration/scores.csv")).expect("scores.csv");
-    let chosen_rows: Vec<&str> = scores.lines().filter(|l| l.contains(",true,")).collect();
+    // `…,"EXTRA",CHOSEN,…`: the chosen column follows the quoted extra setting.
+    let chosen_rows: Vec<&str> = scores.lines().filter(|l| l.contains("\",true,")).collect();
     assert!(!chosen_rows.is_empty(), "no chosen candidate in scores.csv");
     let world = Setup::Calibrated
         .scenario()

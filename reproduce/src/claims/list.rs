@@ -254,29 +254,40 @@ fn family_summaries() -> Vec<Claim> {
     all
 }
 
-/// What the paper says of its own methods and the baselines.
-fn method_claims(m: &Methods) -> Vec<Claim> {
+/// Subchannels against computing, and the trajectory figure (MaxAge).
+fn coverage_claims() -> Vec<Claim> {
     let u = CLAIM_USERS;
-    let mut all = Vec::new();
-    let base = Point::at(u, &[]);
     let subchannels = Point::at(u, &[(SUBCHANNELS, json!(16))]);
-    all.push(claim(
-        "n_vs_cpu",
-        "subchannels matter less than computing: N = 16 leaves the AoI above the UAVs' CPU doubled"
-            .into(),
-        "less than CPU",
-        Source::Results,
-        change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
-    ));
     let still = Point::at(20, &[("world.uavs.kinematics.v_max_m_per_s", json!(0.0))]);
-    all.push(claim("trajectory", "the UAV-BSs move to cover the users: flying (50 m/s) below UAVs held at their start (20 users, Fig. trajectory)".into(),
-        "moving helps", Source::Results, change(still, Point::at(20, &[]), true)));
-    let full = |p: &PolicySpec| PolicySpec::FullPowerOf(Box::new(p.clone()));
-    let names = [("MADDPG", &m.maddpg), ("P2P-VFRL", &m.vfrl)];
-    for (name, spec) in names {
-        let Some(p) = spec else { continue };
-        let id = name.to_lowercase().replace('-', "");
-        all.push(claim(
+    vec![
+        claim(
+            "n_vs_cpu",
+            "subchannels matter less than computing: N = 16 leaves the AoI above the UAVs' CPU doubled".into(),
+            "less than CPU",
+            Source::Results,
+            change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
+        ),
+        claim(
+            "trajectory",
+            "the UAV-BSs move to cover the users: flying (50 m/s) below UAVs held at their start (20 users, Fig. trajectory)".into(),
+            "moving helps",
+            Source::Results,
+            change(still, Point::at(20, &[]), true),
+        ),
+    ]
+}
+
+fn full(p: &PolicySpec) -> PolicySpec {
+    PolicySpec::FullPowerOf(Box::new(p.clone()))
+}
+
+/// What the paper says of one of its methods: against Baseline 1, Baseline 2, and the CSI.
+fn one_method_claims(name: &str, p: &PolicySpec) -> Vec<Claim> {
+    let base = Point::at(CLAIM_USERS, &[]);
+    let csi = Point::at(CLAIM_USERS, &[("world.csi.sigma_e", json!(0.2))]);
+    let id = name.to_lowercase().replace('-', "");
+    vec![
+        claim(
             &format!("b1_{id}"),
             format!(
                 "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W"
@@ -287,8 +298,8 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
                 full: base.by(&full(p)),
                 policy: base.by(p),
             },
-        ));
-        all.push(claim(
+        ),
+        claim(
             &format!("b2_{id}"),
             format!("{name} beats Baseline 2 (Fixed), 10⁶-bit tasks"),
             "lower AoI",
@@ -298,16 +309,21 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
                 size(1_000_000, false).by(p),
                 true,
             ),
-        ));
-        let csi = Point::at(u, &[("world.csi.sigma_e", json!(0.2))]);
-        all.push(claim(
+        ),
+        claim(
             &format!("csi_{id}"),
             format!("{name}: AoI grows with the CSI uncertainty 0 → 20 %"),
             "grows",
             Source::Results,
             change(base.by(p), csi.by(p), false),
-        ));
-    }
+        ),
+    ]
+}
+
+/// The two methods compared, and Baseline 1's trend with the users and in the abstract.
+fn comparison_claims(m: &Methods) -> Vec<Claim> {
+    let base = Point::at(CLAIM_USERS, &[]);
+    let mut all = Vec::new();
     if let (Some(a), Some(b)) = (&m.maddpg, &m.vfrl) {
         all.push(claim(
             "maddpg_vfrl",
@@ -346,8 +362,13 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
             "the same runs as the Baseline 1 rows: a policy that sends below full power is needed",
         ),
     ));
+    all
+}
+
+/// Table `tab:performancereward`'s CSI rows: no training here can test them.
+fn table_rows() -> Vec<Claim> {
     let paper_size = "needs MADDPG and P2P-VFRL trained at 10 % and 20 % CSI error at the paper's size (not made here)";
-    for (id, text, paper) in [
+    [
         (
             "t_m10",
             "MADDPG with 10 % CSI error against MADDPG with perfect CSI",
@@ -373,15 +394,30 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
             "the learned AoI worsens with the CSI error (the table's trend)",
             "worsens",
         ),
-    ] {
-        all.push(claim(
+    ]
+    .into_iter()
+    .map(|(id, text, paper)| {
+        claim(
             id,
             text.into(),
             paper,
             Source::Table,
             Test::Untestable(paper_size),
-        ));
+        )
+    })
+    .collect()
+}
+
+/// What the paper says of its own methods and the baselines.
+fn method_claims(m: &Methods) -> Vec<Claim> {
+    let mut all = coverage_claims();
+    for (name, spec) in [("MADDPG", &m.maddpg), ("P2P-VFRL", &m.vfrl)] {
+        if let Some(p) = spec {
+            all.extend(one_method_claims(name, p));
+        }
     }
+    all.extend(comparison_claims(m));
+    all.extend(table_rows());
     all
 }
 
