@@ -119,7 +119,8 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_acro
         "Fig. subchannelimpact:",
         "Fig. uncertaintyimpact:",
         "Fig. reward:",
-        "| P2P-VFRL, 20 % uncertainty | −38 % |",
+        "| P2P-VFRL with 20 % CSI error against MADDPG with perfect CSI | table | −38 % |",
+        "![convergence](figures/convergence.png)",
     ] {
         assert!(text.contains(section), "no {section:?} in the report");
     }

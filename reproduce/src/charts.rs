@@ -11,6 +11,7 @@ use ntnsim_experiment::plot::panels::{LegendEntry, Panels, save_panels};
 use ntnsim_experiment::plot::{Chart, PALETTE, Rgb as RGBColor, Series, range};
 use ntnsim_experiment::stats::paired_difference;
 
+use super::convergence::{Convergence, SIGMAS};
 use super::figures::{Figure, Setup, USER_COUNTS};
 use super::results::{Cell, Results, RunStats, mean_interval};
 
@@ -155,6 +156,119 @@ pub fn draw_figure(
         title: format!("{} ({} setup)", figure.caption(), setup.name()),
         panels,
         columns: 2,
+        legend,
+    };
+    save_panels(&p, stem)
+}
+
+/// The convergence figure: one panel per CSI error, each method's mean slot AoI per training
+/// episode (the mean over its training seeds; bars: their lowest and highest), and MaxAge's,
+/// greedy's and random's levels on the evaluation seeds (dashed). The paper plots the episode
+/// reward, `−Σ_t (1/M) Σ_m A_m(t)`: the mean slot AoI is its negative over the slots.
+pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError> {
+    let mut legend: Vec<LegendEntry> = Vec::new();
+    let mut panels = Vec::new();
+    for (_, sigma_e) in SIGMAS {
+        let mut series = Vec::new();
+        for case in c.cases.iter().filter(|k| k.sigma_e == sigma_e) {
+            let episodes = case
+                .trainings
+                .iter()
+                .map(|t| t.rows.len())
+                .min()
+                .unwrap_or(0);
+            let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].mean_slot_aoi);
+            let points: Vec<(f64, f64, f64, f64)> = (0..episodes)
+                .map(|i| {
+                    let n = case.trainings.len() as f64;
+                    let (lo, hi) = range(at(i));
+                    ((i + 1) as f64, at(i).sum::<f64>() / n, lo, hi)
+                })
+                .collect();
+            let color = colour(if case.algorithm == "MADDPG" {
+                "maddpg"
+            } else {
+                "p2p-vfrl"
+            });
+            let label = format!(
+                "{} ({} training seeds)",
+                case.algorithm,
+                case.trainings.len()
+            );
+            series.push(Series {
+                label: String::new(),
+                points: points.iter().map(|p| (p.0, p.1)).collect(),
+                color,
+                width: 2,
+                error_bars: points.iter().map(|p| (p.0, p.2, p.3)).collect(),
+                dashed: false,
+            });
+            if !legend.iter().any(|e| e.label == label) {
+                legend.push(LegendEntry {
+                    label,
+                    color,
+                    dashed: false,
+                });
+            }
+        }
+        let Some(levels) = c.levels_at(sigma_e) else {
+            continue;
+        };
+        let last = series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .fold(1.0, f64::max);
+        for (name, per_seed) in [
+            ("max_age", &levels.max_age),
+            ("greedy", &levels.greedy),
+            ("random", &levels.random),
+        ] {
+            let level = per_seed.iter().sum::<f64>() / per_seed.len().max(1) as f64;
+            let color = if name == "random" {
+                RGBColor(0, 0, 0)
+            } else {
+                colour(name)
+            };
+            series.push(Series {
+                label: String::new(),
+                points: vec![(1.0, level), (last, level)],
+                color,
+                width: 1,
+                error_bars: vec![],
+                dashed: true,
+            });
+            let label = format!("{name} (evaluation seeds)");
+            if !legend.iter().any(|e| e.label == label) {
+                legend.push(LegendEntry {
+                    label,
+                    color,
+                    dashed: true,
+                });
+            }
+        }
+        let (lo, hi) = range(series.iter().flat_map(|s| {
+            s.points
+                .iter()
+                .map(|p| p.1)
+                .chain(s.error_bars.iter().flat_map(|e| [e.1, e.2]))
+        }));
+        panels.push(Chart {
+            title: format!("σ_e = {sigma_e}"),
+            x_label: "training episode".into(),
+            y_label: "mean slot AoI (slots)".into(),
+            x_range: (0.5, last + 0.5),
+            y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
+            series,
+            square: false,
+        });
+    }
+    let p = Panels {
+        title: format!(
+            "Numerical assessment of reward of MADDPG and P2P-VFRL approaches over learning episodes ({})",
+            c.scenario
+        ),
+        panels,
+        columns: 3,
         legend,
     };
     save_panels(&p, stem)

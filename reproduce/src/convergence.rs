@@ -1,166 +1,300 @@
-//! The paper's convergence figure (`reward`: reward per episode of MADDPG and P2P-VFRL, with
-//! perfect CSI and 10 % and 20 % uncertainty) and its table `tab:performancereward` (the AoI
-//! gap of each against MADDPG with perfect CSI), from trainings made beforehand by
-//! `ntnsim train` — `reproduce` reads them and never trains. Each training folder is named
-//! `{maddpg,vfrl}-csi{0,10,20}` and holds `episodes.csv`, `evaluation.json`, `scenario.ron`
-//! and `last/`, the actors of the last episode (`ntnsim export DIR/final`): what the training
-//! reached, as the paper's curves and table report it. They are evaluated on the held-out
-//! evaluation seeds of `ntnsim train`, the same seeds for every training, so the gaps are
-//! paired.
+//! The paper's convergence figure (`reward`) and its table `tab:performancereward`, from
+//! trainings made beforehand by `ntnsim train` — `reproduce` reads them and never trains:
+//! MADDPG and P2P-VFRL at CSI errors of 0, 10 and 20 %, each from several training seeds
+//! (folders `{maddpg,vfrl}-csi{0,10,20}-seed{S}`, each with `episodes.csv`, `scenario.ron` and
+//! `last/`, the actors of the last episode as `ntnsim export DIR/final` writes them: what the
+//! training reached, as the paper's curves and table report it).
+//!
+//! Every training's last actors, and MaxAge, greedy and random beside them, play the same
+//! held-out seeds (`ntnsim train`'s evaluation indices under the report's master seed, apart
+//! from every training's own), so the gaps are paired seed by seed. A case's AoI on a seed is
+//! the mean of its trainings' there. The table's gap is the paper's: `(A_ref − A) / A_ref`
+//! with `A_ref` MADDPG's at perfect CSI (negative: worse). A gap gets a verdict only where the
+//! trainings of both cases beat random.
 
 use std::path::{Path, PathBuf};
 
 use ntnsim_engine::SeedPlan;
 
 use ntnsim_experiment::compare::compare;
-use ntnsim_experiment::output::{OutputError, io_at};
-use ntnsim_experiment::plot::{Chart, PALETTE, Series, range, save};
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
+use ntnsim_experiment::stats::{mean_se, paired_difference};
+use ntnsim_experiment::train::EpisodeRow;
 use ntnsim_experiment::train::read_rows;
-use ntnsim_experiment::train::{EpisodeRow, TrainReport};
 
 use super::ReproduceError;
+use super::claims::check::Outcome;
+use super::claims::{Verdict, magnitude_agrees};
+use super::figures::REPORT_MASTER;
+use super::results::pm;
 
-/// The trainings the figure and the table need: (folder name, algorithm, σ_e).
-pub const TRAININGS: [(&str, &str, f64); 6] = [
-    ("maddpg-csi0", "MADDPG", 0.0),
-    ("maddpg-csi10", "MADDPG", 0.1),
-    ("maddpg-csi20", "MADDPG", 0.2),
-    ("vfrl-csi0", "P2P-VFRL", 0.0),
-    ("vfrl-csi10", "P2P-VFRL", 0.1),
-    ("vfrl-csi20", "P2P-VFRL", 0.2),
-];
+/// The methods: (folder prefix, name).
+pub const ALGORITHMS: [(&str, &str); 2] = [("maddpg", "MADDPG"), ("vfrl", "P2P-VFRL")];
 
-/// The first held-out seed index: `ntnsim train`'s evaluation seeds, apart from its training
-/// and validation seeds.
+/// The CSI errors: (percent in the folder name, σ_e).
+pub const SIGMAS: [(u32, f64); 3] = [(0, 0.0), (10, 0.1), (20, 0.2)];
+
+/// The training seeds (`ntnsim train --seed`).
+pub const TRAINING_SEEDS: [u64; 3] = [1, 11, 21];
+
+/// The first held-out seed index: `ntnsim train`'s evaluation seeds.
 pub const EVALUATION_SEEDS: u64 = SeedPlan::EVALUATION_FIRST;
-
-/// Points of the moving mean drawn for each training's reward.
-const SMOOTHING: usize = 10;
 
 /// One training, read and evaluated.
 pub struct Training {
-    /// Its folder name.
-    pub name: &'static str,
-    /// MADDPG or P2P-VFRL.
-    pub algorithm: &'static str,
-    /// Its CSI uncertainty.
-    pub sigma_e: f64,
+    /// Its training seed.
+    pub seed: u64,
     /// Its episodes.
     pub rows: Vec<EpisodeRow>,
-    /// Its policy's mean slot AoI per evaluation seed.
+    /// Its last actors' mean slot AoI per evaluation seed.
     pub per_seed: Vec<f64>,
-    /// Greedy's on the same seeds and world.
-    pub greedy_per_seed: Vec<f64>,
-    /// Its scenario's name and digest.
-    pub scenario: String,
-    /// What `ntnsim train` reported: the actors its validation selected, on its own
-    /// evaluation seeds.
-    pub selected: TrainReport,
+}
+
+/// The trainings of one method at one CSI error.
+pub struct Case {
+    /// MADDPG or P2P-VFRL.
+    pub algorithm: &'static str,
+    /// The CSI error.
+    pub sigma_e: f64,
+    /// Its trainings found, in seed order.
+    pub trainings: Vec<Training>,
+    /// Per evaluation seed, the mean over the trainings.
+    pub per_seed: Vec<f64>,
+}
+
+/// The classical levels at one CSI error, on the same evaluation seeds.
+pub struct Levels {
+    /// The CSI error.
+    pub sigma_e: f64,
+    /// MaxAge's, greedy's and random's mean slot AoI per seed.
+    pub max_age: Vec<f64>,
+    /// Greedy's.
+    pub greedy: Vec<f64>,
+    /// Random's.
+    pub random: Vec<f64>,
 }
 
 /// What the convergence section has.
 pub struct Convergence {
     /// Where the trainings were read.
     pub folder: PathBuf,
-    /// The trainings found, in [`TRAININGS`] order.
-    pub trainings: Vec<Training>,
-    /// The ones missing.
-    pub missing: Vec<&'static str>,
+    /// Every (method, CSI error) with at least one training, method-major.
+    pub cases: Vec<Case>,
+    /// The classical levels, one per CSI error with a case.
+    pub levels: Vec<Levels>,
+    /// The training folders missing.
+    pub missing: Vec<String>,
     /// Evaluation seeds per policy.
     pub seeds: u64,
+    /// The scenario of the trainings (its name), for the report.
+    pub scenario: String,
 }
 
-fn read_one(
-    dir: &Path,
-    (name, algorithm, sigma_e): (&'static str, &'static str, f64),
-    seeds: u64,
-) -> Result<Training, ReproduceError> {
+/// A training's folder name.
+pub fn folder_name(algo: &str, pct: u32, seed: u64) -> String {
+    format!("{algo}-csi{pct}-seed{seed}")
+}
+
+/// Every training folder the section reads, in order.
+pub fn training_names() -> Vec<String> {
+    let mut names = Vec::new();
+    for (algo, _) in ALGORITHMS {
+        for (pct, _) in SIGMAS {
+            for seed in TRAINING_SEEDS {
+                names.push(folder_name(algo, pct, seed));
+            }
+        }
+    }
+    names
+}
+
+/// The evaluation scenario of a training: its own, on the report's master seed.
+fn evaluation_scenario(dir: &Path) -> Result<Scenario, ReproduceError> {
+    let mut s = Scenario::load(&dir.join("scenario.ron"))?;
+    s.seed = REPORT_MASTER;
+    Ok(s)
+}
+
+fn read_training(dir: &Path, seed: u64, seeds: u64) -> Result<Training, ReproduceError> {
     let rows = read_rows(&dir.join("episodes.csv"))?;
-    let scenario = Scenario::load(&dir.join("scenario.ron"))?;
+    let scenario = evaluation_scenario(dir)?;
     let policy = PolicySpec::Checkpoint(dir.join("last").display().to_string());
-    let eval_path = dir.join("evaluation.json");
-    let text = std::fs::read_to_string(&eval_path).map_err(io_at(&eval_path))?;
-    let selected = serde_json::from_str::<TrainReport>(&text).map_err(|e| OutputError::Plot {
-        path: eval_path.clone(),
-        message: format!("not an evaluation.json of `ntnsim train`: {e}"),
-    })?;
-    let c = compare(
-        &scenario,
-        &[policy, PolicySpec::Greedy],
-        EVALUATION_SEEDS,
-        seeds,
-    )?;
+    let c = compare(&scenario, &[policy], EVALUATION_SEEDS, seeds)?;
     Ok(Training {
-        name,
-        algorithm,
-        sigma_e,
+        seed,
         rows,
         per_seed: c.rows[0].per_seed.clone(),
-        greedy_per_seed: c.rows[1].per_seed.clone(),
-        scenario: format!("{} ({})", scenario.name, c.scenario_digest),
-        selected,
+    })
+}
+
+fn levels(dir: &Path, sigma_e: f64, seeds: u64) -> Result<Levels, ReproduceError> {
+    let scenario = evaluation_scenario(dir)?;
+    let policies = [PolicySpec::MaxAge, PolicySpec::Greedy, PolicySpec::Random];
+    let c = compare(&scenario, &policies, EVALUATION_SEEDS, seeds)?;
+    Ok(Levels {
+        sigma_e,
+        max_age: c.rows[0].per_seed.clone(),
+        greedy: c.rows[1].per_seed.clone(),
+        random: c.rows[2].per_seed.clone(),
     })
 }
 
 /// Reads and evaluates every training of `folder` (those missing are listed, not an error;
 /// one present but unreadable is).
 pub fn read(folder: &Path, seeds: u64) -> Result<Convergence, ReproduceError> {
-    let mut trainings = Vec::new();
-    let mut missing = Vec::new();
-    for spec in TRAININGS {
-        let dir = folder.join(spec.0);
-        if dir.join("episodes.csv").is_file() {
-            trainings.push(read_one(&dir, spec, seeds)?);
-        } else {
-            missing.push(spec.0);
-        }
-    }
-    Ok(Convergence {
+    let mut out = Convergence {
         folder: folder.to_owned(),
-        trainings,
-        missing,
+        cases: Vec::new(),
+        levels: Vec::new(),
+        missing: Vec::new(),
         seeds,
-    })
-}
-
-/// The reward per episode of every training (a moving mean over [`SMOOTHING`] episodes).
-pub fn draw(c: &Convergence, stem: &Path) -> Result<(), OutputError> {
-    let series: Vec<Series> = c
-        .trainings
-        .iter()
-        .enumerate()
-        .map(|(k, t)| {
-            let reward: Vec<f64> = t.rows.iter().map(|r| r.reward).collect();
-            let points = t
-                .rows
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let w = &reward[(i + 1).saturating_sub(SMOOTHING)..=i];
-                    (r.episode as f64, w.iter().sum::<f64>() / w.len() as f64)
+        scenario: String::new(),
+    };
+    for (algo, algorithm) in ALGORITHMS {
+        for (pct, sigma_e) in SIGMAS {
+            let mut trainings = Vec::new();
+            for seed in TRAINING_SEEDS {
+                let name = folder_name(algo, pct, seed);
+                let dir = folder.join(&name);
+                if !dir.join("episodes.csv").is_file() {
+                    out.missing.push(name);
+                    continue;
+                }
+                if !out.levels.iter().any(|l| l.sigma_e == sigma_e) {
+                    out.levels.push(levels(&dir, sigma_e, seeds)?);
+                }
+                if out.scenario.is_empty() {
+                    out.scenario = evaluation_scenario(&dir)?.name;
+                }
+                trainings.push(read_training(&dir, seed, seeds)?);
+            }
+            if trainings.is_empty() {
+                continue;
+            }
+            let per_seed = (0..seeds as usize)
+                .map(|e| {
+                    trainings.iter().map(|t| t.per_seed[e]).sum::<f64>() / trainings.len() as f64
                 })
                 .collect();
-            Series {
-                label: format!("{}, σ_e = {}", t.algorithm, t.sigma_e),
-                points,
-                color: PALETTE[k % PALETTE.len()],
-                width: 2,
-                error_bars: vec![],
-                dashed: t.algorithm != "MADDPG",
-            }
+            out.cases.push(Case {
+                algorithm,
+                sigma_e,
+                trainings,
+                per_seed,
+            });
+        }
+    }
+    Ok(out)
+}
+
+impl Convergence {
+    /// The case of `algorithm` at `sigma_e`.
+    pub fn case(&self, algorithm: &str, sigma_e: f64) -> Option<&Case> {
+        self.cases
+            .iter()
+            .find(|c| c.algorithm == algorithm && c.sigma_e == sigma_e)
+    }
+
+    /// The classical levels at `sigma_e`.
+    pub fn levels_at(&self, sigma_e: f64) -> Option<&Levels> {
+        self.levels.iter().find(|l| l.sigma_e == sigma_e)
+    }
+
+    /// Whether every training of `case` is below random on the evaluation seeds, beyond two
+    /// standard errors of the paired difference.
+    pub fn beats_random(&self, case: &Case) -> bool {
+        let Some(l) = self.levels_at(case.sigma_e) else {
+            return false;
+        };
+        case.trainings.iter().all(|t| {
+            let (d, se) = paired_difference(&t.per_seed, &l.random);
+            d < -2.0 * se
         })
+    }
+}
+
+/// The paper's gap of `case` against `reference`: `(A_ref − A) / A_ref`, percent, paired over
+/// the evaluation seeds, and its standard error.
+pub fn gap(reference: &Case, case: &Case) -> (f64, f64) {
+    let (base, _) = mean_se(&reference.per_seed);
+    let (d, se) = paired_difference(&reference.per_seed, &case.per_seed);
+    (100.0 * d / base, 100.0 * se / base)
+}
+
+/// The spread of a case's trainings: the standard deviation of their mean AoI.
+pub fn spread(case: &Case) -> f64 {
+    let means: Vec<f64> = case
+        .trainings
+        .iter()
+        .map(|t| mean_se(&t.per_seed).0)
         .collect();
-    let ys = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-    let xs = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-    let chart = Chart {
-        title: "Reward per episode (moving mean of 10)".into(),
-        x_label: "episode".into(),
-        y_label: "episode reward".into(),
-        x_range: xs,
-        y_range: (ys.0 - 0.05 * (ys.1 - ys.0), ys.1 + 0.05 * (ys.1 - ys.0)),
-        series,
-        square: false,
+    let (_, se) = mean_se(&means);
+    se * (means.len() as f64).sqrt()
+}
+
+/// The table's rows as claims' outcomes (ids of [`crate::claims::list`]): each gap against
+/// MADDPG at perfect CSI, MADDPG against P2P-VFRL, and the trend with the CSI error; a row
+/// whose trainings do not beat random gets no verdict.
+pub fn claim_outcomes(c: &Convergence) -> Vec<(&'static str, Outcome)> {
+    let no_verdict = |why: String| Outcome {
+        text: why,
+        verdict: Verdict::Untestable,
+        magnitude: None,
     };
-    save(&chart, stem)
+    let Some(reference) = c.case("MADDPG", 0.0) else {
+        return vec![];
+    };
+    let mut out = Vec::new();
+    for (id, algorithm, sigma_e, paper) in [
+        ("maddpg_vfrl", "P2P-VFRL", 0.0, -16.0),
+        ("t_m10", "MADDPG", 0.1, -5.0),
+        ("t_m20", "MADDPG", 0.2, -25.0),
+        ("t_v10", "P2P-VFRL", 0.1, -35.0),
+        ("t_v20", "P2P-VFRL", 0.2, -38.0),
+    ] {
+        let Some(case) = c.case(algorithm, sigma_e) else {
+            continue;
+        };
+        let outcome = if !(c.beats_random(reference) && c.beats_random(case)) {
+            no_verdict(format!(
+                "no verdict: the trainings of {algorithm} at σ_e = {sigma_e} or of MADDPG at 0 do not all beat random"
+            ))
+        } else {
+            let (d, se) = gap(reference, case);
+            Outcome {
+                text: format!("gap {}", pm(d, se, 2)),
+                verdict: Verdict::of(d, se, true),
+                magnitude: Some(magnitude_agrees(paper, d, se)),
+            }
+        };
+        out.push((id, outcome));
+    }
+    // The trend: both methods' mean AoI at 20 % against theirs at 0.
+    let both = |sigma_e: f64| -> Option<Vec<f64>> {
+        let (a, b) = (c.case("MADDPG", sigma_e)?, c.case("P2P-VFRL", sigma_e)?);
+        Some(
+            a.per_seed
+                .iter()
+                .zip(&b.per_seed)
+                .map(|(x, y)| (x + y) / 2.0)
+                .collect(),
+        )
+    };
+    if let (Some(zero), Some(twenty)) = (both(0.0), both(0.2)) {
+        let all_beat = c.cases.iter().all(|k| c.beats_random(k));
+        let outcome = if all_beat {
+            let (base, _) = mean_se(&zero);
+            let (d, se) = paired_difference(&twenty, &zero);
+            let (d, se) = (100.0 * d / base, 100.0 * se / base);
+            Outcome {
+                text: pm(d, se, 2),
+                verdict: Verdict::of(d, se, false),
+                magnitude: None,
+            }
+        } else {
+            no_verdict("no verdict: not every training beats random".into())
+        };
+        out.push(("t_trend", outcome));
+    }
+    out
 }

@@ -152,16 +152,18 @@ fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
             ));
         }
     }
-    let found = convergence::TRAININGS
+    let names = convergence::training_names();
+    let found = names
         .iter()
-        .any(|t| opts.trainings.join(t.0).join("episodes.csv").is_file());
+        .any(|n| opts.trainings.join(n).join("episodes.csv").is_file());
     if !found {
         if opts.trainings_given {
             return Err(ReproduceError::Input {
                 path: opts.trainings.clone(),
                 reason: format!(
-                    "holds none of the trainings the convergence figure reads ({})",
-                    convergence::TRAININGS.map(|t| t.0).join(", ")
+                    "holds none of the trainings the convergence figure reads ({} … {})",
+                    names[0],
+                    names[names.len() - 1]
                 ),
             });
         }
@@ -341,7 +343,13 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         horizon_slots: sc.horizon_slots,
     };
     let work = || claims::play::outcomes(&bases, &claims, claim_plan, progress);
-    let outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
+    let mut outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
+    // The table's rows come from the trainings, in the reproduction setup's column.
+    for (id, outcome) in convergence::claim_outcomes(&convergence) {
+        if let Some(k) = claims.iter().position(|c| c.id == id) {
+            outcomes[0][k] = outcome;
+        }
+    }
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,

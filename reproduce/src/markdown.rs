@@ -8,11 +8,11 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use ntnsim_experiment::output::{OutputError, StagedFolder};
-use ntnsim_experiment::stats::{mean_se, paired_difference};
+use ntnsim_experiment::stats::mean_se;
 
 use super::claims::check::Outcome;
 use super::claims::{Claim, Verdict};
-use super::convergence::Convergence;
+use super::convergence::{Convergence, TRAINING_SEEDS};
 use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::why::Checked;
@@ -276,21 +276,6 @@ fn figure_section(
     Ok(())
 }
 
-/// The AoI gap of training `name` against MADDPG with perfect CSI, the paper's way:
-/// `(A_ref − A)/A_ref`, percent (negative: worse), and its paired standard error.
-fn gap(c: &Convergence, name: &str) -> Option<(f64, f64)> {
-    gap_between(c, "maddpg-csi0", name)
-}
-
-/// The AoI gap of training `name` against training `reference`, as [`gap`].
-fn gap_between(c: &Convergence, reference: &str, name: &str) -> Option<(f64, f64)> {
-    let reference = c.trainings.iter().find(|t| t.name == reference)?;
-    let t = c.trainings.iter().find(|t| t.name == name)?;
-    let (base, _) = mean_se(&reference.per_seed);
-    let (d, se) = paired_difference(&reference.per_seed, &t.per_seed);
-    Some((100.0 * d / base, 100.0 * se / base))
-}
-
 fn convergence_section(
     c: &Convergence,
     folder: &mut StagedFolder,
@@ -299,68 +284,58 @@ fn convergence_section(
     let _ = write!(
         md,
         "## Fig. reward: convergence of MADDPG and P2P-VFRL, and Table tab:performancereward\n\n\
-         From the trainings in `{}` (read, never trained here; how they were made: \
-         `policies/convergence/README.md`). Each policy is evaluated on the same {} held-out \
-         seeds (`ntnsim train`'s evaluation seeds, from index 2^40).\n\n",
+         From the trainings in `{}` (read, never trained here; how they were made: its README): each method at each \
+         CSI error from {} training seeds, in `{}`. Every training's last actors, MaxAge, greedy and random play \
+         the same {} held-out seeds (`ntnsim train`'s evaluation indices under the report's master seed); a case's \
+         AoI on a seed is the mean of its trainings'. The gap is the paper's, `(A_ref − A) / A_ref` with `A_ref` \
+         MADDPG's at perfect CSI (negative: worse), paired over the seeds; a gap gets a verdict only where the \
+         trainings of both cases beat random.\n\n",
         c.folder.display(),
+        TRAINING_SEEDS.len(),
+        c.scenario,
         c.seeds,
     );
     if !c.missing.is_empty() {
-        let _ = write!(
-            md,
-            "Missing trainings (not in the figure or the table): {}.\n\n",
-            c.missing.join(", ")
-        );
+        let _ = write!(md, "Missing trainings: {}.\n\n", c.missing.join(", "));
     }
-    if c.trainings.is_empty() {
+    if c.cases.is_empty() {
         return Ok(());
     }
-    convergence::draw(c, &figure_stem(folder, "convergence")?)?;
+    charts::draw_convergence(c, &figure_stem(folder, "convergence")?)?;
     md.push_str(
         "![convergence](figures/convergence.png)\n\n\
-         The AoI of each training's last actors, and, for context, of the actors its \
-         validation selected (`evaluation.json`; from scratch these are early ones: the \
-         episode is given):\n\n\
-         | training | episodes | last 10 episodes' reward | last actors' AoI | greedy's AoI (same seeds) | selected actors' AoI (episode) |\n|---|---|---|---|---|---|\n",
+         | method | σ_e | trainings | last actors' AoI (mean of the trainings ± their s.d.) | each training's | beats random | MaxAge | greedy | random |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    for t in &c.trainings {
-        let last: Vec<f64> = t.rows.iter().rev().take(10).map(|r| r.reward).collect();
-        let (reward, _) = mean_se(&last);
-        let (aoi, se) = mean_se(&t.per_seed);
-        let (greedy, gse) = mean_se(&t.greedy_per_seed);
+    for case in &c.cases {
+        let each: Vec<String> = case
+            .trainings
+            .iter()
+            .map(|t| format!("{:.2} (seed {})", mean_se(&t.per_seed).0, t.seed))
+            .collect();
+        let level = |f: fn(&convergence::Levels) -> &Vec<f64>| {
+            c.levels_at(case.sigma_e)
+                .map_or("—".to_owned(), |l| format!("{:.2}", mean_se(f(l)).0))
+        };
         let _ = writeln!(
             md,
-            "| {} ({}, σ_e = {}) | {} | {reward:.1} | {aoi:.3} ± {se:.3} | {greedy:.3} ± {gse:.3} | {:.3} ({}) |",
-            t.algorithm,
-            t.name,
-            t.sigma_e,
-            t.rows.len(),
-            t.selected.learned_mean_slot_aoi,
-            t.selected.policy_episode,
+            "| {} | {} | {} | {:.2} ± {:.2} | {} | {} | {} | {} | {} |",
+            case.algorithm,
+            case.sigma_e,
+            case.trainings.len(),
+            mean_se(&case.per_seed).0,
+            convergence::spread(case),
+            each.join(", "),
+            if c.beats_random(case) {
+                "yes"
+            } else {
+                "**no**"
+            },
+            level(|l| &l.max_age),
+            level(|l| &l.greedy),
+            level(|l| &l.random),
         );
     }
-    md.push_str("\n| against MADDPG, perfect CSI | paper's gap | ours |\n|---|---|---|\n");
-    for (name, label, paper) in [
-        ("vfrl-csi0", "P2P-VFRL", "−16 %"),
-        ("maddpg-csi10", "MADDPG, 10 % uncertainty", "−5 %"),
-        ("maddpg-csi20", "MADDPG, 20 % uncertainty", "−25 %"),
-        ("vfrl-csi10", "P2P-VFRL, 10 % uncertainty", "−35 %"),
-        ("vfrl-csi20", "P2P-VFRL, 20 % uncertainty", "−38 %"),
-    ] {
-        let ours = gap(c, name).map_or("missing".to_owned(), |(d, se)| pm(d, se, 2));
-        let _ = writeln!(md, "| {label} | {paper} | {ours} |");
-    }
-    md.push_str("\n| P2P-VFRL against MADDPG at the same CSI | paper | ours |\n|---|---|---|\n");
-    for (vfrl, maddpg, sigma) in [
-        ("vfrl-csi0", "maddpg-csi0", "0"),
-        ("vfrl-csi10", "maddpg-csi10", "10 %"),
-        ("vfrl-csi20", "maddpg-csi20", "20 %"),
-    ] {
-        let ours =
-            gap_between(c, maddpg, vfrl).map_or("missing".to_owned(), |(d, se)| pm(d, se, 2));
-        let _ = writeln!(md, "| σ_e = {sigma} | MADDPG better | {ours} |");
-    }
-    md.push('\n');
+    md.push_str("\nThe table's rows are in the claims table above (`table`).\n\n");
     Ok(())
 }
 

@@ -204,25 +204,31 @@ pub fn rgb(chart: &Chart) -> Result<(Vec<u8>, (u32, u32)), String> {
     Ok((pixels, (w, h)))
 }
 
-/// `chart` as PNG bytes (encoded as plotters encodes a PNG file) and as SVG text.
-pub fn render(chart: &Chart) -> Result<(Vec<u8>, String), String> {
-    let (pixels, (w, h)) = rgb(chart)?;
+/// RGB pixels, row by row, as PNG bytes.
+pub(crate) fn encode_png(pixels: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
     let mut png = std::io::Cursor::new(Vec::new());
     image::write_buffer_with_format(
         &mut png,
-        &pixels,
+        pixels,
         w,
         h,
         image::ColorType::Rgb8,
         image::ImageFormat::Png,
     )
     .map_err(|e| e.to_string())?;
+    Ok(png.into_inner())
+}
+
+/// `chart` as PNG bytes (encoded as plotters encodes a PNG file) and as SVG text.
+pub fn render(chart: &Chart) -> Result<(Vec<u8>, String), String> {
+    let (pixels, (w, h)) = rgb(chart)?;
+    let png = encode_png(&pixels, (w, h))?;
     let mut svg = String::new();
     draw(
         SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
         chart,
     )?;
-    Ok((png.into_inner(), svg))
+    Ok((png, svg))
 }
 
 /// Draws `chart` to `stem.png` and `stem.svg`, each written whole ([`write_atomic`]): an

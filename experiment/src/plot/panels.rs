@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{Chart, ensure_font, plot_on, with_suffix};
+use super::{Chart, encode_png, ensure_font, plot_on, with_suffix};
 use crate::output::{OutputError, write_atomic};
 
 /// One entry of the shared legend.
@@ -94,22 +94,13 @@ pub fn save_panels(p: &Panels, stem: &Path) -> Result<(), OutputError> {
         p,
     )
     .map_err(fail)?;
-    let mut png = std::io::Cursor::new(Vec::new());
-    image::write_buffer_with_format(
-        &mut png,
-        &pixels,
-        w,
-        h,
-        image::ColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| fail(e.to_string()))?;
+    let png = encode_png(&pixels, (w, h)).map_err(fail)?;
     let mut svg = String::new();
     draw(
         SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
         p,
     )
     .map_err(fail)?;
-    write_atomic(&png_path, &png.into_inner())?;
+    write_atomic(&png_path, &png)?;
     write_atomic(&with_suffix(stem, ".svg"), svg.as_bytes())
 }
