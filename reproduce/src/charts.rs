@@ -11,7 +11,7 @@ use ntnsim_experiment::plot::panels::{LegendEntry, Panels, save_panels};
 use ntnsim_experiment::plot::{Chart, PALETTE, Rgb as RGBColor, Series, range};
 use ntnsim_experiment::stats::paired_difference;
 
-use super::convergence::{Convergence, SIGMAS};
+use super::convergence::{Case, Convergence, Levels, SIGMAS};
 use super::figures::{Figure, Setup, USER_COUNTS};
 use super::results::{Cell, Results, RunStats, mean_interval};
 
@@ -79,6 +79,18 @@ fn line(results: &Results, at: &Cell<'_>, to_x: &dyn Fn(f64) -> f64) -> Vec<(f64
         .collect()
 }
 
+/// A line of `(x, y, low, high)` points with its bars.
+fn with_bars(points: &[(f64, f64, f64, f64)], color: RGBColor, dashed: bool) -> Series {
+    Series {
+        label: String::new(),
+        points: points.iter().map(|p| (p.0, p.1)).collect(),
+        color,
+        width: 2,
+        error_bars: points.iter().map(|p| (p.0, p.2, p.3)).collect(),
+        dashed,
+    }
+}
+
 /// The chart of `figure` in `setup`, drawn to `stem.png` and `stem.svg`.
 pub fn draw_figure(
     results: &Results,
@@ -111,21 +123,8 @@ pub fn draw_figure(
                     continue;
                 }
                 let (color, dashed, label) = style(policy, mode);
-                if !legend.iter().any(|e: &LegendEntry| e.label == label) {
-                    legend.push(LegendEntry {
-                        label: label.clone(),
-                        color,
-                        dashed,
-                    });
-                }
-                series.push(Series {
-                    label: String::new(),
-                    points: points.iter().map(|p| (p.0, p.1)).collect(),
-                    color,
-                    width: 2,
-                    error_bars: points.iter().map(|p| (p.0, p.2, p.3)).collect(),
-                    dashed,
-                });
+                add_once(&mut legend, label, color, dashed);
+                series.push(with_bars(&points, color, dashed));
             }
         }
         if series.is_empty() {
@@ -161,6 +160,76 @@ pub fn draw_figure(
     save_panels(&p, stem)
 }
 
+/// Adds `entry` to the legend unless it is there.
+fn add_once(legend: &mut Vec<LegendEntry>, label: String, color: RGBColor, dashed: bool) {
+    if !legend.iter().any(|e| e.label == label) {
+        legend.push(LegendEntry {
+            label,
+            color,
+            dashed,
+        });
+    }
+}
+
+/// A case's mean slot AoI per training episode over its trainings, bars their extremes.
+fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
+    let episodes = case
+        .trainings
+        .iter()
+        .map(|t| t.rows.len())
+        .min()
+        .unwrap_or(0);
+    let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].mean_slot_aoi);
+    let points: Vec<(f64, f64, f64, f64)> = (0..episodes)
+        .map(|i| {
+            let (lo, hi) = range(at(i));
+            let mean = at(i).sum::<f64>() / case.trainings.len() as f64;
+            ((i + 1) as f64, mean, lo, hi)
+        })
+        .collect();
+    let color = colour(if case.algorithm == "MADDPG" {
+        "maddpg"
+    } else {
+        "p2p-vfrl"
+    });
+    let label = format!(
+        "{} ({} training seeds)",
+        case.algorithm,
+        case.trainings.len()
+    );
+    add_once(legend, label, color, false);
+    with_bars(&points, color, false)
+}
+
+/// MaxAge's, greedy's and random's levels, dashed, from episode 1 to `last`.
+fn level_lines(levels: &Levels, last: f64, legend: &mut Vec<LegendEntry>) -> Vec<Series> {
+    let named = [
+        ("max_age", &levels.max_age),
+        ("greedy", &levels.greedy),
+        ("random", &levels.random),
+    ];
+    named
+        .into_iter()
+        .map(|(name, per_seed)| {
+            let level = per_seed.iter().sum::<f64>() / per_seed.len().max(1) as f64;
+            let color = if name == "random" {
+                RGBColor(0, 0, 0)
+            } else {
+                colour(name)
+            };
+            add_once(legend, format!("{name} (evaluation seeds)"), color, true);
+            Series {
+                label: String::new(),
+                points: vec![(1.0, level), (last, level)],
+                color,
+                width: 1,
+                error_bars: vec![],
+                dashed: true,
+            }
+        })
+        .collect()
+}
+
 /// The convergence figure: one panel per CSI error, each method's mean slot AoI per training
 /// episode (the mean over its training seeds; bars: their lowest and highest), and MaxAge's,
 /// greedy's and random's levels on the evaluation seeds (dashed). The paper plots the episode
@@ -169,48 +238,12 @@ pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError>
     let mut legend: Vec<LegendEntry> = Vec::new();
     let mut panels = Vec::new();
     for (_, sigma_e) in SIGMAS {
-        let mut series = Vec::new();
-        for case in c.cases.iter().filter(|k| k.sigma_e == sigma_e) {
-            let episodes = case
-                .trainings
-                .iter()
-                .map(|t| t.rows.len())
-                .min()
-                .unwrap_or(0);
-            let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].mean_slot_aoi);
-            let points: Vec<(f64, f64, f64, f64)> = (0..episodes)
-                .map(|i| {
-                    let n = case.trainings.len() as f64;
-                    let (lo, hi) = range(at(i));
-                    ((i + 1) as f64, at(i).sum::<f64>() / n, lo, hi)
-                })
-                .collect();
-            let color = colour(if case.algorithm == "MADDPG" {
-                "maddpg"
-            } else {
-                "p2p-vfrl"
-            });
-            let label = format!(
-                "{} ({} training seeds)",
-                case.algorithm,
-                case.trainings.len()
-            );
-            series.push(Series {
-                label: String::new(),
-                points: points.iter().map(|p| (p.0, p.1)).collect(),
-                color,
-                width: 2,
-                error_bars: points.iter().map(|p| (p.0, p.2, p.3)).collect(),
-                dashed: false,
-            });
-            if !legend.iter().any(|e| e.label == label) {
-                legend.push(LegendEntry {
-                    label,
-                    color,
-                    dashed: false,
-                });
-            }
-        }
+        let mut series: Vec<Series> = c
+            .cases
+            .iter()
+            .filter(|k| k.sigma_e == sigma_e)
+            .map(|case| case_line(case, &mut legend))
+            .collect();
         let Some(levels) = c.levels_at(sigma_e) else {
             continue;
         };
@@ -218,34 +251,7 @@ pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError>
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.0))
             .fold(1.0, f64::max);
-        for (name, per_seed) in [
-            ("max_age", &levels.max_age),
-            ("greedy", &levels.greedy),
-            ("random", &levels.random),
-        ] {
-            let level = per_seed.iter().sum::<f64>() / per_seed.len().max(1) as f64;
-            let color = if name == "random" {
-                RGBColor(0, 0, 0)
-            } else {
-                colour(name)
-            };
-            series.push(Series {
-                label: String::new(),
-                points: vec![(1.0, level), (last, level)],
-                color,
-                width: 1,
-                error_bars: vec![],
-                dashed: true,
-            });
-            let label = format!("{name} (evaluation seeds)");
-            if !legend.iter().any(|e| e.label == label) {
-                legend.push(LegendEntry {
-                    label,
-                    color,
-                    dashed: true,
-                });
-            }
-        }
+        series.extend(level_lines(levels, last, &mut legend));
         let (lo, hi) = range(series.iter().flat_map(|s| {
             s.points
                 .iter()

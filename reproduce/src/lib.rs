@@ -16,6 +16,7 @@ pub mod markdown;
 pub mod paper_numbers;
 pub mod results;
 pub mod spread;
+pub mod trajectory;
 pub mod why;
 
 use std::path::PathBuf;

@@ -16,7 +16,7 @@ use super::convergence::{Convergence, TRAINING_SEEDS};
 use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::why::Checked;
-use super::{Options, ReproduceError, charts, convergence, why};
+use super::{Options, ReproduceError, charts, convergence, trajectory, why};
 
 /// Everything the report is made of.
 pub struct Page<'a> {
@@ -51,6 +51,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     for figure in page.figures {
         figure_section(page, figure, folder, &mut md)?;
     }
+    trajectory_section(page, folder, &mut md)?;
     convergence_section(page.convergence, folder, &mut md)?;
     folder.write("REPORT.md", md.as_bytes())?;
     folder.write("cells.csv", cells_csv(page).as_bytes())?;
@@ -273,6 +274,30 @@ fn figure_section(
         }
         md.push('\n');
     }
+    Ok(())
+}
+
+fn trajectory_section(
+    page: &Page<'_>,
+    folder: &mut StagedFolder,
+    md: &mut String,
+) -> Result<(), ReproduceError> {
+    let policy = crate::methods(page.opts)
+        .maddpg
+        .unwrap_or(ntnsim_experiment::scenario::PolicySpec::MaxAge);
+    let horizon = page.opts.quick.then_some(30);
+    let stem = figure_stem(folder, "trajectory")?;
+    let (name, seed) = trajectory::draw(policy, horizon, &stem)?;
+    let _ = write!(
+        md,
+        "## Fig. trajectory: Trajectory of UAV-BSs and users' movement\n\n\
+         One episode of the reproduction setup with {} users and 2 UAVs (the paper's example), played by {name} on \
+         seed {seed}; the UAVs' tracks in colour, {} users' in grey. Whether moving helps is the claims table's \
+         `trajectory` row (flying against UAVs held at their start, paired seeds).\n\n\
+         ![trajectory](figures/trajectory.png)\n\n",
+        trajectory::USERS,
+        trajectory::DRAWN,
+    );
     Ok(())
 }
 

@@ -138,10 +138,11 @@ pub fn markdown(c: &Calibration) -> String {
     outcomes_table(c, &rows, &mut out);
     let _ = writeln!(
         out,
-        "\n## Sensitivity: the chosen setup with one further choice changed\n"
+        "\n## Sensitivity: the chosen setup with one choice changed (the grid's neighbours, then the choices the grid keeps fixed)\n"
     );
     let mut rows: Vec<(&Candidate, &Vec<Outcome>)> =
         vec![(&c.grid[c.chosen].0, &c.grid[c.chosen].1)];
+    rows.extend(neighbours(c));
     rows.extend(c.variations.iter().map(|(k, o)| (k, o)));
     for chunk in rows[1..].chunks(5) {
         let mut part = vec![rows[0]];
@@ -150,6 +151,28 @@ pub fn markdown(c: &Calibration) -> String {
         out.push('\n');
     }
     out
+}
+
+/// The grid's candidates one choice away from the chosen one: the other buffer rule, the other
+/// `B_n` rule, the next smaller and larger area.
+fn neighbours(c: &Calibration) -> Vec<(&Candidate, &Vec<Outcome>)> {
+    let k = &c.grid[c.chosen].0;
+    let i = AREAS_KM.iter().position(|&a| a == k.area_km).unwrap_or(0);
+    let areas: Vec<f64> = [i.checked_sub(1), Some(i + 1)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| AREAS_KM.get(j).copied())
+        .collect();
+    c.grid
+        .iter()
+        .filter(|(g, _)| {
+            let same_rules = g.compute_buffered == k.compute_buffered && g.fixed_bn == k.fixed_bn;
+            let one_rule = g.area_km == k.area_km
+                && (g.compute_buffered != k.compute_buffered) != (g.fixed_bn != k.fixed_bn);
+            (same_rules && areas.contains(&g.area_km)) || one_rule
+        })
+        .map(|(g, o)| (g, o))
+        .collect()
 }
 
 /// `scores.csv`: one row a candidate and claim.
