@@ -7,8 +7,8 @@ use std::path::Path;
 
 use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::output::OutputError;
-use ntnsim_experiment::plot::save;
-use ntnsim_experiment::run::{Entity, RunSink, SlotRow, run_streaming, trajectories_chart};
+use ntnsim_experiment::plot::{Chart, PALETTE, Series, range, save};
+use ntnsim_experiment::run::{Entity, RunSink, SlotRow, run_streaming};
 use ntnsim_experiment::scenario::PolicySpec;
 
 use crate::ReproduceError;
@@ -35,6 +35,43 @@ impl RunSink for Tracks {
     }
 }
 
+/// The tracks on the square around them (the area is tens of km wide and a user walks a few
+/// hundred metres in an episode): UAVs thick, users thin, each its own colour, the start a dot.
+fn chart(tracks: &BTreeMap<(bool, u32), Vec<(f64, f64)>>) -> Chart {
+    let all = || tracks.values().flatten();
+    let (x0, x1) = range(all().map(|p| p.0));
+    let (y0, y1) = range(all().map(|p| p.1));
+    let side = (x1 - x0).max(y1 - y0).max(1.0) * 1.1;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let series = tracks
+        .iter()
+        .map(|(&(uav, id), points)| Series {
+            label: if uav {
+                format!("UAV {id}")
+            } else {
+                format!("user {id}")
+            },
+            points: points.clone(),
+            color: PALETTE[(id as usize + if uav { 0 } else { 2 }) % PALETTE.len()],
+            width: if uav { 3 } else { 2 },
+            error_bars: points
+                .first()
+                .map(|&(x, y)| vec![(x, y, y)])
+                .unwrap_or_default(),
+            dashed: !uav,
+        })
+        .collect();
+    Chart {
+        title: String::new(),
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        x_range: (cx - side / 2.0, cx + side / 2.0),
+        y_range: (cy - side / 2.0, cy + side / 2.0),
+        series,
+        square: true,
+    }
+}
+
 /// Plays the episode with `policy` and draws it to `stem.png` / `stem.svg`; returns the
 /// policy's name and the seed.
 pub fn draw(
@@ -51,7 +88,7 @@ pub fn draw(
     let seed = SeedPlan::new(REPORT_MASTER).replication(0);
     let mut tracks = Tracks::default();
     run_streaming(&s, seed, Some(&mut tracks))?;
-    let mut chart = trajectories_chart(&tracks.0, &s.world.area);
+    let mut chart = chart(&tracks.0);
     chart.title = format!(
         "Trajectory of UAV-BSs and users' movement ({} UAVs, {USERS} users, {DRAWN} drawn)",
         s.world.uavs.count
