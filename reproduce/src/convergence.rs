@@ -108,18 +108,22 @@ pub fn training_names() -> Vec<String> {
     names
 }
 
-/// The evaluation scenario of a training: its own, on the report's master seed.
-fn evaluation_scenario(dir: &Path) -> Result<Scenario, ReproduceError> {
+/// The evaluation scenario of a training: its own, on the report's master seed (and a
+/// shorter horizon in a quick run).
+fn evaluation_scenario(dir: &Path, horizon_slots: Option<u64>) -> Result<Scenario, ReproduceError> {
     let mut s = Scenario::load(&dir.join("scenario.ron"))?;
     s.seed = REPORT_MASTER;
+    if let Some(h) = horizon_slots {
+        s.world.horizon_slots = h;
+    }
     Ok(s)
 }
 
-fn read_training(dir: &Path, seed: u64, seeds: u64) -> Result<Training, ReproduceError> {
+fn read_training(dir: &Path, seed: u64, at: Evaluation) -> Result<Training, ReproduceError> {
     let rows = read_rows(&dir.join("episodes.csv"))?;
-    let scenario = evaluation_scenario(dir)?;
+    let scenario = evaluation_scenario(dir, at.horizon_slots)?;
     let policy = PolicySpec::Checkpoint(dir.join("last").display().to_string());
-    let c = compare(&scenario, &[policy], EVALUATION_SEEDS, seeds)?;
+    let c = compare(&scenario, &[policy], EVALUATION_SEEDS, at.seeds)?;
     Ok(Training {
         seed,
         rows,
@@ -127,10 +131,10 @@ fn read_training(dir: &Path, seed: u64, seeds: u64) -> Result<Training, Reproduc
     })
 }
 
-fn levels(dir: &Path, sigma_e: f64, seeds: u64) -> Result<Levels, ReproduceError> {
-    let scenario = evaluation_scenario(dir)?;
+fn levels(dir: &Path, sigma_e: f64, at: Evaluation) -> Result<Levels, ReproduceError> {
+    let scenario = evaluation_scenario(dir, at.horizon_slots)?;
     let policies = [PolicySpec::MaxAge, PolicySpec::Greedy, PolicySpec::Random];
-    let c = compare(&scenario, &policies, EVALUATION_SEEDS, seeds)?;
+    let c = compare(&scenario, &policies, EVALUATION_SEEDS, at.seeds)?;
     Ok(Levels {
         sigma_e,
         max_age: c.rows[0].per_seed.clone(),
@@ -139,9 +143,19 @@ fn levels(dir: &Path, sigma_e: f64, seeds: u64) -> Result<Levels, ReproduceError
     })
 }
 
+/// How the trainings are evaluated: seeds per policy, and a shorter horizon for a quick run.
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation {
+    /// Held-out seeds per policy.
+    pub seeds: u64,
+    /// Slots per episode, if not the trainings' own.
+    pub horizon_slots: Option<u64>,
+}
+
 /// Reads and evaluates every training of `folder` (those missing are listed, not an error;
 /// one present but unreadable is).
-pub fn read(folder: &Path, seeds: u64) -> Result<Convergence, ReproduceError> {
+pub fn read(folder: &Path, at: Evaluation) -> Result<Convergence, ReproduceError> {
+    let seeds = at.seeds;
     let mut out = Convergence {
         folder: folder.to_owned(),
         cases: Vec::new(),
@@ -161,12 +175,12 @@ pub fn read(folder: &Path, seeds: u64) -> Result<Convergence, ReproduceError> {
                     continue;
                 }
                 if !out.levels.iter().any(|l| l.sigma_e == sigma_e) {
-                    out.levels.push(levels(&dir, sigma_e, seeds)?);
+                    out.levels.push(levels(&dir, sigma_e, at)?);
                 }
                 if out.scenario.is_empty() {
-                    out.scenario = evaluation_scenario(&dir)?.name;
+                    out.scenario = evaluation_scenario(&dir, at.horizon_slots)?.name;
                 }
-                trainings.push(read_training(&dir, seed, seeds)?);
+                trainings.push(read_training(&dir, seed, at)?);
             }
             if trainings.is_empty() {
                 continue;

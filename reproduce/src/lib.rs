@@ -328,8 +328,11 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         let records = sweep::finish(p)?;
         results.add(all[e.figure].id, e.setup, &e.scenario, &records)?;
     }
-    let seeds = if opts.quick { 3 } else { 100 };
-    let work = || convergence::read(&opts.trainings, seeds);
+    let at = convergence::Evaluation {
+        seeds: if opts.quick { 2 } else { 100 },
+        horizon_slots: scale(opts).horizon_slots,
+    };
+    let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
     let mut claims = claims::list::report_claims(&methods(opts));
     claims.extend(why::levers());

@@ -310,7 +310,7 @@ fn convergence_section(
         md,
         "## Fig. reward: convergence of MADDPG and P2P-VFRL, and Table tab:performancereward\n\n\
          From the trainings in `{}` (read, never trained here; how they were made: its README): each method at each \
-         CSI error from {} training seeds, in `{}`. Every training's last actors, MaxAge, greedy and random play \
+         CSI error from {} training seeds, in the reproduction setup (each training's `scenario.ron`, named `{}`). Every training's last actors, MaxAge, greedy and random play \
          the same {} held-out seeds (`ntnsim train`'s evaluation indices under the report's master seed); a case's \
          AoI on a seed is the mean of its trainings'. The gap is the paper's, `(A_ref − A) / A_ref` with `A_ref` \
          MADDPG's at perfect CSI (negative: worse), paired over the seeds; a gap gets a verdict only where the \
