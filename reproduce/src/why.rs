@@ -267,16 +267,15 @@ fn learned_paragraph(r: &Results, md: &mut String) {
     let mut parts = Vec::new();
     for p in ["maddpg", "p2p-vfrl", "generalist", "greedy"] {
         if let Some(a) = level(p) {
-            parts.push(format!(
-                "{p} {a:.2} ({:+.1} %)",
-                100.0 * (a - max_age) / max_age
-            ));
+            let d = 100.0 * (a - max_age) / max_age;
+            let sign = if d < 0.0 { "−" } else { "+" };
+            parts.push(format!("{p} {a:.2} ({sign}{:.1} %)", d.abs()));
         }
     }
     let _ = writeln!(
         md,
         "- **The learned methods against the best classical scheduler.** At Table `tabpar`'s values in the \
-         reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}.",
+         reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}.\n",
         parts.join(", ")
     );
 }
