@@ -273,3 +273,20 @@ fn a_quick_calibration_is_the_same_at_any_thread_count() {
     let setup = std::fs::read_to_string(a.join("setup.ron")).expect("setup.ron");
     ntnsim_experiment::scenario::Scenario::parse(&setup, "setup.ron").expect("a scenario file");
 }
+
+#[test]
+fn the_readme_says_what_the_committed_report_says_in_one_sentence() {
+    let report =
+        std::fs::read_to_string(root().join("docs/reproduction/REPORT.md")).expect("REPORT.md");
+    let sentence = report
+        .lines()
+        .find_map(|l| l.strip_prefix("**In one sentence:** "))
+        .expect("the report's one sentence");
+    let sentence = sentence.trim_end_matches('.');
+    let readme = std::fs::read_to_string(root().join("README.md")).expect("README.md");
+    let first_screen: String = readme.lines().take(30).collect::<Vec<_>>().join(" ");
+    assert!(
+        first_screen.contains(sentence),
+        "README's first screen does not say the report's sentence: {sentence}"
+    );
+}

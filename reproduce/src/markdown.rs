@@ -78,7 +78,7 @@ pub fn verdict_sentence(c: &Checked<'_>, setup: Setup) -> String {
     let s = SETUPS.iter().position(|&x| x == setup).unwrap_or(0);
     let outcomes = &c.outcomes[s];
     let (mut agree, mut testable, mut numbers, mut stated) = (0, 0, 0, 0);
-    let mut opposite = Vec::new();
+    let mut opposite: Vec<String> = Vec::new();
     let mut untestable = 0;
     for (k, claim) in table_claims(c) {
         let o = &outcomes[k];
@@ -88,7 +88,7 @@ pub fn verdict_sentence(c: &Checked<'_>, setup: Setup) -> String {
                 testable += 1;
                 agree += usize::from(v == Verdict::Agrees);
                 if v == Verdict::Opposite {
-                    opposite.push(claim.id.as_str());
+                    opposite.push(format!("`{}`", claim.id));
                 }
             }
         }
@@ -171,7 +171,7 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
          its tasks complete (tolerances the paper does not give: ours); **untestable** where no run here can test it. \
          Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \
          state. The paper's overall figures (−10.81 %, −10.64 %) are the means of its four values, and so are ours.\n\n\
-         | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|\n",
+         | id | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|---|\n",
     );
     for (k, claim) in table_claims(c) {
         // An untestable claim's reason is said once, in the first setup's column.
@@ -186,7 +186,8 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
             .collect();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} |",
+            claim.id,
             claim.text,
             claim.source.name(),
             claim.paper,
