@@ -1,13 +1,14 @@
 //! `ntnsim reproduce --calibrate`: which reading of what the paper leaves open reproduces the
 //! most of its section V. Every candidate setup (the area's side, whether a UAV computes its
 //! buffer, `B_n = B/N` or a fixed `B_n`) plays every claim's points with MaxAge on the same
-//! paired seeds, and is scored by the report's rules ([`crate::claims`]): one point a claim whose sign
-//! agrees, one more where the paper's number is inside our 95 % interval. The best candidate
+//! paired seeds, and is scored by the report's rules ([`crate::claims`]): one point a claim
+//! whose sign agrees, one more where the paper's number is inside our 95 % interval. The best candidate
 //! is **the** reproduction setup; one-at-a-time variations around it (slot length, horizon,
 //! UAV altitude, path-loss constant, the CSI outage level) are its sensitivity rows.
 //!
-//! The calibration's seeds (master seed [`CALIBRATION_MASTER`]) are not the report's (master
-//! seed 1): the setup is selected on one set of seeds and reported on another.
+//! The calibration's seeds (master seed [`CALIBRATION_MASTER`]) are not the report's
+//! ([`crate::figures::REPORT_MASTER`]): the setup is selected on one set of seeds and reported
+//! on another.
 
 pub mod table;
 
@@ -23,8 +24,8 @@ use crate::claims::play::{Plan, outcomes};
 use crate::claims::{Claim, Verdict};
 use crate::figures::PAPER_SCENARIO;
 
-/// The master seed of the calibration's runs (the report's figures use the paper
-/// scenario's, 1).
+/// The master seed of the calibration's runs (the report's is
+/// [`crate::figures::REPORT_MASTER`], the trainings' the paper scenario's, 1).
 pub const CALIBRATION_MASTER: u64 = 2;
 
 /// The areas' sides the grid tries, km (2: MODEL.md's; 200: the paper's text).

@@ -8,6 +8,7 @@ use std::fmt::Write;
 use super::{AREAS_KM, CALIBRATION_MASTER, Calibration, Candidate, total};
 use crate::claims::Verdict;
 use crate::claims::check::Outcome;
+use crate::figures::REPORT_MASTER;
 
 /// The largest score a candidate can reach: a point a claim, one more a stated number.
 pub fn max_score(c: &Calibration) -> u32 {
@@ -97,7 +98,7 @@ pub fn markdown(c: &Calibration) -> String {
         out,
         "# Calibration: which reading of the paper reproduces the most of section V\n\n\
          Made by `ntnsim reproduce --calibrate`. Every candidate plays every claim's worlds with MaxAge on {} paired seeds \
-         (replication r on seed `derive_seed({CALIBRATION_MASTER}, r)`; the report's figures use master seed 1, so the setup \
+         (replication r on seed `derive_seed({CALIBRATION_MASTER}, r)`; the report's use master seed {REPORT_MASTER}, so the setup \
          is chosen on other seeds than it is reported on){}. A claim scores one point when its sign agrees (the paired change \
          beyond two standard errors in the paper's direction) and one more when the paper states a number and it lies inside \
          our 95 % interval (change ± 1.96 s.e.; for \"roughly halves\", a ratio within 0.5 ± 0.1). At most {} points.\n",
