@@ -91,14 +91,16 @@ pub(crate) enum Command {
     ///   ntnsim suite scenarios/suite.ron --policy generalist --policy paper-shared
     ///   ntnsim suite scenarios/suite.ron --policy generalist --regime fixed --markdown
     Suite(suite::SuiteArgs),
-    /// Reproduce the paper's section V: every figure (per user count, with the policies the
-    /// paper compares, in the paper's literal setup, MODEL.md's and ntnsim's regimes), the
-    /// convergence figure, the table of AoI gaps and a claims table, written to REPORT.md.
-    /// Resumable: run it again and it continues where it stopped.
+    /// Reproduce the paper's section V: every figure (per user count, with the paper's methods
+    /// and the classical schedulers, in the calibrated reproduction setup, with MODEL.md's and
+    /// the paper's literal setups as sensitivity rows), the trajectory and convergence figures,
+    /// the table of AoI gaps and a claims table with rule-based verdicts, written to REPORT.md;
+    /// --calibrate chooses the reproduction setup. Resumable: run it again and it continues
+    /// where it stopped.
     ///
     /// Examples:
-    ///   ntnsim reproduce                                  (about 10 minutes on 2 cores)
-    ///   ntnsim reproduce --report docs/reproduction       (the committed report)
+    ///   ntnsim reproduce --calibrate --report docs/calibration   (about 2 minutes on 2 cores)
+    ///   ntnsim reproduce --report docs/reproduction       (the committed report; about 30 minutes)
     ///   ntnsim reproduce --quick --out /tmp/repro         (seconds: the whole path, tiny)
     Reproduce(reproduce::ReproduceArgs),
     /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.

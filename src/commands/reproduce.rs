@@ -32,7 +32,7 @@ pub(crate) struct ReproduceArgs {
     /// be usable].
     #[arg(long)]
     learned: Option<PathBuf>,
-    /// The trainings of the convergence figure (folders maddpg-csi0 … vfrl-csi20) [default:
+    /// The trainings of the convergence figure (folders maddpg-csi0-seed1 … vfrl-csi20-seed21) [default:
     /// policies/convergence; given, it must hold some].
     #[arg(long)]
     trainings: Option<PathBuf>,
