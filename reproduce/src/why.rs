@@ -275,7 +275,45 @@ fn learned_paragraph(r: &Results, md: &mut String) {
     let _ = writeln!(
         md,
         "- **The learned methods against the best classical scheduler.** At Table `tabpar`'s values in the \
-         reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}.\n",
-        parts.join(", ")
+         reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}. One training serves every \
+         point; across all of them (every figure, x and user count of the setup, Elastic) each method's AoI \
+         against MaxAge's at the same point: {}.\n",
+        parts.join(", "),
+        ["maddpg", "p2p-vfrl"]
+            .iter()
+            .filter_map(|p| spread_against_max_age(r, p))
+            .collect::<Vec<_>>()
+            .join("; ")
     );
+}
+
+/// The lowest, median and highest relative difference of `policy` from MaxAge over every
+/// Elastic point of the reproduction setup, and where the highest is.
+fn spread_against_max_age(r: &Results, policy: &str) -> Option<String> {
+    let mut diffs: Vec<(f64, String)> = Vec::new();
+    for figure in crate::figures::figures() {
+        for u in crate::figures::USER_COUNTS {
+            let at = Cell::new(figure.id, Setup::Calibrated, u, policy);
+            let reference = Cell::new(figure.id, Setup::Calibrated, u, "max_age");
+            for x in r.xs(&at) {
+                let (Some(a), Some(m)) = (r.cell(&at, x), r.cell(&reference, x)) else {
+                    continue;
+                };
+                let (a, m) = (mean_interval(a).0, mean_interval(m).0);
+                let place = format!("{} = {}, {u} users", figure.id, crate::results::fmt_x(x));
+                diffs.push((100.0 * (a - m) / m, place));
+            }
+        }
+    }
+    diffs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (lo, mid, hi) = (diffs.first()?, &diffs[diffs.len() / 2], diffs.last()?);
+    let pct = |d: f64| format!("{}{:.1} %", if d < 0.0 { "−" } else { "+" }, d.abs());
+    Some(format!(
+        "{policy} from {} to {} (median {}, {} points; the highest at {})",
+        pct(lo.0),
+        pct(hi.0),
+        pct(mid.0),
+        diffs.len(),
+        hi.1
+    ))
 }
