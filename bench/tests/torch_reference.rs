@@ -30,6 +30,13 @@ fn skipped(reference: Reference) -> String {
     }
 }
 
+/// Checks that a stand-in Python running `body` (in `dir`) is skipped with a reason that
+/// holds every one of `words`.
+fn skip_reason_of(dir: &Path, body: &str, words: &[&str]) {
+    let why = skipped(measure(&fake_python(dir, body), &TINY));
+    assert!(words.iter().all(|w| why.contains(w)), "{why}");
+}
+
 #[test]
 fn a_missing_python_is_a_skip_that_names_it() {
     let why = skipped(measure("/nonexistent/python3", &TINY));
@@ -42,32 +49,22 @@ fn a_missing_python_is_a_skip_that_names_it() {
 #[test]
 fn a_python_without_torch_is_a_skip_that_says_how_to_install_it() {
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let python = fake_python(dir.path(), "exit 1");
-    let why = skipped(measure(&python, &TINY));
-    assert!(
-        why.contains("has no torch") && why.contains("python3-torch"),
-        "{why}"
-    );
+    skip_reason_of(dir.path(), "exit 1", &["has no torch", "python3-torch"]);
 }
 
 #[test]
 fn a_script_that_fails_or_prints_no_report_is_a_skip_with_its_words() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     // The probe (`-c "import torch"`) passes; the script itself fails.
-    let python = fake_python(
+    skip_reason_of(
         dir.path(),
         r#"[ "$1" = "-c" ] && exit 0; echo "boom: no BLAS" >&2; exit 3"#,
+        &["the PyTorch script failed: boom: no BLAS"],
     );
-    let why = skipped(measure(&python, &TINY));
-    assert!(
-        why.contains("the PyTorch script failed: boom: no BLAS"),
-        "{why}"
-    );
-    let python = fake_python(dir.path(), r#"[ "$1" = "-c" ] && exit 0; echo "not json""#);
-    let why = skipped(measure(&python, &TINY));
-    assert!(
-        why.contains("printed no report") && why.contains("not json"),
-        "{why}"
+    skip_reason_of(
+        dir.path(),
+        r#"[ "$1" = "-c" ] && exit 0; echo "not json""#,
+        &["printed no report", "not json"],
     );
 }
 

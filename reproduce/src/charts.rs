@@ -98,7 +98,7 @@ pub fn draw_figure(
     setup: Setup,
     stem: &Path,
 ) -> Result<(), OutputError> {
-    let xs_all = figure.values_in(setup);
+    let xs_all = figure.values;
     let log = logarithmic(xs_all);
     let to_x = |x: f64| if log { x.log10() } else { x };
     let modes: &[&str] = if figure.modes {

@@ -209,16 +209,6 @@ fn literal() -> Vec<(&'static str, Value)> {
 }
 
 impl Figure {
-    /// The setups this figure runs in.
-    pub fn setups(&self) -> Vec<Setup> {
-        SETUPS.to_vec()
-    }
-
-    /// The x values (every setup's the same).
-    pub fn values_in(&self, _setup: Setup) -> &'static [f64] {
-        self.values
-    }
-
     /// The scenario `setup` runs this figure in: the setup's world with the paper's fixed
     /// values of the figure.
     pub fn base(&self, setup: Setup) -> Result<Scenario, ScenarioError> {
@@ -255,9 +245,9 @@ pub struct Scale {
     pub reduced: bool,
 }
 
-/// The x values of `figure` in `setup` at `scale`.
-pub fn xs(figure: &Figure, setup: Setup, scale: Scale) -> Vec<f64> {
-    let values = figure.values_in(setup);
+/// The x values of `figure` at `scale` (every setup's the same).
+pub fn xs(figure: &Figure, scale: Scale) -> Vec<f64> {
+    let values = figure.values;
     if scale.reduced {
         vec![values[0], values[values.len() - 1]]
     } else {
@@ -265,12 +255,11 @@ pub fn xs(figure: &Figure, setup: Setup, scale: Scale) -> Vec<f64> {
     }
 }
 
-/// The sweep of `figure` in `setup` over `policies`, at the x values `xs` (all of the setup's
-/// if none), for `users` user counts, named `name`.
+/// The sweep of `figure` in `setup` over `policies`, at the figure's x values, for `users`
+/// user counts, named `name`.
 pub fn sweep_scenario(
     figure: &Figure,
     setup: Setup,
-    xs: Option<&[f64]>,
     users: &[u32],
     policies: &[PolicySpec],
     scale: Scale,
@@ -289,7 +278,7 @@ pub fn sweep_scenario(
     );
     s.record.per_slot = false;
     s.record.plots = false;
-    let xs = xs.map_or_else(|| self::xs(figure, setup, scale), <[f64]>::to_vec);
+    let xs = xs(figure, scale);
     let policies = policies
         .iter()
         .map(serde_json::to_value)

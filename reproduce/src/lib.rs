@@ -223,14 +223,14 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     let learned: Vec<PolicySpec> = [m.maddpg, m.vfrl].into_iter().flatten().collect();
     let mut plan = Vec::new();
     for (k, figure) in figures().iter().enumerate() {
-        for setup in figure.setups() {
+        for setup in figures::SETUPS {
             let classical = vec![
                 PolicySpec::MaxAge,
                 PolicySpec::Greedy,
                 PolicySpec::LearnedIndex("generalist".into()),
             ];
             let name = format!("reproduce_{}_{}", figure.id, setup.name());
-            let s = sweep_scenario(figure, setup, None, &users, &classical, scale, &name)?;
+            let s = sweep_scenario(figure, setup, &users, &classical, scale, &name)?;
             plan.push(Experiment {
                 figure: k,
                 setup,
@@ -249,7 +249,7 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
                 );
             }
             let name = format!("{name}_learned");
-            let s = sweep_scenario(figure, setup, None, &users, &policies, scale, &name)?;
+            let s = sweep_scenario(figure, setup, &users, &policies, scale, &name)?;
             // The learned runs are the slow ones: first in the plan, so no core waits on
             // them at the end.
             plan.insert(
@@ -308,6 +308,35 @@ pub(crate) fn run_plan<'a>(
     Ok((prepared, (todo, total - todo)))
 }
 
+/// Plays every claim and lever in every setup on the report's seeds; the table's rows, which
+/// the convergence trainings measure (in the reproduction setup only), take their outcomes.
+fn check_claims(
+    opts: &Options,
+    convergence: &convergence::Convergence,
+    progress: &dyn Progress,
+) -> Result<(Vec<claims::Claim>, Vec<Vec<claims::check::Outcome>>), ReproduceError> {
+    let mut claims = claims::list::report_claims(&methods(opts));
+    claims.extend(why::levers());
+    let sc = scale(opts);
+    let bases = figures::SETUPS
+        .iter()
+        .map(|s| s.scenario())
+        .collect::<Result<Vec<_>, _>>()?;
+    let plan = claims::play::Plan {
+        replications: sc.replications,
+        master: figures::REPORT_MASTER,
+        horizon_slots: sc.horizon_slots,
+    };
+    let work = || claims::play::outcomes(&bases, &claims, plan, progress);
+    let mut outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
+    for (id, outcome) in convergence::claim_outcomes(convergence) {
+        if let Some(k) = claims.iter().position(|c| c.id == id) {
+            outcomes[0][k] = outcome;
+        }
+    }
+    Ok((claims, outcomes))
+}
+
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
 pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, ReproduceError> {
     let wall = std::time::Instant::now();
@@ -334,26 +363,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     };
     let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
-    let mut claims = claims::list::report_claims(&methods(opts));
-    claims.extend(why::levers());
-    let sc = scale(opts);
-    let bases = figures::SETUPS
-        .iter()
-        .map(|s| s.scenario())
-        .collect::<Result<Vec<_>, _>>()?;
-    let claim_plan = claims::play::Plan {
-        replications: sc.replications,
-        master: figures::REPORT_MASTER,
-        horizon_slots: sc.horizon_slots,
-    };
-    let work = || claims::play::outcomes(&bases, &claims, claim_plan, progress);
-    let mut outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
-    // The table's rows come from the trainings, in the reproduction setup's column.
-    for (id, outcome) in convergence::claim_outcomes(&convergence) {
-        if let Some(k) = claims.iter().position(|c| c.id == id) {
-            outcomes[0][k] = outcome;
-        }
-    }
+    let (claims, outcomes) = check_claims(opts, &convergence, progress)?;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,

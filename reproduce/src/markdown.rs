@@ -233,14 +233,14 @@ fn figure_section(
         let _ = write!(md, " ({note})");
     }
     md.push_str(". Each panel is one user count; bars are the 95 % interval of the paired change from the first x.\n\n");
-    for setup in figure.setups() {
+    for setup in SETUPS {
         let policies = page.results.policies(figure.id, setup);
         if policies.is_empty() {
             continue;
         }
         let stem = figure_stem(folder, &format!("{}-{}", figure.id, setup.name()))?;
         charts::draw_figure(page.results, figure, setup, &stem)?;
-        let xs = figure.values_in(setup);
+        let xs = figure.values;
         let _ = write!(
             md,
             "### {} setup\n\n![{} {}](figures/{}-{}.png)\n\n\
@@ -370,7 +370,7 @@ fn cells_csv(page: &Page<'_>) -> String {
         "figure,setup,x,users,policy,mode,runs,mean_slot_aoi,ci95,completed_percent\n",
     );
     for figure in page.figures {
-        for setup in figure.setups() {
+        for setup in SETUPS {
             for policy in page.results.policies(figure.id, setup) {
                 for mode in ["Elastic", "Fixed"] {
                     for u in USER_COUNTS {

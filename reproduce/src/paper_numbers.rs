@@ -1,9 +1,6 @@
 //! The paper's own numbers (section V of `noma-ntn-aoi.tex`), in one place: the claims table
 //! and the calibration score both read them from here.
 
-/// The user counts of the paper's curves.
-pub const PAPER_USERS: [u32; 4] = [10, 20, 30, 40];
-
 /// Fig. `fig:userp`: the AoI change when the users' power goes 0.1 → 0.2 W, percent, at 10,
 /// 20, 30 and 40 users ("improves by 9.98 %, 9.92 %, 10.86 % and 12.48 %").
 pub const USER_POWER_CHANGE: [f64; 4] = [-9.98, -9.92, -10.86, -12.48];

@@ -189,13 +189,6 @@ impl<'a> Cell<'a> {
     }
 }
 
-impl Results {
-    /// The AoI change along `at` from x = `from` to x = `to` ([`change_percent`]).
-    pub fn change_along(&self, at: &Cell<'_>, from: f64, to: f64) -> Option<(f64, f64)> {
-        Some(change_percent(self.cell(at, from)?, self.cell(at, to)?))
-    }
-}
-
 fn aois(runs: &[RunStats]) -> Vec<f64> {
     runs.iter().map(|r| r.aoi).collect()
 }
@@ -211,29 +204,6 @@ pub fn change_percent(from: &[RunStats], to: &[RunStats]) -> (f64, f64) {
     let (base, _) = mean_se(&aois(from));
     let (d, se) = paired_difference(&aois(to), &aois(from));
     (100.0 * d / base, 100.0 * se / base)
-}
-
-/// The change of the AoI summed over several lines (the paper's "overall"), percent, and its
-/// standard error: the per-seed sums are paired like the cells.
-pub fn overall_change_percent(pairs: &[(&[RunStats], &[RunStats])]) -> (f64, f64) {
-    let n = pairs
-        .iter()
-        .map(|p| p.0.len().min(p.1.len()))
-        .min()
-        .unwrap_or(0);
-    let sum_at = |side: usize| -> Vec<RunStats> {
-        (0..n)
-            .map(|r| RunStats {
-                aoi: pairs
-                    .iter()
-                    .map(|p| if side == 0 { p.0[r].aoi } else { p.1[r].aoi })
-                    .sum(),
-                completed: 0,
-                generated: 0,
-            })
-            .collect()
-    };
-    change_percent(&sum_at(0), &sum_at(1))
 }
 
 /// The fraction of generated tasks that completed, percent.

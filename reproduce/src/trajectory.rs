@@ -36,7 +36,9 @@ impl RunSink for Tracks {
 }
 
 /// The tracks on the square around them (the area is tens of km wide and a user walks a few
-/// hundred metres in an episode): UAVs thick, users thin, each its own colour, the start a dot.
+/// hundred metres in an episode): UAVs thick, users dashed, each its own colour, and every
+/// slot's position a dot (the chart draws a dot at each point of a line that has a bar; the
+/// one zero-length bar at the start is there for that), so a user's short walk still shows.
 fn chart(tracks: &BTreeMap<(bool, u32), Vec<(f64, f64)>>) -> Chart {
     let all = || tracks.values().flatten();
     let (x0, x1) = range(all().map(|p| p.0));

@@ -11,6 +11,7 @@ use serde_json::json;
 use ntnsim_models::geometry::Aerial;
 
 use crate::claims::check::{Outcome, Point, Test};
+use crate::claims::list::CLAIM_USERS;
 use crate::claims::{Claim, Source, Verdict};
 use crate::figures::{SETUPS, Setup};
 use crate::results::{Cell, Results, completed_percent, mean_interval};
@@ -19,7 +20,7 @@ use crate::results::{Cell, Results, completed_percent, mean_interval};
 /// 40 users); the last is the model setup's users'-power claim with a UAV that computes its
 /// buffer.
 pub fn levers() -> Vec<Claim> {
-    let u = 40;
+    let u = CLAIM_USERS;
     let one = |id: &str,
                text: &str,
                path: &'static str,
@@ -138,7 +139,7 @@ fn limits(c: &Checked<'_>, r: &Results, md: &mut String) {
     }
     let _ = write!(md, "\n|---|---|{}\n", "---|".repeat(all.len()));
     for setup in SETUPS {
-        let base = Cell::new("user_power", setup, 40, "max_age");
+        let base = Cell::new("user_power", setup, CLAIM_USERS, "max_age");
         let done = r.cell(&base, 0.2).map_or("—".to_owned(), |runs| {
             format!("{:.1} %", completed_percent(runs))
         });
@@ -169,7 +170,7 @@ fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
     let cal = Setup::Calibrated;
     if c.is(cal, "uav", Verdict::Opposite) || c.is(cal, "hap", Verdict::Opposite) {
         let done = |x: f64| {
-            r.cell(&Cell::new("uav_cpu", cal, 40, "max_age"), x)
+            r.cell(&Cell::new("uav_cpu", cal, CLAIM_USERS, "max_age"), x)
                 .map_or("—".to_owned(), |runs| {
                     format!("{:.1} %", completed_percent(runs))
                 })
@@ -258,8 +259,11 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
 /// The paper's methods and the ES policy against MaxAge at the table's values, 40 users.
 fn learned_paragraph(r: &Results, md: &mut String) {
     let level = |policy: &str| {
-        r.cell(&Cell::new("user_power", Setup::Calibrated, 40, policy), 0.2)
-            .map(|runs| mean_interval(runs).0)
+        r.cell(
+            &Cell::new("user_power", Setup::Calibrated, CLAIM_USERS, policy),
+            0.2,
+        )
+        .map(|runs| mean_interval(runs).0)
     };
     let Some(max_age) = level("max_age") else {
         return;

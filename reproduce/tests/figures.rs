@@ -1,7 +1,7 @@
 //! The study's setups against the files they come from: the reproduction setup is the one the
 //! committed calibration chose, and each setup's world is what its name says.
 
-use ntnsim_reproduce::figures::{CALIBRATED_SCENARIO, Setup, figures};
+use ntnsim_reproduce::figures::{CALIBRATED_SCENARIO, SETUPS, Setup, figures};
 
 fn repo(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -58,7 +58,7 @@ fn each_setup_has_its_area_and_the_hap_above_its_centre() {
 #[test]
 fn every_figure_builds_in_every_setup_and_names_the_ranges_the_paper_does_not_state() {
     for figure in figures() {
-        for setup in figure.setups() {
+        for setup in SETUPS {
             figure.base(setup).expect("a figure's world");
         }
         assert!(!figure.caption().starts_with("Fig."), "{}", figure.paper);

@@ -172,14 +172,17 @@ fn mean_of_changes(runs: &[&[RunStats]]) -> (f64, f64) {
         .map(|l| l.0.len().min(l.1.len()))
         .min()
         .unwrap_or(0);
+    // Each line's first point's mean, once: the base its changes are relative to.
+    let bases: Vec<f64> = lines
+        .iter()
+        .map(|(a, _)| mean_se(&a.iter().map(|s| s.aoi).collect::<Vec<_>>()).0)
+        .collect();
     let per_seed: Vec<f64> = (0..n)
         .map(|r| {
             lines
                 .iter()
-                .map(|(a, b)| {
-                    let base = mean_se(&a.iter().map(|s| s.aoi).collect::<Vec<_>>()).0;
-                    100.0 * (b[r].aoi - a[r].aoi) / base
-                })
+                .zip(&bases)
+                .map(|((a, b), base)| 100.0 * (b[r].aoi - a[r].aoi) / base)
                 .sum::<f64>()
                 / lines.len() as f64
         })

@@ -8,9 +8,9 @@ use ntnsim_experiment::scenario::PolicySpec;
 
 use super::check::{Point, Test};
 use super::{Claim, Source};
+use crate::figures::USER_COUNTS;
 use crate::paper_numbers::{
-    PAPER_USERS, SUBCHANNELS_CHANGE, UAV_POWER_CHANGE, UAV_POWER_OVERALL, USER_POWER_CHANGE,
-    USER_POWER_OVERALL,
+    SUBCHANNELS_CHANGE, UAV_POWER_CHANGE, UAV_POWER_OVERALL, USER_POWER_CHANGE, USER_POWER_OVERALL,
 };
 
 const UAV_CPU: &str = "world.uavs.cpu.cycles_per_slot";
@@ -109,7 +109,7 @@ fn change(from: Point, to: Point, falls: bool) -> Test {
 }
 
 fn per_user_claims(f: &Family) -> Vec<Claim> {
-    PAPER_USERS
+    USER_COUNTS
         .iter()
         .zip(f.paper)
         .map(|(&u, &p)| {
@@ -228,7 +228,7 @@ fn family_summaries() -> Vec<Claim> {
     let mut all = Vec::new();
     for f in &FAMILIES {
         if let Some(p) = f.overall {
-            let lines = PAPER_USERS.iter().map(|&u| f.line(u)).collect();
+            let lines = USER_COUNTS.iter().map(|&u| f.line(u)).collect();
             all.push(claim(
                 &format!("{}_all", f.id),
                 format!("{}: AoI change, overall (the mean of the four)", f.what),
@@ -237,7 +237,7 @@ fn family_summaries() -> Vec<Claim> {
                 Test::MeanChange { lines, paper: p },
             ));
         }
-        let (small, large) = (f.line(PAPER_USERS[0]), f.line(CLAIM_USERS));
+        let (small, large) = (f.line(USER_COUNTS[0]), f.line(CLAIM_USERS));
         all.push(claim(
             &format!("{}_users", f.id),
             format!(
@@ -365,9 +365,10 @@ fn comparison_claims(m: &Methods) -> Vec<Claim> {
     all
 }
 
-/// Table `tab:performancereward`'s CSI rows: no training here can test them.
+/// Table `tab:performancereward`'s CSI rows: the convergence trainings measure them
+/// ([`crate::convergence::claim_outcomes`]), in the reproduction setup; untestable elsewhere.
 fn table_rows() -> Vec<Claim> {
-    let paper_size = "needs MADDPG and P2P-VFRL trained at 10 % and 20 % CSI error at the paper's size (not made here)";
+    let paper_size = "measured by the convergence trainings (`--trainings`), which are made in the reproduction setup only";
     [
         (
             "t_m10",
