@@ -174,13 +174,39 @@ fn the_training_benchmark_is_thread_count_independent() {
         "1",
         "--json",
     ];
-    let digest = |threads| {
-        let o = ntnsim(&args, dir, threads);
+    let digest = |args: &[&str], threads| {
+        let o = ntnsim(args, dir, threads);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["weights_digest"].as_str().unwrap().to_owned()
+        (v["networks"].clone(), v["weights_digest"].clone())
     };
-    assert_eq!(digest("1"), digest("2"));
+    let mlp = digest(&args, "1");
+    assert_eq!(mlp.0, "mlp");
+    assert_eq!(mlp, digest(&args, "2"));
+    // The shared networks (their gathers and head sums are ntnsim's own operations, with
+    // their own backward passes) over the paper scenario's agents.
+    let shared = [
+        "bench",
+        "train",
+        "--shared",
+        "4",
+        "--batch",
+        "2",
+        "--updates",
+        "2",
+        "--runs",
+        "1",
+        "--json",
+    ];
+    let one = digest(&shared, "1");
+    assert_eq!(one.0, "shared 4");
+    assert_eq!(one, digest(&shared, "2"));
+    let o = ntnsim(
+        &["bench", "train", "--shared", "4", "--reference", "torch"],
+        dir,
+        "1",
+    );
+    assert_eq!(o.status.code(), Some(2));
 }
 
 /// Trains 3 episodes guided by `guide` (a JSON `GuideConfig`), selecting every episode, into

@@ -1,7 +1,7 @@
-//! The shared (per-entity) networks: features gathered as worked by hand, one set of weights
-//! at two network sizes, permuting users permutes the actions (and leaves a critic's value),
-//! the ranked decoding with equal scores is greedy, and evolution strategies are
-//! bit-reproducible at 1 and 2 threads and across a checkpoint.
+//! The shared (per-entity) networks: one set of weights at two network sizes, permuting
+//! users permutes the actions (and leaves a critic's value), the ranked decoding with equal
+//! scores is greedy, and evolution strategies are bit-reproducible at 1 and 2 threads and
+//! across a checkpoint. (Their gathers and head sums, by hand: `sparse_sums.rs`.)
 
 use candle_core::{Device, Tensor};
 use ntnsim_agents::baselines::GreedyPolicy;
@@ -9,7 +9,6 @@ use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::architecture::{Architecture, SharedConfig};
 use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::config::{Algorithm, Decoding, LearnConfig, SearchConfig};
-use ntnsim_agents::learned::gather::Gather;
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::policy::LearnedPolicy;
 use ntnsim_agents::learned::search::centred_ranks;
@@ -68,25 +67,6 @@ fn shared_config(algorithm_search: bool) -> LearnConfig {
         buffer: if algorithm_search { 4 } else { 64 },
         ..LearnConfig::default()
     }
-}
-
-#[test]
-fn a_gather_sums_weighted_positions_with_padding() {
-    // Inputs x = [1, 2, 3, 4]. Entity 0: x0 − x2 = 1 − 3 = −2 (one term; the second pads to
-    // the zero column). Entity 1: ½x1 + ½x3 = 1 + 2 = 3.
-    let g = Gather::new(4, 2, 1, |e, _| match e {
-        0 => vec![(0, 1.0), (2, -1.0)],
-        _ => vec![(1, 0.5), (3, 0.5)],
-    })
-    .unwrap();
-    let x = Tensor::from_vec(vec![1f32, 2., 3., 4.], (1, 4), &Device::Cpu).unwrap();
-    let y = g.apply(&Gather::pad(&x).unwrap()).unwrap();
-    assert_eq!(y.dims(), &[1, 2, 1]);
-    assert_eq!(
-        y.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
-        vec![-2.0, 3.0]
-    );
-    assert!(Gather::new(4, 1, 1, |_, _| vec![(9, 1.0)]).is_err());
 }
 
 #[test]

@@ -3,11 +3,12 @@
 
 use std::time::Instant;
 
+use ntnsim_agents::learned::architecture::{Architecture, SharedConfig};
 use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::{RandomStreams, SeedPlan};
-use ntnsim_models::world::{Env, EnvError, WorldConfig};
+use ntnsim_models::world::{Env, EnvError, NetworkSize, WorldConfig};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +38,8 @@ pub enum TrainBenchError {
 pub struct TrainBenchReport {
     /// Mini-batch size.
     pub batch: usize,
+    /// The networks: `mlp` (the paper's) or `shared H` (per-entity, H units wide).
+    pub networks: String,
     /// Observation sizes.
     pub obs_sizes: Vec<usize>,
     /// Action sizes.
@@ -56,57 +59,59 @@ pub struct TrainBenchReport {
     pub machine: MachineInfo,
 }
 
-/// Times `updates` updates, `runs` times, on random transitions of the given shapes; `None`
-/// shapes mean the paper scenario's agents. With `torch_python`, the PyTorch reference
-/// ([`crate::torch`]) is timed next under that Python, on the same shapes.
+/// What `bench train` times: the batch, the shapes, and the networks' kind.
+#[derive(Debug, Clone, Copy)]
+pub struct TrainSetup {
+    /// Mini-batch size.
+    pub batch: usize,
+    /// `(observation, action, agents)`; `None`: the paper scenario's agents.
+    pub shapes: Option<(usize, usize, usize)>,
+    /// The shared (per-entity) networks of `paper_shared.ron`, this many units wide, over the
+    /// paper scenario's agents, instead of the paper's MLPs.
+    pub shared_hidden: Option<usize>,
+}
+
+/// Times `updates` updates, `runs` times, on random transitions of the setup's shapes. With
+/// `torch_python`, the PyTorch reference ([`crate::torch`]) is timed next under that Python,
+/// on the same shapes (the MLPs only: it has no shared networks).
 pub fn run(
-    batch: usize,
-    shapes: Option<(usize, usize, usize)>,
+    setup: &TrainSetup,
     updates: u64,
     runs: usize,
     torch_python: Option<&str>,
 ) -> Result<TrainBenchReport, TrainBenchError> {
-    let argument = |text: &str| Err(TrainBenchError::Argument(text.to_owned()));
+    let batch = setup.batch;
     if batch == 0 || updates == 0 || runs == 0 {
         return argument("--batch, --updates and --runs must be at least 1");
     }
-    let (obs_sizes, act_sizes): (Vec<usize>, Vec<usize>) = match shapes {
-        Some((o, a, k)) if o > 0 && a > 0 && k > 0 => (vec![o; k], vec![a; k]),
-        Some(_) => return argument("--obs, --act and --agents must be at least 1"),
-        None => {
-            let env = Env::new(WorldConfig::default())?;
-            env.agents()
-                .iter()
-                .map(|a| (a.observation_size, a.action_size))
-                .unzip()
-        }
-    };
+    if setup.shared_hidden.is_some() && torch_python.is_some() {
+        return argument("--shared has no PyTorch reference: leave out --reference");
+    }
+    let (obs_sizes, act_sizes) = agent_shapes(setup)?;
     let config = LearnConfig {
         batch,
         warmup: batch,
         buffer: 4 * batch.max(64),
+        architecture: setup.shared_hidden.map_or(Architecture::Mlp, |hidden| {
+            Architecture::Shared(SharedConfig { hidden })
+        }),
         ..LearnConfig::default()
     };
-    let mut m = Trainer::new(
+    let size = setup
+        .shared_hidden
+        .map(|_| NetworkSize::of(&WorldConfig::default()));
+    let mut m = Trainer::for_size(
         Algorithm::Maddpg,
         config,
+        size,
         &obs_sizes,
         &act_sizes,
         SEEDS.run(),
     )?;
     fill_replay(&mut m, &obs_sizes, &act_sizes, 4 * batch.max(64));
-    m.update()?;
-    let mut times = Vec::with_capacity(runs);
-    for _ in 0..runs {
-        let start = Instant::now();
-        for _ in 0..updates {
-            m.update()?;
-        }
-        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
-    }
+    let ms_per_update = time_updates(&mut m, updates, runs)?;
     let weights_digest = actors_digest(&m)?;
     drop(m);
-    let ms_per_update = median(&times).unwrap_or(f64::NAN);
     let job = TorchJob {
         obs_sizes: &obs_sizes,
         act_sizes: &act_sizes,
@@ -121,6 +126,9 @@ pub fn run(
         .map(|theirs| theirs / ms_per_update);
     Ok(TrainBenchReport {
         batch,
+        networks: setup
+            .shared_hidden
+            .map_or("mlp".to_owned(), |h| format!("shared {h}")),
         obs_sizes,
         act_sizes,
         updates,
@@ -130,6 +138,44 @@ pub fn run(
         speedup_over_reference,
         machine: MachineInfo::current(),
     })
+}
+
+fn argument<T>(text: &str) -> Result<T, TrainBenchError> {
+    Err(TrainBenchError::Argument(text.to_owned()))
+}
+
+/// Every agent's (observation, action) sizes: the setup's, or the paper scenario's agents.
+fn agent_shapes(setup: &TrainSetup) -> Result<(Vec<usize>, Vec<usize>), TrainBenchError> {
+    match (setup.shapes, setup.shared_hidden) {
+        (Some(_), Some(_)) => {
+            argument("--shared runs the paper scenario's agents: leave out --obs/--act/--agents")
+        }
+        (_, Some(0)) => argument("--shared must be at least 1"),
+        (Some((o, a, k)), None) if o > 0 && a > 0 && k > 0 => Ok((vec![o; k], vec![a; k])),
+        (Some(_), None) => argument("--obs, --act and --agents must be at least 1"),
+        (None, _) => {
+            let env = Env::new(WorldConfig::default())?;
+            Ok(env
+                .agents()
+                .iter()
+                .map(|a| (a.observation_size, a.action_size))
+                .unzip())
+        }
+    }
+}
+
+/// The median milliseconds of one update over `runs` runs of `updates` (after one untimed).
+fn time_updates(m: &mut Trainer, updates: u64, runs: usize) -> Result<f64, TrainBenchError> {
+    m.update()?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        for _ in 0..updates {
+            m.update()?;
+        }
+        times.push(start.elapsed().as_secs_f64() * 1e3 / updates as f64);
+    }
+    Ok(median(&times).unwrap_or(f64::NAN))
 }
 
 /// FNV-1a of every actor weight's bits, in order.

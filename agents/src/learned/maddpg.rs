@@ -337,8 +337,6 @@ impl Trainer {
         for i in 0..n {
             // Critic.
             let demo = batch.guide.as_ref().map(|g| &g[i]);
-            let mine_raw = self.learners[i].actor.forward(&batch.obs[i])?;
-            let mine = self.played(&mine_raw, demo)?;
             let l = &mut self.learners[i];
             let q_next = l.target_critic.forward(&next_joint)?.detach();
             let y = td_target(&batch.reward, &q_next, &batch.not_done, gamma)?;
@@ -352,6 +350,9 @@ impl Trainer {
             if !actors || !self.updates.is_multiple_of(self.config.actor_every.max(1)) {
                 continue;
             }
+            let mine_raw = self.learners[i].actor.forward(&batch.obs[i])?;
+            let mine = self.played(&mine_raw, demo)?;
+            let l = &mut self.learners[i];
             let mut parts: Vec<&Tensor> = batch.obs.iter().collect();
             for (j, a) in batch.act.iter().enumerate() {
                 parts.push(if j == i { &mine } else { a });

@@ -1,7 +1,7 @@
 //! Learned agents on candle (CPU):
 //! - [`config`]: the algorithm, hyperparameters and guidance (a scenario's `learn`);
 //! - [`nets`]: seeded MLPs; [`shared`]: per-entity networks that run at any size, fed by
-//!   [`gather`]; [`architecture`]: either, as one [`architecture::Net`]; [`adam`]: an
+//!   [`gather`], their heads' sums by [`repeat_add`]; [`architecture`]: either, as one [`architecture::Net`]; [`adam`]: an
 //!   in-place Adam;
 //! - [`replay`]: the replay buffer; [`guide`]: the residual composition of guided actors;
 //!   [`priority`]: the played actions of priority-residual actors;
@@ -24,6 +24,7 @@ pub mod maddpg;
 pub mod nets;
 pub mod policy;
 pub mod priority;
+pub mod repeat_add;
 pub mod replay;
 pub mod search;
 pub mod shared;

@@ -13,6 +13,8 @@ use candle_core::{DType, Device, Result, Tensor, Var};
 use ntnsim_engine::StreamRng;
 use rand::RngExt;
 
+use super::repeat_add::repeat_add;
+
 /// A fully connected network: ReLU between layers, `tanh` on the output of an actor.
 #[derive(Debug, Clone)]
 pub struct Mlp {
@@ -50,21 +52,63 @@ impl Mlp {
 
     /// The network applied to a batch `[batch, in]`.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
-        let mut h = x.clone();
-        let last = self.layers.len().saturating_sub(1);
-        for (i, (w, b)) in self.layers.iter().enumerate() {
-            h = h
+        self.layers_from(0, x.clone())
+    }
+
+    /// Layers `first..` applied to `h`, the input of layer `first`.
+    fn layers_from(&self, first: usize, mut h: Tensor) -> Result<Tensor> {
+        for (i, (w, b)) in self.layers.iter().enumerate().skip(first) {
+            let pre = h
                 .matmul(&w.as_tensor().t()?)?
                 .broadcast_add(b.as_tensor())?;
-            h = if i < last {
-                h.relu()?
-            } else if self.tanh_output {
-                h.tanh()?
-            } else {
-                h
-            };
+            h = self.activate(i, pre)?;
         }
         Ok(h)
+    }
+
+    /// The network over an input given as blocks of rows `[rows_i, width_i]`, their widths
+    /// side by side making the input: e.g. the context (a row per sample), an entity's row (a
+    /// row per sample and entity), a slot's own features (a row per sample, entity and slot).
+    /// Each coarser block's rows stand for runs of consecutive rows of the next finer one
+    /// (row-major order), and the output has the finest block's rows: it is
+    /// [`Mlp::forward`] on the concatenated, repeated rows. The first layer multiplies each
+    /// block once and adds the products run by run ([`repeat_add`]), so an entity's row is
+    /// multiplied once, not once for each of its slots (the same sum rounded in another
+    /// order; no repeated copy is made, forward or backward).
+    pub fn forward_blocks(&self, blocks: &[&Tensor]) -> Result<Tensor> {
+        let Some((w, b)) = self.layers.first() else {
+            candle_core::bail!("a network without layers");
+        };
+        let w = w.as_tensor();
+        let mut start = 0;
+        let mut products = Vec::with_capacity(blocks.len());
+        for x in blocks {
+            let (rows, width) = x.dims2()?;
+            let columns = w.narrow(1, start, width)?.contiguous()?;
+            products.push((rows, x.matmul(&columns.t()?)?));
+            start += width;
+        }
+        if start != w.dim(1)? {
+            candle_core::bail!("a network of {} inputs given {start}", w.dim(1)?);
+        }
+        // Coarsest first: the bias (one row), then ever finer blocks.
+        products.sort_by_key(|(rows, _)| *rows);
+        let mut pre = b.as_tensor().unsqueeze(0)?;
+        for (_, p) in &products {
+            pre = repeat_add(&pre, p)?;
+        }
+        self.layers_from(1, self.activate(0, pre)?)
+    }
+
+    /// Layer `i`'s activation: ReLU between layers, `tanh` (or nothing) after the last.
+    fn activate(&self, i: usize, pre: Tensor) -> Result<Tensor> {
+        if i + 1 < self.layers.len() {
+            pre.relu()
+        } else if self.tanh_output {
+            pre.tanh()
+        } else {
+            Ok(pre)
+        }
     }
 
     /// A network from saved tensors `(weight, bias)` per layer.

@@ -173,8 +173,8 @@ impl SharedNet {
     /// joint observations and actions for a critic): actions `[batch, action len]` or values
     /// `[batch, 1]`.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
-        let padded = Gather::pad(x)?;
-        let g = |k: usize| self.gathers[k].apply(&padded);
+        let x = x.contiguous()?;
+        let g = |k: usize| self.gathers[k].apply(&x);
         match self.role {
             Role::Uav(_) => self.forward_uav(g(0)?, g(1)?, g(2)?, g(3)?),
             Role::Hap => self.forward_hap(g(0)?, g(1)?, g(2)?),
@@ -199,16 +199,20 @@ impl SharedNet {
             .part("context")?
             .forward(&Tensor::cat(&[&pool(&[&h])?, &own], 1)?)?
             .relu()?;
-        let z = with_context(&h, &ctx)?;
-        let shares = self.per_slot("task", &z, &tasks.reshape((b, m, s, TASK_FEATURES))?)?;
-        let pair = self.per_slot("pair", &z, &se.reshape((b, m, n, 1))?)?;
-        let pair = pair.reshape((b, m, n, 2))?;
-        let choice = pair.narrow(3, 0, 1)?.reshape((b, m * n))?;
-        let power = pair.narrow(3, 1, 1)?.reshape((b, m * n))?;
+        let per_user = h.reshape((b * m, self.hidden))?;
+        let task_x = tasks.reshape((b * m * s, TASK_FEATURES))?;
+        let shares = self
+            .part("task")?
+            .forward_blocks(&[&per_user, &ctx, &task_x])?;
+        let pair =
+            self.part("pair")?
+                .forward_blocks(&[&per_user, &ctx, &se.reshape((b * m * n, 1))?])?;
+        let choice = pair.narrow(1, 0, 1)?.reshape((b, m * n))?;
+        let power = pair.narrow(1, 1, 1)?.reshape((b, m * n))?;
         let motion = self
             .part("motion")?
             .forward(&Tensor::cat(&[&ctx, &own], 1)?)?;
-        Tensor::cat(&[&motion, &choice, &power, &shares], 1)
+        Tensor::cat(&[&motion, &choice, &power, &shares.reshape((b, m * s))?], 1)
     }
 
     fn forward_hap(&self, users: Tensor, uavs: Tensor, tasks: Tensor) -> Result<Tensor> {
@@ -216,26 +220,15 @@ impl SharedNet {
         let h = self.encode("user", &users)?;
         let hu = self.encode("uav", &uavs)?;
         let ctx = self.part("context")?.forward(&pool(&[&h, &hu])?)?.relu()?;
-        let shares = self.per_slot(
-            "task",
-            &with_context(&h, &ctx)?,
-            &tasks.reshape((b, m, s, TASK_FEATURES))?,
-        )?;
-        let backhaul = rowwise(self.part("backhaul")?, &with_context(&hu, &ctx)?)?;
+        let per_user = h.reshape((b * m, self.hidden))?;
+        let task_x = tasks.reshape((b * m * s, TASK_FEATURES))?;
+        let shares = self
+            .part("task")?
+            .forward_blocks(&[&per_user, &ctx, &task_x])?;
+        let per_uav = hu.reshape((b * self.size.uavs, self.hidden))?;
+        let backhaul = self.part("backhaul")?.forward_blocks(&[&per_uav, &ctx])?;
         let backhaul = backhaul.reshape((b, self.size.uavs))?;
-        Tensor::cat(&[&backhaul, &shares], 1)
-    }
-
-    /// A head over every (entity, slot) pair: the entity's row `z [b, e, k]` beside the slot's
-    /// own features `x [b, e, slots, f]`; outputs flattened to `[b, e·slots·out]`.
-    fn per_slot(&self, name: &str, z: &Tensor, x: &Tensor) -> Result<Tensor> {
-        let (b, e, slots, f) = x.dims4()?;
-        let k = z.dim(2)?;
-        let z = z.unsqueeze(2)?.broadcast_as((b, e, slots, k))?;
-        let input = Tensor::cat(&[&z, x], 3)?.reshape((b * e * slots, k + f))?;
-        let out = self.part(name)?.forward(&input)?;
-        let width = out.dim(1)?;
-        out.reshape((b, e * slots * width))
+        Tensor::cat(&[&backhaul, &shares.reshape((b, m * s))?], 1)
     }
 }
 
@@ -245,13 +238,6 @@ fn rowwise(mlp: &Mlp, x: &Tensor) -> Result<Tensor> {
     let y = mlp.forward(&x.reshape((b * e, f))?)?;
     let width = y.dim(1)?;
     y.reshape((b, e, width))
-}
-
-/// Each entity's row beside the context: `[b, e, k]`, `[b, c]` → `[b, e, k + c]`.
-fn with_context(h: &Tensor, ctx: &Tensor) -> Result<Tensor> {
-    let (b, e, _) = h.dims3()?;
-    let c = ctx.unsqueeze(1)?.broadcast_as((b, e, ctx.dim(1)?))?;
-    Tensor::cat(&[h, &c], 2)
 }
 
 /// The mean and the maximum over entities of each set, side by side.

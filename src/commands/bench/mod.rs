@@ -64,7 +64,12 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
                 std::env::var("NTNSIM_TORCH_PYTHON")
                     .unwrap_or_else(|_| ntnsim_bench::torch::DEFAULT_PYTHON.to_owned())
             });
-            let r = ntnsim_bench::train::run(a.batch, shapes, a.updates, a.runs, python.as_deref())
+            let setup = ntnsim_bench::train::TrainSetup {
+                batch: a.batch,
+                shapes,
+                shared_hidden: a.shared,
+            };
+            let r = ntnsim_bench::train::run(&setup, a.updates, a.runs, python.as_deref())
                 .map_err(blamed)?;
             report(a.json, &r, train)
         }
@@ -97,6 +102,11 @@ pub(crate) struct TrainBenchArgs {
     #[arg(long, requires_all = ["obs", "act"])]
     #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
     agents: Option<usize>,
+    /// The shared (per-entity) networks of `paper_shared.ron`, this many units wide, over the
+    /// paper scenario's agents (instead of the paper's MLPs).
+    #[arg(long, conflicts_with_all = ["obs", "reference"])]
+    #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    shared: Option<usize>,
     /// Updates per timed run.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     updates: u64,
@@ -273,7 +283,8 @@ fn train(r: &TrainBenchReport) -> String {
         Some(Reference::Skipped(why)) => format!("; PyTorch reference skipped: {why}"),
     };
     format!(
-        "train: batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {}{reference} ({} CPUs)\n",
+        "train: {} networks, batch {}, agents (obs, act) {:?}: median {:.2} ms per MADDPG update, weights {}{reference} ({} CPUs)\n",
+        r.networks,
         r.batch,
         r.obs_sizes.iter().zip(&r.act_sizes).collect::<Vec<_>>(),
         r.ms_per_update,
