@@ -439,3 +439,37 @@ fn a_policy_selected_before_any_update_is_still_a_full_checkpoint() {
     let evaluation = fs::read_to_string(dir.join("a/evaluation.json")).unwrap();
     assert!(evaluation.contains("\"policy\": \"final\""), "{evaluation}");
 }
+
+#[test]
+fn a_training_can_start_from_another_trainings_actors() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let o = train(dir, "a", "2", "2", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // No update in b's one episode (a warm-up longer than it): its actors are a's, exactly.
+    let from_a = ["--init-actors", "a/final", "--set", "learn.warmup=1000"];
+    let o = train(dir, "b", "1", "2", &from_a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let aoi = |policy: &str| -> f64 {
+        let s: serde_json::Value = serde_json::from_str(&run_with_policy(dir, policy)).unwrap();
+        s["mean_slot_aoi"].as_f64().unwrap()
+    };
+    assert_eq!(aoi("a/final"), aoi("b/final"));
+    let note = fs::read_to_string(dir.join("b/initial-actors.txt")).unwrap();
+    assert!(note.contains("a/final"), "{note}");
+    // The paper-size shared actors cannot start the tiny scenario's MLPs.
+    let shared = root().join("policies").join("paper-shared");
+    let o = train(
+        dir,
+        "c",
+        "1",
+        "2",
+        &["--init-actors", &shared.display().to_string()],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("do not match the scenario"), "{err}");
+    assert!(!dir.join("c/final").exists());
+    let both = ["--init-actors", "a/final", "--resume", "a/final"];
+    assert_eq!(train(dir, "d", "3", "2", &both).status.code(), Some(2));
+}

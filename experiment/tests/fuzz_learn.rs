@@ -101,6 +101,7 @@ fn check_and_train(path: &str, value: &str, guided: bool) -> Result<(), TestCase
             out: dir.path().join("t"),
             checkpoint_every: 0,
             resume: None,
+            init_actors: None,
             eval_episodes: 1,
             select_every: 0,
             select_episodes: 1,

@@ -31,6 +31,10 @@ pub(crate) struct TrainArgs {
     /// Continue from a checkpoint folder.
     #[arg(long)]
     resume: Option<PathBuf>,
+    /// Start the actors from a trained policy's (a policy or checkpoint folder of the same
+    /// networks, e.g. a search's): the critics learn from scratch.
+    #[arg(long, conflicts_with = "resume")]
+    init_actors: Option<PathBuf>,
     /// Episodes for the final evaluation against the baselines.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     eval_episodes: u64,
@@ -92,6 +96,7 @@ pub(crate) fn execute(a: TrainArgs, quiet: bool) -> Result<(), Failure> {
         out: out.clone(),
         checkpoint_every: a.checkpoint_every,
         resume: a.resume.clone(),
+        init_actors: a.init_actors.clone(),
         eval_episodes: a.eval_episodes,
         select_every: a.select_every,
         select_episodes: a.select_episodes,

@@ -47,6 +47,9 @@ pub struct TrainOptions {
     pub checkpoint_every: u64,
     /// Continue from this checkpoint.
     pub resume: Option<PathBuf>,
+    /// Start a new training's actors (and target actors) from this policy or checkpoint's
+    /// actors instead of random weights (critics stay fresh).
+    pub init_actors: Option<PathBuf>,
     /// Episodes (seeds) for the final evaluation and the baselines' levels.
     pub eval_episodes: u64,
     /// Every this many episodes, score the actors (no noise) on validation seeds and keep the
@@ -100,6 +103,10 @@ pub fn train(
     // What was trained on, every default filled in: evaluating the policy later (as
     // `ntnsim reproduce` does) needs the same world.
     folder.write("scenario.ron", scenario.to_ron().as_bytes())?;
+    if let (Some(path), 0) = (&opts.init_actors, start_episode) {
+        let line = format!("the actors started from {}\n", path.display());
+        folder.write("initial-actors.txt", line.as_bytes())?;
+    }
     let csv_path = folder.file("episodes.csv")?;
     // A resumed run keeps the earlier episodes' rows.
     let mut rows = match opts.resume {

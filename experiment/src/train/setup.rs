@@ -81,6 +81,9 @@ pub(crate) fn start(
     if opts.algorithm == Algorithm::Search {
         check_search_memory(&m, limit)?;
     }
+    if let Some(path) = &opts.init_actors {
+        checkpoint::load(path)?.init_actors(&m)?;
+    }
     Ok((m, 0))
 }
 

@@ -279,6 +279,11 @@ impl Loaded {
             .iter()
             .map(|a| (a.observation_size, a.action_size))
             .collect();
+        self.check_sizes(&want)
+    }
+
+    /// Checks the checkpoint's agents' (observation, action) sizes against `want`.
+    fn check_sizes(&self, want: &[(usize, usize)]) -> Result<(), CheckpointError> {
         let have: Vec<(usize, usize)> = self
             .meta
             .obs_sizes
@@ -286,13 +291,41 @@ impl Loaded {
             .copied()
             .zip(self.meta.act_sizes.iter().copied())
             .collect();
-        if want != have {
+        if want != have.as_slice() {
             return Err(CheckpointError::Mismatch {
                 path: self.dir.clone(),
                 detail: format!(
                     "the scenario's agents have (observation, action) sizes {want:?}, the checkpoint's {have:?}"
                 ),
             });
+        }
+        Ok(())
+    }
+
+    /// Sets `t`'s actors and target actors to the checkpoint's actors (a training that starts
+    /// from a trained policy, e.g. a gradient method from a search's actors): the same
+    /// agents' sizes, networks and decoding required.
+    pub fn init_actors(&self, t: &Trainer) -> Result<(), CheckpointError> {
+        let sizes: Vec<(usize, usize)> = t
+            .obs_sizes
+            .iter()
+            .copied()
+            .zip(t.act_sizes.iter().copied())
+            .collect();
+        self.check_sizes(&sizes)?;
+        let (mine, theirs) = (&t.config, &self.meta.config);
+        if mine.architecture != theirs.architecture || mine.decoding != theirs.decoding {
+            return Err(CheckpointError::Mismatch {
+                path: self.dir.clone(),
+                detail: format!(
+                    "the scenario's actors are {:?} with {:?} decoding, the checkpoint's {:?} with {:?}",
+                    mine.architecture, mine.decoding, theirs.architecture, theirs.decoding
+                ),
+            });
+        }
+        for (i, l) in t.learners.iter().enumerate() {
+            self.fill(&l.actor, &names(i, "actor"))?;
+            self.fill(&l.target_actor, &names(i, "actor"))?;
         }
         Ok(())
     }
