@@ -112,6 +112,14 @@ pub(crate) fn with_f32<T>(t: &Tensor, f: impl FnOnce(&[f32]) -> T) -> Result<T> 
     }
 }
 
+/// A custom operation's contiguous `f32` operand's values, checked.
+pub(crate) fn f32_values<'a>(name: &str, s: &'a CpuStorage, l: &Layout) -> Result<&'a [f32]> {
+    match (s, l.contiguous_offsets()) {
+        (CpuStorage::F32(v), Some((start, end))) => Ok(&v[start..end]),
+        _ => bail!("{name}: expected a contiguous f32 tensor"),
+    }
+}
+
 /// The values of an in-place `f32` kernel's two operands, checked.
 pub(crate) fn f32_operands<'a>(
     name: &str,

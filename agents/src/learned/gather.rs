@@ -16,6 +16,8 @@ use std::sync::Arc;
 
 use candle_core::{CpuStorage, CustomOp1, Layout, Result, Shape, Tensor};
 
+use super::adam::f32_values;
+
 /// One feature's terms: `(input position, weight)`.
 pub type Terms = Vec<(usize, f32)>;
 
@@ -93,17 +95,12 @@ impl CustomOp1 for SparseOp {
     }
 
     fn cpu_fwd(&self, storage: &CpuStorage, layout: &Layout) -> Result<(CpuStorage, Shape)> {
-        let CpuStorage::F32(values) = storage else {
-            candle_core::bail!("gather: f32 inputs only");
-        };
-        let Some((start, end)) = layout.contiguous_offsets() else {
-            candle_core::bail!("gather: contiguous inputs only");
-        };
+        let values = f32_values(self.name(), storage, layout)?;
         let (rows, width) = layout.shape().dims2()?;
         if width != self.map.inputs {
             candle_core::bail!("gather expects {} inputs, got {width}", self.map.inputs);
         }
-        let out = self.map.apply_rows(&values[start..end], rows);
+        let out = self.map.apply_rows(values, rows);
         Ok((CpuStorage::F32(out), Shape::from((rows, self.map.outputs))))
     }
 

@@ -9,6 +9,8 @@
 
 use candle_core::{CpuStorage, CustomOp1, CustomOp2, Layout, Result, Shape, Tensor};
 
+use super::adam::f32_values;
+
 /// `out[g·r + k] = small[g] + big[g·r + k]` for `small [G, w]`, `big [G·r, w]`, `k < r`;
 /// differentiable in both.
 pub fn repeat_add(small: &Tensor, big: &Tensor) -> Result<Tensor> {
@@ -49,14 +51,6 @@ struct RepeatAdd {
     repeat: usize,
 }
 
-/// A contiguous `f32` operand's values.
-fn values<'a>(name: &str, s: &'a CpuStorage, l: &Layout) -> Result<&'a [f32]> {
-    let (CpuStorage::F32(v), Some((start, end))) = (s, l.contiguous_offsets()) else {
-        candle_core::bail!("{name}: contiguous f32 operands only");
-    };
-    Ok(&v[start..end])
-}
-
 impl CustomOp2 for RepeatAdd {
     fn name(&self) -> &'static str {
         "repeat_add"
@@ -69,7 +63,10 @@ impl CustomOp2 for RepeatAdd {
         s2: &CpuStorage,
         l2: &Layout,
     ) -> Result<(CpuStorage, Shape)> {
-        let (small, big) = (values(self.name(), s1, l1)?, values(self.name(), s2, l2)?);
+        let (small, big) = (
+            f32_values(self.name(), s1, l1)?,
+            f32_values(self.name(), s2, l2)?,
+        );
         let (_, width) = l1.shape().dims2()?;
         let mut out = big.to_vec();
         for (run, s) in out
@@ -112,7 +109,7 @@ impl CustomOp1 for SumRuns {
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
         let (rows, width) = l.shape().dims2()?;
-        let sums = sum_runs(values(self.name(), s, l)?, width, self.repeat);
+        let sums = sum_runs(f32_values(self.name(), s, l)?, width, self.repeat);
         Ok((
             CpuStorage::F32(sums),
             Shape::from((rows / self.repeat, width)),
