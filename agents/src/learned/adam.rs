@@ -6,7 +6,8 @@
 use std::cell::RefCell;
 
 use candle_core::{
-    CpuStorage, InplaceOp2, Layout, Result, Storage, Tensor, Var, backprop::GradStore, bail,
+    CpuStorage, InplaceOp1, InplaceOp2, Layout, Result, Storage, Tensor, Var, backprop::GradStore,
+    bail,
 };
 
 /// Adam's settings and state for one set of variables.
@@ -50,6 +51,48 @@ impl Adam {
     /// One step on `vars` with the gradients in `grads` (a variable without a gradient is
     /// left alone).
     pub fn step(&mut self, vars: &[&Var], grads: &GradStore) -> Result<()> {
+        let gs: Vec<Option<&Tensor>> = vars.iter().map(|v| grads.get(v.as_tensor())).collect();
+        let mut squares = Vec::with_capacity(gs.len());
+        if self.max_grad_norm.is_some() {
+            for g in gs.iter().flatten() {
+                squares.push(with_f32(g, sum_of_squares)?);
+            }
+        }
+        let scale = self.prepare(vars, &squares);
+        for (i, (var, g)) in vars.iter().zip(gs).enumerate() {
+            let Some(g) = g else { continue };
+            var.as_tensor().inplace_op2(g, &self.kernel(i, scale))?;
+        }
+        Ok(())
+    }
+
+    /// One step on `vars` with their gradients as plain values, `grads[i]` for `vars[i]`
+    /// (the hand-written passes of [`super::dense`]); the same arithmetic as [`Adam::step`].
+    pub fn step_values(&mut self, vars: &[&Var], grads: &[Vec<f32>]) -> Result<()> {
+        if grads.len() != vars.len() {
+            bail!(
+                "adam: {} gradients for {} variables",
+                grads.len(),
+                vars.len()
+            );
+        }
+        let squares: Vec<f64> = match self.max_grad_norm {
+            Some(_) => grads.iter().map(|g| sum_of_squares(g)).collect(),
+            None => Vec::new(),
+        };
+        let scale = self.prepare(vars, &squares);
+        for (i, (var, g)) in vars.iter().zip(grads).enumerate() {
+            var.as_tensor().inplace_op1(&SliceAdam {
+                kernel: self.kernel(i, scale),
+                grad: g,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Sizes the moments on the first step, counts the step and returns the gradients' scale
+    /// (the clipping of their global norm, from each gradient's sum of squares in order).
+    fn prepare(&mut self, vars: &[&Var], squares: &[f64]) -> f64 {
         if self.m.len() != vars.len() {
             self.m = vars
                 .iter()
@@ -57,37 +100,28 @@ impl Adam {
                 .collect();
             self.v = self.m.clone();
         }
-        let gs: Vec<Option<&Tensor>> = vars.iter().map(|v| grads.get(v.as_tensor())).collect();
-        let scale = match self.max_grad_norm {
+        self.steps += 1;
+        match self.max_grad_norm {
             Some(max) => {
-                let mut sum = 0.0f64;
-                for g in gs.iter().flatten() {
-                    sum += with_f32(g, |x| {
-                        x.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>()
-                    })?;
-                }
-                let norm = sum.sqrt();
+                let norm = squares.iter().sum::<f64>().sqrt();
                 if norm > max { max / norm } else { 1.0 }
             }
             None => 1.0,
-        };
-        self.steps += 1;
+        }
+    }
+
+    /// The kernel of this step for variable `i`.
+    fn kernel(&mut self, i: usize, grad_scale: f64) -> AdamKernel<'_> {
         let t = self.steps as i32;
         let (b1, b2) = (self.beta1, self.beta2);
-        let step_size = self.lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t));
-        for (i, (var, g)) in vars.iter().zip(gs).enumerate() {
-            let Some(g) = g else { continue };
-            let kernel = AdamKernel {
-                moments: RefCell::new((&mut self.m[i], &mut self.v[i])),
-                beta1: b1,
-                beta2: b2,
-                eps: self.eps,
-                step_size,
-                grad_scale: scale,
-            };
-            var.as_tensor().inplace_op2(g, &kernel)?;
+        AdamKernel {
+            moments: RefCell::new((&mut self.m[i], &mut self.v[i])),
+            beta1: b1,
+            beta2: b2,
+            eps: self.eps,
+            step_size: self.lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t)),
+            grad_scale,
         }
-        Ok(())
     }
 
     /// The state, for checkpoints: steps and `(m, v)` per variable.
@@ -151,19 +185,16 @@ struct AdamKernel<'a> {
     grad_scale: f64,
 }
 
-impl InplaceOp2 for AdamKernel<'_> {
-    fn name(&self) -> &'static str {
-        "adam"
-    }
-
-    fn cpu_fwd(&self, w: &mut CpuStorage, lw: &Layout, g: &CpuStorage, lg: &Layout) -> Result<()> {
-        let (w, g) = f32_operands(self.name(), w, lw, g, lg)?;
+impl AdamKernel<'_> {
+    /// The step over a variable's values `w` with gradient `g`.
+    fn apply(&self, w: &mut [f32], g: &[f32]) -> Result<()> {
         let mut moments = self.moments.borrow_mut();
         let (m, v) = &mut *moments;
-        if m.len() != w.len() || v.len() != w.len() {
+        if m.len() != w.len() || v.len() != w.len() || g.len() != w.len() {
             bail!(
-                "adam: moments of {} values for a variable of {}",
+                "adam: moments of {} values and a gradient of {} for a variable of {}",
                 m.len(),
+                g.len(),
                 w.len()
             );
         }
@@ -178,4 +209,39 @@ impl InplaceOp2 for AdamKernel<'_> {
         }
         Ok(())
     }
+}
+
+impl InplaceOp2 for AdamKernel<'_> {
+    fn name(&self) -> &'static str {
+        "adam"
+    }
+
+    fn cpu_fwd(&self, w: &mut CpuStorage, lw: &Layout, g: &CpuStorage, lg: &Layout) -> Result<()> {
+        let (w, g) = f32_operands(self.name(), w, lw, g, lg)?;
+        self.apply(w, g)
+    }
+}
+
+/// The step with the gradient as plain values.
+struct SliceAdam<'a, 'g> {
+    kernel: AdamKernel<'a>,
+    grad: &'g [f32],
+}
+
+impl InplaceOp1 for SliceAdam<'_, '_> {
+    fn name(&self) -> &'static str {
+        "adam"
+    }
+
+    fn cpu_fwd(&self, w: &mut CpuStorage, lw: &Layout) -> Result<()> {
+        match (w, lw.contiguous_offsets()) {
+            (CpuStorage::F32(w), Some((a, b))) => self.kernel.apply(&mut w[a..b], self.grad),
+            _ => bail!("adam: expected a contiguous f32 variable"),
+        }
+    }
+}
+
+/// `Σ x²` in order, in `f64`.
+fn sum_of_squares(x: &[f32]) -> f64 {
+    x.iter().map(|&x| f64::from(x) * f64::from(x)).sum::<f64>()
 }

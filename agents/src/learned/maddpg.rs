@@ -24,6 +24,7 @@ use ntnsim_models::world::NetworkSize;
 use super::adam::Adam;
 use super::architecture::{Net, NetShape};
 use super::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
+use super::dense_update::DenseScratch;
 use super::guide::{compose_residual, compose_residual_tensor};
 use super::replay::{Batch, Replay, Transition};
 use super::shared::Role;
@@ -67,6 +68,11 @@ pub struct Trainer {
     pub act_sizes: Vec<usize>,
     /// The network size (users, UAVs, …) the agents were built for; shared networks need it.
     pub size: Option<NetworkSize>,
+    /// The buffers of the update on hand-written passes, kept between updates.
+    pub(crate) dense: DenseScratch,
+    /// Whether every update runs on candle's autograd, MLPs included (the reference the
+    /// hand-written passes are checked and timed against).
+    pub(crate) autograd_only: bool,
 }
 
 /// The losses of one update, averaged over agents.
@@ -78,14 +84,13 @@ pub struct Losses {
     pub actor: f64,
 }
 
-/// The critic's target `y = r + γ (1 − d) Q'` (detached: no gradient flows into it).
-pub fn td_target(
-    reward: &Tensor,
-    q_next: &Tensor,
-    not_done: &Tensor,
-    gamma: f64,
-) -> Result<Tensor> {
-    Ok((reward + (q_next * gamma)?.mul(not_done)?)?.detach())
+/// The critic's target `y = r + γ (1 − d) Q'` of one transition (`not_done` = 1 − d); no
+/// gradient flows into it. Rounded as candle rounded the batch form the update used before:
+/// `γ·Q'` in `f32`, then the product, then the sum.
+pub fn td_target(reward: f32, q_next: f32, not_done: f32, gamma: f64) -> f32 {
+    #[allow(clippy::suboptimal_flops)]
+    let discounted = q_next * gamma as f32 + 0.0;
+    reward + discounted * not_done
 }
 
 /// The shape of agent `i`'s actor (observation `obs`, action `act` values).
@@ -192,7 +197,16 @@ impl Trainer {
             obs_sizes: obs_sizes.to_vec(),
             act_sizes: act_sizes.to_vec(),
             size,
+            dense: DenseScratch::default(),
+            autograd_only: false,
         })
+    }
+
+    /// Runs every later update on candle's autograd, the paper's MLPs included, instead of
+    /// their hand-written passes: the same update, slower, rounded in another order (the
+    /// reference for tests and `bench train --autograd`).
+    pub fn use_autograd(&mut self, on: bool) {
+        self.autograd_only = on;
     }
 
     /// The residual scale when the actors correct a demonstrator.
@@ -330,26 +344,44 @@ impl Trainer {
             return Ok(None);
         }
         let batch = self.sample()?;
-        let (joint, next_joint) = self.critic_inputs(&batch)?;
+        // TD3's delayed policy updates: the actors step every `actor_every` updates, so the
+        // critic settles between their steps.
+        let actors = actors && self.updates.is_multiple_of(self.config.actor_every.max(1));
+        let losses = if self.dense_update_applies() {
+            self.update_dense(&batch, actors)?
+        } else {
+            self.update_autograd(&batch, actors)?
+        };
+        self.updates += 1;
+        self.after_update()?;
+        Ok(Some(losses))
+    }
+
+    /// The update on candle's autograd (shared networks, guides).
+    fn update_autograd(&mut self, batch: &Batch, actors: bool) -> Result<Losses> {
+        let (joint, next_joint) = self.critic_inputs(batch)?;
         let mut losses = Losses::default();
         let n = self.learners.len();
         let gamma = self.config.gamma;
+        let (reward, not_done) = (column(&batch.reward)?, column(&batch.not_done)?);
         for i in 0..n {
             // Critic.
             let demo = batch.guide.as_ref().map(|g| &g[i]);
             let l = &mut self.learners[i];
-            let q_next = l.target_critic.forward(&next_joint)?.detach();
-            let y = td_target(&batch.reward, &q_next, &batch.not_done, gamma)?;
+            let q_next = column(&l.target_critic.forward(&next_joint)?)?;
+            let y: Vec<f32> = (0..q_next.len())
+                .map(|b| td_target(reward[b], q_next[b], not_done[b], gamma))
+                .collect();
+            let y = Tensor::from_vec(y, (q_next.len(), 1), &Device::Cpu)?;
             let q = l.critic.forward(&joint)?;
             let critic_loss = (q - y)?.sqr()?.mean_all()?;
             let grads = critic_loss.backward()?;
             l.critic_opt.step(&l.critic.vars(), &grads)?;
             losses.critic += f64::from(critic_loss.to_scalar::<f32>()?) / n as f64;
-            // Actor, through the updated critic (every `actor_every` updates: TD3's delayed
-            // policy updates, so the critic settles between the actor's steps).
-            if !actors || !self.updates.is_multiple_of(self.config.actor_every.max(1)) {
+            if !actors {
                 continue;
             }
+            // Actor, through the updated critic.
             let mine_raw = self.learners[i].actor.forward(&batch.obs[i])?;
             let mine = self.played(&mine_raw, demo)?;
             let l = &mut self.learners[i];
@@ -365,9 +397,7 @@ impl Trainer {
             l.actor_opt.step(&l.actor.vars(), &grads)?;
             losses.actor += f64::from(actor_loss.to_scalar::<f32>()?) / n as f64;
         }
-        self.updates += 1;
-        self.after_update()?;
-        Ok(Some(losses))
+        Ok(losses)
     }
 
     /// The joint (observations, actions) the critics see, for the batch and for its next
@@ -407,6 +437,11 @@ impl Trainer {
         }
         Ok(())
     }
+}
+
+/// A `[batch, 1]` tensor's values.
+fn column(t: &Tensor) -> Result<Vec<f32>> {
+    t.flatten_all()?.to_vec1::<f32>()
 }
 
 /// An actor's loss: `−mean Q` (the paper's), or with a guide TD3+BC's

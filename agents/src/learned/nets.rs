@@ -123,6 +123,11 @@ impl Mlp {
         })
     }
 
+    /// The layers, `(weight [out, in], bias [out])` each, input first.
+    pub fn layers(&self) -> &[(Var, Var)] {
+        &self.layers
+    }
+
     /// Whether the output goes through `tanh`.
     pub fn tanh_output(&self) -> bool {
         self.tanh_output

@@ -1,0 +1,181 @@
+//! The MADDPG update (see [`super::maddpg`]) of the paper's MLPs on the hand-written passes of
+//! [`super::dense`]: the same losses and order as the autograd update the shared networks
+//! take — for every agent the critic's step, then the actor's through the updated critic —
+//! with the gradients written into buffers kept between updates. The actor's step asks the
+//! critic only for its gradient with respect to the agent's own action columns, not for the
+//! critic's weight gradients that autograd computed and dropped.
+
+use candle_core::{Result, Tensor, bail};
+
+use super::adam::with_f32;
+use super::architecture::Net;
+use super::dense::{DensePass, InputColumns};
+use super::maddpg::{Losses, Trainer, td_target};
+use super::nets::Mlp;
+use super::replay::Batch;
+
+/// The buffers of the dense update, kept between updates.
+#[derive(Debug, Default)]
+pub struct DenseScratch {
+    /// `[batch, joint]`: every agent's observation, then every agent's stored action.
+    joint: Vec<f32>,
+    /// The same for the next states, with the target actors' actions.
+    next_joint: Vec<f32>,
+    /// `joint` with one agent's actions replaced by its actor's.
+    played: Vec<f32>,
+    reward: Vec<f32>,
+    not_done: Vec<f32>,
+    y: Vec<f32>,
+    d_q: Vec<f32>,
+    d_action: Vec<f32>,
+    actor: DensePass,
+    critic: DensePass,
+}
+
+/// The MLP of a network, if it is one.
+fn mlp(net: &Net) -> Result<&Mlp> {
+    match net {
+        Net::Mlp(m) => Ok(m),
+        Net::Shared(_) => bail!("the dense update takes MLPs only"),
+    }
+}
+
+/// Copies `src` (`[rows, width]`) into columns `start..start + width` of `dst` (rows
+/// `stride` wide).
+fn place(dst: &mut [f32], stride: usize, start: usize, src: &[f32], width: usize) {
+    for (d, s) in dst.chunks_exact_mut(stride).zip(src.chunks_exact(width)) {
+        d[start..start + width].copy_from_slice(s);
+    }
+}
+
+/// A batch tensor's values into `dst`.
+fn values_into(t: &Tensor, dst: &mut Vec<f32>) -> Result<()> {
+    with_f32(&t.contiguous()?, |v| {
+        dst.clear();
+        dst.extend_from_slice(v);
+    })
+}
+
+impl Trainer {
+    /// Whether an update can take the hand-written passes: every network an MLP, no guide
+    /// (a guide's losses and compositions stay on autograd).
+    pub(crate) fn dense_update_applies(&self) -> bool {
+        !self.autograd_only
+            && self.config.guide.is_none()
+            && self
+                .learners
+                .iter()
+                .all(|l| matches!((&l.actor, &l.critic), (Net::Mlp(_), Net::Mlp(_))))
+    }
+
+    /// The column where agent `i`'s observation (`action: false`) or action starts in the
+    /// critics' joint input.
+    fn joint_column(&self, i: usize, action: bool) -> usize {
+        if action {
+            self.obs_sizes.iter().sum::<usize>() + self.act_sizes[..i].iter().sum::<usize>()
+        } else {
+            self.obs_sizes[..i].iter().sum()
+        }
+    }
+
+    /// Fills the joint inputs of the batch and of its next states (the target actors' actions).
+    fn dense_inputs(&self, batch: &Batch, s: &mut DenseScratch) -> Result<usize> {
+        let rows = batch.reward.dims()[0];
+        let width = self.obs_sizes.iter().sum::<usize>() + self.act_sizes.iter().sum::<usize>();
+        s.joint.resize(rows * width, 0.0);
+        s.next_joint.resize(rows * width, 0.0);
+        let mut values = Vec::new();
+        for i in 0..self.learners.len() {
+            let (o, a) = (self.obs_sizes[i], self.act_sizes[i]);
+            let (obs_at, act_at) = (self.joint_column(i, false), self.joint_column(i, true));
+            values_into(&batch.obs[i], &mut values)?;
+            place(&mut s.joint, width, obs_at, &values, o);
+            values_into(&batch.act[i], &mut values)?;
+            place(&mut s.joint, width, act_at, &values, a);
+            values_into(&batch.next_obs[i], &mut values)?;
+            place(&mut s.next_joint, width, obs_at, &values, o);
+            let target = mlp(&self.learners[i].target_actor)?;
+            let next_action = s.actor.forward(target, &values, rows)?;
+            place(&mut s.next_joint, width, act_at, next_action, a);
+        }
+        values_into(&batch.reward, &mut s.reward)?;
+        values_into(&batch.not_done, &mut s.not_done)?;
+        Ok(rows)
+    }
+
+    /// One update of every agent's critic (and actor, if `actors`) on the dense passes.
+    pub(crate) fn update_dense(&mut self, batch: &Batch, actors: bool) -> Result<Losses> {
+        let mut s = std::mem::take(&mut self.dense);
+        let result = self.update_dense_with(batch, actors, &mut s);
+        self.dense = s;
+        result
+    }
+
+    fn update_dense_with(
+        &mut self,
+        batch: &Batch,
+        actors: bool,
+        s: &mut DenseScratch,
+    ) -> Result<Losses> {
+        let rows = self.dense_inputs(batch, s)?;
+        let n = self.learners.len();
+        let gamma = self.config.gamma;
+        let mut losses = Losses::default();
+        for i in 0..n {
+            let l = &mut self.learners[i];
+            let q_next = s
+                .critic
+                .forward(mlp(&l.target_critic)?, &s.next_joint, rows)?;
+            s.y.clear();
+            s.y.extend((0..rows).map(|b| td_target(s.reward[b], q_next[b], s.not_done[b], gamma)));
+            let critic = mlp(&l.critic)?;
+            let q = s.critic.forward(critic, &s.joint, rows)?;
+            // L = mean (q − y)²: ∂L/∂q = 2 (q − y) / batch.
+            let mut loss = 0.0f64;
+            s.d_q.clear();
+            for (q, y) in q.iter().zip(&s.y) {
+                loss += f64::from(q - y) * f64::from(q - y);
+                s.d_q.push(2.0 * (q - y) / rows as f32);
+            }
+            losses.critic += loss / rows as f64 / n as f64;
+            s.critic.backward(critic, &s.joint, &s.d_q, true, None)?;
+            l.critic_opt.step_values(&critic.vars(), s.critic.grads())?;
+            if actors {
+                losses.actor += self.dense_actor_step(i, rows, s)? / n as f64;
+            }
+        }
+        Ok(losses)
+    }
+
+    /// Agent `i`'s actor step through its (updated) critic; returns the loss `−mean Q`.
+    fn dense_actor_step(&mut self, i: usize, rows: usize, s: &mut DenseScratch) -> Result<f64> {
+        let width = s.joint.len() / rows.max(1);
+        let (act, start) = (self.act_sizes[i], self.joint_column(i, true));
+        let l = &mut self.learners[i];
+        let (actor, critic) = (mlp(&l.actor)?, mlp(&l.critic)?);
+        let obs = &s.joint;
+        let mut own = Vec::with_capacity(rows * self.obs_sizes[i]);
+        let obs_at = self.obs_sizes[..i].iter().sum::<usize>();
+        for row in obs.chunks_exact(width) {
+            own.extend_from_slice(&row[obs_at..obs_at + self.obs_sizes[i]]);
+        }
+        let mine = s.actor.forward(actor, &own, rows)?;
+        s.played.clone_from(&s.joint);
+        place(&mut s.played, width, start, mine, act);
+        let q = s.critic.forward(critic, &s.played, rows)?;
+        let loss = -q.iter().map(|&q| f64::from(q)).sum::<f64>() / rows as f64;
+        // L = −mean Q: ∂L/∂Q = −1 / batch, followed back to this agent's action columns.
+        s.d_q.clear();
+        s.d_q.resize(rows, -1.0 / rows as f32);
+        let columns = InputColumns {
+            start,
+            width: act,
+            out: &mut s.d_action,
+        };
+        s.critic
+            .backward(critic, &s.played, &s.d_q, false, Some(columns))?;
+        s.actor.backward(actor, &own, &s.d_action, true, None)?;
+        l.actor_opt.step_values(&actor.vars(), s.actor.grads())?;
+        Ok(loss)
+    }
+}
