@@ -84,11 +84,8 @@ fn critic_only_updates_leave_the_actors_alone() {
 fn td_target_by_hand() {
     // r = (1, −2), Q' = (4, 10), γ = 0.5, done = (0, 1):
     // y = (1 + 0.5·4·1, −2 + 0.5·10·0) = (3, −2).
-    let y = td_target(&t(&[1.0, -2.0]), &t(&[4.0, 10.0]), &t(&[1.0, 0.0]), 0.5).unwrap();
-    assert_eq!(
-        y.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
-        vec![3.0, -2.0]
-    );
+    assert_eq!(td_target(1.0, 4.0, 1.0, 0.5), 3.0);
+    assert_eq!(td_target(-2.0, 10.0, 0.0, 0.5), -2.0);
 }
 
 #[test]
