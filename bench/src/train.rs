@@ -38,7 +38,8 @@ pub enum TrainBenchError {
 pub struct TrainBenchReport {
     /// Mini-batch size.
     pub batch: usize,
-    /// The networks: `mlp` (the paper's) or `shared H` (per-entity, H units wide).
+    /// The networks: `mlp` (the paper's), `mlp (autograd)` (their update on candle's
+    /// autograd) or `shared H` (per-entity, H units wide).
     pub networks: String,
     /// Observation sizes.
     pub obs_sizes: Vec<usize>,
@@ -69,6 +70,8 @@ pub struct TrainSetup {
     /// The shared (per-entity) networks of `paper_shared.ron`, this many units wide, over the
     /// paper scenario's agents, instead of the paper's MLPs.
     pub shared_hidden: Option<usize>,
+    /// The MLPs' update on candle's autograd instead of its hand-written passes.
+    pub autograd: bool,
 }
 
 /// Times `updates` updates, `runs` times, on random transitions of the setup's shapes. With
@@ -108,6 +111,7 @@ pub fn run(
         &act_sizes,
         SEEDS.run(),
     )?;
+    m.use_autograd(setup.autograd);
     fill_replay(&mut m, &obs_sizes, &act_sizes, 4 * batch.max(64));
     let ms_per_update = time_updates(&mut m, updates, runs)?;
     let weights_digest = actors_digest(&m)?;
@@ -126,9 +130,11 @@ pub fn run(
         .map(|theirs| theirs / ms_per_update);
     Ok(TrainBenchReport {
         batch,
-        networks: setup
-            .shared_hidden
-            .map_or("mlp".to_owned(), |h| format!("shared {h}")),
+        networks: match (setup.shared_hidden, setup.autograd) {
+            (Some(h), _) => format!("shared {h}"),
+            (None, false) => "mlp".to_owned(),
+            (None, true) => "mlp (autograd)".to_owned(),
+        },
         obs_sizes,
         act_sizes,
         updates,

@@ -68,6 +68,7 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
                 batch: a.batch,
                 shapes,
                 shared_hidden: a.shared,
+                autograd: a.autograd,
             };
             let r = ntnsim_bench::train::run(&setup, a.updates, a.runs, python.as_deref())
                 .map_err(blamed)?;
@@ -107,6 +108,10 @@ pub(crate) struct TrainBenchArgs {
     #[arg(long, conflicts_with_all = ["obs", "reference"])]
     #[arg(value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
     shared: Option<usize>,
+    /// Run the paper's MLPs' update on candle's autograd, as before the hand-written passes
+    /// (the same update, rounded in another order), to time the two in one sitting.
+    #[arg(long, conflicts_with = "shared")]
+    autograd: bool,
     /// Updates per timed run.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     updates: u64,
