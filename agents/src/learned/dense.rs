@@ -30,6 +30,29 @@ pub struct DensePass {
     grads: Vec<Vec<f32>>,
 }
 
+/// The buffers of the MADDPG update on these passes ([`super::dense_update`]), kept between
+/// updates.
+#[derive(Debug, Default)]
+pub struct DenseScratch {
+    /// `[batch, joint]`: every agent's observation, then every agent's stored action.
+    pub(crate) joint: Vec<f32>,
+    /// The same for the next states, with the target actors' actions.
+    pub(crate) next_joint: Vec<f32>,
+    /// `joint` with one agent's actions replaced by its actor's.
+    pub(crate) played: Vec<f32>,
+    /// The batch's rewards and `1 − done`.
+    pub(crate) reward: Vec<f32>,
+    pub(crate) not_done: Vec<f32>,
+    /// The critic's targets and `∂L/∂Q`.
+    pub(crate) y: Vec<f32>,
+    pub(crate) d_q: Vec<f32>,
+    /// `∂L/∂action` of the agent whose actor steps.
+    pub(crate) d_action: Vec<f32>,
+    /// The passes of the actor (and target actor) and of the critic (and target critic).
+    pub(crate) actor: DensePass,
+    pub(crate) critic: DensePass,
+}
+
 /// The gradient with respect to columns `start..start + width` of the input, `[rows, width]`.
 pub struct InputColumns<'a> {
     /// The first column.

@@ -9,28 +9,10 @@ use candle_core::{Result, Tensor, bail};
 
 use super::adam::with_f32;
 use super::architecture::Net;
-use super::dense::{DensePass, InputColumns};
+use super::dense::{DenseScratch, InputColumns};
 use super::maddpg::{Losses, Trainer, td_target};
 use super::nets::Mlp;
 use super::replay::Batch;
-
-/// The buffers of the dense update, kept between updates.
-#[derive(Debug, Default)]
-pub struct DenseScratch {
-    /// `[batch, joint]`: every agent's observation, then every agent's stored action.
-    joint: Vec<f32>,
-    /// The same for the next states, with the target actors' actions.
-    next_joint: Vec<f32>,
-    /// `joint` with one agent's actions replaced by its actor's.
-    played: Vec<f32>,
-    reward: Vec<f32>,
-    not_done: Vec<f32>,
-    y: Vec<f32>,
-    d_q: Vec<f32>,
-    d_action: Vec<f32>,
-    actor: DensePass,
-    critic: DensePass,
-}
 
 /// The MLP of a network, if it is one.
 fn mlp(net: &Net) -> Result<&Mlp> {

@@ -24,7 +24,7 @@ use ntnsim_models::world::NetworkSize;
 use super::adam::Adam;
 use super::architecture::{Net, NetShape};
 use super::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
-use super::dense_update::DenseScratch;
+use super::dense::DenseScratch;
 use super::guide::{compose_residual, compose_residual_tensor};
 use super::replay::{Batch, Replay, Transition};
 use super::shared::Role;
