@@ -34,6 +34,9 @@ def threads(value: Any) -> int | None:
 
 def action(agent: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     """An agent's action as ``float32`` of ``shape``: numbers only (no strings, no booleans)."""
+    if type(value) is np.ndarray and value.dtype == np.float32 and value.shape == shape and value.flags.c_contiguous:
+        # What a learner passes: the array ascontiguousarray would return, without its checks.
+        return value
     a = np.asarray(value)
     if a.dtype.kind not in "fiu":
         raise ValueError(f"agent {agent}: actions are numbers, got an array of {a.dtype}")

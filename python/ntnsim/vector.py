@@ -32,7 +32,8 @@ class VectorEnv:
     ``reset(seed=None)`` → ``{agent: (n, obs) array}``; ``step({agent: (n, act) array})`` →
     ``(observations, rewards (n,), terminated (n,), truncated (n,), infos)``; ``infos`` holds
     ``mean_slot_aoi`` and ``seed`` (each world's episode seed, ``uint64``) as ``(n,)`` arrays.
-    It pickles by its scenario and each world's episode so far, replayed on load.
+    It pickles by its scenario and each world's episode so far (its actions, kept in Rust),
+    replayed on load.
     """
 
     def __init__(
@@ -61,7 +62,6 @@ class VectorEnv:
         self._action_spaces = {
             a: Box(-1.0, 1.0, shape=(k,), dtype=np.float32) for a, k in zip(self.possible_agents, self._env.action_sizes)
         }
-        self._forget_history()
         self._started = False
 
     def observation_space(self, agent: str) -> Box:
@@ -79,13 +79,12 @@ class VectorEnv:
     def reset(self, seed: Optional[int] = None) -> Dict[str, np.ndarray]:
         seed = _checks.seed("seed", seed)
         observations = self._env.reset(seed)
-        self._forget_history()
         self._started = True
         return dict(zip(self.possible_agents, observations))
 
     def episode_seeds(self) -> np.ndarray:
         """The seed each world's current episode plays, ``(n,)`` ``uint64``."""
-        return np.array(self._env.episode_seeds(), dtype=np.uint64)
+        return self._env.episode_seeds()
 
     def _checked(self, actions: Mapping[str, Any]) -> List[np.ndarray]:
         if not isinstance(actions, Mapping):
@@ -103,8 +102,7 @@ class VectorEnv:
         self, actions: Mapping[str, Any]
     ) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         arrays = self._checked(actions)
-        observations, rewards, terminated, truncated, aoi, reset, finals = self._env.step(arrays)
-        self._record(arrays, reset)
+        observations, rewards, terminated, truncated, aoi, _, finals = self._env.step(arrays)
         infos: Dict[str, Any] = {"mean_slot_aoi": aoi, "seed": self.episode_seeds()}
         if finals is not None:
             done = np.logical_or(terminated, truncated)
@@ -114,35 +112,6 @@ class VectorEnv:
 
     def close(self) -> None:
         pass
-
-    # -- what a pickled copy replays: each world's actions since its episode began ------------
-
-    def _forget_history(self) -> None:
-        # The steps' stacked actions, copied once a step (not once per world: at 16 worlds
-        # the per-world copies were a tenth of a step), from global step `_log_start`; world i's
-        # episode began at global step `_since[i]`, after the steps `_carried[i]` (an unpickled
-        # copy's replayed prefix).
-        self._log: List[List[np.ndarray]] = []
-        self._log_start = 0
-        self._steps = 0
-        self._since = [0] * self.num_envs
-        self._carried: List[List[List[np.ndarray]]] = [[] for _ in range(self.num_envs)]
-
-    def _record(self, arrays: List[np.ndarray], reset: np.ndarray) -> None:
-        self._log.append([a.copy() for a in arrays])
-        self._steps += 1
-        # A world this call reset begins its episode with no step played.
-        for i in np.flatnonzero(reset):
-            self._since[i] = self._steps
-            self._carried[i] = []
-        first = min(self._since)
-        if first > self._log_start:
-            del self._log[: first - self._log_start]
-            self._log_start = first
-
-    def _history(self, i: int) -> List[List[np.ndarray]]:
-        logged = self._log[self._since[i] - self._log_start :]
-        return self._carried[i] + [[a[i].copy() for a in step] for step in logged]
 
     def __len__(self) -> int:
         return self.num_envs
@@ -157,7 +126,8 @@ class VectorEnv:
             "started": self._started,
             "episodes": list(self._env.episodes),
             "pending": list(self._env.pending),
-            "history": [self._history(i) for i in range(self.num_envs)],
+            # Each world's actions since its episode began, one (steps, act) array per agent.
+            "history": [self._env.history(i) for i in range(self.num_envs)],
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
@@ -166,6 +136,5 @@ class VectorEnv:
             return
         self._env.reset(state["seed"])
         self._started = True
-        for i, (episode, pending, steps) in enumerate(zip(state["episodes"], state["pending"], state["history"])):
-            self._env.restore(i, episode, [[np.asarray(a, dtype=np.float32) for a in s] for s in steps], pending)
-        self._carried = [list(steps) for steps in state["history"]]
+        for i, (episode, pending, actions) in enumerate(zip(state["episodes"], state["pending"], state["history"])):
+            self._env.restore(i, episode, [np.ascontiguousarray(a, dtype=np.float32) for a in actions], pending)

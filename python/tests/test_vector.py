@@ -70,9 +70,10 @@ def test_bad_vector_actions_name_the_agent_and_world(smoke):
 
 
 def test_a_copy_of_a_copy_continues_across_autoresets(smoke):
-    # The history a pickle carries is the copy's replayed prefix plus the steps it logged since
-    # (stacked once a step): a copy of a copy, taken mid-episode, still plays like the original,
-    # through every world's later episodes; the log keeps only what an unfinished episode needs.
+    # The history a pickle carries is each world's actions since its episode began, kept in
+    # Rust (a copy's replayed prefix included): a copy of a copy, taken mid-episode, still plays
+    # like the original, through every world's later episodes; a world's history holds only its
+    # unfinished episode.
     venv = ntnsim.VectorEnv(3, smoke, seed=5, threads=2)
     venv.reset(seed=5)
     rng = np.random.default_rng(0)
@@ -94,4 +95,6 @@ def test_a_copy_of_a_copy_continues_across_autoresets(smoke):
             assert np.array_equal(mine[a], theirs[a]), (t, a)
         assert np.array_equal(rewards, their_rewards)
     assert min(venv._env.episodes) >= 2, "the test must cross autoresets"
-    assert len(venv._log) < 60
+    for i in range(3):
+        steps = [h.shape[0] for h in venv._env.history(i)]
+        assert len(set(steps)) == 1 and steps[0] < 40, steps

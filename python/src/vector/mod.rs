@@ -16,7 +16,8 @@ use rayon::prelude::*;
 
 use crate::{bad, failed, load};
 use world_step::{
-    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, in_pool, pool_for, rows, step_world,
+    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, pool_for, rows,
+    step_world,
 };
 
 /// Worlds of one scenario, stepped together.
@@ -27,6 +28,8 @@ pub struct VectorEnv {
     episodes: Vec<u64>,
     /// Each world's action vectors, reused from step to step.
     action_buffers: Vec<Vec<Vec<f32>>>,
+    /// Each world's actions since its episode began, per agent (what a pickle replays).
+    histories: Vec<Vec<Vec<f32>>>,
     names: Vec<String>,
     obs_sizes: Vec<usize>,
     act_sizes: Vec<usize>,
@@ -106,6 +109,28 @@ type StepArrays<'py> = (
 );
 
 impl VectorEnv {
+    /// The number of steps in `actions` (one `(steps, act)` array per agent), checked.
+    fn replayed_steps(&self, actions: &[PyReadonlyArray2<'_, f32>]) -> PyResult<usize> {
+        if actions.len() != self.act_sizes.len() {
+            return Err(bad(format!(
+                "expected one action array per agent ({}), got {}",
+                self.act_sizes.len(),
+                actions.len()
+            )));
+        }
+        let steps = actions.first().map_or(0, |a| a.shape()[0]);
+        for (a, (array, &k)) in actions.iter().zip(&self.act_sizes).enumerate() {
+            if array.shape() != [steps, k] {
+                return Err(bad(format!(
+                    "agent {}: expected replayed actions of shape ({steps}, {k}), got {:?}",
+                    self.names[a],
+                    array.shape()
+                )));
+            }
+        }
+        Ok(steps)
+    }
+
     /// The ended episodes' last observations, stacked like the observations (rows of the
     /// worlds that did not end are zero); `None` if no world ended with one.
     fn final_observations(&self, stepped: &[Stepped]) -> Option<Vec<Vec<f32>>> {
@@ -139,12 +164,14 @@ impl VectorEnv {
             .zip(self.episodes.iter_mut())
             .zip(self.pending.iter_mut())
             .zip(self.action_buffers.iter_mut())
+            .zip(self.histories.iter_mut())
             .zip(rows)
-            .map(|((((env, episode), pending), actions), rows)| Slot {
+            .map(|(((((env, episode), pending), actions), history), rows)| Slot {
                 env,
                 episode,
                 pending,
                 actions,
+                history,
                 rows,
             })
             .collect();
@@ -223,6 +250,7 @@ impl VectorEnv {
             seed: scenario.seed,
             episodes: vec![0; n],
             action_buffers: vec![agents.iter().map(|a| vec![0.0; a.action_size]).collect(); n],
+            histories: vec![vec![Vec::new(); agents.len()]; n],
             names: agents.iter().map(|a| a.name.clone()).collect(),
             obs_sizes: agents.iter().map(|a| a.observation_size).collect(),
             act_sizes: agents.iter().map(|a| a.action_size).collect(),
@@ -275,11 +303,10 @@ impl VectorEnv {
         self.pending.clone()
     }
 
-    /// The seed each world's current episode plays.
-    fn episode_seeds(&self) -> Vec<u64> {
-        (0..self.envs.len())
-            .map(|i| episode_seed(self.seed, i, self.episodes[i]))
-            .collect()
+    /// The seed each world's current episode plays, as a `(n,)` `uint64` array.
+    fn episode_seeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        let seeds = (0..self.envs.len()).map(|i| episode_seed(self.seed, i, self.episodes[i]));
+        PyArray1::from_iter(py, seeds)
     }
 
     /// Starts every world's first episode (from master seed `seed` if given, the last one
@@ -296,6 +323,7 @@ impl VectorEnv {
         let (seed, n) = (self.seed, self.envs.len());
         self.episodes.iter_mut().for_each(|k| *k = 0);
         self.pending.iter_mut().for_each(|p| *p = false);
+        self.histories.iter_mut().for_each(|h| forget(h));
         let mut out = buffers(n, &self.obs_sizes);
         let rows = rows(n, &mut out, &self.obs_sizes);
         let envs = &mut self.envs;
@@ -317,28 +345,65 @@ impl VectorEnv {
     }
 
     /// Puts world `world` back where a pickled vector left it: episode `episode` of its seed
-    /// plan, replayed through `steps` (each one action vector per agent), and `pending` its
-    /// next-step reset.
+    /// plan, replayed through `actions` (one `(steps, act)` array per agent, as
+    /// [`VectorEnv::history`] gives them), and `pending` its next-step reset.
     fn restore(
         &mut self,
         world: usize,
         episode: u64,
-        steps: Vec<Vec<Vec<f32>>>,
+        actions: Vec<PyReadonlyArray2<'_, f32>>,
         pending: bool,
     ) -> PyResult<()> {
         let n = self.envs.len();
         if world >= n {
             return Err(bad(format!("world: must be below {n}, got {world}")));
         }
+        let steps = self.replayed_steps(&actions)?;
+        let slices = actions
+            .iter()
+            .map(|a| a.as_slice().map_err(bad))
+            .collect::<PyResult<Vec<&[f32]>>>()?;
         let env = &mut self.envs[world];
         env.reset(episode_seed(self.seed, world, episode))
             .map_err(failed)?;
-        for actions in &steps {
-            env.step(actions).map_err(bad)?;
+        let history = &mut self.histories[world];
+        forget(history);
+        let mut step: Vec<Vec<f32>> = self.act_sizes.iter().map(|&k| vec![0.0; k]).collect();
+        for t in 0..steps {
+            for (((buffer, past), array), &k) in step
+                .iter_mut()
+                .zip(history.iter_mut())
+                .zip(&slices)
+                .zip(&self.act_sizes)
+            {
+                let row = &array[t * k..(t + 1) * k];
+                buffer.copy_from_slice(row);
+                past.extend_from_slice(row);
+            }
+            env.step(&step).map_err(bad)?;
         }
         self.episodes[world] = episode;
         self.pending[world] = pending;
         Ok(())
+    }
+
+    /// World `world`'s actions since its episode began: one `(steps, act)` array per agent.
+    fn history<'py>(
+        &self,
+        py: Python<'py>,
+        world: usize,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f32>>>> {
+        let Some(history) = self.histories.get(world) else {
+            let n = self.envs.len();
+            return Err(bad(format!("world: must be below {n}, got {world}")));
+        };
+        history
+            .iter()
+            .zip(&self.act_sizes)
+            .map(|(past, &k)| {
+                PyArray1::from_slice(py, past).reshape([past.len() / k.max(1), k])
+            })
+            .collect()
     }
 
     /// Every world's current observations, one `(n, observation)` array per agent.

@@ -42,7 +42,15 @@ pub(super) struct Slot<'a> {
     pub(super) episode: &'a mut u64,
     pub(super) pending: &'a mut bool,
     pub(super) actions: &'a mut Vec<Vec<f32>>,
+    /// The actions of the world's episode so far, per agent, step after step (what a pickled
+    /// copy replays); appended here, in the worker, with the capacity kept across episodes.
+    pub(super) history: &'a mut Vec<Vec<f32>>,
     pub(super) rows: Vec<&'a mut [f32]>,
+}
+
+/// Forgets an episode's actions (a new one begins), keeping the buffers.
+pub(super) fn forget(history: &mut [Vec<f32>]) {
+    history.iter_mut().for_each(Vec::clear);
 }
 
 /// Empty stacked observations, one `(n × obs)` buffer per agent.
@@ -90,6 +98,7 @@ pub(super) fn step_world(
         *slot.episode += 1;
         let seed = episode_seed(seed, i, *slot.episode);
         slot.env.reset(seed).map_err(|e| e.to_string())?;
+        forget(slot.history);
         copy_rows(slot.env, &mut rows);
         return Ok(Stepped {
             reward: 0.0,
@@ -100,8 +109,16 @@ pub(super) fn step_world(
             reset: true,
         });
     }
-    for ((buffer, values), &k) in slot.actions.iter_mut().zip(flat).zip(sizes) {
-        buffer.copy_from_slice(&values[i * k..(i + 1) * k]);
+    for (((buffer, past), values), &k) in slot
+        .actions
+        .iter_mut()
+        .zip(slot.history.iter_mut())
+        .zip(flat)
+        .zip(sizes)
+    {
+        let row = &values[i * k..(i + 1) * k];
+        buffer.copy_from_slice(row);
+        past.extend_from_slice(row);
     }
     let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
     let ended = step.terminated || step.truncated;
@@ -113,6 +130,7 @@ pub(super) fn step_world(
         slot.env
             .reset(episode_seed(seed, i, *slot.episode))
             .map_err(|e| e.to_string())?;
+        forget(slot.history);
         reset = true;
     } else if ended {
         *slot.pending = true;
