@@ -16,7 +16,8 @@ use rayon::prelude::*;
 
 use crate::{bad, failed, load};
 use world_step::{
-    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, pool_for, rows,
+    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, on_all_threads, pool_for,
+    rows,
     step_world,
 };
 
@@ -182,9 +183,7 @@ impl VectorEnv {
             if sequential {
                 return slots.into_iter().enumerate().map(play).collect();
             }
-            in_pool(pool, || {
-                slots.into_par_iter().enumerate().map(play).collect()
-            })
+            on_all_threads(pool, slots, |i, slot| play((i, slot)))
         })
     }
 }

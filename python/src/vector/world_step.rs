@@ -1,6 +1,9 @@
 //! One world's share of a vector step: its autoreset, its episodes' seeds, its rows of the
 //! stacked observations, and the worker pool the worlds are stepped on.
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use ntnsim_engine::SeedPlan;
 use ntnsim_models::world::Env as RustEnv;
 use pyo3::prelude::*;
@@ -144,6 +147,59 @@ pub(super) fn step_world(
         final_observation,
         reset,
     })
+}
+
+/// Runs `work(i, slot)` for every slot, on the calling thread and the pool's other threads
+/// (rayon's global pool if none), each taking the next world not yet taken until none is
+/// left; the results in world order, the first error by world if any. The calling thread
+/// works instead of waiting: one worker is woken a call, not the whole pool and then the caller
+/// (handing everything to the pool and waiting cost more than the second core gave at one
+/// to four worlds, and a tenth of a step at sixteen).
+pub(super) fn on_all_threads<T: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    slots: Vec<T>,
+    work: impl Fn(usize, T) -> Result<Stepped, String> + Sync,
+) -> Result<Vec<Stepped>, String> {
+    let n = slots.len();
+    let cells: Vec<Mutex<Option<T>>> = slots.into_iter().map(|s| Mutex::new(Some(s))).collect();
+    let results: Vec<Mutex<Option<Result<Stepped, String>>>> =
+        (0..n).map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let take_worlds = || {
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(cell) = cells.get(i) else { break };
+            let slot = cell.lock().ok().and_then(|mut c| c.take());
+            let result = slot.map_or_else(|| Err(format!("world {i} taken twice")), |s| work(i, s));
+            if let Ok(mut r) = results[i].lock() {
+                *r = Some(result);
+            }
+        }
+    };
+    let threads = pool.map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+    let helpers = threads.min(n).saturating_sub(1);
+    match pool {
+        Some(pool) => pool.in_place_scope(|s| beside_helpers(s, helpers, &take_worlds)),
+        None => rayon::in_place_scope(|s| beside_helpers(s, helpers, &take_worlds)),
+    }
+    results
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            r.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err(format!("world {i} was not stepped")))
+        })
+        .collect()
+}
+
+/// Runs `f` on `helpers` of the scope's pool threads and on the calling thread.
+fn beside_helpers<'s, F: Fn() + Sync>(s: &rayon::Scope<'s>, helpers: usize, f: &'s F) {
+    for _ in 0..helpers {
+        s.spawn(move |_| f());
+    }
+    f();
 }
 
 /// Runs `work` on `pool`, or on rayon's global pool.
