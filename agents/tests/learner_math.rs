@@ -12,10 +12,6 @@ use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::RandomStreams;
 use rand::RngExt;
 
-fn t(v: &[f32]) -> Tensor {
-    Tensor::from_vec(v.to_vec(), (v.len(), 1), &Device::Cpu).unwrap()
-}
-
 #[test]
 fn the_batched_residual_equals_the_per_step_one() {
     let mut rng = RandomStreams::new(2).stream("values");
