@@ -3,7 +3,7 @@
 //! P2P-VFRL updates against the autograd update from the same start.
 
 use candle_core::{Device, Tensor};
-use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
+use ntnsim_agents::learned::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
 use ntnsim_agents::learned::dense::{DensePass, InputColumns};
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::nets::Mlp;
@@ -122,9 +122,19 @@ fn a_pass_refuses_inputs_of_the_wrong_size() {
     );
 }
 
-/// A trainer of three agents of different sizes with 40 random transitions stored.
-fn trainer(algorithm: Algorithm, actor_every: u64, autograd: bool) -> Trainer {
+/// A trainer of three agents of different sizes with 40 random transitions stored (with
+/// demonstrations, under a guide).
+fn trainer(
+    algorithm: Algorithm,
+    actor_every: u64,
+    guide: Option<GuideMode>,
+    autograd: bool,
+) -> Trainer {
     let config = LearnConfig {
+        guide: guide.map(|mode| GuideConfig {
+            mode,
+            ..GuideConfig::default()
+        }),
         actor_hidden: vec![8, 6],
         critic_hidden: vec![9, 5],
         batch: 16,
@@ -146,11 +156,12 @@ fn trainer(algorithm: Algorithm, actor_every: u64, autograd: bool) -> Trainer {
     };
     for k in 0..40 {
         let (o, a, o2) = (draw(&obs), draw(&act), draw(&obs));
+        let (g, g2) = (draw(&act), draw(&act));
         m.remember(&Transition {
             obs: &o,
             actions: &a,
-            guide: None,
-            next_guide: None,
+            guide: guide.map(|_| g.as_slice()),
+            next_guide: guide.map(|_| g2.as_slice()),
             reward: -(k as f32) / 10.0,
             next_obs: &o2,
             done: k % 7 == 6,
@@ -161,15 +172,22 @@ fn trainer(algorithm: Algorithm, actor_every: u64, autograd: bool) -> Trainer {
 
 #[test]
 fn the_dense_update_is_the_autograd_update() {
-    for (algorithm, actor_every) in [(Algorithm::Maddpg, 1), (Algorithm::Vfrl, 2)] {
+    let cases = [
+        (Algorithm::Maddpg, 1, None),
+        (Algorithm::Vfrl, 2, None),
+        // The guides whose losses the dense update writes out by hand.
+        (Algorithm::Maddpg, 1, Some(GuideMode::Clone)),
+        (Algorithm::Maddpg, 1, Some(GuideMode::Priority)),
+    ];
+    for (algorithm, actor_every, guide) in cases {
         let (mut dense, mut reference) = (
-            trainer(algorithm, actor_every, false),
-            trainer(algorithm, actor_every, true),
+            trainer(algorithm, actor_every, guide, false),
+            trainer(algorithm, actor_every, guide, true),
         );
         for step in 0..4 {
             let a = dense.update().unwrap().unwrap();
             let b = reference.update().unwrap().unwrap();
-            let what = format!("{algorithm:?} update {step}");
+            let what = format!("{algorithm:?} {guide:?} update {step}");
             assert!(
                 (a.critic - b.critic).abs() <= 1e-5 * (1.0 + b.critic.abs()),
                 "{what}"
@@ -197,10 +215,34 @@ fn the_dense_update_is_the_autograd_update() {
             }
         }
         // The actors moved: the comparison is not of untouched weights.
-        let fresh = trainer(algorithm, actor_every, false);
+        let fresh = trainer(algorithm, actor_every, guide, false);
         assert_ne!(
             dense.learners[0].actor.flat_values().unwrap(),
             fresh.learners[0].actor.flat_values().unwrap()
+        );
+    }
+}
+
+#[test]
+fn a_residual_guide_stays_on_autograd() {
+    // Its played action composes the actor's with the demonstrator's, which the dense passes
+    // do not differentiate: the update is autograd's, bit for bit, whichever is asked.
+    let guide = Some(GuideMode::Residual);
+    let (mut a, mut b) = (
+        trainer(Algorithm::Maddpg, 1, guide, false),
+        trainer(Algorithm::Maddpg, 1, guide, true),
+    );
+    for _ in 0..3 {
+        assert_eq!(a.update().unwrap(), b.update().unwrap());
+    }
+    for (x, y) in a.learners.iter().zip(&b.learners) {
+        assert_eq!(
+            x.actor.flat_values().unwrap(),
+            y.actor.flat_values().unwrap()
+        );
+        assert_eq!(
+            x.critic.flat_values().unwrap(),
+            y.critic.flat_values().unwrap()
         );
     }
 }

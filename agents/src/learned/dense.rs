@@ -46,8 +46,10 @@ pub struct DenseScratch {
     /// The critic's targets and `∂L/∂Q`.
     pub(crate) y: Vec<f32>,
     pub(crate) d_q: Vec<f32>,
-    /// `∂L/∂action` of the agent whose actor steps.
+    /// `∂L/∂action` of the agent whose actor steps, and its demonstrated actions (a clone
+    /// guide's).
     pub(crate) d_action: Vec<f32>,
+    pub(crate) demo: Vec<f32>,
     /// The passes of the actor (and target actor) and of the critic (and target critic).
     pub(crate) actor: DensePass,
     pub(crate) critic: DensePass,
@@ -163,6 +165,11 @@ impl DensePass {
             })??;
         }
         Ok(())
+    }
+
+    /// The output of the last [`DensePass::forward`].
+    pub fn forward_output(&self) -> &[f32] {
+        self.outputs.last().map_or(&[][..], |o| o.as_slice())
     }
 
     /// The weights' gradients of the last backward pass, in [`Mlp::vars`] order.

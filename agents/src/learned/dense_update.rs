@@ -9,6 +9,7 @@ use candle_core::{Result, Tensor, bail};
 
 use super::adam::with_f32;
 use super::architecture::Net;
+use super::config::GuideMode;
 use super::dense::{DenseScratch, InputColumns};
 use super::maddpg::{Losses, Trainer, td_target};
 use super::nets::Mlp;
@@ -38,12 +39,34 @@ fn values_into(t: &Tensor, dst: &mut Vec<f32>) -> Result<()> {
     })
 }
 
+/// The anchor of a guided actor's loss (see `maddpg::actor_loss`, its autograd form): the
+/// mean squared distance of the actions `mine` to the demonstration `demo` (a clone guide),
+/// or of the correction itself (a priority guide, `demo` `None`). Its gradient is added to
+/// `d_mine`; returns its value.
+fn guided_loss(mine: &[f32], demo: Option<&[f32]>, d_mine: &mut [f32]) -> f64 {
+    let count = mine.len().max(1) as f64;
+    let mut sum = 0.0f64;
+    for (k, (d, &m)) in d_mine.iter_mut().zip(mine).enumerate() {
+        let off = demo.map_or(m, |demo| m - demo[k]);
+        sum += f64::from(off) * f64::from(off);
+        // ∂/∂m of Σ off² / count.
+        *d += (2.0 * f64::from(off) / count) as f32;
+    }
+    sum / count
+}
+
 impl Trainer {
-    /// Whether an update can take the hand-written passes: every network an MLP, no guide
-    /// (a guide's losses and compositions stay on autograd).
+    /// Whether an update can take the hand-written passes: every network an MLP, and no
+    /// residual guide (whose played action composes the actor's with the demonstrator's, a
+    /// composition left to autograd; the clone and priority guides change only the actor's
+    /// loss, written out in [`guided_loss`]).
     pub(crate) fn dense_update_applies(&self) -> bool {
         !self.autograd_only
-            && self.config.guide.is_none()
+            && self
+                .config
+                .guide
+                .as_ref()
+                .is_none_or(|g| g.mode != GuideMode::Residual)
             && self
                 .learners
                 .iter()
@@ -123,13 +146,18 @@ impl Trainer {
             s.critic.backward(critic, &s.joint, &s.d_q, true, None)?;
             l.critic_opt.step_values(&critic.vars(), s.critic.grads())?;
             if actors {
+                match batch.guide.as_ref() {
+                    Some(demo) => values_into(&demo[i], &mut s.demo)?,
+                    None => s.demo.clear(),
+                }
                 losses.actor += self.dense_actor_step(i, rows, s)? / n as f64;
             }
         }
         Ok(losses)
     }
 
-    /// Agent `i`'s actor step through its (updated) critic; returns the loss `−mean Q`.
+    /// Agent `i`'s actor step through its (updated) critic; returns the loss (`−mean Q`, or a
+    /// guide's, [`guided_loss`]).
     fn dense_actor_step(&mut self, i: usize, rows: usize, s: &mut DenseScratch) -> Result<f64> {
         let width = s.joint.len() / rows.max(1);
         let (act, start) = (self.act_sizes[i], self.joint_column(i, true));
@@ -145,10 +173,19 @@ impl Trainer {
         s.played.clone_from(&s.joint);
         place(&mut s.played, width, start, mine, act);
         let q = s.critic.forward(critic, &s.played, rows)?;
-        let loss = -q.iter().map(|&q| f64::from(q)).sum::<f64>() / rows as f64;
-        // L = −mean Q: ∂L/∂Q = −1 / batch, followed back to this agent's action columns.
+        let mean_q = q.iter().map(|&q| f64::from(q)).sum::<f64>() / rows as f64;
+        // L = −w·mean Q (w = 1 without a guide): ∂L/∂Q = −w / batch, followed back to this
+        // agent's action columns.
+        let q_weight = match self.config.guide.as_ref() {
+            Some(g) => {
+                let mean_abs = q.iter().map(|&q| f64::from(q.abs())).sum::<f64>() / rows as f64;
+                g.q_weight / mean_abs.max(1e-6)
+            }
+            None => 1.0,
+        };
+        let mut loss = -q_weight * mean_q;
         s.d_q.clear();
-        s.d_q.resize(rows, -1.0 / rows as f32);
+        s.d_q.resize(rows, (-q_weight / rows as f64) as f32);
         let columns = InputColumns {
             start,
             width: act,
@@ -156,6 +193,11 @@ impl Trainer {
         };
         s.critic
             .backward(critic, &s.played, &s.d_q, false, Some(columns))?;
+        if let Some(g) = self.config.guide.as_ref() {
+            let mine = s.actor.forward_output();
+            let demo = (g.mode == GuideMode::Clone).then_some(s.demo.as_slice());
+            loss += guided_loss(mine, demo, &mut s.d_action);
+        }
         s.actor.backward(actor, &own, &s.d_action, true, None)?;
         l.actor_opt.step_values(&actor.vars(), s.actor.grads())?;
         Ok(loss)

@@ -16,9 +16,8 @@ use rayon::prelude::*;
 
 use crate::{bad, failed, load};
 use world_step::{
-    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, on_all_threads, pool_for,
-    rows,
-    step_world,
+    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, on_all_threads,
+    pool_for, rows, step_world,
 };
 
 /// Worlds of one scenario, stepped together.
@@ -167,14 +166,16 @@ impl VectorEnv {
             .zip(self.action_buffers.iter_mut())
             .zip(self.histories.iter_mut())
             .zip(rows)
-            .map(|(((((env, episode), pending), actions), history), rows)| Slot {
-                env,
-                episode,
-                pending,
-                actions,
-                history,
-                rows,
-            })
+            .map(
+                |(((((env, episode), pending), actions), history), rows)| Slot {
+                    env,
+                    episode,
+                    pending,
+                    actions,
+                    history,
+                    rows,
+                },
+            )
             .collect();
         let (pool, sequential) = (self.pool.as_ref(), self.sequential);
         let (sizes, autoreset) = (&self.act_sizes, self.autoreset);
@@ -399,9 +400,7 @@ impl VectorEnv {
         history
             .iter()
             .zip(&self.act_sizes)
-            .map(|(past, &k)| {
-                PyArray1::from_slice(py, past).reshape([past.len() / k.max(1), k])
-            })
+            .map(|(past, &k)| PyArray1::from_slice(py, past).reshape([past.len() / k.max(1), k]))
             .collect()
     }
 
