@@ -38,8 +38,9 @@ pub struct DenseScratch {
     pub(crate) joint: Vec<f32>,
     /// The same for the next states, with the target actors' actions.
     pub(crate) next_joint: Vec<f32>,
-    /// `joint` with one agent's actions replaced by its actor's.
+    /// `joint` with one agent's actions replaced by its actor's, and that agent's observations.
     pub(crate) played: Vec<f32>,
+    pub(crate) own: Vec<f32>,
     /// The batch's rewards and `1 − done`.
     pub(crate) reward: Vec<f32>,
     pub(crate) not_done: Vec<f32>,

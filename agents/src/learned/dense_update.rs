@@ -1,6 +1,7 @@
-//! The MADDPG update (see [`super::maddpg`]) of the paper's MLPs on the hand-written passes of
-//! [`super::dense`]: the same losses and order as the autograd update the shared networks
-//! take — for every agent the critic's step, then the actor's through the updated critic —
+//! The MADDPG update (see [`super::maddpg`]) of the MLPs on the hand-written passes of
+//! [`super::dense`]: the same losses (the paper's, or a clone or priority guide's) and order as
+//! the autograd update the shared networks and residual guides take — for every agent the
+//! critic's step, then the actor's through the updated critic —
 //! with the gradients written into buffers kept between updates. The actor's step asks the
 //! critic only for its gradient with respect to the agent's own action columns, not for the
 //! critic's weight gradients that autograd computed and dropped.
@@ -43,7 +44,10 @@ fn values_into(t: &Tensor, dst: &mut Vec<f32>) -> Result<()> {
 /// mean squared distance of the actions `mine` to the demonstration `demo` (a clone guide),
 /// or of the correction itself (a priority guide, `demo` `None`). Its gradient is added to
 /// `d_mine`; returns its value.
-fn guided_loss(mine: &[f32], demo: Option<&[f32]>, d_mine: &mut [f32]) -> f64 {
+fn guided_loss(mine: &[f32], demo: Option<&[f32]>, d_mine: &mut [f32]) -> Result<f64> {
+    if demo.is_some_and(|d| d.len() != mine.len()) || d_mine.len() != mine.len() {
+        bail!("dense: a guided loss over actions of different sizes");
+    }
     let count = mine.len().max(1) as f64;
     let mut sum = 0.0f64;
     for (k, (d, &m)) in d_mine.iter_mut().zip(mine).enumerate() {
@@ -52,7 +56,7 @@ fn guided_loss(mine: &[f32], demo: Option<&[f32]>, d_mine: &mut [f32]) -> f64 {
         // ∂/∂m of Σ off² / count.
         *d += (2.0 * f64::from(off) / count) as f32;
     }
-    sum / count
+    Ok(sum / count)
 }
 
 impl Trainer {
@@ -163,13 +167,13 @@ impl Trainer {
         let (act, start) = (self.act_sizes[i], self.joint_column(i, true));
         let l = &mut self.learners[i];
         let (actor, critic) = (mlp(&l.actor)?, mlp(&l.critic)?);
-        let obs = &s.joint;
-        let mut own = Vec::with_capacity(rows * self.obs_sizes[i]);
         let obs_at = self.obs_sizes[..i].iter().sum::<usize>();
-        for row in obs.chunks_exact(width) {
-            own.extend_from_slice(&row[obs_at..obs_at + self.obs_sizes[i]]);
+        s.own.clear();
+        for row in s.joint.chunks_exact(width) {
+            s.own
+                .extend_from_slice(&row[obs_at..obs_at + self.obs_sizes[i]]);
         }
-        let mine = s.actor.forward(actor, &own, rows)?;
+        let mine = s.actor.forward(actor, &s.own, rows)?;
         s.played.clone_from(&s.joint);
         place(&mut s.played, width, start, mine, act);
         let q = s.critic.forward(critic, &s.played, rows)?;
@@ -196,9 +200,9 @@ impl Trainer {
         if let Some(g) = self.config.guide.as_ref() {
             let mine = s.actor.forward_output();
             let demo = (g.mode == GuideMode::Clone).then_some(s.demo.as_slice());
-            loss += guided_loss(mine, demo, &mut s.d_action);
+            loss += guided_loss(mine, demo, &mut s.d_action)?;
         }
-        s.actor.backward(actor, &own, &s.d_action, true, None)?;
+        s.actor.backward(actor, &s.own, &s.d_action, true, None)?;
         l.actor_opt.step_values(&actor.vars(), s.actor.grads())?;
         Ok(loss)
     }
