@@ -2,8 +2,8 @@
 //! 24-byte keys, with the slab of payloads left to [`super::EventQueue`].
 //!
 //! Three tiers hold the keys, each earlier in time than the next:
-//! - the **front**, the few keys about to come out, sorted whole by `(time, rank_seq)` (a
-//!   binary heap beside it takes the keys added to it once it is long);
+//! - the **front** ([`super::front`]), the few keys about to come out, sorted whole by
+//!   `(time, rank_seq)` (a binary heap beside it takes the keys added to it once it is long);
 //! - the **rungs**, each an array of unsorted buckets of one power-of-two width, the finer
 //!   rungs covering one bucket of the coarser: a key falls into its bucket by a subtraction
 //!   and a shift. A bucket is a list linked through the keys' slots (a 4-byte head; a push
@@ -20,8 +20,8 @@
 //! current instant, or before it through the public API) goes to the front, which orders
 //! it with the others; no case is left to rebuild.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use super::front::Front;
+use super::key::Key;
 
 /// Keys a new rung aims at per bucket (4 was the fastest of 1, 2, 3, 4, 6, 8 in the hold
 /// model at 10³ pending, measured with vector buckets).
@@ -35,36 +35,6 @@ const MAX_RUNGS: usize = 8;
 /// fastest at 10³–10⁶ pending): few enough that the buckets' heads stay in cache; a bucket
 /// that collects more than [`SPAWN_THRESHOLD`] keys is spread over a finer rung.
 const MAX_BUCKET_BITS: u32 = 12;
-
-/// A key: the time, `rank << 48 | seq` (which orders ties), and the payload's slot.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Key {
-    pub(super) time: u64,
-    pub(super) rank_seq: u64,
-    pub(super) slot: u32,
-}
-
-impl PartialEq for Key {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Key {}
-
-impl PartialOrd for Key {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Key {
-    /// Reversed `(time, rank_seq)`, so that `std`'s max-heap yields the earliest key and an
-    /// ascending sort puts it last; the sequence number is unique, so no two keys are equal.
-    fn cmp(&self, other: &Self) -> Ordering {
-        (other.time, other.rank_seq).cmp(&(self.time, self.rank_seq))
-    }
-}
 
 /// No slot: the end of a bucket's list.
 const NIL: u32 = u32::MAX;
@@ -312,17 +282,14 @@ impl Ladder {
             let b = rung.cur;
             rung.cur += 1;
             let bucket_last = rung.bucket_last(b);
+            let level = self.depth - 1;
             if rung.cur == rung.nb {
                 // Spent: a finer rung for its last bucket takes its place.
                 self.depth -= 1;
             }
-            rung.take(&self.links, b, &mut self.moving);
-            let (min, max) = bounds(&self.moving);
-            let small = self.moving.len() <= SPAWN_THRESHOLD;
-            if small || min == max || self.depth + 1 > MAX_RUNGS {
-                self.front.fill(&mut self.moving);
+            let Some(min) = self.take_bucket(level, b) else {
                 return true;
-            }
+            };
             if self.depth == self.rungs.len() {
                 self.rungs.push(Rung::default());
             }
@@ -336,6 +303,34 @@ impl Ladder {
             );
             self.depth += 1;
         }
+    }
+
+    /// Takes bucket `b` of rung `level` into the empty front, sorted, and returns `None`; or,
+    /// if the bucket is to be spread over a finer rung, into `moving`, and returns its
+    /// earliest time. A list bucket goes straight into the front (most are a few keys and
+    /// stay there); a long vector bucket, known to be spread, goes to `moving` at once.
+    fn take_bucket(&mut self, level: usize, b: usize) -> Option<u64> {
+        let rung = &mut self.rungs[level];
+        let can_spread = self.depth < MAX_RUNGS;
+        if !(rung.dense && rung.vecs[b].len() > SPAWN_THRESHOLD) {
+            let front = &mut self.front.sorted;
+            rung.take(&self.links, b, front);
+            let (min, max) = bounds(front);
+            if front.len() <= SPAWN_THRESHOLD || min == max || !can_spread {
+                self.front.sort();
+                return None;
+            }
+            self.moving.extend_from_slice(front);
+            front.clear();
+            return Some(min);
+        }
+        rung.take(&self.links, b, &mut self.moving);
+        let (min, max) = bounds(&self.moving);
+        if min == max || !can_spread {
+            self.front.fill(&mut self.moving);
+            return None;
+        }
+        Some(min)
     }
 
     /// Spreads the top over a new coarsest rung (or, if it is small or one instant, makes it
@@ -377,79 +372,6 @@ impl Ladder {
         }
         self.depth = 1;
         true
-    }
-}
-
-/// The keys about to come out: a sorted run, latest first, and a heap for the keys added to
-/// it once it is long (so that many events at one instant cost O(log n) each, not a shift of
-/// the run).
-#[derive(Debug, Default)]
-struct Front {
-    sorted: Vec<Key>,
-    extra: BinaryHeap<Key>,
-}
-
-/// Keys the sorted run takes by insertion; later ones go to the heap.
-const FRONT_INSERTS: usize = 64;
-
-impl Front {
-    fn clear(&mut self) {
-        self.sorted.clear();
-        self.extra.clear();
-    }
-
-    /// Makes the (empty) front hold `keys`, leaving `keys` empty. The keys are copied, not
-    /// the vectors swapped: each buffer keeps the capacity its own use needs, so a warm
-    /// simulation allocates nothing.
-    fn fill(&mut self, keys: &mut Vec<Key>) {
-        debug_assert!(self.sorted.is_empty() && self.extra.is_empty());
-        self.sorted.extend_from_slice(keys);
-        keys.clear();
-        self.sorted.sort_unstable();
-    }
-
-    #[inline]
-    fn insert(&mut self, key: Key) {
-        if self.sorted.len() < FRONT_INSERTS {
-            let at = self.sorted.partition_point(|k| *k < key);
-            self.sorted.insert(at, key);
-        } else {
-            self.extra.push(key);
-        }
-    }
-
-    /// Whether the earliest key is the sorted run's (else the heap's); `None` if empty.
-    #[inline]
-    fn earliest_in_sorted(&self) -> Option<bool> {
-        match (self.sorted.last(), self.extra.peek()) {
-            (Some(_), None) => Some(true),
-            (None, Some(_)) => Some(false),
-            (Some(a), Some(b)) => Some(a > b),
-            (None, None) => None,
-        }
-    }
-
-    #[inline]
-    fn first(&self) -> Option<Key> {
-        match self.earliest_in_sorted()? {
-            true => self.sorted.last().copied(),
-            false => self.extra.peek().copied(),
-        }
-    }
-
-    #[inline]
-    fn pop_first(&mut self) {
-        match self.earliest_in_sorted() {
-            Some(true) => drop(self.sorted.pop()),
-            Some(false) => drop(self.extra.pop()),
-            None => {}
-        }
-    }
-
-    fn drain(&mut self) -> Vec<Key> {
-        let mut keys: Vec<Key> = self.sorted.drain(..).collect();
-        keys.extend(self.extra.drain());
-        keys
     }
 }
 

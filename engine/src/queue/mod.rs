@@ -4,7 +4,7 @@
 //! completions a lower rank than the decision epoch), and `seq` is the insertion counter, so
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
-//! The keys are kept in a ladder queue ([`ladder`]): O(1) amortised a push and a pop, where a
+//! The keys ([`key`]) are kept in a ladder queue ([`ladder`], its front in [`front`]): O(1) amortised a push and a pop, where a
 //! binary heap pays O(log n). Payloads live in a slab; the ladder holds only 24-byte keys,
 //! most of them linked through their slots. Cancellation is O(1): the slab slot is vacated and
 //! its key becomes stale, dropped (and only then the slot reused) when it reaches the front.
@@ -12,10 +12,13 @@
 //! never cancel a later event that reuses the slot. When stale keys outnumber live ones every
 //! key is re-filed, so memory stays bounded by the live events even under heavy rescheduling.
 
+mod front;
+mod key;
 mod ladder;
 
 use crate::time::SimTime;
-use ladder::{Key, Ladder};
+use key::Key;
+use ladder::Ladder;
 
 /// Orders events that fall on the same instant: lower ranks are delivered first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
