@@ -1,5 +1,6 @@
 //! The event queue at the edges of its ladder: bursts at one instant, the ends of the time
-//! range, keys before the front, and a heavy-tailed workload, each against a sorted set.
+//! range, keys before the front, a heavy-tailed workload and one past the slots that lists
+//! serve, each against a sorted set.
 
 use std::collections::BTreeSet;
 
@@ -128,6 +129,39 @@ fn a_heavy_tailed_hold_workload_matches_the_sorted_set() {
             // Keep a live replacement so the set keeps its size.
             let t = now + delay(&mut rng);
             push_held(&mut q, &mut reference, &mut handles, t, 1);
+        }
+        assert_eq!(q.len(), reference.len());
+    }
+    drain_matches(&mut q, &mut reference);
+}
+
+/// A hold workload past 2¹⁶ slots, where every rung's buckets are vectors (the links no
+/// longer stay in cache): 80 000 pending, exponential delays rounded to 64 ns so that keys
+/// tie in time and are ordered by rank and insertion, 300 000 steps, a cancellation every
+/// 5th. Coarse rungs, vector buckets spread over finer vector rungs, and the front in turn.
+#[test]
+fn a_queue_past_the_list_limit_matches_the_sorted_set() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    let mut handles = Handles::new();
+    let delay = |rng: &mut ChaCha8Rng| {
+        let u: f64 = rng.random::<f64>().max(1e-12);
+        ((-u.ln() * 1e6) as u64) & !63
+    };
+    for i in 0..80_000u32 {
+        let t = delay(&mut rng);
+        push_held(&mut q, &mut reference, &mut handles, t, (i % 3) as u16);
+    }
+    for step in 0..300_000u64 {
+        let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
+        let t = now + delay(&mut rng);
+        push_held(&mut q, &mut reference, &mut handles, t, (step % 3) as u16);
+        if step % 5 == 0 {
+            let (h, key) = handles[rng.random_range(0..handles.len())];
+            assert_eq!(q.cancel(h), reference.remove(&key));
+            let t = now + delay(&mut rng);
+            push_held(&mut q, &mut reference, &mut handles, t, 2);
         }
         assert_eq!(q.len(), reference.len());
     }

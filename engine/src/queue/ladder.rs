@@ -7,8 +7,9 @@
 //! - the **rungs**, each an array of unsorted buckets of one power-of-two width, the finer
 //!   rungs covering one bucket of the coarser: a key falls into its bucket by a subtraction
 //!   and a shift. A bucket is a list linked through the keys' slots (a 4-byte head; a push
-//!   writes only the slot the last pop freed), or, on a rung whose buckets will be long, a
-//!   vector (a long list is a chain of cache misses once the slab outgrows the cache);
+//!   writes only the slot the last pop freed), or, on a rung whose buckets will be long or
+//!   in a queue of more than [`LIST_SLOTS_MAX`] slots, a vector (a list through slots that
+//!   do not stay in cache is a chain of cache misses);
 //! - the **top**, an unsorted pile of the keys beyond every rung.
 //!
 //! When the front runs dry the deepest rung's next non-empty bucket becomes the front, or, if
@@ -35,6 +36,11 @@ const MAX_RUNGS: usize = 8;
 /// fastest at 10³–10⁶ pending): few enough that the buckets' heads stay in cache; a bucket
 /// that collects more than [`SPAWN_THRESHOLD`] keys is spread over a finer rung.
 const MAX_BUCKET_BITS: u32 = 12;
+/// Beyond this many slots every rung's buckets are vectors: the links (24 bytes a slot) no
+/// longer stay in cache, and a list's every key is a miss. In the hold model vectors ran
+/// 9–32 % faster than lists at 10⁵–10⁶ pending, about even at 5·10⁴–7·10⁴, and 15 % slower
+/// at 2·10⁴–3·10⁴.
+const LIST_SLOTS_MAX: usize = 1 << 16;
 
 /// No slot: the end of a bucket's list.
 const NIL: u32 = u32::MAX;
@@ -120,7 +126,7 @@ impl Rung {
         let bucket_bits = (usize::BITS - (wanted - 1).leading_zeros()).min(MAX_BUCKET_BITS);
         let span = span_last - min;
         let shift = (u64::BITS - span.leading_zeros()).saturating_sub(bucket_bits);
-        self.lay_out(min, shift, span, cap, keys.len());
+        self.lay_out(min, shift, span, cap, keys.len(), links.len());
         for key in keys.drain(..) {
             self.insert(links, key);
         }
@@ -128,11 +134,11 @@ impl Rung {
 
     /// Buckets of width `2^shift` from `start`, enough to cover `start ..= start + span`
     /// (`shift` must make that at most `2^MAX_BUCKET_BITS` of them), and no further than `cap`,
-    /// for `keys` keys: as vectors where the buckets will be long (walking a long list
-    /// through the slots is a chain of cache misses once the slab outgrows the cache: 10⁶
-    /// pending ran 20–30 % slower on lists), as lists otherwise (a push then writes only the
-    /// slot it reuses and a 4-byte head).
-    fn lay_out(&mut self, start: u64, shift: u32, span: u64, cap: u64, keys: usize) {
+    /// for `keys` keys of a queue of `slots` slots: as vectors where the buckets will be long
+    /// or the slots are too many to stay in cache (walking a list through the slots is then a
+    /// chain of cache misses), as lists otherwise (a push then writes only the slot it reuses
+    /// and a 4-byte head).
+    fn lay_out(&mut self, start: u64, shift: u32, span: u64, cap: u64, keys: usize, slots: usize) {
         self.shift = shift;
         self.start = start;
         self.nb = (span >> shift) as usize + 1;
@@ -140,7 +146,7 @@ impl Rung {
         let covered = u128::from(start) + ((self.nb as u128) << shift) - 1;
         self.last = covered.min(u128::from(cap)) as u64;
         self.cur = 0;
-        self.dense = keys > SPAWN_THRESHOLD * self.nb;
+        self.dense = keys > SPAWN_THRESHOLD * self.nb || slots > LIST_SLOTS_MAX;
         if self.dense && self.vecs.len() < self.nb {
             self.vecs.resize_with(self.nb, Vec::new);
         }
@@ -353,7 +359,7 @@ impl Ladder {
         let span = max - min;
         let covering = (u64::BITS - span.leading_zeros()).saturating_sub(MAX_BUCKET_BITS);
         let shift = top_shift(&mut self.top, min).max(covering);
-        rung.lay_out(min, shift, span, u64::MAX, self.top.len());
+        rung.lay_out(min, shift, span, u64::MAX, self.top.len(), self.links.len());
         self.top_after = Some(rung.last);
         if let Some(most) = self.top.iter().map(|k| k.slot as usize + 1).max()
             && most > self.links.len()
