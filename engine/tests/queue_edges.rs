@@ -102,37 +102,60 @@ fn push_held(
     handles.push(push(q, reference, time, rank));
 }
 
+/// A hold workload against the sorted set: `pending` events (ranks cycling 0, 1, 2 when
+/// `ranked`, else 0), then `steps` steps of a pop and a push `delay` later, and every
+/// `cancel_every`-th step a random earlier event cancelled and a live replacement (rank 2, or
+/// 1 unranked) pushed, so that the set keeps its size; finally drained.
+fn hold_matches(
+    rng: &mut ChaCha8Rng,
+    delay: impl Fn(&mut ChaCha8Rng) -> u64,
+    (pending, steps, cancel_every): (u64, u64, u64),
+    ranked: bool,
+) {
+    let mut q = EventQueue::new();
+    let mut reference = Reference::new();
+    let mut handles = Handles::new();
+    let rank = |i: u64| if ranked { (i % 3) as u16 } else { 0 };
+    for i in 0..pending {
+        let t = delay(rng);
+        push_held(&mut q, &mut reference, &mut handles, t, rank(i));
+    }
+    for step in 0..steps {
+        let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
+        let t = now + delay(rng);
+        push_held(&mut q, &mut reference, &mut handles, t, rank(step));
+        if step % cancel_every == 0 {
+            let (h, key) = handles[rng.random_range(0..handles.len())];
+            assert_eq!(q.cancel(h), reference.remove(&key));
+            let t = now + delay(rng);
+            push_held(
+                &mut q,
+                &mut reference,
+                &mut handles,
+                t,
+                1 + u16::from(ranked),
+            );
+        }
+        assert_eq!(q.len(), reference.len());
+    }
+    drain_matches(&mut q, &mut reference);
+}
+
 /// A hold workload with Pareto delays (tail index 1.1: a few events are scheduled ~10⁶ times
 /// further out than the median), 5000 pending, 200 000 steps, with a cancellation every 7th:
 /// buckets of every size, rungs spawned and retired, the top re-spread many times.
 #[test]
 fn a_heavy_tailed_hold_workload_matches_the_sorted_set() {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut q = EventQueue::new();
-    let mut reference = Reference::new();
-    let mut handles = Handles::new();
     let delay = |rng: &mut ChaCha8Rng| {
         let u: f64 = rng.random::<f64>().max(1e-12);
         (1e3 * u.powf(-1.0 / 1.1)) as u64
     };
-    for _ in 0..5_000 {
-        let t = delay(&mut rng);
-        push_held(&mut q, &mut reference, &mut handles, t, 0);
-    }
-    for step in 0..200_000u64 {
-        let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
-        let t = now + delay(&mut rng);
-        push_held(&mut q, &mut reference, &mut handles, t, 0);
-        if step % 7 == 0 {
-            let (h, key) = handles[rng.random_range(0..handles.len())];
-            assert_eq!(q.cancel(h), reference.remove(&key));
-            // Keep a live replacement so the set keeps its size.
-            let t = now + delay(&mut rng);
-            push_held(&mut q, &mut reference, &mut handles, t, 1);
-        }
-        assert_eq!(q.len(), reference.len());
-    }
-    drain_matches(&mut q, &mut reference);
+    hold_matches(
+        &mut ChaCha8Rng::seed_from_u64(7),
+        delay,
+        (5_000, 200_000, 7),
+        false,
+    );
 }
 
 /// A hold workload past 2¹⁶ slots, where every rung's buckets are vectors (the links no
@@ -141,29 +164,14 @@ fn a_heavy_tailed_hold_workload_matches_the_sorted_set() {
 /// 5th. Coarse rungs, vector buckets spread over finer vector rungs, and the front in turn.
 #[test]
 fn a_queue_past_the_list_limit_matches_the_sorted_set() {
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut q = EventQueue::new();
-    let mut reference = Reference::new();
-    let mut handles = Handles::new();
     let delay = |rng: &mut ChaCha8Rng| {
         let u: f64 = rng.random::<f64>().max(1e-12);
         ((-u.ln() * 1e6) as u64) & !63
     };
-    for i in 0..80_000u32 {
-        let t = delay(&mut rng);
-        push_held(&mut q, &mut reference, &mut handles, t, (i % 3) as u16);
-    }
-    for step in 0..300_000u64 {
-        let now = pop_matches(&mut q, &mut reference).expect("the set never empties");
-        let t = now + delay(&mut rng);
-        push_held(&mut q, &mut reference, &mut handles, t, (step % 3) as u16);
-        if step % 5 == 0 {
-            let (h, key) = handles[rng.random_range(0..handles.len())];
-            assert_eq!(q.cancel(h), reference.remove(&key));
-            let t = now + delay(&mut rng);
-            push_held(&mut q, &mut reference, &mut handles, t, 2);
-        }
-        assert_eq!(q.len(), reference.len());
-    }
-    drain_matches(&mut q, &mut reference);
+    hold_matches(
+        &mut ChaCha8Rng::seed_from_u64(11),
+        delay,
+        (80_000, 300_000, 5),
+        true,
+    );
 }
