@@ -184,6 +184,9 @@ fn the_dense_update_is_the_autograd_update() {
             trainer(algorithm, actor_every, guide, false),
             trainer(algorithm, actor_every, guide, true),
         );
+        // The two trainers take the two paths, or the comparison compares autograd with itself.
+        assert!(dense.dense_update_applies(), "{algorithm:?} {guide:?}");
+        assert!(!reference.dense_update_applies());
         for step in 0..4 {
             let a = dense.update().unwrap().unwrap();
             let b = reference.update().unwrap().unwrap();
@@ -232,6 +235,7 @@ fn a_residual_guide_stays_on_autograd() {
         trainer(Algorithm::Maddpg, 1, guide, false),
         trainer(Algorithm::Maddpg, 1, guide, true),
     );
+    assert!(!a.dense_update_applies());
     for _ in 0..3 {
         assert_eq!(a.update().unwrap(), b.update().unwrap());
     }

@@ -100,7 +100,7 @@ impl DensePass {
             })??;
             activate(out, l + 1 < layers, mlp.tanh_output());
         }
-        Ok(self.outputs.last().map_or(&[][..], |o| o.as_slice()))
+        Ok(self.forward_output())
     }
 
     /// The backward pass from `∂L/∂out` (`d_out`, `[rows, out]`) of the last

@@ -63,8 +63,8 @@ impl Trainer {
     /// Whether an update can take the hand-written passes: every network an MLP, and no
     /// residual guide (whose played action composes the actor's with the demonstrator's, a
     /// composition left to autograd; the clone and priority guides change only the actor's
-    /// loss, written out in [`guided_loss`]).
-    pub(crate) fn dense_update_applies(&self) -> bool {
+    /// loss, written out in [`guided_loss`]), and [`Trainer::use_autograd`] not asked.
+    pub fn dense_update_applies(&self) -> bool {
         !self.autograd_only
             && self
                 .config
@@ -165,9 +165,9 @@ impl Trainer {
     fn dense_actor_step(&mut self, i: usize, rows: usize, s: &mut DenseScratch) -> Result<f64> {
         let width = s.joint.len() / rows.max(1);
         let (act, start) = (self.act_sizes[i], self.joint_column(i, true));
+        let obs_at = self.joint_column(i, false);
         let l = &mut self.learners[i];
         let (actor, critic) = (mlp(&l.actor)?, mlp(&l.critic)?);
-        let obs_at = self.obs_sizes[..i].iter().sum::<usize>();
         s.own.clear();
         for row in s.joint.chunks_exact(width) {
             s.own

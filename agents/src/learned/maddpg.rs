@@ -86,7 +86,8 @@ pub struct Losses {
 
 /// The critic's target `y = r + γ (1 − d) Q'` of one transition (`not_done` = 1 − d); no
 /// gradient flows into it. Rounded as candle rounded the batch form the update used before:
-/// `γ·Q'` in `f32`, then the product, then the sum.
+/// `γ·Q'` in `f32` as candle's affine map computes it (`x·γ + 0`, whose `+ 0` turns `−0` into
+/// `+0`), then the product, then the sum.
 pub fn td_target(reward: f32, q_next: f32, not_done: f32, gamma: f64) -> f32 {
     #[allow(clippy::suboptimal_flops)]
     let discounted = q_next * gamma as f32 + 0.0;
