@@ -99,7 +99,6 @@ class VectorEnv:
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
         npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
         Optional[List[_F32]],
     ]: ...
 

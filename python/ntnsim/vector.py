@@ -102,7 +102,7 @@ class VectorEnv:
         self, actions: Mapping[str, Any]
     ) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         arrays = self._checked(actions)
-        observations, rewards, terminated, truncated, aoi, _, finals = self._env.step(arrays)
+        observations, rewards, terminated, truncated, aoi, finals = self._env.step(arrays)
         infos: Dict[str, Any] = {"mean_slot_aoi": aoi, "seed": self.episode_seeds()}
         if finals is not None:
             done = np.logical_or(terminated, truncated)

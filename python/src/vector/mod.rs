@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::{bad, failed, load};
 use world_step::{
     Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, on_all_threads,
-    pool_for, rows, step_world,
+    play_into, pool_for, rows, step_world,
 };
 
 /// Worlds of one scenario, stepped together.
@@ -104,7 +104,6 @@ type StepArrays<'py> = (
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
     Option<Vec<Bound<'py, PyArray2<f32>>>>,
 );
 
@@ -370,16 +369,11 @@ impl VectorEnv {
         forget(history);
         let mut step: Vec<Vec<f32>> = self.act_sizes.iter().map(|&k| vec![0.0; k]).collect();
         for t in 0..steps {
-            for (((buffer, past), array), &k) in step
-                .iter_mut()
-                .zip(history.iter_mut())
-                .zip(&slices)
+            let rows_of_step = slices
+                .iter()
                 .zip(&self.act_sizes)
-            {
-                let row = &array[t * k..(t + 1) * k];
-                buffer.copy_from_slice(row);
-                past.extend_from_slice(row);
-            }
+                .map(|(array, &k)| &array[t * k..(t + 1) * k]);
+            play_into(&mut step, history, rows_of_step);
             env.step(&step).map_err(bad)?;
         }
         self.episodes[world] = episode;
@@ -415,9 +409,8 @@ impl VectorEnv {
     }
 
     /// Plays one slot in every world: `(observations, rewards, terminated, truncated,
-    /// mean_slot_aoi, reset, final_observations)` — one `(n, observation)` array per agent,
-    /// then `(n,)` arrays (`reset`: the world began a new episode in this call), then the
-    /// ended episodes' last observations (same-step autoreset; `None` if none ended).
+    /// mean_slot_aoi, final_observations)` — one `(n, observation)` array per agent, then
+    /// `(n,)` arrays, then the ended episodes' last observations (same-step autoreset; `None` if none ended).
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -441,7 +434,6 @@ impl VectorEnv {
             column(|s| s.terminated),
             column(|s| s.truncated),
             PyArray1::from_vec(py, stepped.iter().map(|s| s.mean_slot_aoi).collect()),
-            column(|s| s.reset),
             finals,
         ))
     }

@@ -34,8 +34,6 @@ pub(super) struct Stepped {
     pub(super) mean_slot_aoi: f64,
     /// The ended episode's last observation (same-step autoreset), one per agent.
     pub(super) final_observation: Option<Vec<Vec<f32>>>,
-    /// Whether this call reset the world (its row is a first observation).
-    pub(super) reset: bool,
 }
 
 /// One world's share of a step: its env, episode count and action buffers, its rows of the
@@ -54,6 +52,19 @@ pub(super) struct Slot<'a> {
 /// Forgets an episode's actions (a new one begins), keeping the buffers.
 pub(super) fn forget(history: &mut [Vec<f32>]) {
     history.iter_mut().for_each(Vec::clear);
+}
+
+/// Copies one step's actions, a row per agent, into the world's action buffers and appends
+/// them to its episode's history.
+pub(super) fn play_into<'r>(
+    actions: &mut [Vec<f32>],
+    history: &mut [Vec<f32>],
+    rows: impl Iterator<Item = &'r [f32]>,
+) {
+    for ((buffer, past), row) in actions.iter_mut().zip(history.iter_mut()).zip(rows) {
+        buffer.copy_from_slice(row);
+        past.extend_from_slice(row);
+    }
 }
 
 /// Empty stacked observations, one `(n × obs)` buffer per agent.
@@ -109,24 +120,16 @@ pub(super) fn step_world(
             truncated: false,
             mean_slot_aoi: 0.0,
             final_observation: None,
-            reset: true,
         });
     }
-    for (((buffer, past), values), &k) in slot
-        .actions
-        .iter_mut()
-        .zip(slot.history.iter_mut())
-        .zip(flat)
+    let rows_of_world = flat
+        .iter()
         .zip(sizes)
-    {
-        let row = &values[i * k..(i + 1) * k];
-        buffer.copy_from_slice(row);
-        past.extend_from_slice(row);
-    }
+        .map(|(values, &k)| &values[i * k..(i + 1) * k]);
+    play_into(slot.actions, slot.history, rows_of_world);
     let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
     let ended = step.terminated || step.truncated;
     let mut final_observation = None;
-    let mut reset = false;
     if ended && autoreset == Autoreset::SameStep {
         final_observation = Some(slot.env.observations().to_vec());
         *slot.episode += 1;
@@ -134,7 +137,6 @@ pub(super) fn step_world(
             .reset(episode_seed(seed, i, *slot.episode))
             .map_err(|e| e.to_string())?;
         forget(slot.history);
-        reset = true;
     } else if ended {
         *slot.pending = true;
     }
@@ -145,7 +147,6 @@ pub(super) fn step_world(
         truncated: step.truncated,
         mean_slot_aoi: step.info.mean_slot_aoi,
         final_observation,
-        reset,
     })
 }
 
