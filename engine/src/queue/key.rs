@@ -29,11 +29,11 @@ impl Ord for Key {
     /// Reversed `(time, rank_seq)`, so that `std`'s max-heap yields the earliest key and an
     /// ascending sort puts it last; the sequence number is unique, so no two keys are equal.
     fn cmp(&self, other: &Self) -> Ordering {
-        (other.time, other.rank_seq).cmp(&(self.time, self.rank_seq))
+        order_of(other).cmp(&order_of(self))
     }
 }
 
-/// `(time, rank_seq)` as one number, for the front's sort.
+/// `(time, rank_seq)` as one number: the order of keys, earliest least.
 #[inline]
 pub(super) fn order_of(key: &Key) -> u128 {
     (u128::from(key.time) << 64) | u128::from(key.rank_seq)
