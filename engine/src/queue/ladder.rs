@@ -38,7 +38,7 @@ const MAX_RUNGS: usize = 8;
 const MAX_BUCKET_BITS: u32 = 12;
 /// Beyond this many slots every rung's buckets are vectors: the links (24 bytes a slot) no
 /// longer stay in cache, and a list's every key is a miss. In the hold model vectors ran
-/// 9–32 % faster than lists at 10⁵–10⁶ pending, about even at 5·10⁴–7·10⁴, and 15 % slower
+/// 5–32 % faster than lists at 10⁵–10⁶ pending, about even at 5·10⁴–7·10⁴, and 15 % slower
 /// at 2·10⁴–3·10⁴.
 const LIST_SLOTS_MAX: usize = 1 << 16;
 
