@@ -145,9 +145,9 @@ impl World {
         links: &mut Vec<LinkChoice>,
     ) -> Result<(), ActionError> {
         let (uavs, users, n_sub) = (
-            self.uavs.len(),
-            self.users.len(),
-            self.cfg.radio.subchannels,
+            self.state.uavs.len(),
+            self.state.users.len(),
+            self.setup.cfg.radio.subchannels,
         );
         length("velocity", uavs, d.velocity.len())?;
         length("uav_share", users, d.uav_share.len())?;
@@ -173,13 +173,13 @@ impl World {
                     format!("there are {n_sub} subchannels (0..{n_sub})"),
                 ));
             }
-            if self.users[l.user.index()].serving.is_none() {
+            if self.state.users[l.user.index()].serving.is_none() {
                 return Err(bad(l, "the user is served by no UAV this slot".into()));
             }
         }
         links.clear();
         links.extend_from_slice(&d.links);
-        let serving = |l: &LinkChoice| self.users[l.user.index()].serving.map(UavId::index);
+        let serving = |l: &LinkChoice| self.state.users[l.user.index()].serving.map(UavId::index);
         links.sort_by_key(|l| (serving(l), l.user, l.subchannel));
         if let Some(w) = links
             .windows(2)
@@ -193,45 +193,48 @@ impl World {
     /// Decodes a checked decision (its links in `sorted` order) into the slot's plan, by the
     /// rules and in the order of the dense decoder.
     pub(super) fn decode_decision(&mut self, d: &Decision, sorted: &[LinkChoice]) {
-        let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
-        let p_max = self.cfg.users.max_power_w;
-        let mode = self.cfg.mode;
+        let v_max = self.setup.cfg.uavs.kinematics.v_max_m_per_s;
+        let p_max = self.setup.cfg.users.max_power_w;
+        let mode = self.setup.cfg.mode;
         let share = |a: f64| decode_task_share(mode, a);
-        self.plan.clear_decisions();
+        self.state.plan.clear_decisions();
         for (u, v) in d.velocity.iter().enumerate() {
             for (axis, &value) in v.iter().enumerate() {
-                self.plan.uav_velocity[u][axis] = clip(value, &mut self.counters) * v_max;
+                self.state.plan.uav_velocity[u][axis] =
+                    clip(value, &mut self.state.counters) * v_max;
             }
         }
-        for (m, user) in self.users.iter().enumerate() {
+        for (m, user) in self.state.users.iter().enumerate() {
             if user.task.is_none() {
                 continue;
             }
             if user.serving.is_some() {
-                self.plan.uav_share[m] = share(clip(d.uav_share[m], &mut self.counters));
+                self.state.plan.uav_share[m] =
+                    share(clip(d.uav_share[m], &mut self.state.counters));
             }
-            self.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.counters));
+            self.state.plan.hap_share[m] = share(clip(d.hap_share[m], &mut self.state.counters));
         }
         for l in sorted {
-            let user = &self.users[l.user.index()];
+            let user = &self.state.users[l.user.index()];
             let (Some(uav), Some(task)) = (user.serving, user.task.as_ref()) else {
                 continue;
             };
             if task.at_user_bits() == 0 {
                 continue;
             }
-            self.plan.requests.push(LinkRequest {
+            self.state.plan.requests.push(LinkRequest {
                 user: l.user,
                 uav,
                 subchannel: l.subchannel,
-                power_w: decode_share(clip(l.power, &mut self.counters)) * p_max,
+                power_w: decode_share(clip(l.power, &mut self.state.counters)) * p_max,
             });
         }
-        let max_w = self.cfg.hap.backhaul.max_power_w;
+        let max_w = self.setup.cfg.hap.backhaul.max_power_w;
         for (u, &p) in d.backhaul_power.iter().enumerate() {
-            self.plan.backhaul_power_w[u] = decode_share(clip(p, &mut self.counters)) * max_w;
+            self.state.plan.backhaul_power_w[u] =
+                decode_share(clip(p, &mut self.state.counters)) * max_w;
         }
-        self.awaiting_actions = false;
+        self.state.awaiting_actions = false;
     }
 }
 
@@ -248,38 +251,42 @@ fn clip(v: f32, counters: &mut ConstraintCounters) -> f64 {
 impl World {
     /// Decodes the agents' actions into the slot's plan (checked by [`super::Env::step`] already).
     pub(super) fn decode(&mut self, actions: &[Vec<f32>], layout: &ActionLayout) {
-        let uavs = self.uavs.len();
-        let n_sub = self.cfg.radio.subchannels;
-        let v_max = self.cfg.uavs.kinematics.v_max_m_per_s;
-        let p_max = self.cfg.users.max_power_w;
-        let mode = self.cfg.mode;
+        let uavs = self.state.uavs.len();
+        let n_sub = self.setup.cfg.radio.subchannels;
+        let v_max = self.setup.cfg.uavs.kinematics.v_max_m_per_s;
+        let p_max = self.setup.cfg.users.max_power_w;
+        let mode = self.setup.cfg.mode;
         let share = |a: f64| decode_task_share(mode, a);
-        self.plan.clear_decisions();
+        self.state.plan.clear_decisions();
         for (u, a) in actions.iter().enumerate().take(uavs) {
             for axis in 0..3 {
-                self.plan.uav_velocity[u][axis] =
-                    clip(a[layout.velocity(axis)], &mut self.counters) * v_max;
+                self.state.plan.uav_velocity[u][axis] =
+                    clip(a[layout.velocity(axis)], &mut self.state.counters) * v_max;
             }
-            for m in 0..self.users.len() {
-                let user = &self.users[m];
+            for m in 0..self.state.users.len() {
+                let user = &self.state.users[m];
                 if user.serving.map(|s| s.index()) != Some(u) {
                     continue;
                 }
                 let Some(task) = user.task.as_ref() else {
                     continue;
                 };
-                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
-                self.plan.uav_share[m] = share(clip(a[layout.uav_share(m, s)], &mut self.counters));
+                let s = task.id().share_index(self.setup.cfg.tasks.tasks_per_user);
+                self.state.plan.uav_share[m] =
+                    share(clip(a[layout.uav_share(m, s)], &mut self.state.counters));
                 if task.at_user_bits() == 0 {
                     continue;
                 }
                 for n in 0..n_sub {
-                    if !decode_binary(clip(a[layout.subchannel_choice(m, n)], &mut self.counters)) {
+                    if !decode_binary(clip(
+                        a[layout.subchannel_choice(m, n)],
+                        &mut self.state.counters,
+                    )) {
                         continue;
                     }
                     let power_w =
-                        decode_share(clip(a[layout.power(m, n)], &mut self.counters)) * p_max;
-                    self.plan.requests.push(LinkRequest {
+                        decode_share(clip(a[layout.power(m, n)], &mut self.state.counters)) * p_max;
+                    self.state.plan.requests.push(LinkRequest {
                         user: UserId::at(m),
                         uav: UavId::at(u),
                         subchannel: SubchannelId::at(n),
@@ -289,18 +296,20 @@ impl World {
             }
         }
         let hap = &actions[uavs];
-        let max_w = self.cfg.hap.backhaul.max_power_w;
+        let max_w = self.setup.cfg.hap.backhaul.max_power_w;
         for u in 0..uavs {
-            self.plan.backhaul_power_w[u] =
-                decode_share(clip(hap[layout.backhaul_power(u)], &mut self.counters)) * max_w;
+            self.state.plan.backhaul_power_w[u] = decode_share(clip(
+                hap[layout.backhaul_power(u)],
+                &mut self.state.counters,
+            )) * max_w;
         }
-        for m in 0..self.users.len() {
-            if let Some(task) = self.users[m].task.as_ref() {
-                let s = task.id().share_index(self.cfg.tasks.tasks_per_user);
-                self.plan.hap_share[m] =
-                    share(clip(hap[layout.hap_share(m, s)], &mut self.counters));
+        for m in 0..self.state.users.len() {
+            if let Some(task) = self.state.users[m].task.as_ref() {
+                let s = task.id().share_index(self.setup.cfg.tasks.tasks_per_user);
+                self.state.plan.hap_share[m] =
+                    share(clip(hap[layout.hap_share(m, s)], &mut self.state.counters));
             }
         }
-        self.awaiting_actions = false;
+        self.state.awaiting_actions = false;
     }
 }

@@ -16,9 +16,9 @@
 //!
 //! Mobility draws are made in order, once per user and slot, and need no seeking.
 
-use super::World;
+use super::setup::Setup;
+use super::{UavState, UserState};
 use crate::channel::{GainBlock, Link, LinkDraws};
-use crate::csi::CsiModel;
 
 /// Words (32-bit) of a user's fading substream reserved for one `(slot, UAV)` block: a
 /// Rayleigh gain takes two words (one `f64`), so a block holds 2048 subchannels' gains
@@ -75,66 +75,67 @@ impl DrawAt {
     }
 }
 
-impl World {
-    /// The normalized estimated gain `Ĝ` of the link `at` on the first `subchannels`
-    /// subchannels, drawn at its coordinates, into `out` (the user's own `gains_est` if
-    /// `None`). The block is drawn in subchannel order, so the first `k` gains are the same
-    /// whatever `subchannels ≥ k` is asked for.
-    pub(super) fn draw_estimates(
-        &mut self,
-        at: DrawAt,
-        subchannels: usize,
-        out: Option<&mut Vec<f64>>,
-    ) {
-        let u = &mut self.users[at.user];
-        u.rng_fading
-            .set_word_pos(fading_word(at.slot, self.uavs.len(), at.uav));
-        if self.channel.large_scale_stream().is_some() {
-            u.rng_large_scale
-                .set_word_pos(large_scale_word(at.slot, self.uavs.len(), at.uav));
-        }
-        let ground = u.mobility.position;
-        let aerial = self.uavs[at.uav].position;
-        let gains = match out {
-            Some(v) => v,
-            None => &mut u.gains_est,
-        };
-        gains.clear();
-        let block = GainBlock {
-            count: subchannels.min(self.cfg.radio.subchannels),
-            divisor: self.derived.noise_w,
-        };
-        let link = Link {
-            ground: &ground,
-            aerial: &aerial,
-        };
-        let draws = LinkDraws {
-            large_scale: &mut u.rng_large_scale,
-            fading: &mut u.rng_fading,
-        };
-        self.channel.sample_gains(link, draws, block, gains);
+/// The normalized estimated gain `Ĝ` of `user`'s link `at` on the first `subchannels`
+/// subchannels, drawn at its coordinates, into `out` (the user's own `gains_est` if `None`).
+/// The block is drawn in subchannel order, so the first `k` gains are the same whatever
+/// `subchannels ≥ k` is asked for.
+pub(super) fn draw_estimates(
+    setup: &Setup,
+    user: &mut UserState,
+    uavs: &[UavState],
+    at: DrawAt,
+    subchannels: usize,
+    out: Option<&mut Vec<f64>>,
+) {
+    user.rng_fading
+        .set_word_pos(fading_word(at.slot, uavs.len(), at.uav));
+    if setup.channel.large_scale_stream().is_some() {
+        user.rng_large_scale
+            .set_word_pos(large_scale_word(at.slot, uavs.len(), at.uav));
     }
+    let ground = user.mobility.position;
+    let aerial = uavs[at.uav].position;
+    let gains = match out {
+        Some(v) => v,
+        None => &mut user.gains_est,
+    };
+    gains.clear();
+    let block = GainBlock {
+        count: subchannels.min(setup.cfg.radio.subchannels),
+        divisor: setup.derived.noise_w,
+    };
+    let link = Link {
+        ground: &ground,
+        aerial: &aerial,
+    };
+    let draws = LinkDraws {
+        large_scale: &mut user.rng_large_scale,
+        fading: &mut user.rng_fading,
+    };
+    setup.channel.sample_gains(link, draws, block, gains);
+}
 
-    /// The true gain around `estimate` of the link `at` on `subchannel`.
-    pub(super) fn draw_true(
-        &mut self,
-        csi: &CsiModel,
-        at: DrawAt,
-        subchannel: usize,
-        estimate: f64,
-    ) -> f64 {
-        if csi.is_perfect() {
-            return estimate;
-        }
-        let word = csi_word(
-            at.slot,
-            self.uavs.len(),
-            at.uav,
-            self.cfg.radio.subchannels,
-            subchannel,
-        );
-        let u = &mut self.users[at.user];
-        u.rng_csi.set_word_pos(word);
-        csi.draw_true_gain(estimate, &mut u.rng_csi)
+/// The true gain around `estimate` of `user`'s link `at` on `subchannel`, in a world of
+/// `uavs` UAVs.
+pub(super) fn draw_true(
+    setup: &Setup,
+    user: &mut UserState,
+    uavs: usize,
+    at: DrawAt,
+    subchannel: usize,
+    estimate: f64,
+) -> f64 {
+    let csi = &setup.cfg.csi;
+    if csi.is_perfect() {
+        return estimate;
     }
+    let word = csi_word(
+        at.slot,
+        uavs,
+        at.uav,
+        setup.cfg.radio.subchannels,
+        subchannel,
+    );
+    user.rng_csi.set_word_pos(word);
+    csi.draw_true_gain(estimate, &mut user.rng_csi)
 }

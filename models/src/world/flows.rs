@@ -1,4 +1,5 @@
-//! Event timing: each user's uplink is a fluid flow (MODEL.md, "Time", event mode).
+//! Event timing ([`EventFlows`]): each user's uplink is a fluid flow (MODEL.md, "Time",
+//! event mode).
 //!
 //! Within a slot the allocations hold, but a user stops transmitting the instant its task's
 //! last bit is sent: its flow's end is an event at `t0 + remaining_bits / rate` (rounded up
@@ -23,7 +24,10 @@
 
 use ntnsim_engine::{EventHandle, Rounding, Scheduler, SimDuration, SimTime};
 
-use super::{World, WorldError, WorldEvent};
+use super::state::oldest_first_into;
+use super::timing::{Cx, SlotTiming, schedule_slot_tail};
+use super::uplink::{Pass, deliver};
+use super::{ScheduledLink, UserState, WorldError, WorldEvent};
 use crate::compute::{TransmissionMode, scale_hap_shares};
 use crate::counters::Constraint;
 use crate::ids::{UavId, UserId};
@@ -31,7 +35,7 @@ use crate::noma::LinkRequest;
 
 /// One running uplink.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Flow {
+struct Flow {
     user: UserId,
     uav: UavId,
     rate_bps: f64,
@@ -43,16 +47,16 @@ pub(super) struct Flow {
 
 /// One task being computed at the HAP.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct HapFlow {
+struct HapFlow {
     user: UserId,
     rate_bps: f64,
     last: SimTime,
     handle: Option<EventHandle>,
 }
 
-/// The flows of the current slot.
+/// The event timing: the flows of the current slot.
 #[derive(Debug, Clone, Default)]
-pub(super) struct FlowState {
+pub(super) struct EventFlows {
     flows: Vec<Flow>,
     finished: Vec<bool>,
     hap: Vec<HapFlow>,
@@ -70,23 +74,8 @@ pub(super) struct FlowState {
     senders: Vec<UserId>,
     /// The HAP's candidates with bits to compute, and their shares (reused).
     active: Vec<(UserId, f64)>,
-}
-
-impl FlowState {
-    /// The state of a new world's ([`FlowState::default`]), on this one's buffers.
-    pub(super) fn emptied(mut self) -> FlowState {
-        self.flows.clear();
-        self.finished.clear();
-        self.hap.clear();
-        self.hap_candidates.clear();
-        self.hap_used = 0.0;
-        self.forwards.clear();
-        self.sums.clear();
-        self.remaining.clear();
-        self.senders.clear();
-        self.active.clear();
-        self
-    }
+    /// Users in the order the HAP serves them (reused).
+    order: Vec<usize>,
 }
 
 /// One user's links of the slot, summed.
@@ -100,15 +89,27 @@ struct LinkSum {
     outages: u64,
 }
 
-impl World {
-    /// Every user's [`LinkSum`], in one pass over the links (a pass per user was quadratic
-    /// in the links, at every flow's end).
-    fn sum_links(&mut self) {
-        let sums = &mut self.flows.sums;
-        sums.clear();
-        sums.resize(self.users.len(), LinkSum::default());
-        for l in &self.plan.links {
-            let sum = &mut sums[l.user.index()];
+/// The rest of a slot: from `now` to its `end`.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    now: SimTime,
+    end: SimTime,
+    slot: u64,
+}
+
+/// The HAP's CPU, in bits per second.
+fn hap_bits_per_second(cx: &Cx<'_>) -> f64 {
+    cx.setup.cfg.hap.cpu.bits_per_slot() / cx.setup.cfg.slot_s
+}
+
+impl EventFlows {
+    /// Every user's [`LinkSum`] of `links`, in one pass (a pass per user was quadratic in the
+    /// links, at every flow's end).
+    fn sum_links(&mut self, users: usize, links: &[ScheduledLink]) {
+        self.sums.clear();
+        self.sums.resize(users, LinkSum::default());
+        for l in links {
+            let sum = &mut self.sums[l.user.index()];
             sum.uav = Some(l.uav);
             if l.outage {
                 sum.outages += 1;
@@ -118,33 +119,30 @@ impl World {
         }
     }
 
-    pub(super) fn start_flows(
-        &mut self,
-        sched: &mut Scheduler<'_, WorldEvent>,
-    ) -> Result<(), WorldError> {
-        let now = sched.now();
-        self.flows.flows.clear();
-        self.flows.finished.clear();
-        self.flows.finished.resize(self.users.len(), false);
-        let mut users = std::mem::take(&mut self.flows.senders);
-        users.clear();
-        users.extend(self.plan.links.iter().map(|l| l.user));
-        users.dedup();
-        self.sum_links();
-        for &user in &users {
+    /// At the decision epoch: a flow per user with a link carrying bits.
+    fn start_uplinks(&mut self, cx: &mut Cx<'_>, now: SimTime) {
+        let s = &mut *cx.state;
+        self.flows.clear();
+        self.finished.clear();
+        self.finished.resize(s.users.len(), false);
+        self.senders.clear();
+        self.senders.extend(s.plan.links.iter().map(|l| l.user));
+        self.senders.dedup();
+        self.sum_links(s.users.len(), &s.plan.links);
+        for &user in &self.senders {
             let LinkSum {
                 rate_bps: rate,
                 uav,
                 outages,
-            } = self.flows.sums[user.index()];
+            } = self.sums[user.index()];
             if outages > 0 {
-                self.stats.outages += outages;
-                self.users[user.index()].outage = true;
+                s.stats.outages += outages;
+                s.users[user.index()].outage = true;
             }
             if let Some(uav) = uav
                 && rate > 0.0
             {
-                self.flows.flows.push(Flow {
+                self.flows.push(Flow {
                     user,
                     uav,
                     rate_bps: rate,
@@ -154,83 +152,90 @@ impl World {
                 });
             }
         }
-        self.flows.senders = users;
-        self.reschedule_flows(sched)?;
-        self.start_hap_flows(sched)?;
-        let end = self.slot_end_time(self.slot)?;
-        self.schedule_slot_tail(sched, end)
-    }
-
-    /// The HAP's CPU, in bits per second.
-    fn hap_bits_per_second(&self) -> f64 {
-        self.cfg.hap.cpu.bits_per_slot() / self.cfg.slot_s
     }
 
     /// At the decision epoch: the backhaul's FIFO transfers and the HAP's shares.
-    fn start_hap_flows(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
+    fn start_hap_flows(
+        &mut self,
+        cx: &mut Cx<'_>,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
         let now = sched.now();
-        self.flows.forwards.clear();
-        for u in 0..self.uavs.len() {
+        self.forwards.clear();
+        for u in 0..cx.state.uavs.len() {
             let uav = UavId::at(u);
-            self.uavs[u].forwarded_bits = 0;
-            let plan = self.forward_plan(uav);
-            let scheduled = self.schedule_forwards(uav, &plan, now, sched);
-            self.scratch.forwards = plan;
-            scheduled?;
+            let s = &mut *cx.state;
+            s.uavs[u].forwarded_bits = 0;
+            let power_w = s.plan.backhaul_power_w[u];
+            let plan = cx.stages.forwarding.plan(
+                cx.setup,
+                &s.users,
+                &mut s.uavs[u],
+                uav,
+                power_w,
+                &mut s.counters,
+            );
+            let rate = s.uavs[u].backhaul_rate_bps;
+            let window = Window {
+                now,
+                end: cx.setup.slot_end_time(s.slot)?,
+                slot: s.slot,
+            };
+            self.schedule_forwards(uav, plan, rate, window, sched)?;
         }
-        // Who holds a share of the HAP's CPU this slot, oldest task first.
-        let mut order = std::mem::take(&mut self.scratch.order);
-        let shares = &self.plan.hap_share;
-        self.oldest_first_into(|_| true, &mut order);
-        order.retain(|&m| shares[m] > 0.0);
-        let fixed = self.cfg.mode == TransmissionMode::Fixed;
-        if fixed && order.len() > 1 {
+        self.share_hap(cx);
+        self.hap.clear();
+        self.refresh_hap(cx, sched)
+    }
+
+    /// Who holds a share of the HAP's CPU this slot, oldest task first, and the fraction of
+    /// the CPU their shares use.
+    fn share_hap(&mut self, cx: &mut Cx<'_>) {
+        let s = &mut *cx.state;
+        let shares = &s.plan.hap_share;
+        oldest_first_into(&s.users, |_| true, &mut self.order);
+        self.order.retain(|&m| shares[m] > 0.0);
+        let fixed = cx.setup.cfg.mode == TransmissionMode::Fixed;
+        if fixed && self.order.len() > 1 {
             // All of the CPU to the first task with a share of one.
-            for _ in 1..order.len() {
-                self.counters.record(Constraint::HapCpu);
+            for _ in 1..self.order.len() {
+                s.counters.record(Constraint::HapCpu);
             }
-            order.truncate(1);
+            self.order.truncate(1);
         }
-        self.flows.hap_used = if fixed {
+        self.hap_used = if fixed {
             1.0
         } else {
-            let total: f64 = order.iter().map(|&m| self.plan.hap_share[m]).sum();
-            scale_hap_shares(total, &mut self.counters).used
+            let total: f64 = self.order.iter().map(|&m| shares[m]).sum();
+            scale_hap_shares(total, &mut s.counters).used
         };
-        self.flows.hap_candidates.clear();
-        self.flows.hap_candidates.extend(
-            order
-                .iter()
-                .map(|&m| (UserId::at(m), self.plan.hap_share[m])),
-        );
-        self.scratch.order = order;
-        self.flows.hap.clear();
-        self.refresh_hap(sched)
+        self.hap_candidates.clear();
+        self.hap_candidates
+            .extend(self.order.iter().map(|&m| (UserId::at(m), shares[m])));
     }
 
     /// The end of each of `uav`'s forwards (`plan`, in order), one after the other at its
     /// backhaul rate from `now`: a task's bits join the HAP's queue the instant its last bit
-    /// has crossed.
+    /// has crossed (by the slot's end at the latest).
     fn schedule_forwards(
         &mut self,
         uav: UavId,
         plan: &[(usize, u64)],
-        now: SimTime,
+        rate_bps: f64,
+        Window { now, end, slot }: Window,
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
-        let rate = self.uavs[uav.index()].backhaul_rate_bps;
         let mut sent = 0u64;
         for &(m, bits) in plan {
             sent += bits;
             // The budget is the rate times the slot: rounding up never leaves the slot.
-            let end = self.slot_end_time(self.slot)?;
-            let at = SimDuration::from_secs(sent as f64 / rate, Rounding::Up)
+            let at = SimDuration::from_secs(sent as f64 / rate_bps, Rounding::Up)
                 .ok()
                 .and_then(|d| now.checked_add(d).ok())
-                .ok_or(WorldError::Time(self.slot))?
+                .ok_or(WorldError::Time(slot))?
                 .min(end);
             let user = UserId::at(m);
-            self.flows.forwards.push((uav, user, bits));
+            self.forwards.push((uav, user, bits));
             sched.at(at, WorldEvent::ForwardEnd { uav, user })?;
         }
         Ok(())
@@ -238,43 +243,45 @@ impl World {
 
     /// Settles the HAP's flows to now, then gives the used CPU to the candidates that have
     /// bits queued, in proportion to their shares, and reschedules their ends.
-    fn refresh_hap(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
+    fn refresh_hap(
+        &mut self,
+        cx: &mut Cx<'_>,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
         let now = sched.now();
-        self.settle_hap_flows(now, false)?;
-        for f in &self.flows.hap {
+        self.settle_hap_flows(&mut cx.state.users, now, false)?;
+        for f in &self.hap {
             if let Some(h) = f.handle {
                 sched.cancel(h);
             }
         }
-        self.flows.hap.clear();
-        let users = &self.users;
-        let mut active = std::mem::take(&mut self.flows.active);
-        active.clear();
-        active.extend(self.flows.hap_candidates.iter().copied().filter(|(u, _)| {
-            users[u.index()]
-                .task
-                .as_ref()
-                .is_some_and(|t| t.at_hap_bits() > 0)
-        }));
-        let scheduled = self.schedule_hap_flows(&active, sched);
-        self.flows.active = active;
-        scheduled
+        self.hap.clear();
+        let users = &cx.state.users;
+        self.active.clear();
+        self.active
+            .extend(self.hap_candidates.iter().copied().filter(|(u, _)| {
+                users[u.index()]
+                    .task
+                    .as_ref()
+                    .is_some_and(|t| t.at_hap_bits() > 0)
+            }));
+        self.schedule_hap_flows(cx, sched)
     }
 
-    /// The HAP's flows of `active` (users and shares) from now: each task's rate its share
-    /// of the used CPU, its end an event where it falls within the slot.
+    /// The HAP's flows of the active candidates from now: each task's rate its share of the
+    /// used CPU, its end an event where it falls within the slot.
     fn schedule_hap_flows(
         &mut self,
-        active: &[(UserId, f64)],
+        cx: &Cx<'_>,
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
         let now = sched.now();
-        let weights: f64 = active.iter().map(|a| a.1).sum();
-        let capacity = self.hap_bits_per_second() * self.flows.hap_used;
-        let end = self.slot_end_time(self.slot)?;
-        for &(user, share) in active {
+        let weights: f64 = self.active.iter().map(|a| a.1).sum();
+        let capacity = hap_bits_per_second(cx) * self.hap_used;
+        let end = cx.setup.slot_end_time(cx.state.slot)?;
+        for &(user, share) in &self.active {
             let rate_bps = capacity * share / weights.max(f64::MIN_POSITIVE);
-            let left = self.users[user.index()]
+            let left = cx.state.users[user.index()]
                 .task
                 .as_ref()
                 .map_or(0, |t| t.at_hap_bits());
@@ -287,7 +294,7 @@ impl World {
                 }
                 _ => None,
             };
-            self.flows.hap.push(HapFlow {
+            self.hap.push(HapFlow {
                 user,
                 rate_bps,
                 last: now,
@@ -298,101 +305,55 @@ impl World {
     }
 
     /// Computes every HAP flow forward to `now`; at the slot's end (`stop`) the flows end.
-    pub(super) fn settle_hap_flows(&mut self, now: SimTime, stop: bool) -> Result<(), WorldError> {
-        for i in 0..self.flows.hap.len() {
-            let f = self.flows.hap[i];
+    fn settle_hap_flows(
+        &mut self,
+        users: &mut [UserState],
+        now: SimTime,
+        stop: bool,
+    ) -> Result<(), WorldError> {
+        for f in &mut self.hap {
             let elapsed = now
                 .duration_since(f.last)
                 .map_or(0.0, SimDuration::as_secs_f64);
-            self.flows.hap[i].last = now;
-            if let Some(task) = self.users[f.user.index()].task.as_mut() {
+            f.last = now;
+            if let Some(task) = users[f.user.index()].task.as_mut() {
                 let bits = ((f.rate_bps * elapsed).floor() as u64).min(task.at_hap_bits());
                 task.compute_at_hap(bits)?;
             }
         }
         if stop {
-            self.flows.hap.clear();
-            self.flows.hap_candidates.clear();
+            self.hap.clear();
+            self.hap_candidates.clear();
         }
         Ok(())
-    }
-
-    /// A task's last queued bit at the HAP: computed now (and the task complete, if that was
-    /// its last bit anywhere); its CPU share goes to the others.
-    pub(super) fn hap_task_done(
-        &mut self,
-        user: UserId,
-        sched: &mut Scheduler<'_, WorldEvent>,
-    ) -> Result<(), WorldError> {
-        let now = sched.now();
-        self.settle_hap_flows(now, false)?;
-        if let Some(task) = self.users[user.index()].task.as_mut() {
-            let rest = task.at_hap_bits();
-            task.compute_at_hap(rest)?;
-            task.mark_if_complete(now);
-        }
-        self.refresh_hap(sched)
-    }
-
-    /// A UAV's transfer of one task's bits reached the HAP: they join its queue.
-    pub(super) fn forward_end(
-        &mut self,
-        uav: UavId,
-        user: UserId,
-        sched: &mut Scheduler<'_, WorldEvent>,
-    ) -> Result<(), WorldError> {
-        let Some(i) = self
-            .flows
-            .forwards
-            .iter()
-            .position(|f| f.0 == uav && f.1 == user)
-        else {
-            return Ok(());
-        };
-        let (_, _, bits) = self.flows.forwards.swap_remove(i);
-        self.settle_hap_flows(sched.now(), false)?;
-        let mode = self.cfg.mode;
-        if let Some(task) = self.users[user.index()].task.as_mut() {
-            task.forward(mode, uav, bits)?;
-            self.uavs[uav.index()].forwarded_bits += bits;
-        }
-        self.refresh_hap(sched)
     }
 
     /// Schedules (again) the end of every running flow that finishes within the slot.
     fn reschedule_flows(
         &mut self,
+        cx: &Cx<'_>,
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
         let now = sched.now();
-        let end = self.slot_end_time(self.slot)?;
-        for i in 0..self.flows.flows.len() {
-            let f = self.flows.flows[i];
+        let end = cx.setup.slot_end_time(cx.state.slot)?;
+        for f in &mut self.flows {
             if let Some(h) = f.handle {
                 sched.cancel(h);
             }
-            let left = self.users[f.user.index()]
+            let at_user = cx.state.users[f.user.index()]
                 .task
                 .as_ref()
-                .map_or(0, |t| t.at_user_bits())
-                - f.pending_bits.min(
-                    self.users[f.user.index()]
-                        .task
-                        .as_ref()
-                        .map_or(0, |t| t.at_user_bits()),
-                );
+                .map_or(0, |t| t.at_user_bits());
+            let left = at_user - f.pending_bits.min(at_user);
             let secs = left as f64 / f.rate_bps;
             let at = SimDuration::from_secs(secs, Rounding::Up)
                 .ok()
                 .and_then(|d| now.checked_add(d).ok());
-            self.flows.flows[i].handle = match at {
-                Some(at) if at < end => Some(sched.at(
-                    at,
-                    WorldEvent::TransmissionEnd {
-                        user: f.user,
-                        uav: f.uav,
-                    },
-                )?),
+            f.handle = match at {
+                Some(at) if at < end => {
+                    let (user, uav) = (f.user, f.uav);
+                    Some(sched.at(at, WorldEvent::TransmissionEnd { user, uav })?)
+                }
                 _ => None,
             };
         }
@@ -400,74 +361,161 @@ impl World {
     }
 
     /// Moves every flow forward to `now` at its current rate.
-    pub(super) fn settle_flows(&mut self, now: SimTime) {
-        let mode = self.cfg.mode;
-        let mut flows = std::mem::take(&mut self.flows.flows);
-        for f in &mut flows {
+    fn settle_flows(&mut self, cx: &mut Cx<'_>, now: SimTime) {
+        let mode = cx.setup.cfg.mode;
+        let s = &mut *cx.state;
+        for f in &mut self.flows {
             let elapsed = now
                 .duration_since(f.last)
                 .map_or(0.0, SimDuration::as_secs_f64);
             f.last = now;
             let m = f.user.index();
-            let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
+            let at_user = s.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
             let sent =
                 ((f.rate_bps * elapsed).floor() as u64).min(at_user - f.pending_bits.min(at_user));
             match mode {
                 TransmissionMode::Elastic => {
                     // Delivery cannot fail here: the bits were bounded by what the user holds.
-                    let _ = self.deliver(m, f.uav, sent);
+                    let _ = deliver(mode, &mut s.users, &mut s.uavs, m, f.uav, sent);
                 }
                 TransmissionMode::Fixed => f.pending_bits += sent,
             }
         }
-        self.flows.flows = flows;
+    }
+
+    /// After a flow ended: the rates of the users still sending, without the finished ones'
+    /// interference.
+    fn recompute_rates(&mut self, cx: &mut Cx<'_>) {
+        let s = &mut *cx.state;
+        let finished = &self.finished;
+        self.remaining.clear();
+        self.remaining
+            .extend(s.plan.requests.iter().filter(|r| !finished[r.user.index()]));
+        cx.stages.uplink.compute_rates(
+            cx.setup,
+            &mut s.users,
+            &s.uavs,
+            &self.remaining,
+            &mut s.plan.links,
+            Pass::Recompute,
+        );
+        self.sum_links(s.users.len(), &s.plan.links);
+        for f in &mut self.flows {
+            f.rate_bps = self.sums[f.user.index()].rate_bps;
+        }
+        self.flows.retain(|f| f.rate_bps > 0.0);
+    }
+}
+
+impl SlotTiming for EventFlows {
+    fn start(
+        &mut self,
+        cx: &mut Cx<'_>,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        self.start_uplinks(cx, sched.now());
+        self.reschedule_flows(cx, sched)?;
+        self.start_hap_flows(cx, sched)?;
+        let slot = cx.state.slot;
+        let end = cx.setup.slot_end_time(slot)?;
+        schedule_slot_tail(cx.state.uavs.len(), slot, end, false, sched)
     }
 
     /// A flow ended at `now`: deliver its last bits, then recompute the others' rates.
-    pub(super) fn flow_end(
+    fn transmission_end(
         &mut self,
+        cx: &mut Cx<'_>,
         user: UserId,
         uav: UavId,
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
-        let now = sched.now();
-        self.settle_flows(now);
+        self.settle_flows(cx, sched.now());
         let m = user.index();
-        let at_user = self.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
-        self.deliver(m, uav, at_user)?;
-        self.flows.flows.retain(|f| f.user != user);
-        self.flows.finished[m] = true;
-        // The finished user no longer interferes: recompute the rates of the rest.
-        let finished = &self.flows.finished;
-        let mut remaining = std::mem::take(&mut self.flows.remaining);
-        remaining.clear();
-        remaining.extend(
-            self.plan
-                .requests
-                .iter()
-                .filter(|r| !finished[r.user.index()]),
-        );
-        self.compute_rates(&remaining, self.slot, false);
-        self.flows.remaining = remaining;
-        self.sum_links();
-        for f in &mut self.flows.flows {
-            f.rate_bps = self.flows.sums[f.user.index()].rate_bps;
-        }
-        self.flows.flows.retain(|f| f.rate_bps > 0.0);
-        self.reschedule_flows(sched)
+        let s = &mut *cx.state;
+        let at_user = s.users[m].task.as_ref().map_or(0, |t| t.at_user_bits());
+        deliver(
+            cx.setup.cfg.mode,
+            &mut s.users,
+            &mut s.uavs,
+            m,
+            uav,
+            at_user,
+        )?;
+        self.flows.retain(|f| f.user != user);
+        self.finished[m] = true;
+        self.recompute_rates(cx);
+        self.reschedule_flows(cx, sched)
     }
 
-    /// At the slot's end: cut every flow. It runs at every UAV's compute event, before the
-    /// UAV computes; the first cuts every flow, the later ones find none left.
-    pub(super) fn cut_flows(&mut self, now: SimTime) {
-        self.settle_flows(now);
-        if self.cfg.mode == TransmissionMode::Fixed {
+    /// At the slot's end, every flow is cut: the first UAV's compute event cuts them all, the
+    /// later ones find none left.
+    fn before_uav_compute(&mut self, cx: &mut Cx<'_>, now: SimTime) {
+        self.settle_flows(cx, now);
+        if cx.setup.cfg.mode == TransmissionMode::Fixed {
             // A task that did not go whole within the slot: a transmission failure each.
-            for _ in 0..self.flows.flows.len() {
-                self.stats.fixed_failures += 1;
-                self.counters.record(Constraint::FixedMode);
+            for _ in 0..self.flows.len() {
+                cx.state.stats.fixed_failures += 1;
+                cx.state.counters.record(Constraint::FixedMode);
             }
         }
-        self.flows.flows.clear();
+        self.flows.clear();
+    }
+
+    fn hap_compute(&mut self, cx: &mut Cx<'_>, now: SimTime) -> Result<(), WorldError> {
+        self.settle_hap_flows(&mut cx.state.users, now, true)
+    }
+
+    /// A task's last queued bit at the HAP: computed now (and the task complete, if that was
+    /// its last bit anywhere); its CPU share goes to the others.
+    fn hap_task_done(
+        &mut self,
+        cx: &mut Cx<'_>,
+        user: UserId,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let now = sched.now();
+        self.settle_hap_flows(&mut cx.state.users, now, false)?;
+        if let Some(task) = cx.state.users[user.index()].task.as_mut() {
+            let rest = task.at_hap_bits();
+            task.compute_at_hap(rest)?;
+            task.mark_if_complete(now);
+        }
+        self.refresh_hap(cx, sched)
+    }
+
+    /// A UAV's transfer of one task's bits reached the HAP: they join its queue.
+    fn forward_end(
+        &mut self,
+        cx: &mut Cx<'_>,
+        uav: UavId,
+        user: UserId,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let Some(i) = self.forwards.iter().position(|f| f.0 == uav && f.1 == user) else {
+            return Ok(());
+        };
+        let (_, _, bits) = self.forwards.swap_remove(i);
+        self.settle_hap_flows(&mut cx.state.users, sched.now(), false)?;
+        let mode = cx.setup.cfg.mode;
+        if let Some(task) = cx.state.users[user.index()].task.as_mut() {
+            task.forward(mode, uav, bits)?;
+            cx.state.uavs[uav.index()].forwarded_bits += bits;
+        }
+        self.refresh_hap(cx, sched)
+    }
+
+    fn emptied(mut self: Box<Self>) -> Box<dyn SlotTiming> {
+        self.flows.clear();
+        self.finished.clear();
+        self.hap.clear();
+        self.hap_candidates.clear();
+        self.hap_used = 0.0;
+        self.forwards.clear();
+        self.sums.clear();
+        self.remaining.clear();
+        self.senders.clear();
+        self.active.clear();
+        self.order.clear();
+        self
     }
 }

@@ -3,62 +3,84 @@
 //! power the HAP chose (whole tasks only in Fixed mode). The link budget itself is
 //! `backhaul`'s. In event timing each task's part arrives at its own instant (`flows`).
 
-use super::{World, WorldError};
+use super::setup::Setup;
+use super::state::oldest_first_into;
+use super::{UavState, UserState, WorldError};
 use crate::compute::TransmissionMode;
-use crate::counters::Constraint;
+use crate::counters::{Constraint, ConstraintCounters};
 use crate::ids::UavId;
 
-impl World {
-    /// Step 5 at one UAV: forward earlier slots' buffered bits, oldest task first (C4).
-    pub(super) fn forward(&mut self, uav: UavId) -> Result<(), WorldError> {
-        let mode = self.cfg.mode;
+/// Step 5: a UAV's forwards, and their scratch.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Forwarding {
+    /// Users with bits buffered at the UAV, oldest task first.
+    order: Vec<usize>,
+    /// The UAV's forwards this slot, `(user, bits)`.
+    plan: Vec<(usize, u64)>,
+}
+
+impl Forwarding {
+    /// Step 5 at `uav` (id `id`): forwards earlier slots' buffered bits at backhaul power
+    /// `power_w`, oldest task first (C4), and books them.
+    pub(super) fn run(
+        &mut self,
+        setup: &Setup,
+        users: &mut [UserState],
+        uav: &mut UavState,
+        id: UavId,
+        power_w: f64,
+        counters: &mut ConstraintCounters,
+    ) -> Result<(), WorldError> {
+        self.plan(setup, users, uav, id, power_w, counters);
         let mut forwarded = 0;
-        let plan = self.forward_plan(uav);
-        for &(m, bits) in &plan {
-            if let Some(task) = self.users[m].task.as_mut() {
-                task.forward(mode, uav, bits)?;
+        for &(m, bits) in &self.plan {
+            if let Some(task) = users[m].task.as_mut() {
+                task.forward(setup.cfg.mode, id, bits)?;
                 forwarded += bits;
             }
         }
-        self.scratch.forwards = plan;
-        self.uavs[uav.index()].forwarded_bits = forwarded;
+        uav.forwarded_bits = forwarded;
         Ok(())
     }
 
-    /// What `uav` forwards this slot, oldest task first within the backhaul's per-slot budget
-    /// (whole tasks only in Fixed mode), as `(user, bits)`; sets its backhaul rate. The plan
-    /// is the world's reused buffer: hand it back (`scratch.forwards`) when done.
-    pub(super) fn forward_plan(&mut self, uav: UavId) -> Vec<(usize, u64)> {
-        let u = uav.index();
-        let power = self.plan.backhaul_power_w[u];
-        let rate = self
+    /// What `uav` (id `id`) forwards this slot at backhaul power `power_w`, oldest task first
+    /// within the backhaul's per-slot budget (whole tasks only in Fixed mode), as
+    /// `(user, bits)`; sets its backhaul rate.
+    pub(super) fn plan(
+        &mut self,
+        setup: &Setup,
+        users: &[UserState],
+        uav: &mut UavState,
+        id: UavId,
+        power_w: f64,
+        counters: &mut ConstraintCounters,
+    ) -> &[(usize, u64)] {
+        let u = id.index();
+        let rate = setup
             .derived
             .backhaul
-            .rate_bps(power, &self.uavs[u].position, &self.derived.hap);
-        self.uavs[u].backhaul_rate_bps = rate;
-        let mut budget = (rate * self.cfg.slot_s).floor() as u64;
-        let mode = self.cfg.mode;
-        let mut order = std::mem::take(&mut self.scratch.order);
-        self.oldest_first_into(|t| t.buffered_bits()[u] > 0, &mut order);
-        let mut plan = std::mem::take(&mut self.scratch.forwards);
-        plan.clear();
-        for &m in &order {
+            .rate_bps(power_w, &uav.position, &setup.derived.hap);
+        uav.backhaul_rate_bps = rate;
+        let mut budget = (rate * setup.cfg.slot_s).floor() as u64;
+        let mode = setup.cfg.mode;
+        oldest_first_into(users, |t| t.buffered_bits()[u] > 0, &mut self.order);
+        self.plan.clear();
+        for &m in &self.order {
             if budget == 0 {
                 break;
             }
-            let Some(task) = self.users[m].task.as_ref() else {
+            let Some(task) = users[m].task.as_ref() else {
                 continue;
             };
             let held = task.buffered_bits()[u];
             let Some(bits) = within_budget(mode, held, budget) else {
-                self.counters.record(Constraint::FixedMode);
+                counters.record(Constraint::FixedMode);
                 continue;
             };
             budget -= bits;
-            plan.push((m, bits));
+            self.plan.push((m, bits));
         }
-        self.scratch.order = order;
-        plan
+        &self.plan
     }
 }
 

@@ -1,18 +1,26 @@
 //! The NTN world as a kernel model, and the multi-agent environment around it.
 //!
-//! [`World`] turns MODEL.md's "Order of one slot" into events of the kernel. Each step of the
-//! slot has its own file, and the events that run them are ranked in one table,
-//! [`EVENT_TABLE`]:
+//! [`World`] turns MODEL.md's "Order of one slot" into events of the kernel. It is three
+//! parts, as a physics pipeline is: its setup (the configuration and the models built from
+//! it, read by everything), its state (users, UAVs, the plan, counters, statistics: plain
+//! data), and the stages of the slot, each owning its scratch and borrowing only the state
+//! it reads and changes — so each stage's signature shows its data flow. When the stages run
+//! is the timing's ([`Timing::Slotted`] or [`Timing::Event`]), one trait with an
+//! implementation each. The events are ranked in one table, [`EVENT_TABLE`]:
 //!
 //! | MODEL.md step | file |
 //! |---|---|
 //! | the events and their ranks | `events` |
+//! | the setup: configuration, derived quantities, channel and mobility | `setup` |
 //! | the state: users, UAVs, the plan, statistics | `state` |
 //! | where every random draw comes from | `draws` |
-//! | 1–3: association, link requests, NOMA rates, delivery | `uplink` |
+//! | 1–2: association, the estimates | `association` |
+//! | 2–3: link requests, NOMA rates, delivery | `uplink` |
 //! | 4, 6: the UAVs' and the HAP's CPUs | `cpus` |
 //! | 5: the backhaul to the HAP | `forwarding` |
-//! | 7–8: AoI, reward, motion, the next slot's tasks | `slot_end` |
+//! | 7, 1: AoI, reward, the next slot's tasks | `slot_end` |
+//! | 8: the users' and the UAVs' motion | `motion` |
+//! | when the stages run: the timing trait, slotted timing | `timing` |
 //! | event timing: uplinks, forwards and the HAP as fluid flows | `flows` |
 //! | the agents' observations and action layout | `observe` |
 //! | a slot's decisions by id, the sparse twin of the action vectors | `decision` |
@@ -31,6 +39,7 @@
 //! thread.
 
 mod action_error;
+mod association;
 pub mod config;
 mod cpus;
 mod decision;
@@ -39,14 +48,17 @@ mod env;
 mod events;
 mod flows;
 mod forwarding;
+mod motion;
 mod observe;
+mod setup;
 mod slot_end;
 pub mod spaces;
 mod state;
+mod timing;
 mod uplink;
 
 use nalgebra::Vector3;
-use ntnsim_engine::{Model, RandomStreams, Rounding, Scheduler, SimDuration, SimTime, StreamRng};
+use ntnsim_engine::{Model, RandomStreams, Scheduler, SimDuration, StreamRng};
 use rand::RngExt;
 
 pub use action_error::ActionError;
@@ -62,120 +74,52 @@ pub use state::{
     BitsBreakdown, ScheduledLink, SlotPlan, UavState, UserState, WorldError, WorldStats,
 };
 
+use self::association::Association;
+use self::cpus::{HapCpu, UavCpu};
 use self::draws::LARGE_SCALE_UNUSED;
+use self::flows::EventFlows;
+use self::forwarding::Forwarding;
+use self::motion::Motion;
+use self::setup::Setup;
+use self::state::State;
+use self::timing::{Cx, SlotTiming, Slotted};
+use self::uplink::Uplink;
 use crate::aoi::{ContinuousAge, SlotAge};
-use crate::backhaul::Backhaul;
-use crate::channel::ChannelModel;
 use crate::counters::ConstraintCounters;
 use crate::geometry::{Aerial, Ground};
-use crate::mobility::{MobilityState, UserMobility};
-use crate::noma::{NomaGrid, NomaSolver};
-use crate::tasks::Task;
-use crate::units::noise_power_w;
+use crate::ids::{UavId, UserId};
+use crate::mobility::MobilityState;
+use crate::noma::NomaGrid;
 use crate::validate::Issue;
 
-/// Quantities derived once from the configuration.
-#[derive(Debug, Clone, Copy)]
-struct Derived {
-    subchannel_bandwidth_hz: f64,
-    noise_w: f64,
-    robust_factor: f64,
-    slot: SimDuration,
-    hap: Aerial,
-    backhaul: Backhaul,
-}
-
-impl Derived {
-    fn of(cfg: &WorldConfig) -> Result<Derived, Vec<Issue>> {
-        let subchannel_bandwidth_hz = cfg
-            .radio
-            .subchannel_bandwidth
-            .hz(cfg.radio.bandwidth_hz, cfg.radio.subchannels);
-        let slot_issue = |message: String| {
-            vec![Issue {
-                path: "slot_s".into(),
-                message,
-            }]
-        };
-        let slot = SimDuration::from_secs(cfg.slot_s, Rounding::Nearest)
-            .map_err(|e| slot_issue(format!("cannot be represented in nanoseconds: {e}")))?;
-        if slot.as_nanos() == 0 {
-            return Err(slot_issue("must be at least 1 ns".into()));
-        }
-        let [x, y, z] = cfg.hap.position_m;
-        Ok(Derived {
-            subchannel_bandwidth_hz,
-            noise_w: noise_power_w(cfg.radio.noise_density, subchannel_bandwidth_hz),
-            robust_factor: cfg.csi.robust_factor(),
-            slot,
-            hap: Aerial::new(x, y, z),
-            backhaul: cfg.hap.backhaul.prepare(),
-        })
-    }
-}
-
-/// The NTN world: users, UAVs, the HAP, and the events between them.
+/// The NTN world: its setup, its state, the stages of a slot and the timing that runs them.
 pub struct World {
-    cfg: WorldConfig,
-    derived: Derived,
-    mobility: Box<dyn UserMobility>,
-    channel: Box<dyn ChannelModel>,
-    users: Vec<UserState>,
-    uavs: Vec<UavState>,
-    slot: u64,
-    awaiting_actions: bool,
-    done: bool,
-    plan: SlotPlan,
-    grid: NomaGrid,
-    solver: NomaSolver,
-    counters: ConstraintCounters,
-    stats: WorldStats,
-    reward: f64,
-    flows: flows::FlowState,
-    scratch: Scratch,
+    setup: Setup,
+    state: State,
+    stages: Stages,
+    timing: Box<dyn SlotTiming>,
 }
 
-/// Buffers reused from slot to slot, and from one episode's world to the next (with the
-/// NOMA grid and solver, the event timing's flows, the plan's requests and links and the
-/// UAVs' arrivals: [`Buffers`]),
-/// so that a step allocates nothing once warm (`agents/tests/allocations.rs` counts). Every
-/// use clears or overwrites what it reads.
-#[derive(Debug, Clone, Default)]
-struct Scratch {
-    /// Per task handed to a CPU: the bits it may compute.
-    bits: Vec<u64>,
-    /// Per task handed to a CPU: its decoded share.
-    shares: Vec<f64>,
-    /// Per task handed to a CPU: the bits computed.
-    computed: Vec<u64>,
-    /// Users, in the order a step serves them.
-    order: Vec<usize>,
-    /// Users associated with each UAV so far (association).
-    load: Vec<usize>,
-    /// The UAVs' positions while they move.
-    positions: Vec<Aerial>,
-    /// `(mean gain, UAV)` of one user, best first (association).
-    ranked: Vec<(f64, usize)>,
-    /// Estimated gains of one user to each other UAV on every subchannel (`[v][n]`), drawn
-    /// once per user and slot however many of its links need them.
-    cross: Vec<Vec<f64>>,
-    /// `(estimated, true)` cross gains of one link towards every UAV.
-    pairs: Vec<(f64, f64)>,
-    /// The slot's link draws, for the recomputes within it.
-    link_draws: uplink::LinkDraws,
-    /// A UAV's forwards this slot, `(user, bits)`.
-    forwards: Vec<(usize, u64)>,
+/// The stages of a slot, each with its scratch: reused from slot to slot, and from one
+/// episode's world to the next ([`Buffers`]), so that a step allocates nothing once warm
+/// (`agents/tests/allocations.rs` counts). Every use clears or overwrites what it reads.
+#[derive(Debug, Clone)]
+struct Stages {
+    association: Association,
+    uplink: Uplink,
+    uav_cpu: UavCpu,
+    forwarding: Forwarding,
+    hap_cpu: HapCpu,
+    motion: Motion,
 }
 
 /// A world's working buffers, carried from one episode's world to the next ([`Env::reset`]).
 struct Buffers {
-    scratch: Scratch,
-    flows: flows::FlowState,
-    grid: NomaGrid,
-    solver: NomaSolver,
+    stages: Stages,
+    timing: Box<dyn SlotTiming>,
     requests: Vec<crate::noma::LinkRequest>,
     links: Vec<ScheduledLink>,
-    arrivals: Vec<Vec<(crate::ids::UserId, u64)>>,
+    arrivals: Vec<Vec<(UserId, u64)>>,
 }
 
 /// The starting position of entity `i`: the given one, or uniform in the area.
@@ -202,14 +146,17 @@ impl World {
         if !issues.is_empty() {
             return Err(issues);
         }
-        let derived = Derived::of(&cfg)?;
+        let setup = Setup::of(cfg)?;
+        let cfg = &setup.cfg;
         let streams = RandomStreams::new(seed);
         // Users are placed first, then UAVs, from one `"init"` stream.
         let mut init = streams.stream("init");
-        let channel = cfg.channel.build();
-        let large_scale = channel.large_scale_stream().unwrap_or(LARGE_SCALE_UNUSED);
-        let users = World::initial_users(&cfg, &streams, &mut init, large_scale);
-        let uavs = World::initial_uavs(&cfg, &mut init);
+        let large_scale = setup
+            .channel
+            .large_scale_stream()
+            .unwrap_or(LARGE_SCALE_UNUSED);
+        let users = World::initial_users(cfg, &streams, &mut init, large_scale);
+        let uavs = World::initial_uavs(cfg, &mut init);
         let grid = NomaGrid::new(
             cfg.uavs.count,
             cfg.radio.subchannels,
@@ -229,24 +176,34 @@ impl World {
             hap_share: vec![0.0; cfg.users.count],
             backhaul_power_w: vec![0.0; cfg.uavs.count],
         };
-        Ok(World {
-            mobility: cfg.users.mobility.build(),
-            channel,
-            derived,
+        let timing: Box<dyn SlotTiming> = match cfg.timing {
+            Timing::Slotted => Box::new(Slotted),
+            Timing::Event => Box::<EventFlows>::default(),
+        };
+        let stages = Stages {
+            association: Association::default(),
+            uplink: Uplink::new(grid),
+            uav_cpu: UavCpu::default(),
+            forwarding: Forwarding::default(),
+            hap_cpu: HapCpu::default(),
+            motion: Motion::default(),
+        };
+        let state = State {
             users,
             uavs,
             slot: 0,
             awaiting_actions: false,
             done: false,
             plan,
-            grid,
-            solver: NomaSolver::new(),
             counters: ConstraintCounters::default(),
             stats: WorldStats::default(),
             reward: 0.0,
-            flows: flows::FlowState::default(),
-            scratch: Scratch::default(),
-            cfg,
+        };
+        Ok(World {
+            setup,
+            state,
+            stages,
+            timing,
         })
     }
 
@@ -300,89 +257,90 @@ impl World {
 
     /// The configuration.
     pub fn config(&self) -> &WorldConfig {
-        &self.cfg
+        &self.setup.cfg
     }
 
     /// The slot being played (1-based; 0 before the first).
     pub fn slot(&self) -> u64 {
-        self.slot
+        self.state.slot
     }
 
     /// The users.
     pub fn users(&self) -> &[UserState] {
-        &self.users
+        &self.state.users
     }
 
     /// The UAVs.
     pub fn uavs(&self) -> &[UavState] {
-        &self.uavs
+        &self.state.uavs
     }
 
     /// The HAP's position.
     pub fn hap_position(&self) -> Aerial {
-        self.derived.hap
+        self.setup.derived.hap
     }
 
     /// The current slot's plan (after actions were applied).
     pub fn plan(&self) -> &SlotPlan {
-        &self.plan
+        &self.state.plan
     }
 
     /// Constraint projections so far.
     pub fn counters(&self) -> &ConstraintCounters {
-        &self.counters
+        &self.state.counters
     }
 
     /// Run-wide statistics.
     pub fn stats(&self) -> &WorldStats {
-        &self.stats
+        &self.state.stats
     }
 
     /// The last slot's reward `−(1/M) Σ A_m`.
     pub fn reward(&self) -> f64 {
-        self.reward
+        self.state.reward
     }
 
     /// Whether the episode is over.
     pub fn is_done(&self) -> bool {
-        self.done
+        self.state.done
     }
 
     /// Whether every user has completed all its tasks.
     pub fn all_tasks_completed(&self) -> bool {
-        self.users
+        self.state
+            .users
             .iter()
-            .all(|u| u.completed_tasks >= self.cfg.tasks.tasks_per_user)
+            .all(|u| u.completed_tasks >= self.setup.cfg.tasks.tasks_per_user)
     }
 
     /// Whether the world waits for the agents' actions (at a decision epoch).
     pub fn awaiting_actions(&self) -> bool {
-        self.awaiting_actions
+        self.state.awaiting_actions
     }
 
     /// The robust-rate factor `G_ε / Ĝ` of the CSI model.
     pub fn robust_factor(&self) -> f64 {
-        self.derived.robust_factor
+        self.setup.derived.robust_factor
     }
 
     /// The bandwidth of one subchannel, Hz.
     pub fn subchannel_bandwidth_hz(&self) -> f64 {
-        self.derived.subchannel_bandwidth_hz
+        self.setup.derived.subchannel_bandwidth_hz
     }
 
     /// The slot length.
     pub fn slot_duration(&self) -> SimDuration {
-        self.derived.slot
+        self.setup.derived.slot
     }
 
     /// Where every generated bit is now.
     pub fn bits_breakdown(&self) -> BitsBreakdown {
         let mut b = BitsBreakdown {
-            generated: self.stats.generated_bits,
-            computed: self.stats.completed_bits,
+            generated: self.state.stats.generated_bits,
+            computed: self.state.stats.completed_bits,
             ..Default::default()
         };
-        for t in self.users.iter().filter_map(|u| u.task.as_ref()) {
+        for t in self.state.users.iter().filter_map(|u| u.task.as_ref()) {
             b.at_users += t.at_user_bits();
             b.in_uav_buffers += t.buffered_total_bits();
             b.at_hap += t.at_hap_bits();
@@ -394,17 +352,16 @@ impl World {
     /// The world's working buffers, emptied, for the next episode's world of the same
     /// configuration ([`World::reuse`]).
     fn into_buffers(self) -> Buffers {
-        let mut plan = self.plan;
+        let mut plan = self.state.plan;
         plan.requests.clear();
         plan.links.clear();
         Buffers {
-            scratch: self.scratch,
-            flows: self.flows.emptied(),
-            grid: self.grid,
-            solver: self.solver,
+            stages: self.stages,
+            timing: self.timing.emptied(),
             requests: plan.requests,
             links: plan.links,
             arrivals: self
+                .state
                 .uavs
                 .into_iter()
                 .map(|mut u| {
@@ -419,42 +376,99 @@ impl World {
     /// each holds is cleared or overwritten before it is read, so this world runs as it would
     /// on new ones, without allocating what the earlier one warmed.
     fn reuse(&mut self, b: Buffers) {
-        self.scratch = b.scratch;
-        self.flows = b.flows;
-        self.grid = b.grid;
-        self.solver = b.solver;
-        self.plan.requests = b.requests;
-        self.plan.links = b.links;
-        for (uav, arrivals) in self.uavs.iter_mut().zip(b.arrivals) {
+        self.stages = b.stages;
+        self.timing = b.timing;
+        self.state.plan.requests = b.requests;
+        self.state.plan.links = b.links;
+        for (uav, arrivals) in self.state.uavs.iter_mut().zip(b.arrivals) {
             uav.arrivals = arrivals;
         }
     }
 
-    /// The users whose pending task satisfies `keep`, oldest task first (ties: lower id) —
-    /// the order in which every CPU and the backhaul serve tasks — into `order`.
-    pub(super) fn oldest_first_into(&self, keep: impl Fn(&Task) -> bool, order: &mut Vec<usize>) {
-        order.clear();
-        order.extend(
-            (0..self.users.len()).filter(|&m| self.users[m].task.as_ref().is_some_and(&keep)),
+    /// Step 1–2 (`SlotStart`): the slot starts, its users are associated, and the world
+    /// waits for the agents.
+    fn start_slot(&mut self, slot: u64) {
+        let s = &mut self.state;
+        s.slot = slot;
+        let (users, uavs) = (&mut s.users, &s.uavs);
+        self.stages
+            .association
+            .run(&self.setup, users, uavs, &mut s.counters, slot);
+        s.awaiting_actions = true;
+    }
+
+    /// Step 2 (`Decide`): the decoded plan's links get their rates, and the timing schedules
+    /// the slot.
+    fn apply_plan(&mut self, sched: &mut Scheduler<'_, WorldEvent>) -> Result<(), WorldError> {
+        let s = &mut self.state;
+        self.stages.uplink.plan_links(
+            &self.setup,
+            &mut s.users,
+            &s.uavs,
+            &mut s.plan,
+            &mut s.counters,
+            s.slot,
         );
-        order.sort_by_key(|&m| (self.users[m].task.as_ref().map(|t| t.generated_at()), m));
+        let mut cx = Cx {
+            setup: &self.setup,
+            state: &mut self.state,
+            stages: &mut self.stages,
+        };
+        self.timing.start(&mut cx, sched)
     }
 
-    /// The instant slot `slot` (1-based) starts: `(slot − 1) Δ`.
-    fn slot_start_time(&self, slot: u64) -> Result<SimTime, WorldError> {
-        let offset = self
-            .derived
-            .slot
-            .checked_mul(slot.saturating_sub(1))
-            .map_err(|_| WorldError::Time(slot))?;
-        SimTime::ZERO
-            .checked_add(offset)
-            .map_err(|_| WorldError::Time(slot))
+    /// Steps 7–8 (`SlotEnd`): completions, AoI, reward, motion; then the next slot's tasks
+    /// and start.
+    fn end_slot(
+        &mut self,
+        slot: u64,
+        sched: &mut Scheduler<'_, WorldEvent>,
+    ) -> Result<(), WorldError> {
+        let now = sched.now();
+        let s = &mut self.state;
+        s.reward = slot_end::settle_ages(&mut s.users, &mut s.stats, slot, now);
+        let velocity = &s.plan.uav_velocity;
+        self.stages.motion.run(
+            &self.setup,
+            &mut s.users,
+            &mut s.uavs,
+            velocity,
+            &mut s.counters,
+        );
+        let done = self.all_tasks_completed() || slot >= self.setup.cfg.horizon_slots;
+        self.state.done = done;
+        if done {
+            return Ok(());
+        }
+        slot_end::draw_arrivals(&self.setup, &mut self.state.users, slot, now, sched)?;
+        sched.at(now, WorldEvent::SlotStart { slot: slot + 1 })?;
+        Ok(())
     }
 
-    /// The instant slot `slot` ends.
-    pub(super) fn slot_end_time(&self, slot: u64) -> Result<SimTime, WorldError> {
-        self.slot_start_time(slot + 1)
+    /// Step 4 (`UavCompute`) at `uav`.
+    fn uav_compute(&mut self, uav: UavId) -> Result<(), WorldError> {
+        let s = &mut self.state;
+        self.stages.uav_cpu.run(
+            &self.setup,
+            &mut s.users,
+            &mut s.uavs[uav.index()],
+            uav,
+            &s.plan.uav_share,
+            &mut s.counters,
+        )
+    }
+
+    /// Step 5 (`Forward`, slotted timing) at `uav`.
+    fn forward(&mut self, uav: UavId) -> Result<(), WorldError> {
+        let s = &mut self.state;
+        self.stages.forwarding.run(
+            &self.setup,
+            &mut s.users,
+            &mut s.uavs[uav.index()],
+            uav,
+            s.plan.backhaul_power_w[uav.index()],
+            &mut s.counters,
+        )
     }
 }
 
@@ -467,30 +481,33 @@ impl Model for World {
         event: WorldEvent,
         sched: &mut Scheduler<'_, WorldEvent>,
     ) -> Result<(), WorldError> {
+        let now = sched.now();
+        let mut cx = Cx {
+            setup: &self.setup,
+            state: &mut self.state,
+            stages: &mut self.stages,
+        };
         match event {
             WorldEvent::TaskArrival { user } => {
-                let now = sched.now();
-                self.new_task_at_start(user, now);
+                let s = &mut self.state;
+                let u = &mut s.users[user.index()];
+                slot_end::new_task(&self.setup, u, user, &mut s.stats, s.slot, now);
             }
             WorldEvent::SlotStart { slot } => self.start_slot(slot),
             WorldEvent::Decide { .. } => self.apply_plan(sched)?,
-            WorldEvent::TransmissionEnd { user, uav } => match self.cfg.timing {
-                Timing::Slotted => self.transmission_end_slotted(user)?,
-                Timing::Event => self.flow_end(user, uav, sched)?,
-            },
+            WorldEvent::TransmissionEnd { user, uav } => {
+                self.timing.transmission_end(&mut cx, user, uav, sched)?
+            }
             WorldEvent::UavCompute { uav } => {
-                if self.cfg.timing == Timing::Event {
-                    self.cut_flows(sched.now());
-                }
+                self.timing.before_uav_compute(&mut cx, now);
                 self.uav_compute(uav)?
             }
             WorldEvent::Forward { uav } => self.forward(uav)?,
-            WorldEvent::HapCompute => match self.cfg.timing {
-                Timing::Slotted => self.hap_compute()?,
-                Timing::Event => self.settle_hap_flows(sched.now(), true)?,
-            },
-            WorldEvent::HapTaskDone { user } => self.hap_task_done(user, sched)?,
-            WorldEvent::ForwardEnd { uav, user } => self.forward_end(uav, user, sched)?,
+            WorldEvent::HapCompute => self.timing.hap_compute(&mut cx, now)?,
+            WorldEvent::HapTaskDone { user } => self.timing.hap_task_done(&mut cx, user, sched)?,
+            WorldEvent::ForwardEnd { uav, user } => {
+                self.timing.forward_end(&mut cx, uav, user, sched)?
+            }
             WorldEvent::SlotEnd { slot } => self.end_slot(slot, sched)?,
         }
         Ok(())

@@ -274,19 +274,19 @@ pub(super) const SPECTRAL_EFFICIENCY_CAP: f32 = 10.0;
 impl World {
     /// The index `s` of user `m`'s current task among its `S`.
     fn task_slot(&self, m: usize) -> Option<usize> {
-        let u = &self.users[m];
+        let u = &self.state.users[m];
         u.task
             .as_ref()
-            .map(|t| t.id().share_index(self.cfg.tasks.tasks_per_user))
+            .map(|t| t.id().share_index(self.setup.cfg.tasks.tasks_per_user))
     }
 
     fn push_positions(&self, out: &mut Vec<f32>) {
         let (w, h, z) = (
-            self.cfg.area.width_m,
-            self.cfg.area.height_m,
-            self.cfg.uavs.kinematics.altitude_max_m,
+            self.setup.cfg.area.width_m,
+            self.setup.cfg.area.height_m,
+            self.setup.cfg.uavs.kinematics.altitude_max_m,
         );
-        for uav in &self.uavs {
+        for uav in &self.state.uavs {
             out.extend([
                 (uav.position.x / w) as f32,
                 (uav.position.y / h) as f32,
@@ -298,11 +298,14 @@ impl World {
     /// UAV `u`'s observation, written into `out` (cleared first).
     pub fn observe_uav(&self, u: usize, out: &mut Vec<f32>) {
         out.clear();
-        let (m_count, s_count) = (self.users.len(), self.cfg.tasks.tasks_per_user as usize);
-        let alpha = self.cfg.tasks.size_bits as f64;
+        let (m_count, s_count) = (
+            self.state.users.len(),
+            self.setup.cfg.tasks.tasks_per_user as usize,
+        );
+        let alpha = self.setup.cfg.tasks.size_bits as f64;
         self.push_positions(out);
-        let (w, h) = (self.cfg.area.width_m, self.cfg.area.height_m);
-        for user in &self.users {
+        let (w, h) = (self.setup.cfg.area.width_m, self.setup.cfg.area.height_m);
+        for user in &self.state.users {
             out.extend([
                 (user.mobility.position.x / w) as f32,
                 (user.mobility.position.y / h) as f32,
@@ -312,36 +315,40 @@ impl World {
         out.resize(base + 4 * m_count * s_count, 0.0);
         let ms = m_count * s_count;
         for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
+            else {
                 continue;
             };
             let i = m * s_count + s;
             out[base + i] = 1.0;
-            let cycles = task.computed_uav_bits() as f64 * self.cfg.uavs.cpu.cycles_per_bit;
-            out[base + ms + i] = (cycles / self.cfg.uavs.cpu.cycles_per_slot) as f32;
+            let cycles = task.computed_uav_bits() as f64 * self.setup.cfg.uavs.cpu.cycles_per_bit;
+            out[base + ms + i] = (cycles / self.setup.cfg.uavs.cpu.cycles_per_slot) as f32;
             out[base + 2 * ms + i] = (task.at_user_bits() as f64 / alpha) as f32;
             out[base + 3 * ms + i] =
                 ((task.buffered_bits()[u] + task.fresh_bits()[u]) as f64 / alpha) as f32;
         }
-        for user in &self.users {
+        for user in &self.state.users {
             out.push(user.slot_age.get() as f32 / AOI_SCALE);
         }
-        for user in &self.users {
+        for user in &self.state.users {
             out.push(f32::from(u8::from(
                 user.serving.is_some_and(|s| s.index() == u),
             )));
         }
         // The spectral efficiency each served user could plan at full power on each
         // subchannel, from this slot's estimates (what the UAV measured; 0 for the others).
-        let (q, p_max) = (self.derived.robust_factor, self.cfg.users.max_power_w);
-        for user in &self.users {
+        let (q, p_max) = (
+            self.setup.derived.robust_factor,
+            self.setup.cfg.users.max_power_w,
+        );
+        for user in &self.state.users {
             if user.serving.is_some_and(|s| s.index() == u) {
                 out.extend(user.gains_est.iter().map(|&g| {
                     ((planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32)
                         .min(SPECTRAL_EFFICIENCY_CAP)
                 }));
             } else {
-                out.extend(std::iter::repeat_n(0.0, self.cfg.radio.subchannels));
+                out.extend(std::iter::repeat_n(0.0, self.setup.cfg.radio.subchannels));
             }
         }
     }
@@ -350,32 +357,34 @@ impl World {
     pub fn observe_hap(&self, out: &mut Vec<f32>) {
         out.clear();
         let (m_count, s_count, u_count) = (
-            self.users.len(),
-            self.cfg.tasks.tasks_per_user as usize,
-            self.uavs.len(),
+            self.state.users.len(),
+            self.setup.cfg.tasks.tasks_per_user as usize,
+            self.state.uavs.len(),
         );
-        let alpha = self.cfg.tasks.size_bits as f64;
+        let alpha = self.setup.cfg.tasks.size_bits as f64;
         let ms = m_count * s_count;
         self.push_positions(out);
         let base = out.len();
         out.resize(base + 3 * ms, 0.0);
         for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
+            else {
                 continue;
             };
             let i = m * s_count + s;
             out[base + i] = 1.0;
-            let cycles = task.computed_hap_bits() as f64 * self.cfg.hap.cpu.cycles_per_bit;
-            out[base + ms + i] = (cycles / self.cfg.hap.cpu.cycles_per_slot) as f32;
+            let cycles = task.computed_hap_bits() as f64 * self.setup.cfg.hap.cpu.cycles_per_bit;
+            out[base + ms + i] = (cycles / self.setup.cfg.hap.cpu.cycles_per_slot) as f32;
             out[base + 2 * ms + i] = (task.at_hap_bits() as f64 / alpha) as f32;
         }
-        for user in &self.users {
+        for user in &self.state.users {
             out.push(user.slot_age.get() as f32 / AOI_SCALE);
         }
         let base = out.len();
         out.resize(base + u_count * ms, 0.0);
         for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.users[m].task.as_ref()) else {
+            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
+            else {
                 continue;
             };
             for u in 0..u_count {

@@ -1,10 +1,12 @@
-//! The world's public state: users, UAVs, the slot's plan, and the run's statistics.
+//! The world's state: users, UAVs, the slot's plan, the counters and the run's statistics —
+//! plain data, apart from the stages that change it.
 
 use nalgebra::Vector3;
 use ntnsim_engine::{ScheduleError, StreamRng};
 use serde::Serialize;
 
 use crate::aoi::{ContinuousAge, SlotAge};
+use crate::counters::ConstraintCounters;
 use crate::geometry::Aerial;
 use crate::ids::{SubchannelId, UavId, UserId};
 use crate::mobility::MobilityState;
@@ -23,6 +25,34 @@ pub enum WorldError {
     /// A time computation overflowed.
     #[error("time overflow at slot {0}")]
     Time(u64),
+}
+
+/// Everything the stages of a slot read and change, as plain data.
+#[derive(Debug, Clone)]
+pub(super) struct State {
+    pub(super) users: Vec<UserState>,
+    pub(super) uavs: Vec<UavState>,
+    /// The slot being played (1-based; 0 before the first).
+    pub(super) slot: u64,
+    pub(super) awaiting_actions: bool,
+    pub(super) done: bool,
+    pub(super) plan: SlotPlan,
+    pub(super) counters: ConstraintCounters,
+    pub(super) stats: WorldStats,
+    /// The last slot's reward `−(1/M) Σ A_m`.
+    pub(super) reward: f64,
+}
+
+/// The users whose pending task satisfies `keep`, oldest task first (ties: lower id) — the
+/// order in which every CPU and the backhaul serve tasks — into `order`.
+pub(super) fn oldest_first_into(
+    users: &[UserState],
+    keep: impl Fn(&Task) -> bool,
+    order: &mut Vec<usize>,
+) {
+    order.clear();
+    order.extend((0..users.len()).filter(|&m| users[m].task.as_ref().is_some_and(&keep)));
+    order.sort_by_key(|&m| (users[m].task.as_ref().map(|t| t.generated_at()), m));
 }
 
 /// One link of the current slot after projection, with its rate.

@@ -1,141 +1,132 @@
-//! The uplink (MODEL.md steps 1–3, `(userdatarate)`): association, the projected link
-//! requests, their NOMA rates under CSI uncertainty, and the delivery of the bits they carry.
+//! The uplink (MODEL.md steps 2–3, `(userdatarate)`): the projected link requests, their NOMA
+//! rates under CSI uncertainty, and the delivery of the bits they carry.
 //!
-//! Users with bits to send are associated, each slot, with the UAV of best mean gain (at most
-//! `L` per UAV, the next best otherwise, counted as a C-constraint clip). A link is planned at
+//! A link is planned at
 //! the robust rate its estimate supports ([`planned_rate_bps`]); links below `R_min` are not
 //! scheduled. The true gains (and, with inter-cell interference, every cross gain) are drawn
 //! at their coordinates (`draws`), and the NOMA solver gives each link its rate and whether
 //! the true channel could carry it (an outage otherwise).
 
-use ntnsim_engine::{Scheduler, SimTime};
-
-use super::draws::DrawAt;
-use super::{ScheduledLink, Timing, World, WorldError, WorldEvent};
+use super::draws::{DrawAt, draw_estimates, draw_true};
+use super::setup::Setup;
+use super::{ScheduledLink, SlotPlan, UavState, UserState, WorldError, WorldStats};
 use crate::compute::TransmissionMode;
-use crate::counters::Constraint;
-use crate::csi::{CsiModel, planned_rate_bps};
+use crate::counters::{Constraint, ConstraintCounters};
+use crate::csi::planned_rate_bps;
 use crate::ids::{SubchannelId, UavId, UserId};
-use crate::noma::{LinkRequest, NomaCaps, NomaParams, Transmission, project_requests};
+use crate::noma::{
+    LinkRequest, NomaCaps, NomaGrid, NomaParams, NomaSolver, Transmission, project_requests,
+};
 
-impl World {
-    /// Step 1–2: associate users with tasks and draw their channel estimates.
-    pub(super) fn start_slot(&mut self, slot: u64) {
-        self.slot = slot;
-        let users = self.users.len();
-        let uavs = self.uavs.len();
-        // Association by the large-scale gain, best first; ties to the lower UAV id.
-        let mut load = std::mem::take(&mut self.scratch.load);
-        load.clear();
-        load.resize(uavs, 0);
-        let cap = self.cfg.uavs.max_users.unwrap_or(usize::MAX);
-        self.scratch.order.clear();
-        self.scratch.order.extend((0..users).filter(|&m| {
-            self.users[m]
-                .task
-                .as_ref()
-                .is_some_and(|t| t.at_user_bits() > 0)
-        }));
-        for user in &mut self.users {
-            user.serving = None;
+/// The uplink stage: the NOMA grid and solver, and the slot's channel draws.
+#[derive(Debug, Clone)]
+pub(super) struct Uplink {
+    grid: NomaGrid,
+    solver: NomaSolver,
+    /// The slot of the last first pass ([`Pass::First`]), which a recompute stays in.
+    slot: u64,
+    /// One user's cross-cell estimates (`[v][n]`), of the user `cross_of`, drawn once per
+    /// user and slot however many of its links need them.
+    cross: Vec<Vec<f64>>,
+    cross_of: Option<usize>,
+    /// The current link's `(estimated, true)` cross gains towards every UAV.
+    pairs: Vec<(f64, f64)>,
+    /// The slot's kept draws, for the recomputes within it.
+    draws: LinkDraws,
+}
+
+/// Which computation of a slot's rates: the first (projections counted), or a recompute
+/// within the slot on a subset of its requests (event timing, at every flow's end).
+pub(super) enum Pass<'c> {
+    /// The slot's first computation, counting its clips.
+    First {
+        /// The slot.
+        slot: u64,
+        /// Where the clips are counted.
+        counters: &'c mut ConstraintCounters,
+    },
+    /// A recompute in the slot of the last first pass.
+    Recompute,
+}
+
+impl Uplink {
+    /// The stage of a world of this grid.
+    pub(super) fn new(grid: NomaGrid) -> Uplink {
+        Uplink {
+            grid,
+            solver: NomaSolver::new(),
+            slot: 0,
+            cross: Vec::new(),
+            cross_of: None,
+            pairs: Vec::new(),
+            draws: LinkDraws::default(),
         }
-        let order = std::mem::take(&mut self.scratch.order);
-        let mut ranked = std::mem::take(&mut self.scratch.ranked);
-        for &m in &order {
-            let ground = self.users[m].mobility.position;
-            let mut best: Option<(f64, usize)> = None;
-            ranked.clear();
-            ranked.extend(
-                (0..uavs).map(|u| (self.channel.mean_gain(&ground, &self.uavs[u].position), u)),
-            );
-            ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            for (rank, &(g, u)) in ranked.iter().enumerate() {
-                if load[u] < cap {
-                    if rank > 0 {
-                        self.counters.record(Constraint::UsersPerUav);
-                    }
-                    best = Some((g, u));
-                    break;
-                }
-            }
-            if let Some((_, u)) = best {
-                load[u] += 1;
-                self.users[m].serving = UavId::from_index(u);
-                let at = DrawAt {
-                    user: m,
-                    uav: u,
-                    slot,
-                };
-                self.draw_estimates(at, self.cfg.radio.subchannels, None);
-            }
-        }
-        self.scratch.order = order;
-        self.scratch.load = load;
-        self.scratch.ranked = ranked;
-        self.awaiting_actions = true;
     }
 
-    /// Applies a decoded plan: projects link requests, computes the NOMA rates, and for the
-    /// slotted timing schedules the slot's events at its end.
-    pub(super) fn apply_plan(
+    /// Step 2's effect on the radio: projects the plan's link requests onto C3 and the caps,
+    /// and computes their NOMA rates into `plan.links`; every user's `sent_bits` and `outage`
+    /// start the slot at zero.
+    pub(super) fn plan_links(
         &mut self,
-        sched: &mut Scheduler<'_, WorldEvent>,
-    ) -> Result<(), WorldError> {
-        let slot = self.slot;
+        setup: &Setup,
+        users: &mut [UserState],
+        uavs: &[UavState],
+        plan: &mut SlotPlan,
+        counters: &mut ConstraintCounters,
+        slot: u64,
+    ) {
         let caps = NomaCaps {
-            max_subchannels_per_user: self.cfg.radio.max_subchannels_per_user,
-            max_users_per_subchannel: self.cfg.radio.max_users_per_subchannel,
-            max_power_w: self.cfg.users.max_power_w,
+            max_subchannels_per_user: setup.cfg.radio.max_subchannels_per_user,
+            max_users_per_subchannel: setup.cfg.radio.max_users_per_subchannel,
+            max_power_w: setup.cfg.users.max_power_w,
         };
-        for user in &mut self.users {
+        for user in users.iter_mut() {
             user.sent_bits = 0;
             user.outage = false;
         }
-        let mut requests = std::mem::take(&mut self.plan.requests);
-        project_requests(&mut requests, &caps, &mut self.counters);
-        self.compute_rates(&requests, slot, true);
-        self.plan.requests = requests;
-        match self.cfg.timing {
-            Timing::Slotted => self.schedule_slotted(sched),
-            Timing::Event => self.start_flows(sched),
-        }
+        project_requests(&mut plan.requests, &caps, counters);
+        let pass = Pass::First { slot, counters };
+        self.compute_rates(setup, users, uavs, &plan.requests, &mut plan.links, pass);
     }
 
-    /// NOMA rates of the projected requests: fills `plan.links`. `count` is false when the
-    /// rates are recomputed within a slot (the projections were counted the first time).
-    pub(super) fn compute_rates(&mut self, requests: &[LinkRequest], slot: u64, count: bool) {
-        let q = self.derived.robust_factor;
-        let min_rate = self.cfg.radio.min_rate_bps;
-        let b_n = self.derived.subchannel_bandwidth_hz;
+    /// NOMA rates of the projected `requests` into `links`.
+    pub(super) fn compute_rates(
+        &mut self,
+        setup: &Setup,
+        users: &mut [UserState],
+        uavs: &[UavState],
+        requests: &[LinkRequest],
+        links: &mut Vec<ScheduledLink>,
+        mut pass: Pass<'_>,
+    ) {
+        let q = setup.derived.robust_factor;
+        let min_rate = setup.cfg.radio.min_rate_bps;
+        let b_n = setup.derived.subchannel_bandwidth_hz;
         self.grid.clear();
-        self.plan.links.clear();
-        let mut cross = std::mem::take(&mut self.scratch.cross);
-        cross.resize(self.uavs.len(), Vec::new());
-        let mut draws = std::mem::take(&mut self.scratch.link_draws);
-        let reuse = !count && draws.slot == Some(slot);
-        draws.start(slot, reuse);
-        let mut b = RateBuffers {
-            slot,
-            reuse,
-            cross,
-            pairs: std::mem::take(&mut self.scratch.pairs),
-            draws,
-            cross_of: None,
+        links.clear();
+        self.cross.resize(uavs.len(), Vec::new());
+        self.cross_of = None;
+        let reuse = match pass {
+            Pass::First { slot, .. } => {
+                self.slot = slot;
+                false
+            }
+            Pass::Recompute => self.draws.slot == Some(self.slot),
         };
+        self.draws.start(self.slot, reuse);
         for (i, r) in requests.iter().enumerate() {
             let (m, n) = (r.user.index(), r.subchannel.index());
-            if self.users[m].serving != Some(r.uav) || r.power_w <= 0.0 {
+            if users[m].serving != Some(r.uav) || r.power_w <= 0.0 {
                 continue;
             }
-            let est = self.users[m].gains_est[n];
+            let est = users[m].gains_est[n];
             if planned_rate_bps(b_n, q, est, r.power_w) < min_rate {
-                if count {
-                    self.counters.record(Constraint::MinRate);
+                if let Pass::First { counters, .. } = &mut pass {
+                    counters.record(Constraint::MinRate);
                 }
                 continue;
             }
-            let tru = self.link_gains(&requests[i..], est, &mut b);
-            let pairs = &b.pairs;
+            let tru = self.link_gains(setup, users, uavs, &requests[i..], est, reuse);
             let tx = Transmission {
                 user: r.user,
                 power_w: r.power_w,
@@ -143,15 +134,18 @@ impl World {
                 gain_plan: q * est,
                 gain_true: tru,
             };
+            let pairs = &self.pairs;
             let pushed = self.grid.push(r.uav, r.subchannel, tx, |v| {
                 pairs.get(v.index()).copied().unwrap_or((0.0, 0.0))
             });
             if pushed.is_err() {
                 // The projection keeps every cell within its cap; a refusal is counted, not fatal.
-                self.counters.record(Constraint::UsersPerSubchannel);
+                if let Pass::First { counters, .. } = &mut pass {
+                    counters.record(Constraint::UsersPerSubchannel);
+                }
                 continue;
             }
-            self.plan.links.push(ScheduledLink {
+            links.push(ScheduledLink {
                 user: r.user,
                 uav: r.uav,
                 subchannel: r.subchannel,
@@ -160,43 +154,48 @@ impl World {
                 outage: false,
             });
         }
-        self.scratch.cross = b.cross;
-        self.scratch.pairs = b.pairs;
-        self.scratch.link_draws = b.draws;
         let params = NomaParams {
             subchannel_bandwidth_hz: b_n,
-            order: self.cfg.radio.sic_order,
-            inter_cell_interference: self.cfg.radio.inter_cell_interference,
+            order: setup.cfg.radio.sic_order,
+            inter_cell_interference: setup.cfg.radio.inter_cell_interference,
         };
         let rates = self.solver.solve(&self.grid, &params);
-        for (link, rate) in self.plan.links.iter_mut().zip(rates) {
+        for (link, rate) in links.iter_mut().zip(rates) {
             link.rate_bps = rate.rate_bps;
             link.outage = rate.outage;
         }
     }
 
     /// The true gain of the first of `requests` (estimated at `est`), its cross pairs left in
-    /// `b.pairs`: from the slot's kept draws on a recompute, else drawn (and kept on the slot's
-    /// first computation). The rest of `requests` is this user's run, whose highest subchannel
-    /// bounds the cross-cell estimates drawn.
-    fn link_gains(&mut self, requests: &[LinkRequest], est: f64, b: &mut RateBuffers) -> f64 {
+    /// `self.pairs`: from the slot's kept draws on a recompute (`reuse`), else drawn (and kept
+    /// on the slot's first computation). The rest of `requests` is this user's run, whose
+    /// highest subchannel bounds the cross-cell estimates drawn.
+    fn link_gains(
+        &mut self,
+        setup: &Setup,
+        users: &mut [UserState],
+        uavs: &[UavState],
+        requests: &[LinkRequest],
+        est: f64,
+        reuse: bool,
+    ) -> f64 {
         let r = requests[0];
         let (m, u, n) = (r.user.index(), r.uav.index(), r.subchannel.index());
         let key = (r.uav, r.user, r.subchannel);
-        b.pairs.clear();
-        if let Some(k) = b.reuse.then(|| b.draws.find(key)).flatten() {
-            b.pairs.extend_from_slice(b.draws.pairs_of(k));
-            return b.draws.true_gain[k];
+        self.pairs.clear();
+        if let Some(k) = reuse.then(|| self.draws.find(key)).flatten() {
+            self.pairs.extend_from_slice(self.draws.pairs_of(k));
+            return self.draws.true_gain[k];
         }
-        let csi = self.cfg.csi;
         let at = DrawAt {
             user: m,
             uav: u,
-            slot: b.slot,
+            slot: self.slot,
         };
-        let tru = self.draw_true(&csi, at, n, est);
-        if self.cfg.radio.inter_cell_interference && self.uavs.len() > 1 {
-            if b.cross_of != Some(m) {
+        let user = &mut users[m];
+        let tru = draw_true(setup, user, uavs.len(), at, n, est);
+        if setup.cfg.radio.inter_cell_interference && uavs.len() > 1 {
+            if self.cross_of != Some(m) {
                 // Up to the highest subchannel of this user's run of requests: a user's
                 // requests are consecutive (the projection sorts them by user).
                 let needed = requests
@@ -205,158 +204,122 @@ impl World {
                     .map(|x| x.subchannel.index() + 1)
                     .max()
                     .unwrap_or(n + 1);
-                self.draw_cross_estimates(at, needed, &mut b.cross);
-                b.cross_of = Some(m);
+                self.draw_cross_estimates(setup, user, uavs, at, needed);
+                self.cross_of = Some(m);
             }
-            self.cross_pairs(&csi, at, n, &b.cross, &mut b.pairs);
+            self.cross_pairs(setup, user, uavs.len(), at, n);
         }
-        if !b.reuse {
-            b.draws.push(key, tru, &b.pairs);
+        if !reuse {
+            self.draws.push(key, tru, &self.pairs);
         }
         tru
     }
 
-    /// The estimated gains of the user of link `own` towards every UAV but its own, on the
-    /// first `subchannels` subchannels (`cross[v][n]`): drawn at their own coordinates, so
-    /// they are the same whoever else transmits and however many are drawn, and once per
-    /// user and slot however many of its links need them.
-    fn draw_cross_estimates(&mut self, own: DrawAt, subchannels: usize, cross: &mut [Vec<f64>]) {
-        for (v, gains) in cross.iter_mut().enumerate() {
+    /// The estimated gains of `user`'s link `own` towards every UAV but its own, on the first
+    /// `subchannels` subchannels (`self.cross[v][n]`): drawn at their own coordinates, so they
+    /// are the same whoever else transmits and however many are drawn.
+    fn draw_cross_estimates(
+        &mut self,
+        setup: &Setup,
+        user: &mut UserState,
+        uavs: &[UavState],
+        own: DrawAt,
+        subchannels: usize,
+    ) {
+        for (v, gains) in self.cross.iter_mut().enumerate() {
             if v != own.uav {
-                self.draw_estimates(own.towards(v), subchannels, Some(gains));
+                draw_estimates(setup, user, uavs, own.towards(v), subchannels, Some(gains));
             }
         }
     }
 
-    /// `(estimated, true)` gains of the link `own` on subchannel `n` towards every UAV `v`,
-    /// `(0, 0)` for its own: the interference it causes at the other cells.
+    /// `(estimated, true)` gains of `user`'s link `own` on subchannel `n` towards every UAV
+    /// `v`, `(0, 0)` for its own, into `self.pairs`: the interference it causes at the other
+    /// cells.
     fn cross_pairs(
         &mut self,
-        csi: &CsiModel,
+        setup: &Setup,
+        user: &mut UserState,
+        uavs: usize,
         own: DrawAt,
         n: usize,
-        cross: &[Vec<f64>],
-        pairs: &mut Vec<(f64, f64)>,
     ) {
-        for (v, gains) in cross.iter().enumerate() {
+        for (v, gains) in self.cross.iter().enumerate() {
             if v == own.uav {
-                pairs.push((0.0, 0.0));
+                self.pairs.push((0.0, 0.0));
                 continue;
             }
             let e = gains[n];
-            let t = self.draw_true(csi, own.towards(v), n, e);
-            pairs.push((e, t));
+            let t = draw_true(setup, user, uavs, own.towards(v), n, e);
+            self.pairs.push((e, t));
         }
-    }
-
-    /// Slotted timing: every uplink ends, and the slot's tail runs, at the slot's end.
-    fn schedule_slotted(
-        &mut self,
-        sched: &mut Scheduler<'_, WorldEvent>,
-    ) -> Result<(), WorldError> {
-        let end = self.slot_end_time(self.slot)?;
-        let mut last_user = None;
-        for link in &self.plan.links {
-            if last_user != Some(link.user) {
-                sched.at(
-                    end,
-                    WorldEvent::TransmissionEnd {
-                        user: link.user,
-                        uav: link.uav,
-                    },
-                )?;
-                last_user = Some(link.user);
-            }
-        }
-        self.schedule_slot_tail(sched, end)
-    }
-
-    /// The slot's end at `end`: the UAVs compute (and, slotted, forward), the HAP computes,
-    /// the slot ends.
-    pub(super) fn schedule_slot_tail(
-        &mut self,
-        sched: &mut Scheduler<'_, WorldEvent>,
-        end: SimTime,
-    ) -> Result<(), WorldError> {
-        for u in 0..self.uavs.len() {
-            let uav = UavId::at(u);
-            sched.at(end, WorldEvent::UavCompute { uav })?;
-            if self.cfg.timing == Timing::Slotted {
-                sched.at(end, WorldEvent::Forward { uav })?;
-            }
-        }
-        sched.at(end, WorldEvent::HapCompute)?;
-        sched.at(end, WorldEvent::SlotEnd { slot: self.slot })?;
-        Ok(())
-    }
-
-    /// Delivers `bits` of `user`'s task to `uav` (step 3).
-    pub(super) fn deliver(&mut self, user: usize, uav: UavId, bits: u64) -> Result<(), WorldError> {
-        let mode = self.cfg.mode;
-        let Some(task) = self.users[user].task.as_mut() else {
-            return Ok(());
-        };
-        let bits = bits.min(task.at_user_bits());
-        if bits == 0 {
-            return Ok(());
-        }
-        task.upload(mode, uav, bits, 0)?;
-        self.users[user].sent_bits += bits;
-        let arrivals = &mut self.uavs[uav.index()].arrivals;
-        match arrivals.iter_mut().find(|(u, _)| u.index() == user) {
-            Some(a) => a.1 += bits,
-            None => arrivals.push((UserId::at(user), bits)),
-        }
-        Ok(())
-    }
-
-    /// Slotted step 3 for one user: the bits its links carried this slot.
-    pub(super) fn transmission_end_slotted(&mut self, user: UserId) -> Result<(), WorldError> {
-        let m = user.index();
-        let slot_s = self.cfg.slot_s;
-        let mut bits = 0u64;
-        let mut uav = None;
-        let mut outage = false;
-        for l in self.plan.links.iter().filter(|l| l.user == user) {
-            uav = Some(l.uav);
-            if l.outage {
-                outage = true;
-                self.stats.outages += 1;
-            } else {
-                bits += (l.rate_bps * slot_s).floor() as u64;
-            }
-        }
-        self.users[m].outage = outage;
-        let Some(uav) = uav else { return Ok(()) };
-        let Some(task) = self.users[m].task.as_ref() else {
-            return Ok(());
-        };
-        if self.cfg.mode == TransmissionMode::Fixed {
-            if bits < task.at_user_bits() {
-                // The whole task must go in one slot: a transmission failure.
-                self.stats.fixed_failures += 1;
-                self.counters.record(Constraint::FixedMode);
-                return Ok(());
-            }
-            bits = task.at_user_bits();
-        }
-        self.deliver(m, uav, bits)
     }
 }
 
-/// The buffers of one rate computation.
-struct RateBuffers {
-    /// The slot.
-    slot: u64,
-    /// Whether this is a recompute within the slot, reading `draws`.
-    reuse: bool,
-    /// One user's cross-cell estimates (`[v][n]`), of the user `cross_of`.
-    cross: Vec<Vec<f64>>,
-    cross_of: Option<usize>,
-    /// The current link's `(estimated, true)` cross gains towards every UAV.
-    pairs: Vec<(f64, f64)>,
-    /// The slot's kept draws.
-    draws: LinkDraws,
+/// Delivers `bits` of `user`'s task to `uav` (step 3): as many as the user still holds.
+pub(super) fn deliver(
+    mode: TransmissionMode,
+    users: &mut [UserState],
+    uavs: &mut [UavState],
+    user: usize,
+    uav: UavId,
+    bits: u64,
+) -> Result<(), WorldError> {
+    let Some(task) = users[user].task.as_mut() else {
+        return Ok(());
+    };
+    let bits = bits.min(task.at_user_bits());
+    if bits == 0 {
+        return Ok(());
+    }
+    task.upload(mode, uav, bits, 0)?;
+    users[user].sent_bits += bits;
+    let arrivals = &mut uavs[uav.index()].arrivals;
+    match arrivals.iter_mut().find(|(u, _)| u.index() == user) {
+        Some(a) => a.1 += bits,
+        None => arrivals.push((UserId::at(user), bits)),
+    }
+    Ok(())
+}
+
+/// Slotted step 3 for one user: the bits its `links` carried over the whole slot.
+pub(super) fn deliver_slot(
+    setup: &Setup,
+    users: &mut [UserState],
+    uavs: &mut [UavState],
+    links: &[ScheduledLink],
+    stats: &mut WorldStats,
+    counters: &mut ConstraintCounters,
+    user: UserId,
+) -> Result<(), WorldError> {
+    let m = user.index();
+    let mut bits = 0u64;
+    let mut uav = None;
+    let mut outage = false;
+    for l in links.iter().filter(|l| l.user == user) {
+        uav = Some(l.uav);
+        if l.outage {
+            outage = true;
+            stats.outages += 1;
+        } else {
+            bits += (l.rate_bps * setup.cfg.slot_s).floor() as u64;
+        }
+    }
+    users[m].outage = outage;
+    let Some(uav) = uav else { return Ok(()) };
+    let Some(task) = users[m].task.as_ref() else {
+        return Ok(());
+    };
+    if setup.cfg.mode == TransmissionMode::Fixed {
+        if bits < task.at_user_bits() {
+            // The whole task must go in one slot: a transmission failure.
+            stats.fixed_failures += 1;
+            counters.record(Constraint::FixedMode);
+            return Ok(());
+        }
+        bits = task.at_user_bits();
+    }
+    deliver(setup.cfg.mode, users, uavs, m, uav, bits)
 }
 
 /// The draws of one slot's links (true gain, cross pairs), kept for the rate recomputes
@@ -364,7 +327,7 @@ struct RateBuffers {
 /// values (draws are addressed by coordinates); keeping them makes a recompute cost O(links)
 /// instead of O(links · UAVs · subchannels) draws.
 #[derive(Debug, Clone, Default)]
-pub(super) struct LinkDraws {
+struct LinkDraws {
     /// The slot they were drawn in.
     slot: Option<u64>,
     /// Each link's `(uav, user, subchannel)`, in the order drawn (the projected requests').
