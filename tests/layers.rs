@@ -8,17 +8,19 @@ use std::path::{Path, PathBuf};
 
 /// Every crate of the workspace: its folder, its package name, and the workspace crates it
 /// may depend on (the layers below it).
-const CRATES: [(&str, &str, &[&str]); 10] = [
+const CRATES: [(&str, &str, &[&str]); 11] = [
     ("engine", "ntnsim-engine", &[]),
     ("files", "ntnsim-files", &[]),
     ("shipped", "ntnsim-shipped", &[]),
     ("models", "ntnsim-models", &["ntnsim-engine"]),
+    ("env", "ntnsim-env", &["ntnsim-engine", "ntnsim-models"]),
     (
         "agents",
         "ntnsim-agents",
         &[
             "ntnsim-engine",
             "ntnsim-models",
+            "ntnsim-env",
             "ntnsim-files",
             "ntnsim-shipped",
         ],
@@ -30,24 +32,27 @@ const CRATES: [(&str, &str, &[&str]); 10] = [
     (".", "ntnsim", &BINARY),
 ];
 
-const LIBRARY: [&str; 5] = [
+const LIBRARY: [&str; 6] = [
     "ntnsim-engine",
     "ntnsim-models",
+    "ntnsim-env",
     "ntnsim-agents",
     "ntnsim-files",
     "ntnsim-shipped",
 ];
-const EXPERIMENT: [&str; 6] = [
+const EXPERIMENT: [&str; 7] = [
     "ntnsim-engine",
     "ntnsim-models",
+    "ntnsim-env",
     "ntnsim-agents",
     "ntnsim-files",
     "ntnsim-shipped",
     "ntnsim-experiment",
 ];
-const BINARY: [&str; 8] = [
+const BINARY: [&str; 9] = [
     "ntnsim-engine",
     "ntnsim-models",
+    "ntnsim-env",
     "ntnsim-agents",
     "ntnsim-files",
     "ntnsim-shipped",

@@ -5,8 +5,9 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::{FullPower, GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
+use ntnsim_env::Env;
 use ntnsim_models::compute::TransmissionMode;
-use ntnsim_models::world::{Env, Timing, WorldConfig};
+use ntnsim_models::world::{Timing, WorldConfig};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (timing, mode) in [

@@ -1,7 +1,8 @@
 //! Prints a few slots of one policy, for debugging policies.
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::{Policy, action_buffers};
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let which = std::env::args().nth(1).unwrap_or_else(|| "greedy".into());

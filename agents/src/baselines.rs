@@ -1,7 +1,7 @@
 //! Baseline policies (MODEL.md, "Agents").
 
 use ntnsim_engine::{RandomStreams, StreamRng};
-use ntnsim_models::world::{Decision, Env};
+use ntnsim_env::{Decision, Env};
 use rand::RngExt;
 
 use crate::Policy;

@@ -3,7 +3,7 @@
 //! sweeps, training evaluations, the benchmarks, Python's reference loop — so the sparse and
 //! the dense path are chosen, and fall back, by one rule.
 
-use ntnsim_models::world::{Decision, Env, EnvError, StepResult};
+use ntnsim_env::{Decision, Env, EnvError, StepResult};
 use serde::Serialize;
 
 use crate::{Policy, action_buffers};

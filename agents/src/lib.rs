@@ -22,7 +22,7 @@ pub mod registry;
 
 pub use registry::{PolicySpec, UnknownPolicy};
 
-use ntnsim_models::world::{Decision, Env};
+use ntnsim_env::{Decision, Env};
 
 /// A policy for every agent of an environment.
 pub trait Policy {

@@ -8,7 +8,8 @@
 
 use std::path::Path;
 
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::Policy;

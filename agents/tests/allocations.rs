@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::episode::Player;
-use ntnsim_models::world::{Env, Timing, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::{Timing, WorldConfig};
 
 struct Counting;
 

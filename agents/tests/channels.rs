@@ -5,12 +5,13 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::episode::run_episode;
+use ntnsim_env::Env;
 use ntnsim_models::atmosphere::Atmosphere;
 use ntnsim_models::atmosphere::rain::Rain;
 use ntnsim_models::channel::{
     AerialScenario, ElevationRule, NtnEnvironment, PathLossConfig, Tr36777, Tr38811,
 };
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_models::world::WorldConfig;
 use serde::Serialize;
 
 /// A small world (6 users, 2 UAVs at 250 m, 4 subchannels) with `path_loss` on the users'

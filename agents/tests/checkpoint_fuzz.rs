@@ -9,7 +9,8 @@ use ntnsim_agents::action_buffers;
 use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
 use ntnsim_agents::learned::maddpg::Trainer;
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 use proptest::prelude::*;
 
 const HOSTILE: [&str; 14] = [

@@ -7,9 +7,10 @@ use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::classical::IndexPolicy;
 use ntnsim_agents::classical::index::{IndexInputs, IndexRule, drift_reduction, whittle_index};
 use ntnsim_agents::episode::run_episode;
+use ntnsim_env::Env;
 use ntnsim_models::bound::{BoundInputs, lower_bound};
 use ntnsim_models::compute::TransmissionMode;
-use ntnsim_models::world::{Env, Timing, WorldConfig};
+use ntnsim_models::world::{Timing, WorldConfig};
 use proptest::prelude::*;
 
 /// A task at slot `t` of a user of age `h`, generated at `F`, `r` bits left, on a CPU of

@@ -18,8 +18,9 @@ use ntnsim_agents::generalist::net::IndexNet;
 use ntnsim_agents::planner::Stage;
 use ntnsim_agents::registry::PolicySpec;
 use ntnsim_engine::SeedPlan;
+use ntnsim_env::Env;
 use ntnsim_models::compute::TransmissionMode;
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_models::world::WorldConfig;
 
 fn small_world(users: usize) -> WorldConfig {
     let mut cfg = WorldConfig::default();

@@ -184,12 +184,12 @@ fn a_checkpoint_round_trips_bit_for_bit() {
 }
 
 /// A small world for the guided-policy tests: 6 users, 2 UAVs, 4 subchannels, 20 slots.
-fn small_env() -> ntnsim_models::world::Env {
+fn small_env() -> ntnsim_env::Env {
     let mut cfg = ntnsim_models::world::WorldConfig::default();
     cfg.users.count = 6;
     cfg.radio.subchannels = 4;
     cfg.horizon_slots = 20;
-    ntnsim_models::world::Env::new(cfg).unwrap()
+    ntnsim_env::Env::new(cfg).unwrap()
 }
 
 fn residual_guide(scale: f64) -> GuideConfig {

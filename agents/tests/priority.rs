@@ -6,7 +6,8 @@ use ntnsim_agents::learned::config::{Algorithm, GuideConfig, GuideMode};
 use ntnsim_agents::learned::priority::PriorityComposer;
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::RandomStreams;
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 use rand::RngExt;
 
 mod common;

@@ -2,7 +2,8 @@
 //! policy reports.
 
 use ntnsim_agents::PolicySpec;
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 
 fn small_env() -> Env {
     let mut cfg = WorldConfig::default();
@@ -85,7 +86,7 @@ fn a_shipped_policy_is_named_by_its_folder_and_runs_away_from_the_repository() {
     assert_eq!(spec.name(), "paper-shared");
     spec.check_fits(&ntnsim_models::world::WorldConfig::default())
         .expect("the paper's world");
-    let env = ntnsim_models::world::Env::new(ntnsim_models::world::WorldConfig::default())
+    let env = ntnsim_env::Env::new(ntnsim_models::world::WorldConfig::default())
         .expect("the paper's world");
     assert!(spec.build(&env).is_ok());
     // The shipped list is the folders' (every one with a checkpoint), and an unknown name's

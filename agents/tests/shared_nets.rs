@@ -15,9 +15,8 @@ use ntnsim_agents::learned::search::centred_ranks;
 use ntnsim_agents::learned::shared::{Role, SharedNet};
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::RandomStreams;
-use ntnsim_models::world::{
-    ActionLayout, Env, HapTaskField, NetworkSize, ObservationLayout, UavTaskField, WorldConfig,
-};
+use ntnsim_env::{ActionLayout, Env, HapTaskField, NetworkSize, ObservationLayout, UavTaskField};
+use ntnsim_models::world::WorldConfig;
 
 mod common;
 

@@ -5,11 +5,12 @@
 use ntnsim_agents::Policy;
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::Player;
-use ntnsim_models::world::spaces::{AgentLayout, hap_layout, uav_layout};
-use ntnsim_models::world::{AgentSizes, Env, Timing, WorldConfig};
+use ntnsim_env::spaces::{AgentLayout, hap_layout, uav_layout};
+use ntnsim_env::{AgentSizes, Env};
+use ntnsim_models::world::{Timing, WorldConfig};
 use proptest::prelude::*;
 
-fn covers(layout: &[ntnsim_models::world::spaces::Segment], size: usize) -> bool {
+fn covers(layout: &[ntnsim_env::spaces::Segment], size: usize) -> bool {
     let contiguous = layout
         .windows(2)
         .all(|w| w[0].start + w[0].len == w[1].start);

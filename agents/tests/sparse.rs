@@ -8,9 +8,10 @@ use ntnsim_agents::baselines::{FullPower, GreedyPolicy};
 use ntnsim_agents::classical::IndexPolicy;
 use ntnsim_agents::classical::index::IndexRule;
 use ntnsim_agents::episode::run_episode;
+use ntnsim_env::{Decision, Env, EnvError, LinkChoice};
 use ntnsim_models::compute::TransmissionMode;
 use ntnsim_models::ids::{SubchannelId, UserId};
-use ntnsim_models::world::{Decision, Env, EnvError, LinkChoice, SlotPlan, Timing, WorldConfig};
+use ntnsim_models::world::{SlotPlan, Timing, WorldConfig};
 
 /// A policy played only through its dense vectors (its `decide` hidden).
 struct DenseOnly<P>(P);

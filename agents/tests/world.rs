@@ -4,11 +4,12 @@
 use ntnsim_agents::baselines::{GreedyPolicy, RandomPolicy};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::{Policy, action_buffers};
+use ntnsim_env::Env;
 use ntnsim_models::channel::{ChannelConfig, Fading, FreeSpace, PathLossConfig};
 use ntnsim_models::compute::TransmissionMode;
 use ntnsim_models::csi::CsiModel;
 use ntnsim_models::mobility::MobilityConfig;
-use ntnsim_models::world::{Env, Timing, World, WorldConfig};
+use ntnsim_models::world::{Timing, World, WorldConfig};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;

@@ -4,8 +4,9 @@
 use ntnsim_agents::baselines::GreedyPolicy;
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_bench::noma::paper_like_grid;
+use ntnsim_env::Env;
 use ntnsim_models::noma::{NomaParams, NomaSolver, SicOrder};
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_models::world::WorldConfig;
 
 fn main() {
     divan::main();

@@ -6,7 +6,8 @@ use ntnsim_agents::episode::{Path, Player};
 use ntnsim_agents::learned::checkpoint::CheckpointError;
 use ntnsim_agents::{PolicySpec, UnknownPolicy};
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::{Env, EnvError, Timing, WorldConfig};
+use ntnsim_env::{Env, EnvError};
+use ntnsim_models::world::{Timing, WorldConfig};
 use serde::{Deserialize, Serialize};
 
 use super::{MachineInfo, median, peak_rss_bytes};

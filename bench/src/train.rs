@@ -8,7 +8,8 @@ use ntnsim_agents::learned::config::{Algorithm, LearnConfig};
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::{RandomStreams, SeedPlan};
-use ntnsim_models::world::{Env, EnvError, NetworkSize, WorldConfig};
+use ntnsim_env::{Env, EnvError, NetworkSize};
+use ntnsim_models::world::WorldConfig;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 

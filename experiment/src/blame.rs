@@ -7,7 +7,7 @@
 
 use ntnsim_agents::UnknownPolicy;
 use ntnsim_agents::learned::checkpoint::CheckpointError;
-use ntnsim_models::world::EnvError;
+use ntnsim_env::EnvError;
 
 use crate::output::OutputError;
 use crate::probe::ProbeError;

@@ -12,8 +12,8 @@
 
 use ntnsim_agents::episode::run_episode;
 use ntnsim_engine::SeedPlan;
+use ntnsim_env::Env;
 use ntnsim_models::bound::{AoiBound, BoundInputs, lower_bound};
-use ntnsim_models::world::Env;
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -7,9 +7,9 @@
 
 use std::path::PathBuf;
 
+use ntnsim_env::EnvError;
 use ntnsim_experiment::run::{RunError, run};
 use ntnsim_experiment::scenario::Scenario;
-use ntnsim_models::world::EnvError;
 use proptest::prelude::*;
 
 const HOSTILE: [&str; 12] = [

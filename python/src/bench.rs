@@ -8,7 +8,7 @@ use ntnsim_agents::baselines::RandomPolicy;
 use ntnsim_agents::episode::Player;
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::Env as RustEnv;
+use ntnsim_env::Env as RustEnv;
 use pyo3::prelude::*;
 
 use crate::{failed, load};

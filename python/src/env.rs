@@ -7,10 +7,10 @@
 use std::collections::BTreeMap;
 
 use ntnsim_agents::Policy;
+use ntnsim_env::{Env as RustEnv, EnvError, spaces};
 use ntnsim_experiment::plot::Chart;
 use ntnsim_experiment::run::trajectories_chart;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
-use ntnsim_models::world::{Env as RustEnv, EnvError, spaces};
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -189,7 +189,7 @@ impl Env {
         ))
     }
 
-    /// Every agent's layout (`ntnsim_models::world::spaces`): per agent, the named segments of
+    /// Every agent's layout (`ntnsim_env::spaces`): per agent, the named segments of
     /// its observation and action with their bounds, as plain Python lists of dicts.
     fn layouts<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let cfg = &self.scenario.world;

@@ -18,6 +18,9 @@ mod sweep;
 mod train;
 mod train_generalist;
 
+#[cfg(test)]
+mod examples;
+
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
@@ -46,62 +49,77 @@ pub(crate) enum Command {
     /// Examples:
     ///   ntnsim run scenarios/paper.ron
     ///   ntnsim run scenarios/paper.ron --seed 7 --set world.uavs.count=3 --out results/three
+    #[command(verbatim_doc_comment)]
     Run(run::RunArgs),
     /// Run a scenario's sweep (its axes × replications) in parallel, resumably.
     ///
     /// Examples:
     ///   ntnsim sweep scenarios/fig_hap_cpu.ron --threads 2
     ///   ntnsim sweep scenarios/fig_hap_cpu.ron --shard 0/4 --out shards/0   (one of 4 machines)
+    #[command(verbatim_doc_comment)]
     Sweep(sweep::SweepArgs),
     /// Join shard folders of one sweep into one folder.
     ///
     /// Example: ntnsim merge shards/0 shards/1 shards/2 shards/3 --out results/fig_hap_cpu
+    #[command(verbatim_doc_comment)]
     Merge(merge::MergeArgs),
     /// Validate a scenario and print it with every default filled in.
     ///
     /// Example: ntnsim check scenarios/paper.ron --set world.timing=Event
+    #[command(verbatim_doc_comment)]
     Check(check::CheckArgs),
-    /// Print the lower bound on the mean slot AoI that no policy beats on any seed, and what
-    /// it rests on (the proof: docs/bound.md).
+    /// Print the lower bound on the mean slot AoI that no policy beats on any seed.
+    ///
+    /// What it rests on, and its proof: docs/bound.md.
     ///
     /// Example: ntnsim bound scenarios/paper.ron --set world.users.count=20
+    #[command(verbatim_doc_comment)]
     Bound(bound::BoundArgs),
-    /// Print the scenario's channel at one geometry (or at each elevation of the standard's
-    /// tables): LoS probability, path loss with and without a line of sight, shadow fading,
-    /// clutter and atmospheric losses, the mean gain; --plot draws every model side by side.
+    /// Print the scenario's channel at one geometry, or at each elevation of the tables.
+    ///
+    /// LoS probability, path loss with and without a line of sight, shadow fading, clutter
+    /// and atmospheric losses, the mean gain; --plot draws every model side by side.
     ///
     /// Examples:
-    ///   ntnsim channel scenarios/ntn_3gpp_tr38811_urban.ron --elevation-deg 30 --json
+    ///   ntnsim channel scenarios/ntn_3gpp_urban.ron --elevation-deg 30 --json
     ///   ntnsim channel scenarios/paper.ron --distance-m 500 --height-m 250
     ///   ntnsim channel scenarios/ntn_3gpp_ka_rain.ron --link uav-hap --plot results/backhaul
+    #[command(verbatim_doc_comment)]
     Channel(channel::ChannelArgs),
-    /// Compare policies on the same (paired) seeds: mean slot AoI ± standard error, the paired
-    /// difference from the first policy ± its standard error, and the distance to the bound.
+    /// Compare policies on the same (paired) seeds, beside the lower bound.
+    ///
+    /// Mean slot AoI ± standard error, the paired difference from the first policy ± its
+    /// standard error, and the distance to the bound.
     ///
     /// Examples:
     ///   ntnsim compare scenarios/paper.ron --seeds 100
     ///   ntnsim compare scenarios/paper.ron --policy greedy --policy max_age --policy policies/paper-maddpg
+    #[command(verbatim_doc_comment)]
     Compare(compare::CompareArgs),
-    /// Hold policies against every classical scheduler in every regime of a suite (named
-    /// worlds: small and large networks, Fixed mode, radio- and compute-limited), on paired
-    /// held-out seeds: each regime's best classical scheduler, each policy's paired difference
-    /// from it and a verdict (below, level, above).
+    /// Hold policies against every classical scheduler in every regime of a suite.
+    ///
+    /// A suite names worlds (small and large networks, Fixed mode, radio- and compute-limited);
+    /// on paired held-out seeds it gives each regime's best classical scheduler, each policy's
+    /// paired difference from it and a verdict (below, level, above).
     ///
     /// Examples:
-    ///   ntnsim suite scenarios/suite.ron --policy generalist --policy paper-shared
-    ///   ntnsim suite scenarios/suite.ron --policy generalist --regime fixed --markdown
+    ///   ntnsim suite suites/regimes.ron --policy generalist --policy paper-shared
+    ///   ntnsim suite suites/regimes.ron --policy generalist --regime fixed --markdown
+    #[command(verbatim_doc_comment)]
     Suite(suite::SuiteArgs),
-    /// Reproduce the paper's section V: every figure (per user count, with the paper's methods
-    /// and the classical schedulers, in the calibrated reproduction setup, with MODEL.md's and
-    /// the paper's literal setups as sensitivity rows), the trajectory and convergence figures,
-    /// the table of AoI gaps and a claims table with rule-based verdicts, written to REPORT.md;
-    /// --calibrate chooses the reproduction setup. Resumable: run it again and it continues
-    /// where it stopped.
+    /// Reproduce the paper's section V as REPORT.md; --calibrate chooses the setup.
+    ///
+    /// Every figure (per user count, with the paper's methods and the classical schedulers, in
+    /// the calibrated reproduction setup, with MODEL.md's and the paper's literal setups as
+    /// sensitivity rows), the trajectory and convergence figures, the table of AoI gaps and a
+    /// claims table with rule-based verdicts. Resumable: run it again and it continues where it
+    /// stopped.
     ///
     /// Examples:
     ///   ntnsim reproduce --calibrate --report docs/calibration   (about 2 minutes on 2 cores)
     ///   ntnsim reproduce --report docs/reproduction       (the committed report; about 30 minutes)
     ///   ntnsim reproduce --quick --out /tmp/repro         (seconds: the whole path, tiny)
+    #[command(verbatim_doc_comment)]
     Reproduce(reproduce::ReproduceArgs),
     /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.
     ///
@@ -112,32 +130,41 @@ pub(crate) enum Command {
     ///
     /// A scenario's `learn: (guide: Some((...)))` trains from the greedy baseline's
     /// demonstrations (a learned reordering of greedy's CPU queues, a residual correction of
-    /// greedy's actions, or TD3+BC cloning; see README).
+    /// greedy's actions, or TD3+BC cloning; see docs/learning.md).
+    #[command(verbatim_doc_comment)]
     Train(train::TrainArgs),
-    /// Train one learned index (a small network that ranks every decision of the shared plan)
-    /// over every `train: true` regime of a suite by evolution strategies, selecting on each
-    /// regime's validation seeds against its best classical scheduler.
+    /// Train one learned index over every `train: true` regime of a suite.
+    ///
+    /// The index is a small network that ranks every decision of the shared plan, trained by
+    /// evolution strategies and selected on each regime's validation seeds against its best
+    /// classical scheduler.
     ///
     /// Examples:
-    ///   ntnsim train-generalist scenarios/suite.ron --out runs/generalist
-    ///   ntnsim train-generalist scenarios/suite.ron --out runs/generalist --resume --generations 800
-    ///   ntnsim suite scenarios/suite.ron --policy runs/generalist
+    ///   ntnsim train-generalist suites/regimes.ron --out runs/generalist
+    ///   ntnsim train-generalist suites/regimes.ron --out runs/generalist --resume --generations 800
+    ///   ntnsim suite suites/regimes.ron --policy runs/generalist
+    #[command(verbatim_doc_comment)]
     TrainGeneralist(train_generalist::TrainGeneralistArgs),
     /// Keep only the actors of a checkpoint: a policy to run or ship, about a sixth of the size.
     ///
     /// Example: ntnsim export runs/maddpg/checkpoints/episode-00040 --out policies/maddpg
+    #[command(verbatim_doc_comment)]
     Export(export::ExportArgs),
-    /// Draw the learning curves of training folders on one chart, with the baselines' levels
-    /// (the paper's reward figure).
+    /// Draw the learning curves of training folders on one chart, with the baselines' levels.
+    ///
+    /// The paper's reward figure.
     ///
     /// Example: ntnsim curves results/maddpg results/vfrl --out results/learning_curves
+    #[command(verbatim_doc_comment)]
     Curves(curves::CurvesArgs),
     /// Redraw the plots of a result folder (a run's or a sweep's).
     ///
     /// Example: ntnsim plot results/paper
+    #[command(verbatim_doc_comment)]
     Plot(plot::PlotArgs),
     /// Measure speed (events, rates, slots per second).
     #[command(subcommand)]
+    #[command(verbatim_doc_comment)]
     Bench(bench::BenchCommand),
 }
 

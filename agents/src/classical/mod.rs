@@ -8,7 +8,7 @@
 
 pub mod index;
 
-use ntnsim_models::world::{Decision, Env};
+use ntnsim_env::{Decision, Env};
 
 use crate::Policy;
 use crate::planner::{Planner, Ranking};

@@ -16,7 +16,8 @@
 //! in a fixed order, so a generation is the same bits at any thread count.
 
 use ntnsim_engine::{RandomStreams, SeedPlan};
-use ntnsim_models::world::{Env, EnvError, WorldConfig};
+use ntnsim_env::{Env, EnvError};
+use ntnsim_models::world::WorldConfig;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

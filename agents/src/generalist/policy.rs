@@ -3,7 +3,8 @@
 //! of each task's features. It is the classical schedulers' family with a learned key, so it
 //! runs the sparse path (no observation vectors) at any network size.
 
-use ntnsim_models::world::{Decision, Env, World};
+use ntnsim_env::{Decision, Env};
+use ntnsim_models::world::World;
 
 use super::features::{SlotContext, WorldContext, task_inputs};
 use super::net::IndexNet;

@@ -5,7 +5,7 @@
 
 use candle_core::{Result, Tensor, Var};
 use ntnsim_engine::StreamRng;
-use ntnsim_models::world::NetworkSize;
+use ntnsim_env::NetworkSize;
 use serde::{Deserialize, Serialize};
 
 use super::nets::Mlp;

@@ -4,7 +4,7 @@
 //! the bits the CPUs will see), so neither is a tensor operation: the critics judge the
 //! actors' raw outputs, and the composition is part of the environment they learn.
 
-use ntnsim_models::world::Env;
+use ntnsim_env::Env;
 
 use super::config::{Decoding, GuideConfig};
 use super::priority::PriorityComposer;

@@ -19,7 +19,7 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
-use ntnsim_models::world::NetworkSize;
+use ntnsim_env::NetworkSize;
 
 use super::adam::Adam;
 use super::architecture::{Net, NetShape};

@@ -89,7 +89,7 @@ impl Policy for LearnedPolicy {
         }
     }
 
-    fn act(&mut self, env: &ntnsim_models::world::Env, actions: &mut [Vec<f32>]) {
+    fn act(&mut self, env: &ntnsim_env::Env, actions: &mut [Vec<f32>]) {
         match self.guide.as_mut() {
             Some(RunGuide::Residual {
                 demonstrator,

@@ -5,7 +5,7 @@
 //! so, unlike [`GuideMode::Residual`]'s, it is no tensor operation: the critics judge the
 //! actors' raw corrections, and this composition is part of the environment they learn.
 
-use ntnsim_models::world::Env;
+use ntnsim_env::Env;
 
 use super::config::{Demonstrator, GuideConfig, GuideMode};
 use super::guide::residual_value;

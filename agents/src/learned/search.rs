@@ -19,7 +19,8 @@
 
 use candle_core::{Result, Tensor, backprop::GradStore};
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::{Env, WorldConfig};
+use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 

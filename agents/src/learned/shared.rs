@@ -13,7 +13,7 @@
 
 use candle_core::{D, Result, Tensor};
 use ntnsim_engine::StreamRng;
-use ntnsim_models::world::{
+use ntnsim_env::{
     ActionLayout, AgentSizes, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
 };
 use serde::{Deserialize, Serialize};

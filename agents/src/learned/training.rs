@@ -9,7 +9,7 @@
 //! pretrained for `pretrain_updates` updates.
 
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::{Env, EnvError};
+use ntnsim_env::{Env, EnvError};
 
 use super::compose::Composer;
 use super::config::{GuideConfig, LearnConfig};

@@ -19,10 +19,11 @@
 
 use std::cmp::Reverse;
 
+use ntnsim_env::{Decision, Env, LinkChoice};
 use ntnsim_models::compute::{TransmissionMode, encode_share};
 use ntnsim_models::csi::planned_rate_bps;
 use ntnsim_models::ids::{SubchannelId, UserId};
-use ntnsim_models::world::{Decision, Env, LinkChoice, UserState, World};
+use ntnsim_models::world::{UserState, World};
 
 use crate::classical::index::{IndexInputs, IndexRule};
 

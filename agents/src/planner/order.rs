@@ -3,7 +3,8 @@
 //! is total (ties to the lower user index or to the order given, sorts are stable), so a run
 //! is deterministic.
 
-use ntnsim_models::world::{Env, World};
+use ntnsim_env::Env;
+use ntnsim_models::world::World;
 
 use super::{Cpu, index_inputs};
 use crate::classical::index::{IndexInputs, IndexRule};

@@ -9,7 +9,7 @@ use ntnsim_agents::learned::architecture::Net;
 use ntnsim_agents::learned::config::{Algorithm, Decoding, GuideConfig};
 use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_agents::learned::policy::LearnedPolicy;
-use ntnsim_models::world::Env;
+use ntnsim_env::Env;
 
 /// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
 pub fn constant_actors(env: &Env, value: f32) -> Vec<Net> {

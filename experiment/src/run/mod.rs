@@ -8,8 +8,8 @@ pub mod rows;
 
 use ntnsim_agents::episode::try_run_episode;
 use ntnsim_agents::learned::checkpoint::CheckpointError;
+use ntnsim_env::{Env, EnvError};
 use ntnsim_models::counters::ConstraintCounters;
-use ntnsim_models::world::{Env, EnvError};
 use serde::{Deserialize, Serialize};
 
 pub use plots::{PlotSampler, TrackPoint, plot_run, trajectories_chart};

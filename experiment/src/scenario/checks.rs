@@ -27,9 +27,7 @@ fn name_issue(name: &str) -> Option<Issue> {
 impl Scenario {
     /// Every bad value, each with its path; empty if the scenario can run.
     pub fn issues(&self) -> Vec<Issue> {
-        let mut issues: Vec<Issue> = self
-            .world
-            .validate()
+        let mut issues: Vec<Issue> = ntnsim_env::check_config(&self.world)
             .into_iter()
             .map(|i| i.under("world"))
             .collect();
@@ -140,7 +138,7 @@ impl Scenario {
     /// The scenario's estimated memory, if it is over `limit_bytes`: an issue with the estimate
     /// and the limit (`run` and `sweep` check it; `--max-memory` sets the limit).
     pub fn memory_issue(&self, limit_bytes: u128) -> Option<Issue> {
-        let needed = ntnsim_models::world::AgentSizes::memory_estimate_bytes(&self.world);
+        let needed = ntnsim_env::AgentSizes::memory_estimate_bytes(&self.world);
         (needed > limit_bytes).then(|| Issue {
             path: "world.users.count".into(),
             message: format!(

@@ -19,7 +19,7 @@ use ntnsim_agents::generalist::LearnedIndexPolicy;
 use ntnsim_agents::generalist::es::{self, EsState, TrainingWorld};
 use ntnsim_agents::generalist::file::{FILE_NAME, IndexFile};
 use ntnsim_agents::generalist::net::IndexNet;
-use ntnsim_models::world::Env;
+use ntnsim_env::Env;
 use plotters::style::RGBColor;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,7 @@ use ntnsim_agents::PolicySpec;
 use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::training::{HeldOutSeeds, current_policy, evaluate};
-use ntnsim_models::world::Env;
+use ntnsim_env::Env;
 
 use super::records::{BestScore, TrainReport};
 use super::{TrainError, TrainOptions};

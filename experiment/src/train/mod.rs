@@ -25,7 +25,7 @@ use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::training::{
     EpisodeOutcome, EpisodeRunner, TrainingError, current_policy,
 };
-use ntnsim_models::world::{Env, EnvError};
+use ntnsim_env::{Env, EnvError};
 
 pub use curves::plot_curves;
 pub use records::{BestScore, Curve, EpisodeRow, TrainReport, read_curve, read_rows};

@@ -9,7 +9,7 @@ use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::config::Algorithm;
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::replay::Replay;
-use ntnsim_models::world::{Env, NetworkSize};
+use ntnsim_env::{Env, NetworkSize};
 
 use super::records::{BestScore, read_best};
 use super::{TrainError, TrainOptions};

@@ -230,8 +230,6 @@ pub const MAX_SUBCHANNELS: usize = 4096;
 pub const MAX_EPISODE_BITS: u128 = 1 << 62;
 /// The most tasks per user.
 pub const MAX_TASKS_PER_USER: u32 = 10_000;
-/// The largest observation or action vector of one agent, in values.
-pub const MAX_AGENT_VECTOR: usize = 50_000_000;
 
 impl WorldConfig {
     /// Every value out of its range, each with its path and the allowed range; empty if the
@@ -262,9 +260,6 @@ impl WorldConfig {
         c.nested("csi", self.csi.validate());
         if c.issues.is_empty() {
             self.check_reach(&mut c);
-        }
-        if c.issues.is_empty() {
-            self.check_vector_sizes(&mut c);
         }
         c.issues
     }
@@ -438,24 +433,6 @@ impl WorldConfig {
             MAX_USERS_PER_CELL,
         );
         c.non_negative("radio.min_rate_bps", r.min_rate_bps);
-    }
-
-    /// Observations grow with `M·S·U`: refuse a world whose vectors would not fit memory.
-    fn check_vector_sizes(&self, c: &mut Checker) {
-        let sizes = super::AgentSizes::of(self);
-        for (name, n) in [
-            ("UAV observation", sizes.uav_observation),
-            ("HAP observation", sizes.hap_observation),
-            ("UAV action", sizes.uav_action),
-            ("HAP action", sizes.hap_action),
-        ] {
-            if n > MAX_AGENT_VECTOR {
-                c.push(
-                    "users.count",
-                    format!("the {name} would hold {n} values (more than {MAX_AGENT_VECTOR}): fewer users, tasks per user, UAVs or subchannels"),
-                );
-            }
-        }
     }
 
     fn check_positions(

@@ -1,4 +1,4 @@
-//! The NTN world as a kernel model, and the multi-agent environment around it.
+//! The NTN world as a kernel model (the multi-agent environment over it is `ntnsim-env`'s).
 //!
 //! [`World`] turns MODEL.md's "Order of one slot" into events of the kernel. It is three
 //! parts, as a physics pipeline is: its setup (the configuration and the models built from
@@ -12,6 +12,7 @@
 //! |---|---|
 //! | the events and their ranks | `events` |
 //! | the setup: configuration, derived quantities, channel and mobility | `setup` |
+//! | the first state: starting positions, each user's streams | `init` |
 //! | the state: users, UAVs, the plan, statistics | `state` |
 //! | where every random draw comes from | `draws` |
 //! | 1–2: association, the estimates | `association` |
@@ -22,10 +23,10 @@
 //! | 8: the users' and the UAVs' motion | `motion` |
 //! | when the stages run: the timing trait, slotted timing | `timing` |
 //! | event timing: uplinks, forwards and the HAP as fluid flows | `flows` |
-//! | the agents' observations and action layout | `observe` |
-//! | a slot's decisions by id, the sparse twin of the action vectors | `decision` |
-//! | a bad action or decision, named precisely | `action_error` |
-//! | the PettingZoo-shaped environment | `env` |
+//!
+//! The agents' decisions come in at each decision epoch through [`World::decide`], as the
+//! slot's [`SlotPlan`] (physical units: velocities, powers, shares), after which the next
+//! `Decide` event applies it.
 //!
 //! In [`Timing::Slotted`] the events of steps 3–8 all fall on the slot's last instant. In
 //! [`Timing::Event`] each uplink and each task's computation at the HAP is a fluid flow whose
@@ -38,38 +39,27 @@
 //! realizations face every policy (common random numbers), whatever the association or the
 //! thread.
 
-mod action_error;
 mod association;
 pub mod config;
 mod cpus;
-mod decision;
 mod draws;
-mod env;
 mod events;
 mod flows;
 mod forwarding;
+mod init;
 mod motion;
-mod observe;
 mod setup;
 mod slot_end;
-pub mod spaces;
 mod state;
 mod timing;
 mod uplink;
 
 use nalgebra::Vector3;
-use ntnsim_engine::{Model, RandomStreams, Scheduler, SimDuration, StreamRng};
-use rand::RngExt;
+use ntnsim_engine::{Model, RandomStreams, Scheduler, SimDuration};
 
-pub use action_error::ActionError;
 pub use config::{HapConfig, RadioConfig, TaskConfig, Timing, UavConfig, UserConfig, WorldConfig};
-pub use decision::{Decision, LinkChoice, UNSET};
 pub use draws::{CSI_CELL_WORDS, FADING_BLOCK_WORDS, TASK_SLOT_WORDS};
-pub use env::{AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use events::{EVENT_TABLE, EventRow, WorldEvent};
-pub use observe::{
-    ActionLayout, AgentSizes, HapTaskField, NetworkSize, ObservationLayout, UavTaskField,
-};
 pub use state::{
     BitsBreakdown, ScheduledLink, SlotPlan, UavState, UserState, WorldError, WorldStats,
 };
@@ -84,11 +74,9 @@ use self::setup::Setup;
 use self::state::State;
 use self::timing::{Cx, SlotTiming, Slotted};
 use self::uplink::Uplink;
-use crate::aoi::{ContinuousAge, SlotAge};
 use crate::counters::ConstraintCounters;
-use crate::geometry::{Aerial, Ground};
+use crate::geometry::Aerial;
 use crate::ids::{UavId, UserId};
-use crate::mobility::MobilityState;
 use crate::noma::NomaGrid;
 use crate::validate::Issue;
 
@@ -101,7 +89,7 @@ pub struct World {
 }
 
 /// The stages of a slot, each with its scratch: reused from slot to slot, and from one
-/// episode's world to the next ([`Buffers`]), so that a step allocates nothing once warm
+/// episode's world to the next ([`WorldBuffers`]), so that a step allocates nothing once warm
 /// (`agents/tests/allocations.rs` counts). Every use clears or overwrites what it reads.
 #[derive(Debug, Clone)]
 struct Stages {
@@ -113,8 +101,10 @@ struct Stages {
     motion: Motion,
 }
 
-/// A world's working buffers, carried from one episode's world to the next ([`Env::reset`]).
-struct Buffers {
+/// A world's working buffers, carried from one episode's world to the next of the same
+/// configuration ([`World::into_buffers`], [`World::reuse`]), so that it allocates nothing
+/// the last one warmed.
+pub struct WorldBuffers {
     stages: Stages,
     timing: Box<dyn SlotTiming>,
     requests: Vec<crate::noma::LinkRequest>,
@@ -122,20 +112,17 @@ struct Buffers {
     arrivals: Vec<Vec<(UserId, u64)>>,
 }
 
-/// The starting position of entity `i`: the given one, or uniform in the area.
-fn initial_position(
-    given: Option<&Vec<[f64; 2]>>,
-    i: usize,
-    area: &crate::geometry::Area,
-    rng: &mut StreamRng,
-) -> Ground {
-    match given {
-        Some(ps) => Ground::new(ps[i][0], ps[i][1]),
-        None => Ground::new(
-            rng.random::<f64>() * area.width_m,
-            rng.random::<f64>() * area.height_m,
-        ),
-    }
+/// A slot's plan open for the agents' decisions ([`World::decide`]).
+#[derive(Debug)]
+pub struct Deciding<'w> {
+    /// The world's configuration.
+    pub config: &'w WorldConfig,
+    /// The users, as associated this slot.
+    pub users: &'w [UserState],
+    /// The slot's plan, its decisions cleared.
+    pub plan: &'w mut SlotPlan,
+    /// Where a decoder counts the values it clips.
+    pub counters: &'w mut ConstraintCounters,
 }
 
 impl World {
@@ -155,8 +142,8 @@ impl World {
             .channel
             .large_scale_stream()
             .unwrap_or(LARGE_SCALE_UNUSED);
-        let users = World::initial_users(cfg, &streams, &mut init, large_scale);
-        let uavs = World::initial_uavs(cfg, &mut init);
+        let users = init::initial_users(cfg, &streams, &mut init, large_scale);
+        let uavs = init::initial_uavs(cfg, &mut init);
         let grid = NomaGrid::new(
             cfg.uavs.count,
             cfg.radio.subchannels,
@@ -205,54 +192,6 @@ impl World {
             stages,
             timing,
         })
-    }
-
-    fn initial_users(
-        cfg: &WorldConfig,
-        streams: &RandomStreams,
-        init: &mut StreamRng,
-        large_scale: &str,
-    ) -> Vec<UserState> {
-        (0..cfg.users.count)
-            .map(|i| {
-                let given = cfg.users.initial_positions_m.as_ref();
-                let position = initial_position(given, i, &cfg.area, init);
-                UserState {
-                    mobility: MobilityState::at(position),
-                    task: None,
-                    generated_tasks: 0,
-                    completed_tasks: 0,
-                    slot_age: SlotAge::default(),
-                    continuous_age: ContinuousAge::default(),
-                    serving: None,
-                    gains_est: vec![0.0; cfg.radio.subchannels],
-                    sent_bits: 0,
-                    outage: false,
-                    finished_task: None,
-                    rng_mobility: streams.substream("mobility", i as u64),
-                    rng_fading: streams.substream("fading", i as u64),
-                    rng_large_scale: streams.substream(large_scale, i as u64),
-                    rng_csi: streams.substream("csi", i as u64),
-                    rng_tasks: streams.substream("tasks", i as u64),
-                }
-            })
-            .collect()
-    }
-
-    fn initial_uavs(cfg: &WorldConfig, init: &mut StreamRng) -> Vec<UavState> {
-        (0..cfg.uavs.count)
-            .map(|i| {
-                let given = cfg.uavs.initial_positions_m.as_ref();
-                let g = initial_position(given, i, &cfg.area, init);
-                UavState {
-                    position: Aerial::new(g.x, g.y, cfg.uavs.initial_altitude_m),
-                    arrivals: Vec::new(),
-                    cycles_used: 0.0,
-                    backhaul_rate_bps: 0.0,
-                    forwarded_bits: 0,
-                }
-            })
-            .collect()
     }
 
     /// The configuration.
@@ -351,11 +290,11 @@ impl World {
 
     /// The world's working buffers, emptied, for the next episode's world of the same
     /// configuration ([`World::reuse`]).
-    fn into_buffers(self) -> Buffers {
+    pub fn into_buffers(self) -> WorldBuffers {
         let mut plan = self.state.plan;
         plan.requests.clear();
         plan.links.clear();
-        Buffers {
+        WorldBuffers {
             stages: self.stages,
             timing: self.timing.emptied(),
             requests: plan.requests,
@@ -375,13 +314,29 @@ impl World {
     /// Takes over an earlier world's working buffers (of this world's configuration): what
     /// each holds is cleared or overwritten before it is read, so this world runs as it would
     /// on new ones, without allocating what the earlier one warmed.
-    fn reuse(&mut self, b: Buffers) {
+    pub fn reuse(&mut self, b: WorldBuffers) {
         self.stages = b.stages;
         self.timing = b.timing;
         self.state.plan.requests = b.requests;
         self.state.plan.links = b.links;
         for (uav, arrivals) in self.state.uavs.iter_mut().zip(b.arrivals) {
             uav.arrivals = arrivals;
+        }
+    }
+
+    /// At a decision epoch: the slot's plan, its last decisions cleared, for the agents'
+    /// decoder to write, beside what it reads (the configuration, the users as associated
+    /// this slot) and the counters of its clips. The world stops waiting for actions; the
+    /// next `Decide` event applies the plan.
+    pub fn decide(&mut self) -> Deciding<'_> {
+        let s = &mut self.state;
+        s.plan.clear_decisions();
+        s.awaiting_actions = false;
+        Deciding {
+            config: &self.setup.cfg,
+            users: &s.users,
+            plan: &mut s.plan,
+            counters: &mut s.counters,
         }
     }
 

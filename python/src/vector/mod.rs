@@ -8,7 +8,7 @@
 
 mod world_step;
 
-use ntnsim_models::world::{AgentSizes, Env as RustEnv, EnvError};
+use ntnsim_env::{AgentSizes, Env as RustEnv, EnvError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;

@@ -5,7 +5,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ntnsim_engine::SeedPlan;
-use ntnsim_models::world::Env as RustEnv;
+use ntnsim_env::Env as RustEnv;
 use pyo3::prelude::*;
 
 use crate::{bad, failed};

@@ -18,26 +18,36 @@ pub(crate) enum BenchCommand {
     /// The hold model (Jones 1986): pop the earliest of N pending events, push one Exp(1) later.
     ///
     /// Example: ntnsim bench hold --pending 100000 --events 20000000 --runs 5 --json
+    #[command(verbatim_doc_comment)]
     Hold(HoldArgs),
-    /// The uplink NOMA rate computation (SIC, intra- and inter-cell interference), all users
-    /// scheduled up to the caps (2 subchannels per user, 4 users per subchannel).
+    /// The uplink NOMA rate computation, all users scheduled up to the caps.
+    ///
+    /// SIC, intra- and inter-cell interference; 2 subchannels per user, 4 users per subchannel.
     ///
     /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
+    #[command(verbatim_doc_comment)]
     Noma(NomaArgs),
     /// Milliseconds per full MADDPG update (every agent's critic and actor, soft updates).
     ///
-    /// Example: ntnsim bench train --batch 8 --json   (the paper scenario's shapes)
-    ///          ntnsim bench train --batch 256 --obs 64 --act 16 --agents 1
+    /// Examples:
+    ///   ntnsim bench train --batch 8 --json   (the paper scenario's shapes)
+    ///   ntnsim bench train --batch 256 --obs 64 --act 16 --agents 1
+    #[command(verbatim_doc_comment)]
     Train(TrainBenchArgs),
     /// Environment slots per second on the paper scenario at a given size, policy included.
     ///
     /// Example: ntnsim bench slots --users 1000 --uavs 8 --subchannels 32 --policy greedy --json
+    #[command(verbatim_doc_comment)]
     Slots(SlotsArgs),
-    /// The scaling study of docs/performance.md: slots/s and peak memory against users (each
-    /// point a `bench slots` child), events/s against pending events; CSV, JSON and plots.
+    /// The scaling study of docs/performance.md, as CSV, JSON and plots.
     ///
-    /// Example: ntnsim bench scale --out results/scale
-    ///          ntnsim bench scale --users 10,100,1000 --policy greedy --pending 1000 --out results/quick
+    /// Slots/s and peak memory against users (each point a `bench slots` child), events/s
+    /// against pending events.
+    ///
+    /// Examples:
+    ///   ntnsim bench scale --out results/scale
+    ///   ntnsim bench scale --users 10,100,1000 --policy greedy --pending 1000 --out results/quick
+    #[command(verbatim_doc_comment)]
     Scale(scale::ScaleArgs),
 }
 

@@ -5,11 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
+use ntnsim_env::{MAX_AGENT_VECTOR, NetworkSize};
 use ntnsim_models::validate::{Checker, Issue};
-use ntnsim_models::world::NetworkSize;
-use ntnsim_models::world::config::{
-    MAX_AGENT_VECTOR, MAX_SUBCHANNELS, MAX_TASKS_PER_USER, MAX_UAVS, MAX_USERS,
-};
+use ntnsim_models::world::config::{MAX_SUBCHANNELS, MAX_TASKS_PER_USER, MAX_UAVS, MAX_USERS};
 use serde::{Deserialize, Serialize};
 
 use crate::learned::config::{Algorithm, LearnConfig};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use candle_core::{Device, Tensor};
 use ntnsim_engine::RandomStreams;
-use ntnsim_models::world::{AgentSpec, Env, NetworkSize};
+use ntnsim_env::{AgentSpec, Env, NetworkSize};
 
 mod meta;
 

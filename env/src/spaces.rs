@@ -10,8 +10,9 @@
 
 use serde::Serialize;
 
-use super::WorldConfig;
-use super::observe::{AOI_SCALE, NetworkSize, SPECTRAL_EFFICIENCY_CAP};
+use ntnsim_models::world::WorldConfig;
+
+use crate::layout::{AOI_SCALE, NetworkSize, SPECTRAL_EFFICIENCY_CAP};
 
 /// A run of values of one meaning.
 #[derive(Debug, Clone, PartialEq, Serialize)]

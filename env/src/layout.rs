@@ -1,32 +1,11 @@
-//! Observation and action vectors (the paper's `(uavstate)`, `(hapstate)`, `(uavhapaction)`).
-//!
-//! Observations are `f32`, scaled to moderate ranges: positions by the area (altitudes by
-//! `h_max`), bits by the task size `α`, cycles by the CPU's capacity, AoI by 10 slots; each
-//! segment's name and bounds are `spaces`'.
-//!
-//! UAV `u` sees, in this order: every UAV's position (3U), every user's position (2M), and
-//! per user task (M·S each) the task indicator `I_{m,s}`, the UAV cycles spent on it so far
-//! `C_usage^u` (over one slot's capacity), its bits left at the user `α^rem`, its bits in this
-//! UAV's buffer `O^u`; then every user's AoI (M) — the paper's set — and, as an addition the paper lacks,
-//! whether each user is associated with this UAV (M), without which a UAV cannot tell whom it
-//! serves; and, a second addition, per user and subchannel (M·N) the spectral efficiency
-//! `log2(1 + q·Ĝ·p_max)` (over 10 bit/s/Hz) that this slot's channel estimates promise at
-//! full power, 0 for users it does not serve — the paper's state has no channel state, and
-//! without it no actor can choose a good subchannel (the greedy baseline uses exactly this).
-//!
-//! The HAP sees every UAV's position (3U), per user task `I_{m,s}`, the HAP cycles spent on it
-//! so far `C_usage^HAP` (over one slot's capacity), its bits queued at the HAP `O^HAP` (M·S each), every user's
-//! AoI (M), and every UAV's buffered bits per user task `O^u(t−1)` (U·M·S).
-//!
-//! Actions lie in `[-1, 1]`. UAV `u`: velocity `(vx, vy, vh)` as fractions of `v_max` (3),
-//! subchannel choices `K_m^{u,n}` (M·N, binary: 1 where `≥ 0`), powers `p_m^{u,n}` as
-//! fractions of `p_max` (M·N), computing shares `θ_{m,s}` (M·S). HAP: backhaul power per UAV
-//! as a fraction of its maximum (U), computing shares `η_{m,s}` (M·S).
+//! The sizes and layouts of every agent's vectors (the paper's `(uavstate)`, `(hapstate)`,
+//! `(uavhapaction)`), known from the configuration before the first step; the order of the
+//! values is `observe`'s module doc.
 
 use serde::{Deserialize, Serialize};
 
-use super::{World, WorldConfig};
-use crate::csi::planned_rate_bps;
+use ntnsim_models::validate::{Checker, Issue};
+use ntnsim_models::world::WorldConfig;
 
 /// The sizes of every agent's vectors, known before the first step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -263,134 +242,39 @@ impl ActionLayout {
     }
 }
 
+/// The largest observation or action vector of one agent, in values.
+pub const MAX_AGENT_VECTOR: usize = 50_000_000;
+
+/// Every value of `cfg` out of its range ([`WorldConfig::validate`]); where there is none,
+/// the agents' vectors, which grow with `M·S·U`: a world whose vectors would not fit memory
+/// is refused.
+pub fn check_config(cfg: &WorldConfig) -> Vec<Issue> {
+    let issues = cfg.validate();
+    if !issues.is_empty() {
+        return issues;
+    }
+    let mut c = Checker::default();
+    let sizes = AgentSizes::of(cfg);
+    for (name, n) in [
+        ("UAV observation", sizes.uav_observation),
+        ("HAP observation", sizes.hap_observation),
+        ("UAV action", sizes.uav_action),
+        ("HAP action", sizes.hap_action),
+    ] {
+        if n > MAX_AGENT_VECTOR {
+            c.push(
+                "users.count",
+                format!("the {name} would hold {n} values (more than {MAX_AGENT_VECTOR}): fewer users, tasks per user, UAVs or subchannels"),
+            );
+        }
+    }
+    c.issues
+}
+
 /// Ages are observed over this many slots.
-pub(super) const AOI_SCALE: f32 = 10.0;
+pub(crate) const AOI_SCALE: f32 = 10.0;
 /// Spectral efficiencies (bit/s/Hz) are observed over this scale.
-const SPECTRAL_EFFICIENCY_SCALE: f64 = 10.0;
+pub(crate) const SPECTRAL_EFFICIENCY_SCALE: f64 = 10.0;
 /// The highest spectral efficiency observed, over its scale: 100 bit/s/Hz, an SNR of 10³⁰
 /// that no physical link reaches, so the observation space is bounded (`spaces`).
-pub(super) const SPECTRAL_EFFICIENCY_CAP: f32 = 10.0;
-
-impl World {
-    /// The index `s` of user `m`'s current task among its `S`.
-    fn task_slot(&self, m: usize) -> Option<usize> {
-        let u = &self.state.users[m];
-        u.task
-            .as_ref()
-            .map(|t| t.id().share_index(self.setup.cfg.tasks.tasks_per_user))
-    }
-
-    fn push_positions(&self, out: &mut Vec<f32>) {
-        let (w, h, z) = (
-            self.setup.cfg.area.width_m,
-            self.setup.cfg.area.height_m,
-            self.setup.cfg.uavs.kinematics.altitude_max_m,
-        );
-        for uav in &self.state.uavs {
-            out.extend([
-                (uav.position.x / w) as f32,
-                (uav.position.y / h) as f32,
-                (uav.position.z / z) as f32,
-            ]);
-        }
-    }
-
-    /// UAV `u`'s observation, written into `out` (cleared first).
-    pub fn observe_uav(&self, u: usize, out: &mut Vec<f32>) {
-        out.clear();
-        let (m_count, s_count) = (
-            self.state.users.len(),
-            self.setup.cfg.tasks.tasks_per_user as usize,
-        );
-        let alpha = self.setup.cfg.tasks.size_bits as f64;
-        self.push_positions(out);
-        let (w, h) = (self.setup.cfg.area.width_m, self.setup.cfg.area.height_m);
-        for user in &self.state.users {
-            out.extend([
-                (user.mobility.position.x / w) as f32,
-                (user.mobility.position.y / h) as f32,
-            ]);
-        }
-        let base = out.len();
-        out.resize(base + 4 * m_count * s_count, 0.0);
-        let ms = m_count * s_count;
-        for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
-            else {
-                continue;
-            };
-            let i = m * s_count + s;
-            out[base + i] = 1.0;
-            let cycles = task.computed_uav_bits() as f64 * self.setup.cfg.uavs.cpu.cycles_per_bit;
-            out[base + ms + i] = (cycles / self.setup.cfg.uavs.cpu.cycles_per_slot) as f32;
-            out[base + 2 * ms + i] = (task.at_user_bits() as f64 / alpha) as f32;
-            out[base + 3 * ms + i] =
-                ((task.buffered_bits()[u] + task.fresh_bits()[u]) as f64 / alpha) as f32;
-        }
-        for user in &self.state.users {
-            out.push(user.slot_age.get() as f32 / AOI_SCALE);
-        }
-        for user in &self.state.users {
-            out.push(f32::from(u8::from(
-                user.serving.is_some_and(|s| s.index() == u),
-            )));
-        }
-        // The spectral efficiency each served user could plan at full power on each
-        // subchannel, from this slot's estimates (what the UAV measured; 0 for the others).
-        let (q, p_max) = (
-            self.setup.derived.robust_factor,
-            self.setup.cfg.users.max_power_w,
-        );
-        for user in &self.state.users {
-            if user.serving.is_some_and(|s| s.index() == u) {
-                out.extend(user.gains_est.iter().map(|&g| {
-                    ((planned_rate_bps(1.0, q, g, p_max) / SPECTRAL_EFFICIENCY_SCALE) as f32)
-                        .min(SPECTRAL_EFFICIENCY_CAP)
-                }));
-            } else {
-                out.extend(std::iter::repeat_n(0.0, self.setup.cfg.radio.subchannels));
-            }
-        }
-    }
-
-    /// The HAP's observation, written into `out` (cleared first).
-    pub fn observe_hap(&self, out: &mut Vec<f32>) {
-        out.clear();
-        let (m_count, s_count, u_count) = (
-            self.state.users.len(),
-            self.setup.cfg.tasks.tasks_per_user as usize,
-            self.state.uavs.len(),
-        );
-        let alpha = self.setup.cfg.tasks.size_bits as f64;
-        let ms = m_count * s_count;
-        self.push_positions(out);
-        let base = out.len();
-        out.resize(base + 3 * ms, 0.0);
-        for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
-            else {
-                continue;
-            };
-            let i = m * s_count + s;
-            out[base + i] = 1.0;
-            let cycles = task.computed_hap_bits() as f64 * self.setup.cfg.hap.cpu.cycles_per_bit;
-            out[base + ms + i] = (cycles / self.setup.cfg.hap.cpu.cycles_per_slot) as f32;
-            out[base + 2 * ms + i] = (task.at_hap_bits() as f64 / alpha) as f32;
-        }
-        for user in &self.state.users {
-            out.push(user.slot_age.get() as f32 / AOI_SCALE);
-        }
-        let base = out.len();
-        out.resize(base + u_count * ms, 0.0);
-        for m in 0..m_count {
-            let (Some(s), Some(task)) = (self.task_slot(m), self.state.users[m].task.as_ref())
-            else {
-                continue;
-            };
-            for u in 0..u_count {
-                out[base + u * ms + m * s_count + s] =
-                    ((task.buffered_bits()[u] + task.fresh_bits()[u]) as f64 / alpha) as f32;
-            }
-        }
-    }
-}
+pub(crate) const SPECTRAL_EFFICIENCY_CAP: f32 = 10.0;

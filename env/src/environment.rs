@@ -12,10 +12,11 @@
 //!
 //! Actions are checked before anything changes: a wrong number of agents or values, a NaN or
 //! an infinity is an [`ActionError`] naming the agent and the index. Finite values outside
-//! `[-1, 1]` are clipped into it and counted ([`Constraint::ActionRange`]).
+//! `[-1, 1]` are clipped into it and counted ([`ntnsim_models::counters::Constraint::ActionRange`]).
 //!
 //! ```
-//! use ntnsim_models::world::{Env, WorldConfig};
+//! use ntnsim_env::Env;
+//! use ntnsim_models::world::WorldConfig;
 //! let mut cfg = WorldConfig::default();
 //! cfg.users.count = 4;
 //! cfg.horizon_slots = 3;
@@ -31,13 +32,15 @@
 use ntnsim_engine::{Fingerprint, Record, Recorder, SimTime, Simulation};
 use serde::Serialize;
 
-use super::action_error::ActionError;
-use super::decision::{Decision, LinkChoice};
-use super::observe::{ActionLayout, AgentSizes};
-use super::{World, WorldConfig, WorldError, WorldEvent};
-use crate::counters::ConstraintCounters;
-use crate::ids::UserId;
-use crate::validate::Issue;
+use ntnsim_models::counters::ConstraintCounters;
+use ntnsim_models::ids::UserId;
+use ntnsim_models::validate::Issue;
+use ntnsim_models::world::{World, WorldConfig, WorldError, WorldEvent};
+
+use crate::action_error::ActionError;
+use crate::decision::{Decision, LinkChoice, check_decision, decode, decode_decision};
+use crate::layout::{ActionLayout, AgentSizes, check_config};
+use crate::observe::{observe_hap, observe_uav};
 
 /// One agent's name and sizes.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -132,7 +135,7 @@ pub struct Env {
 impl Env {
     /// An environment for `cfg`, which is validated here.
     pub fn new(cfg: WorldConfig) -> Result<Env, EnvError> {
-        let issues = cfg.validate();
+        let issues = check_config(&cfg);
         if !issues.is_empty() {
             return Err(EnvError::Config(issues));
         }
@@ -307,9 +310,9 @@ impl Env {
         let uavs = self.cfg.uavs.count;
         for (i, obs) in self.observations.iter_mut().enumerate() {
             if i < uavs {
-                world.observe_uav(i, obs);
+                observe_uav(world, i, obs);
             } else {
-                world.observe_hap(obs);
+                observe_hap(world, obs);
             }
         }
     }
@@ -349,7 +352,7 @@ impl Env {
         self.ready()?;
         self.check(actions)?;
         let layout = self.layout;
-        self.advance(|world| world.decode(actions, &layout))
+        self.advance(|world| decode(world, actions, &layout))
     }
 
     /// [`Env::step`] with a [`Decision`] instead of the dense vectors: the same world, the
@@ -359,9 +362,9 @@ impl Env {
     pub fn step_decision(&mut self, decision: &Decision) -> Result<StepResult, EnvError> {
         self.ready()?;
         let mut links = std::mem::take(&mut self.sorted_links);
-        let checked = self.world().check_decision(decision, &mut links);
+        let checked = check_decision(self.world(), decision, &mut links);
         let result = match checked {
-            Ok(()) => self.advance(|world| world.decode_decision(decision, &links)),
+            Ok(()) => self.advance(|world| decode_decision(world, decision, &links)),
             Err(e) => Err(e.into()),
         };
         self.sorted_links = links;

@@ -1,7 +1,7 @@
 //! A bad action, named precisely: the wrong number of agents or values, a NaN or an
 //! infinity, a decision field of the wrong length or a link the slot cannot have. Both the
-//! dense action vectors ([`super::Env::step`]) and the sparse decisions
-//! ([`super::Env::step_decision`]) are checked before anything changes, and refused with one
+//! dense action vectors ([`crate::Env::step`]) and the sparse decisions
+//! ([`crate::Env::step_decision`]) are checked before anything changes, and refused with one
 //! of these.
 
 /// A bad action, named precisely.
@@ -35,7 +35,7 @@ pub enum ActionError {
         /// The value.
         value: f32,
     },
-    /// A [`super::Decision`] field of the wrong length.
+    /// A [`crate::Decision`] field of the wrong length.
     #[error("decision: {field} has {got} values, expected {expected}")]
     DecisionLength {
         /// The field.
@@ -45,7 +45,7 @@ pub enum ActionError {
         /// What was given.
         got: usize,
     },
-    /// A NaN or infinite value in a [`super::Decision`].
+    /// A NaN or infinite value in a [`crate::Decision`].
     #[error("decision: {field}[{index}] is {value}, not a finite number")]
     DecisionNotFinite {
         /// The field.
