@@ -45,11 +45,14 @@ impl Policy for RandomPolicy {
     }
 }
 
-/// The name of Baseline 1 over the policy named `inner`: `full_power` over random (the
-/// paper's Baseline 1 itself), `full_power+NAME` over any other.
+/// Baseline 1's own name: full power over random decisions, the paper's.
+pub const BASELINE_ONE_NAME: &str = "full_power";
+
+/// The name of Baseline 1 over the policy named `inner`: `full_power+NAME`, and over random
+/// (the paper's Baseline 1 itself) [`BASELINE_ONE_NAME`].
 pub fn full_power_name(inner: &str) -> String {
     if inner == RandomPolicy::NAME {
-        "full_power".to_owned()
+        BASELINE_ONE_NAME.to_owned()
     } else {
         format!("full_power+{inner}")
     }

@@ -20,7 +20,7 @@ pub mod learned;
 pub mod planner;
 pub mod registry;
 
-pub use registry::{PolicySpec, UnknownPolicy};
+pub use registry::{BUILT_INS, BuiltIn, PolicySpec, Registry, Role, UnknownPolicy};
 
 use ntnsim_env::{Decision, Env};
 

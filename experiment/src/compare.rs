@@ -10,6 +10,7 @@
 //! Episodes run in parallel; results are gathered in (policy, seed) order, so the report is
 //! the same bytes at any thread count.
 
+use ntnsim_agents::Role;
 use ntnsim_agents::episode::run_episode;
 use ntnsim_engine::SeedPlan;
 use ntnsim_env::Env;
@@ -66,20 +67,14 @@ pub struct Comparison {
 /// Greedy and the classical schedulers, in the order tables list them: the yardstick every
 /// comparison and every regime of a suite holds a policy to.
 pub fn classical() -> Vec<PolicySpec> {
-    vec![
-        PolicySpec::Greedy,
-        PolicySpec::MaxAge,
-        PolicySpec::MaxWeight,
-        PolicySpec::Whittle,
-        PolicySpec::AgeDropPerCycle,
-    ]
+    PolicySpec::with_role(Role::Classical)
 }
 
 /// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
 /// the classical schedulers, random and Baseline 1.
 pub fn default_policies() -> Vec<PolicySpec> {
     let mut all = classical();
-    all.extend([PolicySpec::Random, PolicySpec::FullPower]);
+    all.extend(PolicySpec::with_role(Role::Trivial));
     all
 }
 

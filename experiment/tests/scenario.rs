@@ -13,7 +13,7 @@ fn overrides_reach_nested_fields_and_enums() {
         .unwrap();
     assert_eq!(s.world.uavs.count, 3);
     assert_eq!(s.world.timing, ntnsim_models::world::Timing::Event);
-    assert_eq!(s.policy, PolicySpec::Random);
+    assert_eq!(s.policy, const { PolicySpec::built_in("random") });
     let e = Scenario::default()
         .apply_sets(&["world.uavs.cont=3".into()])
         .unwrap_err()

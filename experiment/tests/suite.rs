@@ -89,9 +89,13 @@ fn the_table_picks_the_best_classical_on_the_same_seeds() {
     let suite = Suite::load(&tiny(dir.path()), u128::MAX).expect("loads");
     assert_eq!(suite.training_regimes().count(), 2);
     let mut seen = Vec::new();
-    let table = run_suite(&suite, &[PolicySpec::Random], 0, 6, |i, r| {
-        seen.push((i, r.regime.clone()))
-    })
+    let table = run_suite(
+        &suite,
+        &[const { PolicySpec::built_in("random") }],
+        0,
+        6,
+        |i, r| seen.push((i, r.regime.clone())),
+    )
     .expect("plays");
     assert_eq!(seen.len(), 3);
     for r in &table.regimes {

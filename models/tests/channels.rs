@@ -487,3 +487,35 @@ fn a_large_scale_model_changes_no_fading_draw() {
         }
     }
 }
+
+/// The table of models: every variant has a family in the catalogue, and every model of it
+/// answers the interface — a label, its carrier, clean checks at its defaults, a channel
+/// whose mean gain falls with distance — and reads back from its scenario form.
+#[test]
+fn every_model_of_the_table_answers_the_interface() {
+    use ntnsim_models::channel::{ChannelConfig, Fading, PathLossConfig};
+    let catalogue = PathLossConfig::catalogue(2e9);
+    let variant = |m: &PathLossConfig| {
+        let text = ron::to_string(m).expect("serialised");
+        text.split('(').next().unwrap_or("").to_owned()
+    };
+    let mut variants: Vec<String> = catalogue.iter().map(variant).collect();
+    variants.dedup();
+    assert_eq!(variants, ["FreeSpace", "AirToGround", "Tr36777", "Tr38811"]);
+    for m in &catalogue {
+        assert!(!m.label().is_empty());
+        let carrier = m.carrier_hz();
+        assert!(carrier.is_none() || carrier == Some(2e9), "{}", m.label());
+        let cfg = ChannelConfig {
+            path_loss: *m,
+            fading: Fading::Rayleigh,
+        };
+        assert!(cfg.validate().is_empty(), "{}: {:?}", m.label(), cfg.validate());
+        let channel = cfg.build();
+        let near = channel.mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(100.0, 0.0, 100.0));
+        let far = channel.mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(3000.0, 0.0, 100.0));
+        assert!(near > far && far > 0.0, "{}: {near} {far}", m.label());
+        let back: PathLossConfig = ron::from_str(&ron::to_string(m).expect("ron")).expect("back");
+        assert_eq!(&back, m);
+    }
+}

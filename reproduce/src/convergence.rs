@@ -133,7 +133,11 @@ fn read_training(dir: &Path, seed: u64, at: Evaluation) -> Result<Training, Repr
 
 fn levels(dir: &Path, sigma_e: f64, at: Evaluation) -> Result<Levels, ReproduceError> {
     let scenario = evaluation_scenario(dir, at.horizon_slots)?;
-    let policies = [PolicySpec::MaxAge, PolicySpec::Greedy, PolicySpec::Random];
+    let policies = [
+        const { PolicySpec::built_in("max_age") },
+        const { PolicySpec::built_in("greedy") },
+        const { PolicySpec::built_in("random") },
+    ];
     let c = compare(&scenario, &policies, EVALUATION_SEEDS, at.seeds)?;
     Ok(Levels {
         sigma_e,

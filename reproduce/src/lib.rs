@@ -225,8 +225,8 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     for (k, figure) in figures().iter().enumerate() {
         for setup in figures::SETUPS {
             let classical = vec![
-                PolicySpec::MaxAge,
-                PolicySpec::Greedy,
+                const { PolicySpec::built_in("max_age") },
+                const { PolicySpec::built_in("greedy") },
                 PolicySpec::LearnedIndex("generalist".into()),
             ];
             let name = format!("reproduce_{}_{}", figure.id, setup.name());

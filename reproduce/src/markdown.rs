@@ -285,7 +285,7 @@ fn trajectory_section(
 ) -> Result<(), ReproduceError> {
     let policy = crate::methods(page.opts)
         .maddpg
-        .unwrap_or(ntnsim_experiment::scenario::PolicySpec::MaxAge);
+        .unwrap_or(const { ntnsim_experiment::scenario::PolicySpec::built_in("max_age") });
     let horizon = page.opts.quick.then_some(30);
     let stem = figure_stem(folder, "trajectory")?;
     let (name, seed) = trajectory::draw(policy, horizon, &stem)?;

@@ -137,7 +137,7 @@ impl IndexRule {
     ];
 
     /// The rule's name in reports.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             IndexRule::MaxAge => "max_age",
             IndexRule::MaxWeight => "max_weight",

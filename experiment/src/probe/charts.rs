@@ -6,15 +6,12 @@
 use ntnsim_models::atmosphere::Atmosphere;
 use ntnsim_models::atmosphere::rain::Rain;
 use ntnsim_models::backhaul::BackhaulLink;
-use ntnsim_models::channel::{
-    AerialScenario, AirToGround, ChannelConfig, Environment, FreeSpace, NtnEnvironment,
-    PathLossConfig, Tr36777, Tr38811,
-};
+use ntnsim_models::channel::{ChannelConfig, PathLossConfig};
 use ntnsim_models::geometry::{Aerial, Ground};
 use ntnsim_models::units::Db;
 use ntnsim_models::world::WorldConfig;
 
-use super::{ProbeLink, backhaul_label, carrier_of, tr36777_range};
+use super::{ProbeLink, backhaul_label, model_range};
 use std::path::{Path, PathBuf};
 
 use crate::output::{OutputError, io_at};
@@ -52,46 +49,16 @@ pub fn charts(world: &WorldConfig, link: ProbeLink) -> Vec<(&'static str, Chart)
 
 /// The user-link models drawn: the scenario's, then each family's at its carrier.
 fn user_models(world: &WorldConfig) -> Vec<(String, PathLossConfig)> {
-    let carrier_hz = carrier_of(&world.channel.path_loss).unwrap_or(2e9);
+    let carrier_hz = world.channel.path_loss.carrier_hz().unwrap_or(2e9);
     let mut out = vec![(
         format!("this scenario: {}", world.channel.path_loss.label()),
         world.channel.path_loss,
     )];
-    let mut add = |m: PathLossConfig| out.push((m.label(), m));
-    add(PathLossConfig::FreeSpace(FreeSpace::default()));
-    for environment in [
-        Environment::Suburban,
-        Environment::Urban,
-        Environment::DenseUrban,
-        Environment::HighRiseUrban,
-    ] {
-        add(PathLossConfig::AirToGround(AirToGround {
-            environment,
-            carrier_hz,
-        }));
-    }
-    for scenario in [
-        AerialScenario::UmaAv,
-        AerialScenario::UmiAv,
-        AerialScenario::RmaAv,
-    ] {
-        add(PathLossConfig::Tr36777(Tr36777 {
-            scenario,
-            carrier_hz,
-        }));
-    }
-    // Suburban and rural share their rows: one line for both.
-    for environment in [
-        NtnEnvironment::DenseUrban,
-        NtnEnvironment::Urban,
-        NtnEnvironment::Suburban,
-    ] {
-        add(PathLossConfig::Tr38811(Tr38811 {
-            environment,
-            carrier_hz,
-            ..Tr38811::default()
-        }));
-    }
+    out.extend(
+        PathLossConfig::catalogue(carrier_hz)
+            .into_iter()
+            .map(|m| (m.label(), m)),
+    );
     out
 }
 
@@ -120,9 +87,7 @@ fn user_charts(world: &WorldConfig) -> Vec<(&'static str, Chart)> {
         for k in 0..=STEPS {
             let x = reach_m * k as f64 / STEPS as f64;
             let uav = Aerial::new(x, 0.0, h);
-            if let PathLossConfig::Tr36777(m) = &path_loss
-                && tr36777_range(m, &uav).is_err()
-            {
+            if model_range(&path_loss, &uav).is_err() {
                 continue;
             }
             let b = model.budget(&Ground::new(0.0, 0.0), &uav);

@@ -7,7 +7,7 @@
 pub mod charts;
 
 use ntnsim_models::backhaul::BackhaulLink;
-use ntnsim_models::channel::{LinkBudget, PathLossConfig, Tr36777};
+use ntnsim_models::channel::{LinkBudget, PathLossConfig};
 use ntnsim_models::geometry::{Aerial, Ground};
 use ntnsim_models::units::Db;
 use ntnsim_models::world::WorldConfig;
@@ -114,16 +114,6 @@ pub struct Probe {
 /// The tables' elevations, degrees.
 const GRID: [f64; 9] = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0];
 
-/// The carrier of a user-link model, if it has one.
-pub fn carrier_of(path_loss: &PathLossConfig) -> Option<f64> {
-    match path_loss {
-        PathLossConfig::FreeSpace(_) => None,
-        PathLossConfig::AirToGround(m) => Some(m.carrier_hz),
-        PathLossConfig::Tr36777(m) => Some(m.carrier_hz),
-        PathLossConfig::Tr38811(m) => Some(m.carrier_hz),
-    }
-}
-
 /// Probes `world`'s `link` at `geometry`.
 pub fn probe(
     world: &WorldConfig,
@@ -133,7 +123,7 @@ pub fn probe(
     let (model, carrier_hz) = match link {
         ProbeLink::UserUav => (
             world.channel.path_loss.label(),
-            carrier_of(&world.channel.path_loss),
+            world.channel.path_loss.carrier_hz(),
         ),
         ProbeLink::UavHap => (
             backhaul_label(&world.hap.backhaul),
@@ -231,29 +221,29 @@ fn ends(
 
 /// A user-link model's own range (TR 36.777's heights and distances).
 fn check_range(world: &WorldConfig, link: ProbeLink, upper: &Aerial) -> Result<(), ProbeError> {
-    let PathLossConfig::Tr36777(m) = &world.channel.path_loss else {
-        return Ok(());
-    };
     if link != ProbeLink::UserUav {
         return Ok(());
     }
-    tr36777_range(m, upper)
+    model_range(&world.channel.path_loss, upper)
 }
 
-/// TR 36.777's range at `upper` (the UAV, the user at the origin).
-pub fn tr36777_range(m: &Tr36777, upper: &Aerial) -> Result<(), ProbeError> {
+/// Whether the user-link model `path_loss` holds with the UAV at `upper` (the ground user at
+/// the origin): its heights, then its horizontal reach.
+pub fn model_range(path_loss: &PathLossConfig, upper: &Aerial) -> Result<(), ProbeError> {
+    let m = path_loss.model();
     m.check_height(upper.z)
         .map_err(|message| ProbeError::Geometry {
             flag: "--height-m",
             message,
         })?;
-    let limit = m.scenario.max_horizontal_m();
-    if upper.x > limit {
+    if let Some(limit) = m.max_horizontal_m()
+        && upper.x > limit
+    {
         return Err(ProbeError::Geometry {
             flag: "--distance-m",
             message: format!(
-                "TR 36.777 {} holds up to {limit} m horizontally, got {} m",
-                m.scenario.label(),
+                "{} holds up to {limit} m horizontally, got {} m",
+                m.label(),
                 upper.x
             ),
         });

@@ -71,10 +71,10 @@ pub(crate) fn finish(
     let actors = checkpoint::Contents::Actors;
     let policy_dir = opts.out.join("policy");
     checkpoint::save_contents(&policy_dir, &selected, digest, policy_episode, seed, actors)?;
-    let greedy = score(env, PolicySpec::Greedy)?;
+    let greedy = score(env, const { PolicySpec::built_in("greedy") })?;
     let greedy_validation = if opts.select_every > 0 {
         let k = opts.select_episodes.max(1);
-        let mut greedy = PolicySpec::Greedy.build(env)?;
+        let mut greedy = const { PolicySpec::built_in("greedy") }.build(env)?;
         Some(evaluate(
             env,
             greedy.as_mut(),
@@ -93,8 +93,8 @@ pub(crate) fn finish(
         policy_episode,
         last_mean_slot_aoi: last,
         greedy_mean_slot_aoi: greedy,
-        random_mean_slot_aoi: score(env, PolicySpec::Random)?,
-        max_age_mean_slot_aoi: Some(score(env, PolicySpec::MaxAge)?),
+        random_mean_slot_aoi: score(env, const { PolicySpec::built_in("random") })?,
+        max_age_mean_slot_aoi: Some(score(env, const { PolicySpec::built_in("max_age") })?),
         greedy_validation_mean_slot_aoi: greedy_validation,
         steps_per_sec: 0.0,
     };

@@ -9,9 +9,11 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use super::shadowing::{Conditional, TwoState, TwoStateModel};
+use super::{ChannelModel, Faded, Fading, PathLossConfig, PathLossModel};
 use crate::atmosphere::AtmosphericLosses;
 use crate::geometry::{Aerial, Ground, distance_m, elevation_deg};
 use crate::units::SPEED_OF_LIGHT_M_PER_S;
+use crate::validate::Checker;
 
 /// The environments of Al-Hourani et al. (the S-curve's `a`, `b` and the excess losses).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -123,5 +125,47 @@ impl TwoStateModel for AirToGround {
 
     fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
         self.states(ground, aerial)
+    }
+}
+
+impl PathLossModel for AirToGround {
+    fn label(&self) -> String {
+        format!("Al-Hourani {:?}", self.environment)
+    }
+
+    fn carrier_hz(&self) -> Option<f64> {
+        Some(self.carrier_hz)
+    }
+
+    fn build(&self, fading: Fading) -> Box<dyn ChannelModel> {
+        Box::new(Faded {
+            base: *self,
+            fading,
+        })
+    }
+
+    fn check(&self, c: &mut Checker) {
+        if !(self.carrier_hz.is_finite() && self.carrier_hz > 0.0) {
+            c.push(
+                "path_loss.carrier_hz",
+                format!("must be > 0 Hz, got {}", self.carrier_hz),
+            );
+        }
+    }
+
+    fn family(carrier_hz: f64) -> Vec<PathLossConfig> {
+        [
+            Environment::Suburban,
+            Environment::Urban,
+            Environment::DenseUrban,
+            Environment::HighRiseUrban,
+        ]
+        .map(|environment| {
+            PathLossConfig::AirToGround(AirToGround {
+                environment,
+                carrier_hz,
+            })
+        })
+        .to_vec()
     }
 }

@@ -2,20 +2,69 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    AirToGround, ChannelModel, Faded, Fading, FreeSpace, FreeSpaceGain, Tr36777, Tr38811,
-    Tr38811Model,
-};
-use crate::atmosphere::Atmosphere;
+use super::{AirToGround, ChannelModel, Fading, FreeSpace, Tr36777, Tr38811};
 use crate::validate::{Checker, Issue, readable};
 
 /// The carriers the standard's models hold for, Hz: TR 38.811's and TR 38.901's 0.5–100 GHz
 /// (the formulas TR 36.777 Annex B extends).
 const STANDARD_CARRIER_HZ: (f64, f64) = (0.5e9, 100e9);
 
-/// The large-scale part of a scenario's channel.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum PathLossConfig {
+/// What every large-scale model a scenario can name says of itself: the one interface a new
+/// model implements, beside its one entry in [`PathLossConfig`]'s table below.
+pub trait PathLossModel {
+    /// A short name for tables and plots (`TR 36.777 UMa-AV`).
+    fn label(&self) -> String;
+    /// Its carrier, Hz, where the model has one.
+    fn carrier_hz(&self) -> Option<f64>;
+    /// The channel: this model with `fading` on top.
+    fn build(&self, fading: Fading) -> Box<dyn ChannelModel>;
+    /// Its values out of range, with paths under the channel (`path_loss.carrier_hz`).
+    fn check(&self, c: &mut Checker);
+    /// Whether its formulas hold at a UAV height of `height_m` (the reason if not).
+    fn check_height(&self, height_m: f64) -> Result<(), String> {
+        let _ = height_m;
+        Ok(())
+    }
+    /// The longest horizontal distance its formulas hold for, m, where they have one.
+    fn max_horizontal_m(&self) -> Option<f64> {
+        None
+    }
+    /// The models of its family the probe draws side by side, at `carrier_hz`.
+    fn family(carrier_hz: f64) -> Vec<PathLossConfig>
+    where
+        Self: Sized;
+}
+
+/// The table of large-scale models: each entry a variant of [`PathLossConfig`] (its name in a
+/// scenario file) and the type that implements [`PathLossModel`]; the dispatch and the
+/// probe's catalogue are made from it, so adding a model is adding one entry.
+macro_rules! path_loss_models {
+    ($($(#[$doc:meta])* $variant:ident($model:ty)),* $(,)?) => {
+        /// The large-scale part of a scenario's channel.
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        pub enum PathLossConfig {
+            $($(#[$doc])* $variant($model)),*
+        }
+
+        impl PathLossConfig {
+            /// The model, by the interface every model implements.
+            pub fn model(&self) -> &dyn PathLossModel {
+                match self {
+                    $(PathLossConfig::$variant(m) => m),*
+                }
+            }
+
+            /// Every model's family at `carrier_hz`, in the table's order.
+            pub fn catalogue(carrier_hz: f64) -> Vec<PathLossConfig> {
+                let mut out = Vec::new();
+                $(out.extend(<$model as PathLossModel>::family(carrier_hz));)*
+                out
+            }
+        }
+    };
+}
+
+path_loss_models! {
     /// See [`FreeSpace`].
     FreeSpace(FreeSpace),
     /// See [`AirToGround`].
@@ -29,12 +78,12 @@ pub enum PathLossConfig {
 impl PathLossConfig {
     /// A short name for tables and plots.
     pub fn label(&self) -> String {
-        match self {
-            PathLossConfig::FreeSpace(m) => format!("free space (β0 {} dB)", m.beta0.0),
-            PathLossConfig::AirToGround(m) => format!("Al-Hourani {:?}", m.environment),
-            PathLossConfig::Tr36777(m) => format!("TR 36.777 {}", m.scenario.label()),
-            PathLossConfig::Tr38811(m) => format!("TR 38.811 {:?}", m.environment),
-        }
+        self.model().label()
+    }
+
+    /// Its carrier, Hz, where the model has one.
+    pub fn carrier_hz(&self) -> Option<f64> {
+        self.model().carrier_hz()
     }
 }
 
@@ -72,54 +121,13 @@ pub struct Reach {
 impl ChannelConfig {
     /// The model this configuration names.
     pub fn build(&self) -> Box<dyn ChannelModel> {
-        let fading = self.fading;
-        match self.path_loss {
-            PathLossConfig::FreeSpace(m) => Box::new(Faded {
-                base: FreeSpaceGain::from(m),
-                fading,
-            }),
-            PathLossConfig::AirToGround(base) => Box::new(Faded { base, fading }),
-            PathLossConfig::Tr36777(base) => Box::new(Faded { base, fading }),
-            PathLossConfig::Tr38811(m) => Box::new(Faded {
-                base: Tr38811Model::from(m),
-                fading,
-            }),
-        }
+        self.path_loss.model().build(self.fading)
     }
 
     /// Every value out of its range, each with its path (relative to this part).
     pub fn validate(&self) -> Vec<Issue> {
         let mut c = Checker::default();
-        match &self.path_loss {
-            PathLossConfig::FreeSpace(m) => {
-                if !(m.beta0.0.is_finite() && m.beta0.0 <= 0.0) {
-                    c.push(
-                        "path_loss.beta0",
-                        format!("must be a finite gain ≤ 0 dB, got {}", m.beta0.0),
-                    );
-                }
-            }
-            PathLossConfig::AirToGround(m) => {
-                if !(m.carrier_hz.is_finite() && m.carrier_hz > 0.0) {
-                    c.push(
-                        "path_loss.carrier_hz",
-                        format!("must be > 0 Hz, got {}", m.carrier_hz),
-                    );
-                }
-            }
-            PathLossConfig::Tr36777(m) => standard_carrier(&mut c, m.carrier_hz),
-            PathLossConfig::Tr38811(m) => {
-                standard_carrier(&mut c, m.carrier_hz);
-                if let Some(a) = &m.atmosphere {
-                    c.nested("path_loss.atmosphere", a.validate());
-                    if c.issues.iter().all(|i| i.path != "path_loss.carrier_hz")
-                        && let Some(why) = Atmosphere::carrier_issue(m.carrier_hz)
-                    {
-                        c.push("path_loss.carrier_hz", why);
-                    }
-                }
-            }
-        }
+        self.path_loss.model().check(&mut c);
         if let Fading::Rician { k_factor } = self.fading
             && !(k_factor.is_finite() && k_factor >= 0.0)
         {
@@ -134,36 +142,36 @@ impl ChannelConfig {
     /// The model's range against where the UAVs can be, with paths from the world's root
     /// (`channel_path` names this part there): TR 36.777's heights and distances.
     pub fn validate_reach(&self, reach: Reach, channel_path: &str) -> Vec<Issue> {
+        let m = self.path_loss.model();
+        let model = format!("under {channel_path}.path_loss");
         let mut bad = Vec::new();
-        if let PathLossConfig::Tr36777(m) = &self.path_loss {
-            let model = format!("under {channel_path}.path_loss");
-            for (path, h) in [
-                ("uavs.kinematics.altitude_min_m", reach.altitude_min_m),
-                ("uavs.kinematics.altitude_max_m", reach.altitude_max_m),
-            ] {
-                if let Err(why) = m.check_height(h) {
-                    bad.push(Issue::new(path, format!("{why} ({model})")));
-                }
+        for (path, h) in [
+            ("uavs.kinematics.altitude_min_m", reach.altitude_min_m),
+            ("uavs.kinematics.altitude_max_m", reach.altitude_max_m),
+        ] {
+            if let Err(why) = m.check_height(h) {
+                bad.push(Issue::new(path, format!("{why} ({model})")));
             }
-            let limit = m.scenario.max_horizontal_m();
-            if reach.max_horizontal_m > limit {
-                bad.push(Issue::new(
-                    "area",
-                    format!(
-                        "its diagonal, {} m, exceeds the {limit} m horizontal distance TR 36.777 \
-                         {} holds for ({model})",
-                        readable(reach.max_horizontal_m),
-                        m.scenario.label()
-                    ),
-                ));
-            }
+        }
+        if let Some(limit) = m.max_horizontal_m()
+            && reach.max_horizontal_m > limit
+        {
+            bad.push(Issue::new(
+                "area",
+                format!(
+                    "its diagonal, {} m, exceeds the {limit} m horizontal distance {} holds for \
+                     ({model})",
+                    readable(reach.max_horizontal_m),
+                    m.label()
+                ),
+            ));
         }
         bad
     }
 }
 
 /// The carrier of a standard's model lies in its range.
-fn standard_carrier(c: &mut Checker, carrier_hz: f64) {
+pub(super) fn standard_carrier(c: &mut Checker, carrier_hz: f64) {
     c.within(
         "path_loss.carrier_hz",
         carrier_hz,

@@ -3,9 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{LargeScale, LinkBudget};
+use super::{ChannelModel, Faded, Fading, LargeScale, LinkBudget, PathLossConfig, PathLossModel};
 use crate::geometry::{Aerial, Ground, distance_m};
 use crate::units::Db;
+use crate::validate::Checker;
 use ntnsim_engine::StreamRng;
 
 /// Free-space loss with reference gain `β0` at 1 m: `g = β0 / d²`.
@@ -72,5 +73,33 @@ impl LargeScale for FreeSpace {
 
     fn budget(&self, ground: &Ground, aerial: &Aerial) -> LinkBudget {
         FreeSpaceGain::from(*self).budget(ground, aerial)
+    }
+}
+
+impl PathLossModel for FreeSpace {
+    fn label(&self) -> String {
+        format!("free space (β0 {} dB)", self.beta0.0)
+    }
+
+    fn carrier_hz(&self) -> Option<f64> {
+        None
+    }
+
+    fn build(&self, fading: Fading) -> Box<dyn ChannelModel> {
+        let base = FreeSpaceGain::from(*self);
+        Box::new(Faded { base, fading })
+    }
+
+    fn check(&self, c: &mut Checker) {
+        if !(self.beta0.0.is_finite() && self.beta0.0 <= 0.0) {
+            c.push(
+                "path_loss.beta0",
+                format!("must be a finite gain ≤ 0 dB, got {}", self.beta0.0),
+            );
+        }
+    }
+
+    fn family(_: f64) -> Vec<PathLossConfig> {
+        vec![PathLossConfig::FreeSpace(FreeSpace::default())]
     }
 }

@@ -30,7 +30,7 @@ use ntnsim_engine::StreamRng;
 use serde::{Deserialize, Serialize};
 
 pub use self::air_to_ground::{AirToGround, AirToGroundParameters, Environment};
-pub use self::config::{ChannelConfig, PathLossConfig, Reach};
+pub use self::config::{ChannelConfig, PathLossConfig, PathLossModel, Reach};
 pub use self::fading::Fading;
 pub use self::free_space::{FreeSpace, FreeSpaceGain};
 pub use self::tr36777::{AerialScenario, Tr36777};

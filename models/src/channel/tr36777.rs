@@ -19,9 +19,12 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+use super::config::standard_carrier;
 use super::shadowing::{Conditional, TwoState, TwoStateModel};
+use super::{ChannelModel, Faded, Fading, PathLossConfig, PathLossModel};
 use crate::atmosphere::AtmosphericLosses;
 use crate::geometry::{Aerial, Ground, distance_m, horizontal_distance_m};
+use crate::validate::Checker;
 
 /// The deployment scenarios of TR 36.777 Annex B.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -188,5 +191,49 @@ impl TwoStateModel for Tr36777 {
 
     fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
         self.states(ground, aerial)
+    }
+}
+
+impl PathLossModel for Tr36777 {
+    fn label(&self) -> String {
+        format!("TR 36.777 {}", self.scenario.label())
+    }
+
+    fn carrier_hz(&self) -> Option<f64> {
+        Some(self.carrier_hz)
+    }
+
+    fn build(&self, fading: Fading) -> Box<dyn ChannelModel> {
+        Box::new(Faded {
+            base: *self,
+            fading,
+        })
+    }
+
+    fn check(&self, c: &mut Checker) {
+        standard_carrier(c, self.carrier_hz);
+    }
+
+    fn check_height(&self, height_m: f64) -> Result<(), String> {
+        Tr36777::check_height(self, height_m)
+    }
+
+    fn max_horizontal_m(&self) -> Option<f64> {
+        Some(self.scenario.max_horizontal_m())
+    }
+
+    fn family(carrier_hz: f64) -> Vec<PathLossConfig> {
+        [
+            AerialScenario::UmaAv,
+            AerialScenario::UmiAv,
+            AerialScenario::RmaAv,
+        ]
+        .map(|scenario| {
+            PathLossConfig::Tr36777(Tr36777 {
+                scenario,
+                carrier_hz,
+            })
+        })
+        .to_vec()
     }
 }

@@ -24,10 +24,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::config::standard_carrier;
 use super::shadowing::{Conditional, TwoState, TwoStateModel};
+use super::{ChannelModel, Faded, Fading, PathLossConfig, PathLossModel};
 use crate::atmosphere::scintillation::effective_diameter_m;
 use crate::atmosphere::{Atmosphere, AtmosphereAt, AtmosphericLosses, SlantPath};
 use crate::geometry::{Aerial, Ground, distance_m, elevation_deg};
+use crate::validate::Checker;
 
 /// The environments of TR 38.811 §6.6.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -267,5 +270,49 @@ impl TwoStateModel for Tr38811Model {
 
     fn two_state(&self, ground: &Ground, aerial: &Aerial) -> TwoState {
         self.states(ground, aerial)
+    }
+}
+
+impl PathLossModel for Tr38811 {
+    fn label(&self) -> String {
+        format!("TR 38.811 {:?}", self.environment)
+    }
+
+    fn carrier_hz(&self) -> Option<f64> {
+        Some(self.carrier_hz)
+    }
+
+    fn build(&self, fading: Fading) -> Box<dyn ChannelModel> {
+        let base = Tr38811Model::from(*self);
+        Box::new(Faded { base, fading })
+    }
+
+    fn check(&self, c: &mut Checker) {
+        standard_carrier(c, self.carrier_hz);
+        if let Some(a) = &self.atmosphere {
+            c.nested("path_loss.atmosphere", a.validate());
+            if c.issues.iter().all(|i| i.path != "path_loss.carrier_hz")
+                && let Some(why) = Atmosphere::carrier_issue(self.carrier_hz)
+            {
+                c.push("path_loss.carrier_hz", why);
+            }
+        }
+    }
+
+    /// Suburban and rural share their rows: one line for both.
+    fn family(carrier_hz: f64) -> Vec<PathLossConfig> {
+        [
+            NtnEnvironment::DenseUrban,
+            NtnEnvironment::Urban,
+            NtnEnvironment::Suburban,
+        ]
+        .map(|environment| {
+            PathLossConfig::Tr38811(Tr38811 {
+                environment,
+                carrier_hz,
+                ..Tr38811::default()
+            })
+        })
+        .to_vec()
     }
 }

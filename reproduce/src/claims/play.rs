@@ -32,7 +32,10 @@ pub struct Plan {
 fn point_scenario(base: &Scenario, point: &Point, plan: Plan) -> Result<Scenario, ReproduceError> {
     let mut s = base.clone();
     s.seed = plan.master;
-    s.policy = point.policy.clone().unwrap_or(PolicySpec::MaxAge);
+    s.policy = point
+        .policy
+        .clone()
+        .unwrap_or(const { PolicySpec::built_in("max_age") });
     s.record.per_slot = false;
     s.record.plots = false;
     s.sweep = None;
