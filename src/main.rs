@@ -3,6 +3,10 @@
 //! [`progress`]'s; whose an error is — exit code 2 for bad input, 1 for a failure — is each
 //! error type's own `Blame`.
 
+// The commands' doc comments are their `--help` text, where `<NAME>` is a placeholder to
+// read, not an HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
+
 mod commands;
 mod progress;
 

@@ -12,6 +12,8 @@
 //! names, parses and builds every policy ([`PolicySpec`]); [`episode`] plays one in an
 //! environment.
 
+#![warn(missing_docs)]
+
 pub mod baselines;
 pub mod classical;
 pub mod episode;

@@ -13,6 +13,8 @@
 //! result. Seeds come from [`ntnsim_engine::SeedPlan::benchmark`]: two builds time the same
 //! worlds. `benches/` holds the same kernels under divan (`cargo bench -p ntnsim-bench`).
 
+#![warn(missing_docs)]
+
 pub mod hold;
 pub mod noma;
 pub mod scale;

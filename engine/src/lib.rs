@@ -11,6 +11,8 @@
 //! Determinism is the contract: the same model, seed and initial events give the same
 //! delivered sequence, bit for bit, on every run and platform.
 
+#![warn(missing_docs)]
+
 pub mod event;
 pub mod observer;
 pub mod queue;

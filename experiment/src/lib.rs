@@ -21,6 +21,8 @@
 //! Dependencies point one way: `engine ← models ← agents ← experiment ← {reproduce, bench,
 //! python, the binary}`.
 
+#![warn(missing_docs)]
+
 pub mod blame;
 pub mod compare;
 pub mod memory;

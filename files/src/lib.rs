@@ -17,6 +17,8 @@
 //! after a `kill -9`), so a test can interrupt a sweep or a training at every step and check
 //! that the next run resumes to the same bytes.
 
+#![warn(missing_docs)]
+
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;

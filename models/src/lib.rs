@@ -13,6 +13,8 @@
 //! Models know nothing of neural networks or files; randomness comes in as the kernel's
 //! [`ntnsim_engine::StreamRng`] streams.
 
+#![warn(missing_docs)]
+
 pub mod aoi;
 pub mod atmosphere;
 pub mod backhaul;

@@ -2,10 +2,12 @@
 //!
 //! `ntnsim reproduce`: the paper's section V — every figure, the convergence figure, the table
 //! `tab:performancereward` and a claims table — run and written up as `REPORT.md` with its
-//! figures. The figures' runs are paired sweeps (see [`figures`]) in one work folder,
+//! figures. The figures' runs are paired sweeps (see [`figures()`]) in one work folder,
 //! resumable and parallel as every sweep is (one progress bar over all of them); the report is
 //! rebuilt from the run files, so it is the same bytes at any thread count and after any
 //! interruption, but for its first lines (the commit, the command and the wall time).
+
+#![warn(missing_docs)]
 
 pub mod calibrate;
 pub mod charts;
@@ -114,7 +116,7 @@ pub struct Provenance {
 
 /// One sweep of the plan.
 pub struct Experiment {
-    /// Which figure (index into [`figures`]).
+    /// Which figure (index into [`figures()`]).
     pub figure: usize,
     /// Which setup.
     pub setup: Setup,

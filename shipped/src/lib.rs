@@ -6,6 +6,8 @@
 //! `paper-shared`. Nothing here parses them: the scenario and checkpoint readers do, as they
 //! would the files.
 
+#![warn(missing_docs)]
+
 /// A shipped scenario: its name (the file's stem) and its RON text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Scenario {

@@ -25,7 +25,8 @@ use serde::{Deserialize, Serialize};
 use super::net::IndexNet;
 use super::policy::LearnedIndexPolicy;
 use crate::episode::run_episode;
-use crate::learned::search::centred_ranks;
+use crate::learned::adam::AdamStep;
+use crate::learned::evolution::{antithetic_gradient, centred_ranks};
 
 /// The search's settings (a suite's `generalist:` section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -244,40 +245,20 @@ pub fn step(
         slots: scores.iter().map(|s| s.1).sum(),
         candidate_log_aoi,
     };
-    let gradient = ascent(
-        &state.net.weights,
-        noise,
-        &centred_ranks(&out.candidate_log_aoi),
-        cfg,
-    );
+    let utility = centred_ranks(&out.candidate_log_aoi);
+    let theta = &state.net.weights;
+    let gradient = antithetic_gradient(theta, noise, &utility, cfg.sigma, cfg.weight_decay);
     adam_step(state, &gradient, cfg.learning_rate, g);
     state.generation = g;
     out
 }
 
-/// The gradient of the loss, `−Σ_k (u⁺_k − u⁻_k) ε_k / (2Pσ) + λθ`, summed in `k` order.
-fn ascent(theta: &[f64], noise: &[Vec<f64>], utility: &[f64], cfg: &EsConfig) -> Vec<f64> {
-    let scale = 1.0 / (2.0 * noise.len() as f64 * cfg.sigma);
-    let mut gradient: Vec<f64> = theta.iter().map(|t| cfg.weight_decay * t).collect();
-    for (k, eps) in noise.iter().enumerate() {
-        let w = (utility[2 * k] - utility[2 * k + 1]) * scale;
-        for (g, e) in gradient.iter_mut().zip(eps) {
-            *g -= w * e;
-        }
-    }
-    gradient
-}
-
-/// Adam (`β1 = 0.9`, `β2 = 0.999`, `ε = 10⁻⁸`) at step `t` on the weights, in `f64`: the
-/// generalist's weights are few, and `f64` keeps a resumed search exact through JSON.
+/// Adam at step `t` on the weights, by the one update every learner steps with, in `f64`:
+/// the generalist's weights are few, and `f64` keeps a resumed search exact through JSON.
 fn adam_step(state: &mut EsState, gradient: &[f64], lr: f64, t: u64) {
-    let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8);
-    let t = i32::try_from(t).unwrap_or(i32::MAX);
-    let step = lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t));
+    let step = AdamStep::new(lr, t);
     let moments = state.adam_m.iter_mut().zip(state.adam_v.iter_mut());
-    for ((w, g), (m, v)) in state.net.weights.iter_mut().zip(gradient).zip(moments) {
-        *m = b1 * *m + (1.0 - b1) * g;
-        *v = b2 * *v + (1.0 - b2) * g * g;
-        *w -= step * *m / (v.sqrt() + eps);
+    for ((w, &g), (m, v)) in state.net.weights.iter_mut().zip(gradient).zip(moments) {
+        (*w, *m, *v) = step.update(*w, g, *m, *v);
     }
 }

@@ -6,7 +6,7 @@
 //! - [`net`]: the small MLP that scores them, in plain `f64`;
 //! - [`policy`]: the network as a [`crate::Policy`] over [`crate::planner`];
 //! - [`es`]: evolution strategies over a distribution of worlds;
-//! - [`file`]: `index.json`, the trained network on disk.
+//! - [`file`](mod@file): `index.json`, the trained network on disk.
 
 pub mod es;
 pub mod features;

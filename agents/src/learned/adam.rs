@@ -10,6 +10,49 @@ use candle_core::{
     bail,
 };
 
+/// One Adam step's constants: the one home of Adam's arithmetic, which the networks'
+/// optimiser ([`Adam`], `f32` storage) and the generalist's search (`f64` storage) both step
+/// with, in `f64`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdamStep {
+    /// First-moment decay.
+    pub beta1: f64,
+    /// Second-moment decay.
+    pub beta2: f64,
+    /// Denominator guard.
+    pub eps: f64,
+    /// The bias-corrected step, `lr·√(1 − β2ᵗ) / (1 − β1ᵗ)`.
+    pub step_size: f64,
+}
+
+impl AdamStep {
+    /// Step `t` (from 1) at learning rate `lr` with the usual `β1 = 0.9`, `β2 = 0.999`,
+    /// `ε = 1e-8`.
+    pub fn new(lr: f64, t: u64) -> AdamStep {
+        AdamStep::with(lr, (0.9, 0.999, 1e-8), t)
+    }
+
+    /// Step `t` at learning rate `lr` with `(β1, β2, ε)`.
+    pub fn with(lr: f64, (beta1, beta2, eps): (f64, f64, f64), t: u64) -> AdamStep {
+        let t = i32::try_from(t).unwrap_or(i32::MAX);
+        AdamStep {
+            beta1,
+            beta2,
+            eps,
+            step_size: lr * (1.0 - beta2.powi(t)).sqrt() / (1.0 - beta1.powi(t)),
+        }
+    }
+
+    /// One value's step: its weight, gradient and moments in, the new ones out.
+    #[inline]
+    pub fn update(&self, w: f64, g: f64, m: f64, v: f64) -> (f64, f64, f64) {
+        let (b1, b2) = (self.beta1, self.beta2);
+        let m = b1 * m + (1.0 - b1) * g;
+        let v = b2 * v + (1.0 - b2) * g * g;
+        (w - self.step_size * m / (v.sqrt() + self.eps), m, v)
+    }
+}
+
 /// Adam's settings and state for one set of variables.
 #[derive(Debug, Clone)]
 pub struct Adam {
@@ -112,14 +155,10 @@ impl Adam {
 
     /// The kernel of this step for variable `i`.
     fn kernel(&mut self, i: usize, grad_scale: f64) -> AdamKernel<'_> {
-        let t = self.steps as i32;
-        let (b1, b2) = (self.beta1, self.beta2);
+        let constants = (self.beta1, self.beta2, self.eps);
         AdamKernel {
             moments: RefCell::new((&mut self.m[i], &mut self.v[i])),
-            beta1: b1,
-            beta2: b2,
-            eps: self.eps,
-            step_size: self.lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t)),
+            step: AdamStep::with(self.lr, constants, self.steps),
             grad_scale,
         }
     }
@@ -178,10 +217,7 @@ pub(crate) fn f32_operands<'a>(
 /// One Adam step over a variable's storage, in place, in one pass (f64 arithmetic).
 struct AdamKernel<'a> {
     moments: RefCell<(&'a mut Vec<f32>, &'a mut Vec<f32>)>,
-    beta1: f64,
-    beta2: f64,
-    eps: f64,
-    step_size: f64,
+    step: AdamStep,
     grad_scale: f64,
 }
 
@@ -198,14 +234,14 @@ impl AdamKernel<'_> {
                 w.len()
             );
         }
-        let (b1, b2) = (self.beta1, self.beta2);
         for (((w, &g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
             let gj = f64::from(g) * self.grad_scale;
-            let mj = b1 * f64::from(*m) + (1.0 - b1) * gj;
-            let vj = b2 * f64::from(*v) + (1.0 - b2) * gj * gj;
+            let (wj, mj, vj) = self
+                .step
+                .update(f64::from(*w), gj, f64::from(*m), f64::from(*v));
             *m = mj as f32;
             *v = vj as f32;
-            *w = (f64::from(*w) - self.step_size * mj / (vj.sqrt() + self.eps)) as f32;
+            *w = wj as f32;
         }
         Ok(())
     }

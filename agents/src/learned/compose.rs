@@ -1,5 +1,5 @@
 //! What turns actors' outputs into the actions played, where that is not the identity: the
-//! [`GuideMode::Priority`] composition with greedy ([`PriorityComposer`]) or the
+//! [`GuideMode::Priority`](super::config::GuideMode::Priority) composition with greedy ([`PriorityComposer`]) or the
 //! [`Decoding::Ranked`] plan served in the actors' order. Both need the world (tasks, gains,
 //! the bits the CPUs will see), so neither is a tensor operation: the critics judge the
 //! actors' raw outputs, and the composition is part of the environment they learn.

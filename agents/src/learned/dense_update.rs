@@ -63,7 +63,7 @@ impl Trainer {
     /// Whether an update can take the hand-written passes: every network an MLP, and no
     /// residual guide (whose played action composes the actor's with the demonstrator's, a
     /// composition left to autograd; the clone and priority guides change only the actor's
-    /// loss, written out in [`guided_loss`]), and [`Trainer::use_autograd`] not asked.
+    /// loss, written out in `guided_loss`), and [`Trainer::use_autograd`] not asked.
     pub fn dense_update_applies(&self) -> bool {
         !self.autograd_only
             && self

@@ -7,7 +7,7 @@
 use candle_core::{Result, Tensor};
 use ntnsim_models::compute::{decode_share, encode_share};
 
-/// A residual actor's played action (see [`GuideMode::Residual`]), into `raw`.
+/// A residual actor's played action (see [`GuideMode::Residual`](super::config::GuideMode::Residual)), into `raw`.
 ///
 /// ```
 /// use ntnsim_agents::learned::guide::compose_residual;

@@ -21,6 +21,7 @@ pub mod compose;
 pub mod config;
 pub mod dense;
 pub mod dense_update;
+pub mod evolution;
 pub mod gather;
 pub mod guide;
 pub mod maddpg;

@@ -1,6 +1,6 @@
 //! A trained policy at run time: the actors acting deterministically (no exploration noise),
 //! composed with their demonstrator when they were trained as its correction. A checkpoint
-//! or an exported policy folder loads into one ([`super::checkpoint::Loaded::policy`]).
+//! or an exported policy folder loads into one ([`super::checkpoint::Loaded::policy_for`]).
 
 use candle_core::{Device, Tensor};
 

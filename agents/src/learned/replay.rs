@@ -138,7 +138,7 @@ impl Replay {
     }
 }
 
-/// One joint transition, as [`Trainer::remember`] takes it.
+/// One joint transition, as [`Trainer::remember`](super::maddpg::Trainer::remember) takes it.
 #[derive(Debug, Clone, Copy)]
 pub struct Transition<'a> {
     /// Every agent's observation.

@@ -10,7 +10,9 @@
 //!    the candidates differ by their weights alone) and score each by its mean slot AoI;
 //! 3. rank the `2P` scores (lowest AoI best) into centred utilities `u ∈ [−½, ½]`, and
 //!    estimate the ascent direction `g = Σ_k (u⁺_k − u⁻_k) ε_k / (2Pσ)`;
-//! 4. step `θ` by Adam on `−g + λθ` (weight decay `λ`), the actors' own optimisers.
+//! 4. step `θ` by Adam on `−g + λθ` (weight decay `λ`), the actors' own optimisers
+//!    (`evolution` holds step 3's ranks and the gradient, shared with the generalist's
+//!    search; `adam::AdamStep` the update).
 //!
 //! Candidates play in parallel on rayon, each in its own environment; their scores are
 //! collected in candidate order and every sum runs in a fixed order, so a generation is the
@@ -25,6 +27,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 
 use super::config::Algorithm;
+use super::evolution::{antithetic_gradient, centred_ranks};
 use super::maddpg::Trainer;
 use super::policy::LearnedPolicy;
 use super::training::TrainingError;
@@ -46,22 +49,6 @@ impl GenerationOutcome {
     pub fn mean_aoi(&self) -> f64 {
         self.candidate_aoi.iter().sum::<f64>() / self.candidate_aoi.len().max(1) as f64
     }
-}
-
-/// Centred rank utilities: the lowest AoI gets ½, the highest −½ (ties by candidate order).
-pub fn centred_ranks(aoi: &[f64]) -> Vec<f64> {
-    let n = aoi.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| aoi[b].total_cmp(&aoi[a]).then(a.cmp(&b)));
-    let mut u = vec![0.0; n];
-    for (rank, &k) in order.iter().enumerate() {
-        u[k] = if n > 1 {
-            rank as f64 / (n - 1) as f64 - 0.5
-        } else {
-            0.0
-        };
-    }
-    u
 }
 
 impl Trainer {
@@ -156,17 +143,7 @@ impl Trainer {
     /// Adam on every actor with the gradient `−g + λθ`, `g` the rank-weighted perturbations.
     fn step_along(&mut self, theta: &[f32], noise: &[Vec<f32>], utility: &[f64]) -> Result<()> {
         let cfg = &self.config.search;
-        let scale = 1.0 / (2.0 * noise.len() as f64 * cfg.sigma);
-        let mut gradient: Vec<f64> = theta
-            .iter()
-            .map(|&t| cfg.weight_decay * f64::from(t))
-            .collect();
-        for (k, eps) in noise.iter().enumerate() {
-            let w = (utility[2 * k] - utility[2 * k + 1]) * scale;
-            for (g, &e) in gradient.iter_mut().zip(eps) {
-                *g -= w * f64::from(e);
-            }
-        }
+        let gradient = antithetic_gradient(theta, noise, utility, cfg.sigma, cfg.weight_decay);
         let mut at = 0;
         for l in &mut self.learners {
             let vars = l.actor.vars();

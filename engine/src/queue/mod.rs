@@ -4,7 +4,7 @@
 //! completions a lower rank than the decision epoch), and `seq` is the insertion counter, so
 //! two events never compare equal and ties are always broken the same way, in insertion order.
 //!
-//! The keys ([`key`]) are kept in a ladder queue ([`ladder`], its front in [`front`]): O(1)
+//! The keys (`key`) are kept in a ladder queue (`ladder`, its front in `front`): O(1)
 //! amortised a push and a pop, where a binary heap pays O(log n). Payloads live in a slab; the ladder holds only 24-byte keys,
 //! most of them linked through their slots. Cancellation is O(1): the slab slot is vacated and
 //! its key becomes stale, dropped (and only then the slot reused) when it reaches the front.

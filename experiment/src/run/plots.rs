@@ -16,8 +16,8 @@ pub const MAX_PLOT_SLOTS: u64 = 4096;
 /// The most points (entity × slot) kept for the plots, whatever the number of users.
 pub const MAX_PLOT_POINTS: usize = 1 << 20;
 
-/// The plotted points of a run, sampled to at most [`MAX_PLOT_SLOTS`] slots and
-/// [`MAX_PLOT_POINTS`] points.
+/// The plotted points of a run, sampled to at most `MAX_PLOT_SLOTS` slots and
+/// `MAX_PLOT_POINTS` points.
 #[derive(Debug, Default)]
 pub struct PlotSampler {
     points: Vec<TrackPoint>,

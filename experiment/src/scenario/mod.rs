@@ -3,8 +3,8 @@
 //! A [`Scenario`] holds a seed, the world (every field defaulting to MODEL.md's paper scenario),
 //! the policy, what to record and, optionally, a sweep. Loading reports a syntax error with the
 //! file, line and column; validation reports every bad value at once with its path and the
-//! allowed range ([`checks`]). `--set path=value` overrides any field before validation
-//! ([`overrides`]). Every front end — the command line, the Python package — takes a scenario
+//! allowed range (`checks`). `--set path=value` overrides any field before validation
+//! (`overrides`). Every front end — the command line, the Python package — takes a scenario
 //! through [`resolve`]: read, overridden, validated, its memory estimated.
 
 mod checks;

@@ -1,5 +1,5 @@
 //! `ntnsim suite`: in every regime, every classical scheduler and every given
-//! policy on the same paired seeds (from [`SeedPlan::COMPARISON_FIRST`] by default: no
+//! policy on the same paired seeds (from [`ntnsim_engine::SeedPlan::COMPARISON_FIRST`] by default: no
 //! training or validation plays them), the lower bound beside them, and each policy's paired
 //! difference from the regime's best classical scheduler.
 //!

@@ -14,7 +14,7 @@ use crate::plot::{Chart, PALETTE, Series, range, save, save_in};
 const SMOOTHING_EPISODES: usize = 10;
 
 /// The paper's reward figure: each run's mean slot AoI per episode (a moving mean over
-/// [`SMOOTHING_EPISODES`]), each trained policy's evaluated level, and the baselines' levels
+/// `SMOOTHING_EPISODES`), each trained policy's evaluated level, and the baselines' levels
 /// (those of the first evaluated run's seeds), into `stem`.png/.svg.
 pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
     save(&curves_chart(curves), stem)

@@ -9,8 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::{scenario, scratch, stderr};
+use crate::common::{scenario, scratch, stderr};
 
 fn ntnsim(args: &[&str], dir: &Path, fault_after: Option<usize>) -> Output {
     let mut cmd = assert_cmd::Command::new(env!("CARGO_BIN_EXE_ntnsim"));

@@ -1,6 +1,6 @@
 //! Property tests of the kernel's contract: order, ties, cancellation, determinism, streams.
 
-#[path = "../examples/mm1/model.rs"]
+#[path = "../../examples/mm1/model.rs"]
 mod mm1;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -410,7 +410,7 @@ fn stream_outputs_are_pinned() {
     let fading: Vec<u64> = (0..3).map(|_| fading.next_u64()).collect();
     let mut user7 = streams.substream("mobility", 7);
     let user7: Vec<u64> = (0..2).map(|_| user7.next_u64()).collect();
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/engine"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../../snapshots/engine"}, {
         insta::assert_debug_snapshot!("stream_outputs", (fading, user7));
     });
 }
@@ -418,7 +418,7 @@ fn stream_outputs_are_pinned() {
 #[test]
 fn mm1_first_50_events_snapshot() {
     let (fingerprint, recorder) = mm1_run(1, 60);
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/engine"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../../snapshots/engine"}, {
         insta::assert_ron_snapshot!("mm1_first_50_events", recorder.records());
         insta::assert_snapshot!("mm1_fingerprint_60s", fingerprint.hex());
     });

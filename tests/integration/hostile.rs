@@ -3,8 +3,7 @@
 
 use std::fs;
 
-mod common;
-use common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
+use crate::common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
 
 fn ntnsim(args: &[&str], dir: &std::path::Path) -> std::process::Output {
     ntnsim_in(args, dir, None)
@@ -305,7 +304,7 @@ fn training_and_export_refuse_what_they_cannot_do() {
     // MADDPG checkpoint trained MADDPG; resuming to fewer episodes than done said "0 steps/s".
     let tmp = scratch();
     let dir = tmp.path();
-    let shipped = common::root().join("policies").join("paper-maddpg");
+    let shipped = crate::common::root().join("policies").join("paper-maddpg");
     let o = ntnsim(&["export", shipped.to_str().unwrap(), "--out", "p"], dir);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("is already a policy"), "{}", stderr(&o));

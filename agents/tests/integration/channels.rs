@@ -141,7 +141,7 @@ fn trajectory(cfg: &WorldConfig, seed: u64, policy: &mut dyn Policy) -> (Vec<Slo
 
 #[test]
 fn trajectory_snapshots_under_the_standard_channels() {
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/agents"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../../snapshots/agents"}, {
         for (name, cfg) in models() {
             let (slots, fingerprint) = trajectory(&cfg, 2026, &mut GreedyPolicy::default());
             insta::assert_yaml_snapshot!(format!("channel_{name}"), slots);

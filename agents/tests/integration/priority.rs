@@ -10,8 +10,6 @@ use ntnsim_env::Env;
 use ntnsim_models::world::WorldConfig;
 use rand::RngExt;
 
-mod common;
-
 /// 12 users, 2 UAVs, 4 subchannels, 3 tasks each, 40 slots: more users than subchannels, so
 /// that the CPUs have several tasks to order.
 fn crowded_env() -> Env {
@@ -42,7 +40,11 @@ fn a_priority_policy_without_correction_is_greedy() {
     // the play of the near-1 actors is the residual correction of the other values (every
     // power and velocity moved half way toward its maximum).
     let guide = priority_guide(50.0);
-    common::zero_correction_plays_greedy(&mut crowded_env(), &guide, "maddpg+greedy-priority");
+    crate::common::zero_correction_plays_greedy(
+        &mut crowded_env(),
+        &guide,
+        "maddpg+greedy-priority",
+    );
 }
 
 #[test]

@@ -9,16 +9,14 @@ use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::architecture::{Architecture, SharedConfig};
 use ntnsim_agents::learned::checkpoint;
 use ntnsim_agents::learned::config::{Algorithm, Decoding, LearnConfig, SearchConfig};
+use ntnsim_agents::learned::evolution::centred_ranks;
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::policy::LearnedPolicy;
-use ntnsim_agents::learned::search::centred_ranks;
 use ntnsim_agents::learned::shared::{Role, SharedNet};
 use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_engine::RandomStreams;
 use ntnsim_env::{ActionLayout, Env, HapTaskField, NetworkSize, ObservationLayout, UavTaskField};
 use ntnsim_models::world::WorldConfig;
-
-mod common;
 
 fn world(users: usize, uavs: usize, subchannels: usize) -> WorldConfig {
     let mut cfg = WorldConfig::default();
@@ -230,7 +228,7 @@ fn permuting_users_permutes_the_actions_and_not_the_value() {
 fn ranked_decoding_with_equal_scores_plays_greedy() {
     // Equal scores leave every order greedy's (the sorts are stable after greedy's own).
     let mut env = Env::new(world(8, 2, 3)).unwrap();
-    let actors = common::constant_actors(&env, 0.3);
+    let actors = crate::common::constant_actors(&env, 0.3);
     let mut ranked = LearnedPolicy::new(actors, Algorithm::Search, None, Decoding::Ranked);
     assert_eq!(ranked.name(), "search-ranked");
     let a = run_episode(&mut env, &mut ranked, 5, |_, _| {}).unwrap();

@@ -5,8 +5,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Output;
 
-mod common;
-use common::{ntnsim_in, root, scratch};
+use crate::common::{ntnsim_in, root, scratch};
 
 fn ntnsim(args: &[&str], dir: &Path, threads: &str) -> Output {
     ntnsim_in(args, dir, Some(threads))

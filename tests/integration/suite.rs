@@ -6,8 +6,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Output;
 
-mod common;
-use common::{ntnsim_in, root, scenario, scratch, stderr};
+use crate::common::{ntnsim_in, root, scenario, scratch, stderr};
 
 fn ntnsim(args: &[&str], dir: &Path) -> Output {
     ntnsim_in(args, dir, Some("2"))

@@ -507,7 +507,7 @@ fn trajectory(timing: Timing, policy: &mut dyn Policy) -> (Vec<SlotSnapshot>, St
 
 #[test]
 fn trajectory_snapshots() {
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/agents"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../../snapshots/agents"}, {
         for (name, timing) in [("slotted", Timing::Slotted), ("event", Timing::Event)] {
             let (greedy, fp_greedy) = trajectory(timing, &mut GreedyPolicy::default());
             insta::assert_yaml_snapshot!(format!("world_greedy_{name}"), greedy);

@@ -4,8 +4,7 @@
 
 use std::fs;
 
-mod common;
-use common::{ntnsim_in, root, scenario, scratch, stderr};
+use crate::common::{ntnsim_in, root, scenario, scratch, stderr};
 use serde_json::Value;
 
 fn probe(args: &[&str]) -> Value {

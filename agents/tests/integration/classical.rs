@@ -277,7 +277,7 @@ fn classical_trajectory_fingerprints() {
             s.slots, s.mean_slot_aoi
         ));
     }
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/agents"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../../snapshots/agents"}, {
         insta::assert_snapshot!("classical_fingerprints", lines.join("\n"));
     });
 }

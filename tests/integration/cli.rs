@@ -9,8 +9,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Output;
 
-mod common;
-use common::{ntnsim_in, root, scenario, scratch, stderr};
+use crate::common::{ntnsim_in, root, scenario, scratch, stderr};
 
 fn ntnsim(args: &[&str], dir: &Path) -> Output {
     ntnsim_in(args, dir, None)
@@ -43,7 +42,7 @@ fn every_scenario_file_passes_check() {
 fn check_prints_the_resolved_paper_scenario() {
     let o = ntnsim(&["check", &scenario("paper.ron")], &root());
     assert!(o.status.success(), "{}", stderr(&o));
-    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../snapshots/ntnsim"}, {
+    insta::with_settings!({prepend_module_to_snapshot => false, snapshot_path => "../../snapshots/ntnsim"}, {
         insta::assert_snapshot!("check_paper", String::from_utf8_lossy(&o.stdout));
     });
 }

@@ -5,8 +5,7 @@
 use std::fs;
 use std::path::Path;
 
-mod common;
-use common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
+use crate::common::{ntnsim_in, scenario, scratch, stderr, train_tiny};
 
 fn ntnsim(args: &[&str], dir: &Path) -> std::process::Output {
     ntnsim_in(args, dir, Some("1"))

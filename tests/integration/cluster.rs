@@ -7,8 +7,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-mod common;
-use common::{ntnsim_in, root, scenario, scratch, stderr};
+use crate::common::{ntnsim_in, root, scenario, scratch, stderr};
 
 fn ntnsim(args: &[&str], dir: &Path) -> std::process::Output {
     ntnsim_in(args, dir, Some("1"))

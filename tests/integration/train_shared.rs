@@ -6,8 +6,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Output;
 
-mod common;
-use common::{ntnsim_in, scratch, stderr};
+use crate::common::{ntnsim_in, scratch, stderr};
 
 /// 5 users, 2 UAVs, 3 subchannels, 10-slot episodes, 8-unit shared networks.
 const TINY: &str = r#"(
@@ -132,7 +131,7 @@ fn shared_training_is_thread_count_independent_and_a_search_resumes_exactly() {
 
 /// `ntnsim run scenarios/paper.ron` with `extra` flags, 60 slots; the summary.
 fn paper_run(dir: &Path, out: &str, extra: &[&str]) -> serde_json::Value {
-    let scenario = common::scenario("paper.ron");
+    let scenario = crate::common::scenario("paper.ron");
     let mut args = vec!["run", scenario.as_str(), "--out", out, "--quiet"];
     args.extend_from_slice(&["--set", "world.horizon_slots=60"]);
     args.extend_from_slice(extra);
@@ -148,7 +147,7 @@ fn the_shipped_shared_policy_runs_on_the_paper_scenario_and_at_other_sizes() {
     // of the networks' features would show here first.
     let tmp = scratch();
     let dir = tmp.path();
-    let policy = common::root().join("policies").join("paper-shared");
+    let policy = crate::common::root().join("policies").join("paper-shared");
     let policy = policy.display().to_string();
     let shared = paper_run(dir, "shared", &["--policy", &policy]);
     let greedy = paper_run(dir, "greedy", &[]);
@@ -178,7 +177,7 @@ fn a_search_too_large_for_the_machine_is_refused_before_it_runs() {
     let o = ntnsim_in(
         &[
             "train",
-            &common::scenario("paper_train.ron"),
+            &crate::common::scenario("paper_train.ron"),
             "--algo",
             "search",
             "--episodes",

@@ -510,7 +510,12 @@ fn every_model_of_the_table_answers_the_interface() {
             path_loss: *m,
             fading: Fading::Rayleigh,
         };
-        assert!(cfg.validate().is_empty(), "{}: {:?}", m.label(), cfg.validate());
+        assert!(
+            cfg.validate().is_empty(),
+            "{}: {:?}",
+            m.label(),
+            cfg.validate()
+        );
         let channel = cfg.build();
         let near = channel.mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(100.0, 0.0, 100.0));
         let far = channel.mean_gain(&Ground::new(0.0, 0.0), &Aerial::new(3000.0, 0.0, 100.0));

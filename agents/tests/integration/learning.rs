@@ -6,7 +6,6 @@ use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::RandomStreams;
 
-mod common;
 use rand::RngExt;
 
 /// A one-step task: observe x ∈ [−1, 1]², act a, reward −(a − x₀)². The best action is x₀.
@@ -204,7 +203,11 @@ fn residual_guide(scale: f64) -> GuideConfig {
 fn a_residual_policy_without_correction_is_its_demonstrator() {
     // A full correction up (+1 at scale 0.5) moves every decoded share and power half way to
     // 1, which is a different run.
-    common::zero_correction_plays_greedy(&mut small_env(), &residual_guide(0.5), "maddpg+greedy");
+    crate::common::zero_correction_plays_greedy(
+        &mut small_env(),
+        &residual_guide(0.5),
+        "maddpg+greedy",
+    );
 }
 
 #[test]

@@ -4,11 +4,9 @@
 //! independence of the thread count and of its spreading over machines (`--shard`, `--merge`),
 //! its resumption, and its refusal to replace a folder it did not write.
 
-mod common;
-
 use std::path::Path;
 
-use common::{ntnsim_in, root, scratch, stderr};
+use crate::common::{ntnsim_in, root, scratch, stderr};
 
 fn reproduce(work: &Path, report: &Path, threads: &str) -> std::process::Output {
     let (work, report) = (work.display().to_string(), report.display().to_string());

@@ -1,0 +1,12 @@
+//! ntnsim-experiment's integration tests, one binary with a module per concern (linked once, not
+//! once per file).
+
+mod fuzz;
+mod fuzz_learn;
+mod plan;
+mod plot;
+mod records;
+mod scenario;
+mod sources;
+mod suite;
+mod validation;

@@ -1,0 +1,6 @@
+//! ntnsim-reproduce's integration tests, one binary with a module per concern (linked once, not
+//! once per file).
+
+mod claims;
+mod figures;
+mod spread;
