@@ -28,7 +28,7 @@ fn main() {
     println!("cargo:rerun-if-changed={}", scenarios.display());
     println!("cargo:rerun-if-changed={}", policies.display());
     let mut out = String::from(
-        "/// The shipped scenarios, by name.\npub static SCENARIOS: &[Scenario] = &[\n",
+        "/// The shipped scenarios, by name.\npub static SCENARIOS: &[ShippedScenario] = &[\n",
     );
     for path in sorted(&scenarios) {
         if path.extension().is_some_and(|e| e == "ron") {
@@ -39,12 +39,14 @@ fn main() {
                 .expect("a UTF-8 name");
             let _ = writeln!(
                 out,
-                "    Scenario {{ name: {name:?}, text: include_str!({:?}) }},",
+                "    ShippedScenario {{ name: {name:?}, text: include_str!({:?}) }},",
                 path.display().to_string()
             );
         }
     }
-    out.push_str("];\n/// The shipped policies, by name.\npub static POLICIES: &[Policy] = &[\n");
+    out.push_str(
+        "];\n/// The shipped policies, by name.\npub static POLICIES: &[ShippedPolicy] = &[\n",
+    );
     for dir in sorted(&policies) {
         let (meta, weights) = (dir.join("checkpoint.json"), dir.join("weights.safetensors"));
         if meta.is_file() && weights.is_file() {
@@ -53,13 +55,13 @@ fn main() {
             let name = name_of(&dir);
             let _ = writeln!(
                 out,
-                "    Policy {{ name: {name:?}, checkpoint: include_str!({:?}), weights: include_bytes!({:?}) }},",
+                "    ShippedPolicy {{ name: {name:?}, checkpoint: include_str!({:?}), weights: include_bytes!({:?}) }},",
                 meta.display().to_string(),
                 weights.display().to_string()
             );
         }
     }
-    out.push_str("];\n/// The shipped learned-index policies, by name.\npub static INDEX_POLICIES: &[IndexPolicy] = &[\n");
+    out.push_str("];\n/// The shipped learned-index policies, by name.\npub static INDEX_POLICIES: &[ShippedIndex] = &[\n");
     for dir in sorted(&policies) {
         let index = dir.join("index.json");
         if index.is_file() {
@@ -67,7 +69,7 @@ fn main() {
             let name = name_of(&dir);
             let _ = writeln!(
                 out,
-                "    IndexPolicy {{ name: {name:?}, index: include_str!({:?}) }},",
+                "    ShippedIndex {{ name: {name:?}, index: include_str!({:?}) }},",
                 index.display().to_string()
             );
         }

@@ -33,12 +33,12 @@ impl SeedPlan {
     /// The first index of a trained policy's evaluation episodes.
     pub const EVALUATION_FIRST: u64 = 1 << 40;
     /// The first index of the validation episodes that select the best actors.
-    pub const VALIDATION_FIRST: u64 = 1 << 41;
+    pub(crate) const VALIDATION_FIRST: u64 = 1 << 41;
     /// The first index `ntnsim compare` plays by default: above every training, evaluation
     /// and validation index.
     pub const COMPARISON_FIRST: u64 = 1 << 42;
     /// A benchmark's runs are this many seeds apart (a prime, so runs never share episodes).
-    pub const BENCHMARK_RUN_STRIDE: u64 = 1_000_003;
+    pub(crate) const BENCHMARK_RUN_STRIDE: u64 = 1_000_003;
 
     /// The plan of master seed `master`.
     pub const fn new(master: u64) -> SeedPlan {

@@ -9,8 +9,8 @@ use ntnsim_agents::UnknownPolicy;
 use ntnsim_agents::learned::checkpoint::CheckpointError;
 use ntnsim_env::EnvError;
 
+use crate::channel::ProbeError;
 use crate::output::OutputError;
-use crate::probe::ProbeError;
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
 use crate::suite::GeneralistError;

@@ -14,21 +14,21 @@
 //! | [`train`] | a training run's files: episodes, checkpoints, selection, evaluation, curves |
 //! | [`output`] | files written whole, result folders claimed and replaced by ntnsim's rules |
 //! | [`plot`] | charts as PNG, SVG or pixels, in the bundled font |
-//! | [`probe`] | the channel probe: a scenario's link budgets at a geometry, and charts of every model |
+//! | [`channel`] | `ntnsim channel`'s probe: a scenario's link budgets at a geometry, and charts of every model |
 //! | [`stats`] | means, standard errors, intervals, paired differences |
 //! | [`progress`], [`threads`], [`memory`], [`blame`] | progress reports, worker pools, the memory limit, exit codes |
 //!
-//! Dependencies point one way: `engine ← models ← agents ← experiment ← {reproduce, bench,
-//! python, the binary}`.
+//! Dependencies point one way: `engine ← models ← env ← agents ← experiment ← {reproduce,
+//! bench, python, the binary}`.
 
 #![warn(missing_docs)]
 
 pub mod blame;
+pub mod channel;
 pub mod compare;
 pub mod memory;
 pub mod output;
 pub mod plot;
-pub mod probe;
 pub mod progress;
 pub mod run;
 pub mod scenario;

@@ -17,7 +17,7 @@ use crate::validate::{Checker, Issue};
 
 /// The lowest elevation the atmosphere's slant-path methods hold for (P.676 Annex 2 §2.2,
 /// P.618 §2.4.1), degrees.
-pub const MIN_ATMOSPHERE_ELEVATION_DEG: f64 = 5.0;
+pub(crate) const MIN_ATMOSPHERE_ELEVATION_DEG: f64 = 5.0;
 
 /// The backhaul's radio parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -98,7 +98,12 @@ impl BackhaulLink {
     /// With an atmosphere, the lowest elevation a UAV over `area` at up to
     /// `altitude_max_m` sees the HAP at `hap_m` must be one the slant-path methods hold for;
     /// the issue is the HAP position's (path from the world's root).
-    pub fn validate_reach(&self, hap_m: [f64; 3], area: &Area, altitude_max_m: f64) -> Vec<Issue> {
+    pub(crate) fn validate_reach(
+        &self,
+        hap_m: [f64; 3],
+        area: &Area,
+        altitude_max_m: f64,
+    ) -> Vec<Issue> {
         if self.atmosphere.is_none() {
             return Vec::new();
         }
@@ -164,7 +169,7 @@ impl Backhaul {
     }
 
     /// The free-space loss factor `L_s = (c / (4π d f))²` over `distance_m`.
-    pub fn free_space_factor(&self, distance_m: f64) -> f64 {
+    pub(crate) fn free_space_factor(&self, distance_m: f64) -> f64 {
         let r = SPEED_OF_LIGHT_M_PER_S
             / (4.0 * std::f64::consts::PI * distance_m.max(1.0) * self.link.carrier_hz);
         r * r
@@ -205,7 +210,7 @@ impl Backhaul {
     }
 
     /// The SNR at `power_w` over `budget`.
-    pub fn snr(&self, power_w: f64, budget: &BackhaulBudget) -> f64 {
+    pub(crate) fn snr(&self, power_w: f64, budget: &BackhaulBudget) -> f64 {
         self.received_w(power_w, budget) / self.noise_w
     }
 

@@ -30,12 +30,12 @@ pub struct Cpu {
 
 impl Cpu {
     /// The paper's UAV: 1e9 cycles per slot, 200 cycles per bit.
-    pub const PAPER_UAV: Cpu = Cpu {
+    pub(crate) const PAPER_UAV: Cpu = Cpu {
         cycles_per_slot: 1e9,
         cycles_per_bit: 200.0,
     };
     /// The paper's HAP: 5e9 cycles per slot, 500 cycles per bit.
-    pub const PAPER_HAP: Cpu = Cpu {
+    pub(crate) const PAPER_HAP: Cpu = Cpu {
         cycles_per_slot: 5e9,
         cycles_per_bit: 500.0,
     };
@@ -65,12 +65,12 @@ impl Cpu {
     }
 
     /// A UAV's CPU, missing fields from [`Cpu::PAPER_UAV`].
-    pub fn deserialize_uav<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Cpu, D::Error> {
+    pub(crate) fn deserialize_uav<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Cpu, D::Error> {
         Cpu::deserialize_or(d, Cpu::PAPER_UAV)
     }
 
     /// The HAP's CPU, missing fields from [`Cpu::PAPER_HAP`].
-    pub fn deserialize_hap<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Cpu, D::Error> {
+    pub(crate) fn deserialize_hap<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Cpu, D::Error> {
         Cpu::deserialize_or(d, Cpu::PAPER_HAP)
     }
 }
@@ -132,7 +132,7 @@ pub enum TransmissionMode {
 /// `shares[k]` (already decoded), writes the bits computed at once into `computed[k]`.
 /// In Fixed mode a share is 0 or 1 and a task is taken whole only while it fits, in the
 /// given order (the caller's priority).
-pub fn uav_compute(
+pub(crate) fn uav_compute(
     cpu: &Cpu,
     mode: TransmissionMode,
     arrived: &[u64],
@@ -187,7 +187,7 @@ pub fn uav_compute(
 
 /// C6's projection of the HAP's shares in the Elastic mode, given their sum `total`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HapShareScale {
+pub(crate) struct HapShareScale {
     /// The factor every share is multiplied by: `1/total` when the shares sum to more than
     /// one (counted as a [`Constraint::HapCpu`] clip), else 1.
     pub factor: f64,
@@ -207,7 +207,7 @@ pub struct HapShareScale {
 /// assert_eq!((s.factor, s.used), (0.625, 1.0));
 /// assert_eq!(scale_hap_shares(0.5, &mut c).used, 0.5);
 /// ```
-pub fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapShareScale {
+pub(crate) fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapShareScale {
     if total > 1.0 {
         counters.record(Constraint::HapCpu);
         HapShareScale {
@@ -225,7 +225,7 @@ pub fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapSha
 /// C6 at the HAP: given each queued task's bits `queued[k]` and its share `shares[k]`
 /// (already decoded), writes the bits computed this slot into `computed[k]`. In Fixed mode
 /// the whole CPU goes to the first task whose share is 1.
-pub fn hap_compute(
+pub(crate) fn hap_compute(
     cpu: &Cpu,
     mode: TransmissionMode,
     queued: &[u64],

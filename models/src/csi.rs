@@ -62,7 +62,7 @@ impl CsiModel {
     }
 
     /// Whether the receiver knows the gains exactly.
-    pub fn is_perfect(&self) -> bool {
+    pub(crate) fn is_perfect(&self) -> bool {
         self.sigma_e == 0.0
     }
 

@@ -70,7 +70,7 @@ impl Area {
 
     /// Reflects `p` back into the area as a billiard ball would, flipping the components of
     /// `velocity` whose wall it hit (an odd number of times).
-    pub fn reflect(&self, p: &mut Ground, velocity: &mut Vector2<f64>) {
+    pub(crate) fn reflect(&self, p: &mut Ground, velocity: &mut Vector2<f64>) {
         let (x, flip_x) = reflect_1d(p.x, self.width_m);
         let (y, flip_y) = reflect_1d(p.y, self.height_m);
         p.x = x;

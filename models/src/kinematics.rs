@@ -50,7 +50,7 @@ const SEPARATION_SLACK: f64 = 1e-9;
 
 impl UavKinematics {
     /// Clips `velocity` to `v_max`; counts a clip.
-    pub fn clip_velocity(
+    pub(crate) fn clip_velocity(
         &self,
         velocity: Vector3<f64>,
         counters: &mut ConstraintCounters,

@@ -60,7 +60,7 @@ impl UserMobility for Static {
 }
 
 /// The fastest a user may move, m/s (the UAVs' bound too).
-pub const MAX_SPEED: f64 = 1e4;
+pub(crate) const MAX_SPEED: f64 = 1e4;
 
 /// A new uniform heading each step at a constant speed, reflected at the border.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

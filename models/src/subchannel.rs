@@ -18,7 +18,7 @@ pub enum SubchannelBandwidth {
 
 impl SubchannelBandwidth {
     /// `B_n` for a UAV of `bandwidth_hz` divided into `subchannels`, Hz.
-    pub fn hz(self, bandwidth_hz: f64, subchannels: usize) -> f64 {
+    pub(crate) fn hz(self, bandwidth_hz: f64, subchannels: usize) -> f64 {
         match self {
             SubchannelBandwidth::Split => bandwidth_hz / subchannels as f64,
             SubchannelBandwidth::Fixed(hz) => hz,

@@ -106,7 +106,7 @@ impl Task {
     /// This task's storage made into a new task, as [`Task::new`] makes it (for a world of
     /// as many UAVs as this one had): a finished task's per-UAV counters are reused, so a
     /// new task costs no allocation.
-    pub fn renew(
+    pub(crate) fn renew(
         &mut self,
         id: TaskId,
         size_bits: u64,
@@ -175,7 +175,7 @@ impl Task {
     }
 
     /// When the last bit was computed.
-    pub fn completed_at(&self) -> Option<SimTime> {
+    pub(crate) fn completed_at(&self) -> Option<SimTime> {
         self.completed_at
     }
 
@@ -195,7 +195,7 @@ impl Task {
     }
 
     /// Whether every bit is computed.
-    pub fn is_complete(&self) -> bool {
+    pub(crate) fn is_complete(&self) -> bool {
         self.computed_bits() == self.size_bits
     }
 
@@ -268,7 +268,7 @@ impl Task {
     }
 
     /// `uav` computes `bits` of what arrived from this task this slot (its fresh bits).
-    pub fn compute_fresh_at_uav(
+    pub(crate) fn compute_fresh_at_uav(
         &mut self,
         mode: TransmissionMode,
         uav: UavId,
@@ -298,7 +298,11 @@ impl Task {
     }
 
     /// `uav` computes `bits` of its buffer itself (an option; the paper never does).
-    pub fn compute_buffered_at_uav(&mut self, uav: UavId, bits: u64) -> Result<(), TaskError> {
+    pub(crate) fn compute_buffered_at_uav(
+        &mut self,
+        uav: UavId,
+        bits: u64,
+    ) -> Result<(), TaskError> {
         let u = self.uav_index(uav)?;
         self.ensure(bits, self.buffered_bits[u], "the UAV buffer")?;
         self.buffered_bits[u] -= bits;
@@ -307,7 +311,7 @@ impl Task {
     }
 
     /// The HAP computes `bits` of its queue.
-    pub fn compute_at_hap(&mut self, bits: u64) -> Result<(), TaskError> {
+    pub(crate) fn compute_at_hap(&mut self, bits: u64) -> Result<(), TaskError> {
         self.ensure(bits, self.at_hap_bits, "the HAP queue")?;
         self.at_hap_bits -= bits;
         self.computed_hap_bits += bits;
@@ -315,7 +319,7 @@ impl Task {
     }
 
     /// The slot ends: this slot's fresh bits may be forwarded from the next one.
-    pub fn settle(&mut self) {
+    pub(crate) fn settle(&mut self) {
         for (b, f) in self
             .buffered_bits
             .iter_mut()
@@ -327,7 +331,7 @@ impl Task {
 
     /// Marks the task complete at `now` if every bit is computed; returns whether it just
     /// became complete.
-    pub fn mark_if_complete(&mut self, now: SimTime) -> bool {
+    pub(crate) fn mark_if_complete(&mut self, now: SimTime) -> bool {
         if self.completed_at.is_none() && self.is_complete() {
             self.completed_at = Some(now);
             return true;

@@ -7,9 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 /// Speed of light in vacuum, m/s (exact, SI).
-pub const SPEED_OF_LIGHT_M_PER_S: f64 = 299_792_458.0;
+pub(crate) const SPEED_OF_LIGHT_M_PER_S: f64 = 299_792_458.0;
 /// Boltzmann's constant, J/K (exact, SI 2019).
-pub const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
+pub(crate) const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
 
 /// A power ratio in decibels.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize, Deserialize)]
@@ -46,7 +46,7 @@ impl Dbm {
     /// use ntnsim_models::units::Dbm;
     /// assert!((Dbm(30.0).watts() - 1.0).abs() < 1e-15);
     /// ```
-    pub fn watts(self) -> f64 {
+    pub(crate) fn watts(self) -> f64 {
         10f64.powf((self.0 - 30.0) / 10.0)
     }
 
@@ -69,13 +69,13 @@ pub fn noise_power_w(density_dbm_per_hz: Dbm, bandwidth_hz: f64) -> f64 {
 }
 
 /// Thermal noise `k_B · T · B` in watts, for a noise temperature in kelvin.
-pub fn thermal_noise_w(temperature_k: f64, bandwidth_hz: f64) -> f64 {
+pub(crate) fn thermal_noise_w(temperature_k: f64, bandwidth_hz: f64) -> f64 {
     BOLTZMANN_J_PER_K * temperature_k * bandwidth_hz
 }
 
 /// Shannon capacity `B log2(1 + snr)` in bit/s.
 #[inline]
-pub fn shannon_rate_bps(bandwidth_hz: f64, snr: f64) -> f64 {
+pub(crate) fn shannon_rate_bps(bandwidth_hz: f64, snr: f64) -> f64 {
     bandwidth_hz * (1.0 + snr).log2()
 }
 

@@ -10,7 +10,7 @@
 
 /// A shipped scenario: its name (the file's stem) and its RON text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Scenario {
+pub struct ShippedScenario {
     /// The file's stem: `paper` for `scenarios/paper.ron`.
     pub name: &'static str,
     /// The RON text.
@@ -19,7 +19,7 @@ pub struct Scenario {
 
 /// A shipped policy: its folder's name, its metadata and its weights.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Policy {
+pub struct ShippedPolicy {
     /// The folder's name: `paper-shared` for `policies/paper-shared/`.
     pub name: &'static str,
     /// `checkpoint.json`'s text.
@@ -30,7 +30,7 @@ pub struct Policy {
 
 /// A shipped learned-index policy (`policies/NAME/index.json`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct IndexPolicy {
+pub struct ShippedIndex {
     /// The folder's name: `generalist` for `policies/generalist/`.
     pub name: &'static str,
     /// `index.json`'s text.
@@ -40,18 +40,18 @@ pub struct IndexPolicy {
 include!(concat!(env!("OUT_DIR"), "/shipped.rs"));
 
 /// The shipped scenario `name` (a file's stem, with or without `.ron`).
-pub fn scenario(name: &str) -> Option<&'static Scenario> {
+pub fn scenario(name: &str) -> Option<&'static ShippedScenario> {
     let stem = name.strip_suffix(".ron").unwrap_or(name);
     SCENARIOS.iter().find(|s| s.name == stem)
 }
 
 /// The shipped policy `name`.
-pub fn policy(name: &str) -> Option<&'static Policy> {
+pub fn policy(name: &str) -> Option<&'static ShippedPolicy> {
     POLICIES.iter().find(|p| p.name == name)
 }
 
 /// The shipped learned-index policy `name`.
-pub fn index_policy(name: &str) -> Option<&'static IndexPolicy> {
+pub fn index_policy(name: &str) -> Option<&'static ShippedIndex> {
     INDEX_POLICIES.iter().find(|p| p.name == name)
 }
 

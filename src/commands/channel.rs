@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use ntnsim_experiment::probe::charts::save_charts;
-use ntnsim_experiment::probe::{Geometry, Probe, ProbeLink, ProbePoint, probe};
+use ntnsim_experiment::channel::charts::save_charts;
+use ntnsim_experiment::channel::{Geometry, Probe, ProbeLink, ProbePoint, probe};
 
 use super::{Failure, ScenarioArgs, bad, blamed, print_json, say};
 

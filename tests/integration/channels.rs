@@ -60,7 +60,7 @@ fn the_probe_reads_tr38811s_tables_at_their_elevations() {
 
 #[test]
 fn the_probe_gives_tr36777_by_hand_and_refuses_heights_outside_it() {
-    // UMa-AV, h = 100 m, d_2D = 300 m at 2 GHz (worked in models/tests/channels.rs):
+    // UMa-AV, h = 100 m, d_2D = 300 m at 2 GHz (worked in models/tests/integration/channels.rs):
     // P_LoS = 0.983843, PL_LoS = 89.0206 dB, PL_NLoS = 100.9624 dB.
     let uma = scenario("ntn_3gpp_uma_av.ron");
     let p = probe(&[&uma, "--distance-m", "300", "--height-m", "100"]);
@@ -142,7 +142,7 @@ fn a_model_is_chosen_by_set_and_the_backhaul_probe_counts_the_atmosphere() {
         "90",
     ]);
     assert_eq!(number(&paper["points"][0], "atmospheric_loss_db"), 0.0);
-    // 79.505 Mbit/s straight below the HAP (`models/tests/atmosphere.rs`).
+    // 79.505 Mbit/s straight below the HAP (`models/tests/integration/atmosphere.rs`).
     let rate = number(&paper["points"][0], "rate_bps_at_max_power");
     assert!((rate / 1e6 - 79.505).abs() < 1e-3, "{rate}");
 }

@@ -425,7 +425,7 @@ fn bound_reports_its_pieces_and_a_policy_typo_lists_the_names() {
     let o = ntnsim(&["bound", &scenario("paper.ron"), "--json"], &root());
     assert!(o.status.success(), "{}", stderr(&o));
     let b: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    // Hand-worked in models/tests/bound.rs: two completions a slot, T_min = 100, long run 11.5.
+    // Hand-worked in models/tests/integration/bound.rs: two completions a slot, T_min = 100, long run 11.5.
     assert_eq!(b["min_episode_slots"], 100);
     assert!((b["long_run_mean_slot_aoi"].as_f64().unwrap() - 11.5).abs() < 1e-4);
     let o = ntnsim(

@@ -20,7 +20,7 @@ use crate::planner::Stage;
 /// Features of one task at one decision.
 pub const TASK_FEATURES: usize = 9;
 /// Features of the world and the slot, the same for every task of a slot.
-pub const CONTEXT_FEATURES: usize = 6;
+pub(crate) const CONTEXT_FEATURES: usize = 6;
 /// Every input of the network: the task's, then the context's.
 pub const INPUTS: usize = TASK_FEATURES + CONTEXT_FEATURES;
 

@@ -13,7 +13,7 @@ use super::features::INPUTS;
 use crate::planner::Stage;
 
 /// Outputs: one score per [`Stage`].
-pub const OUTPUTS: usize = 4;
+pub(crate) const OUTPUTS: usize = 4;
 
 /// The network: its width and its weights, laid out `W1 [hidden × INPUTS]`, `b1 [hidden]`,
 /// `W2 [OUTPUTS × hidden]`, `b2 [OUTPUTS]` (row-major).

@@ -14,7 +14,7 @@ use candle_core::{
 /// optimiser ([`Adam`], `f32` storage) and the generalist's search (`f64` storage) both step
 /// with, in `f64`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdamStep {
+pub(crate) struct AdamStep {
     /// First-moment decay.
     pub beta1: f64,
     /// Second-moment decay.
@@ -111,7 +111,7 @@ impl Adam {
 
     /// One step on `vars` with their gradients as plain values, `grads[i]` for `vars[i]`
     /// (the hand-written passes of [`super::dense`]); the same arithmetic as [`Adam::step`].
-    pub fn step_values(&mut self, vars: &[&Var], grads: &[Vec<f32>]) -> Result<()> {
+    pub(crate) fn step_values(&mut self, vars: &[&Var], grads: &[Vec<f32>]) -> Result<()> {
         if grads.len() != vars.len() {
             bail!(
                 "adam: {} gradients for {} variables",

@@ -106,7 +106,7 @@ impl Net {
 
     /// The MLPs it is made of, each with its name under the network's prefix (`""` for the
     /// paper's single MLP, whose tensor names are kept as they always were).
-    pub fn mlps(&self) -> Vec<(&str, &Mlp)> {
+    pub(crate) fn mlps(&self) -> Vec<(&str, &Mlp)> {
         match self {
             Net::Mlp(m) => vec![("", m)],
             Net::Shared(s) => s.parts().iter().map(|(n, m)| (*n, m)).collect(),
@@ -122,7 +122,7 @@ impl Net {
     }
 
     /// Every variable with its name under `prefix`, in [`Net::vars`] order.
-    pub fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
+    pub(crate) fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
         self.mlps()
             .into_iter()
             .flat_map(|(name, m)| {
@@ -137,7 +137,7 @@ impl Net {
     }
 
     /// A deep copy (a target network).
-    pub fn duplicate(&self) -> Result<Net> {
+    pub(crate) fn duplicate(&self) -> Result<Net> {
         Ok(match self {
             Net::Mlp(m) => Net::Mlp(m.duplicate()?),
             Net::Shared(s) => {
@@ -160,7 +160,7 @@ impl Net {
     }
 
     /// Zeroes the output layer(s): a correcting actor starts at no correction.
-    pub fn zero_output_layer(&self) -> Result<()> {
+    pub(crate) fn zero_output_layer(&self) -> Result<()> {
         match self {
             Net::Mlp(m) => m.zero_output_layer(),
             Net::Shared(s) => s.zero_heads(),
@@ -177,7 +177,7 @@ impl Net {
     }
 
     /// Sets every variable from `values` (in [`Net::vars`] order), e.g. a search's candidate.
-    pub fn set_flat_values(&self, values: &[f32]) -> Result<()> {
+    pub(crate) fn set_flat_values(&self, values: &[f32]) -> Result<()> {
         let mut at = 0;
         for v in self.vars() {
             let t = v.as_tensor();

@@ -12,7 +12,7 @@ use crate::planner::{Planner, Ranking};
 
 /// A composition of outputs into actions.
 #[derive(Debug, Clone)]
-pub enum Composer {
+pub(crate) enum Composer {
     /// Greedy with its CPU order shifted by the outputs.
     Priority(PriorityComposer),
     /// The shared plan in the order of the outputs' share positions.

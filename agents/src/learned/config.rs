@@ -169,14 +169,14 @@ pub enum GuideMode {
 impl GuideMode {
     /// Whether the actors learn a correction of the demonstrator (and so start at zero
     /// output), rather than actions of their own.
-    pub fn corrects(self) -> bool {
+    pub(crate) fn corrects(self) -> bool {
         matches!(self, GuideMode::Residual | GuideMode::Priority)
     }
 
     /// Whether the replay buffer keeps the demonstrator's actions beside the agents' (the
     /// actor loss or the played action needs them); a priority correction is composed in the
     /// environment instead.
-    pub fn stores_demonstrations(self) -> bool {
+    pub(crate) fn stores_demonstrations(self) -> bool {
         matches!(self, GuideMode::Clone | GuideMode::Residual)
     }
 }
@@ -266,9 +266,9 @@ impl Default for LearnConfig {
 }
 
 /// The most weights between two hidden layers (`2^26`).
-pub const MAX_LAYER_WEIGHTS: usize = 1 << 26;
+pub(crate) const MAX_LAYER_WEIGHTS: usize = 1 << 26;
 /// The largest replay buffer, in joint transitions.
-pub const MAX_BUFFER: usize = 1_000_000;
+pub(crate) const MAX_BUFFER: usize = 1_000_000;
 
 impl LearnConfig {
     /// The hidden layers: each of 1 to 65536 units, two consecutive ones at most

@@ -33,7 +33,7 @@ pub struct DensePass {
 /// The buffers of the MADDPG update on these passes ([`super::dense_update`]), kept between
 /// updates.
 #[derive(Debug, Default)]
-pub struct DenseScratch {
+pub(crate) struct DenseScratch {
     /// `[batch, joint]`: every agent's observation, then every agent's stored action.
     pub(crate) joint: Vec<f32>,
     /// The same for the next states, with the target actors' actions.
@@ -169,7 +169,7 @@ impl DensePass {
     }
 
     /// The output of the last [`DensePass::forward`].
-    pub fn forward_output(&self) -> &[f32] {
+    pub(crate) fn forward_output(&self) -> &[f32] {
         self.outputs.last().map_or(&[][..], |o| o.as_slice())
     }
 

@@ -23,7 +23,7 @@ pub fn centred_ranks(aoi: &[f64]) -> Vec<f64> {
 /// the `P` antithetic pairs' perturbations `noise` (candidates `2k` and `2k + 1` are
 /// `θ ± σε_k`) and their utilities: in `f64`, summed in `k` order, whatever the weights'
 /// precision.
-pub fn antithetic_gradient<T: Copy + Into<f64>>(
+pub(crate) fn antithetic_gradient<T: Copy + Into<f64>>(
     theta: &[T],
     noise: &[Vec<T>],
     utility: &[f64],

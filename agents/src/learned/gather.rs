@@ -19,7 +19,7 @@ use candle_core::{CpuStorage, CustomOp1, Layout, Result, Shape, Tensor};
 use super::adam::f32_values;
 
 /// One feature's terms: `(input position, weight)`.
-pub type Terms = Vec<(usize, f32)>;
+pub(crate) type Terms = Vec<(usize, f32)>;
 
 /// A sparse map from `inputs` values to `outputs` values, in compressed rows: output `j` is
 /// `Σ weight[k] · input[index[k]]` for `k` in `offsets[j]..offsets[j + 1]`.
@@ -172,6 +172,6 @@ impl Gather {
 }
 
 /// `count` positions from `start` in steps of `stride`, each weighted `weight`.
-pub fn strided(start: usize, stride: usize, count: usize, weight: f32) -> Terms {
+pub(crate) fn strided(start: usize, stride: usize, count: usize, weight: f32) -> Terms {
     (0..count).map(|k| (start + k * stride, weight)).collect()
 }

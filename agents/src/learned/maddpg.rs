@@ -95,7 +95,7 @@ pub fn td_target(reward: f32, q_next: f32, not_done: f32, gamma: f64) -> f32 {
 }
 
 /// The shape of agent `i`'s actor (observation `obs`, action `act` values).
-pub fn actor_shape(
+pub(crate) fn actor_shape(
     config: &LearnConfig,
     size: Option<NetworkSize>,
     i: usize,
@@ -304,7 +304,7 @@ impl Trainer {
     }
 
     /// Adds the exploration noise to `actions` in place, clipped to `[-1, 1]`.
-    pub fn add_noise(&mut self, actions: &mut [Vec<f32>]) {
+    pub(crate) fn add_noise(&mut self, actions: &mut [Vec<f32>]) {
         let std = self.noise_std as f32;
         for a in actions.iter_mut() {
             for v in a.iter_mut() {
@@ -315,7 +315,7 @@ impl Trainer {
     }
 
     /// Decays the exploration noise (once per episode).
-    pub fn end_episode(&mut self) {
+    pub(crate) fn end_episode(&mut self) {
         self.noise_std = (self.noise_std * self.config.noise_decay).max(self.config.noise_min);
     }
 

@@ -72,7 +72,7 @@ impl Mlp {
     /// Each coarser block's rows stand for runs of consecutive rows of the next finer one
     /// (row-major order), and the output has the finest block's rows: it is
     /// [`Mlp::forward`] on the concatenated, repeated rows. The first layer multiplies each
-    /// block once and adds the products run by run ([`repeat_add`]), so an entity's row is
+    /// block once and adds the products run by run (`repeat_add`), so an entity's row is
     /// multiplied once, not once for each of its slots (the same sum rounded in another
     /// order; no repeated copy is made, forward or backward).
     pub fn forward_blocks(&self, blocks: &[&Tensor]) -> Result<Tensor> {
@@ -139,7 +139,7 @@ impl Mlp {
     }
 
     /// Sets the last layer's weights and bias to zero (its output is then 0, or tanh 0 = 0).
-    pub fn zero_output_layer(&self) -> Result<()> {
+    pub(crate) fn zero_output_layer(&self) -> Result<()> {
         if let Some((w, b)) = self.layers.last() {
             w.set(&w.as_tensor().zeros_like()?)?;
             b.set(&b.as_tensor().zeros_like()?)?;
@@ -148,7 +148,7 @@ impl Mlp {
     }
 
     /// Variables with names `"{prefix}.{layer}.weight"` / `".bias"`, in order.
-    pub fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
+    pub(crate) fn named_vars(&self, prefix: &str) -> Vec<(String, &Var)> {
         self.layers
             .iter()
             .enumerate()
@@ -162,7 +162,7 @@ impl Mlp {
     }
 
     /// A deep copy (new variables with the same values), e.g. a target network.
-    pub fn duplicate(&self) -> Result<Mlp> {
+    pub(crate) fn duplicate(&self) -> Result<Mlp> {
         let layers = self
             .layers
             .iter()

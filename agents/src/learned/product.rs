@@ -12,7 +12,7 @@ use candle_core::{Result, bail};
 
 /// A strided matrix over a slice: element `(r, c)` is `values[r·row_stride + c·col_stride]`.
 #[derive(Debug, Clone, Copy)]
-pub struct View<'a> {
+pub(crate) struct View<'a> {
     values: &'a [f32],
     rows: usize,
     cols: usize,
@@ -71,7 +71,12 @@ impl<'a> View<'a> {
 }
 
 /// `dst ← a·b` (or `dst ← dst + a·b` when `accumulate`), `dst` row-major `[a.rows, b.cols]`.
-pub fn product_into(dst: &mut [f32], a: View<'_>, b: View<'_>, accumulate: bool) -> Result<()> {
+pub(crate) fn product_into(
+    dst: &mut [f32],
+    a: View<'_>,
+    b: View<'_>,
+    accumulate: bool,
+) -> Result<()> {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     if b.rows != k {
         bail!("product: [{m}, {k}] by [{}, {n}]", b.rows);

@@ -5,7 +5,7 @@
 //! [`super::config::Decoding::Ranked`], a priority), per (user, subchannel) a choice and a
 //! power, per UAV a velocity, per UAV link a backhaul power. Nothing in the weights depends on
 //! the number of users, UAVs or subchannels, so one network runs at any size: only the
-//! [`Gather`]s, which read the features out of the flat vectors, are rebuilt for a size.
+//! `Gather`s, which read the features out of the flat vectors, are rebuilt for a size.
 //!
 //! Permuting the users permutes every per-user output the same way and leaves the pooled
 //! context unchanged (sums and maxima do not see order), which is the structure the paper's
@@ -131,7 +131,7 @@ impl SharedNet {
     }
 
     /// A network with these parts (weights from a checkpoint, or copies).
-    pub fn with_parts(&self, parts: Vec<Mlp>) -> Result<SharedNet> {
+    pub(crate) fn with_parts(&self, parts: Vec<Mlp>) -> Result<SharedNet> {
         if parts.len() != self.parts.len() {
             candle_core::bail!(
                 "{} parts for a network of {}",
@@ -152,7 +152,7 @@ impl SharedNet {
     }
 
     /// Zeroes every action head's output layer (a correcting actor starts at no correction).
-    pub fn zero_heads(&self) -> Result<()> {
+    pub(crate) fn zero_heads(&self) -> Result<()> {
         for (name, mlp) in &self.parts {
             if HEADS.contains(name) {
                 mlp.zero_output_layer()?;

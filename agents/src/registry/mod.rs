@@ -279,7 +279,7 @@ impl PolicySpec {
 
     /// The built-in named `name` (`full_power+NAME` composing Baseline 1 with the built-in
     /// `NAME`; over random, that is Baseline 1 itself), if there is one.
-    pub fn built_in_named(name: &str) -> Option<PolicySpec> {
+    pub(crate) fn built_in_named(name: &str) -> Option<PolicySpec> {
         Registry::STANDARD.named(name)
     }
 

@@ -225,7 +225,7 @@ impl<E> EventQueue<E> {
     }
 
     /// The time of the earliest pending event.
-    pub fn peek_time(&mut self) -> Option<SimTime> {
+    pub(crate) fn peek_time(&mut self) -> Option<SimTime> {
         self.first_live().map(|key| SimTime::from_nanos(key.time))
     }
 

@@ -51,7 +51,7 @@ pub fn check_path(target: &Path) -> Result<(), OutputError> {
 }
 
 /// Whether `folder` exists and holds nothing.
-pub fn is_empty_folder(folder: &Path) -> bool {
+pub(crate) fn is_empty_folder(folder: &Path) -> bool {
     fs::read_dir(folder).is_ok_and(|mut entries| entries.next().is_none())
 }
 
@@ -145,7 +145,7 @@ pub fn refuse_existing(target: &Path, force: bool) -> Result<(), OutputError> {
 /// Empties `target` of what ntnsim wrote there, once [`check_replaceable`] has said it holds
 /// nothing else (it checks again: nothing is removed if anything else appeared); the folder
 /// itself stays, empty.
-pub fn empty_owned(target: &Path) -> Result<(), OutputError> {
+pub(crate) fn empty_owned(target: &Path) -> Result<(), OutputError> {
     if check_replaceable(target)?.is_none() {
         return Ok(());
     }

@@ -43,7 +43,7 @@ fn staging_pid(name: &str) -> Option<u32> {
 
 /// Removes the staging folders killed runs left in `parent` (their process gone; only what
 /// ntnsim wrote in them). Nothing else is touched, and a failure to remove one is no error.
-pub fn remove_stale_staging(parent: &Path) {
+pub(crate) fn remove_stale_staging(parent: &Path) {
     let Ok(entries) = fs::read_dir(parent) else {
         return;
     };

@@ -12,9 +12,9 @@ use crate::plot::{Chart, LIGHT_GREY, PALETTE, Series, range, save_in};
 
 /// The most slots a run's plots draw: longer runs are sampled every `k`-th slot, `k` a power of
 /// two that doubles as the run goes, so a plot's memory does not grow with the horizon.
-pub const MAX_PLOT_SLOTS: u64 = 4096;
+pub(crate) const MAX_PLOT_SLOTS: u64 = 4096;
 /// The most points (entity × slot) kept for the plots, whatever the number of users.
-pub const MAX_PLOT_POINTS: usize = 1 << 20;
+pub(crate) const MAX_PLOT_POINTS: usize = 1 << 20;
 
 /// The plotted points of a run, sampled to at most `MAX_PLOT_SLOTS` slots and
 /// `MAX_PLOT_POINTS` points.
@@ -86,7 +86,7 @@ impl From<&SlotRow> for TrackPoint {
 }
 
 /// The charts of a run, `aoi` and `trajectories`, from its per-slot points.
-pub fn run_charts(
+pub(crate) fn run_charts(
     points: &[TrackPoint],
     area: &ntnsim_models::geometry::Area,
 ) -> [(&'static str, Chart); 2] {

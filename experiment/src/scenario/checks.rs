@@ -137,7 +137,7 @@ impl Scenario {
 
     /// The scenario's estimated memory, if it is over `limit_bytes`: an issue with the estimate
     /// and the limit (`run` and `sweep` check it; `--max-memory` sets the limit).
-    pub fn memory_issue(&self, limit_bytes: u128) -> Option<Issue> {
+    pub(crate) fn memory_issue(&self, limit_bytes: u128) -> Option<Issue> {
         let needed = ntnsim_env::AgentSizes::memory_estimate_bytes(&self.world);
         (needed > limit_bytes).then(|| Issue {
             path: "world.users.count".into(),

@@ -167,7 +167,7 @@ pub enum ScenarioError {
 
 /// Reads a RON file of ntnsim's (a scenario, a suite) as text; one over
 /// [`MAX_SCENARIO_BYTES`] is refused without reading it all.
-pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+pub(crate) fn read_text(path: &Path) -> Result<String, ScenarioError> {
     use std::io::Read;
     let file = path.display().to_string();
     let read_error = |e: std::io::Error| ScenarioError::Read {
@@ -195,7 +195,7 @@ pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
 
 /// Parses RON `text` (a scenario's, a suite's) with ntnsim's options; `file` names it in
 /// errors, with the line and column.
-pub fn parse_ron<T: serde::de::DeserializeOwned>(
+pub(crate) fn parse_ron<T: serde::de::DeserializeOwned>(
     text: &str,
     file: &str,
 ) -> Result<T, ScenarioError> {
@@ -218,7 +218,7 @@ pub fn parse_ron<T: serde::de::DeserializeOwned>(
 }
 
 /// The most runs one sweep may expand to.
-pub const MAX_SWEEP_RUNS: usize = 1_000_000;
+pub(crate) const MAX_SWEEP_RUNS: usize = 1_000_000;
 
 impl Scenario {
     /// Parses RON `text`; `file` names it in errors.

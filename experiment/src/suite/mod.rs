@@ -227,7 +227,7 @@ impl Suite {
     }
 
     /// The training regimes as the search plays them (each with its scenario's seeds).
-    pub fn training_worlds(&self) -> Vec<TrainingWorld> {
+    pub(crate) fn training_worlds(&self) -> Vec<TrainingWorld> {
         self.training_regimes()
             .map(|r| TrainingWorld {
                 name: r.name.clone(),

@@ -132,7 +132,7 @@ fn validate(
 }
 
 /// What the caller hears after each generation: its row.
-pub type OnGeneration<'a> = &'a mut dyn FnMut(&CurveRow);
+pub(crate) type OnGeneration<'a> = &'a mut dyn FnMut(&CurveRow);
 
 /// Trains (or, with `resume`, goes on training) the suite's generalist into `out`, up to the
 /// suite's `training.generations`, its candidates played here or, with `workers`, by the

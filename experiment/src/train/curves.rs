@@ -21,7 +21,7 @@ pub fn plot_curves(curves: &[Curve], stem: &Path) -> Result<(), OutputError> {
 }
 
 /// [`plot_curves`] as `stem.png` and `stem.svg` of a result folder, listed in its manifest.
-pub fn save_curves(
+pub(crate) fn save_curves(
     curves: &[Curve],
     folder: &mut dyn Listing,
     stem: &str,

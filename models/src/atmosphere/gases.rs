@@ -17,9 +17,9 @@ const REFERENCE_PRESSURE_HPA: f64 = 1013.0;
 const REFERENCE_TEMPERATURE_K: f64 = 288.0;
 /// The highest frequency of the oxygen formula used (eq. (22a)): the 60 GHz complex above
 /// it is outside this model.
-pub const MAX_GAS_FREQUENCY_GHZ: f64 = 54.0;
+pub(crate) const MAX_GAS_FREQUENCY_GHZ: f64 = 54.0;
 /// The lowest frequency P.676's approximation is stated for.
-pub const MIN_GAS_FREQUENCY_GHZ: f64 = 1.0;
+pub(crate) const MIN_GAS_FREQUENCY_GHZ: f64 = 1.0;
 
 /// The state of the air at the surface that P.676 needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,7 +39,7 @@ impl SurfaceAir {
     }
 
     /// The total pressure `p + e`, hPa.
-    pub fn total_pressure_hpa(&self) -> f64 {
+    pub(crate) fn total_pressure_hpa(&self) -> f64 {
         self.dry_pressure_hpa + self.vapour_pressure_hpa()
     }
 
@@ -115,7 +115,7 @@ pub fn water_vapour_db_per_km(frequency_ghz: f64, air: &SurfaceAir) -> f64 {
 
 /// The equivalent heights `(h_o, h_w)` of oxygen and water vapour, km (eqs. (25a)–(25e) and
 /// (26a)–(26b)), at `f ≤ 54 GHz`.
-pub fn equivalent_heights_km(frequency_ghz: f64, air: &SurfaceAir) -> (f64, f64) {
+pub(crate) fn equivalent_heights_km(frequency_ghz: f64, air: &SurfaceAir) -> (f64, f64) {
     let f = frequency_ghz;
     let rp = air.total_pressure_hpa() / REFERENCE_PRESSURE_HPA;
     let t1 = 4.64 / (1.0 + 0.066 * rp.powf(-2.3))

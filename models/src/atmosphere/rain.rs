@@ -142,7 +142,7 @@ impl Coefficients {
     }
 
     /// `(k, α)` for a path at `elevation_deg` in `polarization`, eqs. (4)–(5).
-    pub fn for_path(&self, elevation_deg: f64, polarization: Polarization) -> (f64, f64) {
+    pub(crate) fn for_path(&self, elevation_deg: f64, polarization: Polarization) -> (f64, f64) {
         let (k_h, k_v, a_h, a_v) = (self.k_h, self.k_v, self.alpha_h, self.alpha_v);
         let cos2_tau = match polarization {
             Polarization::Circular => 0.0,

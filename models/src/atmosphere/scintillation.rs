@@ -9,7 +9,7 @@
 //! since a HAP (tens of kilometres up) sits below the ionosphere (above about 60 km).
 
 /// The height of P.618's turbulent layer, m.
-pub const TURBULENT_LAYER_M: f64 = 1000.0;
+pub(crate) const TURBULENT_LAYER_M: f64 = 1000.0;
 
 /// The wet refractivity `N_wet = 3.732·10⁵ e / T²` (P.618 step 2, P.453), from the
 /// vapour pressure `e` (hPa) and the temperature `T` (K).
@@ -18,7 +18,7 @@ pub fn wet_refractivity(vapour_pressure_hpa: f64, temperature_k: f64) -> f64 {
 }
 
 /// P.618's time-percentage factor `a(p)`, for `0.01 ≤ p ≤ 50` (step 10).
-pub fn percentage_factor(exceedance_percent: f64) -> f64 {
+pub(crate) fn percentage_factor(exceedance_percent: f64) -> f64 {
     let l = exceedance_percent.log10();
     -0.061 * l.powi(3) + 0.072 * l * l - 1.71 * l + 3.0
 }
@@ -51,7 +51,7 @@ pub fn fade_depth_db(
 }
 
 /// Whether a path between the heights `low_m ≤ high_m` crosses the turbulent layer.
-pub fn crosses_turbulent_layer(low_m: f64, high_m: f64) -> bool {
+pub(crate) fn crosses_turbulent_layer(low_m: f64, high_m: f64) -> bool {
     low_m < TURBULENT_LAYER_M && high_m > TURBULENT_LAYER_M
 }
 

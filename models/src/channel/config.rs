@@ -141,7 +141,7 @@ impl ChannelConfig {
 
     /// The model's range against where the UAVs can be, with paths from the world's root
     /// (`channel_path` names this part there): TR 36.777's heights and distances.
-    pub fn validate_reach(&self, reach: Reach, channel_path: &str) -> Vec<Issue> {
+    pub(crate) fn validate_reach(&self, reach: Reach, channel_path: &str) -> Vec<Issue> {
         let m = self.path_loss.model();
         let model = format!("under {channel_path}.path_loss");
         let mut bad = Vec::new();

@@ -17,7 +17,7 @@ use crate::geometry::{Aerial, Ground};
 use crate::units::Db;
 
 /// `E[10^(−X/10)]` for `X ~ N(0, σ²)` in dB: `exp((σ ln10 / 10)² / 2)`.
-pub fn lognormal_mean_factor(sigma_db: f64) -> f64 {
+pub(crate) fn lognormal_mean_factor(sigma_db: f64) -> f64 {
     let s = sigma_db * std::f64::consts::LN_10 / 10.0;
     (0.5 * s * s).exp()
 }
@@ -46,7 +46,7 @@ impl Conditional {
 /// A stochastic model whose link is a [`TwoState`] at each geometry (Al-Hourani's, TR 36.777's,
 /// TR 38.811's): its [`LargeScale`] behaviour — mean, draw, budget — is that of its states, so
 /// it is written once here.
-pub trait TwoStateModel: std::fmt::Debug + Send + Sync {
+pub(crate) trait TwoStateModel: std::fmt::Debug + Send + Sync {
     /// The name of the per-user stream its states and shadowing draw from.
     const STREAM: &'static str;
     /// The link's two states at this geometry.

@@ -48,7 +48,7 @@ impl AerialScenario {
     }
 
     /// The aerial heights its formulas hold for: `(low, high]`, m.
-    pub fn height_range_m(self) -> (f64, f64) {
+    pub(crate) fn height_range_m(self) -> (f64, f64) {
         match self {
             AerialScenario::UmaAv | AerialScenario::UmiAv => (22.5, 300.0),
             AerialScenario::RmaAv => (10.0, 300.0),
@@ -127,7 +127,11 @@ impl Tr36777 {
 
     /// The LoS and NLoS states (Table B-2) at `d3d_m` and `height_m`; no NLoS state where
     /// the standard gives none for the height (UMa-AV above 100 m, where `P_LoS = 1`).
-    pub fn conditionals(&self, d3d_m: f64, height_m: f64) -> (Conditional, Option<Conditional>) {
+    pub(crate) fn conditionals(
+        &self,
+        d3d_m: f64,
+        height_m: f64,
+    ) -> (Conditional, Option<Conditional>) {
         let fc = self.carrier_hz / 1e9;
         let (lg_h, lg_d) = (height_m.log10(), d3d_m.max(1.0).log10());
         // 20 log10(40π f_c / 3): the free-space loss at 1 m, f_c in GHz.

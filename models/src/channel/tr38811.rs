@@ -65,7 +65,7 @@ pub enum Band {
 
 impl Band {
     /// The band whose columns a carrier takes.
-    pub fn of_carrier(carrier_hz: f64) -> Band {
+    pub(crate) fn of_carrier(carrier_hz: f64) -> Band {
         if carrier_hz < 13e9 { Band::S } else { Band::Ka }
     }
 }
@@ -143,7 +143,7 @@ impl NtnEnvironment {
     }
 
     /// Its row at grid index `i` for `band`.
-    pub fn grid_row(self, i: usize, band: Band) -> TableRow {
+    pub(crate) fn grid_row(self, i: usize, band: Band) -> TableRow {
         let t = self.table();
         let cols = SHADOWING_AND_CLUTTER[t][i];
         let c = match band {

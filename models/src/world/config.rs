@@ -227,7 +227,7 @@ pub const MAX_UAVS: usize = 1024;
 /// The most subchannels.
 pub const MAX_SUBCHANNELS: usize = 4096;
 /// The most bits one episode may generate (`2^62`: sums of them never overflow a u64).
-pub const MAX_EPISODE_BITS: u128 = 1 << 62;
+pub(crate) const MAX_EPISODE_BITS: u128 = 1 << 62;
 /// The most tasks per user.
 pub const MAX_TASKS_PER_USER: u32 = 10_000;
 

@@ -26,9 +26,9 @@ use crate::channel::{GainBlock, Link, LinkDraws};
 pub const FADING_BLOCK_WORDS: u128 = 1 << 12;
 /// Words of a user's large-scale substream reserved for one `(slot, UAV)` block: a uniform
 /// and a normal (two words each, a ziggurat normal rarely more).
-pub const LARGE_SCALE_BLOCK_WORDS: u128 = 64;
+pub(crate) const LARGE_SCALE_BLOCK_WORDS: u128 = 64;
 /// The stream name of a deterministic large-scale model's users, who never draw from it.
-pub const LARGE_SCALE_UNUSED: &str = "large_scale";
+pub(crate) const LARGE_SCALE_UNUSED: &str = "large_scale";
 /// Words of a user's CSI substream reserved for one `(slot, UAV, subchannel)` cell: a
 /// truncated normal by rejection needs two normals at most in nearly every case.
 pub const CSI_CELL_WORDS: u128 = 64;
@@ -36,23 +36,29 @@ pub const CSI_CELL_WORDS: u128 = 64;
 pub const TASK_SLOT_WORDS: u128 = 16;
 
 /// The first word of the `(slot, uav)` block of a fading substream, in a world of `uavs`.
-pub fn fading_word(slot: u64, uavs: usize, uav: usize) -> u128 {
+pub(crate) fn fading_word(slot: u64, uavs: usize, uav: usize) -> u128 {
     (u128::from(slot) * uavs as u128 + uav as u128) * FADING_BLOCK_WORDS
 }
 
 /// The first word of the `(slot, uav)` block of a large-scale substream.
-pub fn large_scale_word(slot: u64, uavs: usize, uav: usize) -> u128 {
+pub(crate) fn large_scale_word(slot: u64, uavs: usize, uav: usize) -> u128 {
     (u128::from(slot) * uavs as u128 + uav as u128) * LARGE_SCALE_BLOCK_WORDS
 }
 
 /// The first word of the `(slot, uav, subchannel)` cell of a CSI substream.
-pub fn csi_word(slot: u64, uavs: usize, uav: usize, subchannels: usize, subchannel: usize) -> u128 {
+pub(crate) fn csi_word(
+    slot: u64,
+    uavs: usize,
+    uav: usize,
+    subchannels: usize,
+    subchannel: usize,
+) -> u128 {
     ((u128::from(slot) * uavs as u128 + uav as u128) * subchannels as u128 + subchannel as u128)
         * CSI_CELL_WORDS
 }
 
 /// The first word of the `slot` block of a task substream.
-pub fn task_word(slot: u64) -> u128 {
+pub(crate) fn task_word(slot: u64) -> u128 {
     u128::from(slot) * TASK_SLOT_WORDS
 }
 

@@ -218,7 +218,9 @@ pub fn load(path: &Path) -> Result<Loaded, CheckpointError> {
 
 /// A shipped policy ([`ntnsim_shipped`]), checked as a folder's would be; its errors name it
 /// as `shipped/NAME`.
-pub fn load_shipped(policy: &ntnsim_shipped::Policy) -> Result<Loaded, CheckpointError> {
+pub(crate) fn load_shipped(
+    policy: &ntnsim_shipped::ShippedPolicy,
+) -> Result<Loaded, CheckpointError> {
     let dir = Path::new("shipped").join(policy.name);
     let meta = parse_meta(policy.checkpoint, &dir.join(META_FILE))?;
     from_contents(meta, policy.weights, dir)

@@ -2,12 +2,12 @@
 //! by hand, every gradient against candle's autograd on a deeper network, and whole MADDPG /
 //! P2P-VFRL updates against the autograd update from the same start.
 
+use crate::learned::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
+use crate::learned::dense::{DensePass, InputColumns};
+use crate::learned::maddpg::Trainer;
+use crate::learned::nets::Mlp;
+use crate::learned::replay::Transition;
 use candle_core::{Device, Tensor};
-use ntnsim_agents::learned::config::{Algorithm, GuideConfig, GuideMode, LearnConfig};
-use ntnsim_agents::learned::dense::{DensePass, InputColumns};
-use ntnsim_agents::learned::maddpg::Trainer;
-use ntnsim_agents::learned::nets::Mlp;
-use ntnsim_agents::learned::replay::Transition;
 use ntnsim_engine::RandomStreams;
 use rand::RngExt;
 

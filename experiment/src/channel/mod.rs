@@ -147,7 +147,7 @@ pub fn probe(
 }
 
 /// The backhaul's model, in words.
-pub fn backhaul_label(b: &BackhaulLink) -> String {
+pub(crate) fn backhaul_label(b: &BackhaulLink) -> String {
     match &b.atmosphere {
         None => "free space (the paper)".into(),
         Some(a) if a.rain.is_some() => "free space, TR 38.811 atmosphere and rain".into(),
@@ -229,7 +229,7 @@ fn check_range(world: &WorldConfig, link: ProbeLink, upper: &Aerial) -> Result<(
 
 /// Whether the user-link model `path_loss` holds with the UAV at `upper` (the ground user at
 /// the origin): its heights, then its horizontal reach.
-pub fn model_range(path_loss: &PathLossConfig, upper: &Aerial) -> Result<(), ProbeError> {
+pub(crate) fn model_range(path_loss: &PathLossConfig, upper: &Aerial) -> Result<(), ProbeError> {
     let m = path_loss.model();
     m.check_height(upper.z)
         .map_err(|message| ProbeError::Geometry {

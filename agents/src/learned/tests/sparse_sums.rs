@@ -2,10 +2,10 @@
 //! gather (a sparse map of the flat inputs), `repeat_add` (a row added to a run of rows), and
 //! an MLP over blocks of rows, which must equal the MLP over the concatenated, repeated rows.
 
+use crate::learned::gather::Gather;
+use crate::learned::nets::Mlp;
+use crate::learned::repeat_add::repeat_add;
 use candle_core::{Device, Tensor, Var};
-use ntnsim_agents::learned::gather::Gather;
-use ntnsim_agents::learned::nets::Mlp;
-use ntnsim_agents::learned::repeat_add::repeat_add;
 use ntnsim_engine::RandomStreams;
 
 fn tensor(values: &[f32], shape: (usize, usize)) -> Tensor {

@@ -1,0 +1,6 @@
+//! Tests of the learners' kernels, kept inside the crate so the kernels stay private: the
+//! hand-written MLP passes against candle's autograd, the sparse gathers and broadcasts
+//! against their dense equivalents.
+
+mod dense_passes;
+mod sparse_sums;
