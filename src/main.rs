@@ -16,8 +16,8 @@ use clap::Parser;
 
 use commands::{Cli, Failure};
 
-// candle's autograd and optimiser allocate many small tensors per step; mimalloc roughly
-// halves a training step against the system allocator (measured: see `ntnsim bench train`).
+// candle's autograd and optimiser allocate many small tensors per step, which mimalloc serves
+// far faster than the system allocator (`ntnsim bench train` measures it).
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
@@ -36,10 +36,9 @@ fn main() -> ExitCode {
 
 /// Sets `RAYON_NUM_THREADS` to the number of logical cores when it is unset. candle asks for
 /// its thread count before every matrix product and, without the variable, re-reads
-/// `/proc/cpuinfo` each time (`num_cpus::get_physical`): measured at half the wall time of a
-/// search generation on the paper scenario (20.7 s → 10.0 s for 5 generations), and most of
-/// its system time. Rayon's own default is the same count, so no pool changes size; results
-/// never depend on it anyway.
+/// `/proc/cpuinfo` each time (`num_cpus::get_physical`), which cost a search generation half
+/// its wall time (`CHANGELOG.md`). Rayon's own default is the same count, so no pool changes
+/// size; results never depend on it anyway.
 fn settle_thread_count() {
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         let n = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -27,9 +27,8 @@ impl AgentSizes {
     /// policy's copies, on the dense path; the sparse path allocates none of them); and per
     /// user an allowance of `24·U·N + 512` bytes for its state — its four stream generators,
     /// its estimated gains towards the serving UAV (`N` values), its task's per-UAV counters,
-    /// the slot's link draws. Measured (peak RSS of `ntnsim bench slots --slots 3`, greedy,
-    /// 2 UAVs, 8 subchannels): 10⁴ users estimate 93 MiB and ran in 43 MiB dense, 41 MiB
-    /// sparse; 10⁵ users estimate 358 MiB and ran in 267 MiB dense, 255 MiB sparse.
+    /// the slot's link draws. It stays above the peak memory `ntnsim bench slots` measures
+    /// (the figures: `CHANGELOG.md`).
     pub fn memory_estimate_bytes(cfg: &WorldConfig) -> u128 {
         let s = AgentSizes::of(cfg);
         let uavs = cfg.uavs.count as u128;

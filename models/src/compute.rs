@@ -187,7 +187,7 @@ pub(crate) fn uav_compute(
 
 /// C6's projection of the HAP's shares in the Elastic mode, given their sum `total`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct HapShareScale {
+pub struct HapShareScale {
     /// The factor every share is multiplied by: `1/total` when the shares sum to more than
     /// one (counted as a [`Constraint::HapCpu`] clip), else 1.
     pub factor: f64,
@@ -207,7 +207,7 @@ pub(crate) struct HapShareScale {
 /// assert_eq!((s.factor, s.used), (0.625, 1.0));
 /// assert_eq!(scale_hap_shares(0.5, &mut c).used, 0.5);
 /// ```
-pub(crate) fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapShareScale {
+pub fn scale_hap_shares(total: f64, counters: &mut ConstraintCounters) -> HapShareScale {
     if total > 1.0 {
         counters.record(Constraint::HapCpu);
         HapShareScale {

@@ -46,7 +46,7 @@ impl Dbm {
     /// use ntnsim_models::units::Dbm;
     /// assert!((Dbm(30.0).watts() - 1.0).abs() < 1e-15);
     /// ```
-    pub(crate) fn watts(self) -> f64 {
+    pub fn watts(self) -> f64 {
         10f64.powf((self.0 - 30.0) / 10.0)
     }
 

@@ -44,7 +44,8 @@ pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py,
     })
 }
 
-/// Bytes a per-slot row takes as a Python dict of its 17 columns (measured: about 4.6 KB).
+/// Bytes a per-slot row takes as a Python dict of its 17 columns (its measured size, rounded
+/// up: `CHANGELOG.md`).
 const ROW_BYTES: u128 = 4600;
 
 /// Refuses a per-slot table that would not fit this machine's memory: one row per slot and

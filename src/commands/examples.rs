@@ -150,13 +150,23 @@ fn page_examples(page: &Path) -> Vec<Example> {
 /// parenthesised remark after two spaces.
 fn help_examples() -> Vec<Example> {
     let mut out = Vec::new();
-    let mut command = Cli::command();
+    // At a terminal's usual width, so that an example too long for it shows as the line a
+    // user reads: wrapped, and refused.
+    let mut command = Cli::command().term_width(100);
     command.build();
     let mut visit = vec![(command, String::from("ntnsim"))];
     while let Some((mut cmd, path)) = visit.pop() {
         let help = cmd.render_long_help().to_string();
+        let mut joined = String::new();
         for line in help.lines() {
-            let line = line.trim().trim_start_matches("Example:").trim();
+            // A shell continuation (a trailing backslash) joins the next line.
+            joined.push_str(line.trim().trim_end_matches('\\'));
+            joined.push(' ');
+            if line.trim_end().ends_with('\\') {
+                continue;
+            }
+            let whole = std::mem::take(&mut joined);
+            let line = whole.trim().trim_start_matches("Example:").trim();
             let line = line.split("   (").next().unwrap_or(line);
             if let Some(args) = words(line)
                 && !args.iter().any(|w| is_placeholder(w))

@@ -93,7 +93,7 @@ pub(crate) enum Command {
     ///
     /// Examples:
     ///   ntnsim compare scenarios/paper.ron --seeds 100
-    ///   ntnsim compare scenarios/paper.ron --policy greedy --policy max_age --policy policies/paper-maddpg
+    ///   ntnsim compare scenarios/paper.ron --policy greedy --policy max_age --policy paper-maddpg
     #[command(verbatim_doc_comment)]
     Compare(compare::CompareArgs),
     /// Hold policies against every classical scheduler in every regime of a suite.
@@ -124,8 +124,9 @@ pub(crate) enum Command {
     /// Train MADDPG or P2P-VFRL on a scenario, with checkpoints and a learning curve.
     ///
     /// Examples:
-    ///   ntnsim train scenarios/train_small.ron --algo maddpg --episodes 200 --select-every 5 --out runs/maddpg
-    ///   ntnsim train scenarios/train_small.ron --episodes 400 --out runs/maddpg --resume runs/maddpg/final
+    ///   ntnsim train scenarios/train_small.ron --episodes 200 --select-every 5 --out runs/maddpg
+    ///   ntnsim train scenarios/train_small.ron --episodes 400 --resume runs/maddpg/final \
+    ///     --out runs/maddpg
     ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/policy
     ///
     /// A scenario's `learn: (guide: Some((...)))` trains from the greedy baseline's

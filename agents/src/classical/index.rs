@@ -15,9 +15,9 @@
 //! with or without it. Yet here, unlike the literature's models (generate-at-will, or
 //! arrivals that replace the buffered packet), a user gets no new task until its pending one
 //! completes, so the first task gates every later drop. Weighed by `d`, first tasks starve
-//! behind every other user's (measured on the paper scenario, 6 seeds: MaxWeight 42.3,
-//! Whittle 42.1, age drop per cycle 42.5, against greedy's 33.4). The rules that weigh a gain
-//! therefore count a first task as fresh, `g = h`, and `g = d` for every later task.
+//! behind every other user's (the rules fell far behind greedy that way: `CHANGELOG.md`). The
+//! rules that weigh a gain therefore count a first task as fresh, `g = h`, and `g = d` for
+//! every later task.
 //!
 //! Every key below is a triple compared lexicographically: the rule's own index, then the
 //! age `h` (MaxAge: the drop `d`), then `−r` (fewer bits left first, which frees a user

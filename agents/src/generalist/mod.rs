@@ -1,5 +1,5 @@
 //! The learned index: one set of weights that ranks every decision of the shared plan
-//! (radio, UAV CPU, HAP CPU) in every world — the generalist of issue #27.
+//! (radio, UAV CPU, HAP CPU) in every world: the generalist.
 //!
 //! - [`features`]: each task's inputs, scale-free (ages, work and radio in slots; the world's
 //!   resources as ratios);

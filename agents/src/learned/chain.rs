@@ -1,5 +1,5 @@
 //! A multi-step task with a known optimum, for checking MADDPG's credit assignment apart
-//! from the NTN (issue #14: why the paper's MLP does not learn from scratch).
+//! from the NTN: why the paper's MLP does not learn from scratch.
 //!
 //! One agent walks a line: it observes `(x_t, t/T)`, plays `a ∈ [−1, 1]^(1+D)`, and only
 //! the first value moves it, `x_{t+1} = clip(x_t + 0.1·a_0, −1, 1)`; the other `D` are

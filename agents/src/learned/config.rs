@@ -90,7 +90,7 @@ pub enum Decoding {
     /// order, largest first, on the radio and on each CPU: each CPU filled as far as the
     /// tasks' bits go, full power, flying toward the waiting users. The network learns the
     /// order (an index policy) and no decoded action can leave a CPU idle or over-subscribe
-    /// it (C5/C6's proportional scaling, the sharing issue #6 found losing). The other outputs
+    /// it (C5/C6's proportional scaling, a sharing that loses). The other outputs
     /// are not played. Beyond the paper.
     Ranked,
 }

@@ -24,8 +24,8 @@
 use super::front::Front;
 use super::key::Key;
 
-/// Keys a new rung aims at per bucket (4 was the fastest of 1, 2, 3, 4, 6, 8 in the hold
-/// model at 10³ pending, measured with vector buckets).
+/// Keys a new rung aims at per bucket: few enough that a bucket sorts in the front at once,
+/// enough that a rung is not spread again soon (the hold model's choice: `CHANGELOG.md`).
 const KEYS_PER_BUCKET: usize = 4;
 /// A bucket with more keys than this is spread over a finer rung instead of becoming the
 /// front (unless its keys share one instant, or the ladder is [`MAX_RUNGS`] deep).

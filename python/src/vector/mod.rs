@@ -34,9 +34,8 @@ pub struct VectorEnv {
     obs_sizes: Vec<usize>,
     act_sizes: Vec<usize>,
     pool: Option<rayon::ThreadPool>,
-    /// `threads=1`, or a single world: step in the calling thread (handing the work to a
-    /// pool and waiting cost about 14 µs a call, measured: one world of the paper scenario ran
-    /// 23.7 k steps/s through a 2-thread pool against 35.5 k on the calling thread).
+    /// `threads=1`, or a single world: step in the calling thread (handing one world's step
+    /// to a pool and waiting for it costs more than the step: `CHANGELOG.md`).
     sequential: bool,
     /// How a world that ends starts its next episode.
     autoreset: Autoreset,
