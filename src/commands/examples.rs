@@ -55,9 +55,19 @@ fn words(line: &str) -> Option<Vec<String>> {
         if word.is_empty() {
             continue;
         }
-        out.push(first_of_brace_range(word));
+        out.push(first_of_brace_range(unquoted(word)));
     }
     Some(out)
+}
+
+/// A word the shell unquotes: `'a={"b":1}'` → `a={"b":1}`.
+fn unquoted(word: &str) -> &str {
+    for q in ['\'', '"'] {
+        if word.len() >= 2 && word.starts_with(q) && word.ends_with(q) {
+            return &word[1..word.len() - 1];
+        }
+    }
+    word
 }
 
 /// `shards/{0..7}` → `shards/0`.
@@ -245,6 +255,61 @@ fn every_example_parses_and_names_inputs_that_exist() {
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// The commands quick enough to run for real in a test, whatever their flags.
+const QUICK: [&str; 4] = ["check", "bound", "channel", "run"];
+
+/// `e`'s words as it runs from `scratch`: inputs from the repository, every output (`--out`,
+/// `--plot`, or a run's default folder) inside `scratch`.
+fn in_scratch(e: &Example, scratch: &Path, k: usize) -> Vec<String> {
+    let mut argv = vec!["ntnsim".to_owned()];
+    let mut has_out = false;
+    let mut after_output = false;
+    for word in e.args.iter().map(|w| stand_in(w)) {
+        let input = ["scenarios/", "suites/", "policies/"]
+            .iter()
+            .any(|p| word.starts_with(p));
+        argv.push(if after_output {
+            scratch.join(format!("{k}-{}", word.replace('/', "_"))).display().to_string()
+        } else if input {
+            root().join(&word).display().to_string()
+        } else {
+            word.clone()
+        });
+        after_output = word == "--out" || word == "--plot";
+        has_out |= word == "--out";
+    }
+    if e.args.first().is_some_and(|c| c == "run") && !has_out {
+        argv.push("--out".into());
+        argv.push(scratch.join(format!("{k}-run")).display().to_string());
+    }
+    argv
+}
+
+#[test]
+fn the_quick_examples_run() {
+    let scratch = tempfile::tempdir().expect("a scratch folder");
+    let quick: Vec<Example> = all()
+        .into_iter()
+        .filter(|e| e.args.first().is_some_and(|c| QUICK.contains(&c.as_str())))
+        .collect();
+    assert!(quick.len() >= 15, "only {} quick examples", quick.len());
+    let mut failed = Vec::new();
+    for (k, e) in quick.iter().enumerate() {
+        let argv = in_scratch(e, scratch.path(), k);
+        let ran = Cli::try_parse_from(&argv)
+            .map_err(|error| error.to_string())
+            .and_then(|cli| {
+                cli.command
+                    .execute(true)
+                    .map_err(|f| f.error.to_string())
+            });
+        if let Err(error) = ran {
+            failed.push(format!("{}: `{}`: {error}", e.origin, e.args.join(" ")));
+        }
+    }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
 }
 
 #[test]
