@@ -10,18 +10,17 @@ use ntnsim_experiment::compare::{bound as aoi_bound, compare as paired, default_
 use ntnsim_experiment::progress::Silent;
 use ntnsim_experiment::scenario::PolicySpec;
 use ntnsim_experiment::sweep::{read_records, run_sweep};
+use ntnsim_experiment::threads::thread_count_issue;
 use pyo3::prelude::*;
 
 use crate::runs::json_to_py;
 use crate::{bad, blamed, failed, load};
 
-/// `threads` checked as `--threads` is: 1 to 1024.
+/// `threads` checked as `--threads` is ([`thread_count_issue`]).
 fn checked_threads(threads: Option<usize>) -> PyResult<Option<usize>> {
-    match threads {
-        Some(t) if !(1..=1024).contains(&t) => Err(bad(format!(
-            "threads: must be at least 1 and at most 1024, got {t}"
-        ))),
-        other => Ok(other),
+    match threads.and_then(thread_count_issue) {
+        Some(why) => Err(bad(format!("threads: {why}"))),
+        None => Ok(threads),
     }
 }
 

@@ -4,6 +4,7 @@ use clap::Args;
 use ntnsim_agents::PolicySpec;
 use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::compare::{Comparison, compare, default_policies};
+use ntnsim_experiment::threads::MAX_THREADS;
 
 use super::{Failure, ScenarioArgs, blamed, parse_policy, print_json, say};
 
@@ -23,7 +24,7 @@ pub(crate) struct CompareArgs {
     #[arg(long, default_value_t = SeedPlan::COMPARISON_FIRST)]
     first_seed: u64,
     /// Worker threads (default: all cores); the result does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS as u64))]
     threads: Option<u64>,
     /// Print JSON instead of text.
     #[arg(long)]

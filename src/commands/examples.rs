@@ -271,7 +271,10 @@ fn in_scratch(e: &Example, scratch: &Path, k: usize) -> Vec<String> {
             .iter()
             .any(|p| word.starts_with(p));
         argv.push(if after_output {
-            scratch.join(format!("{k}-{}", word.replace('/', "_"))).display().to_string()
+            scratch
+                .join(format!("{k}-{}", word.replace('/', "_")))
+                .display()
+                .to_string()
         } else if input {
             root().join(&word).display().to_string()
         } else {
@@ -300,11 +303,7 @@ fn the_quick_examples_run() {
         let argv = in_scratch(e, scratch.path(), k);
         let ran = Cli::try_parse_from(&argv)
             .map_err(|error| error.to_string())
-            .and_then(|cli| {
-                cli.command
-                    .execute(true)
-                    .map_err(|f| f.error.to_string())
-            });
+            .and_then(|cli| cli.command.execute(true).map_err(|f| f.error.to_string()));
         if let Err(error) = ran {
             failed.push(format!("{}: `{}`: {error}", e.origin, e.args.join(" ")));
         }

@@ -1,6 +1,7 @@
 //! `ntnsim reproduce`: the paper's section V run and written up as REPORT.md, with the
 //! command and the commit it was made by.
 
+use ntnsim_experiment::threads::MAX_THREADS;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -37,7 +38,7 @@ pub(crate) struct ReproduceArgs {
     #[arg(long)]
     trainings: Option<PathBuf>,
     /// Worker threads (default: all cores); the report does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS as u64))]
     threads: Option<u64>,
     /// Replace sweep folders that hold another sweep (ntnsim's own only).
     #[arg(long)]

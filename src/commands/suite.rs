@@ -1,6 +1,7 @@
 //! `ntnsim suite`: every policy against every classical scheduler and the bound, in every
 //! regime of a suite file, on paired held-out seeds; one table.
 
+use ntnsim_experiment::threads::MAX_THREADS;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -29,7 +30,7 @@ pub(crate) struct SuiteArgs {
     #[arg(long = "regime")]
     regimes: Vec<String>,
     /// Worker threads (default: all cores); the result does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS as u64))]
     threads: Option<u64>,
     /// Print JSON instead of text.
     #[arg(long)]

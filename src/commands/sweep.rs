@@ -1,5 +1,6 @@
 //! `ntnsim sweep`: a scenario's sweep (or one shard of it) into its folder, resumably.
 
+use ntnsim_experiment::threads::MAX_THREADS;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -18,7 +19,7 @@ pub(crate) struct SweepArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Worker threads (default: every core). Results do not depend on it.
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS as u64))]
     threads: Option<usize>,
     /// Run only shard i of n (runs whose index is i mod n), e.g. 0/4.
     #[arg(long)]

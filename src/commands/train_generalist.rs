@@ -1,5 +1,6 @@
 //! `ntnsim train-generalist`: one learned index trained over a suite's regimes.
 
+use ntnsim_experiment::threads::MAX_THREADS;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -44,7 +45,7 @@ pub(crate) struct TrainGeneralistArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     generations: Option<u64>,
     /// Worker threads (default: all cores); the result does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS as u64))]
     threads: Option<u64>,
 }
 

@@ -216,10 +216,10 @@ pub(super) fn in_pool<R: Send>(
 
 /// The worker pool for `threads` (none: rayon's global pool; one: the calling thread).
 pub(super) fn pool_for(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    if let Some(why) = threads.and_then(ntnsim_experiment::threads::thread_count_issue) {
+        return Err(bad(format!("threads: {why}")));
+    }
     match threads {
-        Some(t) if !(1..=1024).contains(&t) => Err(bad(format!(
-            "threads: must be at least 1 and at most 1024, got {t}"
-        ))),
         Some(t) if t > 1 => Ok(Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
