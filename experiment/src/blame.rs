@@ -80,6 +80,7 @@ impl Blame for RunError {
             RunError::Env(e) => e.is_bad_input(),
             RunError::Checkpoint(e) => e.is_bad_input(),
             RunError::Output(e) => e.is_bad_input(),
+            RunError::SeedRange { .. } => true,
         }
     }
 }

@@ -91,6 +91,9 @@ pub fn compare(
     first_seed: u64,
     seeds: u64,
 ) -> Result<Comparison, RunError> {
+    if seeds > 0 && first_seed.checked_add(seeds - 1).is_none() {
+        return Err(RunError::SeedRange { first_seed, seeds });
+    }
     let jobs: Vec<(usize, u64)> = (0..policies.len())
         .flat_map(|p| (0..seeds).map(move |r| (p, r)))
         .collect();
@@ -100,7 +103,7 @@ pub fn compare(
         .map(|&(p, r)| {
             let mut env = Env::new(scenario.world.clone())?;
             let mut policy = policies[p].build(&env)?;
-            let seed = plan.replication(first_seed + r);
+            let seed = plan.replication(first_seed + r); // checked above
             let episode = run_episode(&mut env, policy.as_mut(), seed, |_, _| {})?;
             Ok((policy.name().to_owned(), episode.mean_slot_aoi))
         })

@@ -155,3 +155,9 @@ def test_what_would_not_fit_memory_is_refused_up_front(smoke):
         ntnsim.run(smoke, overrides={"world.horizon_slots": 10**9}, per_slot=True)
     with pytest.raises(MemoryError, match=r"n: 4096 worlds"):
         ntnsim.VectorEnv(4096, smoke, overrides={"world.users.count": 20000})
+
+
+def test_a_seed_range_past_the_last_index_is_refused_not_wrapped(smoke):
+    # #43 case 3: first_seed=2**64 - 1 with two seeds wrapped to index 1, a training's seeds.
+    with pytest.raises(ValueError, match="pass the last seed index"):
+        ntnsim.compare(smoke, ["greedy"], seeds=2, first_seed=2**64 - 1)

@@ -58,7 +58,7 @@ fn render(c: &Comparison) -> String {
         c.scenario,
         c.seeds,
         c.first_seed,
-        c.first_seed + c.seeds
+        u128::from(c.first_seed) + u128::from(c.seeds)
     );
     out += &format!(
         "  {:<24} {:>16} {:>26} {:>12}\n",

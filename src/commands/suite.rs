@@ -116,7 +116,7 @@ fn summary(t: &SuiteTable) -> String {
         t.regimes.len(),
         t.seeds,
         t.first_seed,
-        t.first_seed + t.seeds
+        u128::from(t.first_seed) + u128::from(t.seeds)
     );
     for (i, v) in first.versus_best.iter().enumerate() {
         let count = |name: &str| {

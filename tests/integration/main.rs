@@ -12,6 +12,7 @@ mod layers;
 mod messages;
 mod recovery;
 mod reproduce;
+mod round_four;
 mod suite;
 mod train;
 mod train_shared;

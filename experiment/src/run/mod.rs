@@ -30,6 +30,17 @@ pub enum RunError {
     /// Streaming the per-slot rows failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A range of seed indices that runs past the last one (bad input).
+    #[error(
+        "first seed {first_seed} and {seeds} seeds pass the last seed index, 2^64 − 1: the first seed can be at most {}",
+        u64::MAX - seeds.saturating_sub(1)
+    )]
+    SeedRange {
+        /// The first index asked for.
+        first_seed: u64,
+        /// How many seeds.
+        seeds: u64,
+    },
 }
 
 /// What a run reports (`summary.json`, and each run record of a sweep). No wall-clock time:

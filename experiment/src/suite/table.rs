@@ -184,7 +184,7 @@ impl SuiteTable {
             "{} paired seeds per regime (indices {}..{}), mean slot AoI in slots; verdicts: below = d + 2 s.e. < 0, level = d ≤ 1 s.e., above otherwise\n\n",
             self.seeds,
             self.first_seed,
-            self.first_seed + self.seeds
+            u128::from(self.first_seed) + u128::from(self.seeds)
         );
         out += &format!("| {} |\n", head.join(" | "));
         out += &format!("|{}\n", "---|".repeat(head.len()));
