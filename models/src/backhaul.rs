@@ -17,7 +17,7 @@ use crate::validate::{Checker, Issue};
 
 /// The lowest elevation the atmosphere's slant-path methods hold for (P.676 Annex 2 §2.2,
 /// P.618 §2.4.1), degrees.
-pub(crate) const MIN_ATMOSPHERE_ELEVATION_DEG: f64 = 5.0;
+pub const MIN_ATMOSPHERE_ELEVATION_DEG: f64 = 5.0;
 
 /// The backhaul's radio parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -120,10 +120,18 @@ impl BackhaulLink {
         if lowest_deg >= MIN_ATMOSPHERE_ELEVATION_DEG {
             return Vec::new();
         }
+        let seen = if lowest_deg < 0.0 {
+            format!(
+                "{:.2}° below the horizon (the UAVs may fly above it)",
+                -lowest_deg
+            )
+        } else {
+            format!("{lowest_deg:.2}° up")
+        };
         vec![Issue::new(
             "hap.position_m",
             format!(
-                "a UAV at the area's farthest corner sees the HAP {lowest_deg:.2}° up; with \
+                "a UAV at the area's farthest corner sees the HAP {seen}; with \
                  hap.backhaul.atmosphere every UAV must see it at least \
                  {MIN_ATMOSPHERE_ELEVATION_DEG}° up (P.676 Annex 2, P.618 §2.4.1)"
             ),

@@ -52,3 +52,87 @@ fn case_03_a_seed_range_past_the_last_index_is_refused_not_wrapped() {
     let c: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(c["first_seed"].as_u64(), Some(u64::MAX - 1));
 }
+
+/// `ntnsim channel SCENARIO args…`: its exit code and standard error.
+fn channel(file: &str, args: &[&str]) -> (Option<i32>, String) {
+    let s = scenario(file);
+    let mut all = vec!["channel", s.as_str()];
+    all.extend(args);
+    let o = ntnsim(&all);
+    (o.status.code(), stderr(&o))
+}
+
+#[test]
+fn case_01_a_derived_geometry_keeps_the_probes_limits() {
+    // The backhaul at 1e-300°: an infinite distance and NaN losses were printed, exit 0.
+    for (file, link, elevation) in [
+        ("ntn_3gpp_ka_rain.ron", "uav-hap", "1e-300"),
+        ("ntn_3gpp_ka_rain.ron", "uav-hap", "1e-3"),
+        ("paper.ron", "user-uav", "1e-10"),
+    ] {
+        let (code, e) = channel(file, &["--link", link, "--elevation-deg", elevation]);
+        assert_eq!(code, Some(2), "{elevation}: {e}");
+        assert!(
+            e.contains("--elevation-deg: the far end would be")
+                && e.contains("beyond the probe's 1e7 m"),
+            "{e}"
+        );
+        assert!(!e.contains("NaN"), "{e}");
+    }
+}
+
+#[test]
+fn case_02_the_probe_holds_the_atmospheres_lowest_elevation_as_run_does() {
+    let (code, e) = channel(
+        "ntn_3gpp_ka_rain.ron",
+        &["--link", "uav-hap", "--elevation-deg", "1"],
+    );
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("at least 5° up") && e.contains("got 1.00°"),
+        "{e}"
+    );
+    // 5° itself is the methods' lowest, and is probed.
+    let (code, e) = channel(
+        "ntn_3gpp_ka_rain.ron",
+        &["--link", "uav-hap", "--elevation-deg", "5"],
+    );
+    assert_eq!(code, Some(0), "{e}");
+    // Without an atmosphere there is no such floor.
+    let (code, e) = channel("paper.ron", &["--link", "uav-hap", "--elevation-deg", "1"]);
+    assert_eq!(code, Some(0), "{e}");
+}
+
+#[test]
+fn case_09_a_range_error_names_the_flag_given_and_numbers_read_as_numbers() {
+    let (code, e) = channel("ntn_3gpp_uma_av.ron", &["--elevation-deg", "1"]);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("--elevation-deg: TR 36.777 UMa-AV holds up to 4000 m"),
+        "{e}"
+    );
+    assert!(
+        e.contains("got 17187.0 m") && !e.contains("--distance-m"),
+        "{e}"
+    );
+    let (code, e) = channel("paper.ron", &["--elevation-deg", "1e300"]);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("got 1e300") && !e.contains("0000000000"), "{e}");
+}
+
+#[test]
+fn case_12_a_uav_above_the_hap_is_not_said_to_see_it_up() {
+    let s = scenario("ntn_3gpp_ka_rain.ron");
+    let o = ntnsim(&[
+        "check",
+        &s,
+        "--set",
+        "world.uavs.kinematics.altitude_max_m=25000",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("below the horizon") && !e.contains("−") && !e.contains("-74"),
+        "{e}"
+    );
+}

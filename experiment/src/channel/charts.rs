@@ -87,7 +87,7 @@ fn user_charts(world: &WorldConfig) -> Vec<(&'static str, Chart)> {
         for k in 0..=STEPS {
             let x = reach_m * k as f64 / STEPS as f64;
             let uav = Aerial::new(x, 0.0, h);
-            if model_range(&path_loss, &uav).is_err() {
+            if model_range(&path_loss, &uav, "--distance-m").is_err() {
                 continue;
             }
             let b = model.budget(&Ground::new(0.0, 0.0), &uav);

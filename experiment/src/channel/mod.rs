@@ -6,10 +6,11 @@
 
 pub mod charts;
 
-use ntnsim_models::backhaul::BackhaulLink;
+use ntnsim_models::backhaul::{BackhaulLink, MIN_ATMOSPHERE_ELEVATION_DEG};
 use ntnsim_models::channel::{LinkBudget, PathLossConfig};
 use ntnsim_models::geometry::{Aerial, Ground};
 use ntnsim_models::units::Db;
+use ntnsim_models::validate::readable;
 use ntnsim_models::world::WorldConfig;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -114,6 +115,31 @@ pub struct Probe {
 /// The tables' elevations, degrees.
 const GRID: [f64; 9] = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0];
 
+/// The farthest horizontal distance the probe holds, m (what `--distance-m` takes).
+const MAX_DISTANCE_M: f64 = 1e7;
+
+/// A distance as a person reads it: to the decimetre, or in three figures past 10⁶ m.
+fn metres(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e6 {
+        format!("{v:.1}")
+    } else if v.is_finite() {
+        format!("{v:.3e}")
+    } else {
+        readable(v)
+    }
+}
+
+impl Geometry {
+    /// The flag the geometry's horizontal distance comes from, in an error about it.
+    fn distance_flag(self) -> &'static str {
+        match self {
+            Geometry::Elevation { .. } => "--elevation-deg",
+            Geometry::Position { .. } => "--distance-m",
+            Geometry::Grid => "the tables' elevations",
+        }
+    }
+}
+
 /// Probes `world`'s `link` at `geometry`.
 pub fn probe(
     world: &WorldConfig,
@@ -132,7 +158,7 @@ pub fn probe(
     };
     let mut points = Vec::new();
     for (lower, upper) in ends(world, link, geometry)? {
-        check_range(world, link, &upper)?;
+        check_reach(world, link, geometry, &lower, &upper)?;
         points.push(match link {
             ProbeLink::UserUav => user_point(world, &lower, &upper),
             ProbeLink::UavHap => hap_point(&world.hap.backhaul, &lower, &upper),
@@ -182,7 +208,11 @@ fn ends(
         if !(h.is_finite() && h > 0.0 && h < top) {
             return Err(ProbeError::Geometry {
                 flag: "--height-m",
-                message: format!("must lie between the ground and the HAP's {top} m, got {h}"),
+                message: format!(
+                    "must lie between the ground and the HAP's {} m, got {}",
+                    readable(top),
+                    readable(h)
+                ),
             });
         }
         Ok(h)
@@ -191,7 +221,7 @@ fn ends(
         if !(e.is_finite() && e > 0.0 && e <= 90.0) {
             return Err(ProbeError::Geometry {
                 flag: "--elevation-deg",
-                message: format!("must lie in (0, 90] degrees, got {e}"),
+                message: format!("must lie in (0, 90] degrees, got {}", readable(e)),
             });
         }
         // cos/sin rather than 1/tan, so that 90° lands straight overhead.
@@ -210,7 +240,7 @@ fn ends(
             if !(distance_m.is_finite() && (0.0..=1e7).contains(&distance_m)) {
                 return Err(ProbeError::Geometry {
                     flag: "--distance-m",
-                    message: format!("must lie in [0, 1e7] m, got {distance_m}"),
+                    message: format!("must lie in [0, 1e7] m, got {}", readable(distance_m)),
                 });
             }
             Ok(vec![pair(distance_m, height(height_m)?)])
@@ -219,17 +249,56 @@ fn ends(
     }
 }
 
-/// A user-link model's own range (TR 36.777's heights and distances).
-fn check_range(world: &WorldConfig, link: ProbeLink, upper: &Aerial) -> Result<(), ProbeError> {
-    if link != ProbeLink::UserUav {
-        return Ok(());
+/// What a run would refuse at this geometry, the probe refuses too: a derived distance
+/// beyond the probe's, a user-link model's own range (TR 36.777's heights and distances), and
+/// with an atmosphere a HAP below the slant-path methods' lowest elevation.
+fn check_reach(
+    world: &WorldConfig,
+    link: ProbeLink,
+    geometry: Geometry,
+    lower: &Aerial,
+    upper: &Aerial,
+) -> Result<(), ProbeError> {
+    let flag = geometry.distance_flag();
+    let horizontal_m = (upper.xy() - lower.xy()).norm();
+    if !(horizontal_m.is_finite() && horizontal_m <= MAX_DISTANCE_M) {
+        return Err(ProbeError::Geometry {
+            flag,
+            message: format!(
+                "the far end would be {} m away horizontally, beyond the probe's {} m: a larger elevation",
+                metres(horizontal_m),
+                readable(MAX_DISTANCE_M)
+            ),
+        });
     }
-    model_range(&world.channel.path_loss, upper)
+    match link {
+        ProbeLink::UserUav => model_range(&world.channel.path_loss, upper, flag),
+        ProbeLink::UavHap => {
+            let elevation_deg = (upper.z - lower.z).atan2(horizontal_m).to_degrees();
+            // A hair's tolerance: the elevation is recomputed from the ends it gave.
+            if world.hap.backhaul.atmosphere.is_some()
+                && elevation_deg < MIN_ATMOSPHERE_ELEVATION_DEG - 1e-9
+            {
+                return Err(ProbeError::Geometry {
+                    flag,
+                    message: format!(
+                        "with an atmosphere the HAP must be at least {MIN_ATMOSPHERE_ELEVATION_DEG}° up (P.676 Annex 2, P.618 §2.4.1), as `check` and `run` require; got {:.2}°",
+                        elevation_deg
+                    ),
+                });
+            }
+            Ok(())
+        }
+    }
 }
 
 /// Whether the user-link model `path_loss` holds with the UAV at `upper` (the ground user at
-/// the origin): its heights, then its horizontal reach.
-pub(crate) fn model_range(path_loss: &PathLossConfig, upper: &Aerial) -> Result<(), ProbeError> {
+/// the origin): its heights, then its horizontal reach, which `flag` gave.
+pub(crate) fn model_range(
+    path_loss: &PathLossConfig,
+    upper: &Aerial,
+    flag: &'static str,
+) -> Result<(), ProbeError> {
     let m = path_loss.model();
     m.check_height(upper.z)
         .map_err(|message| ProbeError::Geometry {
@@ -240,11 +309,12 @@ pub(crate) fn model_range(path_loss: &PathLossConfig, upper: &Aerial) -> Result<
         && upper.x > limit
     {
         return Err(ProbeError::Geometry {
-            flag: "--distance-m",
+            flag,
             message: format!(
-                "{} holds up to {limit} m horizontally, got {} m",
+                "{} holds up to {} m horizontally, got {} m",
                 m.label(),
-                upper.x
+                readable(limit),
+                metres(upper.x)
             ),
         });
     }
