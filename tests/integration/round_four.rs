@@ -136,3 +136,60 @@ fn case_12_a_uav_above_the_hap_is_not_said_to_see_it_up() {
         "{e}"
     );
 }
+
+/// A suite small enough to train in a test, written into `dir`; its path.
+fn tiny_suite(dir: &std::path::Path) -> String {
+    let smoke = scenario("smoke.ron");
+    let text = format!(
+        "(name: \"tiny\", regimes: [(name: \"six\", scenario: {smoke:?})],\n generalist: (hidden: 3, population: 2, episodes: 2),\n training: (generations: 3, validate_every: 1, validation_seeds: 2))\n"
+    );
+    let suite = dir.join("tiny.ron");
+    std::fs::write(&suite, text).expect("the suite written");
+    suite.display().to_string()
+}
+
+#[test]
+fn case_11_a_generalist_resumed_to_fewer_generations_is_refused_as_a_training_is() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let suite = tiny_suite(dir);
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
+    let o = run(&[
+        "train-generalist",
+        &suite,
+        "--out",
+        "g",
+        "--generations",
+        "3",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "train-generalist",
+        &suite,
+        "--out",
+        "g",
+        "--resume",
+        "--generations",
+        "2",
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("already trained 3 generations, more than --generations 2"),
+        "{}",
+        stderr(&o)
+    );
+    // As many as were trained: nothing to train, and no refusal.
+    let o = run(&[
+        "train-generalist",
+        &suite,
+        "--out",
+        "g",
+        "--resume",
+        "--generations",
+        "3",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

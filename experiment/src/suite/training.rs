@@ -154,7 +154,7 @@ pub fn train_generalist(
     }
     let (cfg, spec) = (&suite.file.generalist, &suite.file.training);
     let (mut folder, mut state) = if resume {
-        open_state(out, &suite.digest)?
+        open_state(out, &suite.digest, spec.generations)?
     } else {
         let mut folder = ResultFolder::create(out, FolderKind::Generalist, force)?;
         folder.write("suite.ron", suite.text.as_bytes())?;
@@ -259,8 +259,13 @@ fn chart(curve: &[CurveRow]) -> Chart {
     }
 }
 
-/// The folder and state a `--resume` continues.
-fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState), GeneralistError> {
+/// The folder and state a `--resume` continues up to `generations` (`ntnsim train`'s rule:
+/// a state past them is refused, not silently left as it is).
+fn open_state(
+    out: &Path,
+    digest: &str,
+    generations: u64,
+) -> Result<(ResultFolder, TrainingState), GeneralistError> {
     let folder = ResultFolder::open(out, FolderKind::Generalist)?;
     let path = out.join("state.json");
     let resume_error = |reason: String| GeneralistError::Resume {
@@ -280,6 +285,13 @@ fn open_state(out: &Path, digest: &str) -> Result<(ResultFolder, TrainingState),
         return Err(resume_error(
             "the search's weights or moments are not whole".into(),
         ));
+    }
+    if state.search.generation > generations {
+        return Err(resume_error(format!(
+            "already trained {} generations, more than --generations {generations}; give at \
+             least that many",
+            state.search.generation
+        )));
     }
     Ok((folder, state))
 }
