@@ -193,3 +193,35 @@ fn case_11_a_generalist_resumed_to_fewer_generations_is_refused_as_a_training_is
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn case_05_a_resumed_generalist_removes_what_a_killed_writer_left() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let suite = tiny_suite(dir);
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
+    let o = run(&[
+        "train-generalist",
+        &suite,
+        "--out",
+        "g",
+        "--generations",
+        "2",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The temporaries of a writer killed mid-write (a process id no process has).
+    let dead = "4194302";
+    let left = [
+        format!(".index.json.{dead}.a1b2c3.tmp"),
+        format!(".curve.csv.{dead}.d4e5f6.tmp"),
+    ];
+    for name in &left {
+        std::fs::write(dir.join("g").join(name), b"torn").expect("written");
+    }
+    let o = run(&["train-generalist", &suite, "--out", "g", "--resume", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in &left {
+        assert!(!dir.join("g").join(name).exists(), "{name} is still there");
+    }
+}

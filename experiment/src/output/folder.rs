@@ -283,6 +283,8 @@ impl ResultFolder {
                 kind.name()
             )));
         }
+        // What a killed writer left is removed whenever the folder is taken up again.
+        remove_stale_temporaries(root);
         Ok(ResultFolder {
             root: root.to_owned(),
             manifest,
