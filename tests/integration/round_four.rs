@@ -225,3 +225,92 @@ fn case_05_a_resumed_generalist_removes_what_a_killed_writer_left() {
         assert!(!dir.join("g").join(name).exists(), "{name} is still there");
     }
 }
+
+/// The coordinator of a tiny suite's training on the exchange `exch`, into `out`, waiting a
+/// second for workers.
+fn coordinate(dir: &std::path::Path, suite: &str, out: &str) -> std::process::Output {
+    let args = [
+        "train-generalist",
+        suite,
+        "--out",
+        out,
+        "--workers",
+        "exch",
+        "--exchange-timeout-s",
+        "1",
+        "-q",
+    ];
+    ntnsim_in(&args, dir, None)
+}
+
+/// Writes candidate `k`'s result file of generation 1 into the exchange.
+fn forge(
+    dir: &std::path::Path,
+    digest: &str,
+    (candidate, generation): (usize, u64),
+    k: usize,
+    result: &str,
+) {
+    let folder = dir.join("exch/generation-000001");
+    std::fs::create_dir_all(&folder).expect("the folder");
+    let text = format!(
+        "{{\"suite_digest\":\"{digest}\",\"generation\":{generation},\"candidate\":{candidate},{result}}}"
+    );
+    std::fs::write(folder.join(format!("candidate-{k:04}.json")), text).expect("written");
+}
+
+/// The suite digest the coordinator publishes in the exchange.
+fn published_digest(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(dir.join("exch/generation-000001.json")).expect("published");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    v["suite_digest"].as_str().expect("a digest").to_owned()
+}
+
+#[test]
+fn case_04_and_08_an_impossible_or_misplaced_result_is_refused_by_name() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let suite = tiny_suite(dir);
+    // No worker: the coordinator publishes generation 1 and gives up (a failure, exit 1).
+    let o = coordinate(dir, &suite, "g0");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let digest = published_digest(dir);
+    let plausible = "\"log_aoi\":1.5,\"slots\":20";
+    let cases = [
+        (
+            "\"log_aoi\":-1e308,\"slots\":20",
+            (0, 1),
+            "log_aoi -1e308 is outside",
+        ),
+        ("\"log_aoi\":1.5,\"slots\":0", (0, 1), "slots 0 is outside"),
+        (
+            "\"log_aoi\":1.5,\"slots\":18446744073709551615",
+            (0, 1),
+            "slots 18446744073709551615 is outside",
+        ),
+        (
+            plausible,
+            (3, 1),
+            "holds candidate 3 of generation 1, not candidate 0",
+        ),
+        (
+            plausible,
+            (0, 6),
+            "holds candidate 0 of generation 6, not candidate 0 of generation 1",
+        ),
+    ];
+    for (i, (result, placed, expected)) in cases.into_iter().enumerate() {
+        forge(dir, &digest, placed, 0, result);
+        for k in 1..4 {
+            forge(dir, &digest, (k, 1), k, plausible);
+        }
+        let o = coordinate(dir, &suite, &format!("g{}", i + 1));
+        assert_eq!(o.status.code(), Some(2), "{expected}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("candidate-0000.json") && e.contains(expected),
+            "{e}"
+        );
+        assert!(!e.contains("another training's"), "{e}");
+    }
+}

@@ -24,7 +24,7 @@ use plotters::style::RGBColor;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::workers::Exchange;
+use super::workers::{Exchange, ResultRange};
 use super::{GeneralistError, Suite};
 use crate::compare::classical;
 use crate::output::{FolderKind, OutputError, ResultFolder, csv_bytes};
@@ -174,8 +174,10 @@ pub fn train_generalist(
             Some(exchange) => {
                 let next = state.search.generation + 1;
                 let candidates = 2 * cfg.population;
-                let scores =
-                    exchange.evaluate(&suite.digest, next, &state.search.net, candidates)?;
+                let episodes = es::generation_episodes(&worlds, next, cfg.episodes);
+                let range = ResultRange::of(&worlds, &episodes);
+                let net = &state.search.net;
+                let scores = exchange.evaluate(&suite.digest, (next, range), net, candidates)?;
                 let weights = state.search.net.weights.len();
                 let noise = es::perturbations(cfg, weights, spec.seed, next);
                 es::step(&mut state.search, cfg, &noise, &scores)

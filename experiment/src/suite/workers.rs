@@ -46,6 +46,48 @@ struct Fitness {
     slots: u64,
 }
 
+/// What a candidate's result can be, for the generation's episodes: a result outside it is
+/// no result of this training's, and is refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResultRange {
+    /// The fewest and most `ln(mean slot AoI)` an episode can average.
+    pub log_aoi: (f64, f64),
+    /// The fewest and most slots the episodes can play in all.
+    pub slots: (u64, u64),
+}
+
+impl ResultRange {
+    /// The range of a candidate's result over `episodes` of `worlds`: at least one slot an
+    /// episode and at most its horizon; a mean slot AoI between the smallest positive number
+    /// (what `ln` is taken of) and one more than the longest horizon.
+    pub fn of(worlds: &[es::TrainingWorld], episodes: &[(usize, u64)]) -> ResultRange {
+        let horizons = episodes.iter().map(|&(w, _)| worlds[w].world.horizon_slots);
+        let longest = horizons.clone().max().unwrap_or(1);
+        ResultRange {
+            log_aoi: (f64::MIN_POSITIVE.ln(), (longest as f64 + 1.0).ln()),
+            slots: (episodes.len() as u64, horizons.sum()),
+        }
+    }
+
+    /// Why `(log_aoi, slots)` is no possible result, if it is not.
+    fn refuses(&self, log_aoi: f64, slots: u64) -> Option<String> {
+        let (lo, hi) = self.log_aoi;
+        let (fewest, most) = self.slots;
+        if !(log_aoi.is_finite() && (lo..=hi).contains(&log_aoi)) {
+            return Some(format!(
+                "log_aoi {} is outside what its episodes can give ({lo:.3} to {hi:.3})",
+                ntnsim_models::validate::readable(log_aoi)
+            ));
+        }
+        if !(fewest..=most).contains(&slots) {
+            return Some(format!(
+                "slots {slots} is outside what its episodes can play ({fewest} to {most})"
+            ));
+        }
+        None
+    }
+}
+
 /// The shared folder, from either side.
 #[derive(Debug, Clone)]
 pub struct Exchange {
@@ -91,11 +133,11 @@ impl Exchange {
     }
 
     /// Coordinator: publishes generation `g`'s weights and waits for all `candidates`'
-    /// fitness, returned in candidate order.
+    /// fitness, returned in candidate order; a result outside `range` is refused.
     pub fn evaluate(
         &self,
         digest: &str,
-        g: u64,
+        (g, range): (u64, ResultRange),
         theta: &IndexNet,
         candidates: usize,
     ) -> Result<Vec<(f64, u64)>, GeneralistError> {
@@ -125,14 +167,24 @@ impl Exchange {
                 let file = candidate_file(&self.dir, g, k);
                 if score.is_none() && file.is_file() {
                     let f: Fitness = read_json(&file)?;
-                    if f.suite_digest != digest || f.generation != g || f.candidate != k {
-                        return Err(GeneralistError::Exchange {
-                            path: file.display().to_string(),
-                            reason: format!(
-                                "another training's result (suite {}); give this training an empty exchange folder",
-                                f.suite_digest
-                            ),
-                        });
+                    let refused = |reason: String| GeneralistError::Exchange {
+                        path: file.display().to_string(),
+                        reason,
+                    };
+                    if f.suite_digest != digest {
+                        return Err(refused(format!(
+                            "another training's result (suite {}, this one's is {digest}); give this training an empty exchange folder",
+                            f.suite_digest
+                        )));
+                    }
+                    if f.generation != g || f.candidate != k {
+                        return Err(refused(format!(
+                            "it holds candidate {} of generation {}, not candidate {k} of generation {g}: a file moved or renamed; remove it and its worker writes it again",
+                            f.candidate, f.generation
+                        )));
+                    }
+                    if let Some(why) = range.refuses(f.log_aoi, f.slots) {
+                        return Err(refused(format!("{why}: no result of this training")));
                     }
                     *score = Some((f.log_aoi, f.slots));
                 }
