@@ -69,7 +69,10 @@ impl Blame for OutputError {
     fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            OutputError::Exists(_) | OutputError::Refused { .. } | OutputError::Input { .. }
+            OutputError::Exists(_)
+                | OutputError::Refused { .. }
+                | OutputError::Input { .. }
+                | OutputError::Busy { .. }
         )
     }
 }

@@ -314,3 +314,53 @@ fn case_04_and_08_an_impossible_or_misplaced_result_is_refused_by_name() {
         assert!(!e.contains("another training's"), "{e}");
     }
 }
+
+/// Holds `dir`'s advisory lock, as a running ntnsim writer does, until dropped.
+fn hold_lock(dir: &std::path::Path) -> std::fs::File {
+    let handle = std::fs::File::open(dir).expect("the folder opens");
+    handle.try_lock().expect("the folder is free");
+    handle
+}
+
+#[test]
+fn case_06_a_second_writer_of_a_folder_or_an_exchange_is_refused_by_name() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
+    let smoke = scenario("smoke.ron");
+    // A sweep's folder, while another process writes it: its resume is refused, untouched.
+    let o = run(&["sweep", &smoke, "--out", "s", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(dir.join("s/sweep.csv")).expect("a table");
+    let held = hold_lock(&dir.join("s"));
+    for args in [
+        vec!["sweep", smoke.as_str(), "--out", "s", "-q"],
+        vec!["sweep", smoke.as_str(), "--out", "s", "--force", "-q"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("another ntnsim process is writing this folder"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    assert_eq!(
+        std::fs::read(dir.join("s/sweep.csv")).expect("kept"),
+        before
+    );
+    drop(held);
+    let o = run(&["sweep", &smoke, "--out", "s", "-q"]);
+    assert!(o.status.success(), "free again: {}", stderr(&o));
+    // A second coordinator on one exchange folder.
+    let suite = tiny_suite(dir);
+    std::fs::create_dir_all(dir.join("exch")).expect("the exchange");
+    let _held = hold_lock(&dir.join("exch"));
+    let o = coordinate(dir, &suite, "g");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("another coordinator is using this exchange folder"),
+        "{}",
+        stderr(&o)
+    );
+}

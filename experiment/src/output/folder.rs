@@ -195,6 +195,22 @@ pub fn remove_stale_temporaries(dir: &Path) {
 pub struct ResultFolder {
     root: PathBuf,
     manifest: Manifest,
+    /// The folder held open with an exclusive advisory lock while this writer lives, so a
+    /// second writer (another process, or another handle) is refused by name.
+    _lock: fs::File,
+}
+
+/// Takes the exclusive advisory lock of the folder `root` (an `flock` on the folder itself,
+/// which no rename of the files inside moves), or says that another writer holds it.
+pub(crate) fn lock(root: &Path) -> Result<fs::File, OutputError> {
+    let handle = fs::File::open(root).map_err(io_at(root))?;
+    match handle.try_lock() {
+        Ok(()) => Ok(handle),
+        Err(fs::TryLockError::WouldBlock) => Err(OutputError::Busy {
+            path: root.to_owned(),
+        }),
+        Err(fs::TryLockError::Error(e)) => Err(io_at(root)(e)),
+    }
 }
 
 /// What [`ResultFolder::claim`] found at a path.
@@ -211,13 +227,19 @@ impl ResultFolder {
     /// may replace, whose files are removed first. Its manifest is its first file.
     pub fn create(root: &Path, kind: FolderKind, force: bool) -> Result<ResultFolder, OutputError> {
         refuse_existing(root, force)?;
-        if root.exists() {
+        // The lock before anything is removed: a folder being written is never emptied.
+        let held = if root.exists() {
+            let held = lock(root)?;
             empty_owned(root)?;
-        }
-        fs::create_dir_all(root).map_err(io_at(root))?;
+            held
+        } else {
+            fs::create_dir_all(root).map_err(io_at(root))?;
+            lock(root)?
+        };
         let folder = ResultFolder {
             root: root.to_owned(),
             manifest: Manifest::new(kind),
+            _lock: held,
         };
         folder.manifest.write(root)?;
         Ok(folder)
@@ -246,6 +268,7 @@ impl ResultFolder {
         Ok(Claim::Existing(ResultFolder {
             root: root.to_owned(),
             manifest,
+            _lock: lock(root)?,
         }))
     }
 
@@ -283,11 +306,13 @@ impl ResultFolder {
                 kind.name()
             )));
         }
+        let held = lock(root)?;
         // What a killed writer left is removed whenever the folder is taken up again.
         remove_stale_temporaries(root);
         Ok(ResultFolder {
             root: root.to_owned(),
             manifest,
+            _lock: held,
         })
     }
 

@@ -9,6 +9,7 @@ pub mod staged;
 
 use std::path::{Path, PathBuf};
 
+pub(crate) use folder::lock;
 pub use folder::{
     Claim, ResultFolder, check_path, check_replaceable, refuse_existing, remove_stale_temporaries,
 };
@@ -47,6 +48,14 @@ pub enum OutputError {
         path: PathBuf,
         /// Why it is not ntnsim's to replace.
         reason: String,
+    },
+    /// Another writer holds the folder (bad input: exit code 2).
+    #[error(
+        "{path}: another ntnsim process is writing this folder; wait for it to finish (or stop it), or choose another --out"
+    )]
+    Busy {
+        /// The folder.
+        path: PathBuf,
     },
     /// A folder or file given as input is not what it should be: missing, not a result
     /// folder, not ntnsim's format (bad input: exit code 2).

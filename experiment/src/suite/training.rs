@@ -153,6 +153,7 @@ pub fn train_generalist(
         });
     }
     let (cfg, spec) = (&suite.file.generalist, &suite.file.training);
+    let _coordinating = workers.map(Exchange::coordinate).transpose()?;
     let (mut folder, mut state) = if resume {
         open_state(out, &suite.digest, spec.generations)?
     } else {

@@ -132,6 +132,18 @@ impl Exchange {
         })
     }
 
+    /// Coordinator: the exchange's lock, held while this coordinator lives; a second
+    /// coordinator on the folder is refused by name (workers take none).
+    pub fn coordinate(&self) -> Result<std::fs::File, GeneralistError> {
+        crate::output::lock(&self.dir).map_err(|e| match e {
+            OutputError::Busy { path } => GeneralistError::Exchange {
+                path: path.display().to_string(),
+                reason: "another coordinator is using this exchange folder; give this training its own --workers folder".into(),
+            },
+            other => other.into(),
+        })
+    }
+
     /// Coordinator: publishes generation `g`'s weights and waits for all `candidates`'
     /// fitness, returned in candidate order; a result outside `range` is refused.
     pub fn evaluate(
