@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::scenario::Scenario;
 use ntnsim_experiment::sweep::{self, Shard, expand};
 
 use crate::{Experiment, Options, ReproduceError, plan, run_plan};
@@ -61,6 +62,7 @@ pub fn run_shard(
 pub fn merge_shards(opts: &Options, folders: &[PathBuf]) -> Result<usize, ReproduceError> {
     ntnsim_experiment::output::check_path(&opts.out)?;
     let plan = plan(opts)?;
+    check_shards(opts, &plan, folders)?;
     let mut runs = 0;
     for e in &plan {
         let name = sweep_name(&e.folder);
@@ -68,6 +70,62 @@ pub fn merge_shards(opts: &Options, folders: &[PathBuf]) -> Result<usize, Reprod
         runs += sweep::merge(&parts, &e.folder, opts.force)?;
     }
     Ok(runs)
+}
+
+/// Refuses, before anything is written, shards that are not this plan's: every shard must
+/// hold every sweep of the plan, each of the plan's own scenario. Where the shards were made
+/// with the other `--quick`, it says so.
+fn check_shards(
+    opts: &Options,
+    plan: &[Experiment],
+    folders: &[PathBuf],
+) -> Result<(), ReproduceError> {
+    let other = plan_of(&Options {
+        quick: !opts.quick,
+        ..opts.clone()
+    });
+    let hint = |digest: Option<String>| {
+        let theirs = digest.is_some_and(|d| other.iter().any(|e| e.scenario.digest() == d));
+        match (theirs, opts.quick) {
+            (true, false) => "the shards were made with --quick: merge with --quick too".to_owned(),
+            (true, true) => "the shards were made without --quick: merge without it too".to_owned(),
+            _ => "the shards were made with other options (--quick, --replications, --learned, \
+                  --trainings) than this merge: give the shards' own"
+                .to_owned(),
+        }
+    };
+    for e in plan {
+        let name = sweep_name(&e.folder);
+        for folder in folders {
+            let stamp = folder.join(name).join("sweep.ron");
+            let digest = std::fs::read_to_string(&stamp).ok().and_then(|text| {
+                Scenario::parse(&text, &stamp.display().to_string())
+                    .ok()
+                    .map(|s| s.digest())
+            });
+            if digest.as_deref() != Some(e.scenario.digest().as_str()) {
+                let what = if digest.is_none() {
+                    "holds no"
+                } else {
+                    "holds another"
+                };
+                return Err(ReproduceError::Input {
+                    path: folder.clone(),
+                    reason: format!(
+                        "{what} sweep {} of this reproduction; {}; nothing was written",
+                        name.to_string_lossy(),
+                        hint(digest)
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The plan of `opts`, or none if it cannot be made.
+fn plan_of(opts: &Options) -> Vec<Experiment> {
+    plan(opts).unwrap_or_default()
 }
 
 /// A sweep folder's own name (the plan puts every sweep at `OUT/NAME`).

@@ -67,6 +67,19 @@ fn reproduce_sharded(dir: &Path, n: usize, report: &Path) {
         dir.join("merged").display().to_string(),
         report.display().to_string(),
     );
+    // #43 case 7: merged without the shards' --quick, the shards are refused before anything
+    // is written (it wrote 28 sweep folders, then advised a --force that would start the full
+    // study).
+    let mut wrong = vec!["reproduce", "-q", "--out", &out, "--merge"];
+    wrong.extend(shards.iter().map(String::as_str));
+    let o = ntnsim_in(&wrong, &root(), None);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the shards were made with --quick: merge with --quick too"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!Path::new(&out).exists(), "the refused merge wrote into --out");
     let mut args = vec![
         "reproduce",
         "--quick",
