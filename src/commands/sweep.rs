@@ -93,8 +93,10 @@ fn render_plan(p: &Plan) -> String {
         .zip(&p.timed_s)
         .map(|(i, t)| format!("run {i}: {t:.3} s"))
         .collect();
+    let most = p.timed_slots.iter().max().copied().unwrap_or(0);
     let mut text = format!(
-        "{}: {} runs; timed here, one thread each: {}\n",
+        "{}: {} runs; timed here, one thread each (over at most their first {most} slots, \
+         in proportion to their horizon): {}\n",
         p.scenario,
         p.runs,
         timed.join(", ")

@@ -79,7 +79,10 @@ fn reproduce_sharded(dir: &Path, n: usize, report: &Path) {
         "{}",
         stderr(&o)
     );
-    assert!(!Path::new(&out).exists(), "the refused merge wrote into --out");
+    assert!(
+        !Path::new(&out).exists(),
+        "the refused merge wrote into --out"
+    );
     let mut args = vec![
         "reproduce",
         "--quick",

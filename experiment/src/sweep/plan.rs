@@ -11,6 +11,10 @@ use super::{SweepError, expand, point_scenario};
 use crate::run::run;
 use crate::scenario::Scenario;
 
+/// The slots a timed run plays at most; a longer horizon's time is extrapolated from them,
+/// so a plan of long runs prints in seconds, not after five whole runs.
+pub const TIMED_SLOTS: u64 = 100;
+
 /// Task lengths the suggestions aim at, seconds: a short queue's 10 minutes and an hour.
 pub const TASK_TARGETS_S: [f64; 2] = [600.0, 3600.0];
 
@@ -21,7 +25,8 @@ pub struct ArraySize {
     pub target_task_s: f64,
     /// Array tasks (`--array=0-(tasks-1)`, `--shard i/tasks`), at most one per run.
     pub tasks: usize,
-    /// The expected length of the longest task, s: its share of runs times the slowest timed run.
+    /// The expected length of the longest task, s: its share of runs at the mean timed run
+    /// (the estimate the CPU time is, for one task's share).
     pub longest_task_s: f64,
 }
 
@@ -34,8 +39,11 @@ pub struct Plan {
     pub runs: usize,
     /// The indices timed, spread over the sweep (so its first and last points are among them).
     pub timed_indices: Vec<usize>,
-    /// Their wall-clock seconds on this machine, one thread each.
+    /// Their wall-clock seconds on this machine, one thread each, for their whole horizon:
+    /// timed over at most [`TIMED_SLOTS`] slots and extrapolated in proportion.
     pub timed_s: Vec<f64>,
+    /// The slots each timed run played (at most [`TIMED_SLOTS`]).
+    pub timed_slots: Vec<u64>,
     /// Their mean, s.
     pub mean_run_s: f64,
     /// The whole sweep's CPU time at that mean, s.
@@ -55,16 +63,16 @@ pub fn sample_indices(runs: usize, samples: usize) -> Vec<usize> {
     out
 }
 
-/// How many tasks of `runs` runs (of `mean_s` each, the slowest `slowest_s`) last about
-/// `target_s`, and how long the longest would be.
-pub fn suggest(runs: usize, mean_s: f64, slowest_s: f64, target_s: f64) -> ArraySize {
+/// How many tasks of `runs` runs (of `mean_s` each) last about `target_s`, and how long the
+/// longest would be.
+pub fn suggest(runs: usize, mean_s: f64, target_s: f64) -> ArraySize {
     let cpu_s = mean_s * runs as f64;
     let tasks = ((cpu_s / target_s).ceil() as usize).clamp(1, runs.max(1));
     let per_task = runs.div_ceil(tasks);
     ArraySize {
         target_task_s: target_s,
         tasks,
-        longest_task_s: per_task as f64 * slowest_s,
+        longest_task_s: per_task as f64 * mean_s,
     }
 }
 
@@ -72,19 +80,22 @@ pub fn suggest(runs: usize, mean_s: f64, slowest_s: f64, target_s: f64) -> Array
 pub fn plan(base: &Scenario, samples: usize) -> Result<Plan, SweepError> {
     let points = expand(base);
     let timed_indices = sample_indices(points.len(), samples);
-    let mut timed_s = Vec::with_capacity(timed_indices.len());
+    let (mut timed_s, mut timed_slots) = (Vec::new(), Vec::new());
     for &i in &timed_indices {
         let point = &points[i];
-        let scenario = point_scenario(base, point)?;
+        let mut scenario = point_scenario(base, point)?;
+        let horizon = scenario.world.horizon_slots;
+        let played = horizon.min(TIMED_SLOTS);
+        scenario.world.horizon_slots = played;
         let start = Instant::now();
         run(&scenario, point.seed).map_err(|e| SweepError::Run {
             index: i,
             message: e.to_string(),
         })?;
-        timed_s.push(start.elapsed().as_secs_f64());
+        timed_s.push(start.elapsed().as_secs_f64() * horizon as f64 / played as f64);
+        timed_slots.push(played);
     }
     let mean_run_s = timed_s.iter().sum::<f64>() / timed_s.len() as f64;
-    let slowest_s = timed_s.iter().copied().fold(0.0, f64::max);
     let runs = points.len();
     Ok(Plan {
         scenario: base.name.clone(),
@@ -93,9 +104,10 @@ pub fn plan(base: &Scenario, samples: usize) -> Result<Plan, SweepError> {
         estimated_cpu_s: mean_run_s * runs as f64,
         suggestions: TASK_TARGETS_S
             .iter()
-            .map(|&t| suggest(runs, mean_run_s, slowest_s, t))
+            .map(|&t| suggest(runs, mean_run_s, t))
             .collect(),
         mean_run_s,
         timed_s,
+        timed_slots,
     })
 }
