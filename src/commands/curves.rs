@@ -29,13 +29,11 @@ pub(crate) fn execute(a: CurvesArgs, quiet: bool) -> Result<(), Failure> {
         .map(|f| read_curve(f))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| bad(e.to_string()))?;
+    // A missing folder for the chart is made, as `channel --plot` makes its own.
     if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty())
         && !parent.is_dir()
     {
-        return Err(bad(format!(
-            "{}: no such folder for the chart (create it first)",
-            parent.display()
-        )));
+        std::fs::create_dir_all(parent).map_err(|e| bad(format!("{}: {e}", parent.display())))?;
     }
     for ext in [".png", ".svg"] {
         let file = with_suffix(&a.out, ext);

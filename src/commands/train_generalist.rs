@@ -16,7 +16,7 @@ pub(crate) struct TrainGeneralistArgs {
     /// The suite file (RON): its `train: true` regimes, `generalist:` and `training:`.
     suite: PathBuf,
     /// The training folder (index.json, the policy; state.json; curve.csv; suite.ron).
-    #[arg(long, required_unless_present = "worker")]
+    #[arg(long, required_unless_present = "worker", conflicts_with = "worker")]
     out: Option<PathBuf>,
     /// Coordinate: publish each generation in this shared folder and let workers play its
     /// candidates (the same bytes as playing them here).

@@ -364,3 +364,73 @@ fn case_06_a_second_writer_of_a_folder_or_an_exchange_is_refused_by_name() {
         stderr(&o)
     );
 }
+
+#[test]
+fn case_12_no_message_advises_what_cannot_be_done_and_folders_follow_one_rule() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
+    // `plot` takes no --force: a foreign folder's refusal does not mention it.
+    std::fs::create_dir_all(dir.join("foreign")).expect("a folder");
+    std::fs::write(dir.join("foreign/a.txt"), "x").expect("a file");
+    let o = run(&["plot", "foreign"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("not a run folder ntnsim wrote") && !stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
+    // A file as a sweep's --out: --force would refuse it too, so it is not advised.
+    std::fs::write(dir.join("afile"), "x").expect("a file");
+    let smoke = scenario("smoke.ron");
+    let o = run(&["sweep", &smoke, "--out", "afile", "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("choose another --out") && !stderr(&o).contains("pass --force"),
+        "{}",
+        stderr(&o)
+    );
+    // A worker writes no folder: --out beside --worker is refused, not ignored.
+    let suite = tiny_suite(dir);
+    let o = run(&[
+        "train-generalist",
+        &suite,
+        "--worker",
+        "ex",
+        "--index",
+        "0",
+        "--of",
+        "1",
+        "--out",
+        "g",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot be used with '--out"),
+        "{}",
+        stderr(&o)
+    );
+    // A suite's own values are the suite's, not a scenario's.
+    let bad = dir.join("bad.ron");
+    std::fs::write(
+        &bad,
+        format!("(name: \"x\", regimes: [(name: \"a\", scenario: {smoke:?})], training: (generations: 0))"),
+    )
+    .expect("written");
+    let o = run(&["suite", bad.to_str().expect("a path")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad.ron: invalid suite:")
+            && stderr(&o).contains("training.generations"),
+        "{}",
+        stderr(&o)
+    );
+    // `curves --out` makes its chart's folder, as `channel --plot` does.
+    let training = root()
+        .join("policies/convergence/maddpg-csi0-seed1")
+        .display()
+        .to_string();
+    let o = run(&["curves", &training, "--out", "new/folder/c", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("new/folder/c.png").is_file());
+}

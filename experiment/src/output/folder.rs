@@ -129,6 +129,14 @@ pub fn check_replaceable(target: &Path) -> Result<Option<Manifest>, OutputError>
     Ok(Some(manifest))
 }
 
+/// A refusal's reason as said of a folder given as input (to redraw, to read): without its
+/// clause about `--force`, which only the commands that write a folder take.
+fn as_input(reason: &str) -> String {
+    reason
+        .replace(", so --force does not replace it", "")
+        .replace(", which --force never replaces", "")
+}
+
 /// Refuses an existing `target` unless `force` is given and it may be replaced; an empty
 /// folder is free.
 pub fn refuse_existing(target: &Path, force: bool) -> Result<(), OutputError> {
@@ -293,8 +301,9 @@ impl ResultFolder {
             }
             Err(OutputError::Refused { reason, .. }) => {
                 return Err(input(format!(
-                    "not a {} folder ntnsim wrote ({reason})",
-                    kind.name()
+                    "not a {} folder ntnsim wrote ({})",
+                    kind.name(),
+                    as_input(&reason)
                 )));
             }
             Err(e) => return Err(e),

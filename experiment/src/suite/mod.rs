@@ -127,9 +127,17 @@ pub struct Suite {
 /// Why a suite could not be used (all bad input).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SuiteError {
-    /// The file itself: unreadable, a syntax error, or a field out of range.
+    /// The file itself: unreadable or a syntax error.
     #[error(transparent)]
     File(#[from] ScenarioError),
+    /// Values of the suite file out of range (all of them).
+    #[error("{file}: invalid suite:\n{}", .issues.iter().map(|i| format!("  {i}")).collect::<Vec<_>>().join("\n"))]
+    Invalid {
+        /// The suite file.
+        file: String,
+        /// Every problem, with its path.
+        issues: Vec<ntnsim_models::validate::Issue>,
+    },
     /// A regime's scenario does not resolve.
     #[error("{file}: regime {index} ({name:?}): {source}")]
     Regime {
@@ -250,7 +258,7 @@ fn scenario_path(folder: &Path, scenario: &str) -> PathBuf {
 }
 
 /// Every problem of the file's own fields, all at once.
-fn check_file(file: &SuiteFile, label: &str) -> Result<(), ScenarioError> {
+fn check_file(file: &SuiteFile, label: &str) -> Result<(), SuiteError> {
     let mut issues = Vec::new();
     let mut push = |path: String, message: String| {
         issues.push(ntnsim_models::validate::Issue { path, message });
@@ -298,7 +306,7 @@ fn check_file(file: &SuiteFile, label: &str) -> Result<(), ScenarioError> {
     if issues.is_empty() {
         Ok(())
     } else {
-        Err(ScenarioError::Invalid {
+        Err(SuiteError::Invalid {
             file: label.to_owned(),
             issues,
         })

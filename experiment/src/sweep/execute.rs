@@ -11,7 +11,7 @@ use super::records::{read_records, run_file, write_record};
 use super::table::write_table;
 use super::{Shard, SweepError, SweepPoint, SweepRecord, expand, point_scenario};
 use crate::output::{
-    Claim, FolderKind, OutputError, ResultFolder, io_at, remove_stale_temporaries,
+    Claim, FolderKind, OutputError, ResultFolder, io_at, refuse_existing, remove_stale_temporaries,
 };
 use crate::progress::Progress;
 use crate::run::run;
@@ -99,8 +99,13 @@ fn claim_folder(path: &Path, digest: &str, force: bool) -> Result<ResultFolder, 
         Ok(Claim::Existing(folder)) => folder,
         Err(OutputError::Refused { .. }) if force => return replace(),
         Err(OutputError::Refused { reason, .. }) => {
+            // --force is suggested only where it would replace the folder.
+            let advice = match refuse_existing(path, true) {
+                Ok(()) => "pass --force to replace it, or --out another folder",
+                Err(_) => "nothing was changed (choose another --out)",
+            };
             return Err(SweepError::Mismatch(format!(
-                "{}: exists and is not a sweep folder ({reason}); pass --force to replace it, or --out another folder",
+                "{}: exists and is not a sweep folder ({reason}); {advice}",
                 path.display()
             )));
         }
