@@ -2,6 +2,7 @@
 //! once per file).
 
 mod fuzz;
+mod fuzz_inputs;
 mod fuzz_learn;
 mod plan;
 mod plot;
