@@ -87,7 +87,11 @@ impl StagedFolder {
             check_replaceable(&staging)?;
             fs::remove_dir_all(&staging).map_err(io_at(&staging))?;
         }
-        fs::create_dir_all(&staging).map_err(io_at(&staging))?;
+        // A folder that takes no new entry (read-only) is named as the user gave it.
+        fs::create_dir_all(&staging).map_err(|e| OutputError::Io {
+            path: target.to_owned(),
+            source: std::io::Error::new(e.kind(), format!("cannot make the result folder ({e})")),
+        })?;
         let manifest = Manifest::new(kind);
         manifest.write(&staging)?;
         Ok(StagedFolder {
