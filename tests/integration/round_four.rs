@@ -383,13 +383,16 @@ fn case_12_no_message_advises_what_cannot_be_done_and_folders_follow_one_rule() 
     // A file as a sweep's --out: --force would refuse it too, so it is not advised.
     std::fs::write(dir.join("afile"), "x").expect("a file");
     let smoke = scenario("smoke.ron");
-    let o = run(&["sweep", &smoke, "--out", "afile", "-q"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("choose another --out") && !stderr(&o).contains("pass --force"),
-        "{}",
-        stderr(&o)
-    );
+    std::os::unix::fs::symlink("foreign", dir.join("alink")).expect("a link");
+    for out in ["afile", "alink"] {
+        let o = run(&["sweep", &smoke, "--out", out, "-q"]);
+        assert_eq!(o.status.code(), Some(2));
+        let e = stderr(&o);
+        assert!(
+            e.contains("choose another --out") && !e.contains("pass --force"),
+            "{e}"
+        );
+    }
     // A worker writes no folder: --out beside --worker is refused, not ignored.
     let suite = tiny_suite(dir);
     let o = run(&[
