@@ -437,3 +437,35 @@ fn case_12_no_message_advises_what_cannot_be_done_and_folders_follow_one_rule() 
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.join("new/folder/c.png").is_file());
 }
+
+#[test]
+fn case_06_a_sweep_replaced_by_force_is_not_refused_by_its_own_lock() {
+    // Found by the Python suite: the claim's lock was still held when --force replaced the
+    // folder of another sweep.
+    let tmp = scratch();
+    let dir = tmp.path();
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
+    let smoke = scenario("smoke.ron");
+    let o = run(&["sweep", &smoke, "--out", "s", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let other = [
+        "sweep",
+        &smoke,
+        "--out",
+        "s",
+        "-q",
+        "--set",
+        "world.users.count=3",
+    ];
+    let o = run(&other);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "another sweep is refused: {}",
+        stderr(&o)
+    );
+    let mut forced = other.to_vec();
+    forced.push("--force");
+    let o = run(&forced);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

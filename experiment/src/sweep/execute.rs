@@ -119,7 +119,11 @@ fn claim_folder(path: &Path, digest: &str, force: bool) -> Result<ResultFolder, 
     };
     match (same, force) {
         (true, _) => Ok(existing),
-        (false, true) => replace(),
+        (false, true) => {
+            // The claim's lock goes before the replacement takes its own.
+            drop(existing);
+            replace()
+        }
         (false, false) => Err(SweepError::Mismatch(format!(
             "{}: holds a different sweep; pass --force to replace it, or --out another folder",
             path.display()
