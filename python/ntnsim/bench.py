@@ -77,7 +77,7 @@ def vector_rust(scenario: str, n: int, steps: int, threads: int | None) -> float
 
 def main() -> None:
     p = argparse.ArgumentParser(prog="python -m ntnsim.bench", description=__doc__.split("\n\n")[0])
-    p.add_argument("--scenario", default="scenarios/paper.ron")
+    p.add_argument("--scenario", default="paper", help="a file or a shipped scenario's name")
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--vector", type=int, default=16, help="worlds of the VectorEnv")
     p.add_argument("--threads", type=int, default=None, help="VectorEnv threads (default: all cores)")

@@ -264,12 +264,30 @@ def parallel_env(
     )
 
 
-def env(**kwargs: Any) -> Any:
+def env(
+    scenario: ScenarioLike = "paper",
+    seed: Optional[int] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    policy: Optional[str] = None,
+    render_mode: Optional[str] = None,
+    max_cycles: Optional[int] = None,
+    render_path: Optional[str] = None,
+) -> Any:
     """The same environment in PettingZoo's AEC form (agents act in turn): ``parallel_env``'s
-    arguments, through ``pettingzoo.utils.parallel_to_aec``."""
+    arguments, in its order, through ``pettingzoo.utils.parallel_to_aec``."""
     from pettingzoo.utils.conversions import parallel_to_aec
 
-    return parallel_to_aec(parallel_env(**kwargs))
+    return parallel_to_aec(
+        parallel_env(
+            scenario,
+            seed=seed,
+            overrides=overrides,
+            policy=policy,
+            render_mode=render_mode,
+            max_cycles=max_cycles,
+            render_path=render_path,
+        )
+    )
 
 
 def policy(name: str, env: ParallelEnv) -> Callable[[Optional[Mapping[str, np.ndarray]]], Dict[str, np.ndarray]]:

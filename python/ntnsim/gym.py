@@ -79,6 +79,19 @@ class NtnEnv(gymnasium.Env):
         return self._env.layout(agent)
 
 
+def _autoreset_mode(mode: "AutoresetMode | str") -> AutoresetMode:
+    """``mode`` as Gymnasium's enum: the enum itself, its value (``"SameStep"``), its name
+    (``"SAME_STEP"``) or ``ntnsim.VectorEnv``'s spelling (``"same_step"``), in any case."""
+    if isinstance(mode, AutoresetMode):
+        return mode
+    key = str(mode).replace("_", "").replace("-", "").lower()
+    for m in AutoresetMode:
+        if key in (m.name.replace("_", "").lower(), str(m.value).lower()):
+            return m
+    names = ", ".join(m.name for m in AutoresetMode)
+    raise ValueError(f"autoreset_mode: one of {names} (or same_step, next_step), got {mode!r}")
+
+
 class NtnVectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` worlds, every agent's view at once, stepped in Rust on ``threads`` threads
     (all cores by default): a ``gymnasium.vector.VectorEnv``. World ``i`` plays the seeds a
@@ -100,7 +113,7 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
         threads: Optional[int] = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
     ) -> None:
-        mode = AutoresetMode(autoreset_mode)
+        mode = _autoreset_mode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode: NEXT_STEP or SAME_STEP, got {mode}")
         autoreset = "next_step" if mode == AutoresetMode.NEXT_STEP else "same_step"
