@@ -39,3 +39,13 @@ def test_bug_3_every_spelling_of_an_autoreset_mode_is_taken(mode: str) -> None:
 def test_bug_3_an_unknown_autoreset_mode_lists_the_known_ones() -> None:
     with pytest.raises(ValueError, match="autoreset_mode: one of .*SAME_STEP"):
         NtnVectorEnv(2, "train_small", autoreset_mode="sometimes")
+
+
+def test_inconsistency_7_an_unknown_scenario_name_lists_the_shipped_ones() -> None:
+    with pytest.raises(ValueError, match="no shipped scenario of this name .*paper.*smoke"):
+        ntnsim.parallel_env("papr")
+
+
+def test_inconsistency_4_bound_is_one_record_as_the_docs_say() -> None:
+    b = ntnsim.bound("smoke")
+    assert isinstance(b, dict) and b["episode_mean_slot_aoi"] > 0

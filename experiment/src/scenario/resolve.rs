@@ -41,6 +41,13 @@ impl Source<'_> {
                         let label = format!("{} (shipped)", shipped.name);
                         Ok((Scenario::parse(shipped.text, &label)?, label))
                     }
+                    None if !path.exists() => Err(ScenarioError::Read {
+                        file: path.display().to_string(),
+                        reason: format!(
+                            "no such file, and no shipped scenario of this name (shipped: {})",
+                            ntnsim_shipped::scenario_names().join(", ")
+                        ),
+                    }),
                     _ => Ok((Scenario::load(path)?, path.display().to_string())),
                 }
             }
