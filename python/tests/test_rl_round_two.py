@@ -24,7 +24,7 @@ def test_bug_1_the_benchmark_runs_outside_the_repository(tmp_path: pathlib.Path)
 def test_bug_2_the_aec_env_takes_the_scenario_positionally() -> None:
     aec = ntnsim.env("smoke", seed=3)
     aec.reset(seed=3)
-    assert aec.agents == ["uav_0", "uav_1", "hap"][: len(aec.agents)]
+    assert aec.agents[0] == "uav_0" and aec.agents[-1] == "hap"
     assert aec.agent_selection in aec.agents
 
 

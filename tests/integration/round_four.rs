@@ -148,22 +148,29 @@ fn tiny_suite(dir: &std::path::Path) -> String {
     suite.display().to_string()
 }
 
-#[test]
-fn case_11_a_generalist_resumed_to_fewer_generations_is_refused_as_a_training_is() {
-    let tmp = scratch();
-    let dir = tmp.path();
+/// A tiny suite's generalist trained for `generations` into `dir/g`; the suite's path.
+fn trained_generalist(dir: &std::path::Path, generations: &str) -> String {
     let suite = tiny_suite(dir);
-    let run = |args: &[&str]| ntnsim_in(args, dir, None);
-    let o = run(&[
+    let args = [
         "train-generalist",
         &suite,
         "--out",
         "g",
         "--generations",
-        "3",
+        generations,
         "-q",
-    ]);
+    ];
+    let o = ntnsim_in(&args, dir, None);
     assert!(o.status.success(), "{}", stderr(&o));
+    suite
+}
+
+#[test]
+fn case_11_a_generalist_resumed_to_fewer_generations_is_refused_as_a_training_is() {
+    let tmp = scratch();
+    let dir = tmp.path();
+    let suite = trained_generalist(dir, "3");
+    let run = |args: &[&str]| ntnsim_in(args, dir, None);
     let o = run(&[
         "train-generalist",
         &suite,
@@ -198,18 +205,8 @@ fn case_11_a_generalist_resumed_to_fewer_generations_is_refused_as_a_training_is
 fn case_05_a_resumed_generalist_removes_what_a_killed_writer_left() {
     let tmp = scratch();
     let dir = tmp.path();
-    let suite = tiny_suite(dir);
+    let suite = trained_generalist(dir, "2");
     let run = |args: &[&str]| ntnsim_in(args, dir, None);
-    let o = run(&[
-        "train-generalist",
-        &suite,
-        "--out",
-        "g",
-        "--generations",
-        "2",
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
     // The temporaries of a writer killed mid-write (a process id no process has).
     let dead = "4194302";
     let left = [

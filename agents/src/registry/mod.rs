@@ -127,11 +127,6 @@ impl Registry {
         Registry { table }
     }
 
-    /// Every entry, in order.
-    pub fn entries(&self) -> &'static [BuiltIn] {
-        self.table
-    }
-
     /// Every entry's name, as `--policy` takes it.
     pub fn names(&self) -> Vec<String> {
         self.table.iter().map(|b| b.name.to_owned()).collect()

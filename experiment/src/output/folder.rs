@@ -93,48 +93,81 @@ fn foreign(folder: &Path, manifest: &Manifest, limit: usize) -> Result<Vec<Strin
 /// a target that does not exist or is empty).
 pub fn check_replaceable(target: &Path) -> Result<Option<Manifest>, OutputError> {
     check_path(target)?;
+    inspect(target)?.map_err(|why| refused(target, why.as_target()))
+}
+
+/// Why a folder that exists is not ntnsim's (to replace, to write into, to read back).
+enum Unowned {
+    /// The working folder or one of its ancestors.
+    WorkingFolder,
+    /// A folder without ntnsim's manifest.
+    NoManifest,
+    /// A folder of ntnsim's holding other files: the first few of them.
+    Foreign {
+        /// Up to five, with "…" after them if there are more.
+        shown: String,
+    },
+}
+
+impl Unowned {
+    /// What the folder is, said of a folder given as input.
+    fn fact(&self) -> String {
+        match self {
+            Unowned::WorkingFolder => "is the working folder or one of its ancestors".into(),
+            Unowned::NoManifest => {
+                format!("was not written by ntnsim (it holds no {MARKER_FILE} manifest)")
+            }
+            Unowned::Foreign { shown } => format!("holds files ntnsim did not write ({shown})"),
+        }
+    }
+
+    /// The same, said of a folder given as input, with what to do about it.
+    fn as_input(&self) -> String {
+        match self {
+            Unowned::Foreign { .. } => format!("{}; move them away first", self.fact()),
+            _ => self.fact(),
+        }
+    }
+
+    /// The same, said of an `--out` target: why `--force` leaves it alone.
+    fn as_target(&self) -> String {
+        match self {
+            Unowned::WorkingFolder => format!("{}, which --force never replaces", self.fact()),
+            Unowned::NoManifest => format!("{}, so --force does not replace it", self.fact()),
+            Unowned::Foreign { .. } => {
+                format!(
+                    "{}, so --force does not replace it; move them away first",
+                    self.fact()
+                )
+            }
+        }
+    }
+}
+
+/// The manifest of the folder at `target` (`None` if it is missing or empty), or why it is not
+/// ntnsim's.
+fn inspect(target: &Path) -> Result<Result<Option<Manifest>, Unowned>, OutputError> {
     if !target.exists() || is_empty_folder(target) {
-        return Ok(None);
+        return Ok(Ok(None));
     }
     let canonical = target.canonicalize().map_err(io_at(target))?;
     let here = std::env::current_dir()
         .and_then(|d| d.canonicalize())
         .map_err(io_at(Path::new(".")))?;
     if here.starts_with(&canonical) {
-        return Err(refused(
-            target,
-            "is the working folder or one of its ancestors, which --force never replaces",
-        ));
+        return Ok(Err(Unowned::WorkingFolder));
     }
     let Some(manifest) = Manifest::read(target)? else {
-        return Err(refused(
-            target,
-            format!(
-                "was not written by ntnsim (it holds no {MARKER_FILE} manifest), so --force does not replace it"
-            ),
-        ));
+        return Ok(Err(Unowned::NoManifest));
     };
     let others = foreign(target, &manifest, 6)?;
     if !others.is_empty() {
-        let shown: Vec<&str> = others.iter().take(5).map(String::as_str).collect();
+        let listed: Vec<&str> = others.iter().take(5).map(String::as_str).collect();
         let more = if others.len() > 5 { ", …" } else { "" };
-        return Err(refused(
-            target,
-            format!(
-                "holds files ntnsim did not write ({}{more}), so --force does not replace it; move them away first",
-                shown.join(", ")
-            ),
-        ));
+        let shown = format!("{}{more}", listed.join(", "));
+        return Ok(Err(Unowned::Foreign { shown }));
     }
-    Ok(Some(manifest))
-}
-
-/// A refusal's reason as said of a folder given as input (to redraw, to read): without its
-/// clause about `--force`, which only the commands that write a folder take.
-fn as_input(reason: &str) -> String {
-    reason
-        .replace(", so --force does not replace it", "")
-        .replace(", which --force never replaces", "")
+    Ok(Ok(Some(manifest)))
 }
 
 /// Refuses an existing `target` unless `force` is given and it may be replaced; an empty
@@ -291,7 +324,13 @@ impl ResultFolder {
         if !root.is_dir() {
             return Err(input(format!("no such {} folder", kind.name())));
         }
-        let manifest = match check_replaceable(root) {
+        let not_ours =
+            |why: String| input(format!("not a {} folder ntnsim wrote ({why})", kind.name()));
+        match check_path(root) {
+            Err(OutputError::Refused { reason, .. }) => return Err(not_ours(reason)),
+            other => other?,
+        }
+        let manifest = match inspect(root)? {
             Ok(Some(m)) => m,
             Ok(None) => {
                 return Err(input(format!(
@@ -299,14 +338,7 @@ impl ResultFolder {
                     kind.name()
                 )));
             }
-            Err(OutputError::Refused { reason, .. }) => {
-                return Err(input(format!(
-                    "not a {} folder ntnsim wrote ({})",
-                    kind.name(),
-                    as_input(&reason)
-                )));
-            }
-            Err(e) => return Err(e),
+            Err(why) => return Err(not_ours(why.as_input())),
         };
         if manifest.kind != kind {
             return Err(input(format!(

@@ -178,7 +178,7 @@ pub fn train_generalist(
                 let episodes = es::generation_episodes(&worlds, next, cfg.episodes);
                 let range = ResultRange::of(&worlds, &episodes);
                 let net = &state.search.net;
-                let scores = exchange.evaluate(&suite.digest, (next, range), net, candidates)?;
+                let scores = exchange.evaluate(&suite.digest, next, range, net, candidates)?;
                 let weights = state.search.net.weights.len();
                 let noise = es::perturbations(cfg, weights, spec.seed, next);
                 es::step(&mut state.search, cfg, &noise, &scores)

@@ -149,7 +149,8 @@ impl Exchange {
     pub fn evaluate(
         &self,
         digest: &str,
-        (g, range): (u64, ResultRange),
+        g: u64,
+        range: ResultRange,
         theta: &IndexNet,
         candidates: usize,
     ) -> Result<Vec<(f64, u64)>, GeneralistError> {

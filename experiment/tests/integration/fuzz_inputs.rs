@@ -92,7 +92,7 @@ proptest! {
         );
         std::fs::write(folder.join("candidate-0000.json"), text).expect("written");
         let net = IndexNet { hidden: 1, weights: vec![0.0; IndexNet::weight_count(1)] };
-        match exchange.evaluate("d", (1, range), &net, 1) {
+        match exchange.evaluate("d", 1, range, &net, 1) {
             Ok(scores) => {
                 let (l, s) = scores[0];
                 prop_assert!((-708.4..=5.0).contains(&l) && (2..=40).contains(&s), "{l} {s}");
