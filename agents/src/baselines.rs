@@ -70,7 +70,8 @@ pub struct FullPower<P> {
 impl<P: Policy> FullPower<P> {
     /// Baseline 1 over `inner`: named `full_power` over random (the paper's), else
     /// `full_power+<inner>`.
-    pub fn new(inner: P) -> FullPower<P> {
+    pub fn new(mut inner: P) -> FullPower<P> {
+        inner.fix_full_power();
         let name = full_power_name(inner.name());
         FullPower { inner, name }
     }

@@ -8,6 +8,7 @@
 //! 2 (the Fixed transmission mode) is a world setting, usable with any policy. The classical
 //! AoI schedulers (MaxAge, MaxWeight, Whittle, age drop per cycle) are in [`classical`]; they
 //! and greedy share one plan ([`planner`]) and differ in the order they serve users in. The
+//! resource optimiser ([`optimiser`]) solves each slot's allocation instead. The
 //! learned agents (MADDPG, P2P-VFRL, evolution strategies) are in [`learned`]; [`registry`]
 //! names, parses and builds every policy ([`PolicySpec`]); [`episode`] plays one in an
 //! environment.
@@ -19,6 +20,7 @@ pub mod classical;
 pub mod episode;
 pub mod generalist;
 pub mod learned;
+pub mod optimiser;
 pub mod planner;
 pub mod registry;
 
@@ -48,6 +50,11 @@ pub trait Policy {
         let _ = (env, decision);
         false
     }
+
+    /// Told by Baseline 1 ([`baselines::FullPower`]) that every power it chooses will be
+    /// played at its maximum: a policy that plans around its powers (the resource optimiser)
+    /// plans for those instead. The default ignores it.
+    fn fix_full_power(&mut self) {}
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -65,6 +72,10 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
 
     fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
         (**self).decide(env, decision)
+    }
+
+    fn fix_full_power(&mut self) {
+        (**self).fix_full_power();
     }
 }
 

@@ -71,9 +71,14 @@ pub fn classical() -> Vec<PolicySpec> {
 }
 
 /// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
-/// the classical schedulers, random and Baseline 1.
+/// the classical schedulers, the resource optimiser and its Baseline-1 twin, random and
+/// Baseline 1.
 pub fn default_policies() -> Vec<PolicySpec> {
     let mut all = classical();
+    for optimiser in PolicySpec::with_role(Role::Optimiser) {
+        all.push(PolicySpec::FullPowerOf(Box::new(optimiser.clone())));
+        all.insert(all.len() - 1, optimiser);
+    }
     all.extend(PolicySpec::with_role(Role::Trivial));
     all
 }

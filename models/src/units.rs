@@ -73,9 +73,10 @@ pub(crate) fn thermal_noise_w(temperature_k: f64, bandwidth_hz: f64) -> f64 {
     BOLTZMANN_J_PER_K * temperature_k * bandwidth_hz
 }
 
-/// Shannon capacity `B log2(1 + snr)` in bit/s.
+/// Shannon capacity `B log2(1 + snr)` in bit/s: the one home of the formula every rate
+/// (uplink, backhaul, the optimiser's predictions) is computed with.
 #[inline]
-pub(crate) fn shannon_rate_bps(bandwidth_hz: f64, snr: f64) -> f64 {
+pub fn shannon_rate_bps(bandwidth_hz: f64, snr: f64) -> f64 {
     bandwidth_hz * (1.0 + snr).log2()
 }
 

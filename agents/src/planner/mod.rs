@@ -83,6 +83,51 @@ fn best_free(gains: &[f64], load: &[usize], limit: usize, taken: &[usize]) -> Op
         .max_by(|&x, &y| gains[x].total_cmp(&gains[y]).then(y.cmp(&x)))
 }
 
+/// A UAV's subchannel grid: how many subchannels, users a cell carries, subchannels a user
+/// takes.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cells {
+    pub(crate) subchannels: usize,
+    pub(crate) users_per_cell: usize,
+    pub(crate) per_user: usize,
+}
+
+/// Each of `waiting`'s users' subchannels (into `chosen[m]`, emptied first), in `waiting`'s
+/// order, best estimated gain first: orthogonal ones (one user each, up to `per_user` passes,
+/// a later pass only while some subchannel is free) while there are no more users than
+/// subchannels, NOMA cells of up to `users_per_cell` users otherwise. `load` counts the users
+/// of each subchannel.
+pub(crate) fn assign_subchannels(
+    waiting: &[usize],
+    users: &[UserState],
+    cells: Cells,
+    load: &mut Vec<usize>,
+    chosen: &mut Vec<Vec<usize>>,
+) {
+    load.clear();
+    load.resize(cells.subchannels, 0);
+    chosen.resize(users.len(), Vec::new());
+    for &m in waiting {
+        chosen[m].clear();
+    }
+    let (limit, passes) = if waiting.len() <= cells.subchannels {
+        (1, cells.per_user)
+    } else {
+        (cells.users_per_cell, 1)
+    };
+    for pass in 0..passes {
+        for &m in waiting {
+            if pass > 0 && load.iter().all(|&l| l > 0) {
+                break;
+            }
+            if let Some(n) = best_free(&users[m].gains_est, load, limit, &chosen[m]) {
+                load[n] += 1;
+                chosen[m].push(n);
+            }
+        }
+    }
+}
+
 /// The index inputs of user `m`'s pending task, as seen by `cpu` at the current slot.
 pub(crate) fn index_inputs(world: &World, m: usize, cpu: Cpu) -> Option<IndexInputs> {
     let cfg = world.config();
@@ -250,13 +295,19 @@ impl Planner {
                 &mut self.keys,
             ),
         }
-        self.load.clear();
-        self.load.resize(n_sub, 0);
-        self.chosen.resize(users.len(), Vec::new());
-        for &m in &self.waiting {
-            self.chosen[m].clear();
-        }
-        self.choose_subchannels(users, n_sub, cap, cfg.radio.max_subchannels_per_user);
+        let per_user = cfg.radio.max_subchannels_per_user;
+        let cells = Cells {
+            subchannels: n_sub,
+            users_per_cell: cap,
+            per_user,
+        };
+        assign_subchannels(
+            &self.waiting,
+            users,
+            cells,
+            &mut self.load,
+            &mut self.chosen,
+        );
         // Full power split over the chosen subchannels; the expected bits for the CPU plan.
         self.order.clear();
         for &m in &self.waiting {
@@ -275,39 +326,6 @@ impl Planner {
         self.rank(world, ranking, Cpu::Uav, u, env);
         self.plan_uav_cpu(world, d);
         self.steer(world, u, d, ranking);
-    }
-
-    /// Each waiting user's subchannels, best estimated gain first: orthogonal ones (one user
-    /// each, up to `per_user` passes) while there are no more users than subchannels, NOMA
-    /// cells of up to `cap` users otherwise.
-    fn choose_subchannels(
-        &mut self,
-        users: &[UserState],
-        n_sub: usize,
-        cap: usize,
-        per_user: usize,
-    ) {
-        if self.waiting.len() <= n_sub {
-            for pass in 0..per_user {
-                for &m in &self.waiting {
-                    if pass > 0 && self.load.iter().all(|&l| l > 0) {
-                        break;
-                    }
-                    if let Some(n) = best_free(&users[m].gains_est, &self.load, 1, &self.chosen[m])
-                    {
-                        self.load[n] += 1;
-                        self.chosen[m].push(n);
-                    }
-                }
-            }
-        } else {
-            for &m in &self.waiting {
-                if let Some(n) = best_free(&users[m].gains_est, &self.load, cap, &self.chosen[m]) {
-                    self.load[n] += 1;
-                    self.chosen[m].push(n);
-                }
-            }
-        }
     }
 
     /// The UAV's CPU in `self.order`: each task's share of what its links are expected to

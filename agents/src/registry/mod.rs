@@ -20,6 +20,7 @@ use crate::classical::IndexPolicy;
 use crate::classical::index::IndexRule;
 use crate::generalist::{self, LearnedIndexPolicy, file::IndexFile};
 use crate::learned::checkpoint::{self, CheckpointError};
+use crate::optimiser::Optimiser;
 
 mod serde_form;
 
@@ -29,8 +30,10 @@ pub enum Role {
     /// A classical scheduler (greedy among them): the yardstick `compare` and every regime of
     /// a suite hold a policy to, in the table's order.
     Classical,
-    /// A trivial baseline (random, Baseline 1): in `compare`'s default list after the
-    /// classical ones.
+    /// A per-slot optimiser: in `compare`'s default list after the classical schedulers,
+    /// measured against them (not one of the yardsticks).
+    Optimiser,
+    /// A trivial baseline (random, Baseline 1): in `compare`'s default list last.
     Trivial,
 }
 
@@ -107,6 +110,13 @@ pub const BUILT_INS: &[BuiltIn] = &[
         summary: "the age drop per remaining CPU cycle",
         role: Role::Classical,
         build: || Box::new(IndexPolicy::new(IndexRule::AgeDropPerCycle)),
+    },
+    BuiltIn {
+        name: Optimiser::NAME,
+        scenario_name: "Optimiser",
+        summary: "the resource optimiser: each slot's powers, subchannels, CPU shares and flight solved",
+        role: Role::Optimiser,
+        build: || Box::new(Optimiser::default()),
     },
 ];
 

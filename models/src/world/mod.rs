@@ -75,7 +75,7 @@ use self::state::State;
 use self::timing::{Cx, SlotTiming, Slotted};
 use self::uplink::Uplink;
 use crate::counters::ConstraintCounters;
-use crate::geometry::Aerial;
+use crate::geometry::{Aerial, Ground};
 use crate::ids::{UavId, UserId};
 use crate::noma::NomaGrid;
 use crate::validate::Issue;
@@ -265,6 +265,24 @@ impl World {
     /// The bandwidth of one subchannel, Hz.
     pub fn subchannel_bandwidth_hz(&self) -> f64 {
         self.setup.derived.subchannel_bandwidth_hz
+    }
+
+    /// The mean normalized gain `E[G] = E[g]/σ²` between the ground point `ground` and the
+    /// aerial point `at`, over the channel model's random part (fading, LoS state, shadowing):
+    /// what an agent that knows the positions and the channel's statistics predicts, e.g.
+    /// for a UAV position it has not flown to.
+    pub fn mean_normalized_gain(&self, ground: &Ground, at: &Aerial) -> f64 {
+        self.setup.channel.mean_gain(ground, at) / self.setup.derived.noise_w
+    }
+
+    /// The backhaul rate `(rateU2U)` of UAV `uav` (index) at `power_w`, from its position now,
+    /// bit/s.
+    pub fn backhaul_rate_bps(&self, uav: usize, power_w: f64) -> f64 {
+        let position = &self.state.uavs[uav].position;
+        self.setup
+            .derived
+            .backhaul
+            .rate_bps(power_w, position, &self.setup.derived.hap)
     }
 
     /// The slot length.

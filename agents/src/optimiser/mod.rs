@@ -1,0 +1,457 @@
+//! The resource optimiser (`--policy optimiser`): each slot's allocation chosen by solving
+//! the slot's problem (MODEL.md "The slot's allocation problem") from what the agents
+//! observe — estimated gains, queues, ages, positions — rather than by a fixed plan.
+//!
+//! **Objective.** Every bit a task moves (sent, or computed) is worth `v_m`, Max-Weight's
+//! drift reduction per remaining bit ([`crate::classical::index`]: `w_m / r_m`, the first
+//! task counted fresh): the one-slot drop of `Σ h²` read as linear in progress, the reading
+//! under which a CPU's problem is the linear program it is. The slot's objective is the
+//! worth of the bits it sends and computes; each stage solves its part of it:
+//!
+//! 1. radio ([`power`]): each UAV's waiting users in decreasing worth take subchannels (the
+//!    plan's assignment, [`crate::planner::assign_subchannels`]); then their powers maximise
+//!    the worth of the bits delivered under C3, with SIC in the world's order and the other
+//!    UAVs' users' interference predicted from their planned powers and mean gains;
+//! 2. UAV CPU (C5, [`knapsack`]): θ from the fractional knapsack over this slot's expected
+//!    arrivals (the robust rates of the solved powers, without inter-cell interference: an
+//!    upper bound, so the CPU is never over-asked) — computing at the UAV costs nothing the
+//!    HAP needs, so every cycle the knapsack can fill is filled, and what is left over is
+//!    forwarded;
+//! 3. backhaul: full power. The rate `(rateU2U)` rises with the power and no other link hears
+//!    it (MODEL.md "UAV → HAP link"), so full power is optimal whenever the backhaul carries
+//!    anything: the UAV-power claims can move only where the backhaul binds, and there no
+//!    lower power can help;
+//! 4. HAP CPU (C6, [`knapsack`]): η from the knapsack over what each task will have at the
+//!    HAP this slot — its queue plus what each UAV forwards, predicted by the world's rule
+//!    (oldest task first within the backhaul's budget);
+//! 5. flight ([`flight`]): the velocity over the reachable disk whose end point serves the
+//!    next slot's uploads best.
+//!
+//! In `Fixed` mode (Baseline 2) the radio keeps full power (its objective credits partial
+//! sends, which that mode refuses), the knapsacks take whole tasks and the HAP one task.
+//! With [`Policy::fix_full_power`] (what `full_power+optimiser` sets) every power is held at
+//! its maximum and the rest is solved around it: Baseline 1 as the optimiser's twin.
+
+pub(crate) mod flight;
+pub(crate) mod knapsack;
+pub(crate) mod power;
+
+use std::cmp::Reverse;
+
+use ntnsim_env::{Decision, Env, LinkChoice};
+use ntnsim_models::compute::{TransmissionMode, encode_share};
+use ntnsim_models::csi::planned_rate_bps;
+use ntnsim_models::ids::{SubchannelId, UserId};
+use ntnsim_models::world::World;
+
+use crate::Policy;
+use crate::classical::index::IndexInputs;
+use crate::planner::{Cells, Cpu, assign_subchannels, index_inputs};
+use flight::{Flight, Waiting};
+use knapsack::{CpuItem, fill};
+use power::{PowerProblem, RadioConstants, RadioLink, RadioUser, SolveEnd};
+
+/// Slack kept on each CPU's capacity, as a fraction: a share is an `f32` action, whose value
+/// resolves about `6e-8`, and a task asked to compute more than the CPU holds is scaled down
+/// with every other.
+const CAPACITY_SLACK: f64 = 1e-6;
+
+/// What the optimiser's solves did over an episode.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolveCounts {
+    /// UAV power problems solved.
+    pub power_solves: u64,
+    /// Of those, how many ended at the pass limit ([`power::MAX_SWEEPS`]) rather than
+    /// converged: their powers are the last pass's, still no worse than full power.
+    pub power_sweep_limits: u64,
+}
+
+/// The resource optimiser (see the module doc).
+#[derive(Debug, Clone, Default)]
+pub struct Optimiser {
+    full_power: bool,
+    counts: SolveCounts,
+    worth: Vec<f64>,
+    waiting: Vec<usize>,
+    load: Vec<usize>,
+    chosen: Vec<Vec<usize>>,
+    /// Per UAV, its power problem (kept so each UAV sees the others' planned powers).
+    problems: Vec<PowerProblem>,
+    /// Per user, the bits its links are expected to deliver this slot.
+    expected_bits: Vec<f64>,
+    /// Per user, the bits the slot has a use for ([`power::RadioUser::useful_bits`]).
+    useful: Vec<f64>,
+    items: Vec<CpuItem>,
+    owners: Vec<usize>,
+    order: Vec<usize>,
+    taken: Vec<f64>,
+    flight: Flight,
+    flying: Vec<Waiting>,
+}
+
+impl Optimiser {
+    /// Its name in reports, scenarios' `--policy` and the registry.
+    pub const NAME: &'static str = "optimiser";
+
+    /// What its solves did since the last reset.
+    pub fn solve_counts(&self) -> SolveCounts {
+        self.counts
+    }
+
+    /// Writes the slot's decision (see the module doc).
+    fn plan(&mut self, world: &World, d: &mut Decision) {
+        let uavs = world.uavs().len();
+        d.clear(uavs, world.users().len());
+        self.rate_worth(world);
+        self.problems.resize_with(uavs, PowerProblem::default);
+        let per_uav =
+            world.config().uavs.cpu.bits_per_slot() + hap_demand_bits(world) / uavs as f64;
+        for u in 0..uavs {
+            self.assign(world, u, per_uav);
+        }
+        self.expected_bits.clear();
+        self.expected_bits.resize(world.users().len(), 0.0);
+        for u in 0..uavs {
+            self.solve_powers(world, u);
+            self.write_links(world, u, d);
+            self.plan_uav_cpu(world, u, d);
+        }
+        d.backhaul_power.fill(1.0);
+        self.plan_hap_cpu(world, d);
+        for u in 0..uavs {
+            d.velocity[u] = self.fly(world, u);
+        }
+    }
+
+    /// `v_m` of every user's pending task (0 without one).
+    fn rate_worth(&mut self, world: &World) {
+        self.worth.clear();
+        self.worth.extend((0..world.users().len()).map(|m| {
+            let size = world.users()[m].task.as_ref().map_or(1, |t| t.size_bits());
+            index_inputs(world, m, Cpu::Uav).map_or(0.0, |i| worth_per_bit(&i, size))
+        }));
+    }
+
+    /// UAV `u`'s waiting users in decreasing worth are allotted the `target_bits` its CPU
+    /// and its part of the HAP's demand can use, and those with an allotment take their
+    /// subchannels; its problem holds them at full power.
+    fn assign(&mut self, world: &World, u: usize, target_bits: f64) {
+        let cfg = world.config();
+        let users = world.users();
+        self.waiting.clear();
+        self.waiting.extend((0..users.len()).filter(|&m| {
+            users[m].serving.map(|s| s.index()) == Some(u)
+                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
+        }));
+        let worth = &self.worth;
+        self.waiting.sort_by(|&a, &b| {
+            worth[b]
+                .total_cmp(&worth[a])
+                .then(Reverse(users[a].slot_age.get()).cmp(&Reverse(users[b].slot_age.get())))
+                .then(a.cmp(&b))
+        });
+        let cells = Cells {
+            subchannels: cfg.radio.subchannels,
+            users_per_cell: cfg.radio.max_users_per_subchannel,
+            per_user: cfg.radio.max_subchannels_per_user,
+        };
+        let fixed = cfg.mode == TransmissionMode::Fixed;
+        self.useful.clear();
+        self.useful.resize(users.len(), 0.0);
+        let mut left = target_bits;
+        let q = world.robust_factor();
+        let b_n = world.subchannel_bandwidth_hz();
+        self.waiting.retain(|&m| {
+            let Some(task) = users[m].task.as_ref() else {
+                return false;
+            };
+            if left <= 0.0 {
+                return false;
+            }
+            let bits = task.at_user_bits() as f64;
+            let best_gain = users[m].gains_est.iter().copied().fold(0.0, f64::max);
+            let reach = planned_rate_bps(b_n, q, best_gain, cfg.users.max_power_w) * cfg.slot_s;
+            let useful = if fixed { bits } else { bits.min(left) };
+            self.useful[m] = useful;
+            left -= useful.min(reach);
+            true
+        });
+        assign_subchannels(
+            &self.waiting,
+            users,
+            cells,
+            &mut self.load,
+            &mut self.chosen,
+        );
+        let p = &mut self.problems[u];
+        p.clear(cfg.radio.subchannels);
+        for &m in &self.waiting {
+            let Some(task) = users[m].task.as_ref() else {
+                continue;
+            };
+            if self.chosen[m].is_empty() {
+                continue;
+            }
+            let k = self.chosen[m].len() as f64;
+            let index = p.users.len();
+            p.users.push(RadioUser {
+                id: m,
+                worth_per_bit: worth[m],
+                bits_left: task.at_user_bits() as f64,
+                useful_bits: self.useful[m],
+            });
+            for &n in &self.chosen[m] {
+                p.links.push(RadioLink {
+                    user: index,
+                    subchannel: n,
+                    gain_est: users[m].gains_est[n],
+                    power_w: cfg.users.max_power_w / k,
+                });
+            }
+        }
+    }
+
+    fn constants(world: &World) -> RadioConstants {
+        let cfg = world.config();
+        RadioConstants {
+            bandwidth_hz: world.subchannel_bandwidth_hz(),
+            robust_factor: world.robust_factor(),
+            slot_s: cfg.slot_s,
+            max_power_w: cfg.users.max_power_w,
+            order: cfg.radio.sic_order,
+        }
+    }
+
+    /// UAV `u`'s powers, the other UAVs' links held at their current powers; its expected
+    /// deliveries (without inter-cell interference).
+    fn solve_powers(&mut self, world: &World, u: usize) {
+        let k = Self::constants(world);
+        let fixed = world.config().mode == TransmissionMode::Fixed;
+        self.predict_interference(world, u);
+        let p = &mut self.problems[u];
+        if !(self.full_power || fixed || p.links.is_empty()) {
+            self.counts.power_solves += 1;
+            if p.solve(&k) == SolveEnd::SweepLimit {
+                self.counts.power_sweep_limits += 1;
+            }
+        }
+        p.interference.fill(0.0);
+        for l in 0..p.links.len() {
+            let m = p.users[p.links[l].user].id;
+            self.expected_bits[m] += p.link_rate_bps(&k, l) * k.slot_s;
+        }
+        for user in &p.users {
+            let e = &mut self.expected_bits[user.id];
+            *e = e.min(user.bits_left);
+        }
+    }
+
+    /// `J_n` at UAV `u`: the other UAVs' links at their current powers, each user's mean
+    /// gain to `u`.
+    fn predict_interference(&mut self, world: &World, u: usize) {
+        if !world.config().radio.inter_cell_interference {
+            return;
+        }
+        let at = world.uavs()[u].position;
+        let users = world.users();
+        let mut interference = std::mem::take(&mut self.problems[u].interference);
+        for (o, other) in self.problems.iter().enumerate() {
+            if o == u {
+                continue;
+            }
+            for l in &other.links {
+                let ground = users[other.users[l.user].id].mobility.position;
+                interference[l.subchannel] += l.power_w * world.mean_normalized_gain(&ground, &at);
+            }
+        }
+        self.problems[u].interference = interference;
+    }
+
+    /// UAV `u`'s solved links into the decision.
+    fn write_links(&self, world: &World, u: usize, d: &mut Decision) {
+        let p_max = world.config().users.max_power_w;
+        let p = &self.problems[u];
+        for l in &p.links {
+            d.links.push(LinkChoice {
+                user: UserId::at(p.users[l.user].id),
+                subchannel: SubchannelId::at(l.subchannel),
+                power: encode_share(l.power_w / p_max),
+            });
+        }
+    }
+
+    /// θ at UAV `u`: the knapsack over its users' expected arrivals.
+    fn plan_uav_cpu(&mut self, world: &World, u: usize, d: &mut Decision) {
+        let cfg = world.config();
+        self.items.clear();
+        self.owners.clear();
+        for user in &self.problems[u].users {
+            self.items.push(CpuItem {
+                worth_per_bit: user.worth_per_bit,
+                bits: self.expected_bits[user.id],
+            });
+            self.owners.push(user.id);
+        }
+        let capacity = cfg.uavs.cpu.bits_per_slot() * (1.0 - CAPACITY_SLACK);
+        let whole = cfg.mode == TransmissionMode::Fixed;
+        fill(
+            &self.items,
+            capacity,
+            whole,
+            &mut self.order,
+            &mut self.taken,
+        );
+        for ((&m, item), &x) in self.owners.iter().zip(&self.items).zip(&self.taken) {
+            if x > 0.0 {
+                let theta = if x >= item.bits { 1.0 } else { x / item.bits };
+                d.uav_share[m] = encode_share(theta);
+            }
+        }
+    }
+
+    /// η: the knapsack over what each task will have at the HAP this slot.
+    fn plan_hap_cpu(&mut self, world: &World, d: &mut Decision) {
+        let cfg = world.config();
+        let users = world.users();
+        self.items.clear();
+        self.owners.clear();
+        for (m, user) in users.iter().enumerate() {
+            if let Some(t) = user.task.as_ref() {
+                self.items.push(CpuItem {
+                    worth_per_bit: self.worth[m],
+                    bits: t.at_hap_bits() as f64,
+                });
+                self.owners.push(m);
+            }
+        }
+        self.add_forwarded(world);
+        let capacity = cfg.hap.cpu.bits_per_slot();
+        let fixed = cfg.mode == TransmissionMode::Fixed;
+        let usable = capacity * (1.0 - CAPACITY_SLACK * (self.items.len() as f64 + 1.0));
+        fill(&self.items, usable, fixed, &mut self.order, &mut self.taken);
+        if fixed {
+            // One task at a time: the first of the fill.
+            if let Some(&i) = self.order.iter().find(|&&i| self.taken[i] > 0.0) {
+                d.hap_share[self.owners[i]] = 1.0;
+            }
+            return;
+        }
+        for (&m, &x) in self.owners.iter().zip(&self.taken) {
+            if x > 0.0 {
+                d.hap_share[m] = encode_share(x / capacity + CAPACITY_SLACK);
+            }
+        }
+    }
+
+    /// Adds to each item the bits the UAVs forward to the HAP this slot at full power, by
+    /// the world's rule (oldest task first within each backhaul's budget; whole tasks in
+    /// Fixed mode).
+    fn add_forwarded(&mut self, world: &World) {
+        let cfg = world.config();
+        let users = world.users();
+        let fixed = cfg.mode == TransmissionMode::Fixed;
+        for u in 0..world.uavs().len() {
+            let rate = world.backhaul_rate_bps(u, cfg.hap.backhaul.max_power_w);
+            let mut budget = (rate * cfg.slot_s).floor() as u64;
+            self.order.clear();
+            self.order.extend((0..self.owners.len()).filter(|&i| {
+                users[self.owners[i]]
+                    .task
+                    .as_ref()
+                    .is_some_and(|t| t.buffered_bits()[u] > 0)
+            }));
+            let owners = &self.owners;
+            self.order.sort_by_key(|&i| {
+                let m = owners[i];
+                (users[m].task.as_ref().map(|t| t.generated_at()), m)
+            });
+            for &i in &self.order {
+                let held = users[self.owners[i]]
+                    .task
+                    .as_ref()
+                    .map_or(0, |t| t.buffered_bits()[u]);
+                let bits = if fixed {
+                    if held > budget {
+                        continue;
+                    }
+                    held
+                } else {
+                    held.min(budget)
+                };
+                budget -= bits;
+                self.items[i].bits += bits as f64;
+            }
+        }
+    }
+
+    /// UAV `u`'s velocity for the users that will still have bits to send.
+    fn fly(&mut self, world: &World, u: usize) -> [f32; 3] {
+        let users = world.users();
+        self.flying.clear();
+        for (m, user) in users.iter().enumerate() {
+            let Some(task) = user.task.as_ref() else {
+                continue;
+            };
+            let left = task.at_user_bits() as f64 - self.expected_bits[m];
+            if left > 0.0 {
+                self.flying.push(Waiting {
+                    at: user.mobility.position,
+                    worth_per_bit: self.worth[m],
+                    bits_left: left,
+                });
+            }
+        }
+        self.flight.plan(world, u, &self.flying)
+    }
+}
+
+/// `v_m`, the worth of one of a task's bits: its user's age `h + 1` (an older user's bits
+/// first, MaxAge's order, the best classical rule on the paper's scenario), then among users
+/// of equal age the drop `d` a completion buys and fewer bits left: `h + 1 + d/(2(h+2)) −
+/// r/(4α)` (`α` the task's size), whose two small terms lie in `[0, ½)` and `(−¼, 0]`, so they only break ties of
+/// the integer age.
+fn worth_per_bit(i: &IndexInputs, task_bits: u64) -> f64 {
+    let h1 = i.age_slots as f64 + 1.0;
+    let size = task_bits.max(1) as f64;
+    h1 + i.age_drop_slots() / (2.0 * (h1 + 1.0)) - i.remaining_bits as f64 / (4.0 * size)
+}
+
+/// The bits the HAP's pipeline can take this slot: what keeps its CPU busy next slot.
+/// Bits sent now reach the HAP next slot at the earliest; by then it will have computed one
+/// slot's capacity `C` of its backlog `K` (its queue and the UAVs' buffers), so it needs
+/// `2C − K` more to stay busy — and nothing when its backlog covers two slots, since a bit
+/// sent beyond that waits at the HAP, where it could have waited at its user for a UAV's CPU.
+fn hap_demand_bits(world: &World) -> f64 {
+    let backlog: u64 = world
+        .users()
+        .iter()
+        .filter_map(|u| u.task.as_ref())
+        .map(|t| t.at_hap_bits() + t.buffered_total_bits())
+        .sum();
+    (2.0 * world.config().hap.cpu.bits_per_slot() - backlog as f64).max(0.0)
+}
+
+impl Policy for Optimiser {
+    fn name(&self) -> &str {
+        Self::NAME
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.counts = SolveCounts::default();
+    }
+
+    fn fix_full_power(&mut self) {
+        self.full_power = true;
+    }
+
+    fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
+        let mut d = Decision::default();
+        self.plan(env.world(), &mut d);
+        d.write_dense(env.world(), &env.layout(), actions);
+    }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        self.plan(env.world(), decision);
+        true
+    }
+}

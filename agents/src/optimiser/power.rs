@@ -1,0 +1,295 @@
+//! The users' powers on one UAV's links: the slot's weighted delivered bits, maximised over
+//! the powers of a fixed set of links (MODEL.md "The slot's allocation problem", radio).
+//!
+//! Each link `l` (user `m`, subchannel `n`) carries the robust rate of `(userdatarate)`,
+//! `R_l = B_n log2(1 + q Ĝ_l p_l / (I_l + J_n + 1))`, where `I_l` sums `Ĝ_j p_j` over the links
+//! of the same subchannel decoded after `l` (the world's SIC order on `Ĝ`, ties to the lower
+//! user) and `J_n` is the interference other UAVs' users are predicted to cause on `n`. The
+//! objective is
+//!
+//! ```text
+//! maximise  Σ_m v_m · min(Δ Σ_{l of m} R_l, a_m)   over  p ≥ 0,  Σ_{l of m} p_l ≤ p_max  (C3)
+//! ```
+//!
+//! with `v_m` the worth of one of user `m`'s bits and `b_m` its bits left to send — or, where
+//! less, `a_m`, the bits the slot's CPUs can take of it ([`RadioUser::useful_bits`]). A user's
+//! power raises its own rate and lowers the rates of the users decoded before it on its
+//! subchannel; bits beyond `a_m` are worth nothing. So the optimum lowers the power of a
+//! user who finishes with less (the power that exactly sends `b_m`) and of a strong user
+//! whose bits are worth less than the interference it causes.
+//!
+//! The solver is coordinate ascent from Baseline 1's point (every user at full power split
+//! evenly over its links): each link in turn takes the best of a fixed candidate set of
+//! powers — zero, the power that sends exactly the user's useful bits, and [`LEVELS`] even
+//! steps up to what its other links leave of `p_max` — the others held. Each move raises the
+//! objective or keeps the link where it is, so the result is never worse than full power; a
+//! pass that moves nothing ends it, and at most [`MAX_SWEEPS`] passes run (a fixed limit,
+//! counted when reached). Checked against a brute-force grid on small cells.
+
+use ntnsim_models::noma::SicOrder;
+use ntnsim_models::units::shannon_rate_bps;
+
+/// Even power steps per link in the candidate set (besides zero and the finishing power).
+pub(crate) const LEVELS: usize = 16;
+/// Passes over the links at most.
+pub(crate) const MAX_SWEEPS: usize = 8;
+/// A move must raise the objective by this fraction of it (guards against float noise).
+const MIN_GAIN: f64 = 1e-12;
+
+/// The constants of one UAV's radio this slot.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RadioConstants {
+    /// `B_n`, Hz.
+    pub(crate) bandwidth_hz: f64,
+    /// `q`, the robust rate's quantile factor.
+    pub(crate) robust_factor: f64,
+    /// `Δ`, s.
+    pub(crate) slot_s: f64,
+    /// `p_max`, W (C3).
+    pub(crate) max_power_w: f64,
+    /// The world's SIC order.
+    pub(crate) order: SicOrder,
+}
+
+/// A user of the problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RadioUser {
+    /// The world's user index (the SIC tie-break).
+    pub(crate) id: usize,
+    /// `v_m`: the worth of one bit.
+    pub(crate) worth_per_bit: f64,
+    /// `b_m`: bits left to send.
+    pub(crate) bits_left: f64,
+    /// `a_m ≤ b_m`: bits the slot has a use for (what the CPUs can take); a bit sent beyond
+    /// them is worth nothing.
+    pub(crate) useful_bits: f64,
+}
+
+impl RadioUser {
+    /// The worth of sending `bits`: `v_m min(bits, a_m)`.
+    fn value(&self, bits: f64) -> f64 {
+        self.worth_per_bit * bits.min(self.useful_bits).min(self.bits_left)
+    }
+}
+
+/// A link of the problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RadioLink {
+    /// Index into the problem's users.
+    pub(crate) user: usize,
+    /// The subchannel.
+    pub(crate) subchannel: usize,
+    /// `Ĝ` on it.
+    pub(crate) gain_est: f64,
+    /// The power, W: the start on input, the solution on output.
+    pub(crate) power_w: f64,
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SolveEnd {
+    /// A pass moved nothing: no single link's candidate improves the objective.
+    Converged,
+    /// [`MAX_SWEEPS`] passes ran and the last still moved a link.
+    SweepLimit,
+}
+
+/// One UAV's power problem and the solver's scratch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PowerProblem {
+    /// The users.
+    pub(crate) users: Vec<RadioUser>,
+    /// The links (the powers are the solution after [`PowerProblem::solve`]).
+    pub(crate) links: Vec<RadioLink>,
+    /// `J_n` per subchannel, normalized like `Ĝ`.
+    pub(crate) interference: Vec<f64>,
+    /// Per link, its rate, bit/s.
+    rates: Vec<f64>,
+    /// Per user, `Σ R_l` of its links, bit/s.
+    user_rates: Vec<f64>,
+    /// Per user, the power its links use, W.
+    user_powers: Vec<f64>,
+    /// The links of the cell being moved.
+    cell: Vec<usize>,
+    cell_rates: Vec<f64>,
+}
+
+impl PowerProblem {
+    /// Forgets the users and links, keeping the buffers; `subchannels` zero interferences.
+    pub(crate) fn clear(&mut self, subchannels: usize) {
+        self.users.clear();
+        self.links.clear();
+        self.interference.clear();
+        self.interference.resize(subchannels, 0.0);
+    }
+
+    /// The rate of link `l` with the powers now set, bit/s.
+    pub(crate) fn link_rate_bps(&self, k: &RadioConstants, l: usize) -> f64 {
+        let n = self.links[l].subchannel;
+        let same = (0..self.links.len()).filter(|&j| self.links[j].subchannel == n);
+        self.rate_among(k, l, same)
+    }
+
+    /// The rate of link `l` interfered with by those of `cell` (its subchannel's links, `l`
+    /// among them or not) decoded after it, bit/s.
+    fn rate_among(&self, k: &RadioConstants, l: usize, cell: impl Iterator<Item = usize>) -> f64 {
+        let link = &self.links[l];
+        let later: f64 = cell
+            .filter(|&j| j != l && decoded_before(self, k, l, j))
+            .map(|j| self.links[j].gain_est * self.links[j].power_w)
+            .sum();
+        let sinr = k.robust_factor * link.gain_est * link.power_w
+            / (later + self.interference[link.subchannel] + 1.0);
+        shannon_rate_bps(k.bandwidth_hz, sinr)
+    }
+
+    /// The objective at the powers now set.
+    #[cfg(test)]
+    pub(crate) fn objective(&self, k: &RadioConstants) -> f64 {
+        let mut rates = vec![0.0; self.users.len()];
+        for l in 0..self.links.len() {
+            rates[self.links[l].user] += self.link_rate_bps(k, l);
+        }
+        self.users
+            .iter()
+            .zip(&rates)
+            .map(|(u, &r)| u.value(r * k.slot_s))
+            .sum()
+    }
+
+    /// Solves from Baseline 1's point (see the module doc); the powers are left in `links`.
+    pub(crate) fn solve(&mut self, k: &RadioConstants) -> SolveEnd {
+        self.start_at_full_power(k);
+        for _ in 0..MAX_SWEEPS {
+            let mut moved = false;
+            for l in 0..self.links.len() {
+                moved |= self.improve_link(k, l);
+            }
+            if !moved {
+                return SolveEnd::Converged;
+            }
+        }
+        SolveEnd::SweepLimit
+    }
+
+    /// Every user at `p_max` split evenly over its links; the rates to match.
+    fn start_at_full_power(&mut self, k: &RadioConstants) {
+        let mut counts = vec![0usize; self.users.len()];
+        for l in &self.links {
+            counts[l.user] += 1;
+        }
+        for l in &mut self.links {
+            l.power_w = k.max_power_w / counts[l.user] as f64;
+        }
+        self.user_powers.clear();
+        self.user_powers.resize(self.users.len(), 0.0);
+        for l in &self.links {
+            self.user_powers[l.user] += l.power_w;
+        }
+        self.rates.clear();
+        self.user_rates.clear();
+        self.user_rates.resize(self.users.len(), 0.0);
+        for l in 0..self.links.len() {
+            let r = self.link_rate_bps(k, l);
+            self.rates.push(r);
+            self.user_rates[self.links[l].user] += r;
+        }
+    }
+
+    /// Moves link `l` to its best candidate power if that raises the objective; whether it
+    /// moved.
+    fn improve_link(&mut self, k: &RadioConstants, l: usize) -> bool {
+        let n = self.links[l].subchannel;
+        self.cell.clear();
+        self.cell
+            .extend((0..self.links.len()).filter(|&j| self.links[j].subchannel == n));
+        let current = self.links[l].power_w;
+        let user = self.links[l].user;
+        let room = (k.max_power_w - (self.user_powers[user] - current)).max(0.0);
+        let base = self.cell_value(k, l, current);
+        let mut best = (base, current);
+        let finishing = self.finishing_power_w(k, l);
+        let candidates = (0..=LEVELS)
+            .map(|i| room * i as f64 / LEVELS as f64)
+            .chain(finishing.filter(|&p| p < room));
+        for p in candidates {
+            let value = self.cell_value(k, l, p);
+            if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
+                best = (value, p);
+            }
+        }
+        if best.1 == current {
+            return false;
+        }
+        self.set_power(k, l, best.1);
+        true
+    }
+
+    /// The worth the cell of link `l` delivers with `l` at `power_w`, every other link held:
+    /// the users on the cell, each with its other links' rates unchanged.
+    fn cell_value(&mut self, k: &RadioConstants, l: usize, power_w: f64) -> f64 {
+        let saved = self.links[l].power_w;
+        self.links[l].power_w = power_w;
+        self.cell_rates.clear();
+        for i in 0..self.cell.len() {
+            let r = self.rate_among(k, self.cell[i], self.cell.iter().copied());
+            self.cell_rates.push(r);
+        }
+        self.links[l].power_w = saved;
+        let mut value = 0.0;
+        for (i, &j) in self.cell.iter().enumerate() {
+            let u = self.links[j].user;
+            let rate = self.user_rates[u] - self.rates[j] + self.cell_rates[i];
+            let user = &self.users[u];
+            value += user.value(rate * k.slot_s);
+        }
+        value
+    }
+
+    /// The power at which link `l`, its interference held, brings its user's delivered bits
+    /// exactly to what it has left; `None` when its other links deliver that already.
+    fn finishing_power_w(&self, k: &RadioConstants, l: usize) -> Option<f64> {
+        let link = &self.links[l];
+        let user = &self.users[link.user];
+        let others = self.user_rates[link.user] - self.rates[l];
+        let needed_bps = user.useful_bits / k.slot_s - others;
+        if needed_bps <= 0.0 {
+            return None;
+        }
+        let sinr = (needed_bps / k.bandwidth_hz).exp2() - 1.0;
+        let later: f64 = self
+            .cell
+            .iter()
+            .filter(|&&j| j != l && decoded_before(self, k, l, j))
+            .map(|&j| self.links[j].gain_est * self.links[j].power_w)
+            .sum();
+        let gain = k.robust_factor * link.gain_est;
+        (gain > 0.0).then(|| sinr * (later + self.interference[link.subchannel] + 1.0) / gain)
+    }
+
+    /// Sets link `l`'s power and refreshes the rates of its cell.
+    fn set_power(&mut self, k: &RadioConstants, l: usize, power_w: f64) {
+        let user = self.links[l].user;
+        self.user_powers[user] += power_w - self.links[l].power_w;
+        self.links[l].power_w = power_w;
+        for i in 0..self.cell.len() {
+            let j = self.cell[i];
+            let r = self.rate_among(k, j, self.cell.iter().copied());
+            self.user_rates[self.links[j].user] += r - self.rates[j];
+            self.rates[j] = r;
+        }
+    }
+}
+
+/// Whether link `l` is decoded before link `j` (on one subchannel), so `j` interferes with
+/// `l`: the world's rule ([`ntnsim_models::noma`]), on `Ĝ` with ties to the lower user.
+fn decoded_before(p: &PowerProblem, k: &RadioConstants, l: usize, j: usize) -> bool {
+    let (a, b) = (&p.links[l], &p.links[j]);
+    let (ua, ub) = (p.users[a.user].id, p.users[b.user].id);
+    match k.order {
+        SicOrder::AscendingGain => (a.gain_est, ua) < (b.gain_est, ub),
+        SicOrder::DescendingGain => {
+            a.gain_est > b.gain_est || (a.gain_est == b.gain_est && ua < ub)
+        }
+    }
+}
