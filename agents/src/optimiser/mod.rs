@@ -2,16 +2,21 @@
 //! the slot's problem (MODEL.md "The slot's allocation problem") from what the agents
 //! observe — estimated gains, queues, ages, positions — rather than by a fixed plan.
 //!
-//! **Objective.** Every bit a task moves (sent, or computed) is worth `v_m`, Max-Weight's
-//! drift reduction per remaining bit ([`crate::classical::index`]: `w_m / r_m`, the first
-//! task counted fresh): the one-slot drop of `Σ h²` read as linear in progress, the reading
-//! under which a CPU's problem is the linear program it is. The slot's objective is the
-//! worth of the bits it sends and computes; each stage solves its part of it:
+//! **Objective.** Every bit a task moves (sent, or computed) is worth `v_m` ([`worth_per_bit`]:
+//! its user's age, ties by the drop a completion buys and the bits left): the slot's
+//! AoI-weighted progress, linear in the bits, the reading under which a CPU's problem is the
+//! linear program it is. The slot's objective is the worth of the bits it sends and
+//! computes; each stage solves its part of it:
 //!
-//! 1. radio ([`power`]): each UAV's waiting users in decreasing worth take subchannels (the
-//!    plan's assignment, [`crate::planner::assign_subchannels`]); then their powers maximise
-//!    the worth of the bits delivered under C3, with SIC in the world's order and the other
-//!    UAVs' users' interference predicted from their planned powers and mean gains;
+//! 1. radio ([`power`]): uploads are paced to what the CPUs can take — each UAV's waiting
+//!    users, in decreasing worth, are allotted its CPU's bits per slot and its part of what
+//!    the HAP's pipeline lacks ([`hap_demand_bits`]): a UAV computes only what arrives in the
+//!    same slot, so a bit sent early waits at the HAP instead of keeping a UAV's CPU busy
+//!    later (the decision "compute here or forward", made at the source). The allotted users
+//!    take subchannels (the plan's assignment, [`crate::planner::assign_subchannels`]); then
+//!    their powers maximise the worth of the bits delivered under C3, with SIC in the world's
+//!    order and the other UAVs' users' interference predicted from their planned powers and
+//!    mean gains;
 //! 2. UAV CPU (C5, [`knapsack`]): θ from the fractional knapsack over this slot's expected
 //!    arrivals (the robust rates of the solved powers, without inter-cell interference: an
 //!    upper bound, so the CPU is never over-asked) — computing at the UAV costs nothing the
@@ -326,16 +331,22 @@ impl Optimiser {
         }
         self.add_forwarded(world);
         let capacity = cfg.hap.cpu.bits_per_slot();
-        let fixed = cfg.mode == TransmissionMode::Fixed;
-        let usable = capacity * (1.0 - CAPACITY_SLACK * (self.items.len() as f64 + 1.0));
-        fill(&self.items, usable, fixed, &mut self.order, &mut self.taken);
-        if fixed {
-            // One task at a time: the first of the fill.
-            if let Some(&i) = self.order.iter().find(|&&i| self.taken[i] > 0.0) {
+        if cfg.mode == TransmissionMode::Fixed {
+            // The HAP computes one task a slot, as much of it as its capacity holds: the one
+            // of most worth with bits there.
+            let best = (0..self.items.len())
+                .filter(|&i| self.items[i].bits > 0.0)
+                .max_by(|&a, &b| {
+                    let (x, y) = (&self.items[a], &self.items[b]);
+                    x.worth_per_bit.total_cmp(&y.worth_per_bit).then(b.cmp(&a))
+                });
+            if let Some(i) = best {
                 d.hap_share[self.owners[i]] = 1.0;
             }
             return;
         }
+        let usable = capacity * (1.0 - CAPACITY_SLACK * (self.items.len() as f64 + 1.0));
+        fill(&self.items, usable, false, &mut self.order, &mut self.taken);
         for (&m, &x) in self.owners.iter().zip(&self.taken) {
             if x > 0.0 {
                 d.hap_share[m] = encode_share(x / capacity + CAPACITY_SLACK);
@@ -416,11 +427,17 @@ fn worth_per_bit(i: &IndexInputs, task_bits: u64) -> f64 {
     h1 + i.age_drop_slots() / (2.0 * (h1 + 1.0)) - i.remaining_bits as f64 / (4.0 * size)
 }
 
-/// The bits the HAP's pipeline can take this slot: what keeps its CPU busy next slot.
-/// Bits sent now reach the HAP next slot at the earliest; by then it will have computed one
-/// slot's capacity `C` of its backlog `K` (its queue and the UAVs' buffers), so it needs
-/// `2C − K` more to stay busy — and nothing when its backlog covers two slots, since a bit
-/// sent beyond that waits at the HAP, where it could have waited at its user for a UAV's CPU.
+/// How many slots of the HAP's capacity its pipeline (its queue and the UAVs' buffers) is
+/// kept stocked with: **Decision** 3. Bits sent now reach the HAP next slot at the earliest,
+/// so 2 is the least that keeps it busy; 3 leaves a slot's slack for the tasks the fill
+/// leaves part-done (selected on 40 seeds from 2^42 in the paper scenario's regimes: 2 lost
+/// 4 % to MaxAge with 2 Mbit tasks, 3 and 4 were level elsewhere).
+const PIPELINE_SLOTS: f64 = 3.0;
+
+/// The bits the HAP's pipeline can take this slot: `PIPELINE_SLOTS · C − K`, `C` its
+/// capacity per slot and `K` its backlog (its queue and the UAVs' buffers), and nothing when
+/// the backlog covers that — a bit sent beyond it waits at the HAP, where it could have
+/// waited at its user for a UAV's CPU (a UAV computes only what arrives in the same slot).
 fn hap_demand_bits(world: &World) -> f64 {
     let backlog: u64 = world
         .users()
@@ -428,7 +445,7 @@ fn hap_demand_bits(world: &World) -> f64 {
         .filter_map(|u| u.task.as_ref())
         .map(|t| t.at_hap_bits() + t.buffered_total_bits())
         .sum();
-    (2.0 * world.config().hap.cpu.bits_per_slot() - backlog as f64).max(0.0)
+    (PIPELINE_SLOTS * world.config().hap.cpu.bits_per_slot() - backlog as f64).max(0.0)
 }
 
 impl Policy for Optimiser {
