@@ -40,6 +40,8 @@
 pub(crate) mod flight;
 pub(crate) mod knapsack;
 pub(crate) mod power;
+#[cfg(test)]
+mod tests;
 
 use std::cmp::Reverse;
 

@@ -31,6 +31,8 @@ use ntnsim_models::units::shannon_rate_bps;
 
 /// Even power steps per link in the candidate set (besides zero and the finishing power).
 pub(crate) const LEVELS: usize = 16;
+/// Steps per link of the joint moves of two users of one cell.
+pub(crate) const PAIR_LEVELS: usize = 8;
 /// Passes over the links at most.
 pub(crate) const MAX_SWEEPS: usize = 8;
 /// A move must raise the objective by this fraction of it (guards against float noise).
@@ -165,11 +167,21 @@ impl PowerProblem {
             for l in 0..self.links.len() {
                 moved |= self.improve_link(k, l);
             }
+            for l in 0..self.links.len() {
+                moved |= self.improve_split(k, l);
+                moved |= self.improve_pairs(k, l);
+            }
             if !moved {
                 return SolveEnd::Converged;
             }
         }
         SolveEnd::SweepLimit
+    }
+
+    /// Baseline 1's point: every user at `p_max` split evenly over its links.
+    #[cfg(test)]
+    pub(crate) fn solve_at_full_power(&mut self, k: &RadioConstants) {
+        self.start_at_full_power(k);
     }
 
     /// Every user at `p_max` split evenly over its links; the rates to match.
@@ -223,6 +235,119 @@ impl PowerProblem {
         }
         self.set_power(k, l, best.1);
         true
+    }
+
+    /// Moves power between link `l` and the next link of its user (if it has one) — the move
+    /// a single link cannot make at C3's bound: the pair's power plus the user's unused power
+    /// is split in [`LEVELS`] even steps; takes the best split if it raises the objective.
+    fn improve_split(&mut self, k: &RadioConstants, l: usize) -> bool {
+        let user = self.links[l].user;
+        let Some(m) = (l + 1..self.links.len()).find(|&j| self.links[j].user == user) else {
+            return false;
+        };
+        let (pl, pm) = (self.links[l].power_w, self.links[m].power_w);
+        let total = pl + pm + (k.max_power_w - self.user_powers[user]).max(0.0);
+        let mut best = (self.trial_value(k, &[(l, pl), (m, pm)]), pl, pm);
+        for i in 0..=LEVELS {
+            let a = total * i as f64 / LEVELS as f64;
+            let value = self.trial_value(k, &[(l, a), (m, total - a)]);
+            if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
+                best = (value, a, total - a);
+            }
+        }
+        if (best.1, best.2) == (pl, pm) {
+            return false;
+        }
+        for (j, p) in [(l, best.1), (m, best.2)] {
+            self.user_powers[user] += p - self.links[j].power_w;
+            self.links[j].power_w = p;
+        }
+        self.refresh_rates(k);
+        true
+    }
+
+    /// Moves link `l` jointly with each later link of its cell (another user's): both over a
+    /// coarse grid of [`PAIR_LEVELS`] steps of what C3 leaves each — the move a single link
+    /// cannot make where one user's power is worth lowering only if another's is lowered too.
+    fn improve_pairs(&mut self, k: &RadioConstants, l: usize) -> bool {
+        let n = self.links[l].subchannel;
+        let mut moved = false;
+        for m in l + 1..self.links.len() {
+            let (a, b) = (&self.links[l], &self.links[m]);
+            if b.subchannel != n || b.user == a.user {
+                continue;
+            }
+            let (pl, pm) = (a.power_w, b.power_w);
+            let room = |p: &Self, j: usize| {
+                let link = &p.links[j];
+                (k.max_power_w - (p.user_powers[link.user] - link.power_w)).max(0.0)
+            };
+            let (rl, rm) = (room(self, l), room(self, m));
+            let mut best = (self.trial_value(k, &[(l, pl), (m, pm)]), pl, pm);
+            for i in 0..=PAIR_LEVELS {
+                for j in 0..=PAIR_LEVELS {
+                    let (x, y) = (
+                        rl * i as f64 / PAIR_LEVELS as f64,
+                        rm * j as f64 / PAIR_LEVELS as f64,
+                    );
+                    let value = self.trial_value(k, &[(l, x), (m, y)]);
+                    if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
+                        best = (value, x, y);
+                    }
+                }
+            }
+            if (best.1, best.2) != (pl, pm) {
+                for (j, p) in [(l, best.1), (m, best.2)] {
+                    let u = self.links[j].user;
+                    self.user_powers[u] += p - self.links[j].power_w;
+                    self.links[j].power_w = p;
+                }
+                self.refresh_rates(k);
+                moved = true;
+            }
+        }
+        moved
+    }
+
+    /// The worth the users on the subchannels of `changes` deliver with those links at those
+    /// powers, every other link held.
+    fn trial_value(&mut self, k: &RadioConstants, changes: &[(usize, f64)]) -> f64 {
+        let saved: Vec<f64> = changes
+            .iter()
+            .map(|&(l, _)| self.links[l].power_w)
+            .collect();
+        for &(l, p) in changes {
+            self.links[l].power_w = p;
+        }
+        let touched = |n: usize| changes.iter().any(|&(c, _)| self.links[c].subchannel == n);
+        let mut rates = self.user_rates.clone();
+        let mut users = Vec::new();
+        for j in 0..self.links.len() {
+            if touched(self.links[j].subchannel) {
+                let u = self.links[j].user;
+                rates[u] += self.link_rate_bps(k, j) - self.rates[j];
+                if !users.contains(&u) {
+                    users.push(u);
+                }
+            }
+        }
+        for (&(l, _), &p) in changes.iter().zip(&saved) {
+            self.links[l].power_w = p;
+        }
+        users
+            .iter()
+            .map(|&u| self.users[u].value(rates[u] * k.slot_s))
+            .sum()
+    }
+
+    /// Every link's and user's rate from the powers now set.
+    fn refresh_rates(&mut self, k: &RadioConstants) {
+        self.user_rates.iter_mut().for_each(|r| *r = 0.0);
+        for j in 0..self.links.len() {
+            let r = self.link_rate_bps(k, j);
+            self.rates[j] = r;
+            self.user_rates[self.links[j].user] += r;
+        }
     }
 
     /// The worth the cell of link `l` delivers with `l` at `power_w`, every other link held:
