@@ -43,6 +43,29 @@ pub struct PolicyRow {
     pub below_bound: usize,
     /// Every seed's mean slot AoI, in seed order.
     pub per_seed: Vec<f64>,
+    /// The users' mean transmit power over `p_max`, pooled over every transmitting user-slot
+    /// of every seed (`None` if none transmitted).
+    pub user_power_fraction: Option<f64>,
+    /// The UAVs' mean backhaul power over its maximum, pooled over every UAV-slot with bits
+    /// to forward (`None` if none had).
+    pub backhaul_power_fraction: Option<f64>,
+}
+
+/// One episode of a comparison: its mean slot AoI and the power sums it booked.
+#[derive(Debug, Clone, Copy)]
+struct Played {
+    mean_slot_aoi: f64,
+    user_power: (f64, u64),
+    backhaul_power: (f64, u64),
+}
+
+/// `sum / count` over every episode of `played`'s sums.
+fn pooled(played: &[(String, Played)], sums: fn(&Played) -> (f64, u64)) -> Option<f64> {
+    let (total, count) = played.iter().fold((0.0, 0u64), |(t, c), (_, p)| {
+        let (s, n) = sums(p);
+        (t + s, c + n)
+    });
+    (count > 0).then(|| total / count as f64)
 }
 
 /// A whole comparison (`ntnsim compare --json` writes it).
@@ -103,26 +126,42 @@ pub fn compare(
         .flat_map(|p| (0..seeds).map(move |r| (p, r)))
         .collect();
     let plan = SeedPlan::new(scenario.seed);
-    let results: Vec<(String, f64)> = jobs
+    let results: Vec<(String, Played)> = jobs
         .par_iter()
         .map(|&(p, r)| {
             let mut env = Env::new(scenario.world.clone())?;
             let mut policy = policies[p].build(&env)?;
             let seed = plan.replication(first_seed + r); // checked above
             let episode = run_episode(&mut env, policy.as_mut(), seed, |_, _| {})?;
-            Ok((policy.name().to_owned(), episode.mean_slot_aoi))
+            let stats = env.world().stats();
+            let played = Played {
+                mean_slot_aoi: episode.mean_slot_aoi,
+                user_power: (stats.user_power_fraction_sum, stats.transmitting_user_slots),
+                backhaul_power: (
+                    stats.backhaul_power_fraction_sum,
+                    stats.forwarding_uav_slots,
+                ),
+            };
+            Ok((policy.name().to_owned(), played))
         })
         .collect::<Result<_, RunError>>()?;
     let bound = bound(scenario);
-    let per_policy: Vec<(&str, Vec<f64>)> = results
-        .chunks(seeds.max(1) as usize)
-        .map(|c| (c[0].0.as_str(), c.iter().map(|x| x.1).collect()))
+    let chunks: Vec<&[(String, Played)]> = results.chunks(seeds.max(1) as usize).collect();
+    let per_policy: Vec<(&str, Vec<f64>)> = chunks
+        .iter()
+        .map(|c| {
+            (
+                c[0].0.as_str(),
+                c.iter().map(|x| x.1.mean_slot_aoi).collect(),
+            )
+        })
         .collect();
     let reference = per_policy.first().map(|p| p.1.clone()).unwrap_or_default();
     let (reference_mean, _) = mean_se(&reference);
     let rows = per_policy
         .iter()
-        .map(|(name, xs)| {
+        .zip(&chunks)
+        .map(|((name, xs), played)| {
             let (mean, se) = mean_se(xs);
             let (d, d_se) = paired_difference(xs, &reference);
             let floor = bound.episode_mean_slot_aoi;
@@ -136,6 +175,8 @@ pub fn compare(
                 above_bound_percent: 100.0 * (mean - floor) / floor,
                 below_bound: xs.iter().filter(|&&x| x < floor - 1e-9).count(),
                 per_seed: xs.clone(),
+                user_power_fraction: pooled(played, |p| p.user_power),
+                backhaul_power_fraction: pooled(played, |p| p.backhaul_power),
             }
         })
         .collect();

@@ -61,11 +61,12 @@ fn render(c: &Comparison) -> String {
         u128::from(c.first_seed) + u128::from(c.seeds)
     );
     out += &format!(
-        "  {:<24} {:>16} {:>26} {:>12}\n",
+        "  {:<24} {:>16} {:>26} {:>12} {:>14}\n",
         "policy",
         "mean ± s.e.",
         format!("vs {} (paired) ± s.e.", c.reference),
-        "above bound"
+        "above bound",
+        "power users/UAVs"
     );
     for r in &c.rows {
         let vs = if r.policy == c.reference {
@@ -76,12 +77,15 @@ fn render(c: &Comparison) -> String {
                 r.difference, r.difference_std_error, r.difference_percent
             )
         };
+        let fraction = |f: Option<f64>| f.map_or("—".to_owned(), |f| format!("{f:.2}"));
         out += &format!(
-            "  {:<24} {:>16} {:>26} {:>10.0} %\n",
+            "  {:<24} {:>16} {:>26} {:>10.0} % {:>9} / {}\n",
             r.policy,
             format!("{:.3} ± {:.3}", r.mean_slot_aoi, r.std_error),
             vs,
-            r.above_bound_percent
+            r.above_bound_percent,
+            fraction(r.user_power_fraction),
+            fraction(r.backhaul_power_fraction)
         );
     }
     out += &format!(

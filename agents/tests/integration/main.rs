@@ -10,6 +10,7 @@ mod common;
 mod generalist;
 mod learner_math;
 mod learning;
+mod optimiser;
 mod priority;
 mod registry;
 mod shared_nets;

@@ -26,7 +26,8 @@ fn every_built_in_parses_from_its_name_and_reports_it_when_built() {
             "max_age",
             "max_weight",
             "whittle",
-            "age_drop"
+            "age_drop",
+            "optimiser"
         ]
     );
     for spec in PolicySpec::built_ins() {

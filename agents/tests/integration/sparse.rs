@@ -8,6 +8,7 @@ use ntnsim_agents::baselines::{FullPower, GreedyPolicy};
 use ntnsim_agents::classical::IndexPolicy;
 use ntnsim_agents::classical::index::IndexRule;
 use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::optimiser::Optimiser;
 use ntnsim_env::{Decision, Env, EnvError, LinkChoice};
 use ntnsim_models::compute::TransmissionMode;
 use ntnsim_models::ids::{SubchannelId, UserId};
@@ -41,6 +42,8 @@ fn policies() -> Vec<Box<dyn Policy>> {
     ] {
         v.push(Box::new(IndexPolicy::new(rule)));
     }
+    v.push(Box::new(Optimiser::default()));
+    v.push(Box::new(FullPower::new(Optimiser::default())));
     v
 }
 

@@ -79,6 +79,11 @@ pub struct Summary {
     pub outages: u64,
     /// Fixed-mode transmission failures.
     pub fixed_failures: u64,
+    /// The users' mean transmit power over `p_max`, over the user-slots that transmit.
+    pub mean_user_power_fraction: Option<f64>,
+    /// The UAVs' mean backhaul power over its maximum, over the UAV-slots with bits to
+    /// forward.
+    pub mean_backhaul_power_fraction: Option<f64>,
     /// Constraint projections, per constraint.
     pub constraint_clips: ConstraintCounters,
     /// The fingerprint of the delivered events.
@@ -164,6 +169,8 @@ pub fn run_streaming(
         terminated: episode.terminated,
         outages: stats.outages,
         fixed_failures: stats.fixed_failures,
+        mean_user_power_fraction: stats.mean_user_power_fraction(),
+        mean_backhaul_power_fraction: stats.mean_backhaul_power_fraction(),
         constraint_clips: *world.counters(),
         fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
     };

@@ -16,7 +16,7 @@ use crate::scenario::{Scenario, SeedScheme};
 type Column = (&'static str, fn(&Summary) -> Value);
 
 /// The results columns of `sweep.csv`.
-const COLUMNS: [Column; 10] = [
+const COLUMNS: [Column; 12] = [
     ("mean_slot_aoi", |s| json!(s.mean_slot_aoi)),
     ("mean_continuous_aoi_s", |s| json!(s.mean_continuous_aoi_s)),
     ("mean_peak_aoi_s", |s| json!(s.mean_peak_aoi_s)),
@@ -25,6 +25,12 @@ const COLUMNS: [Column; 10] = [
     ("terminated", |s| json!(s.terminated)),
     ("outages", |s| json!(s.outages)),
     ("fixed_failures", |s| json!(s.fixed_failures)),
+    ("mean_user_power_fraction", |s| {
+        json!(s.mean_user_power_fraction)
+    }),
+    ("mean_backhaul_power_fraction", |s| {
+        json!(s.mean_backhaul_power_fraction)
+    }),
     ("slots", |s| json!(s.slots)),
     ("fingerprint", |s| json!(s.fingerprint)),
 ];

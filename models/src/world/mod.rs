@@ -382,6 +382,7 @@ impl World {
             &mut s.counters,
             s.slot,
         );
+        s.stats.record_powers(&self.setup.cfg, &s.users, &s.plan);
         let mut cx = Cx {
             setup: &self.setup,
             state: &mut self.state,

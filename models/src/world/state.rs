@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use ntnsim_engine::{ScheduleError, StreamRng};
 use serde::Serialize;
 
+use super::config::WorldConfig;
 use crate::aoi::{ContinuousAge, SlotAge};
 use crate::counters::ConstraintCounters;
 use crate::geometry::Aerial;
@@ -165,9 +166,68 @@ pub struct WorldStats {
     pub sum_mean_slot_aoi: f64,
     /// Slots played.
     pub slots: u64,
+    /// Over the user-slots that transmit, the sum of the user's power over `p_max`.
+    pub user_power_fraction_sum: f64,
+    /// User-slots that transmit (some power on some link).
+    pub transmitting_user_slots: u64,
+    /// Over the UAV-slots with bits to forward, the sum of the backhaul power over its maximum.
+    pub backhaul_power_fraction_sum: f64,
+    /// UAV-slots with bits to forward.
+    pub forwarding_uav_slots: u64,
 }
 
 impl WorldStats {
+    /// Books the slot's powers as fractions of their maxima: each transmitting user's total over
+    /// its links (after projection, so within C3), and each backhaul with bits to forward.
+    pub(super) fn record_powers(
+        &mut self,
+        cfg: &WorldConfig,
+        users: &[UserState],
+        plan: &SlotPlan,
+    ) {
+        let stats = self;
+        let p_max = cfg.users.max_power_w;
+        // The requests are sorted by user after projection: one run per user.
+        let mut i = 0;
+        while i < plan.requests.len() {
+            let user = plan.requests[i].user;
+            let mut power_w = 0.0;
+            while i < plan.requests.len() && plan.requests[i].user == user {
+                power_w += plan.requests[i].power_w;
+                i += 1;
+            }
+            if power_w > 0.0 {
+                stats.user_power_fraction_sum += power_w / p_max;
+                stats.transmitting_user_slots += 1;
+            }
+        }
+        let max_w = cfg.hap.backhaul.max_power_w;
+        for (u, &power_w) in plan.backhaul_power_w.iter().enumerate() {
+            let carries = users
+                .iter()
+                .filter_map(|m| m.task.as_ref())
+                .any(|t| t.buffered_bits().get(u).is_some_and(|&b| b > 0));
+            if carries && max_w > 0.0 {
+                stats.backhaul_power_fraction_sum += power_w / max_w;
+                stats.forwarding_uav_slots += 1;
+            }
+        }
+    }
+
+    /// The users' mean transmit power as a fraction of `p_max`, over the user-slots that
+    /// transmit (`None` before any does).
+    pub fn mean_user_power_fraction(&self) -> Option<f64> {
+        (self.transmitting_user_slots > 0)
+            .then(|| self.user_power_fraction_sum / self.transmitting_user_slots as f64)
+    }
+
+    /// The UAVs' mean backhaul power as a fraction of its maximum, over the UAV-slots with
+    /// bits to forward (`None` before any has).
+    pub fn mean_backhaul_power_fraction(&self) -> Option<f64> {
+        (self.forwarding_uav_slots > 0)
+            .then(|| self.backhaul_power_fraction_sum / self.forwarding_uav_slots as f64)
+    }
+
     /// The paper's objective so far: the mean over the slots played of the mean slot AoI,
     /// in slots (0 before the first slot).
     pub fn mean_slot_aoi(&self) -> f64 {
