@@ -1,27 +1,41 @@
 //! Where each UAV flies (MODEL.md "The slot's allocation problem", flight; C1, C2): the
-//! velocity whose end point serves the next slot's uploads best.
+//! velocity whose path serves the next slots' uploads best.
 //!
-//! A UAV's move takes effect at the slot's end (step 8), so it is judged by the next slot:
-//! each user with bits still to send after this slot's planned uplink, of worth `v_m` per
-//! bit and `b'_m` bits left, is served by the UAV of largest mean gain (the association's
-//! rule on `E[G]`), and a UAV at point `q` is worth
+//! A UAV's move takes effect at the slot's end (step 8), so it is judged by the slots that
+//! follow: each user with bits still to send after this slot's planned uplink, of worth
+//! `v_m` per bit and `b'_m` bits left, is served by the UAV of largest mean gain (the
+//! association's rule on `E[G]`), and UAV positions `q` cost
 //!
 //! ```text
-//! W(q) = Σ_{the N best of its users} v_m · min(Δ B_n log2(1 + q_ε E[G_m(q)] p_max), b'_m)
+//! S(q) = Σ_m v_m · b'_m / (Δ B_n log2(1 + q_ε E[G_m(q)] p_max))
 //! ```
 //!
-//! — at most `N` users (its subchannels) counted, the largest terms, since a UAV serves no
-//! more at full rate. The candidates are holding still and [`HEADINGS`] headings at full and
-//! half speed, each end point clipped into the users' bounding box (C2) and the altitude
-//! bounds; then the best of those is tried a step up and a step down. The other UAVs are
-//! held where they are; the separation (C1) is the world's to keep.
+//! — the worth-weighted slots the waiting users need to send what they have at those
+//! positions (the AoI their uploads still cost), `W = −S`. A candidate move is held for
+//! [`LOOKAHEAD_SLOTS`] slots and judged by the sum of `W` at each slot's end point: a UAV
+//! that must cross kilometres to reach its users needs more than one slot's view. The
+//! candidates are holding still, [`HEADINGS`] headings at full and half speed, and the
+//! centroid rule's move (toward the worth-weighted centroid of its users, and down), each end
+//! point clipped into the users' bounding box (C2) and the altitude bounds; then the best of
+//! them a step up and a step down. The other UAVs are held where they are; the separation
+//! (C1) is the world's to keep. (A rate-based `W`, the bits the `N` best users send, lost
+//! 2 % to MaxAge in the calibrated setup, where the centroid rule is level with it: it leaves
+//! far users behind.)
 
+use nalgebra::Vector3;
 use ntnsim_models::geometry::{Aerial, BoundingBox, Ground};
 use ntnsim_models::units::shannon_rate_bps;
 use ntnsim_models::world::World;
 
 /// Headings tried at each speed.
 pub(crate) const HEADINGS: usize = 12;
+/// Slots a candidate move is held for when it is judged (**Decision** 5: selected on 60
+/// seeds from 2^42 among 1, 3, 5 and 10 in the paper's, the calibrated and the radio-limited
+/// scenarios).
+pub(crate) const LOOKAHEAD_SLOTS: usize = 5;
+/// The least rate a user is judged at, bits per slot: a user out of reach counts as needing
+/// `b'/1` slots, not infinitely many.
+const MIN_BITS_PER_SLOT: f64 = 1.0;
 
 /// One user the flight plans for: where it is, what a bit of it is worth, what it will have
 /// left to send.
@@ -40,7 +54,6 @@ pub(crate) struct Waiting {
 pub(crate) struct Flight {
     /// Per waiting user, the best mean gain any other UAV offers.
     others_best: Vec<f64>,
-    terms: Vec<f64>,
 }
 
 impl Flight {
@@ -65,22 +78,26 @@ impl Flight {
         }
         let start = uavs[u].position;
         let area = BoundingBox::of(world.users().iter().map(|m| &m.mobility.position));
-        let mut best = (self.worth(world, waiting, &start), start);
+        let area = area.as_ref();
+        let hold = Vector3::zeros();
+        let mut best = (self.path_worth(world, waiting, area, &start, &hold), hold);
+        let mut moves: Vec<Vector3<f64>> = Vec::with_capacity(2 * HEADINGS + 1);
         for speed in [1.0, 0.5] {
             for h in 0..HEADINGS {
                 let angle = std::f64::consts::TAU * h as f64 / HEADINGS as f64;
-                let (dx, dy) = (angle.cos() * speed * step_m, angle.sin() * speed * step_m);
-                let end = Aerial::new(start.x + dx, start.y + dy, start.z);
-                self.consider(world, waiting, area.as_ref(), end, &mut best);
+                moves.push(Vector3::new(angle.cos(), angle.sin(), 0.0) * (speed * step_m));
             }
         }
-        let flat = best.1 - start;
-        for dz in [-1.0, 1.0] {
-            let mut end = start + flat * 0.8;
-            end.z += 0.6 * dz * step_m;
-            self.consider(world, waiting, area.as_ref(), end, &mut best);
+        moves.extend(self.toward_centroid(world, u, waiting, step_m));
+        for mv in moves {
+            self.consider(world, waiting, area, &start, mv, &mut best);
         }
-        let v = (best.1 - start) / step_m;
+        let flat = best.1;
+        for dz in [-1.0, 1.0] {
+            let mv = flat * 0.8 + Vector3::new(0.0, 0.0, 0.6 * dz * step_m);
+            self.consider(world, waiting, area, &start, mv, &mut best);
+        }
+        let v = best.1 / step_m;
         let scale = v.norm().max(1.0);
         [
             (v.x / scale) as f32,
@@ -89,41 +106,84 @@ impl Flight {
         ]
     }
 
-    /// Keeps `end` (clipped) in `best` if it is worth more.
+    /// The centroid rule's move as one candidate: toward the worth-weighted centroid of the
+    /// users UAV `u` serves best now (at most one slot's flight), and down.
+    fn toward_centroid(
+        &self,
+        world: &World,
+        u: usize,
+        waiting: &[Waiting],
+        step_m: f64,
+    ) -> Option<Vector3<f64>> {
+        let me = world.uavs()[u].position;
+        let (mut wx, mut wy, mut sum) = (0.0, 0.0, 0.0);
+        for (w, &other) in waiting.iter().zip(&self.others_best) {
+            if world.mean_normalized_gain(&w.at, &me) > other {
+                wx += w.worth_per_bit * w.at.x;
+                wy += w.worth_per_bit * w.at.y;
+                sum += w.worth_per_bit;
+            }
+        }
+        if sum <= 0.0 {
+            return None;
+        }
+        let flat = Vector3::new(wx / sum - me.x, wy / sum - me.y, 0.0);
+        let reach = flat.norm().min(step_m);
+        let flat = if flat.norm() > 0.0 {
+            flat * (reach / flat.norm())
+        } else {
+            flat
+        };
+        let down = (world.config().uavs.kinematics.altitude_min_m - me.z).clamp(-step_m, 0.0);
+        Some(flat + Vector3::new(0.0, 0.0, down))
+    }
+
+    /// The worth of holding the move `mv` (a slot's displacement) for [`LOOKAHEAD_SLOTS`]
+    /// slots from `start`: the sum of `W` at each slot's end point.
+    fn path_worth(
+        &mut self,
+        world: &World,
+        waiting: &[Waiting],
+        area: Option<&BoundingBox>,
+        start: &Aerial,
+        mv: &Vector3<f64>,
+    ) -> f64 {
+        (1..=LOOKAHEAD_SLOTS)
+            .map(|h| {
+                let end = clip(world, area, start + mv * h as f64);
+                self.worth(world, waiting, &end)
+            })
+            .sum()
+    }
+
+    /// Keeps the move `mv` in `best` if its path is worth more.
     fn consider(
         &mut self,
         world: &World,
         waiting: &[Waiting],
         area: Option<&BoundingBox>,
-        end: Aerial,
-        best: &mut (f64, Aerial),
+        start: &Aerial,
+        mv: Vector3<f64>,
+        best: &mut (f64, Vector3<f64>),
     ) {
-        let end = clip(world, area, end);
-        let value = self.worth(world, waiting, &end);
+        let value = self.path_worth(world, waiting, area, start, &mv);
         if value > best.0 {
-            *best = (value, end);
+            *best = (value, mv);
         }
     }
 
     /// `W(q)` for UAV at `at` (see the module doc).
-    fn worth(&mut self, world: &World, waiting: &[Waiting], at: &Aerial) -> f64 {
+    fn worth(&self, world: &World, waiting: &[Waiting], at: &Aerial) -> f64 {
         let cfg = world.config();
         let (b_n, q) = (world.subchannel_bandwidth_hz(), world.robust_factor());
         let p_max = cfg.users.max_power_w;
-        self.terms.clear();
+        let mut slots = 0.0;
         for (w, &other) in waiting.iter().zip(&self.others_best) {
-            let gain = world.mean_normalized_gain(&w.at, at);
-            if gain <= other {
-                continue;
-            }
-            let bits = shannon_rate_bps(b_n, q * gain * p_max) * cfg.slot_s;
-            self.terms.push(w.worth_per_bit * bits.min(w.bits_left));
+            let gain = world.mean_normalized_gain(&w.at, at).max(other);
+            let bits_per_slot = shannon_rate_bps(b_n, q * gain * p_max) * cfg.slot_s;
+            slots += w.worth_per_bit * w.bits_left / bits_per_slot.max(MIN_BITS_PER_SLOT);
         }
-        let n = cfg.radio.subchannels.min(self.terms.len());
-        if n < self.terms.len() {
-            self.terms.select_nth_unstable_by(n, |a, b| b.total_cmp(a));
-        }
-        self.terms[..n].iter().sum()
+        -slots
     }
 }
 

@@ -29,8 +29,8 @@
 //! 4. HAP CPU (C6, [`knapsack`]): η from the knapsack over what each task will have at the
 //!    HAP this slot — its queue plus what each UAV forwards, predicted by the world's rule
 //!    (oldest task first within the backhaul's budget);
-//! 5. flight ([`flight`]): the velocity over the reachable disk whose end point serves the
-//!    next slot's uploads best.
+//! 5. flight ([`flight`]): the velocity over the reachable disk whose path serves the next
+//!    slots' uploads best (the fewest worth-weighted slots to send what the users hold).
 //!
 //! In `Fixed` mode (Baseline 2) the radio keeps full power (its objective credits partial
 //! sends, which that mode refuses), the knapsacks take whole tasks and the HAP one task.
