@@ -37,6 +37,17 @@ def test_compare_is_ntnsim_compare_json() -> None:
     assert frame.columns[:3].tolist() == ["policy", "mean_slot_aoi", "std_error"]
 
 
+def test_the_optimiser_and_its_twin_from_python() -> None:
+    policies = ["optimiser", "full_power+optimiser"]
+    frame = ntnsim.compare("smoke", policies, seeds=3)
+    expected = json.loads(cli("compare", scenario("smoke.ron"), "--policy", policies[0], "--policy", policies[1], "--seeds", "3", "--json"))
+    assert frame["policy"].tolist() == policies
+    assert frame.to_dict("records") == expected["rows"]
+    # The twin plays every power at its maximum; the optimiser's fraction is its own.
+    assert abs(frame["user_power_fraction"].tolist()[1] - 1.0) < 1e-9
+    assert 0.0 < frame["user_power_fraction"].tolist()[0] <= 1.0
+
+
 def test_compare_defaults_and_first_seed_match_the_command() -> None:
     frame = ntnsim.compare(scenario("smoke.ron"), seeds=2, first_seed=0, threads=1)
     expected = json.loads(cli("compare", scenario("smoke.ron"), "--seeds", "2", "--first-seed", "0", "--json"))
