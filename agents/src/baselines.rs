@@ -117,6 +117,10 @@ impl<P: Policy> Policy for FullPower<P> {
         decision.backhaul_power.fill(1.0);
         true
     }
+
+    fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
+        self.inner.solve_counts()
+    }
 }
 
 /// MODEL.md's age-aware heuristic, the paper-era bar a learned policy must clear: the shared

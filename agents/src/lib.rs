@@ -55,6 +55,12 @@ pub trait Policy {
     /// played at its maximum: a policy that plans around its powers (the resource optimiser)
     /// plans for those instead. The default ignores it.
     fn fix_full_power(&mut self) {}
+
+    /// What the policy's solver did since the episode began, for a policy that solves a
+    /// problem each slot (the resource optimiser); `None` for the others.
+    fn solve_counts(&self) -> Option<optimiser::SolveCounts> {
+        None
+    }
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -76,6 +82,10 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
 
     fn fix_full_power(&mut self) {
         (**self).fix_full_power();
+    }
+
+    fn solve_counts(&self) -> Option<optimiser::SolveCounts> {
+        (**self).solve_counts()
     }
 }
 

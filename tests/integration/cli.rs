@@ -384,6 +384,10 @@ fn compare_plays_every_policy_on_the_same_seeds_at_any_thread_count() {
             "max_age",
             "--policy",
             "full_power+whittle",
+            "--policy",
+            "optimiser",
+            "--policy",
+            "full_power+optimiser",
         ]
     };
     let one = ntnsim(&args("1"), dir);
@@ -396,7 +400,16 @@ fn compare_plays_every_policy_on_the_same_seeds_at_any_thread_count() {
     let c: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
     let rows = c["rows"].as_array().unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r["policy"].as_str().unwrap()).collect();
-    assert_eq!(names, ["greedy", "max_age", "full_power+whittle"]);
+    assert_eq!(
+        names,
+        [
+            "greedy",
+            "max_age",
+            "full_power+whittle",
+            "optimiser",
+            "full_power+optimiser"
+        ]
+    );
     assert_eq!(rows[0]["difference"], 0.0);
     for r in rows {
         assert_eq!(r["below_bound"], 0, "{r}");

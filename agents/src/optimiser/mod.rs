@@ -50,6 +50,7 @@ use ntnsim_models::compute::{TransmissionMode, encode_share};
 use ntnsim_models::csi::planned_rate_bps;
 use ntnsim_models::ids::{SubchannelId, UserId};
 use ntnsim_models::world::World;
+use serde::{Deserialize, Serialize};
 
 use crate::Policy;
 use crate::classical::index::IndexInputs;
@@ -63,14 +64,29 @@ use power::{PowerProblem, RadioConstants, RadioLink, RadioUser, SolveEnd};
 /// with every other.
 const CAPACITY_SLACK: f64 = 1e-6;
 
-/// What the optimiser's solves did over an episode.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// What a policy's solver did over an episode, with the limit it ran under (the run
+/// summary's `solver`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SolveCounts {
-    /// UAV power problems solved.
-    pub power_solves: u64,
-    /// Of those, how many ended at the pass limit ([`power::MAX_SWEEPS`]) rather than
-    /// converged: their powers are the last pass's, still no worse than full power.
-    pub power_sweep_limits: u64,
+    /// Problems solved (the optimiser: one UAV's powers in one slot).
+    pub solves: u64,
+    /// Of those, how many stopped at the pass limit rather than converged (no move improving
+    /// the objective): their result is the last pass's, still no worse than the start (full
+    /// power), and played.
+    pub stopped_at_limit: u64,
+    /// The pass limit.
+    pub max_passes: u64,
+}
+
+impl Default for SolveCounts {
+    fn default() -> Self {
+        SolveCounts {
+            solves: 0,
+            stopped_at_limit: 0,
+            max_passes: power::MAX_SWEEPS as u64,
+        }
+    }
 }
 
 /// The resource optimiser (see the module doc).
@@ -99,11 +115,6 @@ pub struct Optimiser {
 impl Optimiser {
     /// Its name in reports, scenarios' `--policy` and the registry.
     pub const NAME: &'static str = "optimiser";
-
-    /// What its solves did since the last reset.
-    pub fn solve_counts(&self) -> SolveCounts {
-        self.counts
-    }
 
     /// Writes the slot's decision (see the module doc).
     fn plan(&mut self, world: &World, d: &mut Decision) {
@@ -237,9 +248,9 @@ impl Optimiser {
         self.predict_interference(world, u);
         let p = &mut self.problems[u];
         if !(self.full_power || fixed || p.links.is_empty()) {
-            self.counts.power_solves += 1;
+            self.counts.solves += 1;
             if p.solve(&k) == SolveEnd::SweepLimit {
-                self.counts.power_sweep_limits += 1;
+                self.counts.stopped_at_limit += 1;
             }
         }
         p.interference.fill(0.0);
@@ -461,6 +472,10 @@ impl Policy for Optimiser {
 
     fn fix_full_power(&mut self) {
         self.full_power = true;
+    }
+
+    fn solve_counts(&self) -> Option<SolveCounts> {
+        Some(self.counts)
     }
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {

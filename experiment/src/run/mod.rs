@@ -8,6 +8,7 @@ pub mod rows;
 
 use ntnsim_agents::episode::try_run_episode;
 use ntnsim_agents::learned::checkpoint::CheckpointError;
+use ntnsim_agents::optimiser::SolveCounts;
 use ntnsim_env::{Env, EnvError};
 use ntnsim_models::counters::ConstraintCounters;
 use serde::{Deserialize, Serialize};
@@ -86,6 +87,9 @@ pub struct Summary {
     pub mean_backhaul_power_fraction: Option<f64>,
     /// Constraint projections, per constraint.
     pub constraint_clips: ConstraintCounters,
+    /// What the policy's solver did (the resource optimiser; absent for the others).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolveCounts>,
     /// The fingerprint of the delivered events.
     pub fingerprint: String,
 }
@@ -172,6 +176,7 @@ pub fn run_streaming(
         mean_user_power_fraction: stats.mean_user_power_fraction(),
         mean_backhaul_power_fraction: stats.mean_backhaul_power_fraction(),
         constraint_clips: *world.counters(),
+        solver: policy.solve_counts(),
         fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
     };
     Ok(RunOutput {
