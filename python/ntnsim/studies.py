@@ -26,6 +26,8 @@ COMPARE_COLUMNS = (
     "above_bound_percent",
     "below_bound",
     "per_seed",
+    "user_power_fraction",
+    "backhaul_power_fraction",
 )
 SUMMARY_COLUMNS = (
     "policy",
@@ -39,6 +41,8 @@ SUMMARY_COLUMNS = (
     "simulated_s",
     "outages",
     "fixed_failures",
+    "mean_user_power_fraction",
+    "mean_backhaul_power_fraction",
     "fingerprint",
     "scenario",
     "scenario_digest",
@@ -79,11 +83,13 @@ def compare(
     overrides: Optional[Mapping[str, Any]] = None,
 ) -> Table:
     """Plays every policy (names: built-ins, ``full_power+NAME``, shipped policies, checkpoint
-    folders; the first is the reference; none: greedy, the classical schedulers, random and full
-    power) on the same ``seeds`` paired seeds, as ``ntnsim compare`` does. One row per policy:
-    ``policy``, ``mean_slot_aoi``, ``std_error``, ``difference`` (paired, from the reference),
-    ``difference_std_error``, ``difference_percent``, ``above_bound_percent``, ``below_bound``,
-    ``per_seed``; the DataFrame's ``attrs`` hold ``scenario``, ``scenario_digest``,
+    folders; the first is the reference; none: greedy, the classical schedulers, the optimiser and
+    its Baseline-1 twin, random and full power) on the same ``seeds`` paired seeds, as ``ntnsim
+    compare`` does. One row per policy: ``policy``, ``mean_slot_aoi``, ``std_error``,
+    ``difference`` (paired, from the reference), ``difference_std_error``,
+    ``difference_percent``, ``above_bound_percent``, ``below_bound``, ``per_seed``,
+    ``user_power_fraction`` and ``backhaul_power_fraction`` (the mean powers over their
+    maxima, or None); the DataFrame's ``attrs`` hold ``scenario``, ``scenario_digest``,
     ``first_seed``, ``seeds``, ``reference`` and the ``bound``."""
     seed = _checks.seed("seed", seed)
     first_seed = _checks.seed("first_seed", first_seed)

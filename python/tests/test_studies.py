@@ -105,7 +105,7 @@ def test_without_pandas_the_tables_are_lists(monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setattr(builtins, "__import__", no_pandas)
     rows = ntnsim.compare("smoke", ["greedy", "random"], seeds=2)
     assert isinstance(rows, list) and [r["policy"] for r in rows] == ["greedy", "random"]
-    assert list(rows[0]) == ["policy", "mean_slot_aoi", "std_error", "difference", "difference_std_error", "difference_percent", "above_bound_percent", "below_bound", "per_seed"]
+    assert list(rows[0]) == ["policy", "mean_slot_aoi", "std_error", "difference", "difference_std_error", "difference_percent", "above_bound_percent", "below_bound", "per_seed", "user_power_fraction", "backhaul_power_fraction"]
 
 
 @pytest.mark.parametrize(
