@@ -168,11 +168,6 @@ impl Optimiser {
                 .then(Reverse(users[a].slot_age.get()).cmp(&Reverse(users[b].slot_age.get())))
                 .then(a.cmp(&b))
         });
-        let cells = Cells {
-            subchannels: cfg.radio.subchannels,
-            users_per_cell: cfg.radio.max_users_per_subchannel,
-            per_user: cfg.radio.max_subchannels_per_user,
-        };
         let fixed = cfg.mode == TransmissionMode::Fixed;
         self.useful.clear();
         self.useful.resize(users.len(), 0.0);
@@ -197,7 +192,7 @@ impl Optimiser {
         assign_subchannels(
             &self.waiting,
             users,
-            cells,
+            Cells::of(cfg),
             &mut self.load,
             &mut self.chosen,
         );

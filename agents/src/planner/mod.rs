@@ -23,7 +23,7 @@ use ntnsim_env::{Decision, Env, LinkChoice};
 use ntnsim_models::compute::{TransmissionMode, encode_share};
 use ntnsim_models::csi::planned_rate_bps;
 use ntnsim_models::ids::{SubchannelId, UserId};
-use ntnsim_models::world::{UserState, World};
+use ntnsim_models::world::{UserState, World, WorldConfig};
 
 use crate::classical::index::{IndexInputs, IndexRule};
 
@@ -90,6 +90,17 @@ pub(crate) struct Cells {
     pub(crate) subchannels: usize,
     pub(crate) users_per_cell: usize,
     pub(crate) per_user: usize,
+}
+
+impl Cells {
+    /// The grid of `cfg`'s radio.
+    pub(crate) fn of(cfg: &WorldConfig) -> Cells {
+        Cells {
+            subchannels: cfg.radio.subchannels,
+            users_per_cell: cfg.radio.max_users_per_subchannel,
+            per_user: cfg.radio.max_subchannels_per_user,
+        }
+    }
 }
 
 /// Each of `waiting`'s users' subchannels (into `chosen[m]`, emptied first), in `waiting`'s
@@ -255,7 +266,6 @@ impl Planner {
         ranking: Ranking<'_>,
     ) {
         let cfg = world.config();
-        let (n_sub, cap) = (cfg.radio.subchannels, cfg.radio.max_users_per_subchannel);
         let users = world.users();
         self.waiting.clear();
         self.waiting.extend((0..users.len()).filter(|&m| {
@@ -295,16 +305,10 @@ impl Planner {
                 &mut self.keys,
             ),
         }
-        let per_user = cfg.radio.max_subchannels_per_user;
-        let cells = Cells {
-            subchannels: n_sub,
-            users_per_cell: cap,
-            per_user,
-        };
         assign_subchannels(
             &self.waiting,
             users,
-            cells,
+            Cells::of(cfg),
             &mut self.load,
             &mut self.chosen,
         );
