@@ -11,7 +11,8 @@
 //! ```
 //!
 //! — the worth-weighted slots the waiting users need to send what they have at those
-//! positions (the AoI their uploads still cost), `W = −S`. A candidate move is held for
+//! positions (the AoI their uploads still cost), `W = −S`, over the users the UAV could win
+//! from the others (the rest add the same at every candidate). A candidate move is held for
 //! [`LOOKAHEAD_SLOTS`] slots and judged by the sum of `W` at each slot's end point: a UAV
 //! that must cross kilometres to reach its users needs more than one slot's view. The
 //! candidates are holding still, [`HEADINGS`] headings at full and half speed, and the
@@ -54,6 +55,9 @@ pub(crate) struct Waiting {
 pub(crate) struct Flight {
     /// Per waiting user, the best mean gain any other UAV offers.
     others_best: Vec<f64>,
+    /// The waiting users the UAV could take from the others at the closest point its paths
+    /// reach: the only ones whose terms differ between candidates.
+    contested: Vec<usize>,
 }
 
 impl Flight {
@@ -77,6 +81,7 @@ impl Flight {
             return [0.0; 3];
         }
         let start = uavs[u].position;
+        self.find_contested(world, &start, waiting, step_m);
         let area = BoundingBox::of(world.users().iter().map(|m| &m.mobility.position));
         let area = area.as_ref();
         let hold = Vector3::zeros();
@@ -104,6 +109,31 @@ impl Flight {
             (v.y / scale) as f32,
             (v.z / scale) as f32,
         ]
+    }
+
+    /// Fills `contested`: the users whose mean gain at the point of the UAV's reach closest to
+    /// them ([`LOOKAHEAD_SLOTS`] slots' flight toward them, as low as it can get) beats what
+    /// the other UAVs offer. The rest keep their other UAV at every candidate, so their terms
+    /// of `S` are the same constant and are left out — exactly, where the mean gain falls with
+    /// the distance.
+    fn find_contested(&mut self, world: &World, start: &Aerial, waiting: &[Waiting], step_m: f64) {
+        let reach_m = LOOKAHEAD_SLOTS as f64 * step_m;
+        let low_m = world
+            .config()
+            .uavs
+            .kinematics
+            .altitude_min_m
+            .max(start.z - reach_m);
+        self.contested.clear();
+        for (i, (w, &other)) in waiting.iter().zip(&self.others_best).enumerate() {
+            let (dx, dy) = (w.at.x - start.x, w.at.y - start.y);
+            let d = (dx * dx + dy * dy).sqrt();
+            let f = if d > reach_m { reach_m / d } else { 1.0 };
+            let closest = Aerial::new(start.x + f * dx, start.y + f * dy, low_m);
+            if world.mean_normalized_gain(&w.at, &closest) > other {
+                self.contested.push(i);
+            }
+        }
     }
 
     /// The centroid rule's move as one candidate: toward the worth-weighted centroid of the
@@ -178,7 +208,8 @@ impl Flight {
         let (b_n, q) = (world.subchannel_bandwidth_hz(), world.robust_factor());
         let p_max = cfg.users.max_power_w;
         let mut slots = 0.0;
-        for (w, &other) in waiting.iter().zip(&self.others_best) {
+        for &i in &self.contested {
+            let (w, other) = (&waiting[i], self.others_best[i]);
             let gain = world.mean_normalized_gain(&w.at, at).max(other);
             let bits_per_slot = shannon_rate_bps(b_n, q * gain * p_max) * cfg.slot_s;
             slots += w.worth_per_bit * w.bits_left / bits_per_slot.max(MIN_BITS_PER_SLOT);
