@@ -2,22 +2,22 @@
 //! the slot's problem (MODEL.md "The slot's allocation problem") from what the agents
 //! observe — estimated gains, queues, ages, positions — rather than by a fixed plan.
 //!
-//! **Objective.** Every bit a task moves (sent, or computed) is worth `v_m` ([`worth_per_bit`]:
+//! **Objective.** Every bit a task moves (sent, or computed) is worth `v_m` (`worth_per_bit`:
 //! its user's age, ties by the drop a completion buys and the bits left): the slot's
 //! AoI-weighted progress, linear in the bits, the reading under which a CPU's problem is the
 //! linear program it is. The slot's objective is the worth of the bits it sends and
 //! computes; each stage solves its part of it:
 //!
-//! 1. radio ([`power`]): uploads are paced to what the CPUs can take — each UAV's waiting
+//! 1. radio (`power.rs`): uploads are paced to what the CPUs can take — each UAV's waiting
 //!    users, in decreasing worth, are allotted its CPU's bits per slot and its part of what
-//!    the HAP's pipeline lacks ([`hap_demand_bits`]): a UAV computes only what arrives in the
+//!    the HAP's pipeline lacks (`hap_demand_bits`): a UAV computes only what arrives in the
 //!    same slot, so a bit sent early waits at the HAP instead of keeping a UAV's CPU busy
 //!    later (the decision "compute here or forward", made at the source). The allotted users
-//!    take subchannels (the plan's assignment, [`crate::planner::assign_subchannels`]); then
+//!    take subchannels (the plan's assignment, `planner::assign_subchannels`); then
 //!    their powers maximise the worth of the bits delivered under C3, with SIC in the world's
 //!    order and the other UAVs' users' interference predicted from their planned powers and
 //!    mean gains;
-//! 2. UAV CPU (C5, [`knapsack`]): θ from the fractional knapsack over this slot's expected
+//! 2. UAV CPU (C5, `knapsack.rs`): θ from the fractional knapsack over this slot's expected
 //!    arrivals (the robust rates of the solved powers, without inter-cell interference: an
 //!    upper bound, so the CPU is never over-asked) — computing at the UAV costs nothing the
 //!    HAP needs, so every cycle the knapsack can fill is filled, and what is left over is
@@ -26,10 +26,10 @@
 //!    it (MODEL.md "UAV → HAP link"), so full power is optimal whenever the backhaul carries
 //!    anything: the UAV-power claims can move only where the backhaul binds, and there no
 //!    lower power can help;
-//! 4. HAP CPU (C6, [`knapsack`]): η from the knapsack over what each task will have at the
+//! 4. HAP CPU (C6, `knapsack.rs`): η from the knapsack over what each task will have at the
 //!    HAP this slot — its queue plus what each UAV forwards, predicted by the world's rule
 //!    (oldest task first within the backhaul's budget);
-//! 5. flight ([`flight`]): the velocity over the reachable disk whose path serves the next
+//! 5. flight (`flight.rs`): the velocity over the reachable disk whose path serves the next
 //!    slots' uploads best (the fewest worth-weighted slots to send what the users hold).
 //!
 //! In `Fixed` mode (Baseline 2) the radio keeps full power (its objective credits partial
