@@ -12,7 +12,11 @@
 //!    users, in decreasing worth, are allotted its CPU's bits per slot and its part of what
 //!    the HAP's pipeline lacks (`hap_demand_bits`): a UAV computes only what arrives in the
 //!    same slot, so a bit sent early waits at the HAP instead of keeping a UAV's CPU busy
-//!    later (the decision "compute here or forward", made at the source). The allotted users
+//!    later (the decision "compute here or forward", made at the source). Only users who
+//!    could send their task within the pipeline's depth are held back: a slower user's bits
+//!    cannot wait without delaying it (holding them lost 6.7 % to MaxAge in the calibrated
+//!    setup at 0.8 W, where users are far; sparing them puts it 4.7 % below MaxAge there).
+//!    The allotted users
 //!    take subchannels (the plan's assignment, `planner::assign_subchannels`); then
 //!    their powers maximise the worth of the bits delivered under C3, with SIC in the world's
 //!    order and the other UAVs' users' interference predicted from their planned powers and
@@ -151,8 +155,9 @@ impl Optimiser {
     }
 
     /// UAV `u`'s waiting users in decreasing worth are allotted the `target_bits` its CPU
-    /// and its part of the HAP's demand can use, and those with an allotment take their
-    /// subchannels; its problem holds them at full power.
+    /// and its part of the HAP's demand can use — all of it to a user too slow to send its
+    /// task within [`PIPELINE_SLOTS`] slots at its best link, who is never held back — and
+    /// those with an allotment take their subchannels; its problem holds them at full power.
     fn assign(&mut self, world: &World, u: usize, target_bits: f64) {
         let cfg = world.config();
         let users = world.users();
@@ -178,13 +183,16 @@ impl Optimiser {
             let Some(task) = users[m].task.as_ref() else {
                 return false;
             };
-            if left <= 0.0 {
-                return false;
-            }
             let bits = task.at_user_bits() as f64;
             let best_gain = users[m].gains_est.iter().copied().fold(0.0, f64::max);
             let reach = planned_rate_bps(b_n, q, best_gain, cfg.users.max_power_w) * cfg.slot_s;
-            let useful = if fixed { bits } else { bits.min(left) };
+            // A user who cannot send its task within the pipeline's depth is never held back:
+            // its bits could not wait without delaying it further.
+            let slow = reach * PIPELINE_SLOTS < bits;
+            if left <= 0.0 && !slow {
+                return false;
+            }
+            let useful = if fixed || slow { bits } else { bits.min(left) };
             self.useful[m] = useful;
             left -= useful.min(reach);
             true
