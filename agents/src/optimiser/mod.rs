@@ -16,9 +16,8 @@
 //!    could send their task within the pipeline's depth are held back: a slower user's bits
 //!    cannot wait without delaying it (holding them lost 6.7 % to MaxAge in the calibrated
 //!    setup at 0.8 W, where users are far; sparing them puts it 4.7 % below MaxAge there).
-//!    The allotted users
-//!    take subchannels (the plan's assignment, `planner::assign_subchannels`); then
-//!    their powers maximise the worth of the bits delivered under C3, with SIC in the world's
+//!    The allotted users take subchannels (the plan's assignment,
+//!    `planner::assign_subchannels`); then their powers maximise the worth of the bits delivered under C3, with SIC in the world's
 //!    order and the other UAVs' users' interference predicted from their planned powers and
 //!    mean gains;
 //! 2. UAV CPU (C5, `knapsack.rs`): θ from the fractional knapsack over this slot's expected
