@@ -12,7 +12,7 @@ use super::{Failure, ScenarioArgs, blamed, parse_policy, print_json, say};
 pub(crate) struct CompareArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, or a checkpoint folder. Default: greedy, the classical schedulers, random and full power.
+    /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, or a checkpoint folder. Default: greedy, the classical schedulers, the optimiser and full_power+optimiser, random and full power.
     #[arg(long = "policy", value_parser = parse_policy)]
     policies: Vec<PolicySpec>,
     /// How many paired seeds (at least 2: a standard error needs two).
