@@ -57,7 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Policy;
 use crate::classical::index::IndexInputs;
-use crate::planner::{Cells, Cpu, assign_subchannels, index_inputs};
+use crate::planner::{Cells, Cpu, assign_subchannels, index_inputs, waiting_users};
 use flight::{Flight, Waiting};
 use knapsack::{CpuItem, fill};
 use power::{PowerProblem, RadioConstants, RadioLink, RadioUser, SolveEnd};
@@ -113,6 +113,8 @@ pub struct Optimiser {
     taken: Vec<f64>,
     flight: Flight,
     flying: Vec<Waiting>,
+    /// The decision the dense path encodes.
+    decision: Decision,
 }
 
 impl Optimiser {
@@ -160,11 +162,7 @@ impl Optimiser {
     fn assign(&mut self, world: &World, u: usize, target_bits: f64) {
         let cfg = world.config();
         let users = world.users();
-        self.waiting.clear();
-        self.waiting.extend((0..users.len()).filter(|&m| {
-            users[m].serving.map(|s| s.index()) == Some(u)
-                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
-        }));
+        waiting_users(users, u, &mut self.waiting);
         let worth = &self.worth;
         self.waiting.sort_by(|&a, &b| {
             worth[b]
@@ -481,9 +479,10 @@ impl Policy for Optimiser {
     }
 
     fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
-        let mut d = Decision::default();
+        let mut d = std::mem::take(&mut self.decision);
         self.plan(env.world(), &mut d);
         d.write_dense(env.world(), &env.layout(), actions);
+        self.decision = d;
     }
 
     fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {

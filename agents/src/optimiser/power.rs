@@ -113,6 +113,8 @@ pub(crate) struct PowerProblem {
     user_powers: Vec<f64>,
     /// The links of the cell being moved.
     cell: Vec<usize>,
+    /// A trial's users and their rates.
+    trial_rates: Vec<(usize, f64)>,
     cell_rates: Vec<f64>,
 }
 
@@ -247,10 +249,10 @@ impl PowerProblem {
         };
         let (pl, pm) = (self.links[l].power_w, self.links[m].power_w);
         let total = pl + pm + (k.max_power_w - self.user_powers[user]).max(0.0);
-        let mut best = (self.trial_value(k, &[(l, pl), (m, pm)]), pl, pm);
+        let mut best = (self.trial_value(k, [(l, pl), (m, pm)]), pl, pm);
         for i in 0..=LEVELS {
             let a = total * i as f64 / LEVELS as f64;
-            let value = self.trial_value(k, &[(l, a), (m, total - a)]);
+            let value = self.trial_value(k, [(l, a), (m, total - a)]);
             if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
                 best = (value, a, total - a);
             }
@@ -283,14 +285,14 @@ impl PowerProblem {
                 (k.max_power_w - (p.user_powers[link.user] - link.power_w)).max(0.0)
             };
             let (rl, rm) = (room(self, l), room(self, m));
-            let mut best = (self.trial_value(k, &[(l, pl), (m, pm)]), pl, pm);
+            let mut best = (self.trial_value(k, [(l, pl), (m, pm)]), pl, pm);
             for i in 0..=PAIR_LEVELS {
                 for j in 0..=PAIR_LEVELS {
                     let (x, y) = (
                         rl * i as f64 / PAIR_LEVELS as f64,
                         rm * j as f64 / PAIR_LEVELS as f64,
                     );
-                    let value = self.trial_value(k, &[(l, x), (m, y)]);
+                    let value = self.trial_value(k, [(l, x), (m, y)]);
                     if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
                         best = (value, x, y);
                     }
@@ -309,35 +311,35 @@ impl PowerProblem {
         moved
     }
 
-    /// The worth the users on the subchannels of `changes` deliver with those links at those
-    /// powers, every other link held.
-    fn trial_value(&mut self, k: &RadioConstants, changes: &[(usize, f64)]) -> f64 {
-        let saved: Vec<f64> = changes
-            .iter()
-            .map(|&(l, _)| self.links[l].power_w)
-            .collect();
-        for &(l, p) in changes {
+    /// The worth the users on the subchannels of the two `changes` deliver with those links
+    /// at those powers, every other link held.
+    fn trial_value(&mut self, k: &RadioConstants, changes: [(usize, f64); 2]) -> f64 {
+        let saved = changes.map(|(l, _)| self.links[l].power_w);
+        for &(l, p) in &changes {
             self.links[l].power_w = p;
         }
         let touched = |n: usize| changes.iter().any(|&(c, _)| self.links[c].subchannel == n);
-        let mut rates = self.user_rates.clone();
-        let mut users = Vec::new();
+        // Per user on the touched subchannels, its rate with the trial's changes.
+        let mut trial = std::mem::take(&mut self.trial_rates);
+        trial.clear();
         for j in 0..self.links.len() {
             if touched(self.links[j].subchannel) {
-                let u = self.links[j].user;
-                rates[u] += self.link_rate_bps(k, j) - self.rates[j];
-                if !users.contains(&u) {
-                    users.push(u);
+                let (u, d) = (self.links[j].user, self.link_rate_bps(k, j) - self.rates[j]);
+                match trial.iter_mut().find(|(v, _)| *v == u) {
+                    Some((_, rate)) => *rate += d,
+                    None => trial.push((u, self.user_rates[u] + d)),
                 }
             }
         }
-        for (&(l, _), &p) in changes.iter().zip(&saved) {
+        for ((l, _), p) in changes.into_iter().zip(saved) {
             self.links[l].power_w = p;
         }
-        users
+        let value = trial
             .iter()
-            .map(|&u| self.users[u].value(rates[u] * k.slot_s))
-            .sum()
+            .map(|&(u, rate)| self.users[u].value(rate * k.slot_s))
+            .sum();
+        self.trial_rates = trial;
+        value
     }
 
     /// Every link's and user's rate from the powers now set.

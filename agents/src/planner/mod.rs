@@ -103,6 +103,15 @@ impl Cells {
     }
 }
 
+/// The users UAV `u` (index) serves this slot that have bits to send, into `out`, by index.
+pub(crate) fn waiting_users(users: &[UserState], u: usize, out: &mut Vec<usize>) {
+    out.clear();
+    out.extend((0..users.len()).filter(|&m| {
+        users[m].serving.map(|s| s.index()) == Some(u)
+            && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
+    }));
+}
+
 /// Each of `waiting`'s users' subchannels (into `chosen[m]`, emptied first), in `waiting`'s
 /// order, best estimated gain first: orthogonal ones (one user each, up to `per_user` passes,
 /// a later pass only while some subchannel is free) while there are no more users than
@@ -267,11 +276,7 @@ impl Planner {
     ) {
         let cfg = world.config();
         let users = world.users();
-        self.waiting.clear();
-        self.waiting.extend((0..users.len()).filter(|&m| {
-            users[m].serving.map(|s| s.index()) == Some(u)
-                && users[m].task.as_ref().is_some_and(|t| t.at_user_bits() > 0)
-        }));
+        waiting_users(users, u, &mut self.waiting);
         // Greedy's radio order first: the order the learned rankings' ties fall to.
         if !matches!(ranking, Ranking::Index(_)) {
             self.waiting.sort_by_key(|&m| {
