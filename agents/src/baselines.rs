@@ -3,6 +3,7 @@
 use ntnsim_engine::{RandomStreams, StreamRng};
 use ntnsim_env::{Decision, Env};
 use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::Policy;
 pub use crate::planner::PriorityOffsets;
@@ -40,6 +41,71 @@ impl Policy for RandomPolicy {
         for a in actions.iter_mut() {
             for v in a.iter_mut() {
                 *v = self.rng.random::<f32>() * 2.0 - 1.0;
+            }
+        }
+    }
+}
+
+/// Every action value 0, the middle of its range: every link of a served user chosen at half
+/// power, half of each task's bits to each CPU, the UAVs hovering, the backhaul at half power.
+/// The "zero action" of the trivial baselines a learned result stands beside.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ZeroPolicy;
+
+impl ZeroPolicy {
+    /// Its name in reports, scenarios' `--policy` and the registry.
+    pub const NAME: &'static str = "zero";
+}
+
+impl Policy for ZeroPolicy {
+    fn name(&self) -> &str {
+        Self::NAME
+    }
+
+    fn reset(&mut self, _seed: u64) {}
+
+    fn act(&mut self, _env: &Env, actions: &mut [Vec<f32>]) {
+        actions.iter_mut().for_each(|a| a.fill(0.0));
+    }
+}
+
+/// Every action value `N(0, σ²)` with `σ` = [`NoisePolicy::STD`], clipped to `[-1, 1]`, from
+/// the `"policy"` stream of the episode's seed: what an untrained actor with small outputs
+/// plays, the "small noise" trivial baseline.
+#[derive(Debug, Clone)]
+pub struct NoisePolicy {
+    rng: StreamRng,
+}
+
+impl Default for NoisePolicy {
+    fn default() -> Self {
+        NoisePolicy {
+            rng: RandomStreams::new(0).stream("policy"),
+        }
+    }
+}
+
+impl NoisePolicy {
+    /// Its name in reports, scenarios' `--policy` and the registry.
+    pub const NAME: &'static str = "noise";
+    /// The noise's standard deviation, in action units.
+    pub const STD: f32 = 0.1;
+}
+
+impl Policy for NoisePolicy {
+    fn name(&self) -> &str {
+        Self::NAME
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng = RandomStreams::new(seed).stream("policy");
+    }
+
+    fn act(&mut self, _env: &Env, actions: &mut [Vec<f32>]) {
+        for a in actions.iter_mut() {
+            for v in a.iter_mut() {
+                let n: f32 = StandardNormal.sample(&mut self.rng);
+                *v = (Self::STD * n).clamp(-1.0, 1.0);
             }
         }
     }

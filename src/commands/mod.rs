@@ -229,7 +229,7 @@ pub(crate) fn parse_policy(argument: &str) -> Result<PolicySpec, String> {
 /// `--policy`'s help: every built-in, from the registry.
 pub(crate) fn policy_help() -> String {
     format!(
-        "Override the policy: {}; full_power+NAME (Baseline 1 over a built-in), or a checkpoint folder",
+        "Override the policy: {}; full_power+NAME (Baseline 1 over any policy), or a checkpoint folder",
         ntnsim_agents::Registry::STANDARD.help()
     )
 }

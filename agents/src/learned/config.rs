@@ -131,6 +131,11 @@ impl Default for SearchConfig {
 pub enum Demonstrator {
     /// The greedy age-aware heuristic.
     Greedy,
+    /// The resource optimiser (`crate::optimiser`): each slot's powers, subchannels, CPU
+    /// shares, backhaul powers and flight, solved. A [`GuideMode::Residual`] actor over it
+    /// with `residual_scale` above 1/2 can change every one of the paper's decisions,
+    /// binary choices included (the full-action learners, docs/full-action.md).
+    Optimiser,
 }
 
 /// How the demonstrator's actions enter the actors.
@@ -186,6 +191,7 @@ impl Demonstrator {
     pub fn policy(&self) -> Box<dyn crate::Policy> {
         match self {
             Demonstrator::Greedy => Box::new(crate::baselines::GreedyPolicy::default()),
+            Demonstrator::Optimiser => Box::new(crate::optimiser::Optimiser::default()),
         }
     }
 }
@@ -414,6 +420,17 @@ impl LearnConfig {
 
 impl GuideConfig {
     fn check(&self, bad: &mut impl FnMut(&str, String)) {
+        // The priority composition shifts greedy's own CPU order; no other demonstrator has one.
+        if self.mode == GuideMode::Priority && self.demonstrator != Demonstrator::Greedy {
+            bad(
+                "guide.mode",
+                format!(
+                    "Priority shifts greedy's CPU order and needs demonstrator: Greedy, got \
+                     {:?}; use mode: Residual to correct it",
+                    self.demonstrator
+                ),
+            );
+        }
         if !(self.q_weight.is_finite() && (0.0..=1e6).contains(&self.q_weight)) {
             bad(
                 "guide.q_weight",

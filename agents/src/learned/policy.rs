@@ -89,6 +89,19 @@ impl Policy for LearnedPolicy {
         }
     }
 
+    fn fix_full_power(&mut self) {
+        if let Some(RunGuide::Residual { demonstrator, .. }) = self.guide.as_mut() {
+            demonstrator.fix_full_power();
+        }
+    }
+
+    fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
+        match self.guide.as_ref() {
+            Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.solve_counts(),
+            _ => None,
+        }
+    }
+
     fn act(&mut self, env: &ntnsim_env::Env, actions: &mut [Vec<f32>]) {
         match self.guide.as_mut() {
             Some(RunGuide::Residual {

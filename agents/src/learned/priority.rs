@@ -24,8 +24,9 @@ impl PriorityComposer {
     /// The composer of `guide`, if its mode is [`GuideMode::Priority`].
     pub fn of(guide: Option<&GuideConfig>) -> Option<PriorityComposer> {
         let g = guide.filter(|g| g.mode == GuideMode::Priority)?;
+        // `GuideConfig::check` refuses a priority guide over any other demonstrator.
         let greedy = match g.demonstrator {
-            Demonstrator::Greedy => GreedyPolicy::default(),
+            Demonstrator::Greedy | Demonstrator::Optimiser => GreedyPolicy::default(),
         };
         Some(PriorityComposer {
             greedy,

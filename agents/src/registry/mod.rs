@@ -6,7 +6,7 @@
 //! name in a scenario file, a line of help, its role (which decides where `compare` and
 //! `suite` list it) and how it is built. Adding a built-in policy is adding one entry. A
 //! checkpoint is named by its folder, a shipped policy by its name; `full_power+NAME` is
-//! Baseline 1 over the built-in `NAME`.
+//! Baseline 1 over the policy `NAME`.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -15,7 +15,10 @@ use ntnsim_env::Env;
 use ntnsim_models::world::WorldConfig;
 
 use crate::Policy;
-use crate::baselines::{BASELINE_ONE_NAME, FullPower, GreedyPolicy, RandomPolicy, full_power_name};
+use crate::baselines::{
+    BASELINE_ONE_NAME, FullPower, GreedyPolicy, NoisePolicy, RandomPolicy, ZeroPolicy,
+    full_power_name,
+};
 use crate::classical::IndexPolicy;
 use crate::classical::index::IndexRule;
 use crate::generalist::{self, LearnedIndexPolicy, file::IndexFile};
@@ -82,6 +85,20 @@ pub const BUILT_INS: &[BuiltIn] = &[
         summary: "Baseline 1: full power, other decisions random",
         role: Role::Trivial,
         build: || Box::new(FullPower::new(RandomPolicy::default())),
+    },
+    BuiltIn {
+        name: ZeroPolicy::NAME,
+        scenario_name: "Zero",
+        summary: "every action value 0, the middle of its range",
+        role: Role::Trivial,
+        build: || Box::new(ZeroPolicy),
+    },
+    BuiltIn {
+        name: NoisePolicy::NAME,
+        scenario_name: "Noise",
+        summary: "every action value N(0, 0.1²): small noise around zero",
+        role: Role::Trivial,
+        build: || Box::new(NoisePolicy::default()),
     },
     BuiltIn {
         name: IndexRule::MaxAge.name(),
@@ -212,7 +229,7 @@ impl Default for PolicySpec {
 /// An argument that names no policy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "expected {}, full_power+NAME (Baseline 1 over a built-in), a shipped policy ({}), a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write) or a learned-index folder (one holding index.json, as `ntnsim train-generalist` writes), got {argument:?}",
+    "expected {}, full_power+NAME (Baseline 1 over any of these), a shipped policy ({}), a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write) or a learned-index folder (one holding index.json, as `ntnsim train-generalist` writes), got {argument:?}",
     PolicySpec::built_in_names().join(", "),
     ntnsim_shipped::policy_names().join(", ")
 )]
@@ -293,6 +310,15 @@ impl PolicySpec {
     pub fn parse(argument: &str) -> Result<PolicySpec, UnknownPolicy> {
         if let Some(spec) = PolicySpec::built_in_named(argument) {
             return Ok(spec);
+        }
+        // Baseline 1 over a trained or shipped policy: its powers held at the maximum.
+        if let Some(inner) = argument.strip_prefix("full_power+")
+            && !Path::new(argument).exists()
+        {
+            let inner = PolicySpec::parse(inner).map_err(|_| UnknownPolicy {
+                argument: argument.to_owned(),
+            })?;
+            return Ok(PolicySpec::FullPowerOf(Box::new(inner)));
         }
         if Path::new(argument).join("checkpoint.json").is_file() {
             return Ok(PolicySpec::Checkpoint(argument.to_owned()));

@@ -7,6 +7,7 @@ mod checkpoint;
 mod checkpoint_fuzz;
 mod classical;
 mod common;
+mod full_action;
 mod generalist;
 mod learner_math;
 mod learning;

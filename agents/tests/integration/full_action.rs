@@ -1,0 +1,193 @@
+//! The full-action learners' decoding (a `Residual` guide over the resource optimiser): with
+//! no correction they play the optimiser exactly, and every kind of output — velocity,
+//! subchannel choice, power, θ, η, backhaul power — reaches the world's plan when it alone
+//! changes.
+
+use ntnsim_agents::baselines::{FullPower, NoisePolicy, ZeroPolicy};
+use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::learned::config::{
+    Algorithm, Demonstrator, GuideConfig, GuideMode, LearnConfig,
+};
+use ntnsim_agents::learned::guide::compose_residual;
+use ntnsim_agents::learned::maddpg::Trainer;
+use ntnsim_agents::learned::training::current_policy;
+use ntnsim_agents::optimiser::Optimiser;
+use ntnsim_agents::{Policy, action_buffers};
+use ntnsim_env::{ActionLayout, Env, NetworkSize};
+use ntnsim_models::world::{SlotPlan, WorldConfig};
+
+/// 10 users, 2 UAVs, 4 subchannels, 3 tasks each, 30 slots: more users than subchannels, so
+/// that some links are chosen and some are not.
+fn crowded() -> WorldConfig {
+    let mut cfg = WorldConfig::default();
+    cfg.users.count = 10;
+    cfg.radio.subchannels = 4;
+    cfg.tasks.tasks_per_user = 3;
+    cfg.horizon_slots = 30;
+    cfg
+}
+
+fn full_action_config() -> LearnConfig {
+    LearnConfig {
+        actor_hidden: vec![16],
+        critic_hidden: vec![16],
+        guide: Some(GuideConfig {
+            demonstrator: Demonstrator::Optimiser,
+            mode: GuideMode::Residual,
+            residual_scale: 1.0,
+            ..GuideConfig::default()
+        }),
+        ..LearnConfig::default()
+    }
+}
+
+#[test]
+fn with_no_correction_the_learner_plays_the_optimiser() {
+    // A residual actor starts with a zero output layer: its composition with the optimiser's
+    // action (decode, move by 0, encode) gives back the optimiser's values, so the episode is
+    // the optimiser's to the bit.
+    let cfg = crowded();
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    let m = Trainer::new(Algorithm::Maddpg, full_action_config(), &obs, &act, 3).unwrap();
+    let mut learned = current_policy(&m).unwrap();
+    assert_eq!(learned.name(), "maddpg+optimiser");
+    let got = run_episode(&mut env, &mut learned, 11, |_, _| {}).unwrap();
+    let want = run_episode(&mut env, &mut Optimiser::default(), 11, |_, _| {}).unwrap();
+    assert_eq!(got.mean_slot_aoi.to_bits(), want.mean_slot_aoi.to_bits());
+    assert!(learned.solve_counts().is_some_and(|c| c.solves > 0));
+}
+
+/// The plan `env` decodes, one slot on from `slot`'s state, for the optimiser's action
+/// corrected by `correction` (one vector per agent; zeros where nothing is corrected).
+fn plan_after(cfg: &WorldConfig, slot: u64, correct: impl Fn(&mut [Vec<f32>])) -> SlotPlan {
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let mut optimiser = Optimiser::default();
+    run_to(&mut env, &mut optimiser, slot);
+    let mut demo = action_buffers(&env);
+    optimiser.act(&env, &mut demo);
+    let mut played = action_buffers(&env);
+    correct(&mut played);
+    for (p, d) in played.iter_mut().zip(&demo) {
+        compose_residual(d, 1.0, p);
+    }
+    env.step(&played).unwrap();
+    env.world().plan().clone()
+}
+
+/// Plays `policy` from seed 5 until `slot` slots have passed.
+fn run_to(env: &mut Env, policy: &mut dyn Policy, slot: u64) {
+    env.reset(5).unwrap();
+    policy.reset(5);
+    let mut actions = action_buffers(env);
+    for _ in 0..slot {
+        policy.act(env, &mut actions);
+        env.step(&actions).unwrap();
+    }
+}
+
+#[test]
+fn every_kind_of_output_reaches_the_world() {
+    let cfg = crowded();
+    let slot = 3;
+    let layout = ActionLayout::new(NetworkSize::of(&cfg));
+    let uavs = cfg.uavs.count;
+    let base = plan_after(&cfg, slot, |_| {});
+    // The optimiser's own action at that slot, to find a chosen and an unchosen link.
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let mut optimiser = Optimiser::default();
+    run_to(&mut env, &mut optimiser, slot);
+    let mut demo = action_buffers(&env);
+    optimiser.act(&env, &mut demo);
+    let chosen = base.requests.first().expect("the optimiser chose a link").clone();
+    let (m, u) = (chosen.user.index(), chosen.uav.index());
+    let unchosen = (0..cfg.radio.subchannels)
+        .find(|&n| demo[u][layout.subchannel_choice(m, n)] < 0.0)
+        .expect("a subchannel the user was not given");
+    let task = env.world().users()[m].task.as_ref().expect("a task in flight");
+    let s = task.id().share_index(cfg.tasks.tasks_per_user);
+
+    let velocity = plan_after(&cfg, slot, |a| a[0][layout.velocity(0)] = 1.0);
+    assert_ne!(velocity.uav_velocity[0], base.uav_velocity[0], "velocity");
+
+    let added = plan_after(&cfg, slot, |a| {
+        a[u][layout.subchannel_choice(m, unchosen)] = 1.0;
+        a[u][layout.power(m, unchosen)] = 1.0;
+    });
+    let has = |p: &SlotPlan, n: usize| {
+        p.requests
+            .iter()
+            .any(|r| r.user.index() == m && r.subchannel.index() == n)
+    };
+    assert!(!has(&base, unchosen) && has(&added, unchosen), "subchannel choice");
+
+    let n = chosen.subchannel.index();
+    let dropped = plan_after(&cfg, slot, |a| {
+        a[u][layout.subchannel_choice(m, n)] = -1.0
+    });
+    assert!(has(&base, n) && !has(&dropped, n), "a chosen link dropped");
+
+    let quieter = plan_after(&cfg, slot, |a| a[u][layout.power(m, n)] = -0.5);
+    let power = |p: &SlotPlan| {
+        p.requests
+            .iter()
+            .find(|r| r.user.index() == m && r.subchannel.index() == n)
+            .map(|r| r.power_w)
+    };
+    assert!(power(&quieter) < power(&base), "power");
+
+    let theta = plan_after(&cfg, slot, |a| a[u][layout.uav_share(m, s)] = 0.5);
+    assert_ne!(theta.uav_share[m], base.uav_share[m], "θ");
+
+    let eta = plan_after(&cfg, slot, |a| a[uavs][layout.hap_share(m, s)] = 0.5);
+    assert_ne!(eta.hap_share[m], base.hap_share[m], "η");
+
+    let backhaul = plan_after(&cfg, slot, |a| a[uavs][layout.backhaul_power(0)] = -0.5);
+    assert!(backhaul.backhaul_power_w[0] < base.backhaul_power_w[0], "backhaul power");
+}
+
+#[test]
+fn baseline_one_over_a_learner_plans_for_full_power_and_plays_it() {
+    // `full_power+` a full-action learner tells its optimiser to plan at full power and holds
+    // every played power at the maximum: the same as Baseline 1 over the optimiser itself
+    // when the learner corrects nothing.
+    let cfg = crowded();
+    let mut env = Env::new(cfg).unwrap();
+    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    let m = Trainer::new(Algorithm::Vfrl, full_action_config(), &obs, &act, 3).unwrap();
+    let mut learned = FullPower::new(current_policy(&m).unwrap());
+    assert_eq!(learned.name(), "full_power+vfrl+optimiser");
+    let got = run_episode(&mut env, &mut learned, 2, |_, _| {}).unwrap();
+    assert_eq!(env.world().stats().mean_user_power_fraction(), Some(1.0));
+    let mut twin = FullPower::new(Optimiser::default());
+    let want = run_episode(&mut env, &mut twin, 2, |_, _| {}).unwrap();
+    assert_eq!(got.mean_slot_aoi.to_bits(), want.mean_slot_aoi.to_bits());
+}
+
+#[test]
+fn the_trivial_baselines_play_what_they_say() {
+    // Zero: every value 0, so every link of a served user with bits is requested (0 ≥ 0) at
+    // half power. Noise: every value within ±1, its spread near 0.1, the same from one seed.
+    let cfg = crowded();
+    let mut env = Env::new(cfg).unwrap();
+    let mut actions = action_buffers(&env);
+    env.reset(1).unwrap();
+    ZeroPolicy.act(&env, &mut actions);
+    assert!(actions.iter().flatten().all(|&v| v == 0.0));
+    env.step(&actions).unwrap();
+    let requests = &env.world().plan().requests;
+    assert!(!requests.is_empty() && requests.iter().all(|r| r.power_w > 0.0));
+
+    let mut noise = NoisePolicy::default();
+    noise.reset(4);
+    noise.act(&env, &mut actions);
+    let values: Vec<f32> = actions.iter().flatten().copied().collect();
+    let std = (values.iter().map(|v| v * v).sum::<f32>() / values.len() as f32).sqrt();
+    assert!((0.09..0.11).contains(&std), "std {std}");
+    let mut again = action_buffers(&env);
+    noise.reset(4);
+    noise.act(&env, &mut again);
+    assert_eq!(actions, again);
+}
