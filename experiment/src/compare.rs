@@ -18,6 +18,7 @@ use ntnsim_models::bound::{AoiBound, BoundInputs, lower_bound};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::aggregate::{Interval, iqm_interval, probability_of_improvement};
 use crate::run::RunError;
 use crate::scenario::{PolicySpec, Scenario};
 use crate::stats::{mean_se, paired_difference};
@@ -85,6 +86,97 @@ pub struct Comparison {
     pub rows: Vec<PolicyRow>,
     /// The lower bound on any policy's mean slot AoI.
     pub bound: AoiBound,
+    /// Groups of training runs (`--group`), aggregated as rliable does ([`crate::aggregate`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub groups: Vec<GroupRow>,
+    /// Every pair of groups, in the order given: the probability the first improves on the
+    /// second.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub group_pairs: Vec<GroupPair>,
+}
+
+/// Several training runs of one algorithm (one per training seed), compared as one.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Group {
+    /// The group's name.
+    pub name: String,
+    /// Its runs, each a policy.
+    pub members: Vec<PolicySpec>,
+}
+
+/// A group's aggregates over its runs × the paired seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupRow {
+    /// The group's name.
+    pub name: String,
+    /// Its runs' names (their rows in [`Comparison::rows`]).
+    pub members: Vec<String>,
+    /// The interquartile mean of the mean slot AoI, with its stratified bootstrap interval.
+    pub iqm: Interval,
+    /// The probability that a run of the group has a lower AoI than the reference on a seed.
+    pub improvement_over_reference: Interval,
+}
+
+/// The probability that a run of `better` has a lower AoI than a run of `than` on a seed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupPair {
+    /// The first group.
+    pub better: String,
+    /// The second.
+    pub than: String,
+    /// The probability, with its stratified bootstrap interval.
+    pub probability: Interval,
+}
+
+/// [`compare`] with groups of runs: every member is played as a policy after `policies`
+/// (its row named by its folder), and each group aggregated over its members
+/// ([`crate::aggregate`]; the reference is the first of `policies`, or of the first group).
+pub fn compare_groups(
+    scenario: &Scenario,
+    policies: &[PolicySpec],
+    groups: &[Group],
+    first_seed: u64,
+    seeds: u64,
+) -> Result<Comparison, RunError> {
+    let mut all = policies.to_vec();
+    let mut ranges = Vec::with_capacity(groups.len());
+    for g in groups {
+        ranges.push(all.len()..all.len() + g.members.len());
+        all.extend(g.members.iter().cloned());
+    }
+    let mut c = compare(scenario, &all, first_seed, seeds)?;
+    let matrix = |rows: &[PolicyRow], r: &std::ops::Range<usize>| -> Vec<Vec<f64>> {
+        rows[r.clone()]
+            .iter()
+            .map(|row| row.per_seed.clone())
+            .collect()
+    };
+    let reference = c.rows.first().map(|r| vec![r.per_seed.clone()]);
+    for (g, r) in groups.iter().zip(&ranges) {
+        for (row, spec) in c.rows[r.clone()].iter_mut().zip(&g.members) {
+            row.policy = spec.name();
+        }
+        let scores = matrix(&c.rows, r);
+        c.groups.push(GroupRow {
+            name: g.name.clone(),
+            members: g.members.iter().map(PolicySpec::name).collect(),
+            iqm: iqm_interval(&scores),
+            improvement_over_reference: probability_of_improvement(
+                &scores,
+                reference.as_deref().unwrap_or_default(),
+            ),
+        });
+    }
+    for (i, (a, ra)) in groups.iter().zip(&ranges).enumerate() {
+        for (b, rb) in groups.iter().zip(&ranges).skip(i + 1) {
+            c.group_pairs.push(GroupPair {
+                better: a.name.clone(),
+                than: b.name.clone(),
+                probability: probability_of_improvement(&matrix(&c.rows, ra), &matrix(&c.rows, rb)),
+            });
+        }
+    }
+    Ok(c)
 }
 
 /// Greedy and the classical schedulers, in the order tables list them: the yardstick every
@@ -191,5 +283,7 @@ pub fn compare(
             .unwrap_or_default(),
         rows,
         bound,
+        groups: Vec::new(),
+        group_pairs: Vec::new(),
     })
 }

@@ -16,6 +16,7 @@
 //! | [`plot`] | charts as PNG, SVG or pixels, in the bundled font |
 //! | [`channel`] | `ntnsim channel`'s probe: a scenario's link budgets at a geometry, and charts of every model |
 //! | [`stats`] | means, standard errors, intervals, paired differences |
+//! | [`aggregate`] | several training runs as rliable reports them: interquartile means, stratified bootstrap intervals, probability of improvement |
 //! | [`progress`], [`threads`], [`memory`], [`blame`] | progress reports, worker pools, the memory limit, exit codes |
 //!
 //! Dependencies point one way: `engine ← models ← env ← agents ← experiment ← {reproduce,
@@ -23,6 +24,7 @@
 
 #![warn(missing_docs)]
 
+pub mod aggregate;
 pub mod blame;
 pub mod channel;
 pub mod compare;

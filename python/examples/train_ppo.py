@@ -7,8 +7,9 @@ horizon are bootstrapped from Gymnasium's final observation (same-step autoreset
 
     python python/examples/train_ppo.py --scenario train_small --seconds 120
 
-Then it scores the learned policy (its mean action) against random actions and the greedy
-scheduler on held-out seeds, the same seeds for all three (paired), and prints the mean slot
+Then it scores the learned policy (its mean action) against the trivial baselines (uniform
+random actions, the zero action, small N(0, 0.1²) noise around zero) and the greedy
+scheduler on held-out seeds, the same seeds for all (paired), and prints the mean slot
 AoI of each, the paired differences and their standard errors. Training plays the episodes of
 `VectorEnv(seed=--seed)`; the held-out seeds are 2**40 + 100, 101, … (a range no world of that
 plan draws, apart from the seeds the settings were chosen on). The README's "From Python" gives the result on a 2-core machine.
@@ -298,13 +299,24 @@ def main() -> None:
     def random(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
         return {agent: rng.uniform(-1, 1, env.action_space(agent).shape).astype(np.float32) for agent in env.agents}
 
+    def zero(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
+        return {agent: np.zeros(env.action_space(agent).shape, np.float32) for agent in env.agents}
+
+    def noise(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
+        # What an untrained actor with small outputs plays: N(0, 0.1²), as the `noise` built-in.
+        return {
+            agent: np.clip(rng.normal(0.0, 0.1, env.action_space(agent).shape), -1, 1).astype(np.float32)
+            for agent in env.agents
+        }
+
     def greedy(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
         return ntnsim.policy("greedy", env)(None)
 
-    scores = {name: score(a.scenario, f, seeds) for name, f in (("ppo", learned), ("random", random), ("greedy", greedy))}
+    baselines = (("random", random), ("zero", zero), ("noise", noise), ("greedy", greedy))
+    scores = {name: score(a.scenario, f, seeds) for name, f in (("ppo", learned), *baselines)}
     for name, values in scores.items():
         print(f"{name:7s} mean slot AoI {statistics.fmean(values):.3f} on {len(seeds)} held-out seeds")
-    for other in ("random", "greedy"):
+    for other, _ in baselines:
         diff = [x - y for x, y in zip(scores["ppo"], scores[other])]
         se = statistics.stdev(diff) / math.sqrt(len(diff)) if len(diff) > 1 else float("nan")
         print(f"ppo − {other}: {statistics.fmean(diff):+.3f} ± {se:.3f} (paired, standard error)")

@@ -3,7 +3,7 @@
 use clap::Args;
 use ntnsim_agents::PolicySpec;
 use ntnsim_engine::SeedPlan;
-use ntnsim_experiment::compare::{Comparison, compare, default_policies};
+use ntnsim_experiment::compare::{Comparison, Group, compare_groups, default_policies};
 use ntnsim_experiment::threads::MAX_THREADS;
 
 use super::{Failure, ScenarioArgs, blamed, parse_policy, print_json, say};
@@ -15,6 +15,13 @@ pub(crate) struct CompareArgs {
     /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, or a checkpoint folder. Default: greedy, the classical schedulers, the optimiser and full_power+optimiser, random and full power.
     #[arg(long = "policy", value_parser = parse_policy)]
     policies: Vec<PolicySpec>,
+    /// Several training runs compared as one (repeat the flag): NAME=POLICY,POLICY,… (each a
+    /// checkpoint folder or any policy --policy takes). Reported as rliable reports RL results:
+    /// the interquartile mean over runs × seeds with its stratified bootstrap 95 % interval,
+    /// the probability of improvement over the reference (the first --policy) and between
+    /// groups.
+    #[arg(long = "group", value_parser = parse_group)]
+    groups: Vec<Group>,
     /// How many paired seeds (at least 2: a standard error needs two).
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(2..=100_000))]
     seeds: u64,
@@ -33,13 +40,14 @@ pub(crate) struct CompareArgs {
 
 pub(crate) fn execute(a: CompareArgs, quiet: bool) -> Result<(), Failure> {
     let scenario = a.scenario.load()?;
-    let policies = if a.policies.is_empty() {
+    let policies = if a.policies.is_empty() && a.groups.is_empty() {
         default_policies()
     } else {
         a.policies
     };
-    let work = || compare(&scenario, &policies, a.first_seed, a.seeds);
-    let jobs = policies.len() * a.seeds as usize;
+    let work = || compare_groups(&scenario, &policies, &a.groups, a.first_seed, a.seeds);
+    let members: usize = a.groups.iter().map(|g| g.members.len()).sum();
+    let jobs = (policies.len() + members) * a.seeds as usize;
     let threads = a.threads.map(|n| (n as usize).min(jobs.max(1)));
     let c = ntnsim_experiment::threads::install(threads, work)
         .map_err(blamed)?
@@ -49,6 +57,57 @@ pub(crate) fn execute(a: CompareArgs, quiet: bool) -> Result<(), Failure> {
     }
     say(quiet, render(&c));
     Ok(())
+}
+
+/// `--group`'s parser: `NAME=POLICY,POLICY,…`.
+fn parse_group(argument: &str) -> Result<Group, String> {
+    let (name, members) = argument
+        .split_once('=')
+        .filter(|(name, members)| !name.is_empty() && !members.is_empty())
+        .ok_or_else(|| format!("expected NAME=POLICY,POLICY,… got {argument:?}"))?;
+    let members = members
+        .split(',')
+        .map(parse_policy)
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Group {
+        name: name.to_owned(),
+        members,
+    })
+}
+
+/// The groups' aggregates, after the rows.
+fn render_groups(c: &Comparison) -> String {
+    if c.groups.is_empty() {
+        return String::new();
+    }
+    let interval = |i: &ntnsim_experiment::aggregate::Interval| {
+        format!("{:.3} [{:.3}, {:.3}]", i.estimate, i.low, i.high)
+    };
+    let mut out = format!(
+        "groups (IQM over runs × seeds, stratified bootstrap 95 %; P = probability of a lower AoI):\n  {:<24} {:>5} {:>28} {:>28}\n",
+        "group",
+        "runs",
+        "IQM [95 %]",
+        format!("P(below {})", c.reference)
+    );
+    for g in &c.groups {
+        out += &format!(
+            "  {:<24} {:>5} {:>28} {:>28}\n",
+            g.name,
+            g.members.len(),
+            interval(&g.iqm),
+            interval(&g.improvement_over_reference)
+        );
+    }
+    for p in &c.group_pairs {
+        out += &format!(
+            "  P({} below {}) = {}\n",
+            p.better,
+            p.than,
+            interval(&p.probability)
+        );
+    }
+    out
 }
 
 /// A paired comparison of policies.
@@ -94,5 +153,5 @@ fn render(c: &Comparison) -> String {
         format!("{:.3}", c.bound.episode_mean_slot_aoi),
         c.bound.long_run_mean_slot_aoi
     );
-    out
+    out + &render_groups(c)
 }

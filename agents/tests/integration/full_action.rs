@@ -100,12 +100,19 @@ fn every_kind_of_output_reaches_the_world() {
     run_to(&mut env, &mut optimiser, slot);
     let mut demo = action_buffers(&env);
     optimiser.act(&env, &mut demo);
-    let chosen = base.requests.first().expect("the optimiser chose a link").clone();
+    let chosen = base
+        .requests
+        .first()
+        .expect("the optimiser chose a link")
+        .clone();
     let (m, u) = (chosen.user.index(), chosen.uav.index());
     let unchosen = (0..cfg.radio.subchannels)
         .find(|&n| demo[u][layout.subchannel_choice(m, n)] < 0.0)
         .expect("a subchannel the user was not given");
-    let task = env.world().users()[m].task.as_ref().expect("a task in flight");
+    let task = env.world().users()[m]
+        .task
+        .as_ref()
+        .expect("a task in flight");
     let s = task.id().share_index(cfg.tasks.tasks_per_user);
 
     let velocity = plan_after(&cfg, slot, |a| a[0][layout.velocity(0)] = 1.0);
@@ -120,12 +127,13 @@ fn every_kind_of_output_reaches_the_world() {
             .iter()
             .any(|r| r.user.index() == m && r.subchannel.index() == n)
     };
-    assert!(!has(&base, unchosen) && has(&added, unchosen), "subchannel choice");
+    assert!(
+        !has(&base, unchosen) && has(&added, unchosen),
+        "subchannel choice"
+    );
 
     let n = chosen.subchannel.index();
-    let dropped = plan_after(&cfg, slot, |a| {
-        a[u][layout.subchannel_choice(m, n)] = -1.0
-    });
+    let dropped = plan_after(&cfg, slot, |a| a[u][layout.subchannel_choice(m, n)] = -1.0);
     assert!(has(&base, n) && !has(&dropped, n), "a chosen link dropped");
 
     let quieter = plan_after(&cfg, slot, |a| a[u][layout.power(m, n)] = -0.5);
@@ -144,7 +152,10 @@ fn every_kind_of_output_reaches_the_world() {
     assert_ne!(eta.hap_share[m], base.hap_share[m], "η");
 
     let backhaul = plan_after(&cfg, slot, |a| a[uavs][layout.backhaul_power(0)] = -0.5);
-    assert!(backhaul.backhaul_power_w[0] < base.backhaul_power_w[0], "backhaul power");
+    assert!(
+        backhaul.backhaul_power_w[0] < base.backhaul_power_w[0],
+        "backhaul power"
+    );
 }
 
 #[test]

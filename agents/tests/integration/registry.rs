@@ -23,6 +23,8 @@ fn every_built_in_parses_from_its_name_and_reports_it_when_built() {
             "greedy",
             "random",
             "full_power",
+            "zero",
+            "noise",
             "max_age",
             "max_weight",
             "whittle",
@@ -56,6 +58,21 @@ fn baseline_one_over_a_built_in_has_one_name() {
         PolicySpec::FullPowerOf(Box::new(const { PolicySpec::built_in("max_age") })).name(),
         "full_power+max_age"
     );
+}
+
+#[test]
+fn baseline_one_composes_over_a_shipped_policy_too() {
+    // `full_power+paper-shared`: the shipped ranked policy with its powers held at the
+    // maximum, named as given (and refused with the whole argument when the inner name is no
+    // policy).
+    let over = PolicySpec::parse("full_power+paper-shared").expect("composes");
+    assert_eq!(
+        over,
+        PolicySpec::FullPowerOf(Box::new(PolicySpec::Shipped("paper-shared".into())))
+    );
+    assert_eq!(over.name(), "full_power+paper-shared");
+    let e = PolicySpec::parse("full_power+no-such-folder").expect_err("no inner policy");
+    assert_eq!(e.argument, "full_power+no-such-folder");
 }
 
 #[test]
