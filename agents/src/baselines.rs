@@ -46,6 +46,80 @@ impl Policy for RandomPolicy {
     }
 }
 
+/// The centroid rule's flight over another policy: every UAV flies as the shared plan flies
+/// it (toward the AoI-weighted centroid of its waiting users, and down; MODEL.md, the greedy
+/// heuristic's step 8), every other decision is the inner policy's. Played beside the inner
+/// policy on paired seeds it measures what that policy's own flight is worth: the paper's
+/// trajectory claim on any policy that flies by its own decision.
+#[derive(Debug, Clone)]
+pub struct CentroidFlight<P> {
+    /// The policy whose other decisions are kept.
+    pub inner: P,
+    name: String,
+    planner: Planner,
+    plan: Decision,
+}
+
+/// The prefix that composes the centroid rule's flight over a policy: `centroid+NAME`.
+pub const CENTROID_PREFIX: &str = "centroid+";
+
+impl<P: Policy> CentroidFlight<P> {
+    /// The centroid rule's flight over `inner`, named `centroid+<inner>`.
+    pub fn new(inner: P) -> CentroidFlight<P> {
+        let name = format!("{CENTROID_PREFIX}{}", inner.name());
+        CentroidFlight {
+            inner,
+            name,
+            planner: Planner::default(),
+            plan: Decision::default(),
+        }
+    }
+
+    /// The centroid rule's velocities for this slot, into `self.plan`.
+    fn plan_flight(&mut self, env: &Env) {
+        self.planner
+            .decide(env, Ranking::Greedy(None), &mut self.plan);
+    }
+}
+
+impl<P: Policy> Policy for CentroidFlight<P> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+    }
+
+    fn act(&mut self, env: &Env, actions: &mut [Vec<f32>]) {
+        self.inner.act(env, actions);
+        self.plan_flight(env);
+        let layout = env.layout();
+        for (a, v) in actions.iter_mut().zip(&self.plan.velocity) {
+            for (axis, &value) in v.iter().enumerate() {
+                a[layout.velocity(axis)] = value;
+            }
+        }
+    }
+
+    fn decide(&mut self, env: &Env, decision: &mut Decision) -> bool {
+        if !self.inner.decide(env, decision) {
+            return false;
+        }
+        self.plan_flight(env);
+        decision.velocity.clone_from(&self.plan.velocity);
+        true
+    }
+
+    fn fix_full_power(&mut self) {
+        self.inner.fix_full_power();
+    }
+
+    fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
+        self.inner.solve_counts()
+    }
+}
+
 /// Every action value 0, the middle of its range: every link of a served user chosen at half
 /// power, half of each task's bits to each CPU, the UAVs hovering, the backhaul at half power.
 /// The "zero action" of the trivial baselines a learned result stands beside.

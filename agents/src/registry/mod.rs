@@ -16,8 +16,8 @@ use ntnsim_models::world::WorldConfig;
 
 use crate::Policy;
 use crate::baselines::{
-    BASELINE_ONE_NAME, FullPower, GreedyPolicy, NoisePolicy, RandomPolicy, ZeroPolicy,
-    full_power_name,
+    BASELINE_ONE_NAME, CENTROID_PREFIX, CentroidFlight, FullPower, GreedyPolicy, NoisePolicy,
+    RandomPolicy, ZeroPolicy, full_power_name,
 };
 use crate::classical::IndexPolicy;
 use crate::classical::index::IndexRule;
@@ -209,6 +209,9 @@ pub enum PolicySpec {
     BuiltIn(&'static BuiltIn),
     /// Baseline 1 over another policy: full power, its other decisions kept.
     FullPowerOf(Box<PolicySpec>),
+    /// The centroid rule's flight over another policy, its other decisions kept
+    /// ([`CentroidFlight`]; `centroid+NAME`).
+    CentroidFlightOf(Box<PolicySpec>),
     /// A trained checkpoint folder (from `ntnsim train` or `ntnsim export`).
     Checkpoint(String),
     /// A learned index (`crate::generalist`): a folder holding `index.json`, or the name of
@@ -229,7 +232,7 @@ impl Default for PolicySpec {
 /// An argument that names no policy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "expected {}, full_power+NAME (Baseline 1 over any of these), a shipped policy ({}), a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write) or a learned-index folder (one holding index.json, as `ntnsim train-generalist` writes), got {argument:?}",
+    "expected {}, full_power+NAME (Baseline 1 over any of these), centroid+NAME (the centroid rule's flight over any of these), a shipped policy ({}), a checkpoint folder (one holding checkpoint.json, as `ntnsim train` and `ntnsim export` write) or a learned-index folder (one holding index.json, as `ntnsim train-generalist` writes), got {argument:?}",
     PolicySpec::built_in_names().join(", "),
     ntnsim_shipped::policy_names().join(", ")
 )]
@@ -294,6 +297,7 @@ impl PolicySpec {
         match self {
             PolicySpec::BuiltIn(b) => b.name.to_owned(),
             PolicySpec::FullPowerOf(inner) => full_power_name(&inner.name()),
+            PolicySpec::CentroidFlightOf(inner) => format!("{CENTROID_PREFIX}{}", inner.name()),
             PolicySpec::Checkpoint(path) | PolicySpec::LearnedIndex(path) => path.clone(),
             PolicySpec::Shipped(name) => name.clone(),
         }
@@ -310,6 +314,15 @@ impl PolicySpec {
     pub fn parse(argument: &str) -> Result<PolicySpec, UnknownPolicy> {
         if let Some(spec) = PolicySpec::built_in_named(argument) {
             return Ok(spec);
+        }
+        // The centroid rule's flight over any policy.
+        if let Some(inner) = argument.strip_prefix(CENTROID_PREFIX)
+            && !Path::new(argument).exists()
+        {
+            let inner = PolicySpec::parse(inner).map_err(|_| UnknownPolicy {
+                argument: argument.to_owned(),
+            })?;
+            return Ok(PolicySpec::CentroidFlightOf(Box::new(inner)));
         }
         // Baseline 1 over a trained or shipped policy: its powers held at the maximum.
         if let Some(inner) = argument.strip_prefix("full_power+")
@@ -342,7 +355,9 @@ impl PolicySpec {
     /// fit its agents), without building the world: what `check` refuses, a run would.
     pub fn check_fits(&self, cfg: &WorldConfig) -> Result<(), CheckpointError> {
         match self {
-            PolicySpec::FullPowerOf(inner) => inner.check_fits(cfg),
+            PolicySpec::FullPowerOf(inner) | PolicySpec::CentroidFlightOf(inner) => {
+                inner.check_fits(cfg)
+            }
             PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => self.load()?.check_fits(cfg),
             PolicySpec::LearnedIndex(name) => load_index(name).map(|_| ()),
             PolicySpec::BuiltIn(_) => Ok(()),
@@ -354,6 +369,7 @@ impl PolicySpec {
         Ok(match self {
             PolicySpec::BuiltIn(b) => (b.build)(),
             PolicySpec::FullPowerOf(inner) => Box::new(FullPower::new(inner.build(env)?)),
+            PolicySpec::CentroidFlightOf(inner) => Box::new(CentroidFlight::new(inner.build(env)?)),
             PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => {
                 Box::new(self.load()?.policy_for(env)?)
             }

@@ -1,6 +1,6 @@
 //! A [`PolicySpec`]'s form in a scenario file: an enum whose unit variants are the built-ins'
 //! scenario names (`policy: MaxAge`) and whose newtype variants compose or name a learned
-//! policy (`FullPowerOf(MaxAge)`, `Checkpoint("dir")`, `LearnedIndex("dir")`,
+//! policy (`FullPowerOf(MaxAge)`, `CentroidFlightOf(Optimiser)`, `Checkpoint("dir")`, `LearnedIndex("dir")`,
 //! `Shipped("name")`) — the form a derived enum of these variants would have, read and
 //! written from the table.
 
@@ -12,7 +12,13 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use super::{BUILT_INS, PolicySpec, Registry, scenario_names};
 
 /// The variants after the built-ins', in order.
-pub(super) const COMPOSED: [&str; 4] = ["FullPowerOf", "Checkpoint", "LearnedIndex", "Shipped"];
+pub(super) const COMPOSED: [&str; 5] = [
+    "FullPowerOf",
+    "Checkpoint",
+    "LearnedIndex",
+    "Shipped",
+    "CentroidFlightOf",
+];
 
 /// A composed variant's index: after every built-in's.
 fn composed_index(name: &str) -> u32 {
@@ -30,6 +36,10 @@ impl Serialize for PolicySpec {
             }
             PolicySpec::FullPowerOf(inner) => {
                 let v = "FullPowerOf";
+                s.serialize_newtype_variant(name, composed_index(v), v, inner.as_ref())
+            }
+            PolicySpec::CentroidFlightOf(inner) => {
+                let v = "CentroidFlightOf";
                 s.serialize_newtype_variant(name, composed_index(v), v, inner.as_ref())
             }
             PolicySpec::Checkpoint(p) => {
@@ -72,6 +82,9 @@ impl<'de> Visitor<'de> for SpecVisitor {
         }
         match name.as_str() {
             "FullPowerOf" => Ok(PolicySpec::FullPowerOf(Box::new(
+                variant.newtype_variant()?,
+            ))),
+            "CentroidFlightOf" => Ok(PolicySpec::CentroidFlightOf(Box::new(
                 variant.newtype_variant()?,
             ))),
             "Checkpoint" => Ok(PolicySpec::Checkpoint(variant.newtype_variant()?)),

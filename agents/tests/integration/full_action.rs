@@ -3,7 +3,7 @@
 //! subchannel choice, power, θ, η, backhaul power — reaches the world's plan when it alone
 //! changes.
 
-use ntnsim_agents::baselines::{FullPower, NoisePolicy, ZeroPolicy};
+use ntnsim_agents::baselines::{CentroidFlight, FullPower, GreedyPolicy, NoisePolicy, ZeroPolicy};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::config::{
     Algorithm, Demonstrator, GuideConfig, GuideMode, LearnConfig,
@@ -12,7 +12,7 @@ use ntnsim_agents::learned::guide::compose_residual;
 use ntnsim_agents::learned::maddpg::Trainer;
 use ntnsim_agents::learned::training::current_policy;
 use ntnsim_agents::optimiser::Optimiser;
-use ntnsim_agents::{Policy, action_buffers};
+use ntnsim_agents::{Policy, PolicySpec, action_buffers};
 use ntnsim_env::{ActionLayout, Env, NetworkSize};
 use ntnsim_models::world::{SlotPlan, WorldConfig};
 
@@ -201,4 +201,58 @@ fn the_trivial_baselines_play_what_they_say() {
     noise.reset(4);
     noise.act(&env, &mut again);
     assert_eq!(actions, again);
+}
+
+#[test]
+fn the_centroid_rule_flies_another_policy_and_keeps_the_rest() {
+    // `centroid+optimiser` plays the optimiser's radio, powers and shares with greedy's
+    // velocities: slot by slot its velocity actions are greedy's and the others the
+    // optimiser's (the dense path); a whole episode (the sparse path, `decide`) of the one the
+    // registry builds from `centroid+optimiser` is the same as of the one built here.
+    let cfg = crowded();
+    let mut env = Env::new(cfg).unwrap();
+    let layout = env.layout();
+    env.reset(3).unwrap();
+    let mut flown = CentroidFlight::new(Optimiser::default());
+    assert_eq!(flown.name(), "centroid+optimiser");
+    let (mut optimiser, mut greedy) = (Optimiser::default(), GreedyPolicy::default());
+    let (mut a, mut o, mut g) = (
+        action_buffers(&env),
+        action_buffers(&env),
+        action_buffers(&env),
+    );
+    let mut moved = false;
+    for _ in 0..6 {
+        flown.act(&env, &mut a);
+        optimiser.act(&env, &mut o);
+        greedy.act(&env, &mut g);
+        for u in 0..env.config().uavs.count {
+            for k in 0..a[u].len() {
+                let velocity = (0..3).any(|axis| layout.velocity(axis) == k);
+                let want = if velocity { g[u][k] } else { o[u][k] };
+                assert_eq!(a[u][k], want, "UAV {u} value {k}");
+                moved |= velocity && g[u][k] != o[u][k];
+            }
+        }
+        assert_eq!(a.last(), o.last(), "the HAP's action is the optimiser's");
+        env.step(&a).unwrap();
+    }
+    assert!(
+        moved,
+        "the two flights never differed: the test shows nothing"
+    );
+    let spec = PolicySpec::parse("centroid+optimiser").unwrap();
+    assert_eq!(spec.name(), "centroid+optimiser");
+    let dense = run_episode(
+        &mut env,
+        &mut CentroidFlight::new(Optimiser::default()),
+        9,
+        |_, _| {},
+    );
+    let mut built = spec.build(&env).unwrap();
+    let sparse = run_episode(&mut env, built.as_mut(), 9, |_, _| {});
+    assert_eq!(
+        dense.unwrap().mean_slot_aoi.to_bits(),
+        sparse.unwrap().mean_slot_aoi.to_bits()
+    );
 }
