@@ -35,6 +35,21 @@ impl Composer {
         }
     }
 
+    /// Tells the composer's demonstrator its powers will be played at the maximum.
+    pub fn fix_full_power(&mut self) {
+        if let Composer::Priority(p) = self {
+            p.fix_full_power();
+        }
+    }
+
+    /// The demonstrator's solve counts, if it solves.
+    pub fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
+        match self {
+            Composer::Priority(p) => p.solve_counts(),
+            Composer::Ranked(_) => None,
+        }
+    }
+
     /// Writes into `out` the actions played for the actors' `outputs` (one per agent).
     pub fn compose(&mut self, env: &Env, outputs: &[Vec<f32>], out: &mut [Vec<f32>]) {
         match self {

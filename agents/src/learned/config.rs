@@ -420,17 +420,6 @@ impl LearnConfig {
 
 impl GuideConfig {
     fn check(&self, bad: &mut impl FnMut(&str, String)) {
-        // The priority composition shifts greedy's own CPU order; no other demonstrator has one.
-        if self.mode == GuideMode::Priority && self.demonstrator != Demonstrator::Greedy {
-            bad(
-                "guide.mode",
-                format!(
-                    "Priority shifts greedy's CPU order and needs demonstrator: Greedy, got \
-                     {:?}; use mode: Residual to correct it",
-                    self.demonstrator
-                ),
-            );
-        }
         if !(self.q_weight.is_finite() && (0.0..=1e6).contains(&self.q_weight)) {
             bad(
                 "guide.q_weight",

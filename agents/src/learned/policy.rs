@@ -90,15 +90,18 @@ impl Policy for LearnedPolicy {
     }
 
     fn fix_full_power(&mut self) {
-        if let Some(RunGuide::Residual { demonstrator, .. }) = self.guide.as_mut() {
-            demonstrator.fix_full_power();
+        match self.guide.as_mut() {
+            Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.fix_full_power(),
+            Some(RunGuide::Composed { composer, .. }) => composer.fix_full_power(),
+            None => {}
         }
     }
 
     fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
         match self.guide.as_ref() {
             Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.solve_counts(),
-            _ => None,
+            Some(RunGuide::Composed { composer, .. }) => composer.solve_counts(),
+            None => None,
         }
     }
 

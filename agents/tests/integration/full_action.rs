@@ -3,7 +3,9 @@
 //! subchannel choice, power, θ, η, backhaul power — reaches the world's plan when it alone
 //! changes.
 
-use ntnsim_agents::baselines::{CentroidFlight, FullPower, GreedyPolicy, NoisePolicy, ZeroPolicy};
+use ntnsim_agents::baselines::{
+    CentroidFlight, FullPower, GreedyPolicy, NoisePolicy, PriorityOffsets, ZeroPolicy,
+};
 use ntnsim_agents::episode::run_episode;
 use ntnsim_agents::learned::config::{
     Algorithm, Demonstrator, GuideConfig, GuideMode, LearnConfig,
@@ -255,4 +257,83 @@ fn the_centroid_rule_flies_another_policy_and_keeps_the_rest() {
         dense.unwrap().mean_slot_aoi.to_bits(),
         sparse.unwrap().mean_slot_aoi.to_bits()
     );
+}
+
+fn priority_config() -> LearnConfig {
+    let mut config = full_action_config();
+    if let Some(g) = config.guide.as_mut() {
+        g.mode = GuideMode::Priority;
+        g.priority_slots = 1000.0;
+    }
+    config
+}
+
+#[test]
+fn a_priority_learner_over_the_optimiser_starts_as_the_optimiser() {
+    let mut env = Env::new(crowded()).unwrap();
+    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    let m = Trainer::new(Algorithm::Maddpg, priority_config(), &obs, &act, 4).unwrap();
+    let mut learned = current_policy(&m).unwrap();
+    assert_eq!(learned.name(), "maddpg+optimiser-priority");
+    let got = run_episode(&mut env, &mut learned, 8, |_, _| {}).unwrap();
+    let want = run_episode(&mut env, &mut Optimiser::default(), 8, |_, _| {}).unwrap();
+    assert_eq!(got.mean_slot_aoi.to_bits(), want.mean_slot_aoi.to_bits());
+}
+
+#[test]
+fn a_worth_offset_moves_a_user_ahead_on_the_radio() {
+    // 24 users on 4 subchannels of 2 UAVs: some waiting users get no link. Raising one of
+    // them by 1000 slots of age (an offset of 1 at its task's θ position, in its serving
+    // UAV's output) puts it first in its UAV's order, so the solve gives it a link.
+    let mut cfg = crowded();
+    cfg.users.count = 24;
+    let layout = ActionLayout::new(NetworkSize::of(&cfg));
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let mut optimiser = Optimiser::default();
+    run_to(&mut env, &mut optimiser, 2);
+    let mut actions = action_buffers(&env);
+    optimiser.act(&env, &mut actions);
+    let world = env.world();
+    let linked = |a: &[Vec<f32>], m: usize, u: usize| {
+        (0..cfg.radio.subchannels).any(|n| a[u][layout.subchannel_choice(m, n)] >= 0.0)
+    };
+    let (m, u) = (0..cfg.users.count)
+        .filter_map(|m| {
+            let user = &world.users()[m];
+            let u = user.serving?.index();
+            let waiting = user.task.as_ref()?.at_user_bits() > 0;
+            (waiting && !linked(&actions, m, u)).then_some((m, u))
+        })
+        .next()
+        .expect("a waiting user without a link");
+    let s = world.users()[m]
+        .task
+        .as_ref()
+        .unwrap()
+        .id()
+        .share_index(cfg.tasks.tasks_per_user);
+    let mut offsets = action_buffers(&env);
+    offsets[u][layout.uav_share(m, s)] = 1.0;
+    let mut shifted = action_buffers(&env);
+    optimiser.act_with_offsets(
+        &env,
+        PriorityOffsets {
+            offsets: &offsets,
+            slots: 1000.0,
+        },
+        &mut shifted,
+    );
+    assert!(linked(&shifted, m, u), "user {m} still has no link");
+    // Zero offsets are the plain solve.
+    let zero = action_buffers(&env);
+    optimiser.act_with_offsets(
+        &env,
+        PriorityOffsets {
+            offsets: &zero,
+            slots: 1000.0,
+        },
+        &mut shifted,
+    );
+    assert_eq!(shifted, actions);
 }
