@@ -82,9 +82,9 @@ def compare(
     seed: Optional[int] = None,
     overrides: Optional[Mapping[str, Any]] = None,
 ) -> Table:
-    """Plays every policy (names: built-ins, ``full_power+NAME``, shipped policies, checkpoint
-    folders; the first is the reference; none: greedy, the classical schedulers, the optimiser and
-    its Baseline-1 twin, random and full power) on the same ``seeds`` paired seeds, as ``ntnsim
+    """Plays every policy (names: built-ins, ``full_power+NAME``, ``centroid+NAME``, shipped
+    policies, checkpoint folders; the first is the reference; none: greedy, the classical
+    schedulers, the optimiser and its Baseline-1 twin, random, full power, zero and noise) on the same ``seeds`` paired seeds, as ``ntnsim
     compare`` does. One row per policy: ``policy``, ``mean_slot_aoi``, ``std_error``,
     ``difference`` (paired, from the reference), ``difference_std_error``,
     ``difference_percent``, ``above_bound_percent``, ``below_bound``, ``per_seed``,

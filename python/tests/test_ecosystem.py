@@ -25,7 +25,7 @@ SMALL = "train_small"
 def test_shipped_scenarios_build_by_name_text_or_dict_in_any_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # no scenarios/ here
     assert "paper" in ntnsim.scenarios() and "ntn_3gpp_urban" in ntnsim.scenarios()
-    assert ntnsim.policies() == ["generalist", "paper-maddpg", "paper-shared"]
+    assert ntnsim.policies() == ["generalist", "paper-full-maddpg", "paper-full-vfrl", "paper-maddpg", "paper-shared"]
     by_name = ntnsim.parallel_env("paper")
     text = ntnsim.scenario_text("paper")
     by_text = ntnsim.parallel_env(text)

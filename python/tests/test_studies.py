@@ -48,6 +48,18 @@ def test_the_optimiser_and_its_twin_from_python() -> None:
     assert 0.0 < frame["user_power_fraction"].tolist()[0] <= 1.0
 
 
+def test_the_full_action_learners_their_twins_and_the_trivial_baselines_from_python() -> None:
+    # The shipped full-action policies, Baseline 1 and the centroid rule's flight over them,
+    # and the trivial baselines: the rows `ntnsim compare --json` prints, from Python.
+    policies = ["optimiser", "paper-full-maddpg", "full_power+paper-full-vfrl", "centroid+paper-full-maddpg", "zero", "noise"]
+    frame = ntnsim.compare("paper_full", policies, seeds=2, overrides={"world.horizon_slots": 40})
+    args = [a for p in policies for a in ("--policy", p)]
+    expected = json.loads(cli("compare", scenario("paper_full.ron"), *args, "--seeds", "2", "--set", "world.horizon_slots=40", "--json"))
+    assert frame.to_dict("records") == expected["rows"]
+    assert frame["policy"].tolist()[1:4] == ["maddpg+optimiser-priority", "full_power+vfrl+optimiser-priority", "centroid+maddpg+optimiser-priority"]
+    assert abs(frame["user_power_fraction"].tolist()[2] - 1.0) < 1e-9
+
+
 def test_compare_defaults_and_first_seed_match_the_command() -> None:
     frame = ntnsim.compare(scenario("smoke.ron"), seeds=2, first_seed=0, threads=1)
     expected = json.loads(cli("compare", scenario("smoke.ron"), "--seeds", "2", "--first-seed", "0", "--json"))

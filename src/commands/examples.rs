@@ -205,6 +205,16 @@ pub(crate) fn all() -> Vec<Example> {
 /// `policy/`, `final/`, `best/`, a generalist's folder) stands for itself as a shipped one of
 /// its kind does: `--policy`'s parser reads the folder, which a fresh clone does not have.
 fn stand_in(word: &str) -> String {
+    // A group of runs (`--group NAME=A,B,C`): each member stands in for itself.
+    if let Some((name, members)) = word.split_once('=') {
+        let members: Vec<String> = members.split(',').map(stand_in_one).collect();
+        return format!("{name}={}", members.join(","));
+    }
+    stand_in_one(word)
+}
+
+/// [`stand_in`] of one policy word.
+fn stand_in_one(word: &str) -> String {
     let produced = word.starts_with("results/") || word.starts_with("runs/");
     let learned = ["/policy", "/final", "/best", "generalist"]
         .iter()
@@ -222,11 +232,18 @@ pub(crate) fn inputs(args: &[String]) -> Vec<&str> {
     let mut out = Vec::new();
     for (i, word) in args.iter().enumerate() {
         let after_out = i > 0 && args[i - 1] == "--out";
-        let input = ["scenarios/", "suites/", "policies/"]
-            .iter()
-            .any(|p| word.starts_with(p));
-        if input && !after_out {
-            out.push(word.as_str());
+        // A group's members (`NAME=A,B,C`) are inputs each.
+        let parts: Vec<&str> = match word.split_once('=') {
+            Some((_, members)) => members.split(',').collect(),
+            None => vec![word.as_str()],
+        };
+        for part in parts {
+            let input = ["scenarios/", "suites/", "policies/"]
+                .iter()
+                .any(|p| part.starts_with(p));
+            if input && !after_out {
+                out.push(part);
+            }
         }
     }
     out

@@ -129,9 +129,12 @@ pub(crate) enum Command {
     ///     --out runs/maddpg
     ///   ntnsim run scenarios/train_small.ron --policy runs/maddpg/policy
     ///
-    /// A scenario's `learn: (guide: Some((...)))` trains from the greedy baseline's
-    /// demonstrations (a learned reordering of greedy's CPU queues, a residual correction of
-    /// greedy's actions, or TD3+BC cloning; see docs/learning.md).
+    ///   ntnsim train scenarios/paper_full.ron --episodes 24 --select-every 2 --out runs/full
+    ///
+    /// A scenario's `learn: (guide: Some((...)))` trains from a demonstrator, greedy or the
+    /// resource optimiser (a learned reordering of its priorities, a residual correction of
+    /// its actions, or TD3+BC cloning; see docs/learning.md). scenarios/paper_full.ron trains
+    /// the full-action learners over the optimiser (docs/full-action.md).
     #[command(verbatim_doc_comment)]
     Train(train::TrainArgs),
     /// Train one learned index over every `train: true` regime of a suite.

@@ -132,9 +132,10 @@ pub enum Demonstrator {
     /// The greedy age-aware heuristic.
     Greedy,
     /// The resource optimiser (`crate::optimiser`): each slot's powers, subchannels, CPU
-    /// shares, backhaul powers and flight, solved. A [`GuideMode::Residual`] actor over it
-    /// with `residual_scale` above 1/2 can change every one of the paper's decisions,
-    /// binary choices included (the full-action learners, docs/full-action.md).
+    /// shares, backhaul powers and flight, solved. A [`GuideMode::Residual`] or
+    /// [`GuideMode::Priority`] actor over it with `residual_scale` above 1/2 can change every
+    /// one of the paper's decisions, binary choices included (the full-action learners,
+    /// docs/full-action.md).
     Optimiser,
 }
 
@@ -158,12 +159,14 @@ pub enum GuideMode {
     /// is added to `μ(o)`, inside the correction. The trained policy needs the demonstrator
     /// at run time, which its checkpoint records.
     Residual,
-    /// Residual learning of the demonstrator's CPU order (beyond the paper): the actor's
-    /// outputs at the share positions (`θ`, `η`) are not shares but offsets of the greedy
-    /// heuristic's CPU priorities ([`crate::baselines::PriorityOffsets`], `priority_slots`
-    /// slots of age per unit), and its other outputs correct the demonstrator's values as in
-    /// [`GuideMode::Residual`]. The CPUs are then always filled as greedy fills them, only in
-    /// the learned order: a per-task share correction cannot avoid leaving a CPU idle or
+    /// Residual learning of the demonstrator's order (beyond the paper): the actor's outputs
+    /// at the share positions (`θ`, `η`) are not shares but offsets of its priorities
+    /// ([`crate::baselines::PriorityOffsets`], `priority_slots` slots of age per unit) — over
+    /// greedy, of its CPU order; over the optimiser, of the worth of each user's bits at its
+    /// UAV (the UAV's output) and at the HAP (the HAP's), for which the optimiser then solves
+    /// the radio, the powers, both CPUs and the flight — and its other outputs correct the
+    /// demonstrator's values as in [`GuideMode::Residual`]. The CPUs are then always filled
+    /// as the demonstrator fills them, only in the learned order: a per-task share correction cannot avoid leaving a CPU idle or
     /// over-subscribed (which C5/C6 then scale down in proportion, the sharing that loses),
     /// and the order is where the heuristic leaves AoI on the table. Since this composition
     /// is not differentiable, the critics judge the actors' raw outputs (the corrections), and
