@@ -236,7 +236,7 @@ fn messages_say_what_is_wrong_once() {
         dir,
     ));
     assert!(
-        e.contains("expected greedy, random, full_power, max_age"),
+        e.contains("expected greedy, random, full_power, zero, noise, max_age"),
         "{e}"
     );
 }

@@ -1,5 +1,5 @@
 //! What turns actors' outputs into the actions played, where that is not the identity: the
-//! [`GuideMode::Priority`](super::config::GuideMode::Priority) composition with greedy ([`PriorityComposer`]) or the
+//! [`GuideMode::Priority`](super::config::GuideMode::Priority) composition with greedy or the optimiser ([`PriorityComposer`]) or the
 //! [`Decoding::Ranked`] plan served in the actors' order. Both need the world (tasks, gains,
 //! the bits the CPUs will see), so neither is a tensor operation: the critics judge the
 //! actors' raw outputs, and the composition is part of the environment they learn.
@@ -13,17 +13,17 @@ use crate::planner::{Planner, Ranking};
 /// A composition of outputs into actions.
 #[derive(Debug, Clone)]
 pub(crate) enum Composer {
-    /// Greedy with its CPU order shifted by the outputs.
+    /// The demonstrator (greedy or the optimiser) with its order shifted by the outputs.
     Priority(PriorityComposer),
     /// The shared plan in the order of the outputs' share positions.
-    Ranked(Planner),
+    Ranked(Box<Planner>),
 }
 
 impl Composer {
     /// The composer a configuration needs, if any.
     pub fn of(guide: Option<&GuideConfig>, decoding: Decoding) -> Option<Composer> {
         match decoding {
-            Decoding::Ranked => Some(Composer::Ranked(Planner::default())),
+            Decoding::Ranked => Some(Composer::Ranked(Box::default())),
             Decoding::Direct => PriorityComposer::of(guide).map(Composer::Priority),
         }
     }

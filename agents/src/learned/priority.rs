@@ -26,7 +26,7 @@ pub struct PriorityComposer {
 /// The plan whose order the offsets shift.
 #[derive(Debug, Clone)]
 enum Base {
-    Greedy(GreedyPolicy),
+    Greedy(Box<GreedyPolicy>),
     Optimiser(Box<Optimiser>),
 }
 
@@ -35,7 +35,7 @@ impl PriorityComposer {
     pub fn of(guide: Option<&GuideConfig>) -> Option<PriorityComposer> {
         let g = guide.filter(|g| g.mode == GuideMode::Priority)?;
         let base = match g.demonstrator {
-            Demonstrator::Greedy => Base::Greedy(GreedyPolicy::default()),
+            Demonstrator::Greedy => Base::Greedy(Box::default()),
             Demonstrator::Optimiser => Base::Optimiser(Box::default()),
         };
         Some(PriorityComposer {

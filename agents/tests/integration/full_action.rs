@@ -102,11 +102,7 @@ fn every_kind_of_output_reaches_the_world() {
     run_to(&mut env, &mut optimiser, slot);
     let mut demo = action_buffers(&env);
     optimiser.act(&env, &mut demo);
-    let chosen = base
-        .requests
-        .first()
-        .expect("the optimiser chose a link")
-        .clone();
+    let chosen = *base.requests.first().expect("the optimiser chose a link");
     let (m, u) = (chosen.user.index(), chosen.uav.index());
     let unchosen = (0..cfg.radio.subchannels)
         .find(|&n| demo[u][layout.subchannel_choice(m, n)] < 0.0)

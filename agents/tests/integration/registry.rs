@@ -123,7 +123,10 @@ fn a_shipped_policy_is_named_by_its_folder_and_runs_away_from_the_repository() {
     let e = PolicySpec::parse("paper-sharde")
         .expect_err("a typo")
         .to_string();
-    assert!(e.contains("generalist, paper-full-maddpg, paper-full-vfrl, paper-maddpg, paper-shared"), "{e}");
+    assert!(
+        e.contains("generalist, paper-full-maddpg, paper-full-vfrl, paper-maddpg, paper-shared"),
+        "{e}"
+    );
 }
 
 /// A policy that is not built in: greedy under another name, as a user's would be.
