@@ -9,18 +9,34 @@ use crate::Policy;
 pub use crate::planner::PriorityOffsets;
 use crate::planner::{Planner, Ranking};
 
-/// Every action value uniform in `[-1, 1]`, from the `"policy"` stream of the episode's seed.
+/// The `"policy"` stream of the episode's seed, from which the trivial baselines draw every
+/// action value independently.
 #[derive(Debug, Clone)]
-pub struct RandomPolicy {
-    rng: StreamRng,
+struct ValueStream(StreamRng);
+
+impl Default for ValueStream {
+    fn default() -> Self {
+        ValueStream(RandomStreams::new(0).stream("policy"))
+    }
 }
 
-impl Default for RandomPolicy {
-    fn default() -> Self {
-        RandomPolicy {
-            rng: RandomStreams::new(0).stream("policy"),
+impl ValueStream {
+    fn reset(&mut self, seed: u64) {
+        self.0 = RandomStreams::new(seed).stream("policy");
+    }
+
+    /// Every value of every action drawn by `draw`, in agent then position order.
+    fn fill(&mut self, actions: &mut [Vec<f32>], mut draw: impl FnMut(&mut StreamRng) -> f32) {
+        for v in actions.iter_mut().flatten() {
+            *v = draw(&mut self.0);
         }
     }
+}
+
+/// Every action value uniform in `[-1, 1]`, from the `"policy"` stream of the episode's seed.
+#[derive(Debug, Clone, Default)]
+pub struct RandomPolicy {
+    stream: ValueStream,
 }
 
 impl RandomPolicy {
@@ -34,15 +50,12 @@ impl Policy for RandomPolicy {
     }
 
     fn reset(&mut self, seed: u64) {
-        self.rng = RandomStreams::new(seed).stream("policy");
+        self.stream.reset(seed);
     }
 
     fn act(&mut self, _env: &Env, actions: &mut [Vec<f32>]) {
-        for a in actions.iter_mut() {
-            for v in a.iter_mut() {
-                *v = self.rng.random::<f32>() * 2.0 - 1.0;
-            }
-        }
+        self.stream
+            .fill(actions, |rng| rng.random::<f32>() * 2.0 - 1.0);
     }
 }
 
@@ -146,17 +159,9 @@ impl Policy for ZeroPolicy {
 /// Every action value `N(0, σ²)` with `σ` = [`NoisePolicy::STD`], clipped to `[-1, 1]`, from
 /// the `"policy"` stream of the episode's seed: what an untrained actor with small outputs
 /// plays, the "small noise" trivial baseline.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct NoisePolicy {
-    rng: StreamRng,
-}
-
-impl Default for NoisePolicy {
-    fn default() -> Self {
-        NoisePolicy {
-            rng: RandomStreams::new(0).stream("policy"),
-        }
-    }
+    stream: ValueStream,
 }
 
 impl NoisePolicy {
@@ -172,16 +177,14 @@ impl Policy for NoisePolicy {
     }
 
     fn reset(&mut self, seed: u64) {
-        self.rng = RandomStreams::new(seed).stream("policy");
+        self.stream.reset(seed);
     }
 
     fn act(&mut self, _env: &Env, actions: &mut [Vec<f32>]) {
-        for a in actions.iter_mut() {
-            for v in a.iter_mut() {
-                let n: f32 = StandardNormal.sample(&mut self.rng);
-                *v = (Self::STD * n).clamp(-1.0, 1.0);
-            }
-        }
+        self.stream.fill(actions, |rng| {
+            let n: f32 = StandardNormal.sample(rng);
+            (Self::STD * n).clamp(-1.0, 1.0)
+        });
     }
 }
 
