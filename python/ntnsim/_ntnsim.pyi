@@ -98,7 +98,7 @@ class VectorEnv:
         _F32,
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
-        npt.NDArray[np.float64],
+        dict[str, Any],
         Optional[List[_F32]],
     ]: ...
 

@@ -101,7 +101,10 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
     episode's last observation and resets that world at the next step (its action ignored,
     reward 0); ``SAME_STEP`` resets at once and puts the last observation in
     ``infos["final_obs"]`` (``infos["_final_obs"]`` marks the worlds that ended). ``infos``
-    holds ``mean_slot_aoi`` and each world's episode ``seed`` (``uint64``), with their masks.
+    holds what ``sync`` and ``async`` vectors of :class:`NtnEnv` hold — ``aoi``,
+    ``mean_slot_aoi``, ``slot``, ``completions``, ``outages``, ``clips`` (a dict of one array per
+    constraint, with its own masks) — and each world's episode ``seed`` (``uint64``), with
+    Gymnasium's ``_key`` masks.
     """
 
     def __init__(
@@ -132,10 +135,12 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
     def _joined(self, observations: Mapping[str, np.ndarray]) -> np.ndarray:
         return np.concatenate([observations[a] for a in self.agents], axis=1)
 
-    def _infos(self, **arrays: np.ndarray) -> Dict[str, Any]:
+    def _infos(self, arrays: Mapping[str, Any]) -> Dict[str, Any]:
+        # Gymnasium's layout of per-world infos: each key's array and its `_key` mask, a
+        # dict-valued key (clips) nested the same way.
         infos: Dict[str, Any] = {}
         for key, value in arrays.items():
-            infos[key] = value
+            infos[key] = self._infos(value) if isinstance(value, Mapping) else value
             infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
         return infos
 
@@ -143,14 +148,14 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
         if isinstance(seed, (list, tuple)):
             raise ValueError("seed: one master seed (world i plays world_seed(seed, i)), not one per world")
         self._observations = self._joined(self._vec.reset(seed=seed))
-        return self._observations, self._infos(seed=self._vec.episode_seeds())
+        return self._observations, self._infos({"seed": self._vec.episode_seeds()})
 
     def step(self, actions: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         actions = np.asarray(actions, dtype=np.float32)
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions: expected shape {self.action_space.shape}, got {actions.shape}")
         observations, rewards, terminated, truncated, info = self._vec.step(_split(actions, self.agents, self._sizes, axis=1))
-        infos = self._infos(mean_slot_aoi=info["mean_slot_aoi"], seed=info["seed"])
+        infos = self._infos({k: v for k, v in info.items() if not k.startswith("_") and k != "final_observation"})
         if "final_observation" in info:
             infos["final_obs"] = self._joined(info["final_observation"])
             infos["_final_obs"] = info["_final_observation"]

@@ -31,7 +31,10 @@ class VectorEnv:
 
     ``reset(seed=None)`` → ``{agent: (n, obs) array}``; ``step({agent: (n, act) array})`` →
     ``(observations, rewards (n,), terminated (n,), truncated (n,), infos)``; ``infos`` holds
-    ``mean_slot_aoi`` and ``seed`` (each world's episode seed, ``uint64``) as ``(n,)`` arrays.
+    what a single env's step info holds — ``aoi`` and ``mean_slot_aoi``, ``slot``,
+    ``completions``, ``outages``, ``clips`` (one array per constraint) — and ``seed`` (each
+    world's episode seed, ``uint64``), each as ``(n,)`` arrays (0 for a world reset by the call,
+    next-step autoreset).
     It pickles by its scenario and each world's episode so far (its actions, kept in Rust),
     replayed on load.
     """
@@ -102,8 +105,8 @@ class VectorEnv:
         self, actions: Mapping[str, Any]
     ) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         arrays = self._checked(actions)
-        observations, rewards, terminated, truncated, aoi, finals = self._env.step(arrays)
-        infos: Dict[str, Any] = {"mean_slot_aoi": aoi, "seed": self.episode_seeds()}
+        observations, rewards, terminated, truncated, info, finals = self._env.step(arrays)
+        infos: Dict[str, Any] = {"aoi": info["mean_slot_aoi"], **info, "seed": self.episode_seeds()}
         if finals is not None:
             done = np.logical_or(terminated, truncated)
             infos["final_observation"] = dict(zip(self.possible_agents, finals))

@@ -49,3 +49,35 @@ def test_inconsistency_7_an_unknown_scenario_name_lists_the_shipped_ones() -> No
 def test_inconsistency_4_bound_is_one_record_as_the_docs_say() -> None:
     b = ntnsim.bound("smoke")
     assert isinstance(b, dict) and b["episode_mean_slot_aoi"] > 0
+
+
+def _keys(infos: dict) -> set:
+    return {k for k in infos if not k.startswith("_")}
+
+
+def test_inconsistency_5_every_vector_mode_carries_one_info_dict() -> None:
+    # The Rust vector's infos hold what Gymnasium's sync vector of NtnEnv holds (and each
+    # world's seed): the same keys, the clips as a dict of per-constraint arrays with masks,
+    # and the values a single env gives for the same world and actions.
+    import gymnasium
+    import numpy as np
+
+    short = {"world.horizon_slots": 5}
+    vec = gymnasium.make_vec("ntnsim/Ntn-v0", num_envs=2, vectorization_mode="vector_entry_point", scenario="smoke", overrides=short)
+    sync = gymnasium.make_vec("ntnsim/Ntn-v0", num_envs=2, vectorization_mode="sync", scenario="smoke", overrides=short)
+    vec.reset(seed=4)
+    sync.reset(seed=4)
+    actions = np.zeros(vec.action_space.shape, np.float32)
+    _, _, _, _, vi = vec.step(actions)
+    _, _, _, _, si = sync.step(actions)
+    assert _keys(si) <= _keys(vi) and _keys(vi) - _keys(si) == {"seed"}, (_keys(vi), _keys(si))
+    assert _keys(vi["clips"]) == _keys(si["clips"]) and vi["_clips"].all()
+    assert vi["slot"].tolist() == si["slot"].tolist() == [1, 1]
+    assert (vi["aoi"] == vi["mean_slot_aoi"]).all()
+    # World 0 of the vector is a single env reset at its episode seed, stepped alike.
+    one = ntnsim.gym.NtnEnv("smoke", overrides=short)
+    one.reset(seed=int(vi["seed"][0]))
+    _, _, _, _, info = one.step(actions[0])
+    for key in ("mean_slot_aoi", "completions", "outages", "slot"):
+        assert vi[key][0] == info[key], key
+    assert {k: int(v[0]) for k, v in vi["clips"].items() if not k.startswith("_")} == info["clips"]

@@ -9,9 +9,11 @@
 mod world_step;
 
 use ntnsim_env::{AgentSizes, Env as RustEnv, EnvError};
+use ntnsim_models::counters::Constraint;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rayon::prelude::*;
 
 use crate::{bad, failed, load};
@@ -102,9 +104,30 @@ type StepArrays<'py> = (
     Bound<'py, PyArray1<f32>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyDict>,
     Option<Vec<Bound<'py, PyArray2<f32>>>>,
 );
+
+/// The step's infos, one `(n,)` array per key of a single env's info (`mean_slot_aoi`,
+/// `slot`, `completions`, `outages`) and `clips` as one array per constraint.
+fn info_arrays<'py>(py: Python<'py>, stepped: &[Stepped]) -> PyResult<Bound<'py, PyDict>> {
+    let info = PyDict::new(py);
+    let counts = |f: fn(&Stepped) -> u64| PyArray1::from_vec(py, stepped.iter().map(f).collect());
+    info.set_item(
+        "mean_slot_aoi",
+        PyArray1::from_vec(py, stepped.iter().map(|s| s.mean_slot_aoi).collect()),
+    )?;
+    info.set_item("slot", counts(|s| s.slot))?;
+    info.set_item("completions", counts(|s| s.completions))?;
+    info.set_item("outages", counts(|s| s.outages))?;
+    let clips = PyDict::new(py);
+    for c in Constraint::ALL {
+        let column: Vec<u64> = stepped.iter().map(|s| s.clips.get(c)).collect();
+        clips.set_item(c.name(), PyArray1::from_vec(py, column))?;
+    }
+    info.set_item("clips", clips)?;
+    Ok(info)
+}
 
 impl VectorEnv {
     /// The number of steps in `actions` (one `(steps, act)` array per agent), checked.
@@ -407,9 +430,10 @@ impl VectorEnv {
         self.arrays(py, out)
     }
 
-    /// Plays one slot in every world: `(observations, rewards, terminated, truncated,
-    /// mean_slot_aoi, final_observations)` — one `(n, observation)` array per agent, then
-    /// `(n,)` arrays, then the ended episodes' last observations (same-step autoreset; `None` if none ended).
+    /// Plays one slot in every world: `(observations, rewards, terminated, truncated, infos,
+    /// final_observations)` — one `(n, observation)` array per agent, then `(n,)` arrays,
+    /// then the infos ([`info_arrays`]), then the ended episodes' last observations
+    /// (same-step autoreset; `None` if none ended).
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -432,7 +456,7 @@ impl VectorEnv {
             PyArray1::from_vec(py, stepped.iter().map(|s| s.reward).collect()),
             column(|s| s.terminated),
             column(|s| s.truncated),
-            PyArray1::from_vec(py, stepped.iter().map(|s| s.mean_slot_aoi).collect()),
+            info_arrays(py, &stepped)?,
             finals,
         ))
     }

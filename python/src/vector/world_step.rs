@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ntnsim_engine::SeedPlan;
 use ntnsim_env::Env as RustEnv;
+use ntnsim_models::counters::ConstraintCounters;
 use pyo3::prelude::*;
 
 use crate::{bad, failed};
@@ -32,6 +33,12 @@ pub(super) struct Stepped {
     pub(super) terminated: bool,
     pub(super) truncated: bool,
     pub(super) mean_slot_aoi: f64,
+    /// The slot played, the tasks completed and the link outages in it, and the constraint
+    /// projections per constraint: a single env's info (all zero for a world reset this step).
+    pub(super) slot: u64,
+    pub(super) completions: u64,
+    pub(super) outages: u64,
+    pub(super) clips: ConstraintCounters,
     /// The ended episode's last observation (same-step autoreset), one per agent.
     pub(super) final_observation: Option<Vec<Vec<f32>>>,
 }
@@ -119,6 +126,10 @@ pub(super) fn step_world(
             terminated: false,
             truncated: false,
             mean_slot_aoi: 0.0,
+            slot: 0,
+            completions: 0,
+            outages: 0,
+            clips: ConstraintCounters::default(),
             final_observation: None,
         });
     }
@@ -146,6 +157,10 @@ pub(super) fn step_world(
         terminated: step.terminated,
         truncated: step.truncated,
         mean_slot_aoi: step.info.mean_slot_aoi,
+        slot: step.info.slot,
+        completions: step.info.completions,
+        outages: step.info.outages,
+        clips: step.info.clips,
         final_observation,
     })
 }
