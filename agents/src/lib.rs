@@ -28,8 +28,9 @@ pub use registry::{BUILT_INS, BuiltIn, PolicySpec, Registry, Role, UnknownPolicy
 
 use ntnsim_env::{Decision, Env};
 
-/// A policy for every agent of an environment.
-pub trait Policy {
+/// A policy for every agent of an environment. `Send`, so that an environment holding one (the
+/// Python package's) can move between threads.
+pub trait Policy: Send {
     /// A short name for reports (`"greedy"`).
     fn name(&self) -> &str;
 

@@ -4,7 +4,6 @@ raises ``ValueError`` naming the parameter and what it takes."""
 from __future__ import annotations
 
 import numbers
-import threading
 from typing import Any
 
 import numpy as np
@@ -47,16 +46,3 @@ def action(agent: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     return a
 
 
-class OwnerThread:
-    """The thread an environment was made in: the Rust environment is not shared between
-    threads, so a call from another one is a ``RuntimeError`` saying so."""
-
-    def __init__(self) -> None:
-        self._owner = threading.get_ident()
-
-    def check(self, what: str) -> None:
-        if threading.get_ident() != self._owner:
-            raise RuntimeError(
-                f"{what}: this environment belongs to the thread that made it; make one per thread "
-                "(or use VectorEnv, which steps many worlds on all cores)"
-            )

@@ -59,7 +59,6 @@ class ParallelEnv(_PettingZooParallelEnv):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self._thread = _checks.OwnerThread()
         seed = _checks.seed("seed", seed)
         self.max_cycles = None if max_cycles is None else _checks.whole("max_cycles", max_cycles, 1, 2**31)
         text, kind = source(scenario)
@@ -106,7 +105,6 @@ class ParallelEnv(_PettingZooParallelEnv):
     def reset(
         self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Dict[str, np.ndarray], Dict[str, Dict[str, Any]]]:
-        self._thread.check("reset")
         # Checked before anything changes: a refused reset leaves the seeds as they were.
         seed = _checks.seed("seed", seed)
         base, k = (seed, 0) if seed is not None else (self._base_seed, self._episodes_since_seed + 1)
@@ -149,7 +147,6 @@ class ParallelEnv(_PettingZooParallelEnv):
     def step(self, actions: Mapping[str, Any]) -> Tuple[
         Dict[str, np.ndarray], Dict[str, float], Dict[str, bool], Dict[str, bool], Dict[str, Dict[str, Any]]
     ]:
-        self._thread.check("step")
         if not self.agents:
             raise ValueError("step called with no live agents: call reset")
         played = self._actions(actions)
@@ -171,7 +168,6 @@ class ParallelEnv(_PettingZooParallelEnv):
 
     def state(self) -> np.ndarray:
         """Every agent's observation, concatenated (``state_space``): for centralised critics."""
-        self._thread.check("state")
         if self._episodes_since_seed < 0:
             raise ValueError("state called before reset")
         return self._env.state()

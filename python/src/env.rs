@@ -5,6 +5,7 @@
 //! not been made.
 
 use std::collections::BTreeMap;
+use std::sync::Mutex;
 
 use ntnsim_agents::Policy;
 use ntnsim_env::{Env as RustEnv, EnvError, spaces};
@@ -21,12 +22,15 @@ use crate::{bad, blamed, failed, load};
 /// Slots of positions a render keeps (the first ones; a longer episode draws them).
 const TRAIL_SLOTS: usize = 4096;
 
-/// The multi-agent environment of one scenario.
-#[pyclass(module = "ntnsim._ntnsim", unsendable)]
+/// The multi-agent environment of one scenario. `Send`: any thread may use it, one at a time
+/// (a call while another thread's is running is refused as a borrow error).
+#[pyclass(module = "ntnsim._ntnsim")]
 pub struct Env {
     scenario: Scenario,
     env: RustEnv,
-    baselines: Vec<(String, Box<dyn Policy>)>,
+    /// The policies `policy_actions` has built, behind a mutex only so that the class is
+    /// `Sync` (every use holds `&mut self`, so it is never locked).
+    baselines: Mutex<Vec<(String, Box<dyn Policy>)>>,
     episode_seed: Option<u64>,
     /// Positions are kept for `render` only when asked (they cost every step).
     keep_trail: bool,
@@ -43,6 +47,12 @@ pub(crate) fn owned(actions: &[PyReadonlyArray1<'_, f32>]) -> PyResult<Vec<Vec<f
 }
 
 impl Env {
+    fn baselines_mut(&mut self) -> &mut Vec<(String, Box<dyn Policy>)> {
+        self.baselines
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
     fn record_positions(&mut self) {
         if !self.keep_trail || self.trail.len() >= TRAIL_SLOTS {
             return;
@@ -91,7 +101,7 @@ impl Env {
         Ok(Env {
             scenario,
             env,
-            baselines: Vec::new(),
+            baselines: Mutex::new(Vec::new()),
             episode_seed: None,
             keep_trail: trail,
             trail: Vec::new(),
@@ -144,7 +154,7 @@ impl Env {
         seed: u64,
     ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
         self.env.reset(seed).map_err(failed)?;
-        for (_, p) in &mut self.baselines {
+        for (_, p) in self.baselines_mut() {
             p.reset(seed);
         }
         self.episode_seed = Some(seed);
@@ -217,13 +227,13 @@ impl Env {
     /// Builds the policy `name` (a built-in or a checkpoint folder) for this environment, or
     /// says why it cannot be (`ValueError`).
     fn check_policy(&mut self, name: &str) -> PyResult<()> {
-        if !self.baselines.iter().any(|(n, _)| n == name) {
+        if !self.baselines_mut().iter().any(|(n, _)| n == name) {
             let spec = PolicySpec::parse(name).map_err(blamed)?;
             let mut policy = spec.build(&self.env).map_err(blamed)?;
             if let Some(seed) = self.episode_seed {
                 policy.reset(seed);
             }
-            self.baselines.push((name.to_owned(), policy));
+            self.baselines_mut().push((name.to_owned(), policy));
         }
         Ok(())
     }
@@ -241,7 +251,11 @@ impl Env {
             return Err(bad("policy_actions called before reset"));
         }
         let mut actions = ntnsim_agents::action_buffers(&self.env);
-        if let Some((_, policy)) = self.baselines.iter_mut().find(|(n, _)| n == name) {
+        let baselines = self
+            .baselines
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, policy)) = baselines.iter_mut().find(|(n, _)| n == name) {
             policy.act(&self.env, &mut actions);
         }
         Ok(arrays(py, &actions))

@@ -126,26 +126,25 @@ def test_state_before_reset_is_an_error(smoke):
         env.state()
 
 
-def test_an_env_used_from_another_thread_says_so(smoke):
-    # #25 case 24: stepping a ParallelEnv from another thread raised pyo3's PanicException, a
-    # BaseException that escapes `except Exception`.
-    import threading
+def test_an_env_steps_from_a_thread_pool_as_from_its_own_thread(smoke):
+    # #25 case 24: stepping a ParallelEnv from another thread raised pyo3's PanicException;
+    # #44 case 9: then a RuntimeError, ruling out thread-pool evaluation. The env is now
+    # Send: a worker thread steps it, and the episode is the one the making thread plays.
+    from concurrent.futures import ThreadPoolExecutor
 
+    def episode(env) -> list:
+        env.reset(seed=1)
+        ages = []
+        while env.agents:
+            _, _, _, _, infos = env.step({a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents})
+            ages.append(infos["hap"]["aoi"])
+        return ages
+
+    here = episode(ntnsim.parallel_env(smoke))
     env = ntnsim.parallel_env(smoke)
-    env.reset(seed=1)
-    caught = []
-
-    def step():
-        try:
-            env.step({a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents})
-        except Exception as e:  # noqa: BLE001 - the test is that it is an Exception
-            caught.append(e)
-
-    thread = threading.Thread(target=step)
-    thread.start()
-    thread.join()
-    assert len(caught) == 1 and isinstance(caught[0], RuntimeError), caught
-    assert "belongs to the thread that made it" in str(caught[0])
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        there = pool.submit(episode, env).result()
+    assert there == here and len(here) > 0
 
 
 def test_what_would_not_fit_memory_is_refused_up_front(smoke):
