@@ -22,6 +22,10 @@ from .layout import Layout
 _Step = Tuple[List[np.ndarray], List[str]]
 
 
+# Slots of trail a state frame (`render_mode="rgb_array"`) draws.
+RENDER_RECENT_SLOTS = 8
+
+
 class ParallelEnv(_PettingZooParallelEnv):
     """The agents ``uav_0``, ``uav_1``, …, ``hap`` of one scenario, stepped together.
 
@@ -186,7 +190,9 @@ class ParallelEnv(_PettingZooParallelEnv):
             gymnasium.logger.warn("render() called with no render_mode: pass render_mode='rgb_array' or 'human'")
             return None
         if self.render_mode == "rgb_array":
-            return self._env.render_rgb()
+            # The current state, a frame per step (what RecordVideo records): where every user
+            # and UAV is, with the last few slots' tails to show where each is heading.
+            return self._env.render_rgb(RENDER_RECENT_SLOTS)
         if self.render_path is None:
             # Never into the working folder unasked: a folder of its own, said once.
             self.render_path = os.path.join(tempfile.mkdtemp(prefix="ntnsim-render-"), "trajectories")

@@ -71,9 +71,11 @@ impl Env {
         self.trail.push(slot);
     }
 
-    fn chart(&self) -> Chart {
+    /// The trajectories of the last `recent` slots kept (all of them for `None`).
+    fn chart(&self, recent: Option<usize>) -> Chart {
+        let start = recent.map_or(0, |k| self.trail.len().saturating_sub(k));
         let mut tracks: BTreeMap<(bool, u32), Vec<(f64, f64)>> = BTreeMap::new();
-        for slot in &self.trail {
+        for slot in &self.trail[start..] {
             for &(is_uav, id, x, y) in slot {
                 tracks.entry((is_uav, id)).or_default().push((x, y));
             }
@@ -271,14 +273,21 @@ impl Env {
         self.env.is_done()
     }
 
-    /// The trajectories so far as an RGB image, `(height, width, 3)` `uint8`.
-    fn render_rgb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let (pixels, (w, h)) = ntnsim_experiment::plot::rgb(&self.chart()).map_err(failed)?;
+    /// The trajectories of the last `recent` slots (every slot so far for `None`) as an RGB
+    /// image, `(height, width, 3)` `uint8`.
+    #[pyo3(signature = (recent=None))]
+    fn render_rgb<'py>(
+        &self,
+        py: Python<'py>,
+        recent: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let chart = self.chart(recent);
+        let (pixels, (w, h)) = ntnsim_experiment::plot::rgb(&chart).map_err(failed)?;
         PyArray1::from_vec(py, pixels).reshape([h as usize, w as usize, 3])
     }
 
     /// Draws the trajectories so far to `stem.png` and `stem.svg`.
     fn render_png(&self, stem: &str) -> PyResult<()> {
-        ntnsim_experiment::plot::save(&self.chart(), std::path::Path::new(stem)).map_err(failed)
+        ntnsim_experiment::plot::save(&self.chart(None), std::path::Path::new(stem)).map_err(failed)
     }
 }

@@ -81,3 +81,24 @@ def test_inconsistency_5_every_vector_mode_carries_one_info_dict() -> None:
     for key in ("mean_slot_aoi", "completions", "outages", "slot"):
         assert vi[key][0] == info[key], key
     assert {k: int(v[0]) for k, v in vi["clips"].items() if not k.startswith("_")} == info["clips"]
+
+
+def test_inconsistency_8_an_rgb_frame_is_the_current_state() -> None:
+    # `rgb_array` drew the whole trajectory so far, so RecordVideo's frames piled up; now each
+    # frame is the state: the last few slots' tails. After more slots than a tail holds, the
+    # frame differs from the cumulative drawing, consecutive frames differ, and every frame
+    # has the first one's size.
+    import numpy as np
+
+    env = ntnsim.parallel_env("paper", render_mode="rgb_array")
+    env.reset(seed=2)
+    frames = []
+    from ntnsim.env import RENDER_RECENT_SLOTS
+
+    for _ in range(3 * RENDER_RECENT_SLOTS):
+        env.step({a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents})
+        frames.append(env.render())
+    assert all(f.shape == frames[0].shape for f in frames)
+    assert not np.array_equal(frames[-1], frames[-2])
+    cumulative = env.unwrapped._env.render_rgb(None)
+    assert not np.array_equal(frames[-1], cumulative)
