@@ -186,8 +186,8 @@ pub fn classical() -> Vec<PolicySpec> {
 }
 
 /// What `ntnsim compare` plays when no `--policy` is given: greedy first (the reference),
-/// the classical schedulers, the resource optimiser and its Baseline-1 twin, random and
-/// Baseline 1.
+/// the classical schedulers, the resource optimiser and its Baseline-1 twin, and the trivial
+/// baselines (random, Baseline 1, zero, noise).
 pub fn default_policies() -> Vec<PolicySpec> {
     let mut all = classical();
     for optimiser in PolicySpec::with_role(Role::Optimiser) {

@@ -29,8 +29,8 @@ fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<
     json_to_py(py, &serde_json::to_value(value).map_err(failed)?)
 }
 
-/// `ntnsim compare`: every policy of `policies` (names; none: greedy, the classical
-/// schedulers, random and full power) on the same `seeds` seeds from index `first_seed`
+/// `ntnsim compare`: every policy of `policies` (names; none: `compare`'s default list, the
+/// trivial baselines last) on the same `seeds` seeds from index `first_seed`
 /// (default [`SeedPlan::COMPARISON_FIRST`]); returns the comparison `--json` prints.
 #[pyfunction]
 #[pyo3(signature = (scenario, policies = Vec::new(), seeds = 30, first_seed = None, threads = None, sets = Vec::new(), seed = None, kind = "path"))]

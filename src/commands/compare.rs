@@ -12,7 +12,7 @@ use super::{Failure, ScenarioArgs, blamed, parse_policy, print_json, say};
 pub(crate) struct CompareArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, or a checkpoint folder. Default: greedy, the classical schedulers, the optimiser and full_power+optimiser, random and full power.
+    /// A policy to compare (repeat the flag; the first is the reference): a built-in, full_power+NAME, centroid+NAME, a shipped policy or a checkpoint folder. Default: greedy, the classical schedulers, the optimiser and full_power+optimiser, random, full power, zero and noise.
     #[arg(long = "policy", value_parser = parse_policy)]
     policies: Vec<PolicySpec>,
     /// Several training runs compared as one (repeat the flag): NAME=POLICY,POLICY,… (each a

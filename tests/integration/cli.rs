@@ -434,6 +434,102 @@ fn compare_plays_every_policy_on_the_same_seeds_at_any_thread_count() {
 }
 
 #[test]
+fn compare_aggregates_groups_of_runs_as_rliable_does() {
+    // Three "runs" of one group and two of another: the rows are the members', the IQM is the
+    // trimmed mean of the group's 3 × 4 per-seed values (3 cut from each end), and the
+    // probability of improvement the per-seed share of (member, member) pairs won, averaged.
+    let dir = scratch();
+    let s = scenario("smoke.ron");
+    let args = [
+        "compare",
+        &s,
+        "--seeds",
+        "4",
+        "--json",
+        "--policy",
+        "greedy",
+        "--group",
+        "classical=max_age,whittle,max_weight",
+        "--group",
+        "trivial=random,noise",
+    ];
+    let o = ntnsim(&args, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let per_seed = |i: usize| -> Vec<f64> {
+        c["rows"][i]["per_seed"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let names: Vec<&str> = c["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["policy"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "greedy",
+            "max_age",
+            "whittle",
+            "max_weight",
+            "random",
+            "noise"
+        ]
+    );
+    let mut flat: Vec<f64> = (1..4).flat_map(per_seed).collect();
+    flat.sort_by(f64::total_cmp);
+    let iqm = flat[3..9].iter().sum::<f64>() / 6.0;
+    let g = &c["groups"][0];
+    assert_eq!(
+        g["members"],
+        serde_json::json!(["max_age", "whittle", "max_weight"])
+    );
+    assert!((g["iqm"]["estimate"].as_f64().unwrap() - iqm).abs() < 1e-12);
+    assert!(g["iqm"]["low"].as_f64().unwrap() <= iqm && iqm <= g["iqm"]["high"].as_f64().unwrap());
+    let won = |a: &[f64], b: &[f64]| {
+        let score = |x: f64, y: f64| match x.total_cmp(&y) {
+            std::cmp::Ordering::Less => 1.0,
+            std::cmp::Ordering::Equal => 0.5,
+            std::cmp::Ordering::Greater => 0.0,
+        };
+        let sum: f64 = a
+            .iter()
+            .map(|&x| b.iter().map(|&y| score(x, y)).sum::<f64>())
+            .sum();
+        sum / (a.len() * b.len()) as f64
+    };
+    let p: f64 = (0..4)
+        .map(|r| {
+            let a: Vec<f64> = (1..4).map(|i| per_seed(i)[r]).collect();
+            let b: Vec<f64> = (4..6).map(|i| per_seed(i)[r]).collect();
+            won(&a, &b)
+        })
+        .sum::<f64>()
+        / 4.0;
+    let pair = &c["group_pairs"][0];
+    assert_eq!(
+        (pair["better"].as_str(), pair["than"].as_str()),
+        (Some("classical"), Some("trivial"))
+    );
+    assert!((pair["probability"]["estimate"].as_f64().unwrap() - p).abs() < 1e-12);
+    let without_json: Vec<&str> = args.iter().copied().filter(|a| *a != "--json").collect();
+    let text = ntnsim(&without_json, dir.path());
+    assert!(String::from_utf8_lossy(&text.stdout).contains("groups (IQM over runs × seeds"));
+    let bad = ntnsim(&["compare", &s, "--group", "classical"], dir.path());
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("expected NAME=POLICY,POLICY"),
+        "{}",
+        stderr(&bad)
+    );
+}
+
+#[test]
 fn bound_reports_its_pieces_and_a_policy_typo_lists_the_names() {
     let o = ntnsim(&["bound", &scenario("paper.ron"), "--json"], &root());
     assert!(o.status.success(), "{}", stderr(&o));
