@@ -188,6 +188,9 @@ impl Policy for NoisePolicy {
     }
 }
 
+/// The prefix that composes Baseline 1 over a policy: `full_power+NAME`.
+pub const FULL_POWER_PREFIX: &str = "full_power+";
+
 /// Baseline 1's own name: full power over random decisions, the paper's.
 pub const BASELINE_ONE_NAME: &str = "full_power";
 
@@ -197,7 +200,7 @@ pub fn full_power_name(inner: &str) -> String {
     if inner == RandomPolicy::NAME {
         BASELINE_ONE_NAME.to_owned()
     } else {
-        format!("full_power+{inner}")
+        format!("{FULL_POWER_PREFIX}{inner}")
     }
 }
 

@@ -16,8 +16,8 @@ use ntnsim_models::world::WorldConfig;
 
 use crate::Policy;
 use crate::baselines::{
-    BASELINE_ONE_NAME, CENTROID_PREFIX, CentroidFlight, FullPower, GreedyPolicy, NoisePolicy,
-    RandomPolicy, ZeroPolicy, full_power_name,
+    BASELINE_ONE_NAME, CENTROID_PREFIX, CentroidFlight, FULL_POWER_PREFIX, FullPower, GreedyPolicy,
+    NoisePolicy, RandomPolicy, ZeroPolicy, full_power_name,
 };
 use crate::classical::IndexPolicy;
 use crate::classical::index::IndexRule;
@@ -175,7 +175,7 @@ impl Registry {
         if let Some(b) = plain(name) {
             return Some(PolicySpec::BuiltIn(b));
         }
-        let inner = plain(name.strip_prefix("full_power+")?)?;
+        let inner = plain(name.strip_prefix(FULL_POWER_PREFIX)?)?;
         if inner.name == RandomPolicy::NAME
             && let Some(baseline) = plain(BASELINE_ONE_NAME)
         {
@@ -228,6 +228,9 @@ impl Default for PolicySpec {
         PolicySpec::BuiltIn(&BUILT_INS[0])
     }
 }
+
+/// A composition's constructor: the policy over `inner`.
+type Compose = fn(Box<PolicySpec>) -> PolicySpec;
 
 /// An argument that names no policy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -315,23 +318,20 @@ impl PolicySpec {
         if let Some(spec) = PolicySpec::built_in_named(argument) {
             return Ok(spec);
         }
-        // The centroid rule's flight over any policy.
-        if let Some(inner) = argument.strip_prefix(CENTROID_PREFIX)
-            && !Path::new(argument).exists()
-        {
-            let inner = PolicySpec::parse(inner).map_err(|_| UnknownPolicy {
-                argument: argument.to_owned(),
-            })?;
-            return Ok(PolicySpec::CentroidFlightOf(Box::new(inner)));
-        }
-        // Baseline 1 over a trained or shipped policy: its powers held at the maximum.
-        if let Some(inner) = argument.strip_prefix("full_power+")
-            && !Path::new(argument).exists()
-        {
-            let inner = PolicySpec::parse(inner).map_err(|_| UnknownPolicy {
-                argument: argument.to_owned(),
-            })?;
-            return Ok(PolicySpec::FullPowerOf(Box::new(inner)));
+        // A composition over any policy (a folder of that name wins, as below).
+        let compositions: [(&str, Compose); 2] = [
+            (CENTROID_PREFIX, PolicySpec::CentroidFlightOf),
+            (FULL_POWER_PREFIX, PolicySpec::FullPowerOf),
+        ];
+        for (prefix, compose) in compositions {
+            if let Some(inner) = argument.strip_prefix(prefix)
+                && !Path::new(argument).exists()
+            {
+                let inner = PolicySpec::parse(inner).map_err(|_| UnknownPolicy {
+                    argument: argument.to_owned(),
+                })?;
+                return Ok(compose(Box::new(inner)));
+            }
         }
         if Path::new(argument).join("checkpoint.json").is_file() {
             return Ok(PolicySpec::Checkpoint(argument.to_owned()));
