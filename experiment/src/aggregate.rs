@@ -47,11 +47,16 @@ pub fn interquartile_mean(values: &[f64]) -> f64 {
 pub fn iqm_interval(scores: &[Vec<f64>]) -> Interval {
     let flat: Vec<f64> = scores.iter().flatten().copied().collect();
     let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
-    let mut sample = Vec::with_capacity(flat.len());
+    let (mut sample, mut column) = (Vec::with_capacity(flat.len()), Vec::new());
+    let seeds = scores.first().map_or(0, Vec::len);
     let replicates = (0..BOOTSTRAP_REPLICATES)
         .map(|_| {
+            // Seed by seed, as many runs' scores as there are runs, drawn with replacement.
             sample.clear();
-            resample_runs(scores, &mut rng, &mut sample);
+            for s in 0..seeds {
+                draw_column(scores, s, &mut rng, &mut column);
+                sample.extend_from_slice(&column);
+            }
             interquartile_mean(&sample)
         })
         .collect();
@@ -100,17 +105,6 @@ fn mann_whitney(a: &[f64], b: &[f64]) -> f64 {
         })
         .sum();
     wins / (a.len() * b.len()).max(1) as f64
-}
-
-/// Appends to `out`, seed by seed, as many runs' scores as there are runs, drawn with
-/// replacement independently for each seed.
-fn resample_runs(scores: &[Vec<f64>], rng: &mut ChaCha8Rng, out: &mut Vec<f64>) {
-    let seeds = scores.first().map_or(0, Vec::len);
-    let mut column = Vec::new();
-    for s in 0..seeds {
-        draw_column(scores, s, rng, &mut column);
-        out.extend_from_slice(&column);
-    }
 }
 
 /// Seed `s`'s scores of as many runs as `scores` has, drawn with replacement, into `out`.

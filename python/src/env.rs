@@ -46,13 +46,17 @@ pub(crate) fn owned(actions: &[PyReadonlyArray1<'_, f32>]) -> PyResult<Vec<Vec<f
     actions.iter().map(|a| a.to_vec().map_err(bad)).collect()
 }
 
-impl Env {
-    fn baselines_mut(&mut self) -> &mut Vec<(String, Box<dyn Policy>)> {
-        self.baselines
-            .get_mut()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
+/// The built baselines, through `&mut` (which needs no lock, and no lock is ever taken, so
+/// none is poisoned).
+fn unlocked(
+    baselines: &mut Mutex<Vec<(String, Box<dyn Policy>)>>,
+) -> &mut Vec<(String, Box<dyn Policy>)> {
+    baselines
+        .get_mut()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
+impl Env {
     fn record_positions(&mut self) {
         if !self.keep_trail || self.trail.len() >= TRAIL_SLOTS {
             return;
@@ -156,7 +160,7 @@ impl Env {
         seed: u64,
     ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
         self.env.reset(seed).map_err(failed)?;
-        for (_, p) in self.baselines_mut() {
+        for (_, p) in unlocked(&mut self.baselines) {
             p.reset(seed);
         }
         self.episode_seed = Some(seed);
@@ -229,13 +233,13 @@ impl Env {
     /// Builds the policy `name` (a built-in or a checkpoint folder) for this environment, or
     /// says why it cannot be (`ValueError`).
     fn check_policy(&mut self, name: &str) -> PyResult<()> {
-        if !self.baselines_mut().iter().any(|(n, _)| n == name) {
+        if !unlocked(&mut self.baselines).iter().any(|(n, _)| n == name) {
             let spec = PolicySpec::parse(name).map_err(blamed)?;
             let mut policy = spec.build(&self.env).map_err(blamed)?;
             if let Some(seed) = self.episode_seed {
                 policy.reset(seed);
             }
-            self.baselines_mut().push((name.to_owned(), policy));
+            unlocked(&mut self.baselines).push((name.to_owned(), policy));
         }
         Ok(())
     }
@@ -253,10 +257,7 @@ impl Env {
             return Err(bad("policy_actions called before reset"));
         }
         let mut actions = ntnsim_agents::action_buffers(&self.env);
-        let baselines = self
-            .baselines
-            .get_mut()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let baselines = unlocked(&mut self.baselines);
         if let Some((_, policy)) = baselines.iter_mut().find(|(n, _)| n == name) {
             policy.act(&self.env, &mut actions);
         }

@@ -43,6 +43,13 @@ fn full_action_config() -> LearnConfig {
     }
 }
 
+/// Learners of `config` for `env`'s agents, their actors at no correction.
+fn trainer(env: &Env, algorithm: Algorithm, config: LearnConfig, seed: u64) -> Trainer {
+    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
+    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
+    Trainer::new(algorithm, config, &obs, &act, seed).expect("a trainer")
+}
+
 #[test]
 fn with_no_correction_the_learner_plays_the_optimiser() {
     // A residual actor starts with a zero output layer: its composition with the optimiser's
@@ -50,9 +57,7 @@ fn with_no_correction_the_learner_plays_the_optimiser() {
     // the optimiser's to the bit.
     let cfg = crowded();
     let mut env = Env::new(cfg.clone()).unwrap();
-    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
-    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
-    let m = Trainer::new(Algorithm::Maddpg, full_action_config(), &obs, &act, 3).unwrap();
+    let m = trainer(&env, Algorithm::Maddpg, full_action_config(), 3);
     let mut learned = current_policy(&m).unwrap();
     assert_eq!(learned.name(), "maddpg+optimiser");
     let got = run_episode(&mut env, &mut learned, 11, |_, _| {}).unwrap();
@@ -163,9 +168,7 @@ fn baseline_one_over_a_learner_plans_for_full_power_and_plays_it() {
     // when the learner corrects nothing.
     let cfg = crowded();
     let mut env = Env::new(cfg).unwrap();
-    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
-    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
-    let m = Trainer::new(Algorithm::Vfrl, full_action_config(), &obs, &act, 3).unwrap();
+    let m = trainer(&env, Algorithm::Vfrl, full_action_config(), 3);
     let mut learned = FullPower::new(current_policy(&m).unwrap());
     assert_eq!(learned.name(), "full_power+vfrl+optimiser");
     let got = run_episode(&mut env, &mut learned, 2, |_, _| {}).unwrap();
@@ -267,9 +270,7 @@ fn priority_config() -> LearnConfig {
 #[test]
 fn a_priority_learner_over_the_optimiser_starts_as_the_optimiser() {
     let mut env = Env::new(crowded()).unwrap();
-    let obs: Vec<usize> = env.agents().iter().map(|a| a.observation_size).collect();
-    let act: Vec<usize> = env.agents().iter().map(|a| a.action_size).collect();
-    let m = Trainer::new(Algorithm::Maddpg, priority_config(), &obs, &act, 4).unwrap();
+    let m = trainer(&env, Algorithm::Maddpg, priority_config(), 4);
     let mut learned = current_policy(&m).unwrap();
     assert_eq!(learned.name(), "maddpg+optimiser-priority");
     let got = run_episode(&mut env, &mut learned, 8, |_, _| {}).unwrap();
