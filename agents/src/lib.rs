@@ -11,7 +11,7 @@
 //! resource optimiser ([`optimiser`]) solves each slot's allocation instead. The
 //! learned agents (MADDPG, P2P-VFRL, evolution strategies) are in [`learned`]; [`registry`]
 //! names, parses and builds every policy ([`PolicySpec`]); [`episode`] plays one in an
-//! environment.
+//! environment; [`interface`] turns an outside learner's structured actions into the paper's.
 
 #![warn(missing_docs)]
 
@@ -19,6 +19,7 @@ pub mod baselines;
 pub mod classical;
 pub mod episode;
 pub mod generalist;
+pub mod interface;
 pub mod learned;
 pub mod optimiser;
 pub mod planner;

@@ -34,15 +34,29 @@ impl PriorityComposer {
     /// The composer of `guide`, if its mode is [`GuideMode::Priority`].
     pub fn of(guide: Option<&GuideConfig>) -> Option<PriorityComposer> {
         let g = guide.filter(|g| g.mode == GuideMode::Priority)?;
-        let base = match g.demonstrator {
+        Some(PriorityComposer::new(
+            g.demonstrator,
+            g.residual_scale,
+            g.priority_slots,
+        ))
+    }
+
+    /// The composer over `demonstrator`, its corrections moving values by up to
+    /// `residual_scale` and its offsets worth `priority_slots` slots of age per unit.
+    pub fn new(
+        demonstrator: Demonstrator,
+        residual_scale: f64,
+        priority_slots: f64,
+    ) -> PriorityComposer {
+        let base = match demonstrator {
             Demonstrator::Greedy => Base::Greedy(Box::default()),
             Demonstrator::Optimiser => Base::Optimiser(Box::default()),
         };
-        Some(PriorityComposer {
+        PriorityComposer {
             base,
-            residual_scale: g.residual_scale,
-            priority_slots: g.priority_slots,
-        })
+            residual_scale,
+            priority_slots,
+        }
     }
 
     /// Called at the start of each episode.

@@ -9,6 +9,7 @@ mod classical;
 mod common;
 mod full_action;
 mod generalist;
+mod interfaces;
 mod learner_math;
 mod learning;
 mod optimiser;
