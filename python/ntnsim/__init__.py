@@ -9,7 +9,8 @@
 * :class:`VectorEnv` — many worlds stepped in one call, in Rust, on all cores.
 * :mod:`ntnsim.gym` — Gymnasium's ``Env`` and ``VectorEnv`` (``gymnasium.make("ntnsim/Ntn-v0")``).
 * :func:`run` — a whole run with a built-in or shipped policy, as ``ntnsim run`` does.
-* :func:`scenarios`, :func:`policies` — what ships inside the package, usable by name.
+* :func:`scenarios`, :func:`policies` — what ships inside the package, usable by name;
+  :func:`action_interfaces` — the action interfaces an env takes (``actions=``).
 * :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.
 * :func:`load_actors` — a checkpoint's actors as NumPy arrays.
 * :func:`compare`, :func:`bound`, :func:`sweep` — the studies of ``ntnsim compare``, ``bound``
@@ -28,7 +29,7 @@ from ._ntnsim import __version__, episode_seed, world_seed  # noqa: E402
 from .env import ParallelEnv, env, parallel_env, policy  # noqa: E402
 from .layout import Layout  # noqa: E402
 from .runs import load_actors, run  # noqa: E402
-from .shipped import policies, scenario_text, scenarios  # noqa: E402
+from .shipped import action_interfaces, policies, scenario_text, scenarios  # noqa: E402
 from .studies import bound, compare, sweep  # noqa: E402
 from .vector import VectorEnv  # noqa: E402
 
@@ -37,6 +38,7 @@ __all__ = [
     "ParallelEnv",
     "VectorEnv",
     "__version__",
+    "action_interfaces",
     "bound",
     "compare",
     "env",

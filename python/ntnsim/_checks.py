@@ -31,6 +31,13 @@ def threads(value: Any) -> int | None:
     return None if value is None else whole("threads", value, 1, 1024)
 
 
+def interface(value: Any) -> str:
+    """An action interface's name (the extension says which names there are)."""
+    if not isinstance(value, str):
+        raise ValueError(f"actions: expected an action interface's name, got {value!r}")
+    return value
+
+
 def action(agent: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     """An agent's action as ``float32`` of ``shape``: numbers only (no strings, no booleans)."""
     if type(value) is np.ndarray and value.dtype == np.float32 and value.shape == shape and value.flags.c_contiguous:

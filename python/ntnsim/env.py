@@ -45,6 +45,13 @@ class ParallelEnv(_PettingZooParallelEnv):
     ``"paper-shared"``, or a checkpoint folder) supplies the action of every agent that ``step``
     is not given one for. ``max_cycles`` truncates every episode after that many steps.
 
+    ``actions`` chooses what an action means (:func:`ntnsim.action_interfaces`): ``"paper"``
+    (the default) the paper's raw action; ``"ranked"`` one score per user (the shared plan
+    serves the highest first; zeros play greedy); ``"optimiser_priority"`` one worth offset per
+    user over the resource optimiser (zeros play the optimiser); ``"optimiser"`` the paper's
+    layout as corrections of the optimiser's action. Values outside ``[-1, 1]`` are clamped
+    there and counted (``infos[agent]["clamped"]``). ``policy`` needs ``"paper"``.
+
     An env pickles (and deep-copies) by its resolved scenario and the steps of its episode so
     far, replayed on load: the copy continues exactly as the original would.
     """
@@ -60,14 +67,17 @@ class ParallelEnv(_PettingZooParallelEnv):
         render_mode: Optional[str] = None,
         render_path: Optional[str] = None,
         max_cycles: Optional[int] = None,
+        actions: str = "paper",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         seed = _checks.seed("seed", seed)
         self.max_cycles = None if max_cycles is None else _checks.whole("max_cycles", max_cycles, 1, 2**31)
         text, kind = source(scenario)
-        self._env = _ntnsim.Env(text, as_sets(overrides), seed, render_mode is not None, kind)
+        self._env = _ntnsim.Env(text, as_sets(overrides), seed, render_mode is not None, kind, _checks.interface(actions))
         self._policy = policy
+        if policy is not None and actions != "paper":
+            raise ValueError(f"policy: a policy fills in the paper's actions, and this env takes {actions!r} ones; use actions='paper'")
         if policy is not None:
             # Checked now, so that a bad name fails here and not at the first step.
             self._env.check_policy(policy)
@@ -209,6 +219,7 @@ class ParallelEnv(_PettingZooParallelEnv):
         return {
             "scenario": self._env.scenario_ron(),
             "policy": self._policy,
+            "actions": self._env.actions,
             "render_mode": self.render_mode,
             "render_path": self.render_path,
             "max_cycles": self.max_cycles,
@@ -224,6 +235,7 @@ class ParallelEnv(_PettingZooParallelEnv):
             self,
             state["scenario"],
             policy=state["policy"],
+            actions=state.get("actions", "paper"),
             render_mode=state["render_mode"],
             render_path=state["render_path"],
             max_cycles=state["max_cycles"],
@@ -250,11 +262,13 @@ def parallel_env(
     render_mode: Optional[str] = None,
     max_cycles: Optional[int] = None,
     render_path: Optional[str] = None,
+    actions: str = "paper",
 ) -> ParallelEnv:
     """The PettingZoo ``ParallelEnv`` of ``scenario`` (a file, a shipped scenario's name, RON
     text or a dict; the paper's by default); ``overrides`` takes the paths of ``--set``
     (``{"world.users.count": 20}``), ``seed`` replaces the scenario's master seed, ``policy``
-    drives the agents ``step`` gets no action for, ``max_cycles`` truncates episodes."""
+    drives the agents ``step`` gets no action for, ``max_cycles`` truncates episodes,
+    ``actions`` names the action interface (:class:`ParallelEnv`)."""
     return ParallelEnv(
         scenario,
         seed=seed,
@@ -263,6 +277,7 @@ def parallel_env(
         render_mode=render_mode,
         render_path=render_path,
         max_cycles=max_cycles,
+        actions=actions,
     )
 
 
@@ -274,6 +289,7 @@ def env(
     render_mode: Optional[str] = None,
     max_cycles: Optional[int] = None,
     render_path: Optional[str] = None,
+    actions: str = "paper",
 ) -> Any:
     """The same environment in PettingZoo's AEC form (agents act in turn): ``parallel_env``'s
     arguments, in its order, through ``pettingzoo.utils.parallel_to_aec``."""
@@ -288,6 +304,7 @@ def env(
             render_mode=render_mode,
             max_cycles=max_cycles,
             render_path=render_path,
+            actions=actions,
         )
     )
 

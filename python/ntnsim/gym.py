@@ -38,7 +38,8 @@ def _split(action: np.ndarray, agents: List[str], sizes: List[int], axis: int) -
 
 class NtnEnv(gymnasium.Env):
     """One world, every agent's view at once (a ``gymnasium.Env``): ``scenario`` and the other
-    arguments as :func:`ntnsim.parallel_env`'s. The reward is the paper's shared one."""
+    arguments (``actions``, the action interface, among them) as :func:`ntnsim.parallel_env`'s.
+    The reward is the paper's shared one."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
@@ -48,8 +49,9 @@ class NtnEnv(gymnasium.Env):
         seed: Optional[int] = None,
         overrides: Optional[Mapping[str, Any]] = None,
         render_mode: Optional[str] = None,
+        actions: str = "paper",
     ) -> None:
-        self._env = ParallelEnv(scenario, seed=seed, overrides=overrides, render_mode=render_mode)
+        self._env = ParallelEnv(scenario, seed=seed, overrides=overrides, render_mode=render_mode, actions=actions)
         self.agents = list(self._env.possible_agents)
         self._sizes = [self._env.action_space(a).shape[0] for a in self.agents]
         self.observation_space = _joined([self._env.observation_space(a) for a in self.agents])
@@ -102,7 +104,7 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
     reward 0); ``SAME_STEP`` resets at once and puts the last observation in
     ``infos["final_obs"]`` (``infos["_final_obs"]`` marks the worlds that ended). ``infos``
     holds what ``sync`` and ``async`` vectors of :class:`NtnEnv` hold — ``aoi``,
-    ``mean_slot_aoi``, ``slot``, ``completions``, ``outages``, ``clips`` (a dict of one array per
+    ``mean_slot_aoi``, ``slot``, ``completions``, ``outages``, ``clamped``, ``clips`` (a dict of one array per
     constraint, with its own masks) — and each world's episode ``seed`` (``uint64``), with
     Gymnasium's ``_key`` masks.
     """
@@ -115,12 +117,13 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
         overrides: Optional[Mapping[str, Any]] = None,
         threads: Optional[int] = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        actions: str = "paper",
     ) -> None:
         mode = _autoreset_mode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode: NEXT_STEP or SAME_STEP, got {mode}")
         autoreset = "next_step" if mode == AutoresetMode.NEXT_STEP else "same_step"
-        self._vec = VectorEnv(num_envs, scenario, seed=seed, overrides=overrides, threads=threads, autoreset=autoreset)
+        self._vec = VectorEnv(num_envs, scenario, seed=seed, overrides=overrides, threads=threads, autoreset=autoreset, actions=actions)
         self.agents = list(self._vec.possible_agents)
         self._sizes = [self._vec.action_space(a).shape[0] for a in self.agents]
         self.num_envs = num_envs

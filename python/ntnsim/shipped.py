@@ -3,7 +3,7 @@ into the extension, so an installed wheel builds the paper's env by name from an
 
 from __future__ import annotations
 
-from typing import List
+from typing import Dict, List
 
 from . import _ntnsim
 
@@ -16,6 +16,13 @@ def scenarios() -> List[str]:
 def policies() -> List[str]:
     """The shipped policies' names: ``policy="paper-shared"`` wherever a policy is taken."""
     return list(_ntnsim.shipped_policies())
+
+
+def action_interfaces() -> Dict[str, str]:
+    """The action interfaces an env takes (``actions=``), each with what its values are:
+    ``paper`` (the raw action), ``ranked``, ``optimiser_priority``, ``optimiser``
+    (docs/python.md, "Action interfaces")."""
+    return dict(_ntnsim.action_interfaces())
 
 
 def scenario_text(name: str) -> str:

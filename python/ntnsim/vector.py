@@ -32,9 +32,11 @@ class VectorEnv:
     ``reset(seed=None)`` → ``{agent: (n, obs) array}``; ``step({agent: (n, act) array})`` →
     ``(observations, rewards (n,), terminated (n,), truncated (n,), infos)``; ``infos`` holds
     what a single env's step info holds — ``aoi`` and ``mean_slot_aoi``, ``slot``,
-    ``completions``, ``outages``, ``clips`` (one array per constraint) — and ``seed`` (each
+    ``completions``, ``outages``, ``clamped``, ``clips`` (one array per constraint) — and ``seed`` (each
     world's episode seed, ``uint64``), each as ``(n,)`` arrays (0 for a world reset by the call,
     next-step autoreset).
+    ``actions`` names the action interface, as :class:`ntnsim.ParallelEnv`'s (``infos["clamped"]``
+    counts each world's values clamped into ``[-1, 1]``).
     It pickles by its scenario and each world's episode so far (its actions, kept in Rust),
     replayed on load.
     """
@@ -47,14 +49,16 @@ class VectorEnv:
         overrides: Optional[Mapping[str, Any]] = None,
         threads: Optional[int] = None,
         autoreset: str = "same_step",
+        actions: str = "paper",
     ) -> None:
         n = _checks.whole("n", n, 1, 4096)
         seed = _checks.seed("seed", seed)
         threads = _checks.threads(threads)
         text, kind = source(scenario)
-        self._env = _ntnsim.VectorEnv(n, text, as_sets(overrides), seed, threads, kind, autoreset)
+        actions = _checks.interface(actions)
+        self._env = _ntnsim.VectorEnv(n, text, as_sets(overrides), seed, threads, kind, autoreset, actions)
         # The scenario as resolved (for pickling) and the agents' layouts, read from one world.
-        one = _ntnsim.Env(text, as_sets(overrides), seed, False, kind)
+        one = _ntnsim.Env(text, as_sets(overrides), seed, False, kind, actions)
         self._scenario = one.scenario_ron()
         self._threads, self.autoreset = threads, autoreset
         self.num_envs = n
@@ -126,6 +130,7 @@ class VectorEnv:
             "seed": self._env.seed,
             "threads": self._threads,
             "autoreset": self.autoreset,
+            "actions": self._env.actions,
             "started": self._started,
             "episodes": list(self._env.episodes),
             "pending": list(self._env.pending),
@@ -134,7 +139,9 @@ class VectorEnv:
         }
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
-        VectorEnv.__init__(self, state["n"], state["scenario"], threads=state["threads"], autoreset=state["autoreset"])
+        VectorEnv.__init__(
+            self, state["n"], state["scenario"], threads=state["threads"], autoreset=state["autoreset"], actions=state.get("actions", "paper")
+        )
         if not state["started"]:
             return
         self._env.reset(state["seed"])

@@ -2,12 +2,15 @@
 //! Observations leave as NumPy arrays (one copy out of the world's buffers), actions come in
 //! as `float32` arrays, checked before anything changes: a wrong length or a NaN raises
 //! `ValueError` naming the agent and the index, and the episode goes on as if the call had
-//! not been made.
+//! not been made. An env made with a structured action interface (`actions=`,
+//! [`ntnsim_agents::interface`]) takes that interface's actions and decodes them into the
+//! paper's before the world steps.
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
 
 use ntnsim_agents::Policy;
+use ntnsim_agents::interface::{ActionDecoder, ActionInterface};
 use ntnsim_env::{Env as RustEnv, EnvError, spaces};
 use ntnsim_experiment::plot::Chart;
 use ntnsim_experiment::run::trajectories_chart;
@@ -28,6 +31,10 @@ const TRAIL_SLOTS: usize = 4096;
 pub struct Env {
     scenario: Scenario,
     env: RustEnv,
+    /// What the actions `step` takes mean, and the paper's actions they decode to.
+    decoder: ActionDecoder,
+    input_sizes: Vec<usize>,
+    played: Vec<Vec<f32>>,
     /// The policies `policy_actions` has built, behind a mutex only so that the class is
     /// `Sync` (every use holds `&mut self`, so it is never locked).
     baselines: Mutex<Vec<(String, Box<dyn Policy>)>>,
@@ -57,6 +64,41 @@ fn unlocked(
 }
 
 impl Env {
+    /// Decodes the interface's `inputs` into `self.played` (nothing for `paper`, whose
+    /// actions the world checks and plays as they are); returns how many values were clamped
+    /// into `[-1, 1]`. Refuses, changing nothing, inputs of the wrong length or not finite.
+    fn decoded(&mut self, inputs: &[Vec<f32>]) -> PyResult<u64> {
+        if self.decoder.interface() == ActionInterface::Paper {
+            return Ok(0);
+        }
+        let names = self.agents();
+        if inputs.len() != names.len() {
+            return Err(bad(format!(
+                "expected one action per agent ({}), got {}",
+                names.join(", "),
+                inputs.len()
+            )));
+        }
+        for ((name, input), &size) in names.iter().zip(inputs).zip(&self.input_sizes) {
+            if input.len() != size {
+                return Err(bad(format!(
+                    "agent {name}: expected an action of {size} values, got {}",
+                    input.len()
+                )));
+            }
+            if let Some(k) = input.iter().position(|v| !v.is_finite()) {
+                return Err(bad(format!(
+                    "agent {name}: action value {k} is {}, not a finite number",
+                    input[k]
+                )));
+            }
+        }
+        if self.env.try_world().is_none() {
+            return Err(bad("step called before reset"));
+        }
+        Ok(self.decoder.decode(&self.env, inputs, &mut self.played))
+    }
+
     fn record_positions(&mut self) {
         if !self.keep_trail || self.trail.len() >= TRAIL_SLOTS {
             return;
@@ -94,18 +136,23 @@ impl Env {
     /// `load`), with `sets` (`PATH=VALUE`, the command line's `--set`) and `seed` (the master
     /// seed) applied; `trail` keeps the positions `render_rgb` and `render_png` draw.
     #[new]
-    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false, kind = "path"))]
+    #[pyo3(signature = (scenario, sets = Vec::new(), seed = None, trail = false, kind = "path", actions = "paper"))]
     fn new(
         scenario: &str,
         sets: Vec<String>,
         seed: Option<u64>,
         trail: bool,
         kind: &str,
+        actions: &str,
     ) -> PyResult<Env> {
+        let interface = ActionInterface::parse(actions).map_err(|e| bad(format!("actions: {e}")))?;
         let scenario = load(scenario, kind, &sets, seed)?;
         let env = RustEnv::new(scenario.world.clone()).map_err(blamed)?;
         Ok(Env {
             scenario,
+            decoder: ActionDecoder::new(interface),
+            input_sizes: interface.action_sizes(&env),
+            played: ntnsim_agents::action_buffers(&env),
             env,
             baselines: Mutex::new(Vec::new()),
             episode_seed: None,
@@ -130,10 +177,16 @@ impl Env {
             .collect()
     }
 
-    /// Each agent's action length.
+    /// Each agent's action length under the env's action interface.
     #[getter]
     fn action_sizes(&self) -> Vec<usize> {
-        self.env.agents().iter().map(|a| a.action_size).collect()
+        self.input_sizes.clone()
+    }
+
+    /// The action interface's name (`paper`, `ranked`, …).
+    #[getter]
+    fn actions(&self) -> &'static str {
+        self.decoder.interface().name()
     }
 
     /// The scenario's master seed.
@@ -160,6 +213,7 @@ impl Env {
         seed: u64,
     ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
         self.env.reset(seed).map_err(failed)?;
+        self.decoder.reset(seed);
         for (_, p) in unlocked(&mut self.baselines) {
             p.reset(seed);
         }
@@ -183,13 +237,20 @@ impl Env {
         Bound<'py, PyDict>,
     )> {
         let actions = owned(&actions)?;
-        let step = self.env.step(&actions).map_err(|e| match e {
+        let clamped = self.decoded(&actions)?;
+        let played = if self.decoder.interface() == ActionInterface::Paper {
+            &actions
+        } else {
+            &self.played
+        };
+        let step = self.env.step(played).map_err(|e| match e {
             EnvError::Action(a) => bad(a),
             EnvError::State(s) => bad(s),
             other => failed(other),
         })?;
         self.record_positions();
         let info = PyDict::new(py);
+        info.set_item("clamped", clamped)?;
         info.set_item("slot", step.info.slot)?;
         info.set_item("mean_slot_aoi", step.info.mean_slot_aoi)?;
         info.set_item("completions", step.info.completions)?;
@@ -209,7 +270,13 @@ impl Env {
     /// its observation and action with their bounds, as plain Python lists of dicts.
     fn layouts<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let cfg = &self.scenario.world;
-        let (uav, hap) = (spaces::uav_layout(cfg), spaces::hap_layout(cfg));
+        let (mut uav, mut hap) = (spaces::uav_layout(cfg), spaces::hap_layout(cfg));
+        let interface = self.decoder.interface();
+        for (layout, is_hap) in [(&mut uav, false), (&mut hap, true)] {
+            if let Some(segments) = interface.action_segments(cfg, is_hap) {
+                layout.action = segments;
+            }
+        }
         let mut out = Vec::new();
         for _ in 0..cfg.uavs.count {
             out.push(json_to_py(
@@ -252,6 +319,13 @@ impl Env {
         py: Python<'py>,
         name: &str,
     ) -> PyResult<Vec<Bound<'py, PyArray1<f32>>>> {
+        if self.decoder.interface() != ActionInterface::Paper {
+            return Err(bad(format!(
+                "policy {name:?}: a built-in policy gives the paper's actions, and this env takes \
+                 {:?} actions; play it in an env with actions=\"paper\"",
+                self.actions()
+            )));
+        }
         self.check_policy(name)?;
         if self.env.try_world().is_none() {
             return Err(bad("policy_actions called before reset"));

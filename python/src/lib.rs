@@ -80,6 +80,16 @@ fn shipped_policies() -> Vec<&'static str> {
     ntnsim_shipped::policy_names()
 }
 
+/// The action interfaces an env can be made with: `(name, summary)` each
+/// (`ntnsim.action_interfaces()`).
+#[pyfunction]
+fn action_interfaces() -> Vec<(&'static str, &'static str)> {
+    ntnsim_agents::interface::INTERFACES
+        .iter()
+        .map(|e| (e.name, e.summary))
+        .collect()
+}
+
 /// The RON text of the shipped scenario `name`.
 #[pyfunction]
 fn shipped_scenario_text(name: &str) -> PyResult<&'static str> {
@@ -131,6 +141,7 @@ fn _ntnsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(shipped_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_policies, m)?)?;
     m.add_function(wrap_pyfunction!(shipped_scenario_text, m)?)?;
+    m.add_function(wrap_pyfunction!(action_interfaces, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

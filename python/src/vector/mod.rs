@@ -8,6 +8,7 @@
 
 mod world_step;
 
+use ntnsim_agents::interface::{ActionDecoder, ActionInterface};
 use ntnsim_env::{AgentSizes, Env as RustEnv, EnvError};
 use ntnsim_models::counters::Constraint;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -18,8 +19,8 @@ use rayon::prelude::*;
 
 use crate::{bad, failed, load};
 use world_step::{
-    Autoreset, Slot, Stepped, buffers, copy_rows, episode_seed, forget, in_pool, on_all_threads,
-    play_into, pool_for, rows, step_world,
+    Autoreset, Slot, Stepped, buffers, copy_rows, decode_into, episode_seed, forget, in_pool,
+    on_all_threads, pool_for, rows, start, step_world,
 };
 
 /// Worlds of one scenario, stepped together.
@@ -30,6 +31,9 @@ pub struct VectorEnv {
     episodes: Vec<u64>,
     /// Each world's action vectors, reused from step to step.
     action_buffers: Vec<Vec<Vec<f32>>>,
+    /// Each world's decoder of the action interface, and its input buffers.
+    decoders: Vec<ActionDecoder>,
+    inputs: Vec<Vec<Vec<f32>>>,
     /// Each world's actions since its episode began, per agent (what a pickle replays).
     histories: Vec<Vec<Vec<f32>>>,
     names: Vec<String>,
@@ -61,7 +65,7 @@ impl VectorEnv {
 
     /// The actions as one flat `(n × act)` slice per agent, checked whole before any world
     /// moves: the agent, the shape, and the world and index of a value that is not finite.
-    fn actions<'a>(&self, actions: &'a [PyReadonlyArray2<'_, f32>]) -> PyResult<Vec<&'a [f32]>> {
+    fn checked_actions<'a>(&self, actions: &'a [PyReadonlyArray2<'_, f32>]) -> PyResult<Vec<&'a [f32]>> {
         if actions.len() != self.names.len() {
             return Err(bad(format!(
                 "expected one action array per agent ({}: {}), got {}",
@@ -120,6 +124,7 @@ fn info_arrays<'py>(py: Python<'py>, stepped: &[Stepped]) -> PyResult<Bound<'py,
     info.set_item("slot", counts(|s| s.slot))?;
     info.set_item("completions", counts(|s| s.completions))?;
     info.set_item("outages", counts(|s| s.outages))?;
+    info.set_item("clamped", counts(|s| s.clamped))?;
     let clips = PyDict::new(py);
     for c in Constraint::ALL {
         let column: Vec<u64> = stepped.iter().map(|s| s.clips.get(c)).collect();
@@ -185,16 +190,21 @@ impl VectorEnv {
             .zip(self.episodes.iter_mut())
             .zip(self.pending.iter_mut())
             .zip(self.action_buffers.iter_mut())
+            .zip(self.decoders.iter_mut().zip(self.inputs.iter_mut()))
             .zip(self.histories.iter_mut())
             .zip(rows)
             .map(
-                |(((((env, episode), pending), actions), history), rows)| Slot {
-                    env,
-                    episode,
-                    pending,
-                    actions,
-                    history,
-                    rows,
+                |((((((env, episode), pending), actions), (decoder, inputs)), history), rows)| {
+                    Slot {
+                        env,
+                        episode,
+                        pending,
+                        actions,
+                        decoder,
+                        inputs,
+                        history,
+                        rows,
+                    }
                 },
             )
             .collect();
@@ -230,9 +240,11 @@ fn check_memory(n: usize, world: &ntnsim_models::world::WorldConfig) -> PyResult
 impl VectorEnv {
     /// `n` worlds of the scenario `scenario` (of `kind` `path`, `ron` or `json`), with `sets`
     /// and `seed` applied, stepped on `threads` threads (all cores if none), reset in the same
-    /// call when they end (`autoreset="same_step"`) or in the next one (`"next_step"`).
+    /// call when they end (`autoreset="same_step"`) or in the next one (`"next_step"`), taking
+    /// the actions of the interface `actions` (`ntnsim_agents::interface`).
     #[new]
-    #[pyo3(signature = (n, scenario, sets = Vec::new(), seed = None, threads = None, kind = "path", autoreset = "same_step"))]
+    #[pyo3(signature = (n, scenario, sets = Vec::new(), seed = None, threads = None, kind = "path", autoreset = "same_step", actions = "paper"))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         n: usize,
         scenario: &str,
@@ -241,7 +253,10 @@ impl VectorEnv {
         threads: Option<usize>,
         kind: &str,
         autoreset: &str,
+        actions: &str,
     ) -> PyResult<VectorEnv> {
+        let interface =
+            ActionInterface::parse(actions).map_err(|e| bad(format!("actions: {e}")))?;
         if !(1..=4096).contains(&n) {
             return Err(bad(format!(
                 "n: must be at least 1 and at most 4096, got {n}"
@@ -266,7 +281,10 @@ impl VectorEnv {
             .map_err(bad)?;
         let pool = pool_for(threads)?;
         let agents = envs[0].agents().to_vec();
+        let input_sizes = interface.action_sizes(&envs[0]);
         Ok(VectorEnv {
+            decoders: vec![ActionDecoder::new(interface); n],
+            inputs: vec![input_sizes.iter().map(|&k| vec![0.0; k]).collect(); n],
             envs,
             seed: scenario.seed,
             episodes: vec![0; n],
@@ -274,7 +292,7 @@ impl VectorEnv {
             histories: vec![vec![Vec::new(); agents.len()]; n],
             names: agents.iter().map(|a| a.name.clone()).collect(),
             obs_sizes: agents.iter().map(|a| a.observation_size).collect(),
-            act_sizes: agents.iter().map(|a| a.action_size).collect(),
+            act_sizes: input_sizes,
             pool,
             sequential: threads == Some(1) || n == 1,
             autoreset,
@@ -299,10 +317,16 @@ impl VectorEnv {
         self.obs_sizes.clone()
     }
 
-    /// Each agent's action length.
+    /// Each agent's action length under the action interface.
     #[getter]
     fn action_sizes(&self) -> Vec<usize> {
         self.act_sizes.clone()
+    }
+
+    /// The action interface's name.
+    #[getter]
+    fn actions(&self) -> &'static str {
+        self.decoders[0].interface().name()
     }
 
     /// The master seed the worlds' seeds derive from.
@@ -347,15 +371,16 @@ impl VectorEnv {
         self.histories.iter_mut().for_each(|h| forget(h));
         let mut out = buffers(n, &self.obs_sizes);
         let rows = rows(n, &mut out, &self.obs_sizes);
-        let envs = &mut self.envs;
+        let (envs, decoders) = (&mut self.envs, &mut self.decoders);
         let pool = self.pool.as_ref();
         let result = py.detach(|| {
             in_pool(pool, || {
                 envs.par_iter_mut()
+                    .zip(decoders.par_iter_mut())
                     .zip(rows)
                     .enumerate()
-                    .try_for_each(|(i, (env, mut rows))| {
-                        env.reset(episode_seed(seed, i, 0))?;
+                    .try_for_each(|(i, ((env, decoder), mut rows))| {
+                        start(env, decoder, episode_seed(seed, i, 0))?;
                         copy_rows(env, &mut rows);
                         Ok::<(), EnvError>(())
                     })
@@ -384,19 +409,18 @@ impl VectorEnv {
             .iter()
             .map(|a| a.as_slice().map_err(bad))
             .collect::<PyResult<Vec<&[f32]>>>()?;
-        let env = &mut self.envs[world];
-        env.reset(episode_seed(self.seed, world, episode))
-            .map_err(failed)?;
+        let (env, decoder) = (&mut self.envs[world], &mut self.decoders[world]);
+        start(env, decoder, episode_seed(self.seed, world, episode)).map_err(failed)?;
         let history = &mut self.histories[world];
         forget(history);
-        let mut step: Vec<Vec<f32>> = self.act_sizes.iter().map(|&k| vec![0.0; k]).collect();
+        let (inputs, step) = (&mut self.inputs[world], &mut self.action_buffers[world]);
         for t in 0..steps {
             let rows_of_step = slices
                 .iter()
                 .zip(&self.act_sizes)
                 .map(|(array, &k)| &array[t * k..(t + 1) * k]);
-            play_into(&mut step, history, rows_of_step);
-            env.step(&step).map_err(bad)?;
+            decode_into(env, decoder, (inputs, step), history, rows_of_step);
+            env.step(step).map_err(bad)?;
         }
         self.episodes[world] = episode;
         self.pending[world] = pending;
@@ -439,7 +463,7 @@ impl VectorEnv {
         py: Python<'py>,
         actions: Vec<PyReadonlyArray2<'py, f32>>,
     ) -> PyResult<StepArrays<'py>> {
-        let flat = self.actions(&actions)?;
+        let flat = self.checked_actions(&actions)?;
         if self.envs.iter().any(|e| e.try_world().is_none()) {
             return Err(bad("step called before reset"));
         }

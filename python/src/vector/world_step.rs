@@ -4,8 +4,9 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use ntnsim_agents::interface::{ActionDecoder, ActionInterface};
 use ntnsim_engine::SeedPlan;
-use ntnsim_env::Env as RustEnv;
+use ntnsim_env::{Env as RustEnv, EnvError};
 use ntnsim_models::counters::ConstraintCounters;
 use pyo3::prelude::*;
 
@@ -39,6 +40,8 @@ pub(super) struct Stepped {
     pub(super) completions: u64,
     pub(super) outages: u64,
     pub(super) clips: ConstraintCounters,
+    /// The action interface's values clamped into `[-1, 1]`.
+    pub(super) clamped: u64,
     /// The ended episode's last observation (same-step autoreset), one per agent.
     pub(super) final_observation: Option<Vec<Vec<f32>>>,
 }
@@ -50,8 +53,13 @@ pub(super) struct Slot<'a> {
     pub(super) episode: &'a mut u64,
     pub(super) pending: &'a mut bool,
     pub(super) actions: &'a mut Vec<Vec<f32>>,
+    /// The action interface's decoder, and its inputs (unused for `paper`, whose actions are
+    /// copied into `actions` as they come).
+    pub(super) decoder: &'a mut ActionDecoder,
+    pub(super) inputs: &'a mut Vec<Vec<f32>>,
     /// The actions of the world's episode so far, per agent, step after step (what a pickled
-    /// copy replays); appended here, in the worker, with the capacity kept across episodes.
+    /// copy replays: the interface's, not the decoded ones); appended here, in the worker,
+    /// with the capacity kept across episodes.
     pub(super) history: &'a mut Vec<Vec<f32>>,
     pub(super) rows: Vec<&'a mut [f32]>,
 }
@@ -72,6 +80,35 @@ pub(super) fn play_into<'r>(
         buffer.copy_from_slice(row);
         past.extend_from_slice(row);
     }
+}
+
+/// Starts an episode of `env` on `seed`, and its decoder's.
+pub(super) fn start(
+    env: &mut RustEnv,
+    decoder: &mut ActionDecoder,
+    seed: u64,
+) -> Result<(), EnvError> {
+    env.reset(seed)?;
+    decoder.reset(seed);
+    Ok(())
+}
+
+/// Copies one step's actions (a row per agent, of the decoder's interface) into the history
+/// and the world's action buffers, decoded where the interface is not the paper's; returns
+/// how many values the decoding clamped.
+pub(super) fn decode_into<'r>(
+    env: &RustEnv,
+    decoder: &mut ActionDecoder,
+    (inputs, actions): (&mut [Vec<f32>], &mut [Vec<f32>]),
+    history: &mut [Vec<f32>],
+    rows: impl Iterator<Item = &'r [f32]>,
+) -> u64 {
+    if decoder.interface() == ActionInterface::Paper {
+        play_into(actions, history, rows);
+        return 0;
+    }
+    play_into(inputs, history, rows);
+    decoder.decode(env, inputs, actions)
 }
 
 /// Empty stacked observations, one `(n × obs)` buffer per agent.
@@ -118,7 +155,7 @@ pub(super) fn step_world(
         *slot.pending = false;
         *slot.episode += 1;
         let seed = episode_seed(seed, i, *slot.episode);
-        slot.env.reset(seed).map_err(|e| e.to_string())?;
+        start(slot.env, slot.decoder, seed).map_err(|e| e.to_string())?;
         forget(slot.history);
         copy_rows(slot.env, &mut rows);
         return Ok(Stepped {
@@ -130,6 +167,7 @@ pub(super) fn step_world(
             completions: 0,
             outages: 0,
             clips: ConstraintCounters::default(),
+            clamped: 0,
             final_observation: None,
         });
     }
@@ -137,15 +175,20 @@ pub(super) fn step_world(
         .iter()
         .zip(sizes)
         .map(|(values, &k)| &values[i * k..(i + 1) * k]);
-    play_into(slot.actions, slot.history, rows_of_world);
+    let clamped = decode_into(
+        slot.env,
+        slot.decoder,
+        (slot.inputs, slot.actions),
+        slot.history,
+        rows_of_world,
+    );
     let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
     let ended = step.terminated || step.truncated;
     let mut final_observation = None;
     if ended && autoreset == Autoreset::SameStep {
         final_observation = Some(slot.env.observations().to_vec());
         *slot.episode += 1;
-        slot.env
-            .reset(episode_seed(seed, i, *slot.episode))
+        start(slot.env, slot.decoder, episode_seed(seed, i, *slot.episode))
             .map_err(|e| e.to_string())?;
         forget(slot.history);
     } else if ended {
@@ -161,6 +204,7 @@ pub(super) fn step_world(
         completions: step.info.completions,
         outages: step.info.outages,
         clips: step.info.clips,
+        clamped,
         final_observation,
     })
 }
