@@ -5,12 +5,16 @@ learns from its own observation and the shared reward (minus the slot's mean AoI
 the clipped surrogate, Adam, running observation normalisation and reward scaling. Episodes that end by the
 horizon are bootstrapped from Gymnasium's final observation (same-step autoreset).
 
-    python python/examples/train_ppo.py --scenario train_small --seconds 120
+    python python/examples/train_ppo.py --scenario train_small --seconds 120 --actions optimiser_priority
 
-Then it scores the learned policy (its mean action) against the trivial baselines (uniform
-random actions, the zero action, small N(0, 0.1²) noise around zero) and the greedy
-scheduler on held-out seeds, the same seeds for all (paired), and prints the mean slot
-AoI of each, the paired differences and their standard errors. Training plays the episodes of
+``--actions`` is the action interface the agents learn on (``ntnsim.action_interfaces()``):
+``optimiser_priority`` (the default: one worth offset per user over the resource optimiser),
+``ranked`` (one score per user over the shared plan), ``optimiser`` or ``paper`` (the raw action).
+Then it scores the learned policy (its mean action) against the trivial baselines of the same
+interface (uniform random actions, the zero action — the plan the interface is relative to —
+and small N(0, 0.1²) noise around zero) and the greedy and MaxAge schedulers on held-out seeds,
+the same seeds for all (paired), and prints the mean slot AoI of each, the paired differences
+and their standard errors. Training plays the episodes of
 `VectorEnv(seed=--seed)`; the held-out seeds are 2**40 + 100, 101, … (a range no world of that
 plan draws, apart from the seeds the settings were chosen on). The README's "From Python" gives the result on a 2-core machine.
 """
@@ -22,12 +26,13 @@ import math
 import statistics
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 import numpy.typing as npt
 
 import ntnsim
+from ntnsim import evaluation
 
 Array = npt.NDArray[np.float64]
 # The evaluation seeds: 2**40 + 100 + k. The settings (lr 1e-3, γ 0.99, the reward scaling) were
@@ -201,12 +206,13 @@ class Settings:
     iterations: int = 10**9
     lr: float = 1e-3
     gamma: float = 0.99
+    actions: str = "optimiser_priority"
 
 
 def train(settings: Settings) -> Dict[str, Learner]:
     scenario, worlds, seconds, seed, iterations = settings.scenario, settings.worlds, settings.seconds, settings.seed, settings.iterations
     rng = np.random.default_rng(seed)
-    venv = ntnsim.VectorEnv(worlds, scenario, seed=seed)
+    venv = ntnsim.VectorEnv(worlds, scenario, seed=seed, actions=settings.actions)
     learners = {
         a: Learner(
             Mlp(rng, (venv.observation_space(a).shape[0], venv.action_space(a).shape[0]), 0.01),
@@ -257,23 +263,6 @@ def train(settings: Settings) -> Dict[str, Learner]:
     return learners
 
 
-Policy = Callable[[ntnsim.ParallelEnv, Dict[str, np.ndarray]], Dict[str, np.ndarray]]
-
-
-def score(scenario: str, act: Policy, seeds: List[int]) -> List[float]:
-    """The mean slot AoI of one episode per seed, `act` choosing every slot's actions."""
-    out = []
-    for seed in seeds:
-        env = ntnsim.parallel_env(scenario, seed=seed)
-        observations, _ = env.reset(seed=seed)
-        ages = []
-        while env.agents:
-            observations, _, _, _, infos = env.step(act(env, observations))
-            ages.append(infos["hap"]["aoi"])
-        out.append(statistics.fmean(ages))
-    return out
-
-
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--scenario", default="train_small")
@@ -284,10 +273,10 @@ def main() -> None:
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--eval-seeds", type=int, default=30)
+    p.add_argument("--actions", default="optimiser_priority", choices=sorted(ntnsim.action_interfaces()))
     a = p.parse_args()
-    learners = train(Settings(a.scenario, a.worlds, a.seconds, a.seed, a.iterations, a.lr, a.gamma))
+    learners = train(Settings(a.scenario, a.worlds, a.seconds, a.seed, a.iterations, a.lr, a.gamma, a.actions))
     seeds = [HELD_OUT + k for k in range(a.eval_seeds)]
-    rng = np.random.default_rng(a.seed + 1)
 
     def learned(env: ntnsim.ParallelEnv, observations: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
         out = {}
@@ -296,31 +285,10 @@ def main() -> None:
             out[agent] = np.clip(mean[0], -1, 1).astype(np.float32)
         return out
 
-    def random(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
-        return {agent: rng.uniform(-1, 1, env.action_space(agent).shape).astype(np.float32) for agent in env.agents}
-
-    def zero(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
-        return {agent: np.zeros(env.action_space(agent).shape, np.float32) for agent in env.agents}
-
-    def noise(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
-        # What an untrained actor with small outputs plays: N(0, 0.1²), as the `noise` built-in.
-        return {
-            agent: np.clip(rng.normal(0.0, 0.1, env.action_space(agent).shape), -1, 1).astype(np.float32)
-            for agent in env.agents
-        }
-
-    def greedy(env: ntnsim.ParallelEnv, _: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:
-        return ntnsim.policy("greedy", env)(None)
-
-    baselines = (("random", random), ("zero", zero), ("noise", noise), ("greedy", greedy))
-    scores = {name: score(a.scenario, f, seeds) for name, f in (("ppo", learned), *baselines)}
-    for name, values in scores.items():
-        print(f"{name:7s} mean slot AoI {statistics.fmean(values):.3f} on {len(seeds)} held-out seeds")
-    for other, _ in baselines:
-        diff = [x - y for x, y in zip(scores["ppo"], scores[other])]
-        se = statistics.stdev(diff) / math.sqrt(len(diff)) if len(diff) > 1 else float("nan")
-        print(f"ppo − {other}: {statistics.fmean(diff):+.3f} ± {se:.3f} (paired, standard error)")
-
+    # The trivial baselines play the learner's interface; the schedulers the paper's actions.
+    policies = {"ppo": (learned, a.actions), **evaluation.baseline_policies(a.actions, seed=a.seed + 1)}
+    scores = {name: evaluation.evaluate(act, a.scenario, seeds, actions) for name, (act, actions) in policies.items()}
+    print("\n".join(evaluation.paired_table(scores, "ppo")))
 
 if __name__ == "__main__":
     main()

@@ -13,6 +13,8 @@
   :func:`action_interfaces` — the action interfaces an env takes (``actions=``).
 * :func:`policy` — a built-in policy as a callable for a :class:`ParallelEnv`.
 * :func:`load_actors` — a checkpoint's actors as NumPy arrays.
+* :mod:`ntnsim.evaluation` — a Python policy scored on held-out seeds beside the trivial
+  baselines and the schedulers; :mod:`ntnsim.sb3` — the vector as a Stable-Baselines3 ``VecEnv``.
 * :func:`compare`, :func:`bound`, :func:`sweep` — the studies of ``ntnsim compare``, ``bound``
   and ``sweep``, as pandas DataFrames when pandas is installed.
 """

@@ -26,6 +26,7 @@ __all__ = [
     "shipped_scenarios",
     "shipped_policies",
     "shipped_scenario_text",
+    "action_interfaces",
     "__version__",
 ]
 

@@ -1,6 +1,7 @@
 """The PPO example (examples/train_ppo.py) computes its gradients by hand, so they are checked
 against central finite differences of the losses they differentiate, and the script is run
-for one iteration end to end (training, held-out scoring, the paired differences)."""
+for one iteration end to end (training on its default action interface, held-out scoring
+beside the trivial baselines and the schedulers, the paired differences)."""
 
 from __future__ import annotations
 
@@ -97,5 +98,6 @@ def test_the_script_trains_and_scores_on_held_out_seeds() -> None:
     )
     assert out.returncode == 0, out.stderr
     assert "iteration   1" in out.stdout
-    for line in ("ppo     mean slot AoI", "random  mean slot AoI", "greedy  mean slot AoI", "ppo − random:", "ppo − greedy:"):
-        assert line in out.stdout, out.stdout
+    for name in ("ppo", "random", "zero", "noise", "greedy", "max_age"):
+        assert f"{name:8s} mean slot AoI" in out.stdout, out.stdout
+        assert name == "ppo" or f"ppo − {name}:" in out.stdout, out.stdout
