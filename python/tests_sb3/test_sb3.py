@@ -11,9 +11,11 @@ import sys
 
 import numpy as np
 import pytest
+import supersuit as ss
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize
 
 import ntnsim
@@ -84,6 +86,22 @@ def test_attribute_calls_answer_or_say_why_not() -> None:
         venv.env_method("reset")
     with pytest.raises(ValueError, match=r"actions: expected shape \(2, 176\)"):
         venv.step_async(np.zeros((2, 3), np.float32))
+
+
+def test_the_supersuit_recipe_shares_one_policy_over_distinct_worlds() -> None:
+    # docs/python.md's recipe: observations padded to the longest (UAV 150 vs HAP 132) with the
+    # agent's one-hot appended; per-user actions are 6 for every agent, so no action padding.
+    env = ss.agent_indicator_v0(ss.pad_observations_v0(ntnsim.parallel_env("train_small", actions="optimiser_priority")))
+    vec = ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(env), 4, num_cpus=1, base_class="stable_baselines3")
+    assert (vec.num_envs, vec.observation_space.shape, vec.action_space.shape) == (12, (153,), (6,))
+    first, _ = vec.venv.reset(seed=0)
+    # Copy k plays seed k: its UAV's first observation is not copy 0's.
+    assert not any(np.array_equal(first[0], first[3 * k]) for k in range(1, 4))
+    with pytest.raises(AttributeError, match="seed"):
+        PPO("MlpPolicy", vec, seed=0, device="cpu")  # why the recipe seeds with set_random_seed
+    set_random_seed(0)
+    model = PPO("MlpPolicy", vec, n_steps=64, batch_size=128, n_epochs=2, device="cpu").learn(768)
+    assert model.num_timesteps == 768
 
 
 def test_the_example_trains_and_scores_on_held_out_seeds() -> None:
