@@ -145,7 +145,8 @@ impl Env {
         kind: &str,
         actions: &str,
     ) -> PyResult<Env> {
-        let interface = ActionInterface::parse(actions).map_err(|e| bad(format!("actions: {e}")))?;
+        let interface =
+            ActionInterface::parse(actions).map_err(|e| bad(format!("actions: {e}")))?;
         let scenario = load(scenario, kind, &sets, seed)?;
         let env = RustEnv::new(scenario.world.clone()).map_err(blamed)?;
         Ok(Env {

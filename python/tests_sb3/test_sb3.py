@@ -115,3 +115,13 @@ def test_the_example_trains_and_scores_on_held_out_seeds() -> None:
     assert "trained 512 steps" in out.stdout
     for name in ("sb3_ppo", "random", "zero", "noise", "greedy", "max_age"):
         assert f"{name:8s} mean slot AoI" in out.stdout, out.stdout
+
+
+def test_the_documented_supersuit_recipe_runs() -> None:
+    text = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    blocks = [b for b in text.split("```python\n")[1:] if "supersuit" in b.split("```")[0]]
+    assert len(blocks) == 1
+    code = blocks[0].split("```")[0].replace("learn(10_000)", "learn(768)")
+    namespace: dict = {}
+    exec(compile("import ntnsim\n" + code, "docs/python.md", "exec"), namespace)
+    assert namespace["model"].num_timesteps == 768

@@ -65,7 +65,10 @@ impl VectorEnv {
 
     /// The actions as one flat `(n × act)` slice per agent, checked whole before any world
     /// moves: the agent, the shape, and the world and index of a value that is not finite.
-    fn checked_actions<'a>(&self, actions: &'a [PyReadonlyArray2<'_, f32>]) -> PyResult<Vec<&'a [f32]>> {
+    fn checked_actions<'a>(
+        &self,
+        actions: &'a [PyReadonlyArray2<'_, f32>],
+    ) -> PyResult<Vec<&'a [f32]>> {
         if actions.len() != self.names.len() {
             return Err(bad(format!(
                 "expected one action array per agent ({}: {}), got {}",
