@@ -132,7 +132,7 @@ fn a_per_user_offset_is_the_offset_at_every_share_position_of_its_user() {
         optimiser.act(&env, &mut actions);
         env.step(&actions).unwrap();
     }
-    let value = |a: usize, m: usize| if (a + m) % 3 == 0 { 0.9 } else { -0.6 };
+    let value = |a: usize, m: usize| if (a + m).is_multiple_of(3) { 0.9 } else { -0.6 };
     let inputs: Vec<Vec<f32>> = (0..3)
         .map(|a| (0..10).map(|m| value(a, m)).collect())
         .collect();
