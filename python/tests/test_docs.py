@@ -32,8 +32,8 @@ BLOCKS = [
 ]
 
 
-def test_the_pages_show_python() -> None:
-    assert len(BLOCKS) >= 3
+def test_both_pages_show_python() -> None:
+    assert {origin.split(":")[0] for origin, _ in BLOCKS} == {"README.md", "docs/python.md"}
 
 
 @pytest.mark.parametrize(("origin", "code"), BLOCKS, ids=[o for o, _ in BLOCKS])
