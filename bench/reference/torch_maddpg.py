@@ -5,7 +5,9 @@ The same networks (actor ``obs → 1024 → 512 → act`` with ReLU and a tanh o
 the TD target of the target networks, then the actor through the updated critic, Adam with the
 gradient's global norm clipped to 10, soft target updates with τ = 5·10⁻⁴), the same batch and
 the same buffer of random transitions, timed the same way: one untimed update, then ``runs``
-runs of ``updates`` updates, the median milliseconds per update. Prints one JSON line.
+runs of ``updates`` updates, the median milliseconds per update; and how far the updates moved
+the actors' weights (the sum of every weight's absolute change: what they computed). Prints
+one JSON line.
 
 It runs under a Python that has ``torch`` (Debian's ``python3-torch``: ``apt-get install
 python3-torch libopenblas0-pthread``, then ``/usr/bin/python3`` or a venv made with
@@ -115,6 +117,7 @@ def timed(a: argparse.Namespace) -> dict:
                 for tp, sp in zip(t.parameters(), s.parameters()):
                     tp.lerp_(sp, tau)
 
+    initial = [p.detach().clone() for m in actors for p in m.parameters()]
     update()
     times = []
     for _ in range(a.runs):
@@ -122,7 +125,10 @@ def timed(a: argparse.Namespace) -> dict:
         for _ in range(a.updates):
             update()
         times.append((time.perf_counter() - start) * 1e3 / a.updates)
-    return {"ms_per_update": statistics.median(times), "run_ms": times}
+    # What the updates computed, so that another reference can be checked to do the same work.
+    now = [p.detach() for m in actors for p in m.parameters()]
+    moved = sum(float((p - q).abs().double().sum()) for p, q in zip(now, initial))
+    return {"ms_per_update": statistics.median(times), "run_ms": times, "actor_weight_change": moved}
 
 
 if __name__ == "__main__":

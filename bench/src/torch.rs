@@ -1,8 +1,10 @@
 //! `ntnsim bench train --reference torch`: the same MADDPG update in PyTorch, the peer a
 //! learner would otherwise pick, timed in the same invocation right after ntnsim's.
 //!
-//! The script (`bench/reference/torch_maddpg.py`) is compiled into the binary and written to
-//! a temporary file, so an installed `ntnsim` needs no checkout. It runs under the Python the
+//! Two scripts, written independently ([`Script`]): `bench/reference/torch_maddpg.py`
+//! (`--reference torch`) and `bench/reference/torch_ddpg.py` with PyTorch's fast paths on
+//! (`--reference torch-tuned`). The script is compiled into the binary and written to a
+//! temporary file, so an installed `ntnsim` needs no checkout. It runs under the Python the
 //! caller names (`NTNSIM_TORCH_PYTHON`, else `/usr/bin/python3`, where Debian's
 //! `python3-torch` installs); where that Python or its `torch` is missing the reference is
 //! skipped with the reason, never failed.
@@ -13,8 +15,39 @@ use std::process::Command;
 
 use serde::{Deserialize, Serialize};
 
-/// The script the reference runs.
-const SCRIPT: &str = include_str!("../reference/torch_maddpg.py");
+/// Which PyTorch update a reference times (docs/performance.md, "Training", compares them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Script {
+    /// `torch_maddpg.py`: the update as ntnsim's is written, PyTorch's defaults.
+    Maddpg,
+    /// `torch_ddpg.py --all`: an independent update with `foreach` Adam and soft updates,
+    /// gradients set to `None`, and the critic frozen in the actor's backward pass.
+    Tuned,
+}
+
+impl Script {
+    fn text(self) -> &'static str {
+        match self {
+            Script::Maddpg => include_str!("../reference/torch_maddpg.py"),
+            Script::Tuned => include_str!("../reference/torch_ddpg.py"),
+        }
+    }
+
+    fn extra_args(self) -> &'static [&'static str] {
+        match self {
+            Script::Maddpg => &[],
+            Script::Tuned => &["--all"],
+        }
+    }
+
+    /// The script's file name, for reports.
+    pub fn file(self) -> &'static str {
+        match self {
+            Script::Maddpg => "torch_maddpg.py",
+            Script::Tuned => "torch_ddpg.py --all",
+        }
+    }
+}
 
 /// The Python a reference runs under when `NTNSIM_TORCH_PYTHON` is unset.
 pub const DEFAULT_PYTHON: &str = "/usr/bin/python3";
@@ -28,6 +61,14 @@ pub struct TorchReport {
     pub run_ms: Vec<f64>,
     /// `torch.__version__`.
     pub torch: String,
+    /// The script that ran ([`Script::file`]).
+    #[serde(default)]
+    pub script: String,
+    /// How far the updates moved the actors' weights (the sum of every weight's absolute
+    /// change): what they computed, equal to rounding between the two scripts (the same
+    /// networks, data and draws).
+    #[serde(default)]
+    pub actor_weight_change: Option<f64>,
     /// The thread count of the fastest run (the script times one thread and one per core).
     pub threads: usize,
     /// Median milliseconds per update at each thread count timed.
@@ -54,9 +95,11 @@ impl Reference {
     }
 }
 
-/// What the reference times: the agents' shapes and the run counts of `bench train`.
+/// What the reference times: the script, the agents' shapes and the run counts of `bench train`.
 #[derive(Debug, Clone, Copy)]
 pub struct TorchJob<'a> {
+    /// Which update.
+    pub script: Script,
     /// Every agent's observation size.
     pub obs_sizes: &'a [usize],
     /// Every agent's action size.
@@ -78,6 +121,12 @@ pub fn measure(python: &str, job: &TorchJob<'_>) -> Reference {
 }
 
 fn run_script(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
+    let mut report = run_python(python, job)?;
+    report.script = job.script.file().to_owned();
+    Ok(report)
+}
+
+fn run_python(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
     let probe = Command::new(python)
         .args(["-c", "import torch"])
         .output()
@@ -93,7 +142,7 @@ fn run_script(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
         .tempfile()
         .map_err(|e| format!("could not write the script: {e}"))?;
     script
-        .write_all(SCRIPT.as_bytes())
+        .write_all(job.script.text().as_bytes())
         .map_err(|e| format!("could not write the script: {e}"))?;
     let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
     let out = Command::new(python)
@@ -102,6 +151,7 @@ fn run_script(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
         .args(["--batch", &job.batch.to_string()])
         .args(["--updates", &job.updates.to_string()])
         .args(["--runs", &job.runs.to_string()])
+        .args(job.script.extra_args())
         .output()
         .map_err(|e| format!("{python} could not be started: {e}"))?;
     if !out.status.success() {

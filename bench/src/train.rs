@@ -14,7 +14,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use super::{MachineInfo, median};
-use crate::torch::{Reference, TorchJob};
+use crate::torch::{Reference, Script, TorchJob};
 
 /// The master seed of the benchmark's networks and transitions: every build times the same
 /// weights.
@@ -76,19 +76,19 @@ pub struct TrainSetup {
 }
 
 /// Times `updates` updates, `runs` times, on random transitions of the setup's shapes. With
-/// `torch_python`, the PyTorch reference ([`crate::torch`]) is timed next under that Python,
-/// on the same shapes (the MLPs only: it has no shared networks).
+/// `torch` (a Python and a script), the PyTorch reference ([`crate::torch`]) is timed next
+/// under that Python, on the same shapes (the MLPs only: it has no shared networks).
 pub fn run(
     setup: &TrainSetup,
     updates: u64,
     runs: usize,
-    torch_python: Option<&str>,
+    torch: Option<(&str, Script)>,
 ) -> Result<TrainBenchReport, TrainBenchError> {
     let batch = setup.batch;
     if batch == 0 || updates == 0 || runs == 0 {
         return argument("--batch, --updates and --runs must be at least 1");
     }
-    if setup.shared_hidden.is_some() && torch_python.is_some() {
+    if setup.shared_hidden.is_some() && torch.is_some() {
         return argument("--shared has no PyTorch reference: leave out --reference");
     }
     let (obs_sizes, act_sizes) = agent_shapes(setup)?;
@@ -117,14 +117,15 @@ pub fn run(
     let ms_per_update = time_updates(&mut m, updates, runs)?;
     let weights_digest = actors_digest(&m)?;
     drop(m);
-    let job = TorchJob {
+    let job = |script| TorchJob {
+        script,
         obs_sizes: &obs_sizes,
         act_sizes: &act_sizes,
         batch,
         updates,
         runs,
     };
-    let reference = torch_python.map(|python| crate::torch::measure(python, &job));
+    let reference = torch.map(|(python, script)| crate::torch::measure(python, &job(script)));
     let speedup_over_reference = reference
         .as_ref()
         .and_then(Reference::ms_per_update)

@@ -4,7 +4,7 @@
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
-use ntnsim_bench::torch::{DEFAULT_PYTHON, Reference, TorchJob, measure};
+use ntnsim_bench::torch::{DEFAULT_PYTHON, Reference, Script, TorchJob, measure};
 
 /// A stand-in "Python" that runs `body` as a shell script.
 fn fake_python(dir: &Path, body: &str) -> String {
@@ -16,6 +16,7 @@ fn fake_python(dir: &Path, body: &str) -> String {
 
 /// Two agents of tiny networks' inputs, one update, one run.
 const TINY: TorchJob<'static> = TorchJob {
+    script: Script::Maddpg,
     obs_sizes: &[4, 3],
     act_sizes: &[2, 1],
     batch: 2,
@@ -68,22 +69,39 @@ fn a_script_that_fails_or_prints_no_report_is_a_skip_with_its_words() {
     );
 }
 
-/// Where this machine has Debian's torch, the script runs and reports a time for every
-/// thread count it tried (skipped, and said, where it does not).
+/// Where this machine has Debian's torch, each script runs and reports a time for every
+/// thread count it tried, and the two compute the same update: their actors' weights move by
+/// the same amount, to rounding (skipped, and said, where torch is missing).
 #[test]
-fn the_script_measures_where_torch_is_installed() {
+fn the_scripts_measure_the_same_work_where_torch_is_installed() {
     let python = std::env::var("NTNSIM_TORCH_PYTHON").unwrap_or_else(|_| DEFAULT_PYTHON.into());
-    match measure(&python, &TINY) {
-        Reference::Measured(r) => {
-            assert!(r.ms_per_update > 0.0 && r.ms_per_update.is_finite());
-            assert!(r.ms_by_threads.contains_key("1"), "{r:?}");
-            let best = r
-                .ms_by_threads
-                .values()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            assert_eq!(r.ms_per_update, best, "the fastest count is reported");
-        }
-        Reference::Skipped(why) => eprintln!("skipped: {why}"),
+    let job = TorchJob { updates: 5, ..TINY };
+    let tuned = TorchJob {
+        script: Script::Tuned,
+        ..job
+    };
+    let (Reference::Measured(a), Reference::Measured(b)) =
+        (measure(&python, &job), measure(&python, &tuned))
+    else {
+        eprintln!("skipped: {python} has no torch");
+        return;
+    };
+    assert_eq!(
+        (a.script.as_str(), b.script.as_str()),
+        ("torch_maddpg.py", "torch_ddpg.py --all")
+    );
+    let (x, y) = (
+        a.actor_weight_change.unwrap(),
+        b.actor_weight_change.unwrap(),
+    );
+    assert!(x > 0.0 && (x - y).abs() <= 1e-3 * x, "{x} vs {y}");
+    for r in [a, b] {
+        assert!(r.ms_by_threads.contains_key("1"), "{r:?}");
+        let best = r
+            .ms_by_threads
+            .values()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(r.ms_per_update, best, "the fastest count is reported");
     }
 }

@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 use ntnsim_bench::hold::HoldReport;
 use ntnsim_bench::noma::NomaReport;
 use ntnsim_bench::slots::{SlotsReport, SlotsSetup};
-use ntnsim_bench::torch::Reference;
+use ntnsim_bench::torch::{Reference, Script};
 use ntnsim_bench::train::TrainBenchReport;
 use ntnsim_models::world::Timing;
 
@@ -70,9 +70,11 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
         BenchCommand::Scale(a) => scale::execute(a),
         BenchCommand::Train(a) => {
             let shapes = a.obs.zip(a.act).zip(a.agents).map(|((o, x), k)| (o, x, k));
-            let python = a.reference.map(|ReferenceArg::Torch| {
-                std::env::var("NTNSIM_TORCH_PYTHON")
-                    .unwrap_or_else(|_| ntnsim_bench::torch::DEFAULT_PYTHON.to_owned())
+            let python = std::env::var("NTNSIM_TORCH_PYTHON")
+                .unwrap_or_else(|_| ntnsim_bench::torch::DEFAULT_PYTHON.to_owned());
+            let torch = a.reference.map(|r| match r {
+                ReferenceArg::Torch => (python.as_str(), Script::Maddpg),
+                ReferenceArg::TorchTuned => (python.as_str(), Script::Tuned),
             });
             let setup = ntnsim_bench::train::TrainSetup {
                 batch: a.batch,
@@ -80,8 +82,7 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
                 shared_hidden: a.shared,
                 autograd: a.autograd,
             };
-            let r = ntnsim_bench::train::run(&setup, a.updates, a.runs, python.as_deref())
-                .map_err(blamed)?;
+            let r = ntnsim_bench::train::run(&setup, a.updates, a.runs, torch).map_err(blamed)?;
             report(a.json, &r, train)
         }
     }
@@ -140,8 +141,12 @@ pub(crate) struct TrainBenchArgs {
 /// The references `bench train` can time beside ntnsim.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub(crate) enum ReferenceArg {
-    /// PyTorch (Debian's python3-torch).
+    /// PyTorch (Debian's python3-torch): the update as ntnsim's is written
+    /// (bench/reference/torch_maddpg.py).
     Torch,
+    /// PyTorch with its fast paths on: foreach Adam and soft updates, gradients set to None,
+    /// the critic frozen in the actor's backward pass (bench/reference/torch_ddpg.py --all).
+    TorchTuned,
 }
 
 /// A world's size for the benchmarks (the paper scenario otherwise).
@@ -289,8 +294,9 @@ fn train(r: &TrainBenchReport) -> String {
     let reference = match &r.reference {
         None => String::new(),
         Some(Reference::Measured(t)) => format!(
-            "; PyTorch {} in the same invocation {:.2} ms at its fastest, {} thread(s) ({:.2}x)",
+            "; PyTorch {} ({}) in the same invocation {:.2} ms at its fastest, {} thread(s) ({:.2}x)",
             t.torch,
+            t.script,
             t.ms_per_update,
             t.threads,
             r.speedup_over_reference.unwrap_or(f64::NAN)
