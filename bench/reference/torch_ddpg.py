@@ -84,6 +84,14 @@ def soft_update(agents: Agents, tau: float, foreach: bool) -> None:
                 t.mul_(1 - tau).add_(s, alpha=tau)
 
 
+def descend(loss: torch.Tensor, net: nn.Module, opt: torch.optim.Optimizer, flags: argparse.Namespace) -> None:
+    """One Adam step of ``net`` down ``loss``, the gradients' global norm clipped to 10."""
+    opt.zero_grad(set_to_none=flags.none_grads)
+    loss.backward()
+    nn.utils.clip_grad_norm_(net.parameters(), 10.0)
+    opt.step()
+
+
 def step(agents: Agents, batch: List[torch.Tensor], flags: argparse.Namespace) -> None:
     """One update of every agent on one mini-batch ``obs…, act…, reward``."""
     n = len(agents.actors)
@@ -95,19 +103,11 @@ def step(agents: Agents, batch: List[torch.Tensor], flags: argparse.Namespace) -
         critic, actor = agents.critics[i], agents.actors[i]
         with torch.no_grad():
             target = reward + 0.99 * agents.target_critics[i](next_joint)
-        critic_loss = nn.functional.mse_loss(critic(joint), target)
-        agents.critic_opts[i].zero_grad(set_to_none=flags.none_grads)
-        critic_loss.backward()
-        nn.utils.clip_grad_norm_(critic.parameters(), 10.0)
-        agents.critic_opts[i].step()
+        descend(nn.functional.mse_loss(critic(joint), target), critic, agents.critic_opts[i], flags)
         if flags.frozen_critic:
             critic.requires_grad_(False)
         mine = [actor(obs[i]) if j == i else act[j] for j in range(n)]
-        actor_loss = -critic(torch.cat(obs + mine, 1)).mean()
-        agents.actor_opts[i].zero_grad(set_to_none=flags.none_grads)
-        actor_loss.backward()
-        nn.utils.clip_grad_norm_(actor.parameters(), 10.0)
-        agents.actor_opts[i].step()
+        descend(-critic(torch.cat(obs + mine, 1)).mean(), actor, agents.actor_opts[i], flags)
         if flags.frozen_critic:
             critic.requires_grad_(True)
     soft_update(agents, 5e-4, flags.foreach)

@@ -18,16 +18,7 @@ use ntnsim_agents::{Policy, PolicySpec, action_buffers};
 use ntnsim_env::{ActionLayout, Env, NetworkSize};
 use ntnsim_models::world::{SlotPlan, WorldConfig};
 
-/// 10 users, 2 UAVs, 4 subchannels, 3 tasks each, 30 slots: more users than subchannels, so
-/// that some links are chosen and some are not.
-fn crowded() -> WorldConfig {
-    let mut cfg = WorldConfig::default();
-    cfg.users.count = 10;
-    cfg.radio.subchannels = 4;
-    cfg.tasks.tasks_per_user = 3;
-    cfg.horizon_slots = 30;
-    cfg
-}
+use crate::common::crowded;
 
 fn full_action_config() -> LearnConfig {
     LearnConfig {

@@ -12,16 +12,7 @@ use ntnsim_agents::{Policy, action_buffers};
 use ntnsim_env::{ActionLayout, Env, NetworkSize};
 use ntnsim_models::world::WorldConfig;
 
-/// 10 users, 2 UAVs, 4 subchannels, 3 tasks each, 30 slots: more waiting users than
-/// subchannels, so that the order decides who transmits.
-fn crowded() -> WorldConfig {
-    let mut cfg = WorldConfig::default();
-    cfg.users.count = 10;
-    cfg.radio.subchannels = 4;
-    cfg.tasks.tasks_per_user = 3;
-    cfg.horizon_slots = 30;
-    cfg
-}
+use crate::common::crowded;
 
 /// A policy that plays `inputs(slot, agent, user-or-index)` through a decoder.
 struct Decoded<F: Fn(u64, usize, usize) -> f32> {

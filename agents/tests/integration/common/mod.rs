@@ -1,4 +1,4 @@
-//! Helpers shared by the guided-policy tests.
+//! Helpers shared by the guided-policy and decoding tests.
 // Each test binary uses some of these helpers, not all.
 #![allow(dead_code)]
 
@@ -10,6 +10,19 @@ use ntnsim_agents::learned::config::{Algorithm, Decoding, GuideConfig};
 use ntnsim_agents::learned::nets::Mlp;
 use ntnsim_agents::learned::policy::LearnedPolicy;
 use ntnsim_env::Env;
+use ntnsim_models::world::WorldConfig;
+
+/// 10 users, 2 UAVs, 4 subchannels, 3 tasks each, 30 slots: more waiting users than
+/// subchannels, so that some links are chosen and some are not, and the order decides who
+/// transmits.
+pub fn crowded() -> WorldConfig {
+    let mut cfg = WorldConfig::default();
+    cfg.users.count = 10;
+    cfg.radio.subchannels = 4;
+    cfg.tasks.tasks_per_user = 3;
+    cfg.horizon_slots = 30;
+    cfg
+}
 
 /// Actors whose every output is `value` (zero weights, the bias `atanh(value)`).
 pub fn constant_actors(env: &Env, value: f32) -> Vec<Net> {
