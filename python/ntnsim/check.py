@@ -1,7 +1,7 @@
 """Checks that this installation of ntnsim works, from any folder: the shipped paper scenario
 builds by name, passes PettingZoo's parallel and AEC API tests and Gymnasium's ``check_env``
-and vector checks, a pickled env continues as the original, and the shipped learned policy
-runs. Prints one line per check; exits non-zero on the first that fails.
+and vector checks, a pickled env continues as the original, the action interfaces decode (a
+zero ``ranked`` action plays greedy's episode), and the shipped learned policy runs. Prints one line per check; exits non-zero on the first that fails.
 
     python -m ntnsim.check            # the paper's scenario, a short horizon
 """
@@ -41,6 +41,23 @@ def _pickled_continuation(scenario: str, overrides: dict[str, int]) -> None:
             raise AssertionError(f"the unpickled env diverged from the original for {agent}")
 
 
+def _ages(env: ntnsim.ParallelEnv, act: Callable[[], dict[str, np.ndarray]]) -> List[float]:
+    env.reset(seed=3)
+    ages = []
+    while env.agents:
+        ages.append(env.step(act())[4][env.possible_agents[-1]]["aoi"])
+    return ages
+
+
+def _interfaces(scenario: str, overrides: dict[str, int]) -> None:
+    _require(list(ntnsim.action_interfaces())[:2] == ["paper", "ranked"])
+    ranked = ntnsim.parallel_env(scenario, overrides=overrides, actions="ranked")
+    zero = {a: np.zeros(ranked.action_space(a).shape, np.float32) for a in ranked.possible_agents}
+    paper = ntnsim.parallel_env(scenario, overrides=overrides)
+    greedy = ntnsim.policy("greedy", paper)
+    _require(_ages(ranked, lambda: zero) == _ages(paper, lambda: greedy(None)))
+
+
 def checks(scenario: str, slots: int) -> List[Check]:
     short = {"world.horizon_slots": slots}
     return [
@@ -50,6 +67,7 @@ def checks(scenario: str, slots: int) -> List[Check]:
         ("gymnasium check_env", lambda: check_env(ntnsim.gym.NtnEnv(scenario, overrides=short), skip_render_check=True)),
         ("gymnasium make_vec", lambda: _vector(scenario, short)),
         ("pickle mid-episode", lambda: _pickled_continuation(scenario, short)),
+        ("action interfaces", lambda: _interfaces(scenario, short)),
         ("shipped policy paper-shared", lambda: _require(ntnsim.run(scenario, policy="paper-shared", overrides=short)["slots"] > 0)),
     ]
 
