@@ -17,8 +17,8 @@
 
 use std::fmt;
 
-use ntnsim_env::Env;
 use ntnsim_env::spaces::Segment;
+use ntnsim_env::{ActionError, AgentSpec, Env, check_actions};
 use ntnsim_models::world::WorldConfig;
 
 use crate::Policy;
@@ -127,17 +127,16 @@ impl ActionInterface {
 
     /// Each agent's action length in `env` (the UAVs', then the HAP's).
     pub fn action_sizes(self, env: &Env) -> Vec<usize> {
-        let users = env.config().users.count;
-        env.agents()
-            .iter()
-            .map(|a| {
-                if self.per_user() {
-                    users
-                } else {
-                    a.action_size
-                }
-            })
-            .collect()
+        env.agents().iter().map(|a| self.size_of(env, a)).collect()
+    }
+
+    /// `agent`'s action length in `env`.
+    fn size_of(self, env: &Env, agent: &AgentSpec) -> usize {
+        if self.per_user() {
+            env.config().users.count
+        } else {
+            agent.action_size
+        }
     }
 
     /// The action segments of a UAV (`hap = false`) or of the HAP under this interface, or
@@ -235,20 +234,30 @@ impl ActionDecoder {
     }
 
     /// Writes into `out` (the paper's action buffers of `env`'s agents) the actions `inputs`
-    /// (one per agent, of [`ActionInterface::action_sizes`], finite: the caller checks) stand
-    /// for in the world as it is now; returns how many input values lay outside `[-1, 1]` and
-    /// were clamped there (always 0 for `paper`, whose range the env projects and counts).
-    pub fn decode(&mut self, env: &Env, inputs: &[Vec<f32>], out: &mut [Vec<f32>]) -> u64 {
-        if let Base::Copy = self.base {
-            for (o, i) in out.iter_mut().zip(inputs) {
-                o.copy_from_slice(i);
-            }
-            return 0;
-        }
+    /// stand for in the world as it is now; returns how many input values lay outside
+    /// `[-1, 1]` and were clamped there (always 0 for `paper`, whose range the env projects
+    /// and counts). Refuses, writing nothing, inputs that are not one vector per agent of
+    /// [`ActionInterface::action_sizes`], every value finite (the env's own checks).
+    pub fn decode(
+        &mut self,
+        env: &Env,
+        inputs: &[Vec<f32>],
+        out: &mut [Vec<f32>],
+    ) -> Result<u64, ActionError> {
+        let interface = self.interface;
+        let expected = env
+            .agents()
+            .iter()
+            .map(|a| (a.name.as_str(), interface.size_of(env, a)));
+        check_actions(expected, inputs)?;
         let clamped = self.expand(env, inputs);
         let expanded = &self.expanded;
         match &mut self.base {
-            Base::Copy => {}
+            Base::Copy => {
+                for (o, i) in out.iter_mut().zip(inputs) {
+                    o.copy_from_slice(i);
+                }
+            }
             Base::Ranked(planner) => planner.plan(env, Ranking::Scores(expanded), out),
             Base::Optimiser(o) => {
                 let offsets = PriorityOffsets {
@@ -259,13 +268,16 @@ impl ActionDecoder {
             }
             Base::Composer(c) => c.compose(env, expanded, out),
         }
-        clamped
+        Ok(clamped)
     }
 
     /// Clamps `inputs` into `[-1, 1]` and lays them out as the paper's action vectors (a
     /// per-user value at every share position of its user, zero elsewhere); returns how many
-    /// were clamped.
+    /// were clamped. Nothing for `paper`, whose actions are copied as they are.
     fn expand(&mut self, env: &Env, inputs: &[Vec<f32>]) -> u64 {
+        if self.interface == ActionInterface::Paper {
+            return 0;
+        }
         let agents = env.agents();
         self.expanded.resize_with(agents.len(), Vec::new);
         let (layout, uavs) = (env.layout(), env.config().uavs.count);

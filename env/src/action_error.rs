@@ -4,6 +4,42 @@
 //! ([`crate::Env::step_decision`]) are checked before anything changes, and refused with one
 //! of these.
 
+/// Checks `actions` against `expected` (each agent's name and action length, in order): one
+/// vector per agent, each of its length, every value finite — the checks [`crate::Env::step`]
+/// makes, for any vectors laid out per agent (an action interface's, too).
+pub fn check_actions<'n>(
+    expected: impl ExactSizeIterator<Item = (&'n str, usize)>,
+    actions: &[Vec<f32>],
+) -> Result<(), ActionError> {
+    if actions.len() != expected.len() {
+        return Err(ActionError::AgentCount {
+            expected: expected.len(),
+            got: actions.len(),
+        });
+    }
+    for ((agent, size), a) in expected.zip(actions) {
+        if a.len() != size {
+            return Err(ActionError::Length {
+                agent: agent.to_owned(),
+                expected: size,
+                got: a.len(),
+            });
+        }
+        // The common case, all finite, in one vectorizable pass; the index only on failure.
+        if a.iter().fold(true, |ok, v| ok & v.is_finite()) {
+            continue;
+        }
+        if let Some((index, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(ActionError::NotFinite {
+                agent: agent.to_owned(),
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// A bad action, named precisely.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ActionError {

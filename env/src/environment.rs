@@ -318,33 +318,8 @@ impl Env {
     }
 
     fn check(&self, actions: &[Vec<f32>]) -> Result<(), ActionError> {
-        if actions.len() != self.agents.len() {
-            return Err(ActionError::AgentCount {
-                expected: self.agents.len(),
-                got: actions.len(),
-            });
-        }
-        for (agent, a) in self.agents.iter().zip(actions) {
-            if a.len() != agent.action_size {
-                return Err(ActionError::Length {
-                    agent: agent.name.clone(),
-                    expected: agent.action_size,
-                    got: a.len(),
-                });
-            }
-            // The common case, all finite, in one vectorizable pass; the index only on failure.
-            if a.iter().fold(true, |ok, v| ok & v.is_finite()) {
-                continue;
-            }
-            if let Some((index, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(ActionError::NotFinite {
-                    agent: agent.name.clone(),
-                    index,
-                    value,
-                });
-            }
-        }
-        Ok(())
+        let expected = self.agents.iter().map(|a| (a.name.as_str(), a.action_size));
+        crate::action_error::check_actions(expected, actions)
     }
 
     /// Applies one action vector per agent and runs the world to the next decision epoch.

@@ -23,7 +23,7 @@ mod layout;
 mod observe;
 pub mod spaces;
 
-pub use action_error::ActionError;
+pub use action_error::{ActionError, check_actions};
 pub use decision::{Decision, LinkChoice, UNSET};
 pub use environment::{AgentSpec, Env, EnvError, StepInfo, StepResult};
 pub use layout::{

@@ -31,6 +31,11 @@ def _joined(spaces: List[Box]) -> Box:
     return Box(np.concatenate([s.low for s in spaces]), np.concatenate([s.high for s in spaces]), dtype=np.float32)
 
 
+def _stacked(observations: Mapping[str, np.ndarray], agents: List[str]) -> np.ndarray:
+    """Every world's observations of every agent, joined per world: ``(n, Σ obs)``."""
+    return np.concatenate([observations[a] for a in agents], axis=1)
+
+
 def _split(action: np.ndarray, agents: List[str], sizes: List[int], axis: int) -> Dict[str, np.ndarray]:
     cuts = np.cumsum(sizes)[:-1]
     return dict(zip(agents, np.split(np.asarray(action, dtype=np.float32), cuts, axis=axis)))
@@ -135,9 +140,6 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
         self.render_mode = None
         self._observations: Optional[np.ndarray] = None
 
-    def _joined(self, observations: Mapping[str, np.ndarray]) -> np.ndarray:
-        return np.concatenate([observations[a] for a in self.agents], axis=1)
-
     def _infos(self, arrays: Mapping[str, Any]) -> Dict[str, Any]:
         # Gymnasium's layout of per-world infos: each key's array and its `_key` mask, a
         # dict-valued key (clips) nested the same way.
@@ -150,7 +152,7 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         if isinstance(seed, (list, tuple)):
             raise ValueError("seed: one master seed (world i plays world_seed(seed, i)), not one per world")
-        self._observations = self._joined(self._vec.reset(seed=seed))
+        self._observations = _stacked(self._vec.reset(seed=seed), self.agents)
         return self._observations, self._infos({"seed": self._vec.episode_seeds()})
 
     def step(self, actions: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
@@ -160,9 +162,9 @@ class NtnVectorEnv(gymnasium.vector.VectorEnv):
         observations, rewards, terminated, truncated, info = self._vec.step(_split(actions, self.agents, self._sizes, axis=1))
         infos = self._infos({k: v for k, v in info.items() if not k.startswith("_") and k != "final_observation"})
         if "final_observation" in info:
-            infos["final_obs"] = self._joined(info["final_observation"])
+            infos["final_obs"] = _stacked(info["final_observation"], self.agents)
             infos["_final_obs"] = info["_final_observation"]
-        self._observations = self._joined(observations)
+        self._observations = _stacked(observations, self.agents)
         return self._observations, rewards.astype(np.float64), terminated, truncated, infos
 
     def state(self) -> np.ndarray:

@@ -25,7 +25,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
 from ._source import ScenarioLike
-from .gym import _joined, _split
+from .gym import _joined, _split, _stacked
 from .vector import VectorEnv
 
 
@@ -56,12 +56,9 @@ class SB3VecEnv(VecEnv):
         self._next_seed: Optional[int] = None
         self._actions: Optional[np.ndarray] = None
 
-    def _joined(self, observations: Mapping[str, np.ndarray]) -> np.ndarray:
-        return np.concatenate([observations[a] for a in self.agents], axis=1)
-
     def reset(self) -> np.ndarray:
         seed, self._next_seed = self._next_seed, None
-        observations = self._joined(self.vector.reset(seed=seed))
+        observations = _stacked(self.vector.reset(seed=seed), self.agents)
         self.reset_infos = [{"seed": int(s)} for s in self.vector.episode_seeds()]
         return observations
 
@@ -84,7 +81,7 @@ class SB3VecEnv(VecEnv):
         observations, rewards, terminated, truncated, info = self.vector.step(_split(actions, self.agents, self._sizes, axis=1))
         dones = np.logical_or(terminated, truncated)
         infos = self._infos(info, terminated, truncated)
-        return self._joined(observations), rewards.astype(np.float32), dones, infos
+        return _stacked(observations, self.agents), rewards.astype(np.float32), dones, infos
 
     def _infos(self, info: Mapping[str, Any], terminated: np.ndarray, truncated: np.ndarray) -> List[Dict[str, Any]]:
         """One dict per world, as SB3 reads them (``terminal_observation``, ``TimeLimit.truncated``)."""

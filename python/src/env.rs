@@ -71,32 +71,12 @@ impl Env {
         if self.decoder.interface() == ActionInterface::Paper {
             return Ok(0);
         }
-        let names = self.agents();
-        if inputs.len() != names.len() {
-            return Err(bad(format!(
-                "expected one action per agent ({}), got {}",
-                names.join(", "),
-                inputs.len()
-            )));
-        }
-        for ((name, input), &size) in names.iter().zip(inputs).zip(&self.input_sizes) {
-            if input.len() != size {
-                return Err(bad(format!(
-                    "agent {name}: expected an action of {size} values, got {}",
-                    input.len()
-                )));
-            }
-            if let Some(k) = input.iter().position(|v| !v.is_finite()) {
-                return Err(bad(format!(
-                    "agent {name}: action value {k} is {}, not a finite number",
-                    input[k]
-                )));
-            }
-        }
         if self.env.try_world().is_none() {
             return Err(bad("step called before reset"));
         }
-        Ok(self.decoder.decode(&self.env, inputs, &mut self.played))
+        self.decoder
+            .decode(&self.env, inputs, &mut self.played)
+            .map_err(bad)
     }
 
     fn record_positions(&mut self) {

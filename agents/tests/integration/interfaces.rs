@@ -38,7 +38,7 @@ impl<F: Fn(u64, usize, usize) -> f32 + Send> Policy for Decoded<F> {
             .enumerate()
             .map(|(a, &n)| (0..n).map(|k| (self.inputs)(slot, a, k)).collect())
             .collect();
-        self.clamped += self.decoder.decode(env, &inputs, actions);
+        self.clamped += self.decoder.decode(env, &inputs, actions).unwrap();
     }
 }
 
@@ -104,7 +104,9 @@ fn paper_is_the_identity() {
         .map(|a| (0..a.len()).map(|k| (k as f32 * 0.37).sin()).collect())
         .collect();
     let mut out = action_buffers(&env);
-    let clamped = ActionDecoder::new(ActionInterface::Paper).decode(&env, &inputs, &mut out);
+    let clamped = ActionDecoder::new(ActionInterface::Paper)
+        .decode(&env, &inputs, &mut out)
+        .unwrap();
     assert_eq!((out, clamped), (inputs, 0));
 }
 
@@ -150,7 +152,7 @@ fn a_per_user_offset_is_the_offset_at_every_share_position_of_its_user() {
     let mut decoder = ActionDecoder::new(ActionInterface::OptimiserPriority);
     decoder.reset(5);
     let mut got = action_buffers(&env);
-    decoder.decode(&env, &inputs, &mut got);
+    decoder.decode(&env, &inputs, &mut got).unwrap();
     assert_eq!(got, want);
     let mut plain = action_buffers(&env);
     optimiser.act(&env, &mut plain);
@@ -191,4 +193,33 @@ fn a_wrong_name_lists_the_interfaces() {
         err,
         "no action interface \"ranks\": the interfaces are paper, ranked, optimiser_priority, optimiser"
     );
+}
+
+#[test]
+fn inputs_of_the_wrong_shape_or_not_finite_are_refused_as_the_env_refuses_actions() {
+    // Per user: 10 values an agent in crowded(); the messages are ntnsim_env's ActionError's.
+    let mut env = Env::new(crowded()).unwrap();
+    env.reset(1).unwrap();
+    let mut decoder = ActionDecoder::new(ActionInterface::Ranked);
+    let mut out = action_buffers(&env);
+    let mut inputs = vec![vec![0.0; 10]; 3];
+    inputs[1].push(0.0);
+    let err = decoder
+        .decode(&env, &inputs, &mut out)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "agent uav_1: expected 10 action values, got 11");
+    inputs[1].pop();
+    inputs[2][4] = f32::NAN;
+    let err = decoder
+        .decode(&env, &inputs, &mut out)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "agent hap: action value 4 is NaN, not a finite number");
+    let err = decoder
+        .decode(&env, &inputs[..2], &mut out)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "expected one action vector per agent (3), got 2");
+    assert_eq!(out, action_buffers(&env), "nothing was written");
 }

@@ -422,7 +422,7 @@ impl VectorEnv {
                 .iter()
                 .zip(&self.act_sizes)
                 .map(|(array, &k)| &array[t * k..(t + 1) * k]);
-            decode_into(env, decoder, (inputs, step), history, rows_of_step);
+            decode_into(env, decoder, (inputs, step), history, rows_of_step).map_err(bad)?;
             env.step(step).map_err(bad)?;
         }
         self.episodes[world] = episode;

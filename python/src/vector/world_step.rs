@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ntnsim_agents::interface::{ActionDecoder, ActionInterface};
 use ntnsim_engine::SeedPlan;
-use ntnsim_env::{Env as RustEnv, EnvError};
+use ntnsim_env::{ActionError, Env as RustEnv, EnvError};
 use ntnsim_models::counters::ConstraintCounters;
 use pyo3::prelude::*;
 
@@ -102,10 +102,10 @@ pub(super) fn decode_into<'r>(
     (inputs, actions): (&mut [Vec<f32>], &mut [Vec<f32>]),
     history: &mut [Vec<f32>],
     rows: impl Iterator<Item = &'r [f32]>,
-) -> u64 {
+) -> Result<u64, ActionError> {
     if decoder.interface() == ActionInterface::Paper {
         play_into(actions, history, rows);
-        return 0;
+        return Ok(0);
     }
     play_into(inputs, history, rows);
     decoder.decode(env, inputs, actions)
@@ -181,7 +181,8 @@ pub(super) fn step_world(
         (slot.inputs, slot.actions),
         slot.history,
         rows_of_world,
-    );
+    )
+    .map_err(|e| e.to_string())?;
     let step = slot.env.step(slot.actions).map_err(|e| e.to_string())?;
     let ended = step.terminated || step.truncated;
     let mut final_observation = None;
