@@ -35,6 +35,8 @@ pub(crate) const LEVELS: usize = 16;
 pub(crate) const PAIR_LEVELS: usize = 8;
 /// Passes over the links at most.
 pub(crate) const MAX_SWEEPS: usize = 8;
+/// A user not (yet) among a trial's.
+const NOT_IN_TRIAL: usize = usize::MAX;
 /// A move must raise the objective by this fraction of it (guards against float noise).
 const MIN_GAIN: f64 = 1e-12;
 
@@ -115,7 +117,28 @@ pub(crate) struct PowerProblem {
     cell: Vec<usize>,
     /// A trial's users and their rates.
     trial_rates: Vec<(usize, f64)>,
+    /// Per user, its index in `trial_rates`, or [`NOT_IN_TRIAL`].
+    trial_slot: Vec<usize>,
     cell_rates: Vec<f64>,
+    /// The links' interference structure, fixed for a solve (see [`Structure`]).
+    structure: Structure,
+}
+
+/// What the SIC order makes of the links, computed once a solve (the links, their gains and
+/// subchannels do not change during one): per link, the links decoded after it on its
+/// subchannel, and which links' rates a power moves. Every list is in link order, the order
+/// the general [`PowerProblem::link_rate_bps`] sums in, so each rate is the same number.
+#[derive(Debug, Clone, Default)]
+struct Structure {
+    /// Per link, the links interfering with it (its subchannel's, decoded after it).
+    interferers: Vec<Vec<usize>>,
+    /// Per subchannel, its links.
+    cells: Vec<Vec<usize>>,
+    /// `moves[c * L + j]`: whether link `j`'s rate depends on link `c`'s power (`j` is `c`,
+    /// or `c` interferes with it).
+    moves: Vec<bool>,
+    /// The merged links of two subchannels, a trial's scratch.
+    merged: Vec<usize>,
 }
 
 impl PowerProblem {
@@ -145,6 +168,48 @@ impl PowerProblem {
         let sinr = k.robust_factor * link.gain_est * link.power_w
             / (later + self.interference[link.subchannel] + 1.0);
         shannon_rate_bps(k.bandwidth_hz, sinr)
+    }
+
+    /// The rate of link `l` with the powers now set, from the solve's [`Structure`], bit/s.
+    fn rate_of(&self, k: &RadioConstants, l: usize) -> f64 {
+        let link = &self.links[l];
+        let later: f64 = self.structure.interferers[l]
+            .iter()
+            .map(|&j| self.links[j].gain_est * self.links[j].power_w)
+            .sum();
+        let sinr = k.robust_factor * link.gain_est * link.power_w
+            / (later + self.interference[link.subchannel] + 1.0);
+        shannon_rate_bps(k.bandwidth_hz, sinr)
+    }
+
+    /// Builds the solve's [`Structure`] from the links.
+    fn build_structure(&mut self, k: &RadioConstants) {
+        let links = self.links.len();
+        let mut st = std::mem::take(&mut self.structure);
+        st.cells.iter_mut().for_each(Vec::clear);
+        st.cells.resize_with(self.interference.len(), Vec::new);
+        for (l, link) in self.links.iter().enumerate() {
+            st.cells[link.subchannel].push(l);
+        }
+        st.interferers.iter_mut().for_each(Vec::clear);
+        st.interferers.resize_with(links, Vec::new);
+        st.moves.clear();
+        st.moves.resize(links * links, false);
+        for l in 0..links {
+            st.moves[l * links + l] = true;
+            for &j in &st.cells[self.links[l].subchannel] {
+                if j != l && decoded_before(self, k, l, j) {
+                    st.interferers[l].push(j);
+                    st.moves[j * links + l] = true;
+                }
+            }
+        }
+        self.structure = st;
+    }
+
+    /// Whether link `j`'s rate depends on link `c`'s power.
+    fn moves(&self, c: usize, j: usize) -> bool {
+        self.structure.moves[c * self.links.len() + j]
     }
 
     /// The objective at the powers now set.
@@ -180,6 +245,12 @@ impl PowerProblem {
         SolveEnd::SweepLimit
     }
 
+    /// The per-link rates the solver keeps, bit/s.
+    #[cfg(test)]
+    pub(crate) fn kept_rates(&self) -> &[f64] {
+        &self.rates
+    }
+
     /// Baseline 1's point: every user at `p_max` split evenly over its links.
     #[cfg(test)]
     pub(crate) fn solve_at_full_power(&mut self, k: &RadioConstants) {
@@ -188,6 +259,7 @@ impl PowerProblem {
 
     /// Every user at `p_max` split evenly over its links; the rates to match.
     fn start_at_full_power(&mut self, k: &RadioConstants) {
+        self.build_structure(k);
         let mut counts = vec![0usize; self.users.len()];
         for l in &self.links {
             counts[l.user] += 1;
@@ -197,6 +269,8 @@ impl PowerProblem {
         }
         self.user_powers.clear();
         self.user_powers.resize(self.users.len(), 0.0);
+        self.trial_slot.clear();
+        self.trial_slot.resize(self.users.len(), NOT_IN_TRIAL);
         for l in &self.links {
             self.user_powers[l.user] += l.power_w;
         }
@@ -204,7 +278,7 @@ impl PowerProblem {
         self.user_rates.clear();
         self.user_rates.resize(self.users.len(), 0.0);
         for l in 0..self.links.len() {
-            let r = self.link_rate_bps(k, l);
+            let r = self.rate_of(k, l);
             self.rates.push(r);
             self.user_rates[self.links[l].user] += r;
         }
@@ -215,8 +289,7 @@ impl PowerProblem {
     fn improve_link(&mut self, k: &RadioConstants, l: usize) -> bool {
         let n = self.links[l].subchannel;
         self.cell.clear();
-        self.cell
-            .extend((0..self.links.len()).filter(|&j| self.links[j].subchannel == n));
+        self.cell.extend_from_slice(&self.structure.cells[n]);
         let current = self.links[l].power_w;
         let user = self.links[l].user;
         let room = (k.max_power_w - (self.user_powers[user] - current)).max(0.0);
@@ -312,27 +385,38 @@ impl PowerProblem {
     }
 
     /// The worth the users on the subchannels of the two `changes` deliver with those links
-    /// at those powers, every other link held.
+    /// at those powers, every other link held. A link neither change moves keeps its rate.
     fn trial_value(&mut self, k: &RadioConstants, changes: [(usize, f64); 2]) -> f64 {
         let saved = changes.map(|(l, _)| self.links[l].power_w);
         for &(l, p) in &changes {
             self.links[l].power_w = p;
         }
-        let touched = |n: usize| changes.iter().any(|&(c, _)| self.links[c].subchannel == n);
+        self.merge_cells(changes.map(|(l, _)| self.links[l].subchannel));
         // Per user on the touched subchannels, its rate with the trial's changes.
         let mut trial = std::mem::take(&mut self.trial_rates);
         trial.clear();
-        for j in 0..self.links.len() {
-            if touched(self.links[j].subchannel) {
-                let (u, d) = (self.links[j].user, self.link_rate_bps(k, j) - self.rates[j]);
-                match trial.iter_mut().find(|(v, _)| *v == u) {
-                    Some((_, rate)) => *rate += d,
-                    None => trial.push((u, self.user_rates[u] + d)),
+        for i in 0..self.structure.merged.len() {
+            let j = self.structure.merged[i];
+            let moved = changes.iter().any(|&(c, _)| self.moves(c, j));
+            let d = if moved {
+                self.rate_of(k, j) - self.rates[j]
+            } else {
+                0.0
+            };
+            let u = self.links[j].user;
+            match self.trial_slot[u] {
+                NOT_IN_TRIAL => {
+                    self.trial_slot[u] = trial.len();
+                    trial.push((u, self.user_rates[u] + d));
                 }
+                t => trial[t].1 += d,
             }
         }
         for ((l, _), p) in changes.into_iter().zip(saved) {
             self.links[l].power_w = p;
+        }
+        for &(u, _) in &trial {
+            self.trial_slot[u] = NOT_IN_TRIAL;
         }
         let value = trial
             .iter()
@@ -342,11 +426,33 @@ impl PowerProblem {
         value
     }
 
+    /// The links of subchannels `a` and `b` (once if the same), in link order, into the
+    /// structure's `merged`.
+    fn merge_cells(&mut self, [a, b]: [usize; 2]) {
+        let st = &mut self.structure;
+        st.merged.clear();
+        if a == b {
+            st.merged.extend_from_slice(&st.cells[a]);
+            return;
+        }
+        let (x, y) = (&st.cells[a], &st.cells[b]);
+        let (mut i, mut j) = (0, 0);
+        while i < x.len() || j < y.len() {
+            if j == y.len() || (i < x.len() && x[i] < y[j]) {
+                st.merged.push(x[i]);
+                i += 1;
+            } else {
+                st.merged.push(y[j]);
+                j += 1;
+            }
+        }
+    }
+
     /// Every link's and user's rate from the powers now set.
     fn refresh_rates(&mut self, k: &RadioConstants) {
         self.user_rates.iter_mut().for_each(|r| *r = 0.0);
         for j in 0..self.links.len() {
-            let r = self.link_rate_bps(k, j);
+            let r = self.rate_of(k, j);
             self.rates[j] = r;
             self.user_rates[self.links[j].user] += r;
         }
@@ -359,7 +465,12 @@ impl PowerProblem {
         self.links[l].power_w = power_w;
         self.cell_rates.clear();
         for i in 0..self.cell.len() {
-            let r = self.rate_among(k, self.cell[i], self.cell.iter().copied());
+            let j = self.cell[i];
+            let r = if self.moves(l, j) {
+                self.rate_of(k, j)
+            } else {
+                self.rates[j]
+            };
             self.cell_rates.push(r);
         }
         self.links[l].power_w = saved;
@@ -384,10 +495,8 @@ impl PowerProblem {
             return None;
         }
         let sinr = (needed_bps / k.bandwidth_hz).exp2() - 1.0;
-        let later: f64 = self
-            .cell
+        let later: f64 = self.structure.interferers[l]
             .iter()
-            .filter(|&&j| j != l && decoded_before(self, k, l, j))
             .map(|&j| self.links[j].gain_est * self.links[j].power_w)
             .sum();
         let gain = k.robust_factor * link.gain_est;
@@ -401,7 +510,10 @@ impl PowerProblem {
         self.links[l].power_w = power_w;
         for i in 0..self.cell.len() {
             let j = self.cell[i];
-            let r = self.rate_among(k, j, self.cell.iter().copied());
+            if !self.moves(l, j) {
+                continue;
+            }
+            let r = self.rate_of(k, j);
             self.user_rates[self.links[j].user] += r - self.rates[j];
             self.rates[j] = r;
         }

@@ -284,3 +284,61 @@ fn the_grid_brute_force_finds_the_hand_worked_optimum() {
     );
     assert!((brute_force(&mut p, &UNIT, 10) - 12f64.log2()).abs() < 1e-12);
 }
+
+/// A random larger cell: 3–8 users on 1–3 subchannels, each user on one or two of them.
+fn random_cell(rng: &mut impl rand::Rng) -> PowerProblem {
+    let subchannels = rng.random_range(1..=3usize);
+    let users: Vec<RadioUser> = (0..rng.random_range(3..=8usize))
+        .map(|i| {
+            user(
+                i,
+                rng.random_range(0.0..3.0),
+                10f64.powf(rng.random_range(-0.5..1.0)),
+            )
+        })
+        .collect();
+    let mut links = Vec::new();
+    for i in 0..users.len() {
+        let first = rng.random_range(0..subchannels);
+        links.push(link(i, first, 10f64.powf(rng.random_range(-1.0..3.0))));
+        if subchannels > 1 && rng.random_bool(0.5) {
+            let second = (first + 1) % subchannels;
+            links.push(link(i, second, 10f64.powf(rng.random_range(-1.0..3.0))));
+        }
+    }
+    let mut p = problem(users, links, subchannels);
+    p.interference = (0..subchannels)
+        .map(|_| rng.random_range(0.0..2.0))
+        .collect();
+    p
+}
+
+#[test]
+fn the_rates_the_solver_keeps_are_the_formulas_to_the_bit() {
+    // The solver keeps each link's rate and recomputes only those a move changes (the links
+    // the moved one interferes with, found once a solve from the SIC order). After a solve,
+    // every kept rate must be the number the general formula gives at the final powers —
+    // bit for bit, since the optimiser's decisions, and so a run's bytes, are made from them.
+    let mut rng = RandomStreams::new(41).stream("optimiser-rates");
+    for case in 0..200 {
+        let mut p = random_cell(&mut rng);
+        let k = RadioConstants {
+            order: if case % 2 == 0 {
+                SicOrder::AscendingGain
+            } else {
+                SicOrder::DescendingGain
+            },
+            ..UNIT
+        };
+        p.solve(&k);
+        for l in 0..p.links.len() {
+            let general = p.link_rate_bps(&k, l);
+            assert_eq!(
+                p.kept_rates()[l].to_bits(),
+                general.to_bits(),
+                "case {case}, link {l}: kept {} vs formula {general}",
+                p.kept_rates()[l]
+            );
+        }
+    }
+}
