@@ -22,6 +22,7 @@ fn colour(policy: &str) -> RGBColor {
         "max_age" => PALETTE[0],
         "greedy" => RGBColor(120, 120, 120),
         "generalist" => PALETTE[2],
+        "optimiser" => PALETTE[3],
         "maddpg" => PALETTE[1],
         "p2p-vfrl" => PALETTE[4],
         _ => PALETTE[5],
@@ -32,7 +33,14 @@ fn colour(policy: &str) -> RGBColor {
 /// then their Baseline 1.
 fn rank(policy: &str) -> (bool, usize) {
     let base = policy.strip_prefix("full_power+").unwrap_or(policy);
-    let order = ["max_age", "greedy", "generalist", "maddpg", "p2p-vfrl"];
+    let order = [
+        "max_age",
+        "greedy",
+        "generalist",
+        "optimiser",
+        "maddpg",
+        "p2p-vfrl",
+    ];
     (
         policy.starts_with("full_power+"),
         order.iter().position(|&p| p == base).unwrap_or(order.len()),

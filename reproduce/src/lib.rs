@@ -87,8 +87,9 @@ pub struct Options {
     pub quick: bool,
     /// Worker threads (default all cores); the results do not depend on it.
     pub threads: Option<usize>,
-    /// The paper's methods in the reproduction setup: a folder holding `maddpg/` and `vfrl/`,
-    /// each a policy `ntnsim export` wrote (shared networks: they run at every user count).
+    /// The paper's methods in the reproduction setup, the full-action learners: a folder
+    /// holding `maddpg-sK-last/` and `vfrl-sK-last/` ([`METHODS`], [`METHOD_SEEDS`]), each a
+    /// policy `ntnsim export` wrote (shared networks: they run at every user count).
     pub learned: PathBuf,
     /// Whether `learned` was asked for (then it must be usable) or is the default (then its
     /// absence is said, on standard error and in the report).
@@ -140,8 +141,8 @@ pub struct Outcome {
 /// lacks where a default one is not there.
 fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
     let mut warnings = Vec::new();
-    for name in METHODS.map(|m| m.0) {
-        let dir = opts.learned.join(name);
+    for name in METHODS.map(|m| method_folder(m.0, 1)) {
+        let dir = opts.learned.join(&name);
         if let Err(e) = ntnsim_agents::learned::checkpoint::load(&dir) {
             if opts.learned_given {
                 return Err(ReproduceError::Input {
@@ -150,8 +151,9 @@ fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
                 });
             }
             warnings.push(format!(
-                "{}: no learned policy there (run from the repository, or give --learned): the figures have no {name} lines",
-                dir.display()
+                "{}: no learned policy there (run from the repository, or give --learned): the figures have no {} lines",
+                dir.display(),
+                name.split('-').next().unwrap_or(&name)
             ));
         }
     }
@@ -194,20 +196,41 @@ fn scale(opts: &Options) -> Scale {
     }
 }
 
-/// The paper's methods: (folder under `--learned`, the report's label).
+/// The paper's methods: (the prefix of their folders under `--learned`, the report's label).
+/// Training seed `K`'s last actor is `PREFIX-sK-last` (what `docs/full-action.md`'s trainings
+/// export); seed 1's plays the figures, every seed found the grouped rows.
 pub const METHODS: [(&str, &str); 2] = [("maddpg", "maddpg"), ("vfrl", "p2p-vfrl")];
+
+/// The training seeds of the paper's methods the grouped rows look for.
+pub const METHOD_SEEDS: [u32; 3] = [1, 2, 3];
+
+/// The folder of training seed `seed` of the method whose folders start with `prefix`.
+pub fn method_folder(prefix: &str, seed: u32) -> String {
+    format!("{prefix}-s{seed}-last")
+}
 
 /// The paper's methods found under `--learned`, as policies.
 pub fn methods(opts: &Options) -> claims::list::Methods {
-    let at = |name: &str| {
-        let dir = opts.learned.join(name);
-        dir.join("checkpoint.json")
-            .is_file()
-            .then(|| PolicySpec::Checkpoint(dir.display().to_string()))
+    let runs = |prefix: &str| -> Vec<PolicySpec> {
+        METHOD_SEEDS
+            .iter()
+            .map(|&k| opts.learned.join(method_folder(prefix, k)))
+            .filter(|dir| dir.join("checkpoint.json").is_file())
+            .map(|dir| PolicySpec::Checkpoint(dir.display().to_string()))
+            .collect()
     };
+    let first = |runs: &[PolicySpec], prefix: &str| {
+        let dir = opts.learned.join(method_folder(prefix, 1));
+        runs.first()
+            .filter(|p| **p == PolicySpec::Checkpoint(dir.display().to_string()))
+            .cloned()
+    };
+    let (m, v) = (runs(METHODS[0].0), runs(METHODS[1].0));
     claims::list::Methods {
-        maddpg: at(METHODS[0].0),
-        vfrl: at(METHODS[1].0),
+        maddpg: first(&m, METHODS[0].0),
+        vfrl: first(&v, METHODS[1].0),
+        maddpg_runs: m,
+        vfrl_runs: v,
     }
 }
 
@@ -223,6 +246,7 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     };
     let m = methods(opts);
     let learned: Vec<PolicySpec> = [m.maddpg, m.vfrl].into_iter().flatten().collect();
+    let optimiser = const { PolicySpec::built_in("optimiser") };
     let mut plan = Vec::new();
     for (k, figure) in figures().iter().enumerate() {
         for setup in figures::SETUPS {
@@ -239,21 +263,22 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
                 scenario: s,
                 folder: opts.out.join(&name),
             });
-            if setup != Setup::Calibrated || learned.is_empty() {
-                continue;
-            }
-            let mut policies = learned.clone();
-            if figure.baseline1 {
-                policies.extend(
-                    learned
-                        .iter()
-                        .map(|l| PolicySpec::FullPowerOf(Box::new(l.clone()))),
-                );
-            }
-            let name = format!("{name}_learned");
-            let s = sweep_scenario(figure, setup, &users, &policies, scale, &name)?;
-            // The learned runs are the slow ones: first in the plan, so no core waits on
+            // The policies that allocate: the optimiser everywhere; the paper's methods (over
+            // it) in the reproduction setup. Slow: first in the plan, so no core waits on
             // them at the end.
+            let mut policies = vec![optimiser.clone()];
+            if setup == Setup::Calibrated {
+                policies.extend(learned.iter().cloned());
+            }
+            if figure.baseline1 {
+                let twins: Vec<PolicySpec> = policies
+                    .iter()
+                    .map(|l| PolicySpec::FullPowerOf(Box::new(l.clone())))
+                    .collect();
+                policies.extend(twins);
+            }
+            let name = format!("{name}_allocating");
+            let s = sweep_scenario(figure, setup, &users, &policies, scale, &name)?;
             plan.insert(
                 0,
                 Experiment {

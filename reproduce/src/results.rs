@@ -43,7 +43,8 @@ pub struct CellKey {
 }
 
 /// A policy's label in the report: a built-in's registry name; a checkpoint of the paper's
-/// methods by its folder's name (`maddpg`, `p2p-vfrl`: [`crate::METHODS`]); Baseline 1 over
+/// methods by its folder's name (`maddpg`, `p2p-vfrl` for training seed 1, `maddpg-s2` …:
+/// [`crate::METHODS`]); Baseline 1 over
 /// either by the registry's rule.
 pub fn policy_label(spec: &PolicySpec) -> String {
     match spec {
@@ -54,8 +55,15 @@ pub fn policy_label(spec: &PolicySpec) -> String {
                 .unwrap_or_default();
             crate::METHODS
                 .iter()
-                .find(|m| m.0 == folder)
-                .map_or(folder, |m| m.1.to_owned())
+                .find_map(|m| {
+                    crate::METHOD_SEEDS.iter().find_map(|&k| {
+                        (crate::method_folder(m.0, k) == folder).then(|| match k {
+                            1 => m.1.to_owned(),
+                            k => format!("{}-s{k}", m.1),
+                        })
+                    })
+                })
+                .unwrap_or(folder)
         }
         PolicySpec::FullPowerOf(inner) => full_power_name(&policy_label(inner)),
         other => other.name(),
@@ -189,7 +197,8 @@ impl<'a> Cell<'a> {
     }
 }
 
-fn aois(runs: &[RunStats]) -> Vec<f64> {
+/// The runs' mean slot AoIs, in seed order.
+pub fn aois(runs: &[RunStats]) -> Vec<f64> {
     runs.iter().map(|r| r.aoi).collect()
 }
 

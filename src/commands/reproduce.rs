@@ -28,9 +28,10 @@ pub(crate) struct ReproduceArgs {
     /// Paired seeds per point of the full run.
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(2..=10_000))]
     replications: u32,
-    /// The paper's methods in the reproduction setup: a folder holding maddpg/ and vfrl/,
-    /// each a policy `ntnsim export` wrote [default: policies/reproduction; given, both must
-    /// be usable].
+    /// The paper's methods (the full-action learners): a folder holding maddpg-sK-last/ and
+    /// vfrl-sK-last/ for training seeds K = 1, 2, 3, each a policy `ntnsim export` wrote; seed
+    /// 1 plays the figures, every seed found the grouped rows [default: policies/full-action;
+    /// given, seed 1 of both must be usable].
     #[arg(long)]
     learned: Option<PathBuf>,
     /// The trainings of the convergence figure (folders maddpg-csi0-seed1 … vfrl-csi20-seed21) [default:
@@ -67,7 +68,7 @@ pub(crate) fn execute(a: ReproduceArgs, quiet: bool) -> Result<(), Failure> {
         quick: a.quick,
         threads: a.threads.map(|n| n as usize),
         learned_given: a.learned.is_some(),
-        learned: a.learned.unwrap_or_else(|| "policies/reproduction".into()),
+        learned: a.learned.unwrap_or_else(|| "policies/full-action".into()),
         trainings_given: a.trainings.is_some(),
         trainings: a.trainings.unwrap_or_else(|| "policies/convergence".into()),
         replications: a.replications,

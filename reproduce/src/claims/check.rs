@@ -8,7 +8,8 @@ use ntnsim_experiment::scenario::PolicySpec;
 use ntnsim_experiment::stats::mean_se;
 
 use super::{Verdict, magnitude_agrees};
-use crate::results::{RunStats, change_percent, completed_percent, pm};
+use crate::results::{RunStats, aois, change_percent, completed_percent, pm};
+use ntnsim_experiment::aggregate::{iqm_interval, probability_of_improvement};
 
 /// One world of a claim.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +87,40 @@ pub enum Test {
         /// The larger network's.
         large: (Point, Point),
     },
+    /// Power allocation has a marginal effect against full power: the policy's change from
+    /// its full-power version lies within ± `within_percent` (our tolerance).
+    Marginal {
+        /// The full-power version.
+        full: Point,
+        /// The policy.
+        policy: Point,
+        /// The band, percent.
+        within_percent: f64,
+    },
+    /// Two levers pulled from one world, the second lowering the AoI more than the first
+    /// (both changes paired on the same seeds).
+    LargerFall {
+        /// The world both start from.
+        base: Point,
+        /// The first lever pulled.
+        small: Point,
+        /// The second, which the paper says lowers the AoI more.
+        large: Point,
+        /// The two levers' names, as the table prints them.
+        labels: [&'static str; 2],
+    },
+    /// The AoI from one method's training runs to another's on one world: per run the mean
+    /// over the paired seeds, the training runs' spread in the standard error.
+    GroupChange {
+        /// The first method's runs (one point each).
+        from: Vec<Point>,
+        /// The second's.
+        to: Vec<Point>,
+        /// Whether the paper says the AoI falls.
+        falls: bool,
+        /// The paper's change, percent.
+        paper: Option<f64>,
+    },
     /// Baseline 2 sends no task at these points: under 1 % of the tasks complete.
     Fails(Vec<Point>),
     /// `num`'s AoI over `den`'s is `target` (within `tolerance`), `num` lower.
@@ -121,6 +156,11 @@ impl Test {
             Test::FullPowerLossGrows { small, large } => {
                 vec![&small.0, &small.1, &large.0, &large.1]
             }
+            Test::Marginal { full, policy, .. } => vec![full, policy],
+            Test::LargerFall {
+                base, small, large, ..
+            } => vec![base, small, large],
+            Test::GroupChange { from, to, .. } => from.iter().chain(to).collect(),
             Test::Fails(points) => points.iter().collect(),
             Test::Ratio { num, den, .. } => vec![num, den],
             Test::RatioGrows { small, large } => vec![&small.0, &small.1, &large.0, &large.1],
@@ -131,7 +171,7 @@ impl Test {
     /// The paper's number, where it states one (a change in percent, or a ratio).
     pub fn paper_number(&self) -> Option<f64> {
         match self {
-            Test::Change { paper, .. } => *paper,
+            Test::Change { paper, .. } | Test::GroupChange { paper, .. } => *paper,
             Test::MeanChange { paper, .. } => Some(*paper),
             Test::Ratio { target, .. } => Some(*target),
             _ => None,
@@ -157,10 +197,24 @@ impl Outcome {
     }
 }
 
-/// The per-seed ratio `a / b` of two points' AoI: its mean and standard error.
+/// The ratio of two points' mean AoIs, `mean(a) / mean(b)` (what "halves the AoI" compares),
+/// and per seed its linearisation `(a_r − R b_r) / mean(b)`, whose mean is zero and whose
+/// standard error is the ratio's (the delta method on paired seeds).
+fn ratio_of_means(a: &[RunStats], b: &[RunStats]) -> (f64, Vec<f64>) {
+    let (ma, mb) = (mean_se(&aois(a)).0, mean_se(&aois(b)).0);
+    let r = ma / mb;
+    let z = a
+        .iter()
+        .zip(b)
+        .map(|(a, b)| (a.aoi - r * b.aoi) / mb)
+        .collect();
+    (r, z)
+}
+
+/// The ratio of two points' mean AoIs and its standard error.
 fn ratio(a: &[RunStats], b: &[RunStats]) -> (f64, f64) {
-    let r: Vec<f64> = a.iter().zip(b).map(|(a, b)| a.aoi / b.aoi).collect();
-    mean_se(&r)
+    let (r, z) = ratio_of_means(a, b);
+    (r, mean_se(&z).1)
 }
 
 /// Per seed, the changes of several lines from their first point, percent of each line's
@@ -224,6 +278,11 @@ pub fn evaluate(test: &Test, runs: &[&[RunStats]]) -> Outcome {
             let (d, se) = change_percent(runs[0], runs[1]);
             change_outcome(d, se, true, None)
         }
+        Test::Marginal { within_percent, .. } => marginal(runs, *within_percent),
+        Test::LargerFall { labels, .. } => larger_fall(runs, *labels),
+        Test::GroupChange {
+            from, falls, paper, ..
+        } => group_change(runs, from.len(), *falls, *paper),
         Test::Fails(_) => {
             let all: Vec<RunStats> = runs.iter().flat_map(|r| r.to_vec()).collect();
             let done = completed_percent(&all);
@@ -259,7 +318,7 @@ fn identical(a: &[RunStats], b: &[RunStats]) -> bool {
 
 fn same_at_full_power() -> Outcome {
     Outcome {
-        text: "the same AoI at full power on every seed: the policy sends at full power".into(),
+        text: "this policy sends at full power (the same AoI as its Baseline 1 on every seed): it cannot test the claim".into(),
         verdict: Verdict::Untestable,
         magnitude: None,
     }
@@ -278,22 +337,112 @@ fn falls_further(runs: &[&[RunStats]]) -> Outcome {
     }
 }
 
-/// Per seed, Fixed's AoI over Elastic's at the small and the large task; the paired change.
+/// Fixed's mean AoI over Elastic's at the small and the large task; the change of the ratio,
+/// its standard error from the two ratios' paired linearisations.
 fn ratio_grows(runs: &[&[RunStats]]) -> Outcome {
-    let per_seed = |e: &[RunStats], f: &[RunStats]| -> Vec<f64> {
-        f.iter().zip(e).map(|(f, e)| f.aoi / e.aoi).collect()
-    };
-    let small = per_seed(runs[0], runs[1]);
-    let large = per_seed(runs[2], runs[3]);
-    let diff: Vec<f64> = large.iter().zip(&small).map(|(l, s)| l - s).collect();
-    let (d, se) = mean_se(&diff);
+    let (small, zs) = ratio_of_means(runs[1], runs[0]);
+    let (large, zl) = ratio_of_means(runs[3], runs[2]);
+    let diff: Vec<f64> = zl.iter().zip(&zs).map(|(l, s)| l - s).collect();
+    let se = mean_se(&diff).1;
     Outcome {
-        text: format!(
-            "Fixed/Elastic {:.2} → {:.2}",
-            mean_se(&small).0,
-            mean_se(&large).0
-        ),
-        verdict: Verdict::of(d, se, false),
+        text: format!("Fixed/Elastic {small:.2} → {large:.2} (± {se:.2})"),
+        verdict: Verdict::of(large - small, se, false),
         magnitude: None,
     }
+}
+
+/// Agrees when the 95 % interval of the change from full power lies inside the band,
+/// opposite when it lies outside it, flat (undecided) when it straddles an edge.
+fn marginal(runs: &[&[RunStats]], within: f64) -> Outcome {
+    if identical(runs[0], runs[1]) {
+        return same_at_full_power();
+    }
+    let (d, se) = change_percent(runs[0], runs[1]);
+    let verdict = if d.abs() + 1.96 * se <= within {
+        Verdict::Agrees
+    } else if d.abs() - 1.96 * se > within {
+        Verdict::Opposite
+    } else {
+        Verdict::Flat
+    };
+    Outcome {
+        text: format!("{} (band ± {within} %)", pm(d, se, 2)),
+        verdict,
+        magnitude: None,
+    }
+}
+
+/// The second lever's change against the first's, both from `runs[0]`: the claim needs the
+/// second to lower the AoI at all, then to lower it further (per seed, paired).
+fn larger_fall(runs: &[&[RunStats]], labels: [&str; 2]) -> Outcome {
+    let (ds, ss) = change_percent(runs[0], runs[1]);
+    let (dl, sl) = change_percent(runs[0], runs[2]);
+    let text = format!(
+        "{} {} vs {} {}",
+        labels[1],
+        pm(dl, sl, 2),
+        labels[0],
+        pm(ds, ss, 2)
+    );
+    let falls = Verdict::of(dl, sl, true);
+    if falls != Verdict::Agrees {
+        return Outcome {
+            text: format!("{text}: {} does not lower the AoI", labels[1]),
+            verdict: falls,
+            magnitude: None,
+        };
+    }
+    let base = mean_se(&aois(runs[0])).0;
+    let gap: Vec<f64> = runs[2]
+        .iter()
+        .zip(runs[1])
+        .map(|(l, s)| 100.0 * (l.aoi - s.aoi) / base)
+        .collect();
+    let (d, se) = mean_se(&gap);
+    Outcome {
+        text,
+        verdict: Verdict::of(d, se, true),
+        magnitude: None,
+    }
+}
+
+/// `runs[..n]` one method's training runs, `runs[n..]` the other's, on the same seeds: the
+/// change of the runs' mean AoI, its standard error from the spread of the runs' means (each
+/// run's mean carries its seeds' noise), beside rliable's aggregates. With one run a side
+/// the spread is the seeds' alone, and the text says so.
+fn group_change(runs: &[&[RunStats]], n: usize, falls: bool, paper: Option<f64>) -> Outcome {
+    let (a, b) = runs.split_at(n);
+    let means = |g: &[&[RunStats]]| -> Vec<f64> { g.iter().map(|r| mean_se(&aois(r)).0).collect() };
+    let (ma, mb) = (mean_se(&means(a)), mean_se(&means(b)));
+    if a.len() < 2 || b.len() < 2 {
+        let (d, se) = change_percent(a[0], b[0]);
+        let mut o = change_outcome(d, se, falls, paper);
+        o.text = format!(
+            "gap {} (one training run a side: the seeds' spread alone)",
+            o.text
+        );
+        return o;
+    }
+    let d = 100.0 * (mb.0 - ma.0) / ma.0;
+    let se = 100.0 * (ma.1 * ma.1 + mb.1 * mb.1).sqrt() / ma.0;
+    let scores = |g: &[&[RunStats]]| -> Vec<Vec<f64>> { g.iter().map(|r| aois(r)).collect() };
+    let (ia, ib) = (iqm_interval(&scores(a)), iqm_interval(&scores(b)));
+    let poi = probability_of_improvement(&scores(a), &scores(b));
+    let mut o = change_outcome(d, se, falls, paper);
+    o.text = format!(
+        "gap {} over {} × {} training runs; IQM {:.2} [{:.2}, {:.2}] vs {:.2} [{:.2}, {:.2}]; P(first below) {:.2} [{:.2}, {:.2}]",
+        o.text,
+        a.len(),
+        b.len(),
+        ia.estimate,
+        ia.low,
+        ia.high,
+        ib.estimate,
+        ib.low,
+        ib.high,
+        poi.estimate,
+        poi.low,
+        poi.high
+    );
+    o
 }

@@ -23,13 +23,18 @@ const SUBCHANNELS: &str = "world.radio.subchannels";
 /// The user count of the claims the paper makes for one network (its largest).
 pub const CLAIM_USERS: u32 = 40;
 
-/// The paper's methods, where the report has them.
+/// The paper's methods, where the report has them: the full-action learners (every output
+/// one of the paper's decisions, over the resource optimiser; `docs/full-action.md`).
 #[derive(Debug, Clone, Default)]
 pub struct Methods {
-    /// MADDPG (shared networks, trained from scratch in the reproduction setup).
+    /// MADDPG, training seed 1's last actor (the figures').
     pub maddpg: Option<PolicySpec>,
     /// P2P-VFRL, the same way.
     pub vfrl: Option<PolicySpec>,
+    /// MADDPG's last actor of every training seed found (the grouped rows').
+    pub maddpg_runs: Vec<PolicySpec>,
+    /// P2P-VFRL's, the same way.
+    pub vfrl_runs: Vec<PolicySpec>,
 }
 
 /// A line of one of the paper's per-user-count figures: its id, what changes, the axis, its
@@ -161,10 +166,15 @@ fn trend_claims() -> Vec<Claim> {
         ),
         claim(
             "cpu",
-            "the HAP's CPU matters more than the UAVs' (each doubled: HAP ×2 below UAV ×2)".into(),
+            "the HAP's CPU matters more than the UAVs' (each doubled from Table tabpar's: HAP ×2 lowers the AoI, and more than UAV ×2)".into(),
             "HAP's larger",
             Source::Results,
-            change(cpu(UAV_CPU, 2e9), cpu(HAP_CPU, 10e9), true),
+            Test::LargerFall {
+                base: Point::at(u, &[]),
+                small: cpu(UAV_CPU, 2e9),
+                large: cpu(HAP_CPU, 10e9),
+                labels: ["UAV ×2", "HAP ×2"],
+            },
         ),
         claim(
             "size",
@@ -254,11 +264,30 @@ fn family_summaries() -> Vec<Claim> {
     all
 }
 
-/// Subchannels against computing, and the trajectory figure (MaxAge).
+/// The trajectory figure's claim, played by `policy` (none: the claims policy): flying at
+/// the paper's 50 m/s against UAVs held at their start, 20 users.
+fn trajectory(id: &str, by: &str, policy: Option<&PolicySpec>) -> Claim {
+    let mut still = Point::at(20, &[("world.uavs.kinematics.v_max_m_per_s", json!(0.0))]);
+    let mut flying = Point::at(20, &[]);
+    if let Some(p) = policy {
+        (still, flying) = (still.by(p), flying.by(p));
+    }
+    claim(
+        id,
+        format!(
+            "the UAV-BSs move to cover the users: flying (50 m/s) below UAVs held at their start (20 users, Fig. trajectory), {by}"
+        ),
+        "moving helps",
+        Source::Results,
+        change(still, flying, true),
+    )
+}
+
+/// Subchannels against computing (MaxAge), and the trajectory figure: flown by the
+/// optimiser's own decision (and by MaxAge's centroid rule, a fixed plan).
 fn coverage_claims() -> Vec<Claim> {
     let u = CLAIM_USERS;
     let subchannels = Point::at(u, &[(SUBCHANNELS, json!(16))]);
-    let still = Point::at(20, &[("world.uavs.kinematics.v_max_m_per_s", json!(0.0))]);
     vec![
         claim(
             "n_vs_cpu",
@@ -267,38 +296,51 @@ fn coverage_claims() -> Vec<Claim> {
             Source::Results,
             change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
         ),
-        claim(
+        trajectory(
             "trajectory",
-            "the UAV-BSs move to cover the users: flying (50 m/s) below UAVs held at their start (20 users, Fig. trajectory)".into(),
-            "moving helps",
-            Source::Results,
-            change(still, Point::at(20, &[]), true),
+            "the optimiser flying by its own decision",
+            Some(&OPTIMISER),
+        ),
+        trajectory(
+            "trajectory_centroid",
+            "MaxAge flying the centroid rule (a fixed plan, no decision)",
+            None,
         ),
     ]
+}
+
+/// The resource optimiser: the classical policy that allocates power and flies.
+const OPTIMISER: PolicySpec = PolicySpec::built_in("optimiser");
+
+/// What a policy that allocates power does against its Baseline 1.
+fn against_full_power(id: &str, name: &str, p: &PolicySpec) -> Claim {
+    let base = Point::at(CLAIM_USERS, &[]);
+    claim(
+        &format!("b1_{id}"),
+        format!(
+            "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W"
+        ),
+        "lower AoI",
+        Source::Results,
+        Test::AgainstFullPower {
+            full: base.by(&full(p)),
+            policy: base.by(p),
+        },
+    )
 }
 
 fn full(p: &PolicySpec) -> PolicySpec {
     PolicySpec::FullPowerOf(Box::new(p.clone()))
 }
 
-/// What the paper says of one of its methods: against Baseline 1, Baseline 2, and the CSI.
+/// What the paper says of one of its methods: against Baseline 1, Baseline 2, the CSI and
+/// the trajectory.
 fn one_method_claims(name: &str, p: &PolicySpec) -> Vec<Claim> {
     let base = Point::at(CLAIM_USERS, &[]);
     let csi = Point::at(CLAIM_USERS, &[("world.csi.sigma_e", json!(0.2))]);
     let id = name.to_lowercase().replace('-', "");
     vec![
-        claim(
-            &format!("b1_{id}"),
-            format!(
-                "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W"
-            ),
-            "lower AoI",
-            Source::Results,
-            Test::AgainstFullPower {
-                full: base.by(&full(p)),
-                policy: base.by(p),
-            },
-        ),
+        against_full_power(&id, name, p),
         claim(
             &format!("b2_{id}"),
             format!("{name} beats Baseline 2 (Fixed), 10⁶-bit tasks"),
@@ -317,22 +359,29 @@ fn one_method_claims(name: &str, p: &PolicySpec) -> Vec<Claim> {
             Source::Results,
             change(base.by(p), csi.by(p), false),
         ),
+        trajectory(
+            &format!("trajectory_{id}"),
+            &format!("{name} flying by its own decision"),
+            Some(p),
+        ),
     ]
 }
 
-/// The two methods compared, and Baseline 1's trend with the users and in the abstract.
+/// The two methods compared (every training run of each), and Baseline 1's trend with the
+/// users and in the abstract.
 fn comparison_claims(m: &Methods) -> Vec<Claim> {
     let base = Point::at(CLAIM_USERS, &[]);
     let mut all = Vec::new();
-    if let (Some(a), Some(b)) = (&m.maddpg, &m.vfrl) {
+    if !m.maddpg_runs.is_empty() && !m.vfrl_runs.is_empty() {
+        let at = |runs: &[PolicySpec]| runs.iter().map(|p| base.by(p)).collect();
         all.push(claim(
             "maddpg_vfrl",
-            "MADDPG ahead of P2P-VFRL: P2P-VFRL's AoI above MADDPG's (perfect CSI)".into(),
+            "MADDPG ahead of P2P-VFRL: P2P-VFRL's AoI above MADDPG's (perfect CSI, every training run)".into(),
             "+16 % (a −16 % gap)",
             Source::Table,
-            Test::Change {
-                from: base.by(a),
-                to: base.by(b),
+            Test::GroupChange {
+                from: at(&m.maddpg_runs),
+                to: at(&m.vfrl_runs),
                 falls: false,
                 paper: Some(16.0),
             },
@@ -343,7 +392,7 @@ fn comparison_claims(m: &Methods) -> Vec<Claim> {
             small: (Point::at(10, &[]).by(&full(p)), Point::at(10, &[]).by(p)),
             large: (base.by(&full(p)), base.by(p)),
         },
-        None => Test::Untestable("needs the paper's MADDPG"),
+        None => Test::Untestable("no MADDPG policy was given (`--learned`)"),
     };
     all.push(claim(
         "b1_users",
@@ -352,15 +401,20 @@ fn comparison_claims(m: &Methods) -> Vec<Claim> {
         Source::Results,
         b1_users,
     ));
+    let allocator = m.maddpg.clone().unwrap_or(OPTIMISER);
     all.push(claim(
         "b1_marginal",
-        "power allocation has a marginal effect against full power (the abstract; §V says it wins)"
-            .into(),
+        format!(
+            "power allocation has a marginal effect against full power (the abstract; §V says it wins): {} within ± 2 % of its Baseline 1",
+            if m.maddpg.is_some() { "MADDPG" } else { "the optimiser" }
+        ),
         "marginal",
         Source::Abstract,
-        Test::Untestable(
-            "the same runs as the Baseline 1 rows: a policy that sends below full power is needed",
-        ),
+        Test::Marginal {
+            full: base.by(&full(&allocator)),
+            policy: base.by(&allocator),
+            within_percent: 2.0,
+        },
     ));
     all
 }
@@ -368,7 +422,7 @@ fn comparison_claims(m: &Methods) -> Vec<Claim> {
 /// Table `tab:performancereward`'s CSI rows: the convergence trainings measure them
 /// ([`crate::convergence::claim_outcomes`]), in the reproduction setup; untestable elsewhere.
 fn table_rows() -> Vec<Claim> {
-    let paper_size = "measured by the convergence trainings (`--trainings`), which are made in the reproduction setup only";
+    let paper_size = "no training of the paper's methods was made in this setup: the table's rows are measured by the convergence trainings (`--trainings`), made in the reproduction setup";
     [
         (
             "t_m10",
@@ -412,6 +466,11 @@ fn table_rows() -> Vec<Claim> {
 /// What the paper says of its own methods and the baselines.
 fn method_claims(m: &Methods) -> Vec<Claim> {
     let mut all = coverage_claims();
+    all.push(against_full_power(
+        "optimiser",
+        "the resource optimiser",
+        &OPTIMISER,
+    ));
     for (name, spec) in [("MADDPG", &m.maddpg), ("P2P-VFRL", &m.vfrl)] {
         if let Some(p) = spec {
             all.extend(one_method_claims(name, p));

@@ -11,6 +11,7 @@
 //!   Baseline 2 "fails" when under 1 % of its tasks complete ([`Verdict::of_share_failed`]).
 
 pub mod check;
+pub mod findings;
 pub mod list;
 pub mod play;
 

@@ -106,31 +106,106 @@ fn baseline_2_fails_only_under_one_percent_completed() {
 }
 
 #[test]
-fn halves_is_a_ratio_within_a_tenth_of_one_half() {
+fn halves_is_the_ratio_of_the_mean_aois_within_a_tenth_of_one_half() {
     let test = Test::Ratio {
         num: p(),
         den: p(),
         target: 0.5,
         tolerance: 0.1,
     };
-    // Elastic 3, 3.2 over Fixed 5, 5: 0.60, 0.64 → 0.62 ± 0.02: lower beyond 2 s.e., but
-    // 0.12 from 0.5.
-    let (e, f) = (runs(&[3.0, 3.2]), runs(&[5.0, 5.0]));
+    // Elastic 2, 6 over Fixed 4, 8: the means' ratio 4/6 = 0.667 (the per-seed ratios' mean
+    // would be 0.625). Per seed (a − R b)/mean(b): (2 − 2.667)/6 = −0.111, (6 − 5.333)/6 =
+    // +0.111: s.e. 0.157/√2 = 0.111. Lower on both seeds (−2, −2: beyond 2 s.e. of 0), but
+    // 0.167 from 0.5.
+    let (e, f) = (runs(&[2.0, 6.0]), runs(&[4.0, 8.0]));
     let o = evaluate(&test, &[&e, &f]);
-    assert_eq!(o.text, "0.62 ± 0.02");
+    assert_eq!(o.text, "0.67 ± 0.11");
     assert_eq!((o.verdict, o.magnitude), (Verdict::Agrees, Some(false)));
 }
 
 #[test]
-fn baseline_2_worse_with_larger_tasks_compares_per_seed_ratios() {
+fn baseline_2_worse_with_larger_tasks_compares_the_ratios_of_the_means() {
     let test = Test::RatioGrows {
         small: (p(), p()),
         large: (p(), p()),
     };
-    // small: Fixed/Elastic 2/2 = 1, 3/3 = 1; large: 6/2 = 3, 8/2 = 4: +2, +3 → +2.5 ± 0.5.
+    // small: Fixed/Elastic 2.5/2.5 = 1, linearised (f − e)/2.5 = 0, 0; large: Elastic 2, 4,
+    // Fixed 6, 8: 7/3 = 2.333 (per-seed ratios 3, 2 would give 2.5), linearised
+    // (6 − 4.667)/3 = +0.444, (8 − 9.333)/3 = −0.444. The change 1.333, its s.e. from the
+    // linearisations' differences (±0.444): 0.629/√2 = 0.444; 1.333 > 2 × 0.444.
     let (se, sf) = (runs(&[2.0, 3.0]), runs(&[2.0, 3.0]));
-    let (le, lf) = (runs(&[2.0, 2.0]), runs(&[6.0, 8.0]));
+    let (le, lf) = (runs(&[2.0, 4.0]), runs(&[6.0, 8.0]));
     let o = evaluate(&test, &[&se, &sf, &le, &lf]);
-    assert_eq!(o.text, "Fixed/Elastic 1.00 → 3.50");
+    assert_eq!(o.text, "Fixed/Elastic 1.00 → 2.33 (± 0.44)");
     assert_eq!(o.verdict, Verdict::Agrees);
+}
+
+#[test]
+fn the_hap_cpu_claim_needs_the_hap_doubling_to_lower_the_aoi_and_more() {
+    let test = Test::LargerFall {
+        base: p(),
+        small: p(),
+        large: p(),
+        labels: ["UAV ×2", "HAP ×2"],
+    };
+    // Base 10, 12 (mean 11). UAV ×2 9, 11: −1, −1 → −9.09 ± 0 %. HAP ×2 8, 9: −2, −3 →
+    // −22.73 ± 4.55 %, a fall beyond 2 s.e.; HAP − UAV per seed 100(8 − 9)/11 = −9.09,
+    // 100(9 − 11)/11 = −18.18: −13.64 ± 4.55, beyond 2 s.e.: agrees.
+    let base = runs(&[10.0, 12.0]);
+    let o = evaluate(&test, &[&base, &runs(&[9.0, 11.0]), &runs(&[8.0, 9.0])]);
+    assert_eq!(o.text, "HAP ×2 −22.73 ± 4.55 % vs UAV ×2 −9.09 ± 0.00 %");
+    assert_eq!(o.verdict, Verdict::Agrees);
+    // Both doublings raise the AoI (+9.09 %): the HAP's is not "larger", whatever the two
+    // compare to: opposite (the row `cpu` once called agreeing).
+    let up = runs(&[11.0, 13.0]);
+    let o = evaluate(&test, &[&base, &runs(&[11.5, 13.5]), &up]);
+    assert_eq!(o.verdict, Verdict::Opposite);
+    assert!(
+        o.text.ends_with("HAP ×2 does not lower the AoI"),
+        "{}",
+        o.text
+    );
+}
+
+#[test]
+fn marginal_means_the_interval_inside_two_percent() {
+    let test = |_: ()| Test::Marginal {
+        full: p(),
+        policy: p(),
+        within_percent: 2.0,
+    };
+    let full = runs(&[10.0, 10.0]);
+    // −0.1, +0.1 → 0 ± 0.1 → 0 ± 1 %: 0 + 1.96 ≤ 2: agrees.
+    let o = evaluate(&test(()), &[&full, &runs(&[9.9, 10.1])]);
+    assert_eq!(o.verdict, Verdict::Agrees);
+    // −30 ± 0 %: outside: opposite.
+    let o = evaluate(&test(()), &[&full, &runs(&[7.0, 7.0])]);
+    assert_eq!(o.verdict, Verdict::Opposite);
+    // −0.1, −0.5 → −3 ± 2 %: 3 − 3.92 < 2 < 3 + 3.92: undecided, flat.
+    let o = evaluate(&test(()), &[&full, &runs(&[9.9, 9.5])]);
+    assert_eq!(o.verdict, Verdict::Flat);
+    assert_eq!(o.text, "−3.00 ± 2.00 % (band ± 2 %)");
+}
+
+#[test]
+fn a_group_change_carries_the_training_runs_spread() {
+    let test = Test::GroupChange {
+        from: vec![p(), p()],
+        to: vec![p(), p()],
+        falls: false,
+        paper: Some(16.0),
+    };
+    // Run means: first method 11, 12 (mean 11.5, s.e. 0.5), second 13, 13 (s.e. 0): the gap
+    // 100 × 1.5/11.5 = +13.04 %, s.e. 100 × 0.5/11.5 = 4.35 %: beyond 2 s.e.; 16 lies
+    // inside ± 1.96 × 4.35.
+    let (a1, a2) = (runs(&[10.0, 12.0]), runs(&[11.0, 13.0]));
+    let (b1, b2) = (runs(&[12.0, 14.0]), runs(&[13.0, 13.0]));
+    let o = evaluate(&test, &[&a1, &a2, &b1, &b2]);
+    assert!(
+        o.text
+            .starts_with("gap +13.04 ± 4.35 % over 2 × 2 training runs; IQM "),
+        "{}",
+        o.text
+    );
+    assert_eq!((o.verdict, o.magnitude), (Verdict::Agrees, Some(true)));
 }

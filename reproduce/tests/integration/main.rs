@@ -3,4 +3,5 @@
 
 mod claims;
 mod figures;
+mod findings;
 mod spread;
