@@ -16,6 +16,7 @@ pub mod convergence;
 pub mod figures;
 pub mod markdown;
 pub mod paper_numbers;
+pub mod per_seed;
 pub mod results;
 pub mod spread;
 pub mod trajectory;
@@ -341,7 +342,7 @@ fn check_claims(
     opts: &Options,
     convergence: &convergence::Convergence,
     progress: &dyn Progress,
-) -> Result<(Vec<claims::Claim>, Vec<Vec<claims::check::Outcome>>), ReproduceError> {
+) -> Result<(Vec<claims::Claim>, claims::play::Played), ReproduceError> {
     let mut claims = claims::list::report_claims(&methods(opts));
     claims.extend(why::levers());
     let sc = scale(opts);
@@ -355,13 +356,13 @@ fn check_claims(
         horizon_slots: sc.horizon_slots,
     };
     let work = || claims::play::outcomes(&bases, &claims, plan, progress);
-    let mut outcomes = ntnsim_experiment::threads::install(opts.threads, work)??;
+    let mut played = ntnsim_experiment::threads::install(opts.threads, work)??;
     for (id, outcome) in convergence::claim_outcomes(convergence) {
         if let Some(k) = claims.iter().position(|c| c.id == id) {
-            outcomes[0][k] = outcome;
+            played.outcomes[0][k] = outcome;
         }
     }
-    Ok((claims, outcomes))
+    Ok((claims, played))
 }
 
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
@@ -390,7 +391,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     };
     let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
-    let (claims, outcomes) = check_claims(opts, &convergence, progress)?;
+    let (claims, played) = check_claims(opts, &convergence, progress)?;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,
@@ -398,7 +399,8 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         results: &results,
         convergence: &convergence,
         claims: &claims,
-        outcomes: &outcomes,
+        outcomes: &played.outcomes,
+        played: &played,
         wall_s: wall.elapsed().as_secs_f64(),
         runs: (todo, total - todo),
     };

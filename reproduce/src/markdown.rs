@@ -11,12 +11,14 @@ use ntnsim_experiment::output::{OutputError, StagedFolder};
 use ntnsim_experiment::stats::mean_se;
 
 use super::claims::check::Outcome;
+use super::claims::findings::{self, FindingVerdict};
+use super::claims::play::Played;
 use super::claims::{Claim, Verdict};
 use super::convergence::{Convergence, TRAINING_SEEDS};
 use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::why::Checked;
-use super::{Options, ReproduceError, charts, convergence, trajectory, why};
+use super::{Options, ReproduceError, charts, convergence, per_seed, trajectory, why};
 
 /// Everything the report is made of.
 pub struct Page<'a> {
@@ -32,6 +34,8 @@ pub struct Page<'a> {
     pub claims: &'a [Claim],
     /// `outcomes[setup][claim]`, setups in [`SETUPS`] order.
     pub outcomes: &'a [Vec<Outcome>],
+    /// The claims' runs (`claims.csv`, `claim_points.csv`, `claim_runs.csv`).
+    pub played: &'a Played,
     /// Wall-clock seconds (the header only).
     pub wall_s: f64,
     /// Runs done by this invocation, and found done (the header only).
@@ -46,6 +50,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
         outcomes: page.outcomes,
     };
     header(page, &checked, &mut md);
+    findings_section(&checked, &mut md);
     claims_section(&checked, &mut md);
     why::section(&checked, page.results, &mut md);
     for figure in page.figures {
@@ -55,6 +60,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     convergence_section(page.convergence, folder, &mut md)?;
     folder.write("REPORT.md", md.as_bytes())?;
     folder.write("cells.csv", cells_csv(page).as_bytes())?;
+    per_seed::write(page.claims, page.played, folder)?;
     Ok(())
 }
 
@@ -73,42 +79,77 @@ fn table_claims<'a>(c: &'a Checked<'_>) -> impl Iterator<Item = (usize, &'a Clai
         .filter(|(_, k)| !k.paper.is_empty())
 }
 
-/// One sentence: what reproduces in a setup and what does not.
+/// One sentence: what reproduces in a setup and what does not, counted in findings (each
+/// one thing the paper says, its rows together: [`crate::claims::findings`]).
 pub fn verdict_sentence(c: &Checked<'_>, setup: Setup) -> String {
     let s = SETUPS.iter().position(|&x| x == setup).unwrap_or(0);
-    let outcomes = &c.outcomes[s];
-    let (mut agree, mut testable, mut numbers, mut stated) = (0, 0, 0, 0);
-    let mut opposite: Vec<String> = Vec::new();
-    let mut untestable = 0;
-    for (k, claim) in table_claims(c) {
-        let o = &outcomes[k];
-        match o.verdict {
-            Verdict::Untestable => untestable += 1,
-            v => {
-                testable += 1;
-                agree += usize::from(v == Verdict::Agrees);
-                if v == Verdict::Opposite {
-                    opposite.push(format!("`{}`", claim.id));
-                }
-            }
-        }
-        if let Some(m) = o.magnitude {
+    let tallies = findings::tally(c.claims, &c.outcomes[s]);
+    let of = |v: FindingVerdict| -> Vec<String> {
+        tallies
+            .iter()
+            .filter(|t| t.verdict == v)
+            .map(|t| format!("`{}`", t.finding.id))
+            .collect()
+    };
+    let (mut numbers, mut stated) = (0, 0);
+    for (k, _) in table_claims(c) {
+        if let Some(m) = c.outcomes[s][k].magnitude {
             stated += 1;
             numbers += usize::from(m);
         }
     }
+    let named = |v: FindingVerdict| {
+        let ids = of(v);
+        match ids.len() {
+            0 => format!("0 {}", v.word()),
+            n => format!("{n} {} ({})", v.word(), ids.join(", ")),
+        }
+    };
     format!(
-        "in the {} setup {agree} of the {testable} testable claims agree in sign and {numbers} of the {stated} \
-         numbers the paper states lie inside our 95 % interval; {} opposite ({}); {untestable} cannot be \
-         tested here",
+        "in the {} setup, of the paper's {} findings {} agree, {}, {}, {} and {}; {numbers} of the {stated} \
+         numbers it states lie inside our 95 % interval",
         setup.name(),
-        opposite.len(),
-        if opposite.is_empty() {
-            "none".to_owned()
-        } else {
-            opposite.join(", ")
-        },
+        tallies.len(),
+        of(FindingVerdict::Agrees).len(),
+        named(FindingVerdict::Mixed),
+        named(FindingVerdict::Flat),
+        named(FindingVerdict::Opposite),
+        named(FindingVerdict::Untestable),
     )
+}
+
+/// The findings table: each finding's verdict in every setup, with its rows' counts and its
+/// flat rows named.
+fn findings_section(c: &Checked<'_>, md: &mut String) {
+    md.push_str(
+        "## Findings\n\nThe claims below, grouped: one finding is one thing the paper says, tested by rows that are \
+         not independent (one sweep at four user counts, their mean, their trend), so the headline counts findings, not \
+         rows. A finding **agrees** when every testable row agrees, is **flat** or **opposite** when every one is, \
+         **mixed** otherwise (`reproduce/src/claims/findings.rs`). Flat rows are named.\n\n\
+         | finding | what the paper finds | calibrated | model | literal |\n|---|---|---|---|---|\n",
+    );
+    let per_setup: Vec<Vec<findings::Tally>> = c
+        .outcomes
+        .iter()
+        .map(|o| findings::tally(c.claims, o))
+        .collect();
+    for (i, f) in findings::FINDINGS.iter().enumerate() {
+        let cells: Vec<String> = per_setup
+            .iter()
+            .map(|t| {
+                let t = &t[i];
+                let flat = if t.flat_rows.is_empty() || t.verdict == FindingVerdict::Flat {
+                    String::new()
+                } else {
+                    let ids: Vec<String> = t.flat_rows.iter().map(|r| format!("`{r}`")).collect();
+                    format!("; flat: {}", ids.join(", "))
+                };
+                format!("**{}** ({}{flat})", t.verdict.word(), t.rows_text())
+            })
+            .collect();
+        let _ = writeln!(md, "| `{}` | {} | {} |", f.id, f.text, cells.join(" | "));
+    }
+    md.push('\n');
 }
 
 fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
@@ -142,12 +183,17 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
          | **model** | MODEL.md's paper scenario (`scenarios/paper.ron`): a 2 km × 2 km area; a sensitivity row |\n\
          | **literal** | the paper's setup text as written: a 200 km × 200 km area, the HAP above its centre; a sensitivity row |\n\n\
          Policies, one line style each in every figure: **max_age** (Max-Age-First, the best classical scheduler of \
-         `ntnsim compare`; the claims that name no method are measured with it), **greedy** (MODEL.md's age-aware \
-         heuristic), **generalist** (the ES policy: one learned index trained by evolution strategies over a suite of \
-         worlds, `policies/generalist`), **maddpg** and **p2p-vfrl** (the paper's methods with shared networks, trained \
-         from scratch in the reproduction setup: `{}`, its README lists every deviation from the paper's hyperparameters \
-         and why; one training serves every point), **full_power+…** (Baseline 1: the policy with every power at its \
-         maximum) and **Fixed** (Baseline 2, `world.mode: Fixed`).\n\n",
+         `ntnsim compare` among those that play the shared plan; the claims that name no method are measured with it), \
+         **greedy** (MODEL.md's age-aware heuristic), **generalist** (the ES policy: one learned index over the shared \
+         plan, `policies/generalist`) — these three order the users and play one hand-written plan (full power, CPUs \
+         filled oldest first, flight to a centroid); **optimiser** (the resource optimiser: each slot's powers, \
+         subchannels, both CPUs' shares and the flight solved from what the agents observe, `docs/optimiser.md`), in every \
+         setup; **maddpg** and **p2p-vfrl** (the paper's methods as full-action learners: every output one of the \
+         paper's decisions, decoded over the optimiser's solution; shared networks, training seed 1's last actor, `{}`, \
+         trained in the model setup by `docs/full-action.md` and played unchanged here — not retrained in the \
+         reproduction setup; one training serves every point), in the reproduction setup; **full_power+…** (Baseline 1: \
+         the policy with every power at its maximum, the rest its own) and **Fixed** (Baseline 2, `world.mode: Fixed`). \
+         Episodes end when every user has completed its 5 tasks or at the horizon, 200 slots.\n\n",
         o.learned.display()
     );
 }
@@ -167,8 +213,12 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
          can test, one row each. The rules (`reproduce/src/claims/mod.rs`, applied by code): the **sign agrees** when the \
          paired change has the paper's sign beyond two standard errors, is **flat** within two and **opposite** beyond \
          two the other way; where the paper states a number, the **number agrees** when it lies inside our 95 % interval \
-         (change ± 1.96 s.e.); \"roughly halves\" is a ratio within 0.5 ± 0.1 and Baseline 2 \"fails\" when under 1 % of \
-         its tasks complete (tolerances the paper does not give: ours); **untestable** where no run here can test it. \
+         (change ± 1.96 s.e.); \"roughly halves\" is the ratio of the mean AoIs within 0.5 ± 0.1 (its s.e. by the delta \
+         method on the paired seeds), Baseline 2 \"fails\" when under 1 % of its tasks complete and power allocation's \
+         effect is \"marginal\" when the 95 % interval of its change from full power lies within ± 2 % (tolerances the \
+         paper does not give: ours); \"the HAP's CPU matters more\" needs the HAP doubling to lower the AoI and by more \
+         than the UAVs' doubling; a row over several training runs (`maddpg_vfrl`) takes its standard error from the \
+         spread of the runs' means; **untestable** where no policy here does what the claim needs (the reason is given). \
          Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \
          state. The paper's overall figures (−10.81 %, −10.64 %) are the means of its four values, and so are ours.\n\n\
          | id | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|---|\n",

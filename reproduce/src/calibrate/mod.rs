@@ -2,9 +2,13 @@
 //! most of its section V. Every candidate setup (the area's side, whether a UAV computes its
 //! buffer, `B_n = B/N` or a fixed `B_n`) plays every claim's points with MaxAge on the same
 //! paired seeds, and is scored by the report's rules ([`crate::claims`]): one point a claim
-//! whose sign agrees, one more where the paper's number is inside our 95 % interval. The best candidate
-//! is **the** reproduction setup; one-at-a-time variations around it (slot length, horizon,
-//! UAV altitude, path-loss constant, the CSI outage level) are its sensitivity rows.
+//! whose sign agrees, one more where the paper's number is inside our 95 % interval. The
+//! candidate best on the **selection set** ([`SELECTION_FINDINGS`]: the radio findings, whose
+//! numbers the area sets) is **the** reproduction setup; every other claim is the **held-out
+//! test set**, scored and reported but never used to choose. A seed bootstrap of the
+//! selection scores gives the **plateau**: every candidate the choice cannot tell from the
+//! chosen one. One-at-a-time variations around it (slot length, horizon, UAV altitude,
+//! path-loss constant, the CSI outage level) are its sensitivity rows.
 //!
 //! The calibration's seeds (master seed [`CALIBRATION_MASTER`]) are not the report's
 //! ([`crate::figures::REPORT_MASTER`]): the setup is selected on one set of seeds and reported
@@ -18,11 +22,15 @@ use ntnsim_experiment::progress::Progress;
 use ntnsim_experiment::scenario::Scenario;
 
 use crate::ReproduceError;
-use crate::claims::check::Outcome;
+use crate::claims::check::{Outcome, evaluate};
+use crate::claims::findings::finding_of;
 use crate::claims::list::calibration_claims;
-use crate::claims::play::{Plan, outcomes};
+use crate::claims::play::{Plan, Played, outcomes};
 use crate::claims::{Claim, Verdict};
 use crate::figures::PAPER_SCENARIO;
+use crate::results::RunStats;
+use ntnsim_engine::RandomStreams;
+use rand::RngExt;
 
 /// The master seed of the calibration's runs (the report's is
 /// [`crate::figures::REPORT_MASTER`], the trainings' the paper scenario's, 1).
@@ -171,6 +179,22 @@ pub struct CalibrationScale {
     pub quick: bool,
 }
 
+/// The findings the setup is chosen on (the selection set): the radio ones, whose numbers
+/// the area — the link budget — sets directly. Every other claim is the held-out test set: a
+/// setup fitted to the selection set is scored there on what it was not chosen for.
+pub const SELECTION_FINDINGS: [&str; 3] = ["user_power", "uav_power", "subchannels"];
+
+/// Whether `claim` is in the selection set.
+pub fn selected(claim: &Claim) -> bool {
+    finding_of(&claim.id).is_some_and(|f| SELECTION_FINDINGS.contains(&f.id))
+}
+
+/// Bootstrap replicates of the plateau.
+pub const PLATEAU_REPLICATES: usize = 200;
+/// A candidate is on the plateau when its selection score reaches the chosen one's in at
+/// least this share of the replicates.
+pub const PLATEAU_SHARE: f64 = 0.05;
+
 /// The calibration: every candidate's outcome on every claim, the chosen one, its variations.
 #[derive(Debug, Clone)]
 pub struct Calibration {
@@ -178,8 +202,11 @@ pub struct Calibration {
     pub claims: Vec<Claim>,
     /// Every grid candidate with its outcomes (in `claims`' order).
     pub grid: Vec<(Candidate, Vec<Outcome>)>,
-    /// The index in `grid` of the setup chosen.
+    /// The index in `grid` of the setup chosen (on the selection set).
     pub chosen: usize,
+    /// Per grid candidate, the share of seed-bootstrap replicates in which its selection score
+    /// reaches the chosen one's (the plateau: those at [`PLATEAU_SHARE`] or more).
+    pub reach: Vec<f64>,
     /// The sensitivity rows.
     pub variations: Vec<(Candidate, Vec<Outcome>)>,
     /// The scale it ran at.
@@ -191,13 +218,31 @@ pub fn total(outcomes: &[Outcome]) -> u32 {
     outcomes.iter().map(Outcome::score).sum()
 }
 
-/// The best candidate: the highest score; then the most signs agreeing; then the fewest
-/// opposite; then the first in the grid's order (the smaller area).
-pub fn choose(grid: &[(Candidate, Vec<Outcome>)]) -> usize {
+/// A candidate's score on the selection set (`selection`) or the test set.
+pub fn part_score(claims: &[Claim], outcomes: &[Outcome], selection: bool) -> u32 {
+    claims
+        .iter()
+        .zip(outcomes)
+        .filter(|(c, _)| selected(c) == selection)
+        .map(|(_, o)| o.score())
+        .sum()
+}
+
+/// The best candidate on the selection set: the highest score there; then the most signs
+/// agreeing there; then the fewest opposite; then the first in the grid's order (the
+/// smaller area).
+pub fn choose(claims: &[Claim], grid: &[(Candidate, Vec<Outcome>)]) -> usize {
     let key = |o: &[Outcome]| {
-        let agree = o.iter().filter(|o| o.verdict == Verdict::Agrees).count();
-        let opposite = o.iter().filter(|o| o.verdict == Verdict::Opposite).count();
-        (total(o), agree, usize::MAX - opposite)
+        let part = || {
+            claims
+                .iter()
+                .zip(o)
+                .filter(|(c, _)| selected(c))
+                .map(|(_, o)| o)
+        };
+        let agree = part().filter(|o| o.verdict == Verdict::Agrees).count();
+        let opposite = part().filter(|o| o.verdict == Verdict::Opposite).count();
+        (part_score(claims, o, true), agree, usize::MAX - opposite)
     };
     let mut best = 0;
     for (i, (_, o)) in grid.iter().enumerate() {
@@ -208,13 +253,47 @@ pub fn choose(grid: &[(Candidate, Vec<Outcome>)]) -> usize {
     best
 }
 
+/// Per candidate, the share of bootstrap replicates (the paired seeds resampled with
+/// replacement, the same draw for every candidate) in which its selection score reaches the
+/// chosen candidate's: how far the choice is inside its own noise.
+pub fn reach(claims: &[Claim], played: &Played, chosen: usize) -> Vec<f64> {
+    let seeds = played.points.first().map_or(0, |p| p.runs.len());
+    let mut rng = RandomStreams::new(CALIBRATION_MASTER).stream("calibration-plateau");
+    let mut hits = vec![0usize; played.index.len()];
+    for _ in 0..PLATEAU_REPLICATES {
+        let draw: Vec<usize> = (0..seeds).map(|_| rng.random_range(0..seeds)).collect();
+        let score = |c: usize| -> u32 {
+            claims
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| selected(k))
+                .map(|(k, claim)| {
+                    let runs: Vec<Vec<RunStats>> = played.index[c][k]
+                        .iter()
+                        .map(|&p| draw.iter().map(|&r| played.points[p].runs[r]).collect())
+                        .collect();
+                    let of: Vec<&[RunStats]> = runs.iter().map(Vec::as_slice).collect();
+                    evaluate(&claim.test, &of).score()
+                })
+                .sum()
+        };
+        let best = score(chosen);
+        for (c, hit) in hits.iter_mut().enumerate() {
+            *hit += usize::from(c == chosen || score(c) >= best);
+        }
+    }
+    hits.iter()
+        .map(|&h| h as f64 / PLATEAU_REPLICATES as f64)
+        .collect()
+}
+
 /// Every candidate's outcome on every claim, on the calibration's seeds.
 pub fn score_candidates(
     candidates: &[Candidate],
     claims: &[Claim],
     scale: CalibrationScale,
     progress: &dyn Progress,
-) -> Result<Vec<Vec<Outcome>>, ReproduceError> {
+) -> Result<Played, ReproduceError> {
     let paper = Scenario::parse(PAPER_SCENARIO, "scenarios/paper.ron")?;
     let bases = candidates
         .iter()
@@ -234,22 +313,27 @@ pub fn score_candidates(
     outcomes(&bases, claims, plan, progress)
 }
 
-/// The whole calibration: the grid, the choice, the variations around it.
+/// The whole calibration: the grid, the choice, its plateau, the variations around it.
 pub fn calibrate(
     scale: CalibrationScale,
     progress: &dyn Progress,
 ) -> Result<Calibration, ReproduceError> {
     let claims = calibration_claims();
     let candidates = grid(scale.quick);
-    let outcomes = score_candidates(&candidates, &claims, scale, progress)?;
-    let grid: Vec<(Candidate, Vec<Outcome>)> = candidates.into_iter().zip(outcomes).collect();
-    let chosen = choose(&grid);
+    let played = score_candidates(&candidates, &claims, scale, progress)?;
+    let grid: Vec<(Candidate, Vec<Outcome>)> = candidates
+        .into_iter()
+        .zip(played.outcomes.iter().cloned())
+        .collect();
+    let chosen = choose(&claims, &grid);
+    let reach = reach(&claims, &played, chosen);
     let around = variations(&grid[chosen].0, scale.quick);
-    let outcomes = score_candidates(&around, &claims, scale, progress)?;
+    let outcomes = score_candidates(&around, &claims, scale, progress)?.outcomes;
     Ok(Calibration {
         claims,
         grid,
         chosen,
+        reach,
         variations: around.into_iter().zip(outcomes).collect(),
         scale,
     })

@@ -5,7 +5,10 @@
 
 use std::fmt::Write;
 
-use super::{AREAS_KM, CALIBRATION_MASTER, Calibration, Candidate, total};
+use super::{
+    AREAS_KM, CALIBRATION_MASTER, Calibration, Candidate, PLATEAU_REPLICATES, PLATEAU_SHARE,
+    SELECTION_FINDINGS, part_score, selected, total,
+};
 use crate::claims::Verdict;
 use crate::claims::check::Outcome;
 use crate::figures::REPORT_MASTER;
@@ -16,6 +19,61 @@ pub fn max_score(c: &Calibration) -> u32 {
         .iter()
         .map(|k| 1 + u32::from(k.test.paper_number().is_some()))
         .sum()
+}
+
+/// The largest score on the selection set (`selection`) or the test set.
+fn max_part(c: &Calibration, selection: bool) -> u32 {
+    c.claims
+        .iter()
+        .filter(|k| selected(k) == selection)
+        .map(|k| 1 + u32::from(k.test.paper_number().is_some()))
+        .sum()
+}
+
+/// A candidate's two scores, as the tables print them.
+fn scores(c: &Calibration, o: &[Outcome]) -> String {
+    format!(
+        "selection **{}**, test {}",
+        part_score(&c.claims, o, true),
+        part_score(&c.claims, o, false)
+    )
+}
+
+/// The plateau: every candidate whose selection score reaches the chosen one's in at least
+/// [`PLATEAU_SHARE`] of the seed-bootstrap replicates, with its held-out test score.
+fn plateau(c: &Calibration, out: &mut String) {
+    let _ = writeln!(
+        out,
+        "## The plateau: the candidates the choice cannot tell apart\n\n\
+         The paired seeds resampled with replacement ({PLATEAU_REPLICATES} replicates, one draw for every candidate): the share \
+         of replicates in which a candidate's selection score reaches the chosen one's. At {:.0} % or more it is on the plateau — \
+         the selection set does not tell it from the chosen setup — and its held-out test score says what the choice among \
+         them would change.\n\n| candidate | selection score | reaches the chosen's | test score |\n|---|---|---|---|",
+        100.0 * PLATEAU_SHARE
+    );
+    let mut on: Vec<(usize, f64)> = c
+        .reach
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|&(_, r)| r >= PLATEAU_SHARE)
+        .collect();
+    on.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    for (i, r) in on {
+        let (k, o) = &c.grid[i];
+        let star = if i == c.chosen { " **(chosen)**" } else { "" };
+        let _ = writeln!(
+            out,
+            "| {}{star} | {} of {} | {:.0} % | {} of {} |",
+            k.label(),
+            part_score(&c.claims, o, true),
+            max_part(c, true),
+            100.0 * r,
+            part_score(&c.claims, o, false),
+            max_part(c, false)
+        );
+    }
+    out.push('\n');
 }
 
 fn mark(o: &Outcome) -> String {
@@ -51,11 +109,16 @@ fn surface(c: &Calibration, out: &mut String) {
                 c.grid
                     .iter()
                     .enumerate()
-                    .find(|(_, (k, _))| k.area_km == area && k.compute_buffered == b && k.fixed_bn == f)
+                    .find(|(_, (k, _))| {
+                        k.area_km == area && k.compute_buffered == b && k.fixed_bn == f
+                    })
                     .map_or(String::new(), |(i, (_, o))| {
                         let (agree, opposite, magnitude) = counts(o);
                         let star = if i == c.chosen { " **(chosen)**" } else { "" };
-                        format!("**{}** ({agree} signs, {magnitude} numbers, {opposite} opposite){star}", total(o))
+                        format!(
+                            "{} ({agree} signs, {magnitude} numbers, {opposite} opposite){star}",
+                            scores(c, o)
+                        )
                     })
             })
             .collect();
@@ -77,7 +140,8 @@ fn outcomes_table(c: &Calibration, rows: &[(&Candidate, &Vec<Outcome>)], out: &m
     }
     out.push('\n');
     for (i, claim) in c.claims.iter().enumerate() {
-        let _ = write!(out, "| {} |", claim.text);
+        let set = if selected(claim) { "selection" } else { "test" };
+        let _ = write!(out, "| {} ({set}) |", claim.text);
         for (_, o) in rows {
             let _ = write!(out, " {} {} |", o[i].text, mark(&o[i]));
         }
@@ -85,7 +149,7 @@ fn outcomes_table(c: &Calibration, rows: &[(&Candidate, &Vec<Outcome>)], out: &m
     }
     let _ = write!(out, "| **score** |");
     for (_, o) in rows {
-        let _ = write!(out, " **{}** |", total(o));
+        let _ = write!(out, " {} |", scores(c, o));
     }
     out.push('\n');
 }
@@ -101,20 +165,32 @@ pub fn markdown(c: &Calibration) -> String {
          (replication r on seed `derive_seed({CALIBRATION_MASTER}, r)`; the report's use master seed {REPORT_MASTER}, so the setup \
          is chosen on other seeds than it is reported on){}. A claim scores one point when its sign agrees (the paired change \
          beyond two standard errors in the paper's direction) and one more when the paper states a number and it lies inside \
-         our 95 % interval (change ± 1.96 s.e.; for \"roughly halves\", a ratio within 0.5 ± 0.1). At most {} points.\n",
+         our 95 % interval (change ± 1.96 s.e.; for \"roughly halves\", the ratio of the mean AoIs within 0.5 ± 0.1). \
+         The setup is **chosen on the selection set** — the claims of the findings {} (the radio findings: the area, the \
+         link budget, sets their numbers directly), at most {} points — and **tested on the held-out set**, every other \
+         claim (at most {} points), which the choice never sees.\n",
         c.scale.replications,
         c.scale.horizon_slots.map_or(String::new(), |h| format!(
             ", {h}-slot episodes (a quick run)"
         )),
-        max_score(c)
+        SELECTION_FINDINGS.map(|f| format!("`{f}`")).join(", "),
+        max_part(c, true),
+        max_part(c, false)
     );
+    let o = &c.grid[c.chosen].1;
     let _ = writeln!(
         out,
-        "**The reproduction setup: {}** (score {} of {}). `scenarios/paper_calibrated.ron` holds it.\n",
+        "**The reproduction setup: {}** (selection score {} of {}; held-out test score {} of {}; all claims {} of {}). \
+         `scenarios/paper_calibrated.ron` holds it.\n",
         chosen.label(),
-        total(&c.grid[c.chosen].1),
+        part_score(&c.claims, o, true),
+        max_part(c, true),
+        part_score(&c.claims, o, false),
+        max_part(c, false),
+        total(o),
         max_score(c)
     );
+    plateau(c, &mut out);
     let _ = writeln!(out, "## The score surface\n");
     surface(c, &mut out);
     let _ = writeln!(
@@ -179,7 +255,7 @@ fn neighbours(c: &Calibration) -> Vec<(&Candidate, &Vec<Outcome>)> {
 /// `scores.csv`: one row a candidate and claim.
 pub fn csv(c: &Calibration) -> String {
     let mut out = String::from(
-        "candidate,area_km,compute_buffered,fixed_bn,extra,chosen,claim,value,sign,magnitude,score\n",
+        "candidate,area_km,compute_buffered,fixed_bn,extra,chosen,claim,set,value,sign,magnitude,score\n",
     );
     let all = c
         .grid
@@ -191,13 +267,14 @@ pub fn csv(c: &Calibration) -> String {
         for (claim, o) in c.claims.iter().zip(o) {
             let _ = writeln!(
                 out,
-                "\"{}\",{},{},{},\"{}\",{chosen},{},\"{}\",{},{},{}",
+                "\"{}\",{},{},{},\"{}\",{chosen},{},{},\"{}\",{},{},{}",
                 k.label(),
                 k.area_km,
                 k.compute_buffered,
                 k.fixed_bn,
                 k.extra.as_ref().map_or("", |e| e.2),
                 claim.id,
+                if selected(claim) { "selection" } else { "test" },
                 o.text,
                 o.verdict.word(),
                 o.magnitude

@@ -50,19 +50,45 @@ fn point_scenario(base: &Scenario, point: &Point, plan: Plan) -> Result<Scenario
     Ok(s)
 }
 
-/// Every claim's outcome in every setup of `bases` (outer: the setups, in order).
+/// One world the claims played, on every paired seed.
+#[derive(Debug, Clone)]
+pub struct PlayedPoint {
+    /// The first setup that played it (index into the bases; a point two setups share, such
+    /// as a fixed B_n that equals B/N, is played once).
+    pub setup: usize,
+    /// The point, as the first claim that needs it states it.
+    pub point: Point,
+    /// Its runs, in replication order.
+    pub runs: Vec<RunStats>,
+}
+
+/// What the claims played and what they found.
+#[derive(Debug, Clone)]
+pub struct Played {
+    /// `outcomes[setup][claim]`.
+    pub outcomes: Vec<Vec<Outcome>>,
+    /// Every distinct world played.
+    pub points: Vec<PlayedPoint>,
+    /// `index[setup][claim]`: the points the claim's test read there, in
+    /// [`super::check::Test::points`] order.
+    pub index: Vec<Vec<Vec<usize>>>,
+}
+
+/// Every claim's outcome in every setup of `bases` (outer: the setups, in order), with the
+/// runs behind them.
 pub fn outcomes(
     bases: &[Scenario],
     claims: &[Claim],
     plan: Plan,
     progress: &dyn Progress,
-) -> Result<Vec<Vec<Outcome>>, ReproduceError> {
+) -> Result<Played, ReproduceError> {
     // Distinct (world, policy) pairs by their text: a point two claims or two readings share
     // (a fixed B_n is B/N at N = 8) runs once.
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     let mut scenarios = Vec::new();
+    let mut points = Vec::new();
     let mut index: Vec<Vec<Vec<usize>>> = Vec::new();
-    for base in bases {
+    for (setup, base) in bases.iter().enumerate() {
         let mut per_claim = Vec::new();
         for claim in claims {
             let mut ids = Vec::new();
@@ -78,6 +104,7 @@ pub fn outcomes(
                 let id = *seen.entry(key).or_insert(next);
                 if id == next {
                     scenarios.push(s);
+                    points.push((setup, p.clone()));
                 }
                 ids.push(id);
             }
@@ -86,7 +113,7 @@ pub fn outcomes(
         index.push(per_claim);
     }
     let runs = play(&scenarios, plan, progress)?;
-    Ok(index
+    let outcomes = index
         .iter()
         .map(|per_claim| {
             per_claim
@@ -98,7 +125,17 @@ pub fn outcomes(
                 })
                 .collect()
         })
-        .collect())
+        .collect();
+    let points = points
+        .into_iter()
+        .zip(runs)
+        .map(|((setup, point), runs)| PlayedPoint { setup, point, runs })
+        .collect();
+    Ok(Played {
+        outcomes,
+        points,
+        index,
+    })
 }
 
 /// Every scenario on the plan's paired seeds, in parallel, in a fixed order.
