@@ -14,6 +14,7 @@ pub mod charts;
 pub mod claims;
 pub mod convergence;
 pub mod figures;
+pub mod horizon;
 pub mod markdown;
 pub mod paper_numbers;
 pub mod per_seed;
@@ -181,7 +182,7 @@ fn check_inputs(opts: &Options) -> Result<Vec<String>, ReproduceError> {
     Ok(warnings)
 }
 
-fn scale(opts: &Options) -> Scale {
+pub(crate) fn scale(opts: &Options) -> Scale {
     if opts.quick {
         Scale {
             replications: 2,
@@ -365,40 +366,6 @@ fn check_claims(
     Ok((claims, played))
 }
 
-/// The paper's horizon: episodes run until every task is processed, capped at this many
-/// slots (the paper: "until all tasks are processed"; the figures' 200-slot episodes end
-/// earlier when tasks remain).
-pub const UNTIL_DONE_CAP_SLOTS: u64 = 2000;
-
-/// The setups the until-done rows are played in: the literal setup's episodes need some 3,300
-/// slots to finish (16 times the figures' cost), so it is left out and the report says so.
-pub const UNTIL_DONE_SETUPS: [Setup; 2] = [Setup::Calibrated, Setup::Model];
-
-/// The claims re-played until every task is processed (those of MaxAge and of the optimiser:
-/// the learned policies are not re-played), in [`UNTIL_DONE_SETUPS`].
-fn check_until_done(
-    opts: &Options,
-    progress: &dyn Progress,
-) -> Result<(Vec<claims::Claim>, claims::play::Played), ReproduceError> {
-    let claims: Vec<claims::Claim> = claims::list::report_claims(&claims::list::Methods::default())
-        .into_iter()
-        // b1_marginal is played by MADDPG in the main table, by the optimiser without it.
-        .filter(|c| !matches!(c.test, claims::check::Test::Untestable(_)) && c.id != "b1_marginal")
-        .collect();
-    let bases = UNTIL_DONE_SETUPS
-        .iter()
-        .map(|s| s.scenario())
-        .collect::<Result<Vec<_>, _>>()?;
-    let plan = claims::play::Plan {
-        replications: scale(opts).replications,
-        master: figures::REPORT_MASTER,
-        horizon_slots: Some(if opts.quick { 60 } else { UNTIL_DONE_CAP_SLOTS }),
-    };
-    let work = || claims::play::outcomes(&bases, &claims, plan, progress);
-    let played = ntnsim_experiment::threads::install(opts.threads, work)??;
-    Ok((claims, played))
-}
-
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
 pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, ReproduceError> {
     let wall = std::time::Instant::now();
@@ -426,7 +393,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
     let (claims, played) = check_claims(opts, &convergence, progress)?;
-    let until_done = check_until_done(opts, progress)?;
+    let until_done = horizon::check_until_done(opts, progress)?;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,

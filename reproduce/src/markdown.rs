@@ -18,7 +18,7 @@ use super::convergence::{Convergence, TRAINING_SEEDS};
 use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::why::Checked;
-use super::{Options, ReproduceError, charts, convergence, per_seed, trajectory, why};
+use super::{Options, ReproduceError, charts, convergence, horizon, per_seed, trajectory, why};
 
 /// Everything the report is made of.
 pub struct Page<'a> {
@@ -55,7 +55,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     header(page, &checked, &mut md);
     findings_section(&checked, &mut md);
     claims_section(&checked, &mut md);
-    until_done_section(page, &mut md);
+    horizon::section(page, &mut md);
     why::section(&checked, page.results, &mut md);
     for figure in page.figures {
         figure_section(page, figure, folder, &mut md)?;
@@ -65,7 +65,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     folder.write("REPORT.md", md.as_bytes())?;
     folder.write("cells.csv", cells_csv(page).as_bytes())?;
     per_seed::write(page.claims, page.played, folder)?;
-    folder.write("until_done.csv", until_done_csv(page).as_bytes())?;
+    folder.write("until_done.csv", horizon::csv(page).as_bytes())?;
     Ok(())
 }
 
@@ -254,120 +254,6 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
         let _ = writeln!(md, "- {}.", capitalise(&verdict_sentence(c, setup)));
     }
     md.push('\n');
-}
-
-/// The findings at the figures' 200-slot horizon against episodes that run until every task
-/// is processed (the paper's), in the setups where that was played.
-fn until_done_section(page: &Page<'_>, md: &mut String) {
-    let (claims, played) = page.until_done;
-    let _ = write!(
-        md,
-        "## The paper's horizon: until every task is processed\n\n\
-         The paper's agents \"allocate resources until all tasks are processed\"; the figures above stop at 200 slots, \
-         when some tasks may remain. Here every row that MaxAge or the optimiser plays is played again with episodes \
-         that run until each user has completed its 5 tasks, capped at {} slots, on the same seeds; the learned \
-         policies are not re-played. The literal setup is left out: its episodes need some 3,300 slots to finish. \
-         Each cell: the finding's verdict over these rows at 200 slots → until done.\n\n\
-         | finding | {} |\n|---|{}\n",
-        crate::UNTIL_DONE_CAP_SLOTS,
-        crate::UNTIL_DONE_SETUPS
-            .map(|s| s.name().to_owned())
-            .join(" | "),
-        "---|".repeat(crate::UNTIL_DONE_SETUPS.len()),
-    );
-    // The 200-slot outcomes of the same rows, from the main table.
-    let short: Vec<Vec<Outcome>> = crate::UNTIL_DONE_SETUPS
-        .iter()
-        .map(|&setup| {
-            let s = SETUPS.iter().position(|&x| x == setup).unwrap_or(0);
-            claims
-                .iter()
-                .map(|c| {
-                    let k = page.claims.iter().position(|p| p.id == c.id);
-                    k.map_or_else(
-                        || Outcome {
-                            text: String::new(),
-                            verdict: Verdict::Untestable,
-                            magnitude: None,
-                        },
-                        |k| page.outcomes[s][k].clone(),
-                    )
-                })
-                .collect()
-        })
-        .collect();
-    let done: Vec<String> = (0..crate::UNTIL_DONE_SETUPS.len())
-        .map(|s| {
-            let runs: Vec<_> = played
-                .points
-                .iter()
-                .filter(|p| p.setup == s)
-                .flat_map(|p| p.runs.iter().copied())
-                .collect();
-            format!("{:.1} %", completed_percent(&runs))
-        })
-        .collect();
-    let long: Vec<Vec<findings::Tally>> = played
-        .outcomes
-        .iter()
-        .map(|o| findings::tally(claims, o))
-        .collect();
-    let before: Vec<Vec<findings::Tally>> =
-        short.iter().map(|o| findings::tally(claims, o)).collect();
-    for (i, f) in findings::FINDINGS.iter().enumerate() {
-        if long
-            .iter()
-            .all(|t| t[i].verdict == FindingVerdict::Untestable)
-        {
-            continue;
-        }
-        let cells: Vec<String> = (0..long.len())
-            .map(|s| {
-                let (a, b) = (before[s][i].verdict, long[s][i].verdict);
-                let mark = if a == b { "" } else { " (**changes**)" };
-                format!("{} → **{}**{mark}", a.word(), b.word())
-            })
-            .collect();
-        let _ = writeln!(md, "| `{}` | {} |", f.id, cells.join(" | "));
-    }
-    let _ = writeln!(
-        md,
-        "\nTasks completed until done: {}. Every row's outcome at both horizons is in `until_done.csv`.\n",
-        crate::UNTIL_DONE_SETUPS
-            .iter()
-            .zip(&done)
-            .map(|(s, d)| format!("{d} ({})", s.name()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-}
-
-/// `until_done.csv`: each re-played row's outcome until done, beside its 200-slot one.
-fn until_done_csv(page: &Page<'_>) -> String {
-    let (claims, played) = page.until_done;
-    let mut out = String::from(
-        "setup,claim,verdict_200_slots,ours_200_slots,verdict_until_done,ours_until_done\n",
-    );
-    for (s, setup) in crate::UNTIL_DONE_SETUPS.iter().enumerate() {
-        let main = SETUPS.iter().position(|x| x == setup).unwrap_or(0);
-        for (k, claim) in claims.iter().enumerate() {
-            let Some(at) = page.claims.iter().position(|p| p.id == claim.id) else {
-                continue;
-            };
-            let (a, b) = (&page.outcomes[main][at], &played.outcomes[s][k]);
-            let _ = writeln!(
-                out,
-                "{},{},{},\"{}\",{},\"{}\"",
-                setup.name(),
-                claim.id,
-                a.verdict.word(),
-                a.text.replace('"', "\"\""),
-                b.verdict.word(),
-                b.text.replace('"', "\"\"")
-            );
-        }
-    }
-    out
 }
 
 fn capitalise(s: &str) -> String {
