@@ -348,8 +348,10 @@ fn trajectory_section(
         md,
         "## Fig. trajectory: Trajectory of UAV-BSs and users' movement\n\n\
          One episode of the reproduction setup with {} users and 2 UAVs (the paper's example), played by {name} on \
-         seed {seed}; the UAVs' tracks in colour, {} users' in grey. Whether moving helps is the claims table's \
-         `trajectory` row (flying against UAVs held at their start, paired seeds).\n\n\
+         seed {seed} (a full-action learner flies by its own velocity outputs, over the optimiser's flight); the UAVs' \
+         tracks solid, {} users' dashed, each track's start a dot and its end a bar, the HAP a black dot. Whether \
+         moving helps is the `trajectory` finding: the optimiser, both methods and MaxAge's centroid rule, each flying \
+         against UAVs held at their start on paired seeds.\n\n\
          ![trajectory](figures/trajectory.png)\n\n",
         trajectory::USERS,
         trajectory::DRAWN,

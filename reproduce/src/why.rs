@@ -14,7 +14,7 @@ use crate::claims::check::{Outcome, Point, Test};
 use crate::claims::list::CLAIM_USERS;
 use crate::claims::{Claim, Source, Verdict};
 use crate::figures::{SETUPS, Setup};
-use crate::results::{Cell, Results, completed_percent, mean_interval};
+use crate::results::{Cell, Results, change_percent, completed_percent, mean_interval, pm};
 
 /// What the limits table changes, one resource at a time, from Table `tabpar`'s value (MaxAge,
 /// 40 users); the last is the model setup's users'-power claim with a UAV that computes its
@@ -165,7 +165,21 @@ fn backhaul(setup: Setup) -> Option<(f64, f64, f64, f64)> {
     Some((d_km, rate(0.1), rate(0.5), hap_mbit))
 }
 
-/// Where more computing does not lower the AoI in the reproduction setup: the numbers.
+/// The paired change of `policy`'s AoI in `figure` of the reproduction setup (40 users) from
+/// `x0` to `x1`, as the report prints it.
+fn figure_change(r: &Results, figure: &'static str, policy: &str, x0: f64, x1: f64) -> String {
+    let at = Cell::new(figure, Setup::Calibrated, CLAIM_USERS, policy);
+    match (r.cell(&at, x0), r.cell(&at, x1)) {
+        (Some(a), Some(b)) => {
+            let (d, se) = change_percent(a, b);
+            pm(d, se, 2)
+        }
+        _ => "—".to_owned(),
+    }
+}
+
+/// Where more computing does not lower the AoI in the reproduction setup: the numbers, and
+/// whether the policy that paces its uploads to the CPUs sees the same.
 fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
     let cal = Setup::Calibrated;
     if c.is(cal, "uav", Verdict::Opposite) || c.is(cal, "hap", Verdict::Opposite) {
@@ -177,19 +191,23 @@ fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
         };
         let _ = writeln!(
             md,
-            "- **In the reproduction setup more computing does not lower the AoI.** The uplink binds there (doubling the \
-             users' power moves the AoI {}, the UAVs' CPU {}), and more CPU raised it: UAV CPU 0.5 → 3·10⁹ {}, HAP CPU \
-             2 → 10·10⁹ {}, while the tasks completed stay {} → {}. ntnsim's AoI of a delivered task is its age \
-             `t − F` (MODEL.md, `(aooi)`): a faster CPU hands a user its next task sooner, and in a congested uplink that \
-             task waits longer before it is delivered. (That mechanism is our reading; what is measured is the change \
-             and the completions.) The paper's computing figures need a setup where computing binds: MODEL.md's 2 km \
-             area (UAV CPU {}, HAP CPU {}).",
+            "- **In the reproduction setup more computing does not lower MaxAge's AoI.** The uplink binds there (doubling \
+             the users' power moves the AoI {}, the UAVs' CPU {}), and more CPU raised it: UAV CPU 0.5 → 3·10⁹ {}, HAP CPU \
+             2 → 10·10⁹ {}, while the tasks completed stay {} → {}. MaxAge plays the shared plan, which sends whatever it \
+             can whatever the CPUs can take; ntnsim's AoI of a delivered task is its age `t − F` (MODEL.md, `(aooi)`), and \
+             a faster CPU hands a user its next task sooner, which then waits in the congested uplink (our reading of the \
+             mechanism; the change and the completions are what is measured). It is the plan's behaviour, not the \
+             model's: the optimiser, which paces each slot's uploads to what the CPUs can take, moves the AoI {} (UAV CPU \
+             0.5 → 3·10⁹) and {} (HAP CPU 2 → 10·10⁹) on the same seeds (the figures' 40-user points). MODEL.md's 2 km area, \
+             where computing binds: UAV CPU {}, HAP CPU {} (MaxAge).",
             c.text(cal, "l_up"),
             c.text(cal, "l_uav"),
             c.text(cal, "uav"),
             c.text(cal, "hap"),
             done(0.5e9),
             done(3e9),
+            figure_change(r, "uav_cpu", "optimiser", 0.5e9, 3e9),
+            figure_change(r, "hap_cpu", "optimiser", 2e9, 10e9),
             c.text(Setup::Model, "uav"),
             c.text(Setup::Model, "hap"),
         );
@@ -216,11 +234,15 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
     }
     let _ = writeln!(
         md,
-        "- **Baseline 1 cannot be beaten by a policy that already sends at full power.** MaxAge and greedy send at \
-         full power, and so do the paper's methods here (their ranked outputs order the shared plan, which sends at \
-         full power). MADDPG against its own Baseline 1: {}. The paper's power-allocation gain needs a policy that \
-         learns power; none here does, so those rows are untestable, not opposite.",
+        "- **Baseline 1 against the policies that allocate power.** MaxAge, greedy and the generalist send at full \
+         power (Baseline 1 is themselves). Against its own Baseline 1, in the reproduction setup: the optimiser {}, \
+         MADDPG {}, P2P-VFRL {}; in the model setup the optimiser {}, MADDPG {}. The abstract's \"marginal\": {}.",
+        c.text(cal, "b1_optimiser"),
         c.text(cal, "b1_maddpg"),
+        c.text(cal, "b1_p2pvfrl"),
+        c.text(Setup::Model, "b1_optimiser"),
+        c.text(Setup::Model, "b1_maddpg"),
+        c.text(cal, "b1_marginal"),
     );
     let _ = writeln!(
         md,
@@ -269,7 +291,7 @@ fn learned_paragraph(r: &Results, md: &mut String) {
         return;
     };
     let mut parts = Vec::new();
-    for p in ["maddpg", "p2p-vfrl", "generalist", "greedy"] {
+    for p in ["optimiser", "maddpg", "p2p-vfrl", "generalist", "greedy"] {
         if let Some(a) = level(p) {
             let d = 100.0 * (a - max_age) / max_age;
             let sign = if d < 0.0 { "−" } else { "+" };
@@ -278,12 +300,12 @@ fn learned_paragraph(r: &Results, md: &mut String) {
     }
     let _ = writeln!(
         md,
-        "- **The learned methods against the best classical scheduler.** At Table `tabpar`'s values in the \
+        "- **The allocating policies and the learned methods against MaxAge.** At Table `tabpar`'s values in the \
          reproduction setup (40 users) MaxAge's mean slot AoI is {max_age:.2}; {}. One training serves every \
-         point; across all of them (every figure, x and user count of the setup, Elastic) each method's AoI \
+         point; across all of them (every figure, x and user count of the setup, Elastic) each policy's AoI \
          against MaxAge's at the same point: {}.\n",
         parts.join(", "),
-        ["maddpg", "p2p-vfrl"]
+        ["optimiser", "maddpg", "p2p-vfrl"]
             .iter()
             .filter_map(|p| spread_against_max_age(r, p))
             .collect::<Vec<_>>()
