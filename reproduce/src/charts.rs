@@ -9,11 +9,10 @@ use std::path::Path;
 use ntnsim_experiment::output::OutputError;
 use ntnsim_experiment::plot::panels::{LegendEntry, Panels, save_panels};
 use ntnsim_experiment::plot::{Chart, PALETTE, Rgb as RGBColor, Series, range};
-use ntnsim_experiment::stats::paired_difference;
 
 use super::convergence::{Case, Convergence, Levels, SIGMAS};
 use super::figures::{Figure, Setup, USER_COUNTS};
-use super::results::{Cell, Results, RunStats, mean_interval};
+use super::results::{Cell, Results, mean_interval};
 
 /// The colour of a policy (its Baseline 1 version shares it, dashed).
 fn colour(policy: &str) -> RGBColor {
@@ -65,26 +64,30 @@ fn logarithmic(xs: &[f64]) -> bool {
     lo > 0.0 && hi / lo > 50.0
 }
 
-/// The line's points and, for each, the 95 % interval of its paired change from the first
-/// point, around the point.
+/// The line's points, each with the 95 % interval of its mean.
 fn line(results: &Results, at: &Cell<'_>, to_x: &dyn Fn(f64) -> f64) -> Vec<(f64, f64, f64, f64)> {
-    let cells: Vec<(f64, &[RunStats])> = results
+    results
         .xs(at)
         .into_iter()
-        .filter_map(|x| Some((x, results.cell(at, x)?)))
-        .collect();
-    let Some(&(_, first)) = cells.first() else {
-        return vec![];
-    };
-    let aoi = |runs: &[RunStats]| runs.iter().map(|r| r.aoi).collect::<Vec<f64>>();
-    cells
-        .iter()
-        .map(|&(x, runs)| {
-            let (m, _) = mean_interval(runs);
-            let (_, se) = paired_difference(&aoi(runs), &aoi(first));
-            (to_x(x), m, m - 1.96 * se, m + 1.96 * se)
+        .filter_map(|x| {
+            let (m, h) = mean_interval(results.cell(at, x)?);
+            Some((to_x(x), m, m - h, m + h))
         })
         .collect()
+}
+
+/// One y range for every panel of a figure (user counts compared on one scale, as the paper
+/// draws them), at least a tenth of its top wide, so that noise is not drawn as a trend.
+fn shared_y_range(panels: &[Chart]) -> (f64, f64) {
+    let (lo, hi) = range(panels.iter().flat_map(|c| {
+        c.series
+            .iter()
+            .flat_map(|s| s.error_bars.iter().flat_map(|e| [e.1, e.2]))
+    }));
+    let span = (hi - lo).max(0.1 * hi.abs());
+    let mid = (lo + hi) / 2.0;
+    let (lo, hi) = (mid - span / 2.0, mid + span / 2.0);
+    ((lo - 0.05 * span).max(0.0), hi + 0.05 * span)
 }
 
 /// A line of `(x, y, low, high)` points with its bars.
@@ -138,11 +141,6 @@ pub fn draw_figure(
         if series.is_empty() {
             continue;
         }
-        let (lo, hi) = range(
-            series
-                .iter()
-                .flat_map(|s| s.error_bars.iter().flat_map(|e| [e.1, e.2])),
-        );
         let xs = range(xs_all.iter().map(|&x| to_x(x)));
         let pad = (xs.1 - xs.0).abs() * 0.05;
         panels.push(Chart {
@@ -154,10 +152,14 @@ pub fn draw_figure(
             },
             y_label: "mean slot AoI (slots)".into(),
             x_range: (xs.0 - pad, xs.1 + pad),
-            y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
+            y_range: (0.0, 1.0),
             series,
             square: false,
         });
+    }
+    let y = shared_y_range(&panels);
+    for panel in &mut panels {
+        panel.y_range = y;
     }
     let p = Panels {
         title: format!("{} ({} setup)", figure.caption(), setup.name()),

@@ -287,7 +287,7 @@ fn figure_section(
     if let Some(note) = figure.range_note {
         let _ = write!(md, " ({note})");
     }
-    md.push_str(". Each panel is one user count; bars are the 95 % interval of the paired change from the first x.\n\n");
+    md.push_str(". Each panel is one user count, every panel on one y scale (the user counts compared as the paper compares them); bars are the 95 % interval of each mean. The paired changes are in the tables.\n\n");
     for setup in SETUPS {
         let policies = page.results.policies(figure.id, setup);
         if policies.is_empty() {
