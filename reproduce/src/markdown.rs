@@ -224,6 +224,8 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
          paper does not give: ours); \"the HAP's CPU matters more\" needs the HAP doubling to lower the AoI and by more \
          than the UAVs' doubling; a row over several training runs (`maddpg_vfrl`) takes its standard error from the \
          spread of the runs' means; **untestable** where no policy here does what the claim needs (the reason is given). \
+         The paper made section V's sweeps with MADDPG; the rows here that name no method are measured with MaxAge, \
+         and the figures carry the optimiser (and, in the reproduction setup, both methods) beside it. \
          Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \
          state. The paper's overall figures (−10.81 %, −10.64 %) are the means of its four values, and so are ours.\n\n\
          | id | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|---|\n",

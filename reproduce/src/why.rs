@@ -258,6 +258,14 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
         c.text(Setup::Model, "halves"),
         c.text(Setup::Literal, "halves"),
     );
+    let _ = writeln!(
+        md,
+        "- **The paper's default task cannot be sent by its own Baseline 2.** Table `tabpar` sets α = 10 Mbit for \
+         every figure, yet the task-size figure has Baseline 2 fail from 0.8 Mbit, a twelfth of it: at the default size \
+         a task fitting no slot's uplink would leave Baseline 2 with nothing sent in every other figure. The paper \
+         compares Baseline 2 in the task-size figure only, and so does this report; at 10 Mbit its Fixed rows would \
+         test the uplink, not the scheduling.",
+    );
     let model = Setup::Model;
     if c.is(model, "l_up", Verdict::Opposite) {
         let removed = !c.is(model, "l_up_buffered", Verdict::Opposite);
