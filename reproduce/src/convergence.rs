@@ -231,11 +231,21 @@ impl Convergence {
     }
 }
 
-/// The paper's gap of `case` against `reference`: `(A_ref − A) / A_ref`, percent, paired over
-/// the evaluation seeds, and its standard error.
+/// The paper's gap of `case` against `reference`: `(A_ref − A) / A_ref`, percent, and its
+/// standard error from the spread of the trainings' means (each training's mean carries its
+/// evaluation seeds' noise); with one training a side, paired over the evaluation seeds.
 pub fn gap(reference: &Case, case: &Case) -> (f64, f64) {
     let (base, _) = mean_se(&reference.per_seed);
-    let (d, se) = paired_difference(&reference.per_seed, &case.per_seed);
+    let (d, paired_se) = paired_difference(&reference.per_seed, &case.per_seed);
+    let means =
+        |c: &Case| -> Vec<f64> { c.trainings.iter().map(|t| mean_se(&t.per_seed).0).collect() };
+    let (a, b) = (means(reference), means(case));
+    let se = if a.len() < 2 || b.len() < 2 {
+        paired_se
+    } else {
+        let (sa, sb) = (mean_se(&a).1, mean_se(&b).1);
+        (sa * sa + sb * sb).sqrt()
+    };
     (100.0 * d / base, 100.0 * se / base)
 }
 
@@ -251,8 +261,9 @@ pub fn spread(case: &Case) -> f64 {
 }
 
 /// The table's rows as claims' outcomes (ids of [`crate::claims::list`]): each gap against
-/// MADDPG at perfect CSI, MADDPG against P2P-VFRL, and the trend with the CSI error; a row
-/// whose trainings do not beat random gets no verdict.
+/// MADDPG at perfect CSI and the trend with the CSI error (MADDPG against P2P-VFRL is the
+/// claims' own row, over the report's methods' training runs); a row whose trainings do not
+/// beat random gets no verdict.
 pub fn claim_outcomes(c: &Convergence) -> Vec<(&'static str, Outcome)> {
     let no_verdict = |why: String| Outcome {
         text: why,
@@ -264,7 +275,6 @@ pub fn claim_outcomes(c: &Convergence) -> Vec<(&'static str, Outcome)> {
     };
     let mut out = Vec::new();
     for (id, algorithm, sigma_e, paper) in [
-        ("maddpg_vfrl", "P2P-VFRL", 0.0, -16.0),
         ("t_m10", "MADDPG", 0.1, -5.0),
         ("t_m20", "MADDPG", 0.2, -25.0),
         ("t_v10", "P2P-VFRL", 0.1, -35.0),

@@ -373,8 +373,10 @@ fn convergence_section(
          CSI error from {} training seeds, in the reproduction setup (each training's `scenario.ron`, named `{}`). Every training's last actors, MaxAge, greedy and random play \
          the same {} held-out seeds (`ntnsim train`'s evaluation indices under the report's master seed); a case's \
          AoI on a seed is the mean of its trainings'. The gap is the paper's, `(A_ref − A) / A_ref` with `A_ref` \
-         MADDPG's at perfect CSI (negative: worse), paired over the seeds; a gap gets a verdict only where the \
-         trainings of both cases beat random.\n\n",
+         MADDPG's at perfect CSI (negative: worse), its standard error from the spread of the trainings' means (so the \
+         training seeds' spread is in it); a gap gets a verdict only where the trainings of both cases beat random. \
+         These are the ranked learners of `policies/reproduction`'s recipe (they learn the order over the shared plan), \
+         not the figures' full-action ones.\n\n",
         c.folder.display(),
         TRAINING_SEEDS.len(),
         c.scenario,
