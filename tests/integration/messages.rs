@@ -68,7 +68,7 @@ fn inputs_that_cannot_be_used_are_refused_not_skipped() {
             "-q",
         ],
         dir,
-        "nowhere/maddpg: not a policy",
+        "nowhere/maddpg-s1-last: not a policy",
     );
     bad_input(
         &[
@@ -87,7 +87,7 @@ fn inputs_that_cannot_be_used_are_refused_not_skipped() {
     let o = ntnsim(&["reproduce", "--quick", "--out", "w", "-q"], dir);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("warning: policies/reproduction/maddpg: no learned policy"),
+        stderr(&o).contains("warning: policies/full-action/maddpg-s1-last: no learned policy"),
         "{}",
         stderr(&o)
     );
