@@ -166,15 +166,21 @@ fn backhaul(setup: Setup) -> Option<(f64, f64, f64, f64)> {
 }
 
 /// The paired change of `policy`'s AoI in `figure` of the reproduction setup (40 users) from
-/// `x0` to `x1`, as the report prints it.
-fn figure_change(r: &Results, figure: &'static str, policy: &str, x0: f64, x1: f64) -> String {
+/// `x0` to `x1`, as the report prints it, and whether it is a rise beyond two standard errors.
+fn figure_change(
+    r: &Results,
+    figure: &'static str,
+    policy: &str,
+    x0: f64,
+    x1: f64,
+) -> (String, bool) {
     let at = Cell::new(figure, Setup::Calibrated, CLAIM_USERS, policy);
     match (r.cell(&at, x0), r.cell(&at, x1)) {
         (Some(a), Some(b)) => {
             let (d, se) = change_percent(a, b);
-            pm(d, se, 2)
+            (pm(d, se, 2), Verdict::of(d, se, false) == Verdict::Agrees)
         }
-        _ => "—".to_owned(),
+        _ => ("—".to_owned(), false),
     }
 }
 
@@ -189,6 +195,9 @@ fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
                     format!("{:.1} %", completed_percent(runs))
                 })
         };
+        let uav = figure_change(r, "uav_cpu", "optimiser", 0.5e9, 3e9);
+        let hap = figure_change(r, "hap_cpu", "optimiser", 2e9, 10e9);
+        let both_rise = uav.1 && hap.1;
         let _ = writeln!(
             md,
             "- **In the reproduction setup more computing does not lower MaxAge's AoI.** The uplink binds there (doubling \
@@ -196,18 +205,28 @@ fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
              2 → 10·10⁹ {}, while the tasks completed stay {} → {}. MaxAge plays the shared plan, which sends whatever it \
              can whatever the CPUs can take; ntnsim's AoI of a delivered task is its age `t − F` (MODEL.md, `(aooi)`), and \
              a faster CPU hands a user its next task sooner, which then waits in the congested uplink (our reading of the \
-             mechanism; the change and the completions are what is measured). It is the plan's behaviour, not the \
-             model's: the optimiser, which paces each slot's uploads to what the CPUs can take, moves the AoI {} (UAV CPU \
-             0.5 → 3·10⁹) and {} (HAP CPU 2 → 10·10⁹) on the same seeds (the figures' 40-user points). MODEL.md's 2 km area, \
-             where computing binds: UAV CPU {}, HAP CPU {} (MaxAge).",
+             mechanism; the change and the completions are what is measured). {} the optimiser, which paces each slot's \
+             uploads to what the CPUs can take, moves the AoI {} (UAV CPU 0.5 → 3·10⁹) and {} (HAP CPU 2 → 10·10⁹) on the \
+             same seeds (the figures' 40-user points){} MODEL.md's 2 km area, where computing binds: UAV CPU {}, HAP CPU \
+             {} (MaxAge).",
             c.text(cal, "l_up"),
             c.text(cal, "l_uav"),
             c.text(cal, "uav"),
             c.text(cal, "hap"),
             done(0.5e9),
             done(3e9),
-            figure_change(r, "uav_cpu", "optimiser", 0.5e9, 3e9),
-            figure_change(r, "hap_cpu", "optimiser", 2e9, 10e9),
+            if both_rise {
+                "Not the plan's alone:"
+            } else {
+                "The plan's, not the model's:"
+            },
+            uav.0,
+            hap.0,
+            if both_rise {
+                ", so in this setup faster computing raises the AoI whatever the policy decides."
+            } else {
+                "."
+            },
             c.text(Setup::Model, "uav"),
             c.text(Setup::Model, "hap"),
         );
