@@ -223,7 +223,7 @@ fn computing_paragraph(c: &Checked<'_>, r: &Results, md: &mut String) {
             uav.0,
             hap.0,
             if both_rise {
-                ", so in this setup faster computing raises the AoI whatever the policy decides."
+                ", so in this setup faster computing raises the AoI under a policy that decides the allocation too."
             } else {
                 "."
             },
