@@ -8,9 +8,8 @@ use std::fmt::Write as _;
 
 use crate::claims::check::Outcome;
 use crate::claims::findings::{self, FindingVerdict};
-use crate::claims::{self, Verdict};
+use crate::claims::{self, Claim, Verdict};
 use crate::figures::{self, SETUPS, Setup};
-use crate::markdown::Page;
 use crate::results::completed_percent;
 use crate::{Options, ReproduceError, scale};
 use ntnsim_experiment::progress::Progress;
@@ -49,9 +48,19 @@ pub(crate) fn check_until_done(
     Ok((claims, played))
 }
 
+/// What the horizon's table reads: the report's rows at 200 slots, and the re-played ones.
+pub struct Rows<'a> {
+    /// The report's claims (and levers).
+    pub claims: &'a [Claim],
+    /// Their outcomes, `[setup][claim]`, setups in [`SETUPS`] order.
+    pub outcomes: &'a [Vec<Outcome>],
+    /// The re-played claims and their runs, setups in [`UNTIL_DONE_SETUPS`] order.
+    pub until_done: (&'a [Claim], &'a claims::play::Played),
+}
+
 /// The 200-slot outcomes of the re-played rows, from the main table (setups in
 /// [`UNTIL_DONE_SETUPS`] order).
-fn short_outcomes(page: &Page<'_>) -> Vec<Vec<Outcome>> {
+fn short_outcomes(page: &Rows<'_>) -> Vec<Vec<Outcome>> {
     let claims = page.until_done.0;
     UNTIL_DONE_SETUPS
         .iter()
@@ -77,7 +86,7 @@ fn short_outcomes(page: &Page<'_>) -> Vec<Vec<Outcome>> {
 
 /// The findings at the figures' 200-slot horizon against episodes that run until every task
 /// is processed (the paper's), in the setups where that was played.
-pub fn section(page: &Page<'_>, md: &mut String) {
+pub fn section(page: &Rows<'_>, md: &mut String) {
     let (claims, played) = page.until_done;
     let _ = write!(
         md,
@@ -140,7 +149,7 @@ pub fn section(page: &Page<'_>, md: &mut String) {
 }
 
 /// `until_done.csv`: each re-played row's outcome until done, beside its 200-slot one.
-pub fn csv(page: &Page<'_>) -> String {
+pub fn csv(page: &Rows<'_>) -> String {
     let (claims, played) = page.until_done;
     let mut out = String::from(
         "setup,claim,verdict_200_slots,ours_200_slots,verdict_until_done,ours_until_done\n",

@@ -37,7 +37,7 @@ pub struct Page<'a> {
     /// The claims' runs (`claims.csv`, `claim_points.csv`, `claim_runs.csv`).
     pub played: &'a Played,
     /// The claims re-played until every task is processed, and their runs (setups in
-    /// [`crate::UNTIL_DONE_SETUPS`] order).
+    /// [`crate::horizon::UNTIL_DONE_SETUPS`] order).
     pub until_done: (&'a [Claim], &'a Played),
     /// Wall-clock seconds (the header only).
     pub wall_s: f64,
@@ -55,7 +55,7 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     header(page, &checked, &mut md);
     findings_section(&checked, &mut md);
     claims_section(&checked, &mut md);
-    horizon::section(page, &mut md);
+    horizon::section(&rows(page), &mut md);
     why::section(&checked, page.results, &mut md);
     for figure in page.figures {
         figure_section(page, figure, folder, &mut md)?;
@@ -65,8 +65,17 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     folder.write("REPORT.md", md.as_bytes())?;
     folder.write("cells.csv", cells_csv(page).as_bytes())?;
     per_seed::write(page.claims, page.played, folder)?;
-    folder.write("until_done.csv", horizon::csv(page).as_bytes())?;
+    folder.write("until_done.csv", horizon::csv(&rows(page)).as_bytes())?;
     Ok(())
+}
+
+/// What the horizon's table reads of the page.
+fn rows<'a>(page: &Page<'a>) -> horizon::Rows<'a> {
+    horizon::Rows {
+        claims: page.claims,
+        outcomes: page.outcomes,
+        until_done: page.until_done,
+    }
 }
 
 /// The stem of `figures/NAME` in `folder`, its PNG and SVG listed in the manifest.

@@ -43,6 +43,7 @@
 pub(crate) mod flight;
 pub(crate) mod knapsack;
 pub(crate) mod power;
+mod sic;
 #[cfg(test)]
 mod tests;
 mod worth;

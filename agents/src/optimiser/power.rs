@@ -29,6 +29,8 @@
 use ntnsim_models::noma::SicOrder;
 use ntnsim_models::units::shannon_rate_bps;
 
+use super::sic::Structure;
+
 /// Even power steps per link in the candidate set (besides zero and the finishing power).
 pub(crate) const LEVELS: usize = 16;
 /// Steps per link of the joint moves of two users of one cell.
@@ -120,25 +122,8 @@ pub(crate) struct PowerProblem {
     /// Per user, its index in `trial_rates`, or [`NOT_IN_TRIAL`].
     trial_slot: Vec<usize>,
     cell_rates: Vec<f64>,
-    /// The links' interference structure, fixed for a solve (see [`Structure`]).
+    /// The links' interference structure, fixed for a solve.
     structure: Structure,
-}
-
-/// What the SIC order makes of the links, computed once a solve (the links, their gains and
-/// subchannels do not change during one): per link, the links decoded after it on its
-/// subchannel, and which links' rates a power moves. Every list is in link order, the order
-/// the general [`PowerProblem::link_rate_bps`] sums in, so each rate is the same number.
-#[derive(Debug, Clone, Default)]
-struct Structure {
-    /// Per link, the links interfering with it (its subchannel's, decoded after it).
-    interferers: Vec<Vec<usize>>,
-    /// Per subchannel, its links.
-    cells: Vec<Vec<usize>>,
-    /// `moves[c * L + j]`: whether link `j`'s rate depends on link `c`'s power (`j` is `c`,
-    /// or `c` interferes with it).
-    moves: Vec<bool>,
-    /// The merged links of two subchannels, a trial's scratch.
-    merged: Vec<usize>,
 }
 
 impl PowerProblem {
@@ -162,7 +147,7 @@ impl PowerProblem {
     fn rate_among(&self, k: &RadioConstants, l: usize, cell: impl Iterator<Item = usize>) -> f64 {
         let link = &self.links[l];
         let later: f64 = cell
-            .filter(|&j| j != l && decoded_before(self, k, l, j))
+            .filter(|&j| j != l && decoded_before(&self.links, &self.users, k, l, j))
             .map(|j| self.links[j].gain_est * self.links[j].power_w)
             .sum();
         let sinr = k.robust_factor * link.gain_est * link.power_w
@@ -182,34 +167,21 @@ impl PowerProblem {
         shannon_rate_bps(k.bandwidth_hz, sinr)
     }
 
-    /// Builds the solve's [`Structure`] from the links.
+    /// The solve's SIC structure, from the links and the world's order.
     fn build_structure(&mut self, k: &RadioConstants) {
-        let links = self.links.len();
-        let mut st = std::mem::take(&mut self.structure);
-        st.cells.iter_mut().for_each(Vec::clear);
-        st.cells.resize_with(self.interference.len(), Vec::new);
+        let st = &mut self.structure;
+        st.reset(self.links.len(), self.interference.len());
         for (l, link) in self.links.iter().enumerate() {
-            st.cells[link.subchannel].push(l);
+            st.add_link(l, link.subchannel);
         }
-        st.interferers.iter_mut().for_each(Vec::clear);
-        st.interferers.resize_with(links, Vec::new);
-        st.moves.clear();
-        st.moves.resize(links * links, false);
-        for l in 0..links {
-            st.moves[l * links + l] = true;
-            for &j in &st.cells[self.links[l].subchannel] {
-                if j != l && decoded_before(self, k, l, j) {
-                    st.interferers[l].push(j);
-                    st.moves[j * links + l] = true;
+        for l in 0..self.links.len() {
+            for i in 0..st.cells[self.links[l].subchannel].len() {
+                let j = st.cells[self.links[l].subchannel][i];
+                if j != l && decoded_before(&self.links, &self.users, k, l, j) {
+                    st.add_interferer(l, j);
                 }
             }
         }
-        self.structure = st;
-    }
-
-    /// Whether link `j`'s rate depends on link `c`'s power.
-    fn moves(&self, c: usize, j: usize) -> bool {
-        self.structure.moves[c * self.links.len() + j]
     }
 
     /// The objective at the powers now set.
@@ -391,13 +363,14 @@ impl PowerProblem {
         for &(l, p) in &changes {
             self.links[l].power_w = p;
         }
-        self.merge_cells(changes.map(|(l, _)| self.links[l].subchannel));
+        let touched = changes.map(|(l, _)| self.links[l].subchannel);
+        self.structure.merge_cells(touched);
         // Per user on the touched subchannels, its rate with the trial's changes.
         let mut trial = std::mem::take(&mut self.trial_rates);
         trial.clear();
         for i in 0..self.structure.merged.len() {
             let j = self.structure.merged[i];
-            let moved = changes.iter().any(|&(c, _)| self.moves(c, j));
+            let moved = changes.iter().any(|&(c, _)| self.structure.moves(c, j));
             let d = if moved {
                 self.rate_of(k, j) - self.rates[j]
             } else {
@@ -426,28 +399,6 @@ impl PowerProblem {
         value
     }
 
-    /// The links of subchannels `a` and `b` (once if the same), in link order, into the
-    /// structure's `merged`.
-    fn merge_cells(&mut self, [a, b]: [usize; 2]) {
-        let st = &mut self.structure;
-        st.merged.clear();
-        if a == b {
-            st.merged.extend_from_slice(&st.cells[a]);
-            return;
-        }
-        let (x, y) = (&st.cells[a], &st.cells[b]);
-        let (mut i, mut j) = (0, 0);
-        while i < x.len() || j < y.len() {
-            if j == y.len() || (i < x.len() && x[i] < y[j]) {
-                st.merged.push(x[i]);
-                i += 1;
-            } else {
-                st.merged.push(y[j]);
-                j += 1;
-            }
-        }
-    }
-
     /// Every link's and user's rate from the powers now set.
     fn refresh_rates(&mut self, k: &RadioConstants) {
         self.user_rates.iter_mut().for_each(|r| *r = 0.0);
@@ -466,7 +417,7 @@ impl PowerProblem {
         self.cell_rates.clear();
         for i in 0..self.cell.len() {
             let j = self.cell[i];
-            let r = if self.moves(l, j) {
+            let r = if self.structure.moves(l, j) {
                 self.rate_of(k, j)
             } else {
                 self.rates[j]
@@ -510,7 +461,7 @@ impl PowerProblem {
         self.links[l].power_w = power_w;
         for i in 0..self.cell.len() {
             let j = self.cell[i];
-            if !self.moves(l, j) {
+            if !self.structure.moves(l, j) {
                 continue;
             }
             let r = self.rate_of(k, j);
@@ -522,9 +473,15 @@ impl PowerProblem {
 
 /// Whether link `l` is decoded before link `j` (on one subchannel), so `j` interferes with
 /// `l`: the world's rule ([`ntnsim_models::noma`]), on `Ĝ` with ties to the lower user.
-fn decoded_before(p: &PowerProblem, k: &RadioConstants, l: usize, j: usize) -> bool {
-    let (a, b) = (&p.links[l], &p.links[j]);
-    let (ua, ub) = (p.users[a.user].id, p.users[b.user].id);
+pub(crate) fn decoded_before(
+    links: &[RadioLink],
+    users: &[RadioUser],
+    k: &RadioConstants,
+    l: usize,
+    j: usize,
+) -> bool {
+    let (a, b) = (&links[l], &links[j]);
+    let (ua, ub) = (users[a.user].id, users[b.user].id);
     match k.order {
         SicOrder::AscendingGain => (a.gain_est, ua) < (b.gain_est, ub),
         SicOrder::DescendingGain => {
