@@ -7,8 +7,17 @@
 //!   **untestable** where no run here can test it (the reason is given).
 //! - **magnitude** ([`magnitude_agrees`]): where the paper states a number, it **agrees** when
 //!   the paper's number lies inside our 95 % interval (our change ± 1.96 s.e.).
-//! - "roughly halves" is a ratio within 0.5 ± 0.1 (the paper gives no tolerance: ours);
-//!   Baseline 2 "fails" when under 1 % of its tasks complete ([`Verdict::of_share_failed`]).
+//! - "roughly halves" is the ratio of the mean AoIs within 0.5 ± 0.1, its standard error by
+//!   the delta method on the paired seeds (the paper gives no tolerance: ours); Baseline 2
+//!   "fails" when under 1 % of its tasks complete ([`Verdict::of_share_failed`]); power
+//!   allocation is "marginal" when the 95 % interval of its change from full power lies
+//!   within ± 2 % (ours).
+//! - "the HAP's CPU matters more" ([`check::Test::LargerFall`]) needs the HAP doubling to
+//!   lower the AoI at all, then by more than the UAVs' doubling, paired.
+//! - a row over several training runs ([`check::Test::GroupChange`]) takes its standard error
+//!   from the spread of the runs' means, so the training seeds' spread is in it.
+//!
+//! The rows are grouped into findings ([`findings`]), which the headline counts.
 
 pub mod check;
 pub mod findings;
