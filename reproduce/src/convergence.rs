@@ -23,7 +23,7 @@ use ntnsim_experiment::train::EpisodeRow;
 use ntnsim_experiment::train::read_rows;
 
 use super::ReproduceError;
-use super::claims::check::Outcome;
+use super::claims::check::{Outcome, between_runs_se};
 use super::claims::{Verdict, magnitude_agrees};
 use super::figures::REPORT_MASTER;
 use super::results::pm;
@@ -237,25 +237,22 @@ impl Convergence {
 pub fn gap(reference: &Case, case: &Case) -> (f64, f64) {
     let (base, _) = mean_se(&reference.per_seed);
     let (d, paired_se) = paired_difference(&reference.per_seed, &case.per_seed);
-    let means =
-        |c: &Case| -> Vec<f64> { c.trainings.iter().map(|t| mean_se(&t.per_seed).0).collect() };
-    let (a, b) = (means(reference), means(case));
-    let se = if a.len() < 2 || b.len() < 2 {
-        paired_se
-    } else {
-        let (sa, sb) = (mean_se(&a).1, mean_se(&b).1);
-        (sa * sa + sb * sb).sqrt()
-    };
+    let se =
+        between_runs_se(&training_means(reference), &training_means(case)).unwrap_or(paired_se);
     (100.0 * d / base, 100.0 * se / base)
+}
+
+/// Each of a case's trainings' mean AoI over the evaluation seeds.
+fn training_means(case: &Case) -> Vec<f64> {
+    case.trainings
+        .iter()
+        .map(|t| mean_se(&t.per_seed).0)
+        .collect()
 }
 
 /// The spread of a case's trainings: the standard deviation of their mean AoI.
 pub fn spread(case: &Case) -> f64 {
-    let means: Vec<f64> = case
-        .trainings
-        .iter()
-        .map(|t| mean_se(&t.per_seed).0)
-        .collect();
+    let means = training_means(case);
     let (_, se) = mean_se(&means);
     se * (means.len() as f64).sqrt()
 }

@@ -8,11 +8,13 @@ use std::fmt::Write as _;
 
 use crate::claims::check::Outcome;
 use crate::claims::findings::{self, FindingVerdict};
-use crate::claims::{self, Claim, Verdict};
+use crate::claims::{self, Claim};
 use crate::figures::{self, SETUPS, Setup};
+use crate::per_seed::field;
 use crate::results::completed_percent;
 use crate::{Options, ReproduceError, scale};
 use ntnsim_experiment::progress::Progress;
+use ntnsim_experiment::scenario::PolicySpec;
 
 /// The paper's horizon: episodes run until every task is processed, capped at this many
 /// slots (the paper: "until all tasks are processed"; the figures' 200-slot episodes end
@@ -23,17 +25,43 @@ pub const UNTIL_DONE_CAP_SLOTS: u64 = 2000;
 /// slots to finish (16 times the figures' cost), so it is left out and the report says so.
 pub const UNTIL_DONE_SETUPS: [Setup; 2] = [Setup::Calibrated, Setup::Model];
 
-/// The claims re-played until every task is processed (those of MaxAge and of the optimiser:
-/// the learned policies are not re-played), in [`UNTIL_DONE_SETUPS`].
+/// The rows re-played until done, and what they found.
+pub struct UntilDone {
+    /// Indices into the report's claims of the rows re-played.
+    pub rows: Vec<usize>,
+    /// Their runs and outcomes, setups in [`UNTIL_DONE_SETUPS`] order, rows in `rows` order.
+    pub played: claims::play::Played,
+}
+
+/// Whether `policy` is learned (a checkpoint, or Baseline 1 over one).
+fn learned(policy: &PolicySpec) -> bool {
+    match policy {
+        PolicySpec::Checkpoint(_) => true,
+        PolicySpec::FullPowerOf(inner) => learned(inner),
+        _ => false,
+    }
+}
+
+/// Re-plays, until every task is processed, the rows of the report's `claims` (those with
+/// the paper's word) that only MaxAge and the optimiser play — the learned policies are not
+/// re-played — in [`UNTIL_DONE_SETUPS`].
 pub(crate) fn check_until_done(
     opts: &Options,
+    claims: &[Claim],
     progress: &dyn Progress,
-) -> Result<(Vec<claims::Claim>, claims::play::Played), ReproduceError> {
-    let claims: Vec<claims::Claim> = claims::list::report_claims(&claims::list::Methods::default())
-        .into_iter()
-        // b1_marginal is played by MADDPG in the main table, by the optimiser without it.
-        .filter(|c| !matches!(c.test, claims::check::Test::Untestable(_)) && c.id != "b1_marginal")
+) -> Result<UntilDone, ReproduceError> {
+    let rows: Vec<usize> = (0..claims.len())
+        .filter(|&k| {
+            let c = &claims[k];
+            let points = c.test.points();
+            !c.paper.is_empty()
+                && !points.is_empty()
+                && points
+                    .iter()
+                    .all(|p| !p.policy.as_ref().is_some_and(learned))
+        })
         .collect();
+    let replayed: Vec<Claim> = rows.iter().map(|&k| claims[k].clone()).collect();
     let bases = UNTIL_DONE_SETUPS
         .iter()
         .map(|s| s.scenario())
@@ -43,9 +71,9 @@ pub(crate) fn check_until_done(
         master: figures::REPORT_MASTER,
         horizon_slots: Some(if opts.quick { 60 } else { UNTIL_DONE_CAP_SLOTS }),
     };
-    let work = || claims::play::outcomes(&bases, &claims, plan, progress);
+    let work = || claims::play::outcomes(&bases, &replayed, plan, progress);
     let played = ntnsim_experiment::threads::install(opts.threads, work)??;
-    Ok((claims, played))
+    Ok(UntilDone { rows, played })
 }
 
 /// What the horizon's table reads: the report's rows at 200 slots, and the re-played ones.
@@ -54,40 +82,38 @@ pub struct Rows<'a> {
     pub claims: &'a [Claim],
     /// Their outcomes, `[setup][claim]`, setups in [`SETUPS`] order.
     pub outcomes: &'a [Vec<Outcome>],
-    /// The re-played claims and their runs, setups in [`UNTIL_DONE_SETUPS`] order.
-    pub until_done: (&'a [Claim], &'a claims::play::Played),
+    /// The rows re-played until done.
+    pub until_done: &'a UntilDone,
 }
 
-/// The 200-slot outcomes of the re-played rows, from the main table (setups in
-/// [`UNTIL_DONE_SETUPS`] order).
-fn short_outcomes(page: &Rows<'_>) -> Vec<Vec<Outcome>> {
-    let claims = page.until_done.0;
-    UNTIL_DONE_SETUPS
-        .iter()
-        .map(|&setup| {
-            let s = SETUPS.iter().position(|&x| x == setup).unwrap_or(0);
-            claims
-                .iter()
-                .map(|c| {
-                    let k = page.claims.iter().position(|p| p.id == c.id);
-                    k.map_or_else(
-                        || Outcome {
-                            text: String::new(),
-                            verdict: Verdict::Untestable,
-                            magnitude: None,
-                        },
-                        |k| page.outcomes[s][k].clone(),
-                    )
-                })
-                .collect()
-        })
-        .collect()
+impl Rows<'_> {
+    /// The re-played rows' claims.
+    fn replayed(&self) -> Vec<Claim> {
+        self.until_done
+            .rows
+            .iter()
+            .map(|&k| self.claims[k].clone())
+            .collect()
+    }
+
+    /// The re-played rows' outcomes at 200 slots, in setup `s` of [`UNTIL_DONE_SETUPS`].
+    fn short(&self, s: usize) -> Vec<Outcome> {
+        let main = SETUPS
+            .iter()
+            .position(|&x| x == UNTIL_DONE_SETUPS[s])
+            .unwrap_or(0);
+        self.until_done
+            .rows
+            .iter()
+            .map(|&k| self.outcomes[main][k].clone())
+            .collect()
+    }
 }
 
 /// The findings at the figures' 200-slot horizon against episodes that run until every task
 /// is processed (the paper's), in the setups where that was played.
 pub fn section(page: &Rows<'_>, md: &mut String) {
-    let (claims, played) = page.until_done;
+    let (claims, played) = (&page.replayed(), &page.until_done.played);
     let _ = write!(
         md,
         "## The paper's horizon: until every task is processed\n\n\
@@ -101,7 +127,6 @@ pub fn section(page: &Rows<'_>, md: &mut String) {
         UNTIL_DONE_SETUPS.map(|s| s.name().to_owned()).join(" | "),
         "---|".repeat(UNTIL_DONE_SETUPS.len()),
     );
-    let short = short_outcomes(page);
     let done: Vec<String> = (0..UNTIL_DONE_SETUPS.len())
         .map(|s| {
             let runs: Vec<_> = played
@@ -118,8 +143,9 @@ pub fn section(page: &Rows<'_>, md: &mut String) {
         .iter()
         .map(|o| findings::tally(claims, o))
         .collect();
-    let before: Vec<Vec<findings::Tally>> =
-        short.iter().map(|o| findings::tally(claims, o)).collect();
+    let before: Vec<Vec<findings::Tally>> = (0..UNTIL_DONE_SETUPS.len())
+        .map(|s| findings::tally(claims, &page.short(s)))
+        .collect();
     for (i, f) in findings::FINDINGS.iter().enumerate() {
         if long
             .iter()
@@ -150,26 +176,23 @@ pub fn section(page: &Rows<'_>, md: &mut String) {
 
 /// `until_done.csv`: each re-played row's outcome until done, beside its 200-slot one.
 pub fn csv(page: &Rows<'_>) -> String {
-    let (claims, played) = page.until_done;
+    let played = &page.until_done.played;
     let mut out = String::from(
         "setup,claim,verdict_200_slots,ours_200_slots,verdict_until_done,ours_until_done\n",
     );
     for (s, setup) in UNTIL_DONE_SETUPS.iter().enumerate() {
-        let main = SETUPS.iter().position(|x| x == setup).unwrap_or(0);
-        for (k, claim) in claims.iter().enumerate() {
-            let Some(at) = page.claims.iter().position(|p| p.id == claim.id) else {
-                continue;
-            };
-            let (a, b) = (&page.outcomes[main][at], &played.outcomes[s][k]);
+        let short = page.short(s);
+        for (i, &k) in page.until_done.rows.iter().enumerate() {
+            let (a, b) = (&short[i], &played.outcomes[s][i]);
             let _ = writeln!(
                 out,
-                "{},{},{},\"{}\",{},\"{}\"",
+                "{},{},{},{},{},{}",
                 setup.name(),
-                claim.id,
+                page.claims[k].id,
                 a.verdict.word(),
-                a.text.replace('"', "\"\""),
+                field(&a.text),
                 b.verdict.word(),
-                b.text.replace('"', "\"\"")
+                field(&b.text)
             );
         }
     }

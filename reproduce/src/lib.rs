@@ -213,32 +213,27 @@ pub fn method_folder(prefix: &str, seed: u32) -> String {
 
 /// The paper's methods found under `--learned`, as policies.
 pub fn methods(opts: &Options) -> claims::list::Methods {
+    let at = |prefix: &str, seed: u32| {
+        let dir = opts.learned.join(method_folder(prefix, seed));
+        dir.join("checkpoint.json")
+            .is_file()
+            .then(|| PolicySpec::Checkpoint(dir.display().to_string()))
+    };
     let runs = |prefix: &str| -> Vec<PolicySpec> {
-        METHOD_SEEDS
-            .iter()
-            .map(|&k| opts.learned.join(method_folder(prefix, k)))
-            .filter(|dir| dir.join("checkpoint.json").is_file())
-            .map(|dir| PolicySpec::Checkpoint(dir.display().to_string()))
-            .collect()
+        METHOD_SEEDS.iter().filter_map(|&k| at(prefix, k)).collect()
     };
-    let first = |runs: &[PolicySpec], prefix: &str| {
-        let dir = opts.learned.join(method_folder(prefix, 1));
-        runs.first()
-            .filter(|p| **p == PolicySpec::Checkpoint(dir.display().to_string()))
-            .cloned()
-    };
-    let (m, v) = (runs(METHODS[0].0), runs(METHODS[1].0));
     claims::list::Methods {
-        maddpg: first(&m, METHODS[0].0),
-        vfrl: first(&v, METHODS[1].0),
-        maddpg_runs: m,
-        vfrl_runs: v,
+        maddpg: at(METHODS[0].0, 1),
+        vfrl: at(METHODS[1].0, 1),
+        maddpg_runs: runs(METHODS[0].0),
+        vfrl_runs: runs(METHODS[1].0),
     }
 }
 
 /// The plan: for every figure and setup, the sweep of the classical policies and the ES
-/// policy (`generalist`) over every user count, and, in the reproduction setup, the sweep of
-/// the paper's methods (with their Baseline 1 where the figure draws it).
+/// policy (`generalist`) over every user count, and the sweep of the policies that allocate:
+/// the optimiser everywhere, the paper's methods in the reproduction setup (with their
+/// Baseline 1 where the figure draws it).
 pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     let scale = scale(opts);
     let users: Vec<u32> = if opts.quick {
@@ -393,7 +388,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
     let (claims, played) = check_claims(opts, &convergence, progress)?;
-    let until_done = horizon::check_until_done(opts, progress)?;
+    let until_done = horizon::check_until_done(opts, &claims, progress)?;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
         opts,
@@ -403,7 +398,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         claims: &claims,
         outcomes: &played.outcomes,
         played: &played,
-        until_done: (&until_done.0, &until_done.1),
+        until_done: &until_done,
         wall_s: wall.elapsed().as_secs_f64(),
         runs: (todo, total - todo),
     };

@@ -38,7 +38,7 @@ pub struct Page<'a> {
     pub played: &'a Played,
     /// The claims re-played until every task is processed, and their runs (setups in
     /// [`crate::horizon::UNTIL_DONE_SETUPS`] order).
-    pub until_done: (&'a [Claim], &'a Played),
+    pub until_done: &'a horizon::UntilDone,
     /// Wall-clock seconds (the header only).
     pub wall_s: f64,
     /// Runs done by this invocation, and found done (the header only).

@@ -16,7 +16,7 @@ use crate::figures::SETUPS;
 use crate::results::policy_label;
 
 /// A CSV field: quoted, inner quotes doubled.
-fn field(text: &str) -> String {
+pub(crate) fn field(text: &str) -> String {
     format!("\"{}\"", text.replace('"', "\"\""))
 }
 

@@ -145,22 +145,21 @@ impl PowerProblem {
     /// The rate of link `l` interfered with by those of `cell` (its subchannel's links, `l`
     /// among them or not) decoded after it, bit/s.
     fn rate_among(&self, k: &RadioConstants, l: usize, cell: impl Iterator<Item = usize>) -> f64 {
-        let link = &self.links[l];
-        let later: f64 = cell
-            .filter(|&j| j != l && decoded_before(&self.links, &self.users, k, l, j))
-            .map(|j| self.links[j].gain_est * self.links[j].power_w)
-            .sum();
-        let sinr = k.robust_factor * link.gain_est * link.power_w
-            / (later + self.interference[link.subchannel] + 1.0);
-        shannon_rate_bps(k.bandwidth_hz, sinr)
+        let later = cell.filter(|&j| j != l && decoded_before(&self.links, &self.users, k, l, j));
+        self.rate_under(k, l, later)
     }
 
     /// The rate of link `l` with the powers now set, from the solve's [`Structure`], bit/s.
     fn rate_of(&self, k: &RadioConstants, l: usize) -> f64 {
+        self.rate_under(k, l, self.structure.interferers[l].iter().copied())
+    }
+
+    /// `(userdatarate)` for link `l` under the links `later` (those decoded after it, in link
+    /// order) and the other UAVs' interference on its subchannel, bit/s.
+    fn rate_under(&self, k: &RadioConstants, l: usize, later: impl Iterator<Item = usize>) -> f64 {
         let link = &self.links[l];
-        let later: f64 = self.structure.interferers[l]
-            .iter()
-            .map(|&j| self.links[j].gain_est * self.links[j].power_w)
+        let later: f64 = later
+            .map(|j| self.links[j].gain_est * self.links[j].power_w)
             .sum();
         let sinr = k.robust_factor * link.gain_est * link.power_w
             / (later + self.interference[link.subchannel] + 1.0);

@@ -57,20 +57,19 @@ impl Structure {
     /// The links of subchannels `a` and `b` (once if the same), in link order, into
     /// `merged`.
     pub(crate) fn merge_cells(&mut self, [a, b]: [usize; 2]) {
-        let st = self;
-        st.merged.clear();
+        self.merged.clear();
         if a == b {
-            st.merged.extend_from_slice(&st.cells[a]);
+            self.merged.extend_from_slice(&self.cells[a]);
             return;
         }
-        let (x, y) = (&st.cells[a], &st.cells[b]);
+        let (x, y) = (&self.cells[a], &self.cells[b]);
         let (mut i, mut j) = (0, 0);
         while i < x.len() || j < y.len() {
             if j == y.len() || (i < x.len() && x[i] < y[j]) {
-                st.merged.push(x[i]);
+                self.merged.push(x[i]);
                 i += 1;
             } else {
-                st.merged.push(y[j]);
+                self.merged.push(y[j]);
                 j += 1;
             }
         }

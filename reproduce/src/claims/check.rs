@@ -406,6 +406,18 @@ fn larger_fall(runs: &[&[RunStats]], labels: [&str; 2]) -> Outcome {
     }
 }
 
+/// The standard error of the difference of two methods' mean AoIs over their training runs,
+/// from the spread of the runs' means `a` and `b` (each run's mean carries its evaluation
+/// seeds' noise, so the training seeds' spread is in it); `None` with fewer than two runs a
+/// side.
+pub fn between_runs_se(a: &[f64], b: &[f64]) -> Option<f64> {
+    if a.len() < 2 || b.len() < 2 {
+        return None;
+    }
+    let (sa, sb) = (mean_se(a).1, mean_se(b).1);
+    Some((sa * sa + sb * sb).sqrt())
+}
+
 /// `runs[..n]` one method's training runs, `runs[n..]` the other's, on the same seeds: the
 /// change of the runs' mean AoI, its standard error from the spread of the runs' means (each
 /// run's mean carries its seeds' noise), beside rliable's aggregates. With one run a side
@@ -413,8 +425,8 @@ fn larger_fall(runs: &[&[RunStats]], labels: [&str; 2]) -> Outcome {
 fn group_change(runs: &[&[RunStats]], n: usize, falls: bool, paper: Option<f64>) -> Outcome {
     let (a, b) = runs.split_at(n);
     let means = |g: &[&[RunStats]]| -> Vec<f64> { g.iter().map(|r| mean_se(&aois(r)).0).collect() };
-    let (ma, mb) = (mean_se(&means(a)), mean_se(&means(b)));
-    if a.len() < 2 || b.len() < 2 {
+    let (means_a, means_b) = (means(a), means(b));
+    let Some(se) = between_runs_se(&means_a, &means_b) else {
         let (d, se) = change_percent(a[0], b[0]);
         let mut o = change_outcome(d, se, falls, paper);
         o.text = format!(
@@ -422,9 +434,10 @@ fn group_change(runs: &[&[RunStats]], n: usize, falls: bool, paper: Option<f64>)
             o.text
         );
         return o;
-    }
-    let d = 100.0 * (mb.0 - ma.0) / ma.0;
-    let se = 100.0 * (ma.1 * ma.1 + mb.1 * mb.1).sqrt() / ma.0;
+    };
+    let (ma, mb) = (mean_se(&means_a).0, mean_se(&means_b).0);
+    let d = 100.0 * (mb - ma) / ma;
+    let se = 100.0 * se / ma;
     let scores = |g: &[&[RunStats]]| -> Vec<Vec<f64>> { g.iter().map(|r| aois(r)).collect() };
     let (ia, ib) = (iqm_interval(&scores(a)), iqm_interval(&scores(b)));
     let poi = probability_of_improvement(&scores(a), &scores(b));
