@@ -8,7 +8,7 @@ use ntnsim_engine::StreamRng;
 use ntnsim_env::NetworkSize;
 use serde::{Deserialize, Serialize};
 
-use super::nets::Mlp;
+use super::nets::{Mlp, Rows};
 use super::shared::{Role, SharedNet};
 
 /// Which networks the actors and critics are.
@@ -98,9 +98,20 @@ impl Net {
 
     /// The network on a batch of inputs `[batch, in]`.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
+        self.forward_rows(x, Rows::Batch)
+    }
+
+    /// The network on `worlds` independent worlds' inputs `[worlds, in]`, stacked in world
+    /// order: each output row is, bit for bit, what [`Net::forward`] gives that world's row
+    /// alone (batched evaluation, `crate::episode::run_lockstep`).
+    pub fn forward_worlds(&self, x: &Tensor, worlds: usize) -> Result<Tensor> {
+        self.forward_rows(x, Rows::Worlds(worlds))
+    }
+
+    fn forward_rows(&self, x: &Tensor, rows: Rows) -> Result<Tensor> {
         match self {
-            Net::Mlp(m) => m.forward(x),
-            Net::Shared(s) => s.forward(x),
+            Net::Mlp(m) => m.forward_rows(x, rows),
+            Net::Shared(s) => s.forward_rows(x, rows),
         }
     }
 

@@ -19,7 +19,7 @@ use ntnsim_env::{
 use serde::{Deserialize, Serialize};
 
 use super::gather::{Gather, Terms, strided};
-use super::nets::Mlp;
+use super::nets::{Mlp, Rows};
 
 /// Which network of which agent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -173,69 +173,81 @@ impl SharedNet {
     /// joint observations and actions for a critic): actions `[batch, action len]` or values
     /// `[batch, 1]`.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
+        self.forward_rows(x, Rows::Batch)
+    }
+
+    /// [`SharedNet::forward`] on inputs whose rows are what `rows` says.
+    pub fn forward_rows(&self, x: &Tensor, rows: Rows) -> Result<Tensor> {
         let x = x.contiguous()?;
         let g = |k: usize| self.gathers[k].apply(&x);
         match self.role {
-            Role::Uav(_) => self.forward_uav(g(0)?, g(1)?, g(2)?, g(3)?),
-            Role::Hap => self.forward_hap(g(0)?, g(1)?, g(2)?),
+            Role::Uav(_) => self.forward_uav([g(0)?, g(1)?, g(2)?, g(3)?], rows),
+            Role::Hap => self.forward_hap([g(0)?, g(1)?, g(2)?], rows),
             Role::Critic => {
-                let (users, uavs) = (self.encode("user", &g(0)?)?, self.encode("uav", &g(1)?)?);
-                self.part("value")?.forward(&pool(&[&users, &uavs])?)
+                let users = self.encode("user", &g(0)?, rows)?;
+                let uavs = self.encode("uav", &g(1)?, rows)?;
+                self.part("value")?
+                    .forward_rows(&pool(&[&users, &uavs])?, rows)
             }
         }
     }
 
     /// A part applied to every entity row of `[batch, entities, features]`, ReLU after.
-    fn encode(&self, name: &str, x: &Tensor) -> Result<Tensor> {
-        rowwise(self.part(name)?, x)?.relu()
+    fn encode(&self, name: &str, x: &Tensor, rows: Rows) -> Result<Tensor> {
+        rowwise(self.part(name)?, x, rows)?.relu()
     }
 
-    fn forward_uav(&self, users: Tensor, own: Tensor, tasks: Tensor, se: Tensor) -> Result<Tensor> {
+    fn forward_uav(&self, [users, own, tasks, se]: [Tensor; 4], rows: Rows) -> Result<Tensor> {
         let (b, m) = (users.dim(0)?, self.size.users);
         let (n, s) = (self.size.subchannels, self.size.tasks_per_user);
-        let h = self.encode("user", &users)?;
+        let h = self.encode("user", &users, rows)?;
         let own = own.reshape((b, UAV_OWN_FEATURES))?;
         let ctx = self
             .part("context")?
-            .forward(&Tensor::cat(&[&pool(&[&h])?, &own], 1)?)?
+            .forward_rows(&Tensor::cat(&[&pool(&[&h])?, &own], 1)?, rows)?
             .relu()?;
         let per_user = h.reshape((b * m, self.hidden))?;
         let task_x = tasks.reshape((b * m * s, TASK_FEATURES))?;
         let shares = self
             .part("task")?
-            .forward_blocks(&[&per_user, &ctx, &task_x])?;
-        let pair =
-            self.part("pair")?
-                .forward_blocks(&[&per_user, &ctx, &se.reshape((b * m * n, 1))?])?;
+            .forward_blocks_rows(&[&per_user, &ctx, &task_x], rows)?;
+        let pair = self
+            .part("pair")?
+            .forward_blocks_rows(&[&per_user, &ctx, &se.reshape((b * m * n, 1))?], rows)?;
         let choice = pair.narrow(1, 0, 1)?.reshape((b, m * n))?;
         let power = pair.narrow(1, 1, 1)?.reshape((b, m * n))?;
         let motion = self
             .part("motion")?
-            .forward(&Tensor::cat(&[&ctx, &own], 1)?)?;
+            .forward_rows(&Tensor::cat(&[&ctx, &own], 1)?, rows)?;
         Tensor::cat(&[&motion, &choice, &power, &shares.reshape((b, m * s))?], 1)
     }
 
-    fn forward_hap(&self, users: Tensor, uavs: Tensor, tasks: Tensor) -> Result<Tensor> {
+    fn forward_hap(&self, [users, uavs, tasks]: [Tensor; 3], rows: Rows) -> Result<Tensor> {
         let (b, m, s) = (users.dim(0)?, self.size.users, self.size.tasks_per_user);
-        let h = self.encode("user", &users)?;
-        let hu = self.encode("uav", &uavs)?;
-        let ctx = self.part("context")?.forward(&pool(&[&h, &hu])?)?.relu()?;
+        let h = self.encode("user", &users, rows)?;
+        let hu = self.encode("uav", &uavs, rows)?;
+        let ctx = self
+            .part("context")?
+            .forward_rows(&pool(&[&h, &hu])?, rows)?
+            .relu()?;
         let per_user = h.reshape((b * m, self.hidden))?;
         let task_x = tasks.reshape((b * m * s, TASK_FEATURES))?;
         let shares = self
             .part("task")?
-            .forward_blocks(&[&per_user, &ctx, &task_x])?;
+            .forward_blocks_rows(&[&per_user, &ctx, &task_x], rows)?;
         let per_uav = hu.reshape((b * self.size.uavs, self.hidden))?;
-        let backhaul = self.part("backhaul")?.forward_blocks(&[&per_uav, &ctx])?;
+        let backhaul = self
+            .part("backhaul")?
+            .forward_blocks_rows(&[&per_uav, &ctx], rows)?;
         let backhaul = backhaul.reshape((b, self.size.uavs))?;
         Tensor::cat(&[&backhaul, &shares.reshape((b, m * s))?], 1)
     }
 }
 
 /// An MLP applied to every row of `[batch, entities, features]`.
-fn rowwise(mlp: &Mlp, x: &Tensor) -> Result<Tensor> {
+fn rowwise(mlp: &Mlp, x: &Tensor, rows: Rows) -> Result<Tensor> {
     let (b, e, f) = x.dims3()?;
-    let y = mlp.forward(&x.reshape((b * e, f))?)?;
+    let y = mlp.forward_rows(&x.reshape((b * e, f))?, rows)?;
     let width = y.dim(1)?;
     y.reshape((b, e, width))
 }
