@@ -131,6 +131,10 @@ impl<P: Policy> Policy for CentroidFlight<P> {
     fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
         self.inner.solve_counts()
     }
+
+    fn actors(&mut self) -> Option<&mut dyn crate::Actors> {
+        self.inner.actors()
+    }
 }
 
 /// Every action value 0, the middle of its range: every link of a served user chosen at half
@@ -266,6 +270,10 @@ impl<P: Policy> Policy for FullPower<P> {
 
     fn solve_counts(&self) -> Option<crate::optimiser::SolveCounts> {
         self.inner.solve_counts()
+    }
+
+    fn actors(&mut self) -> Option<&mut dyn crate::Actors> {
+        self.inner.actors()
     }
 }
 

@@ -178,16 +178,35 @@ pub fn try_run_episode<E: From<EnvError>>(
     let played = play_to_end(&mut player, env, policy, &mut on_step);
     player.end(env);
     let (total_reward, terminated) = played?;
-    let stats = env.world().stats();
-    Ok(EpisodeSummary {
-        policy: policy.name().to_owned(),
+    Ok(EpisodeSummary::of(
+        env,
+        policy,
         seed,
-        slots: stats.slots,
-        mean_slot_aoi: stats.mean_slot_aoi(),
         total_reward,
-        tasks_completed: stats.tasks_completed,
         terminated,
-    })
+    ))
+}
+
+impl EpisodeSummary {
+    /// The summary of the episode `env` has played.
+    pub(crate) fn of(
+        env: &Env,
+        policy: &dyn Policy,
+        seed: u64,
+        total_reward: f64,
+        terminated: bool,
+    ) -> EpisodeSummary {
+        let stats = env.world().stats();
+        EpisodeSummary {
+            policy: policy.name().to_owned(),
+            seed,
+            slots: stats.slots,
+            mean_slot_aoi: stats.mean_slot_aoi(),
+            total_reward,
+            tasks_completed: stats.tasks_completed,
+            terminated,
+        }
+    }
 }
 
 /// Steps the begun episode to its end; the sum of rewards and whether it terminated.

@@ -21,6 +21,7 @@ pub mod episode;
 pub mod generalist;
 pub mod interface;
 pub mod learned;
+pub mod lockstep;
 pub mod optimiser;
 pub mod planner;
 pub mod registry;
@@ -63,6 +64,26 @@ pub trait Policy: Send {
     fn solve_counts(&self) -> Option<optimiser::SolveCounts> {
         None
     }
+
+    /// The actor networks the policy acts through, for batched evaluation
+    /// ([`lockstep::Lockstep`]: one forward pass a slot over many worlds); `None` (the
+    /// default) for a policy without any.
+    fn actors(&mut self) -> Option<&mut dyn Actors> {
+        None
+    }
+}
+
+/// The actor networks of a learned policy, which batched evaluation runs once for many worlds
+/// ([`lockstep::Lockstep`]) and hands each world's outputs back.
+pub trait Actors {
+    /// One network per agent, in the environment's agent order; each reads that agent's
+    /// observation.
+    fn nets(&self) -> &[learned::architecture::Net];
+
+    /// Agent `agent`'s network outputs for the next [`Policy::act`], computed elsewhere from
+    /// this slot's observation (bit for bit what its own forward pass gives): that act uses
+    /// them instead of its forward pass, once.
+    fn set_outputs(&mut self, agent: usize, outputs: &[f32]);
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -88,6 +109,10 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
 
     fn solve_counts(&self) -> Option<optimiser::SolveCounts> {
         (**self).solve_counts()
+    }
+
+    fn actors(&mut self) -> Option<&mut dyn Actors> {
+        (**self).actors()
     }
 }
 

@@ -103,7 +103,7 @@ impl Net {
 
     /// The network on `worlds` independent worlds' inputs `[worlds, in]`, stacked in world
     /// order: each output row is, bit for bit, what [`Net::forward`] gives that world's row
-    /// alone (batched evaluation, `crate::episode::run_lockstep`).
+    /// alone (batched evaluation, [`crate::lockstep`]).
     pub fn forward_worlds(&self, x: &Tensor, worlds: usize) -> Result<Tensor> {
         self.forward_rows(x, Rows::Worlds(worlds))
     }

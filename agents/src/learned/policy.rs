@@ -13,6 +13,8 @@ use crate::Policy;
 /// Trained actors acting deterministically (no exploration noise).
 pub struct LearnedPolicy {
     actors: Vec<Net>,
+    /// Each actor's outputs for the next act, set by batched evaluation ([`crate::Actors`]).
+    preset: Vec<Option<Vec<f32>>>,
     name: String,
     /// What turns residual actors' corrections into actions.
     guide: Option<RunGuide>,
@@ -69,9 +71,22 @@ impl LearnedPolicy {
             _ => algo,
         };
         LearnedPolicy {
+            preset: vec![None; actors.len()],
             actors,
             name: name.to_lowercase(),
             guide: run_guide,
+        }
+    }
+}
+
+impl crate::Actors for LearnedPolicy {
+    fn nets(&self) -> &[Net] {
+        &self.actors
+    }
+
+    fn set_outputs(&mut self, agent: usize, outputs: &[f32]) {
+        if let Some(p) = self.preset.get_mut(agent) {
+            *p = Some(outputs.to_vec());
         }
     }
 }
@@ -82,6 +97,7 @@ impl Policy for LearnedPolicy {
     }
 
     fn reset(&mut self, seed: u64) {
+        self.preset.iter_mut().for_each(|p| *p = None);
         match self.guide.as_mut() {
             Some(RunGuide::Residual { demonstrator, .. }) => demonstrator.reset(seed),
             Some(RunGuide::Composed { composer, .. }) => composer.reset(seed),
@@ -105,6 +121,10 @@ impl Policy for LearnedPolicy {
         }
     }
 
+    fn actors(&mut self) -> Option<&mut dyn crate::Actors> {
+        Some(self)
+    }
+
     fn act(&mut self, env: &ntnsim_env::Env, actions: &mut [Vec<f32>]) {
         match self.guide.as_mut() {
             Some(RunGuide::Residual {
@@ -126,13 +146,16 @@ impl Policy for LearnedPolicy {
             Some(RunGuide::Composed { corrections, .. }) => &mut corrections[..],
             _ => &mut *actions,
         };
-        for (i, (actor, out)) in self.actors.iter().zip(outputs.iter_mut()).enumerate() {
-            let obs = &env.observations()[i];
+        let actors = self.actors.iter().zip(&mut self.preset);
+        for (i, ((actor, preset), out)) in actors.zip(outputs.iter_mut()).enumerate() {
             // Sizes were checked against the environment when the checkpoint was loaded.
-            let y = Tensor::from_vec(obs.clone(), (1, obs.len()), &Device::Cpu)
-                .and_then(|x| actor.forward(&x))
-                .and_then(|y| y.flatten_all())
-                .and_then(|y| y.to_vec1::<f32>());
+            let y = preset.take().map(Ok).unwrap_or_else(|| {
+                let obs = &env.observations()[i];
+                Tensor::from_vec(obs.clone(), (1, obs.len()), &Device::Cpu)
+                    .and_then(|x| actor.forward(&x))
+                    .and_then(|y| y.flatten_all())
+                    .and_then(|y| y.to_vec1::<f32>())
+            });
             match y {
                 Ok(v) if v.len() == out.len() => out.copy_from_slice(&v),
                 _ => out.fill(0.0),

@@ -12,6 +12,7 @@ mod generalist;
 mod interfaces;
 mod learner_math;
 mod learning;
+mod lockstep;
 mod optimiser;
 mod priority;
 mod registry;
