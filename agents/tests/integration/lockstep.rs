@@ -80,8 +80,10 @@ fn a_learned_policy_in_lockstep_plays_every_world_as_alone() {
 fn the_paper_world_in_lockstep_is_each_world_alone() {
     // The size the shared networks were trained at (40 users, 2 UAVs, 8 subchannels): the
     // products there are the tall ones batching stacks.
-    let mut cfg = WorldConfig::default();
-    cfg.horizon_slots = 6;
+    let cfg = WorldConfig {
+        horizon_slots: 6,
+        ..WorldConfig::default()
+    };
     for policy in ["paper-shared", "paper-full-maddpg"] {
         assert_lockstep_plays_each_alone(policy, &cfg);
     }
