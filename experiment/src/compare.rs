@@ -11,15 +11,14 @@
 //! the same bytes at any thread count.
 
 use ntnsim_agents::Role;
-use ntnsim_agents::episode::run_episode;
+use ntnsim_agents::lockstep::Lockstep;
 use ntnsim_engine::SeedPlan;
-use ntnsim_env::Env;
 use ntnsim_models::bound::{AoiBound, BoundInputs, lower_bound};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::aggregate::{Interval, iqm_interval, probability_of_improvement};
-use crate::run::RunError;
+use crate::run::{LOCKSTEP_WORLDS, RunError};
 use crate::scenario::{PolicySpec, Scenario};
 use crate::stats::{mean_se, paired_difference};
 
@@ -214,29 +213,37 @@ pub fn compare(
     if seeds > 0 && first_seed.checked_add(seeds - 1).is_none() {
         return Err(RunError::SeedRange { first_seed, seeds });
     }
-    let jobs: Vec<(usize, u64)> = (0..policies.len())
-        .flat_map(|p| (0..seeds).map(move |r| (p, r)))
-        .collect();
     let plan = SeedPlan::new(scenario.seed);
-    let results: Vec<(String, Played)> = jobs
+    // Each policy's seeds in lockstep groups (a learned policy's worlds share its forward
+    // passes), every group a job; results in (policy, seed) order.
+    let seed_list: Vec<u64> = (0..seeds)
+        .map(|r| plan.replication(first_seed + r))
+        .collect(); // checked above
+    let jobs: Vec<(usize, &[u64])> = (0..policies.len())
+        .flat_map(|p| seed_list.chunks(LOCKSTEP_WORLDS).map(move |g| (p, g)))
+        .collect();
+    let results: Vec<Vec<(String, Played)>> = jobs
         .par_iter()
-        .map(|&(p, r)| {
-            let mut env = Env::new(scenario.world.clone())?;
-            let mut policy = policies[p].build(&env)?;
-            let seed = plan.replication(first_seed + r); // checked above
-            let episode = run_episode(&mut env, policy.as_mut(), seed, |_, _| {})?;
-            let stats = env.world().stats();
-            let played = Played {
-                mean_slot_aoi: episode.mean_slot_aoi,
-                user_power: (stats.user_power_fraction_sum, stats.transmitting_user_slots),
-                backhaul_power: (
-                    stats.backhaul_power_fraction_sum,
-                    stats.forwarding_uav_slots,
-                ),
-            };
-            Ok((policy.name().to_owned(), played))
+        .map(|&(p, group)| {
+            let mut lockstep = Lockstep::new(&policies[p], &scenario.world, group)?;
+            let episodes = lockstep.play();
+            (lockstep.lanes().iter().zip(episodes))
+                .map(|(lane, episode)| {
+                    let stats = lane.env().world().stats();
+                    let played = Played {
+                        mean_slot_aoi: episode?.mean_slot_aoi,
+                        user_power: (stats.user_power_fraction_sum, stats.transmitting_user_slots),
+                        backhaul_power: (
+                            stats.backhaul_power_fraction_sum,
+                            stats.forwarding_uav_slots,
+                        ),
+                    };
+                    Ok((lane.policy().name().to_owned(), played))
+                })
+                .collect::<Result<Vec<_>, RunError>>()
         })
         .collect::<Result<_, RunError>>()?;
+    let results: Vec<(String, Played)> = results.into_iter().flatten().collect();
     let bound = bound(scenario);
     let chunks: Vec<&[(String, Played)]> = results.chunks(seeds.max(1) as usize).collect();
     let per_policy: Vec<(&str, Vec<f64>)> = chunks

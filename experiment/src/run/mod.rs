@@ -6,8 +6,10 @@ pub mod folder;
 mod plots;
 pub mod rows;
 
-use ntnsim_agents::episode::try_run_episode;
+use ntnsim_agents::Policy;
+use ntnsim_agents::episode::{EpisodeSummary, try_run_episode};
 use ntnsim_agents::learned::checkpoint::CheckpointError;
+use ntnsim_agents::lockstep::{Lockstep, LockstepError};
 use ntnsim_agents::optimiser::SolveCounts;
 use ntnsim_env::{Env, EnvError};
 use ntnsim_models::counters::ConstraintCounters;
@@ -42,6 +44,15 @@ pub enum RunError {
         /// How many seeds.
         seeds: u64,
     },
+}
+
+impl From<LockstepError> for RunError {
+    fn from(e: LockstepError) -> RunError {
+        match e {
+            LockstepError::Env(e) => RunError::Env(e),
+            LockstepError::Policy(e) => RunError::Checkpoint(e),
+        }
+    }
 }
 
 /// What a run reports (`summary.json`, and each run record of a sweep). No wall-clock time:
@@ -143,6 +154,50 @@ pub fn run_streaming(
     if let Some(sink) = sink.as_mut() {
         sink.events(&env.take_trace())?;
     }
+    let summary = summarize(scenario, seed, &env, policy.as_ref(), &episode);
+    Ok(RunOutput {
+        summary,
+        trace_kept: env.trace_kept(),
+        trace_dropped: env.trace_dropped(),
+    })
+}
+
+/// How many worlds [`run_seeds`] plays in one lockstep at most: products tall enough to pay
+/// (a forward pass over 16 worlds costs about what 4 alone do), runs enough per lockstep to
+/// leave every core work in a study.
+pub const LOCKSTEP_WORLDS: usize = 16;
+
+/// Runs `scenario`'s episode from each of `seeds`, summaries only; a learned policy's worlds
+/// play in lockstep, one forward pass a slot for all of them
+/// ([`ntnsim_agents::lockstep::Lockstep`]). Each output is [`run`]'s from its seed, byte for
+/// byte; the first failure in seed order is the error.
+pub fn run_seeds(scenario: &Scenario, seeds: &[u64]) -> Result<Vec<RunOutput>, RunError> {
+    let mut lockstep =
+        Lockstep::new(&scenario.policy, &scenario.world, seeds).map_err(|e| match e {
+            LockstepError::Env(e) => RunError::Env(e),
+            LockstepError::Policy(e) => RunError::Checkpoint(e),
+        })?;
+    let played = lockstep.play();
+    (lockstep.lanes().iter().zip(played))
+        .map(|(lane, episode)| {
+            let summary = summarize(scenario, lane.seed(), lane.env(), lane.policy(), &episode?);
+            Ok(RunOutput {
+                summary,
+                trace_kept: lane.env().trace_kept(),
+                trace_dropped: lane.env().trace_dropped(),
+            })
+        })
+        .collect()
+}
+
+/// The summary of the episode `env` has played with `policy`.
+fn summarize(
+    scenario: &Scenario,
+    seed: u64,
+    env: &Env,
+    policy: &dyn Policy,
+    episode: &EpisodeSummary,
+) -> Summary {
     let world = env.world();
     let users = world.users();
     let mean_continuous_aoi_s =
@@ -157,7 +212,7 @@ pub fn run_streaming(
         }
     });
     let stats = world.stats();
-    let summary = Summary {
+    Summary {
         ntnsim_version: env!("CARGO_PKG_VERSION").to_owned(),
         scenario: scenario.name.clone(),
         scenario_digest: scenario.digest(),
@@ -178,10 +233,5 @@ pub fn run_streaming(
         constraint_clips: *world.counters(),
         solver: policy.solve_counts(),
         fingerprint: env.fingerprint().map(|f| f.hex()).unwrap_or_default(),
-    };
-    Ok(RunOutput {
-        summary,
-        trace_kept: env.trace_kept(),
-        trace_dropped: env.trace_dropped(),
-    })
+    }
 }

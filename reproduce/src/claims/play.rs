@@ -9,7 +9,7 @@ use serde_json::json;
 
 use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::progress::Progress;
-use ntnsim_experiment::run::run;
+use ntnsim_experiment::run::{LOCKSTEP_WORLDS, run_seeds};
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 
 use super::Claim;
@@ -144,22 +144,36 @@ fn play(
     plan: Plan,
     progress: &dyn Progress,
 ) -> Result<Vec<Vec<RunStats>>, ReproduceError> {
-    let jobs: Vec<(usize, u64)> = (0..scenarios.len())
-        .flat_map(|s| (0..u64::from(plan.replications)).map(move |r| (s, r)))
+    let replications = u64::from(plan.replications);
+    // A scenario's seeds in lockstep groups (a learned policy's worlds share its forward
+    // passes), every group a job.
+    let jobs: Vec<(usize, Vec<u64>)> = (0..scenarios.len())
+        .flat_map(|s| {
+            let seeds: Vec<u64> = (0..replications)
+                .map(|r| SeedPlan::new(plan.master).replication(r))
+                .collect();
+            let groups: Vec<Vec<u64>> =
+                seeds.chunks(LOCKSTEP_WORLDS).map(<[u64]>::to_vec).collect();
+            groups.into_iter().map(move |g| (s, g))
+        })
         .collect();
-    progress.start(jobs.len() as u64, 0);
-    let stats: Vec<RunStats> = jobs
+    progress.start(scenarios.len() as u64 * replications, 0);
+    let stats: Vec<Vec<RunStats>> = jobs
         .par_iter()
-        .map(|&(s, r)| {
-            let out = run(&scenarios[s], SeedPlan::new(plan.master).replication(r))?;
-            progress.advance(1);
-            Ok(RunStats {
-                aoi: out.summary.mean_slot_aoi,
-                completed: out.summary.tasks_completed,
-                generated: out.summary.tasks_generated,
-            })
+        .map(|(s, seeds)| {
+            let outs = run_seeds(&scenarios[*s], seeds)?;
+            progress.advance(seeds.len() as u64);
+            Ok(outs
+                .into_iter()
+                .map(|out| RunStats {
+                    aoi: out.summary.mean_slot_aoi,
+                    completed: out.summary.tasks_completed,
+                    generated: out.summary.tasks_generated,
+                })
+                .collect())
         })
         .collect::<Result<_, ReproduceError>>()?;
+    let stats: Vec<RunStats> = stats.into_iter().flatten().collect();
     progress.finish();
     Ok(stats
         .chunks(plan.replications.max(1) as usize)
