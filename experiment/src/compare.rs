@@ -224,24 +224,7 @@ pub fn compare(
         .collect();
     let results: Vec<Vec<(String, Played)>> = jobs
         .par_iter()
-        .map(|&(p, group)| {
-            let mut lockstep = Lockstep::new(&policies[p], &scenario.world, group)?;
-            let episodes = lockstep.play();
-            (lockstep.lanes().iter().zip(episodes))
-                .map(|(lane, episode)| {
-                    let stats = lane.env().world().stats();
-                    let played = Played {
-                        mean_slot_aoi: episode?.mean_slot_aoi,
-                        user_power: (stats.user_power_fraction_sum, stats.transmitting_user_slots),
-                        backhaul_power: (
-                            stats.backhaul_power_fraction_sum,
-                            stats.forwarding_uav_slots,
-                        ),
-                    };
-                    Ok((lane.policy().name().to_owned(), played))
-                })
-                .collect::<Result<Vec<_>, RunError>>()
-        })
+        .map(|&(p, group)| play_group(scenario, &policies[p], group))
         .collect::<Result<_, RunError>>()?;
     let results: Vec<(String, Played)> = results.into_iter().flatten().collect();
     let bound = bound(scenario);
@@ -293,4 +276,28 @@ pub fn compare(
         groups: Vec::new(),
         group_pairs: Vec::new(),
     })
+}
+
+/// `spec` played on `seeds` in lockstep: each world's policy name and what it played.
+fn play_group(
+    scenario: &Scenario,
+    spec: &PolicySpec,
+    seeds: &[u64],
+) -> Result<Vec<(String, Played)>, RunError> {
+    let mut lockstep = Lockstep::new(spec, &scenario.world, seeds)?;
+    let episodes = lockstep.play();
+    (lockstep.lanes().iter().zip(episodes))
+        .map(|(lane, episode)| {
+            let stats = lane.env().world().stats();
+            let played = Played {
+                mean_slot_aoi: episode?.mean_slot_aoi,
+                user_power: (stats.user_power_fraction_sum, stats.transmitting_user_slots),
+                backhaul_power: (
+                    stats.backhaul_power_fraction_sum,
+                    stats.forwarding_uav_slots,
+                ),
+            };
+            Ok((lane.policy().name().to_owned(), played))
+        })
+        .collect()
 }
