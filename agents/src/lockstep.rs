@@ -16,6 +16,11 @@ use crate::learned::architecture::Net;
 use crate::learned::checkpoint::CheckpointError;
 use crate::{Actors, Policy, PolicySpec};
 
+/// At most this many users' rows (over every world stacked) in one forward pass: the paper's
+/// 40 users in 16 worlds. Taller passes no longer pay for their products and outgrow the
+/// caches (150 users in 16 worlds ran slower than alone).
+const STACKED_USERS: usize = 640;
+
 /// One world of a [`Lockstep`]: its environment, its own instance of the policy, its seed.
 pub struct Lane {
     env: Env,
@@ -152,21 +157,30 @@ impl Lockstep {
             .filter(|&i| players[i].path() == Path::Dense)
             .collect();
         let Some(&first) = acting.first() else { return };
+        let users = self.lanes[first].env.config().users.count.max(1);
+        for group in acting.chunks((STACKED_USERS / users).max(1)) {
+            self.forward_group(group);
+        }
+    }
+
+    /// [`Lockstep::forward`] over the worlds `group`.
+    fn forward_group(&mut self, group: &[usize]) {
+        let first = group[0];
         let agents = self.lanes[first].env.observations().len();
         for agent in 0..agents {
-            let stacked: Vec<f32> = acting
+            let stacked: Vec<f32> = group
                 .iter()
                 .flat_map(|&i| self.lanes[i].env.observations()[agent].iter().copied())
                 .collect();
             let Some(outputs) = self.lanes[first]
                 .policy
                 .actors()
-                .and_then(|a| stacked_outputs(a, agent, stacked, acting.len()))
+                .and_then(|a| stacked_outputs(a, agent, stacked, group.len()))
             else {
                 continue;
             };
-            let width = outputs.len() / acting.len();
-            for (k, &i) in acting.iter().enumerate() {
+            let width = outputs.len() / group.len();
+            for (k, &i) in group.iter().enumerate() {
                 if let Some(actors) = self.lanes[i].policy.actors() {
                     actors.set_outputs(agent, &outputs[k * width..(k + 1) * width]);
                 }

@@ -35,6 +35,7 @@ pub mod search;
 pub mod shared;
 pub mod training;
 pub mod vfrl;
+mod worlds;
 
 #[cfg(test)]
 mod tests;

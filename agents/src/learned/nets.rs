@@ -14,94 +14,8 @@ use ntnsim_engine::StreamRng;
 use rand::RngExt;
 
 use super::repeat_add::repeat_add;
-
-/// Above this inner size gemm blocks the inner sum by the shape (its small-size path against
-/// its `kernel_params`), so the vertical kernel may round a taller product otherwise.
-const GEMM_ONE_PASS_INNER: usize = 512;
-/// At most this many outputs (rows × columns), gemm multiplies our layout (a row-major input
-/// by a transposed weight) by dot products, its horizontal kernel.
-const GEMM_HORIZONTAL_OUTPUTS: usize = 16 * 16;
-
-/// What the rows of a network's input are, which decides how its products are made.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Rows {
-    /// One batch (a training minibatch): one product over every row.
-    Batch,
-    /// The inputs of this many independent worlds, the same number of rows each, stacked in
-    /// world order: each world's output is, bit for bit, what the network gives that world's
-    /// rows alone ([`product`]).
-    Worlds(usize),
-}
-
-/// The kernel gemm multiplies a row-major `[rows, inner]` by a transposed weight with, as
-/// `gemm_common::gemm::gemm_basic_generic` picks it, in its order. Each sums in its own
-/// order, and each sums an output alike whatever the other rows (the vertical one while the
-/// inner sum is one block); `tests` checks every kind bit for bit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum GemmKernel {
-    /// Few outputs: a dot product each.
-    Horizontal,
-    /// `inner ≤ 2`: output by output.
-    Elementwise,
-    /// One output column: a matrix–vector product.
-    Column,
-    /// One row: a vector–matrix product.
-    Row,
-    /// The blocked matrix kernel.
-    Vertical,
-}
-
-pub(crate) fn gemm_kernel(rows: usize, inner: usize, outputs: usize) -> GemmKernel {
-    if rows * outputs <= GEMM_HORIZONTAL_OUTPUTS {
-        GemmKernel::Horizontal
-    } else if inner <= 2 {
-        GemmKernel::Elementwise
-    } else if outputs <= 1 {
-        GemmKernel::Column
-    } else if rows <= 1 {
-        GemmKernel::Row
-    } else {
-        GemmKernel::Vertical
-    }
-}
-
-/// How many worlds of `rows` rows each one product may stack so that gemm rounds every world's
-/// outputs as it does for that world alone: as many as keep its kernel (and, for the vertical
-/// one, one inner block).
-fn worlds_per_product(rows: usize, inner: usize, outputs: usize, worlds: usize) -> usize {
-    match gemm_kernel(rows, inner, outputs) {
-        GemmKernel::Horizontal => (GEMM_HORIZONTAL_OUTPUTS / (rows * outputs).max(1)).max(1),
-        GemmKernel::Row => 1,
-        GemmKernel::Vertical if inner > GEMM_ONE_PASS_INNER => 1,
-        GemmKernel::Elementwise | GemmKernel::Column | GemmKernel::Vertical => worlds,
-    }
-}
-
-/// `x · wt` for `x` `[rows, inner]`: one call under [`Rows::Batch`]; under [`Rows::Worlds`]
-/// as few calls over consecutive worlds as round each world as alone
-/// ([`worlds_per_product`]).
-pub(crate) fn product(x: &Tensor, wt: &Tensor, rows: Rows) -> Result<Tensor> {
-    let Rows::Worlds(worlds) = rows else {
-        return x.matmul(wt);
-    };
-    let (total, inner) = x.dims2()?;
-    if worlds == 0 || total % worlds != 0 {
-        candle_core::bail!("{total} rows are not {worlds} worlds' rows");
-    }
-    let per_world = total / worlds;
-    let stack = worlds_per_product(per_world, inner, wt.dim(1)?, worlds);
-    if stack >= worlds {
-        return x.matmul(wt);
-    }
-    let parts = (0..worlds)
-        .step_by(stack)
-        .map(|w| {
-            let n = stack.min(worlds - w);
-            x.narrow(0, w * per_world, n * per_world)?.matmul(wt)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Tensor::cat(&parts, 0)
-}
+pub use super::worlds::Rows;
+use super::worlds::{Activation, activate, layer, product};
 
 /// A fully connected network: ReLU between layers, `tanh` on the output of an actor.
 #[derive(Debug, Clone)]
@@ -151,8 +65,13 @@ impl Mlp {
     /// Layers `first..` applied to `h`, the input of layer `first`.
     fn layers_from(&self, first: usize, mut h: Tensor, rows: Rows) -> Result<Tensor> {
         for (i, (w, b)) in self.layers.iter().enumerate().skip(first) {
-            let pre = product(&h, &w.as_tensor().t()?, rows)?.broadcast_add(b.as_tensor())?;
-            h = self.activate(i, pre)?;
+            h = layer(
+                &h,
+                &w.as_tensor().t()?,
+                b.as_tensor(),
+                rows,
+                self.activation(i),
+            )?;
         }
         Ok(h)
     }
@@ -194,17 +113,17 @@ impl Mlp {
         for (_, p) in &products {
             pre = repeat_add(&pre, p)?;
         }
-        self.layers_from(1, self.activate(0, pre)?, rows)
+        self.layers_from(1, activate(pre, rows, self.activation(0))?, rows)
     }
 
     /// Layer `i`'s activation: ReLU between layers, `tanh` (or nothing) after the last.
-    fn activate(&self, i: usize, pre: Tensor) -> Result<Tensor> {
+    fn activation(&self, i: usize) -> Activation {
         if i + 1 < self.layers.len() {
-            pre.relu()
+            Activation::Relu
         } else if self.tanh_output {
-            pre.tanh()
+            Activation::Tanh
         } else {
-            Ok(pre)
+            Activation::Identity
         }
     }
 

@@ -70,12 +70,33 @@ impl<'a> View<'a> {
     }
 }
 
-/// `dst ← a·b` (or `dst ← dst + a·b` when `accumulate`), `dst` row-major `[a.rows, b.cols]`.
+/// `dst ← a·b` (or `dst ← dst + a·b` when `accumulate`), `dst` row-major `[a.rows, b.cols]`,
+/// on candle's threads.
 pub(crate) fn product_into(
     dst: &mut [f32],
     a: View<'_>,
     b: View<'_>,
     accumulate: bool,
+) -> Result<()> {
+    let parallelism = match candle_core::utils::get_num_threads() {
+        0 | 1 => gemm::Parallelism::None,
+        n => gemm::Parallelism::Rayon(n),
+    };
+    product_into_with(dst, a, b, accumulate, parallelism)
+}
+
+/// [`product_into`] on the calling thread alone (where the callers already keep every core
+/// busy: gemm's own threads would only wait for them), the same rounding.
+pub(crate) fn product_into_here(dst: &mut [f32], a: View<'_>, b: View<'_>) -> Result<()> {
+    product_into_with(dst, a, b, false, gemm::Parallelism::None)
+}
+
+fn product_into_with(
+    dst: &mut [f32],
+    a: View<'_>,
+    b: View<'_>,
+    accumulate: bool,
+    parallelism: gemm::Parallelism,
 ) -> Result<()> {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     if b.rows != k {
@@ -96,10 +117,6 @@ pub(crate) fn product_into(
         }
         return Ok(());
     }
-    let parallelism = match candle_core::utils::get_num_threads() {
-        0 | 1 => gemm::Parallelism::None,
-        n => gemm::Parallelism::Rayon(n),
-    };
     let stride = |s: usize| s as isize;
     // SAFETY: `dst` holds exactly m·n values written with strides (n, 1); `fits` checked that
     // every element of `a` ([m, k]) and `b` ([k, n]) at its strides lies inside its slice; the

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::gather::{Gather, Terms, strided};
 use super::nets::{Mlp, Rows};
+use super::worlds::{Activation, activate};
 
 /// Which network of which agent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -194,7 +195,7 @@ impl SharedNet {
 
     /// A part applied to every entity row of `[batch, entities, features]`, ReLU after.
     fn encode(&self, name: &str, x: &Tensor, rows: Rows) -> Result<Tensor> {
-        rowwise(self.part(name)?, x, rows)?.relu()
+        activate(rowwise(self.part(name)?, x, rows)?, rows, Activation::Relu)
     }
 
     fn forward_uav(&self, [users, own, tasks, se]: [Tensor; 4], rows: Rows) -> Result<Tensor> {

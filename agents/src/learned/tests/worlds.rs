@@ -3,8 +3,9 @@
 //! every kernel gemm picks; and stacking without the rule would not.
 
 use crate::learned::architecture::Net;
-use crate::learned::nets::{GemmKernel, Mlp, Rows, gemm_kernel, product};
+use crate::learned::nets::{Mlp, Rows};
 use crate::learned::shared::{Role, SharedNet};
+use crate::learned::worlds::{GemmKernel, gemm_kernel, product};
 use candle_core::{Device, Tensor};
 use ntnsim_engine::{RandomStreams, StreamRng};
 use ntnsim_env::{AgentSizes, NetworkSize};
