@@ -28,7 +28,7 @@ pub enum Rows {
     Batch,
     /// The inputs of this many independent worlds, the same number of rows each, stacked in
     /// world order: each world's output is, bit for bit, what the network gives that world's
-    /// rows alone ([`product`]).
+    /// rows alone.
     Worlds(usize),
 }
 
