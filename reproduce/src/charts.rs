@@ -181,7 +181,7 @@ fn add_once(legend: &mut Vec<LegendEntry>, label: String, color: RGBColor, dashe
     }
 }
 
-/// A case's mean slot AoI per training episode over its trainings, bars their extremes.
+/// A case's episode reward per training episode over its trainings, bars their extremes.
 fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
     let episodes = case
         .trainings
@@ -189,7 +189,7 @@ fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
         .map(|t| t.rows.len())
         .min()
         .unwrap_or(0);
-    let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].mean_slot_aoi);
+    let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].reward);
     let points: Vec<(f64, f64, f64, f64)> = (0..episodes)
         .map(|i| {
             let (lo, hi) = range(at(i));
@@ -213,11 +213,8 @@ fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
 
 /// MaxAge's, greedy's and random's levels, dashed, from episode 1 to `last`.
 fn level_lines(levels: &Levels, last: f64, legend: &mut Vec<LegendEntry>) -> Vec<Series> {
-    let named = [
-        ("max_age", &levels.max_age),
-        ("greedy", &levels.greedy),
-        ("random", &levels.random),
-    ];
+    let [max_age, greedy, random] = &levels.rewards;
+    let named = [("max_age", max_age), ("greedy", greedy), ("random", random)];
     named
         .into_iter()
         .map(|(name, per_seed)| {
@@ -240,10 +237,11 @@ fn level_lines(levels: &Levels, last: f64, legend: &mut Vec<LegendEntry>) -> Vec
         .collect()
 }
 
-/// The convergence figure: one panel per CSI error, each method's mean slot AoI per training
-/// episode (the mean over its training seeds; bars: their lowest and highest), and MaxAge's,
-/// greedy's and random's levels on the evaluation seeds (dashed). The paper plots the episode
-/// reward, `−Σ_t (1/M) Σ_m A_m(t)`: the mean slot AoI is its negative over the slots.
+/// The convergence figure, as the paper draws it: one panel per CSI error, each method's
+/// episode reward per training episode (`episodes.csv`'s `reward`, the sum over the slots of
+/// the shared reward `−(1/M) Σ_m A_m(t)`; the mean over its training seeds, bars their lowest
+/// and highest), and MaxAge's, greedy's and random's mean reward on the evaluation seeds
+/// (dashed).
 pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError> {
     let mut legend: Vec<LegendEntry> = Vec::new();
     let mut panels = Vec::new();
@@ -271,9 +269,9 @@ pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError>
         panels.push(Chart {
             title: format!("σ_e = {sigma_e}"),
             x_label: "training episode".into(),
-            y_label: "mean slot AoI (slots)".into(),
+            y_label: "episode reward".into(),
             x_range: (0.5, last + 0.5),
-            y_range: ((lo - 0.05 * (hi - lo)).max(0.0), hi + 0.05 * (hi - lo)),
+            y_range: (lo - 0.05 * (hi - lo), (hi + 0.05 * (hi - lo)).min(0.0)),
             series,
             square: false,
         });

@@ -16,11 +16,14 @@ use std::path::{Path, PathBuf};
 
 use ntnsim_engine::SeedPlan;
 
+use ntnsim_agents::lockstep::Lockstep;
 use ntnsim_experiment::compare::compare;
+use ntnsim_experiment::run::{LOCKSTEP_WORLDS, RunError};
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
 use ntnsim_experiment::train::EpisodeRow;
 use ntnsim_experiment::train::read_rows;
+use rayon::prelude::*;
 
 use super::ReproduceError;
 use super::claims::check::{Outcome, between_runs_se};
@@ -72,6 +75,10 @@ pub struct Levels {
     pub greedy: Vec<f64>,
     /// Random's.
     pub random: Vec<f64>,
+    /// MaxAge's, greedy's and random's episode reward (the sum of the slots' shared rewards,
+    /// as a training's `episodes.csv` writes it) per seed, in that order, at the trainings'
+    /// horizon (a quick run's shorter one would not compare with their curves).
+    pub rewards: [Vec<f64>; 3],
 }
 
 /// What the convergence section has.
@@ -139,12 +146,43 @@ fn levels(dir: &Path, sigma_e: f64, at: Evaluation) -> Result<Levels, ReproduceE
         const { PolicySpec::built_in("random") },
     ];
     let c = compare(&scenario, &policies, EVALUATION_SEEDS, at.seeds)?;
+    // The rewards beside the trainings' curves are over as many slots as their episodes.
+    let training_horizon = evaluation_scenario(dir, None)?;
+    let [a, b, r] = &policies;
     Ok(Levels {
         sigma_e,
         max_age: c.rows[0].per_seed.clone(),
         greedy: c.rows[1].per_seed.clone(),
         random: c.rows[2].per_seed.clone(),
+        rewards: [
+            rewards(&training_horizon, a, at.seeds)?,
+            rewards(&training_horizon, b, at.seeds)?,
+            rewards(&training_horizon, r, at.seeds)?,
+        ],
     })
+}
+
+/// `policy`'s episode reward on each evaluation seed (`compare`'s seeds), in seed order.
+fn rewards(
+    scenario: &Scenario,
+    policy: &PolicySpec,
+    seeds: u64,
+) -> Result<Vec<f64>, ReproduceError> {
+    let plan = SeedPlan::new(scenario.seed);
+    let seeds: Vec<u64> = (0..seeds)
+        .map(|r| plan.replication(EVALUATION_SEEDS + r))
+        .collect();
+    let groups: Vec<Vec<f64>> = seeds
+        .par_chunks(LOCKSTEP_WORLDS)
+        .map(|group| {
+            let mut lockstep =
+                Lockstep::new(policy, &scenario.world, group).map_err(RunError::from)?;
+            (lockstep.play().into_iter())
+                .map(|e| Ok(e.map_err(RunError::from)?.total_reward))
+                .collect::<Result<Vec<f64>, ReproduceError>>()
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    Ok(groups.into_iter().flatten().collect())
 }
 
 /// How the trainings are evaluated: seeds per policy, and a shorter horizon for a quick run.

@@ -385,7 +385,10 @@ fn convergence_section(
          MADDPG's at perfect CSI (negative: worse), its standard error from the spread of the trainings' means (so the \
          training seeds' spread is in it); a gap gets a verdict only where the trainings of both cases beat random. \
          These are the ranked learners of `policies/reproduction`'s recipe (they learn the order over the shared plan), \
-         not the figures' full-action ones.\n\n",
+         not the figures' full-action ones. The figure draws the paper's quantity, each training episode's reward \
+         (`episodes.csv`'s `reward`, the sum over the slots of `−(1/M) Σ_m A_m(t)`: an episode's world is its own, \
+         so the curves move with it), bars the training seeds' lowest and highest; the dashed levels are the classical \
+         policies' mean reward on the evaluation seeds.\n\n",
         c.folder.display(),
         TRAINING_SEEDS.len(),
         c.scenario,
