@@ -18,8 +18,11 @@ use crate::{Actors, Policy, PolicySpec};
 
 /// At most this many users' rows (over every world stacked) in one forward pass: the paper's
 /// 40 users in 16 worlds. Taller passes no longer pay for their products and outgrow the
-/// caches (150 users in 16 worlds ran slower than alone).
+/// caches.
 const STACKED_USERS: usize = 640;
+
+/// At most this many worlds in one lockstep.
+const MOST_WORLDS: usize = 16;
 
 /// One world of a [`Lockstep`]: its environment, its own instance of the policy, its seed.
 pub struct Lane {
@@ -67,6 +70,16 @@ impl Lockstep {
             })
             .collect::<Result<_, LockstepError>>()?;
         Ok(Lockstep { lanes })
+    }
+
+    /// How many of `spec`'s worlds of `world` one lockstep should hold: as many as one forward
+    /// pass stacks (at most 16, and 640 users' rows) for a policy that acts through networks;
+    /// one for any other, which stacking gains nothing while every world held is memory.
+    pub fn worlds_for(spec: &PolicySpec, world: &WorldConfig) -> usize {
+        if !spec.acts_through_networks() {
+            return 1;
+        }
+        (STACKED_USERS / world.users.count.max(1)).clamp(1, MOST_WORLDS)
     }
 
     /// The worlds, in the order of the seeds.

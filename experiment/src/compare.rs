@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::aggregate::{Interval, iqm_interval, probability_of_improvement};
-use crate::run::{LOCKSTEP_WORLDS, RunError};
+use crate::run::RunError;
 use crate::scenario::{PolicySpec, Scenario};
 use crate::stats::{mean_se, paired_difference};
 
@@ -220,7 +220,10 @@ pub fn compare(
         .map(|r| plan.replication(first_seed + r))
         .collect(); // checked above
     let jobs: Vec<(usize, &[u64])> = (0..policies.len())
-        .flat_map(|p| seed_list.chunks(LOCKSTEP_WORLDS).map(move |g| (p, g)))
+        .flat_map(|p| {
+            let worlds = Lockstep::worlds_for(&policies[p], &scenario.world);
+            seed_list.chunks(worlds).map(move |g| (p, g))
+        })
         .collect();
     let results: Vec<Vec<(String, Played)>> = jobs
         .par_iter()

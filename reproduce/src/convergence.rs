@@ -18,7 +18,7 @@ use ntnsim_engine::SeedPlan;
 
 use ntnsim_agents::lockstep::Lockstep;
 use ntnsim_experiment::compare::compare;
-use ntnsim_experiment::run::{LOCKSTEP_WORLDS, RunError};
+use ntnsim_experiment::run::RunError;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
 use ntnsim_experiment::train::EpisodeRow;
@@ -173,7 +173,7 @@ fn rewards(
         .map(|r| plan.replication(EVALUATION_SEEDS + r))
         .collect();
     let groups: Vec<Vec<f64>> = seeds
-        .par_chunks(LOCKSTEP_WORLDS)
+        .par_chunks(Lockstep::worlds_for(policy, &scenario.world))
         .map(|group| {
             let mut lockstep =
                 Lockstep::new(policy, &scenario.world, group).map_err(RunError::from)?;

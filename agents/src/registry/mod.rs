@@ -222,6 +222,20 @@ pub enum PolicySpec {
     Shipped(String),
 }
 
+impl PolicySpec {
+    /// Whether the policy acts through actor networks (a checkpoint or a shipped policy, alone
+    /// or under a composition): what batched evaluation stacks ([`crate::lockstep`]).
+    pub fn acts_through_networks(&self) -> bool {
+        match self {
+            PolicySpec::Checkpoint(_) | PolicySpec::Shipped(_) => true,
+            PolicySpec::FullPowerOf(inner) | PolicySpec::CentroidFlightOf(inner) => {
+                inner.acts_through_networks()
+            }
+            PolicySpec::BuiltIn(_) | PolicySpec::LearnedIndex(_) => false,
+        }
+    }
+}
+
 impl Default for PolicySpec {
     /// The first built-in: greedy.
     fn default() -> Self {

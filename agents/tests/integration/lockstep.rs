@@ -93,3 +93,25 @@ fn the_paper_world_in_lockstep_is_each_world_alone() {
 fn a_policy_without_networks_plays_its_worlds_one_by_one() {
     assert_lockstep_plays_each_alone("max_age", &finishing_world());
 }
+
+#[test]
+fn a_lockstep_holds_as_many_worlds_as_one_forward_pass_stacks() {
+    // Up to 16 worlds and 640 users' rows for a policy with networks (640 / 150 = 4.3 → 4;
+    // 640 / 1000 → 1), one for any other: stacking gains it nothing and each world is memory.
+    let at = |users: usize| WorldConfig {
+        users: ntnsim_models::world::UserConfig {
+            count: users,
+            ..WorldConfig::default().users
+        },
+        ..WorldConfig::default()
+    };
+    let worlds = |policy: &str, users: usize| {
+        Lockstep::worlds_for(&PolicySpec::parse(policy).unwrap(), &at(users))
+    };
+    assert_eq!(worlds("paper-shared", 40), 16);
+    assert_eq!(worlds("paper-shared", 10), 16);
+    assert_eq!(worlds("full_power+paper-full-vfrl", 150), 4);
+    assert_eq!(worlds("paper-shared", 1000), 1);
+    assert_eq!(worlds("max_age", 40), 1);
+    assert_eq!(worlds("full_power+optimiser", 40), 1);
+}

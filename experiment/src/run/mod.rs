@@ -162,15 +162,10 @@ pub fn run_streaming(
     })
 }
 
-/// How many worlds [`run_seeds`] plays in one lockstep at most: products tall enough to pay
-/// (a forward pass over 16 worlds costs about what 4 alone do), runs enough per lockstep to
-/// leave every core work in a study.
-pub const LOCKSTEP_WORLDS: usize = 16;
-
 /// Runs `scenario`'s episode from each of `seeds`, summaries only; a learned policy's worlds
 /// play in lockstep, one forward pass a slot for all of them
-/// ([`ntnsim_agents::lockstep::Lockstep`]). Each output is [`run`]'s from its seed, byte for
-/// byte; the first failure in seed order is the error.
+/// ([`ntnsim_agents::lockstep::Lockstep`]; group the seeds by its `worlds_for`). Each output
+/// is [`run`]'s from its seed, byte for byte; the first failure in seed order is the error.
 pub fn run_seeds(scenario: &Scenario, seeds: &[u64]) -> Result<Vec<RunOutput>, RunError> {
     let mut lockstep =
         Lockstep::new(&scenario.policy, &scenario.world, seeds).map_err(|e| match e {

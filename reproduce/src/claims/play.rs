@@ -7,9 +7,10 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 use serde_json::json;
 
+use ntnsim_agents::lockstep::Lockstep;
 use ntnsim_engine::SeedPlan;
 use ntnsim_experiment::progress::Progress;
-use ntnsim_experiment::run::{LOCKSTEP_WORLDS, run_seeds};
+use ntnsim_experiment::run::run_seeds;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 
 use super::Claim;
@@ -152,8 +153,8 @@ fn play(
             let seeds: Vec<u64> = (0..replications)
                 .map(|r| SeedPlan::new(plan.master).replication(r))
                 .collect();
-            let groups: Vec<Vec<u64>> =
-                seeds.chunks(LOCKSTEP_WORLDS).map(<[u64]>::to_vec).collect();
+            let worlds = Lockstep::worlds_for(&scenarios[s].policy, &scenarios[s].world);
+            let groups: Vec<Vec<u64>> = seeds.chunks(worlds).map(<[u64]>::to_vec).collect();
             groups.into_iter().map(move |g| (s, g))
         })
         .collect();
