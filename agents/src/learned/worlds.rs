@@ -83,6 +83,12 @@ pub(crate) fn product(x: &Tensor, wt: &Tensor, rows: Rows) -> Result<Tensor> {
     let Rows::Worlds(worlds) = rows else {
         return x.matmul(wt);
     };
+    let values = worlds_product(x, wt, worlds)?;
+    Tensor::from_vec(values, (x.dim(0)?, wt.dim(1)?), x.device())
+}
+
+/// [`product`] over `worlds` worlds' rows, its values row-major.
+fn worlds_product(x: &Tensor, wt: &Tensor, worlds: usize) -> Result<Vec<f32>> {
     let (total, inner) = x.dims2()?;
     if worlds == 0 || total % worlds != 0 {
         candle_core::bail!("{total} rows are not {worlds} worlds' rows");
@@ -90,7 +96,7 @@ pub(crate) fn product(x: &Tensor, wt: &Tensor, rows: Rows) -> Result<Tensor> {
     let per_world = total / worlds;
     let outputs = wt.dim(1)?;
     if per_world == 0 || inner == 0 || outputs == 0 {
-        return x.matmul(wt);
+        return x.matmul(wt)?.flatten_all()?.to_vec1::<f32>();
     }
     let stack = worlds_per_product(per_world, inner, outputs, worlds);
     let (x, w) = (x.contiguous()?, wt.t()?.contiguous()?);
@@ -106,7 +112,7 @@ pub(crate) fn product(x: &Tensor, wt: &Tensor, rows: Rows) -> Result<Tensor> {
                 })
         })
     })???;
-    Tensor::from_vec(out, (total, outputs), x.device())
+    Ok(out)
 }
 
 /// A layer's activation.
@@ -148,18 +154,18 @@ pub(crate) fn layer(
     rows: Rows,
     act: Activation,
 ) -> Result<Tensor> {
-    let Rows::Worlds(_) = rows else {
+    let Rows::Worlds(worlds) = rows else {
         return act.on_tensor(h.matmul(wt)?.broadcast_add(b)?);
     };
-    let (pre, outputs) = (product(h, wt, rows)?, wt.dim(1)?);
-    let mut values = pre.flatten_all()?.to_vec1::<f32>()?;
+    let outputs = wt.dim(1)?;
+    let mut values = worlds_product(h, wt, worlds)?;
     with_f32(&b.contiguous()?, |b| {
         for row in values.chunks_exact_mut(outputs.max(1)) {
             row.iter_mut().zip(b).for_each(|(v, &b)| *v += b);
         }
     })?;
     act.in_place(&mut values);
-    Tensor::from_vec(values, pre.shape(), pre.device())
+    Tensor::from_vec(values, (h.dim(0)?, outputs), h.device())
 }
 
 /// `act(t)`, by candle under [`Rows::Batch`], in a plain loop under [`Rows::Worlds`].
