@@ -3,10 +3,11 @@
 //! | module | what it times |
 //! |---|---|
 //! | [`hold`] | the hold model on the kernel's event set, beside `std`'s binary heap |
-//! | [`noma`] | the uplink NOMA rate computation |
+//! | [`noma`] | the uplink NOMA rate computation, beside a vectorised numpy one |
 //! | [`slots`] | environment slots per second, policy included, and the peak memory |
 //! | [`train`] | one full MADDPG update |
 //! | [`torch`] | the same update in PyTorch, the reference of `bench train --reference torch` |
+//! | [`python`] | how every reference script runs |
 //! | [`scale`] | the scaling study of `docs/performance.md` (its points measured by the caller) |
 //!
 //! Wall-clock time is measured here and only here: it is reported, never fed back into a
@@ -17,6 +18,7 @@
 
 pub mod hold;
 pub mod noma;
+pub mod python;
 pub mod scale;
 pub mod slots;
 pub mod torch;

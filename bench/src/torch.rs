@@ -3,15 +3,11 @@
 //!
 //! Two scripts, written independently ([`Script`]): `bench/reference/torch_maddpg.py`
 //! (`--reference torch`) and `bench/reference/torch_ddpg.py` with PyTorch's fast paths on
-//! (`--reference torch-tuned`). The script is compiled into the binary and written to a
-//! temporary file, so an installed `ntnsim` needs no checkout. It runs under the Python the
-//! caller names (`NTNSIM_TORCH_PYTHON`, else `/usr/bin/python3`, where Debian's
+//! (`--reference torch-tuned`), run by [`crate::python`] under the Python the caller names (`NTNSIM_TORCH_PYTHON`, else `/usr/bin/python3`, where Debian's
 //! `python3-torch` installs); where that Python or its `torch` is missing the reference is
 //! skipped with the reason, never failed.
 
 use std::collections::BTreeMap;
-use std::io::Write;
-use std::process::Command;
 
 use serde::{Deserialize, Serialize};
 
@@ -127,42 +123,27 @@ fn run_script(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
 }
 
 fn run_python(python: &str, job: &TorchJob<'_>) -> Result<TorchReport, String> {
-    let probe = Command::new(python)
-        .args(["-c", "import torch"])
-        .output()
-        .map_err(|e| format!("{python} could not be started: {e}"))?;
-    if !probe.status.success() {
-        return Err(format!(
-            "{python} has no torch (apt-get install python3-torch, or set NTNSIM_TORCH_PYTHON)"
-        ));
-    }
-    let mut script = tempfile::Builder::new()
-        .prefix("ntnsim-torch-")
-        .suffix(".py")
-        .tempfile()
-        .map_err(|e| format!("could not write the script: {e}"))?;
-    script
-        .write_all(job.script.text().as_bytes())
-        .map_err(|e| format!("could not write the script: {e}"))?;
     let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
-    let out = Command::new(python)
-        .arg(script.path())
-        .args(["--obs", &list(job.obs_sizes), "--act", &list(job.act_sizes)])
-        .args(["--batch", &job.batch.to_string()])
-        .args(["--updates", &job.updates.to_string()])
-        .args(["--runs", &job.runs.to_string()])
-        .args(job.script.extra_args())
-        .output()
-        .map_err(|e| format!("{python} could not be started: {e}"))?;
-    if !out.status.success() {
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        return Err(format!("the PyTorch script failed: {}", stderr.trim()));
-    }
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(stdout.trim()).map_err(|e| {
-        format!(
-            "the PyTorch script printed no report ({e}): {}",
-            stdout.trim()
-        )
+    let mut args = vec![
+        "--obs".to_owned(),
+        list(job.obs_sizes),
+        "--act".to_owned(),
+        list(job.act_sizes),
+        "--batch".to_owned(),
+        job.batch.to_string(),
+        "--updates".to_owned(),
+        job.updates.to_string(),
+        "--runs".to_owned(),
+        job.runs.to_string(),
+    ];
+    args.extend(job.script.extra_args().iter().map(|a| (*a).to_owned()));
+    crate::python::run_json(&crate::python::ScriptRun {
+        name: "PyTorch",
+        python,
+        module: "torch",
+        install_hint: "apt-get install python3-torch, or set NTNSIM_TORCH_PYTHON",
+        text: job.script.text(),
+        args: &args,
+        stdin: &[],
     })
 }

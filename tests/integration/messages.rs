@@ -83,13 +83,19 @@ fn inputs_that_cannot_be_used_are_refused_not_skipped() {
         dir,
         "holds none of the trainings",
     );
-    // The defaults, absent where the command runs, are said on standard error.
-    let o = ntnsim(&["reproduce", "--quick", "--out", "w", "-q"], dir);
+    // The defaults, absent where the command runs, are said on standard error; and (case 22)
+    // the last line on standard output ends with its newline.
+    let o = ntnsim(&["reproduce", "--quick", "--out", "w"], dir);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("warning: policies/full-action/maddpg-s1-last: no learned policy"),
         "{}",
         stderr(&o)
+    );
+    assert!(
+        o.stdout.ends_with(b"\n"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
     );
     fs::create_dir_all(dir.join("garbage")).unwrap();
     fs::write(dir.join("garbage").join("episodes.csv"), "episode,seed\n").unwrap();
@@ -186,9 +192,9 @@ fn output_paths_that_cannot_be_a_folder_say_why() {
 }
 
 #[test]
-fn files_keep_the_umask_and_the_last_line_its_newline() {
+fn files_keep_the_umask() {
     // Case 22: `write_atomic` forced 0644 over the user's umask (summary.json 0644 while
-    // slots.csv was 0600 under `umask 077`); `reproduce`'s last line had no newline.
+    // slots.csv was 0600 under `umask 077`).
     use std::os::unix::fs::PermissionsExt;
     let tmp = scratch();
     let dir = tmp.path();
@@ -211,13 +217,8 @@ fn files_keep_the_umask_and_the_last_line_its_newline() {
             & 0o777;
         assert_eq!(mode, 0o600, "{file}: {mode:o}");
     }
-    let o = ntnsim(&["reproduce", "--quick", "--out", "w"], dir);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(
-        o.stdout.ends_with(b"\n"),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
-    );
+    // The newline of `reproduce`'s last line is checked by
+    // `inputs_that_cannot_be_used_are_refused_not_skipped`, which runs it anyway.
 }
 
 #[test]

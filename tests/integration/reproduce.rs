@@ -2,7 +2,7 @@
 //! paper's methods in the reproduction setup, the shipped trainings' evaluation, the report),
 //! the calibration, the committed reports' provenance, its
 //! independence of the thread count and of its spreading over machines (`--shard`, `--merge`),
-//! its resumption, and its refusal to replace a folder it did not write.
+//! its resumption (a second run runs nothing), and its refusal to replace a folder it did not write.
 
 use std::path::Path;
 
@@ -98,30 +98,33 @@ fn reproduce_sharded(dir: &Path, n: usize, report: &Path) {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-#[test]
-fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_across_shards() {
-    let dir = scratch();
-    let (w1, r1) = (dir.path().join("w1"), dir.path().join("r1"));
-    let (w2, r2) = (dir.path().join("w2"), dir.path().join("r2"));
-    let one = reproduce(&w1, &r1, "1");
-    assert!(one.status.success(), "{}", stderr(&one));
-    let two = reproduce(&w2, &r2, "2");
-    assert!(two.status.success(), "{}", stderr(&two));
-    let text = body(&r1);
-    assert_eq!(text, body(&r2), "the report depends on the thread count");
-    let cells = |r: &Path| std::fs::read(r.join("cells.csv")).expect("cells.csv");
-    assert_eq!(cells(&r1), cells(&r2));
-    // Three machines' shards (the study's runs numbered across its sweeps), merged: the same
-    // report, cells and charts, byte for byte, but the provenance line.
-    let r3 = dir.path().join("r3");
-    reproduce_sharded(dir.path(), 3, &r3);
-    assert_eq!(text, body(&r3), "the sharded study's report differs");
-    assert_eq!(cells(&r1), cells(&r3));
-    for chart in std::fs::read_dir(r1.join("figures")).expect("figures") {
-        let name = chart.expect("an entry").file_name();
-        let read = |r: &Path| std::fs::read(r.join("figures").join(&name)).expect("a chart");
-        assert!(read(&r1) == read(&r3), "{name:?} differs");
-    }
+/// A second run in a finished work folder runs nothing and writes the same report.
+fn assert_resumes_to_the_same_report(work: &Path, report: &Path) {
+    let first = body(report);
+    let again = ntnsim_in(
+        &[
+            "reproduce",
+            "--quick",
+            "--out",
+            &work.display().to_string(),
+            "--report",
+            &report.display().to_string(),
+        ],
+        &root(),
+        None,
+    );
+    assert!(again.status.success(), "{}", stderr(&again));
+    let said = String::from_utf8_lossy(&again.stdout);
+    assert!(said.starts_with("0 runs done now"), "{said}");
+    assert_eq!(
+        first,
+        body(report),
+        "the resumed run rewrote another report"
+    );
+}
+
+/// The sections, links and rows every quick report carries.
+fn assert_every_section(text: &str, report: &Path) {
     for section in [
         "## Claims",
         "## What limits the AoI in each setup",
@@ -141,9 +144,9 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_acro
     // Every chart the report links exists, as PNG and SVG.
     for link in text.split("](figures/").skip(1) {
         let png = link.split(')').next().expect("a link");
-        assert!(r1.join("figures").join(png).is_file(), "{png} missing");
+        assert!(report.join("figures").join(png).is_file(), "{png} missing");
         let svg = png.replace(".png", ".svg");
-        assert!(r1.join("figures").join(&svg).is_file(), "{svg} missing");
+        assert!(report.join("figures").join(&svg).is_file(), "{svg} missing");
     }
     // The paper's methods and the ES policy ran at every user count of the reproduction
     // setup, and the shipped trainings were read.
@@ -161,27 +164,32 @@ fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_acro
 }
 
 #[test]
-fn a_second_run_resumes_and_only_rewrites_the_report() {
+fn quick_reproduction_writes_every_section_the_same_at_any_thread_count_and_across_shards() {
+    // One study at 2 threads, resumed once; then three machines' shards at 1 thread each (the
+    // study's runs numbered across its sweeps), merged: the same report, cells and charts,
+    // byte for byte, but the provenance line — so neither the thread count nor the split
+    // reaches a result.
     let dir = scratch();
-    let (work, report) = (dir.path().join("w"), dir.path().join("r"));
-    assert!(reproduce(&work, &report, "2").status.success());
-    let first = body(&report);
-    let again = ntnsim_in(
-        &[
-            "reproduce",
-            "--quick",
-            "--out",
-            &work.display().to_string(),
-            "--report",
-            &report.display().to_string(),
-        ],
-        &root(),
-        None,
+    let (w2, r2) = (dir.path().join("w2"), dir.path().join("r2"));
+    let two = reproduce(&w2, &r2, "2");
+    assert!(two.status.success(), "{}", stderr(&two));
+    let text = body(&r2);
+    assert_every_section(&text, &r2);
+    assert_resumes_to_the_same_report(&w2, &r2);
+    let r3 = dir.path().join("r3");
+    reproduce_sharded(dir.path(), 3, &r3);
+    assert_eq!(
+        text,
+        body(&r3),
+        "the report depends on the thread count or the shards"
     );
-    assert!(again.status.success(), "{}", stderr(&again));
-    let said = String::from_utf8_lossy(&again.stdout);
-    assert!(said.starts_with("0 runs done now"), "{said}");
-    assert_eq!(first, body(&report));
+    let cells = |r: &Path| std::fs::read(r.join("cells.csv")).expect("cells.csv");
+    assert_eq!(cells(&r2), cells(&r3));
+    for chart in std::fs::read_dir(r2.join("figures")).expect("figures") {
+        let name = chart.expect("an entry").file_name();
+        let read = |r: &Path| std::fs::read(r.join("figures").join(&name)).expect("a chart");
+        assert!(read(&r2) == read(&r3), "{name:?} differs");
+    }
 }
 
 #[test]

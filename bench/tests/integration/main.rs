@@ -2,4 +2,5 @@
 //! once per file).
 
 mod median;
+mod numpy_reference;
 mod torch_reference;

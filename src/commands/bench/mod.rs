@@ -5,7 +5,7 @@ mod scale;
 
 use clap::{Args, Subcommand};
 use ntnsim_bench::hold::HoldReport;
-use ntnsim_bench::noma::NomaReport;
+use ntnsim_bench::noma::{NomaReport, NumpyJob, NumpyReference};
 use ntnsim_bench::slots::{SlotsReport, SlotsSetup};
 use ntnsim_bench::torch::{Reference, Script};
 use ntnsim_bench::train::TrainBenchReport;
@@ -24,7 +24,9 @@ pub(crate) enum BenchCommand {
     ///
     /// SIC, intra- and inter-cell interference; 2 subchannels per user, 4 users per subchannel.
     ///
-    /// Example: ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
+    /// Examples:
+    ///   ntnsim bench noma --users 1000 --uavs 8 --subchannels 32 --json
+    ///   ntnsim bench noma --users 40 --uavs 2 --subchannels 8 --reference numpy
     #[command(verbatim_doc_comment)]
     Noma(NomaArgs),
     /// Milliseconds per full MADDPG update (every agent's critic and actor, soft updates).
@@ -59,8 +61,15 @@ pub(crate) fn execute(command: BenchCommand) -> Result<(), Failure> {
         }
         BenchCommand::Noma(a) => {
             let s = &a.size;
-            let r = ntnsim_bench::noma::run(s.users, s.uavs, s.subchannels, a.calls, a.runs)
-                .map_err(blamed)?;
+            let python = std::env::var("NTNSIM_NUMPY_PYTHON")
+                .unwrap_or_else(|_| ntnsim_bench::noma::DEFAULT_PYTHON.to_owned());
+            let numpy = a.reference.map(|NomaReferenceArg::Numpy| NumpyJob {
+                python: &python,
+                calls: a.reference_calls,
+            });
+            let r =
+                ntnsim_bench::noma::run(s.users, s.uavs, s.subchannels, (a.calls, a.runs), numpy)
+                    .map_err(blamed)?;
             report(a.json, &r, noma)
         }
         BenchCommand::Slots(a) => {
@@ -149,6 +158,14 @@ pub(crate) enum ReferenceArg {
     TorchTuned,
 }
 
+/// The reference `bench noma` can time beside ntnsim.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub(crate) enum NomaReferenceArg {
+    /// The same rates in vectorised numpy (bench/reference/numpy_noma.py), under
+    /// $NTNSIM_NUMPY_PYTHON or python3, checked against ntnsim's link by link.
+    Numpy,
+}
+
 /// A world's size for the benchmarks (the paper scenario otherwise).
 #[derive(Args, Debug)]
 pub(crate) struct SizeArgs {
@@ -211,6 +228,12 @@ pub(crate) struct NomaArgs {
     /// Solver calls per timed run.
     #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     calls: u64,
+    /// Time this reference on the same links in the same invocation, or say why it cannot.
+    #[arg(long, value_enum)]
+    reference: Option<NomaReferenceArg>,
+    /// The reference's calls per timed run (a numpy call costs about a hundred of ntnsim's).
+    #[arg(long, default_value_t = 2_000, requires = "reference", value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    reference_calls: u64,
     /// Timed runs; the median is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     runs: usize,
@@ -256,8 +279,16 @@ pub(crate) fn hold(r: &HoldReport) -> String {
 
 /// `bench noma`.
 fn noma(r: &NomaReport) -> String {
+    let reference = match &r.reference {
+        None => String::new(),
+        Some(NumpyReference::Measured(n)) => format!(
+            "; numpy {} in the same invocation {:.0} calls/s ({:.1}x), its results within {:.1e} of ntnsim's, {} outage flags differ",
+            n.numpy, n.calls_per_sec, n.speedup, n.max_relative_difference, n.outages_differ
+        ),
+        Some(NumpyReference::Skipped(why)) => format!("; numpy reference skipped: {why}"),
+    };
     format!(
-        "noma: {} users, {} UAVs, {} subchannels, {} links: median {:.0} ns/call, {:.0} calls/s ({} CPUs, {})\n",
+        "noma: {} users, {} UAVs, {} subchannels, {} links: median {:.0} ns/call, {:.0} calls/s{reference} ({} CPUs, {})\n",
         r.users,
         r.uavs,
         r.subchannels,
