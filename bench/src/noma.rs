@@ -343,11 +343,8 @@ pub fn run(
     let calls_per_sec = calls as f64 / seconds;
     let reference = numpy.map(|job| {
         let ours = solver.solve(&grid, &params);
-        match measure_numpy(&links, ours, job, runs) {
-            Ok(mut r) => {
-                r.speedup = calls_per_sec / r.calls_per_sec;
-                NumpyReference::Measured(r)
-            }
+        match measure_numpy(&links, (ours, calls_per_sec), job, runs) {
+            Ok(r) => NumpyReference::Measured(r),
             Err(why) => NumpyReference::Skipped(why),
         }
     });
@@ -366,10 +363,11 @@ pub fn run(
     })
 }
 
-/// Runs the numpy script on `links` and compares its results with `ours`.
+/// Runs the numpy script on `links` and compares its results and speed with ours (the rates
+/// and calls per second ntnsim measured).
 fn measure_numpy(
     links: &GridLinks,
-    ours: &[LinkRate],
+    (ours, our_calls_per_sec): (&[LinkRate], f64),
     job: NumpyJob<'_>,
     runs: usize,
 ) -> Result<NumpyNoma, String> {
@@ -420,11 +418,12 @@ fn measure_numpy(
         .zip(&out.outage)
         .filter(|(r, o)| r.outage != **o)
         .count();
+    let calls_per_sec = 1.0 / out.seconds_per_call;
     Ok(NumpyNoma {
         numpy: out.numpy,
         calls: job.calls,
-        calls_per_sec: 1.0 / out.seconds_per_call,
-        speedup: f64::NAN,
+        calls_per_sec,
+        speedup: our_calls_per_sec / calls_per_sec,
         max_relative_difference,
         outages_differ,
     })

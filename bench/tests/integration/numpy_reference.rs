@@ -2,9 +2,9 @@
 //! cannot run, checked against ntnsim's rates link by link where it runs — a reference that
 //! computes something else is reported as different, not timed as the same work.
 
-use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
+use crate::fake_python;
 use ntnsim_bench::noma::{
     DEFAULT_PYTHON, NumpyJob, NumpyNoma, NumpyReference, paper_like_links, run,
 };
@@ -34,12 +34,11 @@ fn skipped(r: NumpyReference) -> String {
 }
 
 /// A stand-in "Python" whose probe passes and whose script prints `report`.
-fn fake_python(dir: &Path, report: &str) -> String {
-    let path = dir.join("python");
-    let body = format!("[ \"$1\" = \"-c\" ] && exit 0\ncat > /dev/null\necho '{report}'\n");
-    std::fs::write(&path, format!("#!/bin/sh\n{body}")).expect("write the stand-in");
-    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
-    path.to_string_lossy().into_owned()
+fn printing(dir: &Path, report: &str) -> String {
+    fake_python(
+        dir,
+        &format!("[ \"$1\" = \"-c\" ] && exit 0\ncat > /dev/null\necho '{report}'"),
+    )
 }
 
 /// A report of `links` links, every rate and SINR `value`, every outage `outage`.
@@ -60,10 +59,7 @@ fn a_missing_python_or_numpy_is_a_skip_that_names_it() {
         "{why}"
     );
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let path = dir.path().join("python");
-    std::fs::write(&path, "#!/bin/sh\nexit 1\n").expect("write the stand-in");
-    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
-    let why = skipped(reference(&path.to_string_lossy()));
+    let why = skipped(reference(&fake_python(dir.path(), "exit 1")));
     assert!(
         why.contains("has no numpy") && why.contains("NTNSIM_NUMPY_PYTHON"),
         "{why}"
@@ -81,7 +77,7 @@ fn a_reference_that_computes_something_else_is_reported_so() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     // Every rate zero and every link in outage: nothing like ntnsim's (no link of this grid
     // is in outage with perfect CSI).
-    let wrong = measured(reference(&fake_python(
+    let wrong = measured(reference(&printing(
         dir.path(),
         &report_of(links, 0.0, true),
     )));
@@ -89,10 +85,7 @@ fn a_reference_that_computes_something_else_is_reported_so() {
     assert_eq!(wrong.outages_differ, links, "{wrong:?}");
     assert_eq!(wrong.calls_per_sec, 1000.0);
     // A report of another grid's size cannot be compared at all.
-    let why = skipped(reference(&fake_python(
-        dir.path(),
-        &report_of(3, 1.0, false),
-    )));
+    let why = skipped(reference(&printing(dir.path(), &report_of(3, 1.0, false))));
     assert!(why.contains("3 links' rates for 16 links"), "{why}");
 }
 

@@ -1,18 +1,10 @@
 //! The PyTorch reference of `bench train --reference torch`: skipped with the reason where it
 //! cannot run, measured where it can (Debian's `python3-torch`, if this machine has it).
 
-use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
+use crate::fake_python;
 use ntnsim_bench::torch::{DEFAULT_PYTHON, Reference, Script, TorchJob, measure};
-
-/// A stand-in "Python" that runs `body` as a shell script.
-fn fake_python(dir: &Path, body: &str) -> String {
-    let path = dir.join("python");
-    std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).expect("write the stand-in");
-    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
-    path.to_string_lossy().into_owned()
-}
 
 /// Two agents of tiny networks' inputs, one update, one run.
 const TINY: TorchJob<'static> = TorchJob {
