@@ -33,7 +33,7 @@ impl SeedPlan {
     /// The first index of a trained policy's evaluation episodes.
     pub const EVALUATION_FIRST: u64 = 1 << 40;
     /// The first index of the validation episodes that select the best actors.
-    pub(crate) const VALIDATION_FIRST: u64 = 1 << 41;
+    pub const VALIDATION_FIRST: u64 = 1 << 41;
     /// The first index `ntnsim compare` plays by default: above every training, evaluation
     /// and validation index.
     pub const COMPARISON_FIRST: u64 = 1 << 42;

@@ -181,20 +181,26 @@ fn add_once(legend: &mut Vec<LegendEntry>, label: String, color: RGBColor, dashe
     }
 }
 
-/// A case's episode reward per training episode over its trainings, bars their extremes.
+/// A case's reward per slot on its trainings' validation seeds at each training episode that
+/// scored them (`−` the mean slot AoI: the mean of `−(1/M) Σ_m A_m(t)` over the slots),
+/// the mean over its trainings, bars their lowest and highest.
 fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
-    let episodes = case
+    let scored = |episode: u64| -> Option<Vec<f64>> {
+        (case.trainings.iter())
+            .map(|t| t.validation.iter().find(|v| v.episode == episode))
+            .map(|v| v.map(|v| -v.mean_slot_aoi))
+            .collect()
+    };
+    let first = case
         .trainings
-        .iter()
-        .map(|t| t.rows.len())
-        .min()
-        .unwrap_or(0);
-    let at = |i: usize| case.trainings.iter().map(move |t| t.rows[i].reward);
-    let points: Vec<(f64, f64, f64, f64)> = (0..episodes)
-        .map(|i| {
-            let (lo, hi) = range(at(i));
-            let mean = at(i).sum::<f64>() / case.trainings.len() as f64;
-            ((i + 1) as f64, mean, lo, hi)
+        .first()
+        .map_or(&[][..], |t| &t.validation[..]);
+    let points: Vec<(f64, f64, f64, f64)> = (first.iter())
+        .filter_map(|v| {
+            let rewards = scored(v.episode)?;
+            let (lo, hi) = range(rewards.iter().copied());
+            let mean = rewards.iter().sum::<f64>() / rewards.len() as f64;
+            Some((v.episode as f64, mean, lo, hi))
         })
         .collect();
     let color = colour(if case.algorithm == "MADDPG" {
@@ -211,23 +217,27 @@ fn case_line(case: &Case, legend: &mut Vec<LegendEntry>) -> Series {
     with_bars(&points, color, false)
 }
 
-/// MaxAge's, greedy's and random's levels, dashed, from episode 1 to `last`.
-fn level_lines(levels: &Levels, last: f64, legend: &mut Vec<LegendEntry>) -> Vec<Series> {
-    let [max_age, greedy, random] = &levels.rewards;
-    let named = [("max_age", max_age), ("greedy", greedy), ("random", random)];
-    named
-        .into_iter()
-        .map(|(name, per_seed)| {
-            let level = per_seed.iter().sum::<f64>() / per_seed.len().max(1) as f64;
-            let color = if name == "random" {
+/// MaxAge's, greedy's and random's reward per slot on the same validation seeds (the mean over
+/// the trainings' seeds), dashed, from `first` to `last` training episode.
+fn level_lines(
+    levels: &Levels,
+    (first, last): (f64, f64),
+    legend: &mut Vec<LegendEntry>,
+) -> Vec<Series> {
+    let names = ["max_age", "greedy", "random"];
+    (0..names.len())
+        .map(|k| {
+            let n = levels.validation.len().max(1) as f64;
+            let level = -levels.validation.iter().map(|(_, v)| v[k]).sum::<f64>() / n;
+            let color = if names[k] == "random" {
                 RGBColor(0, 0, 0)
             } else {
-                colour(name)
+                colour(names[k])
             };
-            add_once(legend, format!("{name} (evaluation seeds)"), color, true);
+            add_once(legend, format!("{} (same seeds)", names[k]), color, true);
             Series {
                 label: String::new(),
-                points: vec![(1.0, level), (last, level)],
+                points: vec![(first, level), (last, level)],
                 color,
                 width: 1,
                 error_bars: vec![],
@@ -238,10 +248,9 @@ fn level_lines(levels: &Levels, last: f64, legend: &mut Vec<LegendEntry>) -> Vec
 }
 
 /// The convergence figure, as the paper draws it: one panel per CSI error, each method's
-/// episode reward per training episode (`episodes.csv`'s `reward`, the sum over the slots of
-/// the shared reward `−(1/M) Σ_m A_m(t)`; the mean over its training seeds, bars their lowest
-/// and highest), and MaxAge's, greedy's and random's mean reward on the evaluation seeds
-/// (dashed).
+/// reward per slot over its training episodes, scored on fixed validation seeds (so a point
+/// moves with the actors, not with a training episode's world), and MaxAge's, greedy's and
+/// random's on the same seeds (dashed).
 pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError> {
     let mut legend: Vec<LegendEntry> = Vec::new();
     let mut panels = Vec::new();
@@ -255,11 +264,10 @@ pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError>
         let Some(levels) = c.levels_at(sigma_e) else {
             continue;
         };
-        let last = series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0))
-            .fold(1.0, f64::max);
-        series.extend(level_lines(levels, last, &mut legend));
+        let xs = || series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let (first, last) = (xs().fold(f64::INFINITY, f64::min), xs().fold(1.0, f64::max));
+        let first = first.min(last);
+        series.extend(level_lines(levels, (first, last), &mut legend));
         let (lo, hi) = range(series.iter().flat_map(|s| {
             s.points
                 .iter()
@@ -269,8 +277,8 @@ pub fn draw_convergence(c: &Convergence, stem: &Path) -> Result<(), OutputError>
         panels.push(Chart {
             title: format!("σ_e = {sigma_e}"),
             x_label: "training episode".into(),
-            y_label: "episode reward".into(),
-            x_range: (0.5, last + 0.5),
+            y_label: "reward per slot, validation seeds".into(),
+            x_range: (first - 0.5, last + 0.5),
             y_range: (lo - 0.05 * (hi - lo), (hi + 0.05 * (hi - lo)).min(0.0)),
             series,
             square: false,

@@ -16,14 +16,10 @@ use std::path::{Path, PathBuf};
 
 use ntnsim_engine::SeedPlan;
 
-use ntnsim_agents::lockstep::Lockstep;
 use ntnsim_experiment::compare::compare;
-use ntnsim_experiment::run::RunError;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
-use ntnsim_experiment::train::EpisodeRow;
-use ntnsim_experiment::train::read_rows;
-use rayon::prelude::*;
+use ntnsim_experiment::train::{TrainReport, read_rows};
 
 use super::ReproduceError;
 use super::claims::check::{Outcome, between_runs_se};
@@ -43,14 +39,31 @@ pub const TRAINING_SEEDS: [u64; 3] = [1, 11, 21];
 /// The first held-out seed index: `ntnsim train`'s evaluation seeds.
 pub const EVALUATION_SEEDS: u64 = SeedPlan::EVALUATION_FIRST;
 
+/// The validation episodes of every training: `ntnsim train --select-episodes 10`, as the
+/// trainings' README makes them. Checked when read: greedy on these seeds must score what the
+/// training's `evaluation.json` says greedy scored on its validation seeds.
+pub const VALIDATION_EPISODES: u64 = 10;
+
 /// One training, read and evaluated.
 pub struct Training {
     /// Its training seed.
     pub seed: u64,
-    /// Its episodes.
-    pub rows: Vec<EpisodeRow>,
+    /// Its learning curve, from `episodes.csv`: every time `train` scored the actors on the
+    /// training's fixed validation seeds.
+    pub validation: Vec<Scored>,
     /// Its last actors' mean slot AoI per evaluation seed.
     pub per_seed: Vec<f64>,
+}
+
+/// The actors of a training scored on its validation seeds, after a training episode.
+#[derive(Debug, Clone, Copy)]
+pub struct Scored {
+    /// The training episode.
+    pub episode: u64,
+    /// The updates made by then.
+    pub updates: u64,
+    /// The actors' mean slot AoI on the validation seeds.
+    pub mean_slot_aoi: f64,
 }
 
 /// The trainings of one method at one CSI error.
@@ -65,20 +78,20 @@ pub struct Case {
     pub per_seed: Vec<f64>,
 }
 
-/// The classical levels at one CSI error, on the same evaluation seeds.
+/// The classical levels at one CSI error.
 pub struct Levels {
     /// The CSI error.
     pub sigma_e: f64,
-    /// MaxAge's, greedy's and random's mean slot AoI per seed.
+    /// MaxAge's mean slot AoI per evaluation seed.
     pub max_age: Vec<f64>,
     /// Greedy's.
     pub greedy: Vec<f64>,
     /// Random's.
     pub random: Vec<f64>,
-    /// MaxAge's, greedy's and random's episode reward (the sum of the slots' shared rewards,
-    /// as a training's `episodes.csv` writes it) per seed, in that order, at the trainings'
-    /// horizon (a quick run's shorter one would not compare with their curves).
-    pub rewards: [Vec<f64>; 3],
+    /// Per training seed at this CSI error: MaxAge's, greedy's and random's mean slot AoI on
+    /// that training's validation seeds, at its horizon — the worlds its learning curve was
+    /// scored on.
+    pub validation: Vec<(u64, [f64; 3])>,
 }
 
 /// What the convergence section has.
@@ -128,61 +141,78 @@ fn evaluation_scenario(dir: &Path, horizon_slots: Option<u64>) -> Result<Scenari
 
 fn read_training(dir: &Path, seed: u64, at: Evaluation) -> Result<Training, ReproduceError> {
     let rows = read_rows(&dir.join("episodes.csv"))?;
+    let validation = rows
+        .iter()
+        .filter_map(|r| {
+            Some(Scored {
+                episode: r.episode,
+                updates: r.updates,
+                mean_slot_aoi: r.validation_mean_slot_aoi?,
+            })
+        })
+        .collect();
     let scenario = evaluation_scenario(dir, at.horizon_slots)?;
     let policy = PolicySpec::Checkpoint(dir.join("last").display().to_string());
     let c = compare(&scenario, &[policy], EVALUATION_SEEDS, at.seeds)?;
     Ok(Training {
         seed,
-        rows,
+        validation,
         per_seed: c.rows[0].per_seed.clone(),
     })
 }
 
+/// The classical policies beside the trainings: MaxAge, greedy, random.
+const CLASSICAL: [PolicySpec; 3] = [
+    PolicySpec::built_in("max_age"),
+    PolicySpec::built_in("greedy"),
+    PolicySpec::built_in("random"),
+];
+
+/// MaxAge, greedy and random on the evaluation seeds (at the report's horizon), with no
+/// validation levels yet.
 fn levels(dir: &Path, sigma_e: f64, at: Evaluation) -> Result<Levels, ReproduceError> {
     let scenario = evaluation_scenario(dir, at.horizon_slots)?;
-    let policies = [
-        const { PolicySpec::built_in("max_age") },
-        const { PolicySpec::built_in("greedy") },
-        const { PolicySpec::built_in("random") },
-    ];
-    let c = compare(&scenario, &policies, EVALUATION_SEEDS, at.seeds)?;
-    // The rewards beside the trainings' curves are over as many slots as their episodes.
-    let training_horizon = evaluation_scenario(dir, None)?;
-    let [a, b, r] = &policies;
+    let c = compare(&scenario, &CLASSICAL, EVALUATION_SEEDS, at.seeds)?;
     Ok(Levels {
         sigma_e,
         max_age: c.rows[0].per_seed.clone(),
         greedy: c.rows[1].per_seed.clone(),
         random: c.rows[2].per_seed.clone(),
-        rewards: [
-            rewards(&training_horizon, a, at.seeds)?,
-            rewards(&training_horizon, b, at.seeds)?,
-            rewards(&training_horizon, r, at.seeds)?,
-        ],
+        validation: Vec::new(),
     })
 }
 
-/// `policy`'s episode reward on each evaluation seed (`compare`'s seeds), in seed order.
-fn rewards(
-    scenario: &Scenario,
-    policy: &PolicySpec,
-    seeds: u64,
-) -> Result<Vec<f64>, ReproduceError> {
-    let plan = SeedPlan::new(scenario.seed);
-    let seeds: Vec<u64> = (0..seeds)
-        .map(|r| plan.replication(EVALUATION_SEEDS + r))
-        .collect();
-    let groups: Vec<Vec<f64>> = seeds
-        .par_chunks(Lockstep::worlds_for(policy, &scenario.world))
-        .map(|group| {
-            let mut lockstep =
-                Lockstep::new(policy, &scenario.world, group).map_err(RunError::from)?;
-            (lockstep.play().into_iter())
-                .map(|e| Ok(e.map_err(RunError::from)?.total_reward))
-                .collect::<Result<Vec<f64>, ReproduceError>>()
-        })
-        .collect::<Result<_, ReproduceError>>()?;
-    Ok(groups.into_iter().flatten().collect())
+/// MaxAge's, greedy's and random's mean slot AoI on the validation seeds of the training in
+/// `dir` (its own scenario and seed, as `train` scored its actors). Greedy's must be the score
+/// the training recorded there, else the seeds are not the curve's and the folder is refused.
+fn validation_levels(dir: &Path) -> Result<[f64; 3], ReproduceError> {
+    let scenario = Scenario::load(&dir.join("scenario.ron"))?;
+    let first = SeedPlan::VALIDATION_FIRST;
+    let c = compare(&scenario, &CLASSICAL, first, VALIDATION_EPISODES)?;
+    let level = |k: usize| mean_se(&c.rows[k].per_seed).0;
+    let greedy = level(1);
+    let path = dir.join("evaluation.json");
+    let unusable = |reason: String| ReproduceError::Input {
+        path: path.clone(),
+        reason,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| unusable(e.to_string()))?;
+    let report: TrainReport = serde_json::from_str(&text).map_err(|e| unusable(e.to_string()))?;
+    let Some(recorded) = report.greedy_validation_mean_slot_aoi else {
+        return Err(unusable(
+            "no greedy_validation_mean_slot_aoi: the training scored no validation seeds \
+             (train it with --select-every)"
+                .into(),
+        ));
+    };
+    if (greedy - recorded).abs() > 1e-9 * recorded.abs() {
+        return Err(unusable(format!(
+            "greedy scored {recorded} on the training's validation seeds, {greedy} on the first \
+             {VALIDATION_EPISODES} here: the training had another number of validation episodes \
+             (--select-episodes {VALIDATION_EPISODES} is the one read) or another scenario"
+        )));
+    }
+    Ok([level(0), greedy, level(2)])
 }
 
 /// How the trainings are evaluated: seeds per policy, and a shorter horizon for a quick run.
@@ -216,9 +246,7 @@ pub fn read(folder: &Path, at: Evaluation) -> Result<Convergence, ReproduceError
                     out.missing.push(name);
                     continue;
                 }
-                if !out.levels.iter().any(|l| l.sigma_e == sigma_e) {
-                    out.levels.push(levels(&dir, sigma_e, at)?);
-                }
+                add_levels(&mut out.levels, &dir, sigma_e, seed, at)?;
                 if out.scenario.is_empty() {
                     out.scenario = evaluation_scenario(&dir, at.horizon_slots)?.name;
                 }
@@ -241,6 +269,27 @@ pub fn read(folder: &Path, at: Evaluation) -> Result<Convergence, ReproduceError
         }
     }
     Ok(out)
+}
+
+/// Adds the classical levels of `sigma_e` (once) and those on the validation seeds of the
+/// training `seed` (once: both methods' trainings of a seed share their validation worlds).
+fn add_levels(
+    all: &mut Vec<Levels>,
+    dir: &Path,
+    sigma_e: f64,
+    seed: u64,
+    at: Evaluation,
+) -> Result<(), ReproduceError> {
+    if !all.iter().any(|l| l.sigma_e == sigma_e) {
+        all.push(levels(dir, sigma_e, at)?);
+    }
+    let Some(l) = all.iter_mut().find(|l| l.sigma_e == sigma_e) else {
+        return Ok(());
+    };
+    if !l.validation.iter().any(|(s, _)| *s == seed) {
+        l.validation.push((seed, validation_levels(dir)?));
+    }
+    Ok(())
 }
 
 impl Convergence {
@@ -286,6 +335,22 @@ fn training_means(case: &Case) -> Vec<f64> {
         .iter()
         .map(|t| mean_se(&t.per_seed).0)
         .collect()
+}
+
+/// How far a case's reward per slot rose on its validation seeds from the first scored point
+/// to the last, in percent of the first (`(A_first − A_last) / A_first`: positive is learning),
+/// the mean over its trainings and its standard error over them; `None` without two scored
+/// points.
+pub fn rise(case: &Case) -> Option<(f64, f64)> {
+    let rises: Vec<f64> = (case.trainings.iter())
+        .map(|t| match (t.validation.first(), t.validation.last()) {
+            (Some(a), Some(b)) if t.validation.len() > 1 => {
+                Some(100.0 * (a.mean_slot_aoi - b.mean_slot_aoi) / a.mean_slot_aoi)
+            }
+            _ => None,
+        })
+        .collect::<Option<_>>()?;
+    (!rises.is_empty()).then(|| mean_se(&rises))
 }
 
 /// The spread of a case's trainings: the standard deviation of their mean AoI.

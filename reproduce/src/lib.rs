@@ -89,7 +89,7 @@ pub struct Options {
     pub quick: bool,
     /// Worker threads (default all cores); the results do not depend on it.
     pub threads: Option<usize>,
-    /// The paper's methods in the reproduction setup, the full-action learners: a folder
+    /// The paper's methods, the full-action learners (on every figure of every setup): a folder
     /// holding `maddpg-sK-last/` and `vfrl-sK-last/` ([`METHODS`], [`METHOD_SEEDS`]), each a
     /// policy `ntnsim export` wrote (shared networks: they run at every user count).
     pub learned: PathBuf,
@@ -232,8 +232,8 @@ pub fn methods(opts: &Options) -> claims::list::Methods {
 
 /// The plan: for every figure and setup, the sweep of the classical policies and the ES
 /// policy (`generalist`) over every user count, and the sweep of the policies that allocate:
-/// the optimiser everywhere, the paper's methods in the reproduction setup (with their
-/// Baseline 1 where the figure draws it).
+/// the optimiser and the paper's methods (the full-action learners, over it) in every setup,
+/// with their Baseline 1 where the figure draws it.
 pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
     let scale = scale(opts);
     let users: Vec<u32> = if opts.quick {
@@ -260,13 +260,10 @@ pub fn plan(opts: &Options) -> Result<Vec<Experiment>, ReproduceError> {
                 scenario: s,
                 folder: opts.out.join(&name),
             });
-            // The policies that allocate: the optimiser everywhere; the paper's methods (over
-            // it) in the reproduction setup. Slow: first in the plan, so no core waits on
-            // them at the end.
+            // The policies that allocate: the optimiser and the paper's methods over it. Slow:
+            // first in the plan, so no core waits on them at the end.
             let mut policies = vec![optimiser.clone()];
-            if setup == Setup::Calibrated {
-                policies.extend(learned.iter().cloned());
-            }
+            policies.extend(learned.iter().cloned());
             if figure.baseline1 {
                 let twins: Vec<PolicySpec> = policies
                     .iter()

@@ -204,8 +204,9 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
          subchannels, both CPUs' shares and the flight solved from what the agents observe, `docs/optimiser.md`), in every \
          setup; **maddpg** and **p2p-vfrl** (the paper's methods as full-action learners: every output one of the \
          paper's decisions, decoded over the optimiser's solution; shared networks, training seed 1's last actor, `{}`, \
-         trained in the model setup by `docs/full-action.md` and played unchanged here — not retrained in the \
-         reproduction setup; one training serves every point), in the reproduction setup; **full_power+…** (Baseline 1: \
+         trained in the model setup by `docs/full-action.md` and played unchanged in every setup — not retrained in \
+         the reproduction or the literal setup; one training serves every point), in every setup; **full_power+…** \
+         (Baseline 1: \
          the policy with every power at its maximum, the rest its own) and **Fixed** (Baseline 2, `world.mode: Fixed`). \
          Episodes end when every user has completed its 5 tasks or at the horizon, 200 slots.\n\n",
         o.learned.display()
@@ -234,7 +235,7 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
          than the UAVs' doubling; a row over several training runs (`maddpg_vfrl`) takes its standard error from the \
          spread of the runs' means; **untestable** where no policy here does what the claim needs (the reason is given). \
          The paper made section V's sweeps with MADDPG; the rows here that name no method are measured with MaxAge, \
-         and the figures carry the optimiser (and, in the reproduction setup, both methods) beside it. \
+         and the figures carry the optimiser and both methods beside it. \
          Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \
          state. The paper's overall figures (−10.81 %, −10.64 %) are the means of its four values, and so are ours.\n\n\
          | id | claim | where | paper | calibrated | model | literal |\n|---|---|---|---|---|---|---|\n",
@@ -370,6 +371,35 @@ fn trajectory_section(
     Ok(())
 }
 
+/// When the trainings scored their actors, in words: the episodes and the first point's
+/// updates (the most of any training), e.g. "after training episodes 2, 4, …, 20 of seed 1's
+/// MADDPG; the first point after at most 0 updates".
+fn scoring_cadence(c: &Convergence) -> String {
+    let Some(t) = c.cases.first().and_then(|k| k.trainings.first()) else {
+        return "no training read".into();
+    };
+    let episodes: Vec<String> = t.validation.iter().map(|v| v.episode.to_string()).collect();
+    let listed = if episodes.len() > 4 {
+        let last = &episodes[episodes.len() - 1];
+        format!("{}, {}, …, {last}", episodes[0], episodes[1])
+    } else {
+        episodes.join(", ")
+    };
+    let first_updates = (c.cases.iter().flat_map(|k| &k.trainings))
+        .filter_map(|t| t.validation.first().map(|v| v.updates))
+        .max()
+        .unwrap_or(0);
+    let first = if first_updates == 0 {
+        "before any update".to_owned()
+    } else {
+        format!("after at most {first_updates} updates")
+    };
+    format!(
+        "after training episodes {listed} of seed {}'s {}; the first point {first}",
+        t.seed, c.cases[0].algorithm
+    )
+}
+
 fn convergence_section(
     c: &Convergence,
     folder: &mut StagedFolder,
@@ -385,14 +415,18 @@ fn convergence_section(
          MADDPG's at perfect CSI (negative: worse), its standard error from the spread of the trainings' means (so the \
          training seeds' spread is in it); a gap gets a verdict only where the trainings of both cases beat random. \
          These are the ranked learners of `policies/reproduction`'s recipe (they learn the order over the shared plan), \
-         not the figures' full-action ones. The figure draws the paper's quantity, each training episode's reward \
-         (`episodes.csv`'s `reward`, the sum over the slots of `−(1/M) Σ_m A_m(t)`: an episode's world is its own, \
-         so the curves move with it), bars the training seeds' lowest and highest; the dashed levels are the classical \
-         policies' mean reward on the evaluation seeds.\n\n",
+         not the figures' full-action ones. The figure draws the paper's quantity, the reward, as each training scored \
+         its actors while it learned ({}): the actors without noise on the training's {} fixed validation seeds \
+         (`episodes.csv`'s `validation_mean_slot_aoi`; the reward per slot, `−(1/M) Σ_m A_m(t)` averaged over the slots, \
+         is minus that AoI). The worlds stay the same from point to point, so a line moves only with what the actors \
+         learned; the mean over the training seeds, bars their lowest and highest. The dashed levels are MaxAge, greedy \
+         and random on the same validation seeds (greedy's checked against the score each training recorded there).\n\n",
         c.folder.display(),
         TRAINING_SEEDS.len(),
         c.scenario,
         c.seeds,
+        scoring_cadence(c),
+        convergence::VALIDATION_EPISODES,
     );
     if !c.missing.is_empty() {
         let _ = write!(md, "Missing trainings: {}.\n\n", c.missing.join(", "));
@@ -403,7 +437,7 @@ fn convergence_section(
     charts::draw_convergence(c, &figure_stem(folder, "convergence")?)?;
     md.push_str(
         "![convergence](figures/convergence.png)\n\n\
-         | method | σ_e | trainings | last actors' AoI (mean of the trainings ± their s.d.) | each training's | beats random | MaxAge | greedy | random |\n|---|---|---|---|---|---|---|---|---|\n",
+         | method | σ_e | trainings | reward rise on the validation seeds, first → last point (± s.e. over the trainings) | last actors' AoI (mean of the trainings ± their s.d.) | each training's | beats random | MaxAge | greedy | random |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for case in &c.cases {
         let each: Vec<String> = case
@@ -417,10 +451,11 @@ fn convergence_section(
         };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.2} ± {:.2} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.2} ± {:.2} | {} | {} | {} | {} | {} |",
             case.algorithm,
             case.sigma_e,
             case.trainings.len(),
+            convergence::rise(case).map_or("—".to_owned(), |(d, se)| pm(d, se, 2)),
             mean_se(&case.per_seed).0,
             convergence::spread(case),
             each.join(", "),
@@ -434,7 +469,11 @@ fn convergence_section(
             level(|l| &l.random),
         );
     }
-    md.push_str("\nThe table's rows are in the claims table above (`table`).\n\n");
+    md.push_str(
+        "\nA rise within two standard errors of zero is no learning trend: the curves are flat where the \
+         trainings' first actors already score what their last do. The table's rows are in the claims table above \
+         (`table`).\n\n",
+    );
     Ok(())
 }
 

@@ -2,6 +2,7 @@
 //! once per file).
 
 mod claims;
+mod convergence;
 mod figures;
 mod findings;
 mod spread;
