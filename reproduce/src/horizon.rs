@@ -70,8 +70,9 @@ pub(crate) fn check_until_done(
         replications: scale(opts).replications,
         master: figures::REPORT_MASTER,
         horizon_slots: Some(if opts.quick { 60 } else { UNTIL_DONE_CAP_SLOTS }),
+        claims_policy: PolicySpec::built_in(claims::CLAIMS_POLICY),
     };
-    let work = || claims::play::outcomes(&bases, &replayed, plan, progress);
+    let work = || claims::play::outcomes(&bases, &replayed, &plan, progress);
     let played = ntnsim_experiment::threads::install(opts.threads, work)??;
     Ok(UntilDone { rows, played })
 }

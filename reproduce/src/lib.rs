@@ -9,6 +9,7 @@
 
 #![warn(missing_docs)]
 
+pub mod by_method;
 pub mod calibrate;
 pub mod charts;
 pub mod claims;
@@ -329,13 +330,22 @@ pub(crate) fn run_plan<'a>(
     Ok((prepared, (todo, total - todo)))
 }
 
-/// Plays every claim and lever in every setup on the report's seeds; the table's rows, which
-/// the convergence trainings measure (in the reproduction setup only), take their outcomes.
+/// What the claims found: every claim and lever in every setup, and section V's sweeps by the
+/// paper's method where it is given.
+struct Found {
+    claims: Vec<claims::Claim>,
+    played: claims::play::Played,
+    by_method: Option<by_method::ByMethod>,
+}
+
+/// Plays every claim and lever in every setup on the report's seeds (the table's rows, which
+/// the convergence trainings measure in the reproduction setup only, take their outcomes),
+/// then section V's sweeps by MADDPG where it is given.
 fn check_claims(
     opts: &Options,
     convergence: &convergence::Convergence,
     progress: &dyn Progress,
-) -> Result<(Vec<claims::Claim>, claims::play::Played), ReproduceError> {
+) -> Result<Found, ReproduceError> {
     let mut claims = claims::list::report_claims(&methods(opts));
     claims.extend(why::levers());
     let sc = scale(opts);
@@ -347,15 +357,27 @@ fn check_claims(
         replications: sc.replications,
         master: figures::REPORT_MASTER,
         horizon_slots: sc.horizon_slots,
+        claims_policy: PolicySpec::built_in(claims::CLAIMS_POLICY),
     };
-    let work = || claims::play::outcomes(&bases, &claims, plan, progress);
+    let work = || claims::play::outcomes(&bases, &claims, &plan, progress);
     let mut played = ntnsim_experiment::threads::install(opts.threads, work)??;
     for (id, outcome) in convergence::claim_outcomes(convergence) {
         if let Some(k) = claims.iter().position(|c| c.id == id) {
             played.outcomes[0][k] = outcome;
         }
     }
-    Ok((claims, played))
+    let by_method = match methods(opts).maddpg {
+        Some(maddpg) => {
+            let work = || by_method::play(&maddpg, &plan, progress);
+            Some(ntnsim_experiment::threads::install(opts.threads, work)??)
+        }
+        None => None,
+    };
+    Ok(Found {
+        claims,
+        played,
+        by_method,
+    })
 }
 
 /// Runs the plan (what is not done yet), one step of `progress` a run, and writes the report.
@@ -384,7 +406,11 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
     };
     let work = || convergence::read(&opts.trainings, at);
     let convergence = ntnsim_experiment::threads::install(opts.threads, work)??;
-    let (claims, played) = check_claims(opts, &convergence, progress)?;
+    let Found {
+        claims,
+        played,
+        by_method,
+    } = check_claims(opts, &convergence, progress)?;
     let until_done = horizon::check_until_done(opts, &claims, progress)?;
     let mut staged = StagedFolder::new(&report_dir, true, FolderKind::Report)?;
     let page = markdown::Page {
@@ -395,6 +421,7 @@ pub fn reproduce(opts: &Options, progress: &dyn Progress) -> Result<Outcome, Rep
         claims: &claims,
         outcomes: &played.outcomes,
         played: &played,
+        by_method: by_method.as_ref(),
         until_done: &until_done,
         wall_s: wall.elapsed().as_secs_f64(),
         runs: (todo, total - todo),

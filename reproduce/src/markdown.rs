@@ -8,13 +8,13 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use ntnsim_experiment::output::{OutputError, StagedFolder};
-use ntnsim_experiment::stats::mean_se;
 
+use super::by_method::{self, ByMethod};
 use super::claims::check::Outcome;
 use super::claims::findings::{self, FindingVerdict};
 use super::claims::play::Played;
 use super::claims::{Claim, Verdict};
-use super::convergence::{Convergence, TRAINING_SEEDS};
+use super::convergence::Convergence;
 use super::figures::{Figure, REPORT_MASTER, SETUPS, Setup, USER_COUNTS};
 use super::results::{Cell, Results, change_percent, completed_percent, fmt_x, mean_interval, pm};
 use super::why::Checked;
@@ -36,6 +36,8 @@ pub struct Page<'a> {
     pub outcomes: &'a [Vec<Outcome>],
     /// The claims' runs (`claims.csv`, `claim_points.csv`, `claim_runs.csv`).
     pub played: &'a Played,
+    /// Section V's sweeps by the paper's method, where it was given.
+    pub by_method: Option<&'a ByMethod>,
     /// The claims re-played until every task is processed, and their runs (setups in
     /// [`crate::horizon::UNTIL_DONE_SETUPS`] order).
     pub until_done: &'a horizon::UntilDone,
@@ -55,16 +57,22 @@ pub fn write(page: &Page<'_>, folder: &mut StagedFolder) -> Result<(), Reproduce
     header(page, &checked, &mut md);
     findings_section(&checked, &mut md);
     claims_section(&checked, &mut md);
+    if let Some(by) = page.by_method {
+        by_method::section(by, (page.claims, &page.outcomes[0]), &mut md);
+    }
     horizon::section(&rows(page), &mut md);
     why::section(&checked, page.results, &mut md);
     for figure in page.figures {
         figure_section(page, figure, folder, &mut md)?;
     }
     trajectory_section(page, folder, &mut md)?;
-    convergence_section(page.convergence, folder, &mut md)?;
+    convergence::section(page.convergence, folder, &mut md)?;
     folder.write("REPORT.md", md.as_bytes())?;
     folder.write("cells.csv", cells_csv(page).as_bytes())?;
-    per_seed::write(page.claims, page.played, folder)?;
+    per_seed::write("", page.claims, page.played, folder)?;
+    if let Some(by) = page.by_method {
+        per_seed::write(by_method::FILE_PREFIX, &by.claims, &by.played, folder)?;
+    }
     folder.write("until_done.csv", horizon::csv(&rows(page)).as_bytes())?;
     Ok(())
 }
@@ -79,7 +87,7 @@ fn rows<'a>(page: &Page<'a>) -> horizon::Rows<'a> {
 }
 
 /// The stem of `figures/NAME` in `folder`, its PNG and SVG listed in the manifest.
-fn figure_stem(folder: &mut StagedFolder, name: &str) -> Result<PathBuf, OutputError> {
+pub(crate) fn figure_stem(folder: &mut StagedFolder, name: &str) -> Result<PathBuf, OutputError> {
     folder.file(&format!("figures/{name}.svg"))?;
     let png = folder.file(&format!("figures/{name}.png"))?;
     Ok(png.with_file_name(name))
@@ -173,13 +181,17 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
     let _ = write!(
         md,
         "# The paper's section V, reproduced by ntnsim\n\n\
-         **In one sentence:** {}.\n\n\
+         **In one sentence:** {}.{}\n\n\
          Made by `{}` at commit `{}` (ntnsim {}) in {:.0} s wall-clock ({} runs run, {} found done), its runs in the \
          sweep folders under `{}` (this line alone differs from one run to the next).\n\n\
          Every point is {reps} paired seeds (replication `r` of every point runs on seed `derive_seed({REPORT_MASTER}, r)`, \
          apart from the calibration's and the trainings' seeds); ± is one standard error of a paired difference. \
          {} runs in the figures; every cell is in `cells.csv`.\n\n",
         verdict_sentence(c, Setup::Calibrated),
+        page.by_method.map_or(String::new(), |by| format!(
+            " {} (section \"Section V's sweeps by the paper's method\").",
+            by_method::sentence(by)
+        )),
         p.command,
         p.commit,
         env!("CARGO_PKG_VERSION"),
@@ -213,7 +225,7 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
     );
 }
 
-fn cell_text(o: &Outcome) -> String {
+pub(crate) fn cell_text(o: &Outcome) -> String {
     let number = match o.magnitude {
         Some(true) => "; number **agrees**",
         Some(false) => "; number differs",
@@ -367,112 +379,6 @@ fn trajectory_section(
          ![trajectory](figures/trajectory.png)\n\n",
         trajectory::USERS,
         trajectory::DRAWN,
-    );
-    Ok(())
-}
-
-/// When the trainings scored their actors, in words: the episodes and the first point's
-/// updates (the most of any training), e.g. "after training episodes 2, 4, …, 20 of seed 1's
-/// MADDPG; the first point after at most 0 updates".
-fn scoring_cadence(c: &Convergence) -> String {
-    let Some(t) = c.cases.first().and_then(|k| k.trainings.first()) else {
-        return "no training read".into();
-    };
-    let episodes: Vec<String> = t.validation.iter().map(|v| v.episode.to_string()).collect();
-    let listed = if episodes.len() > 4 {
-        let last = &episodes[episodes.len() - 1];
-        format!("{}, {}, …, {last}", episodes[0], episodes[1])
-    } else {
-        episodes.join(", ")
-    };
-    let first_updates = (c.cases.iter().flat_map(|k| &k.trainings))
-        .filter_map(|t| t.validation.first().map(|v| v.updates))
-        .max()
-        .unwrap_or(0);
-    let first = if first_updates == 0 {
-        "before any update".to_owned()
-    } else {
-        format!("after at most {first_updates} updates")
-    };
-    format!(
-        "after training episodes {listed} of seed {}'s {}; the first point {first}",
-        t.seed, c.cases[0].algorithm
-    )
-}
-
-fn convergence_section(
-    c: &Convergence,
-    folder: &mut StagedFolder,
-    md: &mut String,
-) -> Result<(), OutputError> {
-    let _ = write!(
-        md,
-        "## Fig. reward: convergence of MADDPG and P2P-VFRL, and Table tab:performancereward\n\n\
-         From the trainings in `{}` (read, never trained here; how they were made: its README): each method at each \
-         CSI error from {} training seeds, in the reproduction setup (each training's `scenario.ron`, named `{}`). Every training's last actors, MaxAge, greedy and random play \
-         the same {} held-out seeds (`ntnsim train`'s evaluation indices under the report's master seed); a case's \
-         AoI on a seed is the mean of its trainings'. The gap is the paper's, `(A_ref − A) / A_ref` with `A_ref` \
-         MADDPG's at perfect CSI (negative: worse), its standard error from the spread of the trainings' means (so the \
-         training seeds' spread is in it); a gap gets a verdict only where the trainings of both cases beat random. \
-         These are the ranked learners of `policies/reproduction`'s recipe (they learn the order over the shared plan), \
-         not the figures' full-action ones. The figure draws the paper's quantity, the reward, as each training scored \
-         its actors while it learned ({}): the actors without noise on the training's {} fixed validation seeds \
-         (`episodes.csv`'s `validation_mean_slot_aoi`; the reward per slot, `−(1/M) Σ_m A_m(t)` averaged over the slots, \
-         is minus that AoI). The worlds stay the same from point to point, so a line moves only with what the actors \
-         learned; the mean over the training seeds, bars their lowest and highest. The dashed levels are MaxAge, greedy \
-         and random on the same validation seeds (greedy's checked against the score each training recorded there).\n\n",
-        c.folder.display(),
-        TRAINING_SEEDS.len(),
-        c.scenario,
-        c.seeds,
-        scoring_cadence(c),
-        convergence::VALIDATION_EPISODES,
-    );
-    if !c.missing.is_empty() {
-        let _ = write!(md, "Missing trainings: {}.\n\n", c.missing.join(", "));
-    }
-    if c.cases.is_empty() {
-        return Ok(());
-    }
-    charts::draw_convergence(c, &figure_stem(folder, "convergence")?)?;
-    md.push_str(
-        "![convergence](figures/convergence.png)\n\n\
-         | method | σ_e | trainings | reward rise on the validation seeds, first → last point (± s.e. over the trainings) | last actors' AoI (mean of the trainings ± their s.d.) | each training's | beats random | MaxAge | greedy | random |\n|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for case in &c.cases {
-        let each: Vec<String> = case
-            .trainings
-            .iter()
-            .map(|t| format!("{:.2} (seed {})", mean_se(&t.per_seed).0, t.seed))
-            .collect();
-        let level = |f: fn(&convergence::Levels) -> &Vec<f64>| {
-            c.levels_at(case.sigma_e)
-                .map_or("—".to_owned(), |l| format!("{:.2}", mean_se(f(l)).0))
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {:.2} ± {:.2} | {} | {} | {} | {} | {} |",
-            case.algorithm,
-            case.sigma_e,
-            case.trainings.len(),
-            convergence::rise(case).map_or("—".to_owned(), |(d, se)| pm(d, se, 2)),
-            mean_se(&case.per_seed).0,
-            convergence::spread(case),
-            each.join(", "),
-            if c.beats_random(case) {
-                "yes"
-            } else {
-                "**no**"
-            },
-            level(|l| &l.max_age),
-            level(|l| &l.greedy),
-            level(|l| &l.random),
-        );
-    }
-    md.push_str(
-        "\nA rise within two standard errors of zero is no learning trend: the curves are flat where the \
-         trainings' first actors already score what their last do. The table's rows are in the claims table above \
-         (`table`).\n\n",
     );
     Ok(())
 }

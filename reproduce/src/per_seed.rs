@@ -13,7 +13,6 @@ use crate::claims::Claim;
 use crate::claims::findings::finding_of;
 use crate::claims::play::Played;
 use crate::figures::SETUPS;
-use crate::results::policy_label;
 
 /// A CSV field: quoted, inner quotes doubled.
 pub(crate) fn field(text: &str) -> String {
@@ -24,7 +23,9 @@ pub(crate) fn field(text: &str) -> String {
 /// number, and the points read (ids of `claim_points.csv`, in the test's order).
 pub fn claims_csv(claims: &[Claim], played: &Played) -> String {
     let mut out = String::from("setup,claim,finding,verdict,number_agrees,ours,points\n");
-    for (s, setup) in SETUPS.iter().enumerate() {
+    // The setups played, in `SETUPS` order (section V's sweeps by the paper's method play the
+    // first alone).
+    for (s, setup) in SETUPS.iter().enumerate().take(played.outcomes.len()) {
         for (k, claim) in claims.iter().enumerate() {
             let o = &played.outcomes[s][k];
             let points: Vec<String> = played.index[s][k].iter().map(usize::to_string).collect();
@@ -54,17 +55,12 @@ pub fn points_csv(played: &Played) -> String {
             .iter()
             .map(|(path, value)| format!("{path}={value}"))
             .collect();
-        let policy = p
-            .point
-            .policy
-            .as_ref()
-            .map_or_else(|| crate::claims::CLAIMS_POLICY.to_owned(), policy_label);
         let _ = writeln!(
             out,
             "{i},{},{},{},{}",
             SETUPS[p.setup].name(),
             p.point.users,
-            policy,
+            p.policy,
             field(&settings.join(" "))
         );
     }
@@ -86,14 +82,22 @@ pub fn runs_csv(played: &Played) -> String {
     out
 }
 
-/// Writes the three files into the report's folder.
+/// Writes the three files into the report's folder, each name after `prefix`.
 pub fn write(
+    prefix: &str,
     claims: &[Claim],
     played: &Played,
     folder: &mut StagedFolder,
 ) -> Result<(), OutputError> {
-    folder.write("claims.csv", claims_csv(claims, played).as_bytes())?;
-    folder.write("claim_points.csv", points_csv(played).as_bytes())?;
-    folder.write("claim_runs.csv", runs_csv(played).as_bytes())?;
+    let claims_text = claims_csv(claims, played);
+    folder.write(&format!("{prefix}claims.csv"), claims_text.as_bytes())?;
+    folder.write(
+        &format!("{prefix}claim_points.csv"),
+        points_csv(played).as_bytes(),
+    )?;
+    folder.write(
+        &format!("{prefix}claim_runs.csv"),
+        runs_csv(played).as_bytes(),
+    )?;
     Ok(())
 }

@@ -10,6 +10,7 @@ mod docs;
 mod hostile;
 mod layers;
 mod messages;
+mod per_seed_files;
 mod recovery;
 mod reproduce;
 mod round_four;

@@ -138,6 +138,7 @@ fn assert_every_section(text: &str, report: &Path) {
         "Fig. reward:",
         "| P2P-VFRL with 20 % CSI error against MADDPG with perfect CSI | table | −38 % |",
         "![convergence](figures/convergence.png)",
+        "## Section V's sweeps by the paper's method",
     ] {
         assert!(text.contains(section), "no {section:?} in the report");
     }
@@ -161,6 +162,19 @@ fn assert_every_section(text: &str, report: &Path) {
     // Every claim row has a measurement in the model setup or says why not.
     let claims = text.split("## Claims").nth(1).expect("claims");
     assert!(claims.contains("— **agrees**"));
+    // Every paired change re-derives from the published runs, the headline's (MaxAge and the
+    // methods, in every setup) and section V's sweeps by MADDPG; and the latter were MADDPG's.
+    let headline = crate::per_seed_files::assert_changes_rederive(report, "");
+    let by_maddpg = crate::per_seed_files::assert_changes_rederive(report, "maddpg_");
+    assert!(headline > 40 && by_maddpg > 12, "{headline} {by_maddpg}");
+    let points = std::fs::read_to_string(report.join("maddpg_claim_points.csv")).expect("points");
+    assert!(
+        points
+            .lines()
+            .skip(1)
+            .all(|l| l.contains(",calibrated,") && l.contains(",maddpg,")),
+        "{points}"
+    );
 }
 
 #[test]

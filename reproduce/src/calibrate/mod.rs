@@ -309,8 +309,11 @@ pub fn score_candidates(
         replications: scale.replications,
         master: CALIBRATION_MASTER,
         horizon_slots: scale.horizon_slots,
+        claims_policy: ntnsim_experiment::scenario::PolicySpec::built_in(
+            crate::claims::CLAIMS_POLICY,
+        ),
     };
-    outcomes(&bases, claims, plan, progress)
+    outcomes(&bases, claims, &plan, progress)
 }
 
 /// The whole calibration: the grid, the choice, its plateau, the variations around it.

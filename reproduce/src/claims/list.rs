@@ -233,6 +233,15 @@ pub fn calibration_claims() -> Vec<Claim> {
     all
 }
 
+/// Section V's sweeps: every row of the paper's parameter sweeps that names no method (the
+/// calibration's claims, the overall changes and the gains that grow with the users). The
+/// paper made them with MADDPG; [`crate::by_method`] plays them so.
+pub fn sweep_claims() -> Vec<Claim> {
+    let mut all = calibration_claims();
+    all.extend(family_summaries());
+    all
+}
+
 /// The overall changes and the gains that grow with the users.
 fn family_summaries() -> Vec<Claim> {
     let mut all = Vec::new();
@@ -483,8 +492,7 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
 
 /// Every claim the report checks.
 pub fn report_claims(methods: &Methods) -> Vec<Claim> {
-    let mut all = calibration_claims();
-    all.extend(family_summaries());
+    let mut all = sweep_claims();
     all.extend(method_claims(methods));
     all
 }

@@ -16,10 +16,10 @@ use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use super::Claim;
 use super::check::{Outcome, Point, evaluate};
 use crate::ReproduceError;
-use crate::results::RunStats;
+use crate::results::{RunStats, policy_label};
 
 /// How the points are played.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Plan {
     /// Paired seeds per point.
     pub replications: u32,
@@ -27,16 +27,16 @@ pub struct Plan {
     pub master: u64,
     /// A shorter horizon, for tests.
     pub horizon_slots: Option<u64>,
+    /// The policy of the points that name none: MaxAge ([`super::CLAIMS_POLICY`]) for the
+    /// headline and the calibration, the paper's method for section V's sweeps as it made them.
+    pub claims_policy: PolicySpec,
 }
 
 /// The scenario of `point` in the setup `base`: its settings, users and policy.
-fn point_scenario(base: &Scenario, point: &Point, plan: Plan) -> Result<Scenario, ReproduceError> {
+fn point_scenario(base: &Scenario, point: &Point, plan: &Plan) -> Result<Scenario, ReproduceError> {
     let mut s = base.clone();
     s.seed = plan.master;
-    s.policy = point
-        .policy
-        .clone()
-        .unwrap_or(const { PolicySpec::built_in("max_age") });
+    s.policy = (point.policy.clone()).unwrap_or_else(|| plan.claims_policy.clone());
     s.record.per_slot = false;
     s.record.plots = false;
     s.sweep = None;
@@ -59,6 +59,8 @@ pub struct PlayedPoint {
     pub setup: usize,
     /// The point, as the first claim that needs it states it.
     pub point: Point,
+    /// The policy it was played by (the plan's claims policy where the point names none).
+    pub policy: String,
     /// Its runs, in replication order.
     pub runs: Vec<RunStats>,
 }
@@ -80,7 +82,7 @@ pub struct Played {
 pub fn outcomes(
     bases: &[Scenario],
     claims: &[Claim],
-    plan: Plan,
+    plan: &Plan,
     progress: &dyn Progress,
 ) -> Result<Played, ReproduceError> {
     // Distinct (world, policy) pairs by their text: a point two claims or two readings share
@@ -127,10 +129,13 @@ pub fn outcomes(
                 .collect()
         })
         .collect();
-    let points = points
-        .into_iter()
-        .zip(runs)
-        .map(|((setup, point), runs)| PlayedPoint { setup, point, runs })
+    let points = (points.into_iter().zip(runs).zip(&scenarios))
+        .map(|(((setup, point), runs), s)| PlayedPoint {
+            setup,
+            point,
+            policy: policy_label(&s.policy),
+            runs,
+        })
         .collect();
     Ok(Played {
         outcomes,
@@ -142,7 +147,7 @@ pub fn outcomes(
 /// Every scenario on the plan's paired seeds, in parallel, in a fixed order.
 fn play(
     scenarios: &[Scenario],
-    plan: Plan,
+    plan: &Plan,
     progress: &dyn Progress,
 ) -> Result<Vec<Vec<RunStats>>, ReproduceError> {
     let replications = u64::from(plan.replications);

@@ -12,6 +12,8 @@
 //! with `A_ref` MADDPG's at perfect CSI (negative: worse). A gap gets a verdict only where the
 //! trainings of both cases beat random.
 
+mod section;
+
 use std::path::{Path, PathBuf};
 
 use ntnsim_engine::SeedPlan;
@@ -20,6 +22,8 @@ use ntnsim_experiment::compare::compare;
 use ntnsim_experiment::scenario::{PolicySpec, Scenario};
 use ntnsim_experiment::stats::{mean_se, paired_difference};
 use ntnsim_experiment::train::{TrainReport, read_rows};
+
+pub use section::section;
 
 use super::ReproduceError;
 use super::claims::check::{Outcome, between_runs_se};
