@@ -62,8 +62,8 @@ fn tallies(claims: &[Claim], outcomes: &[Outcome]) -> Vec<Tally> {
         .collect()
 }
 
-/// One sentence for the report's header (without its full stop): the sweeps' findings by the
-/// paper's method.
+/// What the sweeps' findings are by the paper's method, for the report's header (no full
+/// stop).
 pub fn sentence(by: &ByMethod) -> String {
     let t = tallies(&by.claims, &by.played.outcomes[0]);
     let words: Vec<String> = [
@@ -87,7 +87,7 @@ pub fn sentence(by: &ByMethod) -> String {
     })
     .collect();
     format!(
-        "By the paper's method ({}), as section V made its sweeps, their {} findings: {}",
+        "played by {} as the paper played them, their {} findings: {}",
         by.method,
         t.len(),
         words.join(", ")

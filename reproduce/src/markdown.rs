@@ -181,7 +181,7 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
     let _ = write!(
         md,
         "# The paper's section V, reproduced by ntnsim\n\n\
-         **In one sentence:** {}.{}\n\n\
+         **In one sentence:** {}.\n\n{}\
          Made by `{}` at commit `{}` (ntnsim {}) in {:.0} s wall-clock ({} runs run, {} found done), its runs in the \
          sweep folders under `{}` (this line alone differs from one run to the next).\n\n\
          Every point is {reps} paired seeds (replication `r` of every point runs on seed `derive_seed({REPORT_MASTER}, r)`, \
@@ -189,7 +189,7 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
          {} runs in the figures; every cell is in `cells.csv`.\n\n",
         verdict_sentence(c, Setup::Calibrated),
         page.by_method.map_or(String::new(), |by| format!(
-            " {} (section \"Section V's sweeps by the paper's method\").",
+            "**Section V's sweeps by the paper's method:** {} (its section, below).\n\n",
             by_method::sentence(by)
         )),
         p.command,

@@ -234,11 +234,13 @@ pub fn calibration_claims() -> Vec<Claim> {
 }
 
 /// Section V's sweeps: every row of the paper's parameter sweeps that names no method (the
-/// calibration's claims, the overall changes and the gains that grow with the users). The
-/// paper made them with MADDPG; [`crate::by_method`] plays them so.
+/// calibration's claims, the overall changes and the gains that grow with the users, the
+/// subchannels against computing). The paper made them with MADDPG; [`crate::by_method`]
+/// plays them so.
 pub fn sweep_claims() -> Vec<Claim> {
     let mut all = calibration_claims();
     all.extend(family_summaries());
+    all.push(subchannels_against_computing());
     all
 }
 
@@ -292,19 +294,24 @@ fn trajectory(id: &str, by: &str, policy: Option<&PolicySpec>) -> Claim {
     )
 }
 
-/// Subchannels against computing (MaxAge), and the trajectory figure: flown by the
-/// optimiser's own decision (and by MaxAge's centroid rule, a fixed plan).
-fn coverage_claims() -> Vec<Claim> {
+/// Subchannels against computing (the claims policy, 40 users).
+fn subchannels_against_computing() -> Claim {
     let u = CLAIM_USERS;
     let subchannels = Point::at(u, &[(SUBCHANNELS, json!(16))]);
+    claim(
+        "n_vs_cpu",
+        "subchannels matter less than computing: N = 16 leaves the AoI above the UAVs' CPU doubled"
+            .into(),
+        "less than CPU",
+        Source::Results,
+        change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
+    )
+}
+
+/// The trajectory figure: flown by the optimiser's own decision (and by MaxAge's centroid
+/// rule, a fixed plan).
+fn coverage_claims() -> Vec<Claim> {
     vec![
-        claim(
-            "n_vs_cpu",
-            "subchannels matter less than computing: N = 16 leaves the AoI above the UAVs' CPU doubled".into(),
-            "less than CPU",
-            Source::Results,
-            change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
-        ),
         trajectory(
             "trajectory",
             "the optimiser flying by its own decision",
