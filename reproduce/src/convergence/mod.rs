@@ -11,6 +11,11 @@
 //! the mean of its trainings' there. The table's gap is the paper's: `(A_ref − A) / A_ref`
 //! with `A_ref` MADDPG's at perfect CSI (negative: worse). A gap gets a verdict only where the
 //! trainings of both cases beat random.
+//!
+//! The figure's curves are each training's own scores of its actors on its fixed validation
+//! seeds as it learned (`episodes.csv`), so a point moves with the actors and not with a
+//! training episode's world; the classical levels beside them are played on those same
+//! validation seeds, greedy's checked against the score the training recorded there.
 
 mod section;
 
