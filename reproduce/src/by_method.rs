@@ -136,16 +136,14 @@ pub fn section(by: &ByMethod, headline: (&[Claim], &[Outcome]), md: &mut String)
     md.push_str(" |\n|---|---|---|---|---|\n");
     for (claim, o) in by.claims.iter().zip(&by.played.outcomes[0]) {
         let max_age = (claims.iter().position(|c| c.id == claim.id))
-            .map_or("—".to_owned(), |k| {
-                crate::markdown::cell_text(&outcomes[k])
-            });
+            .map_or("—".to_owned(), |k| outcomes[k].cell_text());
         let _ = writeln!(
             md,
             "| `{}` | {} | {} | {max_age} | {} |",
             claim.id,
             claim.text,
             claim.paper,
-            crate::markdown::cell_text(o)
+            o.cell_text()
         );
     }
     md.push('\n');

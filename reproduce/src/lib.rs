@@ -213,7 +213,7 @@ pub fn method_folder(prefix: &str, seed: u32) -> String {
 }
 
 /// The paper's methods found under `--learned`, as policies.
-pub fn methods(opts: &Options) -> claims::list::Methods {
+pub fn methods(opts: &Options) -> claims::methods::Methods {
     let at = |prefix: &str, seed: u32| {
         let dir = opts.learned.join(method_folder(prefix, seed));
         dir.join("checkpoint.json")
@@ -223,7 +223,7 @@ pub fn methods(opts: &Options) -> claims::list::Methods {
     let runs = |prefix: &str| -> Vec<PolicySpec> {
         METHOD_SEEDS.iter().filter_map(|&k| at(prefix, k)).collect()
     };
-    claims::list::Methods {
+    claims::methods::Methods {
         maddpg: at(METHODS[0].0, 1),
         vfrl: at(METHODS[1].0, 1),
         maddpg_runs: runs(METHODS[0].0),
@@ -346,7 +346,7 @@ fn check_claims(
     convergence: &convergence::Convergence,
     progress: &dyn Progress,
 ) -> Result<Found, ReproduceError> {
-    let mut claims = claims::list::report_claims(&methods(opts));
+    let mut claims = claims::methods::report_claims(&methods(opts));
     claims.extend(why::levers());
     let sc = scale(opts);
     let bases = figures::SETUPS

@@ -225,15 +225,6 @@ fn header(page: &Page<'_>, c: &Checked<'_>, md: &mut String) {
     );
 }
 
-pub(crate) fn cell_text(o: &Outcome) -> String {
-    let number = match o.magnitude {
-        Some(true) => "; number **agrees**",
-        Some(false) => "; number differs",
-        None => "",
-    };
-    format!("{} — **{}**{number}", o.text, o.verdict.word())
-}
-
 fn claims_section(c: &Checked<'_>, md: &mut String) {
     md.push_str(
         "## Claims\n\nEvery statement of section V, the figures' captions, the abstract and the conclusion that a run \
@@ -260,7 +251,7 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
             .enumerate()
             .map(|(s, o)| match o[k].verdict {
                 Verdict::Untestable if s > 0 => "**untestable**".to_owned(),
-                _ => cell_text(&o[k]),
+                _ => o[k].cell_text(),
             })
             .collect();
         let _ = writeln!(

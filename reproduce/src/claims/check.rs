@@ -191,6 +191,19 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    /// The outcome as a table's cell prints it: our number, the sign's verdict and, where the
+    /// paper states a number, whether it agrees.
+    pub fn cell_text(&self) -> String {
+        let number = match self.magnitude {
+            Some(true) => "; number **agrees**",
+            Some(false) => "; number differs",
+            None => "",
+        };
+        format!("{} — **{}**{number}", self.text, self.verdict.word())
+    }
+}
+
+impl Outcome {
     /// The score: one for the sign, one for the number.
     pub fn score(&self) -> u32 {
         u32::from(self.verdict == Verdict::Agrees) + u32::from(self.magnitude == Some(true))

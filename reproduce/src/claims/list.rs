@@ -1,10 +1,9 @@
-//! The claims, as data: what each compares and what the paper says. The calibration scores
-//! [`calibration_claims`] (those a classical scheduler can test); the report checks
-//! [`report_claims`], which adds the paper's methods, the baselines and what no run can test.
+//! The claims of section V's sweeps, as data: what each compares and what the paper says.
+//! The calibration scores [`calibration_claims`] (those a classical scheduler can test); the
+//! report checks [`sweep_claims`] and, beside them, what the paper says of its methods
+//! ([`super::methods`]).
 
 use serde_json::{Value, json};
-
-use ntnsim_experiment::scenario::PolicySpec;
 
 use super::check::{Point, Test};
 use super::{Claim, Source};
@@ -22,20 +21,6 @@ const SUBCHANNELS: &str = "world.radio.subchannels";
 
 /// The user count of the claims the paper makes for one network (its largest).
 pub const CLAIM_USERS: u32 = 40;
-
-/// The paper's methods, where the report has them: the full-action learners (every output
-/// one of the paper's decisions, over the resource optimiser; `docs/full-action.md`).
-#[derive(Debug, Clone, Default)]
-pub struct Methods {
-    /// MADDPG, training seed 1's last actor (the figures').
-    pub maddpg: Option<PolicySpec>,
-    /// P2P-VFRL, the same way.
-    pub vfrl: Option<PolicySpec>,
-    /// MADDPG's last actor of every training seed found (the grouped rows').
-    pub maddpg_runs: Vec<PolicySpec>,
-    /// P2P-VFRL's, the same way.
-    pub vfrl_runs: Vec<PolicySpec>,
-}
 
 /// A line of one of the paper's per-user-count figures: its id, what changes, the axis, its
 /// two ends, the paper's changes.
@@ -94,7 +79,7 @@ fn pct(x: f64) -> String {
     format!("{}{:.2} %", if x < 0.0 { "−" } else { "+" }, x.abs())
 }
 
-fn claim(id: &str, text: String, paper: &str, source: Source, test: Test) -> Claim {
+pub(super) fn claim(id: &str, text: String, paper: &str, source: Source, test: Test) -> Claim {
     Claim {
         id: id.to_owned(),
         text,
@@ -104,7 +89,7 @@ fn claim(id: &str, text: String, paper: &str, source: Source, test: Test) -> Cla
     }
 }
 
-fn change(from: Point, to: Point, falls: bool) -> Test {
+pub(super) fn change(from: Point, to: Point, falls: bool) -> Test {
     Test::Change {
         from,
         to,
@@ -137,7 +122,7 @@ fn per_user_claims(f: &Family) -> Vec<Claim> {
         .collect()
 }
 
-fn size(bits: u64, fixed: bool) -> Point {
+pub(super) fn size(bits: u64, fixed: bool) -> Point {
     let mut set = vec![(SIZE, json!(bits))];
     if fixed {
         set.push(("world.mode", json!("Fixed")));
@@ -275,25 +260,6 @@ fn family_summaries() -> Vec<Claim> {
     all
 }
 
-/// The trajectory figure's claim, played by `policy` (none: the claims policy): flying at
-/// the paper's 50 m/s against UAVs held at their start, 20 users.
-fn trajectory(id: &str, by: &str, policy: Option<&PolicySpec>) -> Claim {
-    let mut still = Point::at(20, &[("world.uavs.kinematics.v_max_m_per_s", json!(0.0))]);
-    let mut flying = Point::at(20, &[]);
-    if let Some(p) = policy {
-        (still, flying) = (still.by(p), flying.by(p));
-    }
-    claim(
-        id,
-        format!(
-            "the UAV-BSs move to cover the users: flying (50 m/s) below UAVs held at their start (20 users, Fig. trajectory), {by}"
-        ),
-        "moving helps",
-        Source::Results,
-        change(still, flying, true),
-    )
-}
-
 /// Subchannels against computing (the claims policy, 40 users).
 fn subchannels_against_computing() -> Claim {
     let u = CLAIM_USERS;
@@ -306,200 +272,4 @@ fn subchannels_against_computing() -> Claim {
         Source::Results,
         change(Point::at(u, &[(UAV_CPU, json!(2e9))]), subchannels, false),
     )
-}
-
-/// The trajectory figure: flown by the optimiser's own decision (and by MaxAge's centroid
-/// rule, a fixed plan).
-fn coverage_claims() -> Vec<Claim> {
-    vec![
-        trajectory(
-            "trajectory",
-            "the optimiser flying by its own decision",
-            Some(&OPTIMISER),
-        ),
-        trajectory(
-            "trajectory_centroid",
-            "MaxAge flying the centroid rule (a fixed plan, no decision)",
-            None,
-        ),
-    ]
-}
-
-/// The resource optimiser: the classical policy that allocates power and flies.
-const OPTIMISER: PolicySpec = PolicySpec::built_in("optimiser");
-
-/// What a policy that allocates power does against its Baseline 1.
-fn against_full_power(id: &str, name: &str, p: &PolicySpec) -> Claim {
-    let base = Point::at(CLAIM_USERS, &[]);
-    claim(
-        &format!("b1_{id}"),
-        format!(
-            "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W"
-        ),
-        "lower AoI",
-        Source::Results,
-        Test::AgainstFullPower {
-            full: base.by(&full(p)),
-            policy: base.by(p),
-        },
-    )
-}
-
-fn full(p: &PolicySpec) -> PolicySpec {
-    PolicySpec::FullPowerOf(Box::new(p.clone()))
-}
-
-/// What the paper says of one of its methods: against Baseline 1, Baseline 2, the CSI and
-/// the trajectory.
-fn one_method_claims(name: &str, p: &PolicySpec) -> Vec<Claim> {
-    let base = Point::at(CLAIM_USERS, &[]);
-    let csi = Point::at(CLAIM_USERS, &[("world.csi.sigma_e", json!(0.2))]);
-    let id = name.to_lowercase().replace('-', "");
-    vec![
-        against_full_power(&id, name, p),
-        claim(
-            &format!("b2_{id}"),
-            format!("{name} beats Baseline 2 (Fixed), 10⁶-bit tasks"),
-            "lower AoI",
-            Source::Caption,
-            change(
-                size(1_000_000, true).by(p),
-                size(1_000_000, false).by(p),
-                true,
-            ),
-        ),
-        claim(
-            &format!("csi_{id}"),
-            format!("{name}: AoI grows with the CSI uncertainty 0 → 20 %"),
-            "grows",
-            Source::Results,
-            change(base.by(p), csi.by(p), false),
-        ),
-        trajectory(
-            &format!("trajectory_{id}"),
-            &format!("{name} flying by its own decision"),
-            Some(p),
-        ),
-    ]
-}
-
-/// The two methods compared (every training run of each), and Baseline 1's trend with the
-/// users and in the abstract.
-fn comparison_claims(m: &Methods) -> Vec<Claim> {
-    let base = Point::at(CLAIM_USERS, &[]);
-    let mut all = Vec::new();
-    if !m.maddpg_runs.is_empty() && !m.vfrl_runs.is_empty() {
-        let at = |runs: &[PolicySpec]| runs.iter().map(|p| base.by(p)).collect();
-        all.push(claim(
-            "maddpg_vfrl",
-            "MADDPG ahead of P2P-VFRL: P2P-VFRL's AoI above MADDPG's (perfect CSI, every training run)".into(),
-            "+16 % (a −16 % gap)",
-            Source::Table,
-            Test::GroupChange {
-                from: at(&m.maddpg_runs),
-                to: at(&m.vfrl_runs),
-                falls: false,
-                paper: Some(16.0),
-            },
-        ));
-    }
-    let b1_users = match &m.maddpg {
-        Some(p) => Test::FullPowerLossGrows {
-            small: (Point::at(10, &[]).by(&full(p)), Point::at(10, &[]).by(p)),
-            large: (base.by(&full(p)), base.by(p)),
-        },
-        None => Test::Untestable("no MADDPG policy was given (`--learned`)"),
-    };
-    all.push(claim(
-        "b1_users",
-        "…and MADDPG's gain over Baseline 1 grows with the users (interference)".into(),
-        "grows",
-        Source::Results,
-        b1_users,
-    ));
-    let allocator = m.maddpg.clone().unwrap_or(OPTIMISER);
-    all.push(claim(
-        "b1_marginal",
-        format!(
-            "power allocation has a marginal effect against full power (the abstract; §V says it wins): {} within ± 2 % of its Baseline 1",
-            if m.maddpg.is_some() { "MADDPG" } else { "the optimiser" }
-        ),
-        "marginal",
-        Source::Abstract,
-        Test::Marginal {
-            full: base.by(&full(&allocator)),
-            policy: base.by(&allocator),
-            within_percent: 2.0,
-        },
-    ));
-    all
-}
-
-/// Table `tab:performancereward`'s CSI rows: the convergence trainings measure them
-/// ([`crate::convergence::claim_outcomes`]), in the reproduction setup; untestable elsewhere.
-fn table_rows() -> Vec<Claim> {
-    let paper_size = "no training of the paper's methods was made in this setup: the table's rows are measured by the convergence trainings (`--trainings`), made in the reproduction setup";
-    [
-        (
-            "t_m10",
-            "MADDPG with 10 % CSI error against MADDPG with perfect CSI",
-            "−5 %",
-        ),
-        (
-            "t_m20",
-            "MADDPG with 20 % CSI error against MADDPG with perfect CSI",
-            "−25 %",
-        ),
-        (
-            "t_v10",
-            "P2P-VFRL with 10 % CSI error against MADDPG with perfect CSI",
-            "−35 %",
-        ),
-        (
-            "t_v20",
-            "P2P-VFRL with 20 % CSI error against MADDPG with perfect CSI",
-            "−38 %",
-        ),
-        (
-            "t_trend",
-            "the learned AoI worsens with the CSI error (the table's trend)",
-            "worsens",
-        ),
-    ]
-    .into_iter()
-    .map(|(id, text, paper)| {
-        claim(
-            id,
-            text.into(),
-            paper,
-            Source::Table,
-            Test::Untestable(paper_size),
-        )
-    })
-    .collect()
-}
-
-/// What the paper says of its own methods and the baselines.
-fn method_claims(m: &Methods) -> Vec<Claim> {
-    let mut all = coverage_claims();
-    all.push(against_full_power(
-        "optimiser",
-        "the resource optimiser",
-        &OPTIMISER,
-    ));
-    for (name, spec) in [("MADDPG", &m.maddpg), ("P2P-VFRL", &m.vfrl)] {
-        if let Some(p) = spec {
-            all.extend(one_method_claims(name, p));
-        }
-    }
-    all.extend(comparison_claims(m));
-    all.extend(table_rows());
-    all
-}
-
-/// Every claim the report checks.
-pub fn report_claims(methods: &Methods) -> Vec<Claim> {
-    let mut all = sweep_claims();
-    all.extend(method_claims(methods));
-    all
 }

@@ -22,6 +22,7 @@
 pub mod check;
 pub mod findings;
 pub mod list;
+pub mod methods;
 pub mod play;
 
 use check::Test;

@@ -3,7 +3,7 @@
 use ntnsim_experiment::scenario::PolicySpec;
 use ntnsim_reproduce::claims::Verdict;
 use ntnsim_reproduce::claims::findings::{FINDINGS, FindingVerdict};
-use ntnsim_reproduce::claims::list::{Methods, report_claims};
+use ntnsim_reproduce::claims::methods::{Methods, report_claims};
 
 fn every_claim() -> Vec<ntnsim_reproduce::claims::Claim> {
     let at = |d: &str| PolicySpec::Checkpoint(d.into());
