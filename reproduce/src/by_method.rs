@@ -20,10 +20,11 @@ use crate::figures::Setup;
 /// The start of the names of this section's per-seed files (`maddpg_claims.csv`, …).
 pub const FILE_PREFIX: &str = "maddpg_";
 
+/// The method that plays the sweeps, as the report names it.
+pub const METHOD: &str = "MADDPG";
+
 /// The sweeps' rows played by the paper's method, in the reproduction setup.
 pub struct ByMethod {
-    /// The method's name.
-    pub method: &'static str,
     /// The policy that played them.
     pub policy: PolicySpec,
     /// The rows.
@@ -47,7 +48,6 @@ pub fn play(
     let bases = [Setup::Calibrated.scenario()?];
     let played = play::outcomes(&bases, &claims, &plan, progress)?;
     Ok(ByMethod {
-        method: "MADDPG",
         policy: maddpg.clone(),
         claims,
         played,
@@ -88,7 +88,7 @@ pub fn sentence(by: &ByMethod) -> String {
     .collect();
     format!(
         "played by {} as the paper played them, their {} findings: {}",
-        by.method,
+        METHOD,
         t.len(),
         words.join(", ")
     )
@@ -110,7 +110,7 @@ pub fn section(by: &ByMethod, headline: (&[Claim], &[Outcome]), md: &mut String)
          | finding | MaxAge | {m} |\n|---|---|---|\n",
         by.claims.len(),
         crate::results::policy_label(&by.policy),
-        m = by.method,
+        m = METHOD,
         p = FILE_PREFIX,
     );
     let ours = tallies(&by.claims, &by.played.outcomes[0]);
@@ -132,7 +132,7 @@ pub fn section(by: &ByMethod, headline: (&[Claim], &[Outcome]), md: &mut String)
         );
     }
     md.push_str("\n| id | claim | paper | MaxAge | ");
-    md.push_str(by.method);
+    md.push_str(METHOD);
     md.push_str(" |\n|---|---|---|---|---|\n");
     for (claim, o) in by.claims.iter().zip(&by.played.outcomes[0]) {
         let max_age = (claims.iter().position(|c| c.id == claim.id))

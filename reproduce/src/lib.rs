@@ -346,7 +346,8 @@ fn check_claims(
     convergence: &convergence::Convergence,
     progress: &dyn Progress,
 ) -> Result<Found, ReproduceError> {
-    let mut claims = claims::methods::report_claims(&methods(opts));
+    let methods = methods(opts);
+    let mut claims = claims::methods::report_claims(&methods);
     claims.extend(why::levers());
     let sc = scale(opts);
     let bases = figures::SETUPS
@@ -366,7 +367,7 @@ fn check_claims(
             played.outcomes[0][k] = outcome;
         }
     }
-    let by_method = match methods(opts).maddpg {
+    let by_method = match methods.maddpg {
         Some(maddpg) => {
             let work = || by_method::play(&maddpg, &plan, progress);
             Some(ntnsim_experiment::threads::install(opts.threads, work)??)
