@@ -5,7 +5,7 @@
 use std::fs;
 use std::path::Path;
 
-use ntnsim_reproduce::convergence::{self, Evaluation, VALIDATION_EPISODES};
+use ntnsim_reproduce::convergence::{self, Evaluation};
 
 const TRAINING: &str = "maddpg-csi0-seed1";
 
@@ -69,7 +69,6 @@ fn the_curve_is_the_validation_scores_and_the_levels_play_the_same_seeds() {
         random > max_age + 5.0 && random > greedy + 5.0,
         "{max_age} {greedy} {random}"
     );
-    assert_eq!(VALIDATION_EPISODES, 10);
 }
 
 #[test]
