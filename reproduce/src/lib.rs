@@ -201,7 +201,7 @@ pub(crate) fn scale(opts: &Options) -> Scale {
 
 /// The paper's methods: (the prefix of their folders under `--learned`, the report's label).
 /// Training seed `K`'s last actor is `PREFIX-sK-last` (what `docs/full-action.md`'s trainings
-/// export); seed 1's plays the figures, every seed found the grouped rows.
+/// export); seed 1's plays the figures, every seed found the methods' rows of the claims.
 pub const METHODS: [(&str, &str); 2] = [("maddpg", "maddpg"), ("vfrl", "p2p-vfrl")];
 
 /// The training seeds of the paper's methods the grouped rows look for.

@@ -236,7 +236,11 @@ fn claims_section(c: &Checked<'_>, md: &mut String) {
          effect is \"marginal\" when the 95 % interval of its change from full power lies within ± 2 % (tolerances the \
          paper does not give: ours); \"the HAP's CPU matters more\" needs the HAP doubling to lower the AoI and by more \
          than the UAVs' doubling; a row over several training runs (`maddpg_vfrl`) takes its standard error from the \
-         spread of the runs' means; **untestable** where no policy here does what the claim needs (the reason is given). \
+         spread of the runs' means; a method's own rows (`b1_`, `b2_`, `csi_`, `trajectory_` of MADDPG and P2P-VFRL, \
+         `b1_users`, `b1_marginal`) are made by each of its training runs on the same paired seeds: the mean over runs \
+         and seeds of each run's paired change, its standard error the seeds' and the runs' spreads in quadrature \
+         (`reproduce/src/claims/over_runs.rs`; conservative), with rliable's interquartile means of both worlds and \
+         the probability that the second is below the first; **untestable** where no policy here does what the claim needs (the reason is given). \
          The paper made section V's sweeps with MADDPG; the rows here that name no method are measured with MaxAge, \
          and the figures carry the optimiser and both methods beside it. \
          Changes are of the mean slot AoI (negative: it fell). \"ntnsim's range\" marks x values the paper does not \

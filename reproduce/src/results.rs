@@ -234,8 +234,13 @@ pub fn fmt_x(x: f64) -> String {
 /// A change `d ± se` in percent as the report prints it: `digits` decimals, a true minus
 /// sign, and no sign of its own on a change that rounds to zero.
 pub fn pm(d: f64, se: f64, digits: usize) -> String {
-    let value = format!("{:.*}", digits, d.abs());
+    format!("{} ± {se:.digits$} %", signed(d, digits))
+}
+
+/// `v` with `digits` decimals and its sign: a true minus, `+` on a value that rounds to zero.
+pub fn signed(v: f64, digits: usize) -> String {
+    let value = format!("{:.*}", digits, v.abs());
     let zero = value.chars().all(|c| c == '0' || c == '.');
-    let sign = if d < 0.0 && !zero { '−' } else { '+' };
-    format!("{sign}{value} ± {se:.digits$} %")
+    let sign = if v < 0.0 && !zero { '−' } else { '+' };
+    format!("{sign}{value}")
 }

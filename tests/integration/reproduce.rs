@@ -164,9 +164,12 @@ fn assert_every_section(text: &str, report: &Path) {
     assert!(claims.contains("— **agrees**"));
     // Every paired change re-derives from the published runs, the headline's (MaxAge and the
     // methods, in every setup) and section V's sweeps by MADDPG; and the latter were MADDPG's.
-    let headline = crate::per_seed_files::assert_changes_rederive(report, "");
-    let by_maddpg = crate::per_seed_files::assert_changes_rederive(report, "maddpg_");
+    // The methods' rows are made by each of their three training runs: eight two-point rows
+    // and the marginal band a setup, in three setups.
+    let (headline, pooled) = crate::per_seed_files::assert_changes_rederive(report, "");
+    let (by_maddpg, _) = crate::per_seed_files::assert_changes_rederive(report, "maddpg_");
     assert!(headline > 40 && by_maddpg > 12, "{headline} {by_maddpg}");
+    assert_eq!(pooled, 27, "the rows made by every training run");
     let points = std::fs::read_to_string(report.join("maddpg_claim_points.csv")).expect("points");
     assert!(
         points

@@ -7,7 +7,10 @@ use serde_json::Value;
 use ntnsim_experiment::scenario::PolicySpec;
 use ntnsim_experiment::stats::mean_se;
 
-use super::{Verdict, magnitude_agrees};
+use super::Verdict;
+pub use super::outcome::Outcome;
+use super::outcome::{band_verdict, change_outcome, identical, same_at_full_power};
+use super::over_runs::{self, Pooled};
 use crate::results::{RunStats, aois, change_percent, completed_percent, pm};
 use ntnsim_experiment::aggregate::{iqm_interval, probability_of_improvement};
 
@@ -141,6 +144,10 @@ pub enum Test {
         /// The large task.
         large: (Point, Point),
     },
+    /// The same test made with each training run of a method, one test a run, all of one
+    /// kind (a change, or two lines' changes): the estimate and its verdict over the runs,
+    /// the training seeds' spread in its standard error ([`super::over_runs`]).
+    OverRuns(Vec<Test>),
     /// Nothing here can test it; why.
     Untestable(&'static str),
 }
@@ -164,6 +171,7 @@ impl Test {
             Test::Fails(points) => points.iter().collect(),
             Test::Ratio { num, den, .. } => vec![num, den],
             Test::RatioGrows { small, large } => vec![&small.0, &small.1, &large.0, &large.1],
+            Test::OverRuns(tests) => tests.iter().flat_map(Test::points).collect(),
             Test::Untestable(_) => vec![],
         }
     }
@@ -174,40 +182,28 @@ impl Test {
             Test::Change { paper, .. } | Test::GroupChange { paper, .. } => *paper,
             Test::MeanChange { paper, .. } => Some(*paper),
             Test::Ratio { target, .. } => Some(*target),
+            Test::OverRuns(tests) => tests.first().and_then(Test::paper_number),
             _ => None,
         }
     }
 }
 
-/// One claim's outcome in one setup.
-#[derive(Debug, Clone)]
-pub struct Outcome {
-    /// Our number, as the table prints it.
-    pub text: String,
-    /// The sign.
-    pub verdict: Verdict,
-    /// Whether the paper's number is inside our interval (none where it gives none).
-    pub magnitude: Option<bool>,
-}
-
-impl Outcome {
-    /// The outcome as a table's cell prints it: our number, the sign's verdict and, where the
-    /// paper states a number, whether it agrees.
-    pub fn cell_text(&self) -> String {
-        let number = match self.magnitude {
-            Some(true) => "; number **agrees**",
-            Some(false) => "; number differs",
-            None => "",
-        };
-        format!("{} — **{}**{number}", self.text, self.verdict.word())
-    }
-}
-
-impl Outcome {
-    /// The score: one for the sign, one for the number.
-    pub fn score(&self) -> u32 {
-        u32::from(self.verdict == Verdict::Agrees) + u32::from(self.magnitude == Some(true))
-    }
+/// How a test pools over training runs ([`over_runs`]), where it is linear in the AoIs seed
+/// by seed.
+fn pooled(test: &Test) -> Option<Pooled> {
+    Some(match test {
+        Test::Change { falls, paper, .. } => Pooled::Change {
+            falls: *falls,
+            paper: *paper,
+        },
+        Test::AgainstFullPower { .. } => Pooled::AgainstFullPower,
+        Test::Marginal { within_percent, .. } => Pooled::Marginal {
+            within_percent: *within_percent,
+        },
+        Test::FullPowerLossGrows { .. } => Pooled::GainGrows { full_power: true },
+        Test::FallsFurther { .. } => Pooled::GainGrows { full_power: false },
+        _ => return None,
+    })
 }
 
 /// The ratio of two points' mean AoIs, `mean(a) / mean(b)` (what "halves the AoI" compares),
@@ -255,14 +251,6 @@ fn mean_of_changes(runs: &[&[RunStats]]) -> (f64, f64) {
         })
         .collect();
     mean_se(&per_seed)
-}
-
-fn change_outcome(d: f64, se: f64, falls: bool, paper: Option<f64>) -> Outcome {
-    Outcome {
-        text: pm(d, se, 2),
-        verdict: Verdict::of(d, se, falls),
-        magnitude: paper.map(|p| magnitude_agrees(p, d, se)),
-    }
 }
 
 /// Scores `test` on its points' runs: `runs[k]` are the replications, in seed order, of the
@@ -317,23 +305,19 @@ pub fn evaluate(test: &Test, runs: &[&[RunStats]]) -> Outcome {
             }
         }
         Test::RatioGrows { .. } => ratio_grows(runs),
+        Test::OverRuns(tests) => match tests.first().and_then(pooled) {
+            Some(kind) => over_runs::evaluate(kind, tests.len(), runs),
+            None => Outcome {
+                text: "no per-seed statistic to pool over the training runs".into(),
+                verdict: Verdict::Untestable,
+                magnitude: None,
+            },
+        },
         Test::Untestable(why) => Outcome {
             text: (*why).to_owned(),
             verdict: Verdict::Untestable,
             magnitude: None,
         },
-    }
-}
-
-fn identical(a: &[RunStats], b: &[RunStats]) -> bool {
-    a.iter().zip(b).all(|(a, b)| a.aoi == b.aoi)
-}
-
-fn same_at_full_power() -> Outcome {
-    Outcome {
-        text: "this policy sends at full power (the same AoI as its Baseline 1 on every seed): it cannot test the claim".into(),
-        verdict: Verdict::Untestable,
-        magnitude: None,
     }
 }
 
@@ -371,16 +355,9 @@ fn marginal(runs: &[&[RunStats]], within: f64) -> Outcome {
         return same_at_full_power();
     }
     let (d, se) = change_percent(runs[0], runs[1]);
-    let verdict = if d.abs() + 1.96 * se <= within {
-        Verdict::Agrees
-    } else if d.abs() - 1.96 * se > within {
-        Verdict::Opposite
-    } else {
-        Verdict::Flat
-    };
     Outcome {
         text: format!("{} (band ± {within} %)", pm(d, se, 2)),
-        verdict,
+        verdict: band_verdict(d, se, within),
         magnitude: None,
     }
 }

@@ -17,20 +17,25 @@ pub struct Methods {
     pub maddpg: Option<PolicySpec>,
     /// P2P-VFRL, the same way.
     pub vfrl: Option<PolicySpec>,
-    /// MADDPG's last actor of every training seed found (the grouped rows').
+    /// MADDPG's last actor of every training seed found (its rows', made by each run).
     pub maddpg_runs: Vec<PolicySpec>,
     /// P2P-VFRL's, the same way.
     pub vfrl_runs: Vec<PolicySpec>,
 }
 
-/// The trajectory figure's claim, played by `policy` (none: the claims policy): flying at
-/// the paper's 50 m/s against UAVs held at their start, 20 users.
-fn trajectory(id: &str, by: &str, policy: Option<&PolicySpec>) -> Claim {
+/// The trajectory figure's test, played by `policy` (none: the claims policy): flying at the
+/// paper's 50 m/s against UAVs held at their start, 20 users.
+fn trajectory_test(policy: Option<&PolicySpec>) -> Test {
     let mut still = Point::at(20, &[("world.uavs.kinematics.v_max_m_per_s", json!(0.0))]);
     let mut flying = Point::at(20, &[]);
     if let Some(p) = policy {
         (still, flying) = (still.by(p), flying.by(p));
     }
+    change(still, flying, true)
+}
+
+/// The trajectory figure's claim, flown as `by` says.
+fn trajectory(id: &str, by: &str, test: Test) -> Claim {
     claim(
         id,
         format!(
@@ -38,7 +43,7 @@ fn trajectory(id: &str, by: &str, policy: Option<&PolicySpec>) -> Claim {
         ),
         "moving helps",
         Source::Results,
-        change(still, flying, true),
+        test,
     )
 }
 
@@ -49,12 +54,12 @@ fn coverage_claims() -> Vec<Claim> {
         trajectory(
             "trajectory",
             "the optimiser flying by its own decision",
-            Some(&OPTIMISER),
+            trajectory_test(Some(&OPTIMISER)),
         ),
         trajectory(
             "trajectory_centroid",
             "MaxAge flying the centroid rule (a fixed plan, no decision)",
-            None,
+            trajectory_test(None),
         ),
     ]
 }
@@ -62,20 +67,25 @@ fn coverage_claims() -> Vec<Claim> {
 /// The resource optimiser: the classical policy that allocates power and flies.
 const OPTIMISER: PolicySpec = PolicySpec::built_in("optimiser");
 
-/// What a policy that allocates power does against its Baseline 1.
-fn against_full_power(id: &str, name: &str, p: &PolicySpec) -> Claim {
+/// A policy against its Baseline 1 at the claims' user count.
+fn against_full_power_test(p: &PolicySpec) -> Test {
     let base = Point::at(CLAIM_USERS, &[]);
+    Test::AgainstFullPower {
+        full: base.by(&full(p)),
+        policy: base.by(p),
+    }
+}
+
+/// What a policy that allocates power does against its Baseline 1 (`runs`: as the row says).
+fn against_full_power(id: &str, name: &str, runs: &str, test: Test) -> Claim {
     claim(
         &format!("b1_{id}"),
         format!(
-            "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W"
+            "{name} allocates power better than its Baseline 1 (full power), users' power 0.2 W{runs}"
         ),
         "lower AoI",
         Source::Results,
-        Test::AgainstFullPower {
-            full: base.by(&full(p)),
-            policy: base.by(p),
-        },
+        test,
     )
 }
 
@@ -83,36 +93,66 @@ fn full(p: &PolicySpec) -> PolicySpec {
     PolicySpec::FullPowerOf(Box::new(p.clone()))
 }
 
+/// A method's training runs, as its rows play them: every run found when there are two or
+/// more ([`Test::OverRuns`]), else the figures' actor alone.
+struct Runs<'a> {
+    figures: &'a PolicySpec,
+    all: &'a [PolicySpec],
+}
+
+impl Runs<'_> {
+    /// `test` made by each run, or by the figures' actor.
+    fn test(&self, test: impl Fn(&PolicySpec) -> Test) -> Test {
+        if self.all.len() >= 2 {
+            Test::OverRuns(self.all.iter().map(test).collect())
+        } else {
+            test(self.figures)
+        }
+    }
+
+    /// What a row's text adds: which runs it pools.
+    fn says(&self) -> String {
+        if self.all.len() >= 2 {
+            format!(", every training run ({})", self.all.len())
+        } else {
+            String::new()
+        }
+    }
+}
+
 /// What the paper says of one of its methods: against Baseline 1, Baseline 2, the CSI and
 /// the trajectory.
-fn one_method_claims(name: &str, p: &PolicySpec) -> Vec<Claim> {
+fn one_method_claims(name: &str, runs: &Runs) -> Vec<Claim> {
     let base = Point::at(CLAIM_USERS, &[]);
     let csi = Point::at(CLAIM_USERS, &[("world.csi.sigma_e", json!(0.2))]);
     let id = name.to_lowercase().replace('-', "");
+    let says = runs.says();
     vec![
-        against_full_power(&id, name, p),
+        against_full_power(&id, name, &says, runs.test(against_full_power_test)),
         claim(
             &format!("b2_{id}"),
-            format!("{name} beats Baseline 2 (Fixed), 10⁶-bit tasks"),
+            format!("{name} beats Baseline 2 (Fixed), 10⁶-bit tasks{says}"),
             "lower AoI",
             Source::Caption,
-            change(
-                size(1_000_000, true).by(p),
-                size(1_000_000, false).by(p),
-                true,
-            ),
+            runs.test(|p| {
+                change(
+                    size(1_000_000, true).by(p),
+                    size(1_000_000, false).by(p),
+                    true,
+                )
+            }),
         ),
         claim(
             &format!("csi_{id}"),
-            format!("{name}: AoI grows with the CSI uncertainty 0 → 20 %"),
+            format!("{name}: AoI grows with the CSI uncertainty 0 → 20 %{says}"),
             "grows",
             Source::Results,
-            change(base.by(p), csi.by(p), false),
+            runs.test(|p| change(base.by(p), csi.by(p), false)),
         ),
         trajectory(
             &format!("trajectory_{id}"),
-            &format!("{name} flying by its own decision"),
-            Some(p),
+            &format!("{name} flying by its own decision{says}"),
+            runs.test(|p| trajectory_test(Some(p))),
         ),
     ]
 }
@@ -137,34 +177,39 @@ fn comparison_claims(m: &Methods) -> Vec<Claim> {
             },
         ));
     }
-    let b1_users = match &m.maddpg {
-        Some(p) => Test::FullPowerLossGrows {
+    let maddpg = m.maddpg.as_ref().map(|figures| Runs {
+        figures,
+        all: &m.maddpg_runs,
+    });
+    let says = maddpg.as_ref().map(Runs::says).unwrap_or_default();
+    let b1_users = match &maddpg {
+        Some(runs) => runs.test(|p| Test::FullPowerLossGrows {
             small: (Point::at(10, &[]).by(&full(p)), Point::at(10, &[]).by(p)),
             large: (base.by(&full(p)), base.by(p)),
-        },
+        }),
         None => Test::Untestable("no MADDPG policy was given (`--learned`)"),
     };
     all.push(claim(
         "b1_users",
-        "…and MADDPG's gain over Baseline 1 grows with the users (interference)".into(),
+        format!("…and MADDPG's gain over Baseline 1 grows with the users (interference){says}"),
         "grows",
         Source::Results,
         b1_users,
     ));
-    let allocator = m.maddpg.clone().unwrap_or(OPTIMISER);
+    let marginal = |p: &PolicySpec| Test::Marginal {
+        full: base.by(&full(p)),
+        policy: base.by(p),
+        within_percent: 2.0,
+    };
     all.push(claim(
         "b1_marginal",
         format!(
-            "power allocation has a marginal effect against full power (the abstract; §V says it wins): {} within ± 2 % of its Baseline 1",
+            "power allocation has a marginal effect against full power (the abstract; §V says it wins): {} within ± 2 % of its Baseline 1{says}",
             if m.maddpg.is_some() { "MADDPG" } else { "the optimiser" }
         ),
         "marginal",
         Source::Abstract,
-        Test::Marginal {
-            full: base.by(&full(&allocator)),
-            policy: base.by(&allocator),
-            within_percent: 2.0,
-        },
+        maddpg.as_ref().map_or_else(|| marginal(&OPTIMISER), |runs| runs.test(marginal)),
     ));
     all
 }
@@ -219,11 +264,20 @@ fn method_claims(m: &Methods) -> Vec<Claim> {
     all.push(against_full_power(
         "optimiser",
         "the resource optimiser",
-        &OPTIMISER,
+        "",
+        against_full_power_test(&OPTIMISER),
     ));
-    for (name, spec) in [("MADDPG", &m.maddpg), ("P2P-VFRL", &m.vfrl)] {
-        if let Some(p) = spec {
-            all.extend(one_method_claims(name, p));
+    let methods = [
+        ("MADDPG", &m.maddpg, &m.maddpg_runs),
+        ("P2P-VFRL", &m.vfrl, &m.vfrl_runs),
+    ];
+    for (name, figures, all_runs) in methods {
+        if let Some(figures) = figures {
+            let runs = Runs {
+                figures,
+                all: all_runs,
+            };
+            all.extend(one_method_claims(name, &runs));
         }
     }
     all.extend(comparison_claims(m));

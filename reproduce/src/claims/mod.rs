@@ -15,7 +15,9 @@
 //! - "the HAP's CPU matters more" ([`check::Test::LargerFall`]) needs the HAP doubling to
 //!   lower the AoI at all, then by more than the UAVs' doubling, paired.
 //! - a row over several training runs ([`check::Test::GroupChange`]) takes its standard error
-//!   from the spread of the runs' means, so the training seeds' spread is in it.
+//!   from the spread of the runs' means, so the training seeds' spread is in it; a row a
+//!   method makes with each of its training runs ([`check::Test::OverRuns`]) pools the runs'
+//!   paired changes, the seeds' and the runs' spreads both in its standard error.
 //!
 //! The rows are grouped into findings ([`findings`]), which the headline counts.
 
@@ -23,6 +25,8 @@ pub mod check;
 pub mod findings;
 pub mod list;
 pub mod methods;
+pub mod outcome;
+pub mod over_runs;
 pub mod play;
 
 use check::Test;

@@ -5,4 +5,5 @@ mod claims;
 mod convergence;
 mod figures;
 mod findings;
+mod over_runs;
 mod spread;
