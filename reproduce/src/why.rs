@@ -120,6 +120,13 @@ impl Checked<'_> {
             .map_or("—".to_owned(), |o| o.text.clone())
     }
 
+    /// The outcome's number alone: its text up to the aggregates that follow a `;`.
+    fn number(&self, setup: Setup, id: &str) -> String {
+        let text = self.text(setup, id);
+        text.split_once("; ")
+            .map_or(text.clone(), |(n, _)| n.to_owned())
+    }
+
     fn is(&self, setup: Setup, id: &str, v: Verdict) -> bool {
         self.get(setup, id).is_some_and(|o| o.verdict == v)
     }
@@ -256,12 +263,12 @@ pub fn section(c: &Checked<'_>, r: &Results, md: &mut String) {
         "- **Baseline 1 against the policies that allocate power.** MaxAge, greedy and the generalist send at full \
          power (Baseline 1 is themselves). Against its own Baseline 1, in the reproduction setup: the optimiser {}, \
          MADDPG {}, P2P-VFRL {}; in the model setup the optimiser {}, MADDPG {}. The abstract's \"marginal\": {}.",
-        c.text(cal, "b1_optimiser"),
-        c.text(cal, "b1_maddpg"),
-        c.text(cal, "b1_p2pvfrl"),
-        c.text(Setup::Model, "b1_optimiser"),
-        c.text(Setup::Model, "b1_maddpg"),
-        c.text(cal, "b1_marginal"),
+        c.number(cal, "b1_optimiser"),
+        c.number(cal, "b1_maddpg"),
+        c.number(cal, "b1_p2pvfrl"),
+        c.number(Setup::Model, "b1_optimiser"),
+        c.number(Setup::Model, "b1_maddpg"),
+        c.number(cal, "b1_marginal"),
     );
     let _ = writeln!(
         md,
