@@ -44,6 +44,7 @@ pub(crate) mod flight;
 pub(crate) mod knapsack;
 pub(crate) mod power;
 mod sic;
+mod stamps;
 #[cfg(test)]
 mod tests;
 mod worth;

@@ -188,6 +188,63 @@ fn the_solver_is_within_a_hair_of_brute_force_and_never_below_full_power() {
     assert!(mean <= 0.0, "mean gap {mean}");
 }
 
+/// A random larger problem: 6–12 users on 2–4 subchannels, about a third of them on two.
+fn random_cell_problem(rng: &mut impl rand::Rng) -> PowerProblem {
+    let users: Vec<RadioUser> = (0..rng.random_range(6..=12usize))
+        .map(|i| {
+            user(
+                i,
+                rng.random_range(0.0..3.0),
+                10f64.powf(rng.random_range(-0.5..1.0)),
+            )
+        })
+        .collect();
+    let subchannels = rng.random_range(2..=4usize);
+    let mut links = Vec::new();
+    for i in 0..users.len() {
+        let first = rng.random_range(0..subchannels);
+        links.push(link(i, first, 10f64.powf(rng.random_range(-1.0..3.0))));
+        if rng.random_range(0..3) == 0 {
+            let second = (first + 1) % subchannels;
+            links.push(link(i, second, 10f64.powf(rng.random_range(-1.0..3.0))));
+        }
+    }
+    let mut p = problem(users, links, subchannels);
+    p.interference = (0..subchannels)
+        .map(|_| rng.random_range(0.0..2.0))
+        .collect();
+    p
+}
+
+#[test]
+fn skipping_the_moves_known_idle_changes_no_bit_of_the_solve() {
+    // The reference makes every move of every pass; the solver skips a move whose inputs have
+    // not changed since it last found nothing. 200 random problems of up to 24 links: the same
+    // powers to the bit, the same end.
+    let mut rng = RandomStreams::new(41).stream("optimiser-stamps");
+    let mut solves_skipping = 0;
+    for _ in 0..200 {
+        let p = random_cell_problem(&mut rng);
+        let (mut fast, mut every) = (p.clone(), p);
+        every.stamps.never_skip = true;
+        let (end_fast, end_every) = (fast.solve(&UNIT), every.solve(&UNIT));
+        assert_eq!(end_fast, end_every);
+        let bits = |q: &PowerProblem| {
+            q.links
+                .iter()
+                .map(|l| l.power_w.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&fast), bits(&every));
+        solves_skipping += usize::from(fast.stamps.skipped() > 0);
+    }
+    // The skipping is exercised: most solves skip some move.
+    assert!(
+        solves_skipping > 100,
+        "{solves_skipping} of 200 solves skipped a move"
+    );
+}
+
 #[test]
 fn fill_takes_the_most_worth_first() {
     // Worth 3, 5, 1 a bit with 4, 2, 10 bits, capacity 5: the 2 bits at 5, then 3 of the 4 at

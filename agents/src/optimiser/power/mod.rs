@@ -30,6 +30,9 @@ use ntnsim_models::noma::SicOrder;
 use ntnsim_models::units::shannon_rate_bps;
 
 use super::sic::Structure;
+use super::stamps::{Move, Stamps};
+
+mod moves;
 
 /// Even power steps per link in the candidate set (besides zero and the finishing power).
 pub(crate) const LEVELS: usize = 16;
@@ -122,8 +125,12 @@ pub(crate) struct PowerProblem {
     /// Per user, its index in `trial_rates`, or [`NOT_IN_TRIAL`].
     trial_slot: Vec<usize>,
     cell_rates: Vec<f64>,
+    /// Per user, its rate sum recomputed (a refresh's scratch).
+    sums: Vec<f64>,
     /// The links' interference structure, fixed for a solve.
     structure: Structure,
+    /// When the state last changed, and when each move last found nothing.
+    pub(crate) stamps: Stamps,
 }
 
 impl PowerProblem {
@@ -203,11 +210,11 @@ impl PowerProblem {
         for _ in 0..MAX_SWEEPS {
             let mut moved = false;
             for l in 0..self.links.len() {
-                moved |= self.improve_link(k, l);
+                moved |= self.try_move(k, l, Move::Link);
             }
             for l in 0..self.links.len() {
-                moved |= self.improve_split(k, l);
-                moved |= self.improve_pairs(k, l);
+                moved |= self.try_move(k, l, Move::Split);
+                moved |= self.try_move(k, l, Move::Pairs);
             }
             if !moved {
                 return SolveEnd::Converged;
@@ -231,6 +238,7 @@ impl PowerProblem {
     /// Every user at `p_max` split evenly over its links; the rates to match.
     fn start_at_full_power(&mut self, k: &RadioConstants) {
         self.build_structure(k);
+        (self.stamps).reset(self.links.len(), self.users.len(), self.interference.len());
         let mut counts = vec![0usize; self.users.len()];
         for l in &self.links {
             counts[l.user] += 1;
@@ -252,220 +260,6 @@ impl PowerProblem {
             let r = self.rate_of(k, l);
             self.rates.push(r);
             self.user_rates[self.links[l].user] += r;
-        }
-    }
-
-    /// Moves link `l` to its best candidate power if that raises the objective; whether it
-    /// moved.
-    fn improve_link(&mut self, k: &RadioConstants, l: usize) -> bool {
-        let n = self.links[l].subchannel;
-        self.cell.clear();
-        self.cell.extend_from_slice(&self.structure.cells[n]);
-        let current = self.links[l].power_w;
-        let user = self.links[l].user;
-        let room = (k.max_power_w - (self.user_powers[user] - current)).max(0.0);
-        let base = self.cell_value(k, l, current);
-        let mut best = (base, current);
-        let finishing = self.finishing_power_w(k, l);
-        let candidates = (0..=LEVELS)
-            .map(|i| room * i as f64 / LEVELS as f64)
-            .chain(finishing.filter(|&p| p < room));
-        for p in candidates {
-            let value = self.cell_value(k, l, p);
-            if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
-                best = (value, p);
-            }
-        }
-        if best.1 == current {
-            return false;
-        }
-        self.set_power(k, l, best.1);
-        true
-    }
-
-    /// Moves power between link `l` and the next link of its user (if it has one) — the move
-    /// a single link cannot make at C3's bound: the pair's power plus the user's unused power
-    /// is split in [`LEVELS`] even steps; takes the best split if it raises the objective.
-    fn improve_split(&mut self, k: &RadioConstants, l: usize) -> bool {
-        let user = self.links[l].user;
-        let Some(m) = (l + 1..self.links.len()).find(|&j| self.links[j].user == user) else {
-            return false;
-        };
-        let (pl, pm) = (self.links[l].power_w, self.links[m].power_w);
-        let total = pl + pm + (k.max_power_w - self.user_powers[user]).max(0.0);
-        let mut best = (self.trial_value(k, [(l, pl), (m, pm)]), pl, pm);
-        for i in 0..=LEVELS {
-            let a = total * i as f64 / LEVELS as f64;
-            let value = self.trial_value(k, [(l, a), (m, total - a)]);
-            if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
-                best = (value, a, total - a);
-            }
-        }
-        if (best.1, best.2) == (pl, pm) {
-            return false;
-        }
-        for (j, p) in [(l, best.1), (m, best.2)] {
-            self.user_powers[user] += p - self.links[j].power_w;
-            self.links[j].power_w = p;
-        }
-        self.refresh_rates(k);
-        true
-    }
-
-    /// Moves link `l` jointly with each later link of its cell (another user's): both over a
-    /// coarse grid of [`PAIR_LEVELS`] steps of what C3 leaves each — the move a single link
-    /// cannot make where one user's power is worth lowering only if another's is lowered too.
-    fn improve_pairs(&mut self, k: &RadioConstants, l: usize) -> bool {
-        let n = self.links[l].subchannel;
-        let mut moved = false;
-        for m in l + 1..self.links.len() {
-            let (a, b) = (&self.links[l], &self.links[m]);
-            if b.subchannel != n || b.user == a.user {
-                continue;
-            }
-            let (pl, pm) = (a.power_w, b.power_w);
-            let room = |p: &Self, j: usize| {
-                let link = &p.links[j];
-                (k.max_power_w - (p.user_powers[link.user] - link.power_w)).max(0.0)
-            };
-            let (rl, rm) = (room(self, l), room(self, m));
-            let mut best = (self.trial_value(k, [(l, pl), (m, pm)]), pl, pm);
-            for i in 0..=PAIR_LEVELS {
-                for j in 0..=PAIR_LEVELS {
-                    let (x, y) = (
-                        rl * i as f64 / PAIR_LEVELS as f64,
-                        rm * j as f64 / PAIR_LEVELS as f64,
-                    );
-                    let value = self.trial_value(k, [(l, x), (m, y)]);
-                    if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
-                        best = (value, x, y);
-                    }
-                }
-            }
-            if (best.1, best.2) != (pl, pm) {
-                for (j, p) in [(l, best.1), (m, best.2)] {
-                    let u = self.links[j].user;
-                    self.user_powers[u] += p - self.links[j].power_w;
-                    self.links[j].power_w = p;
-                }
-                self.refresh_rates(k);
-                moved = true;
-            }
-        }
-        moved
-    }
-
-    /// The worth the users on the subchannels of the two `changes` deliver with those links
-    /// at those powers, every other link held. A link neither change moves keeps its rate.
-    fn trial_value(&mut self, k: &RadioConstants, changes: [(usize, f64); 2]) -> f64 {
-        let saved = changes.map(|(l, _)| self.links[l].power_w);
-        for &(l, p) in &changes {
-            self.links[l].power_w = p;
-        }
-        let touched = changes.map(|(l, _)| self.links[l].subchannel);
-        self.structure.merge_cells(touched);
-        // Per user on the touched subchannels, its rate with the trial's changes.
-        let mut trial = std::mem::take(&mut self.trial_rates);
-        trial.clear();
-        for i in 0..self.structure.merged.len() {
-            let j = self.structure.merged[i];
-            let moved = changes.iter().any(|&(c, _)| self.structure.moves(c, j));
-            let d = if moved {
-                self.rate_of(k, j) - self.rates[j]
-            } else {
-                0.0
-            };
-            let u = self.links[j].user;
-            match self.trial_slot[u] {
-                NOT_IN_TRIAL => {
-                    self.trial_slot[u] = trial.len();
-                    trial.push((u, self.user_rates[u] + d));
-                }
-                t => trial[t].1 += d,
-            }
-        }
-        for ((l, _), p) in changes.into_iter().zip(saved) {
-            self.links[l].power_w = p;
-        }
-        for &(u, _) in &trial {
-            self.trial_slot[u] = NOT_IN_TRIAL;
-        }
-        let value = trial
-            .iter()
-            .map(|&(u, rate)| self.users[u].value(rate * k.slot_s))
-            .sum();
-        self.trial_rates = trial;
-        value
-    }
-
-    /// Every link's and user's rate from the powers now set.
-    fn refresh_rates(&mut self, k: &RadioConstants) {
-        self.user_rates.iter_mut().for_each(|r| *r = 0.0);
-        for j in 0..self.links.len() {
-            let r = self.rate_of(k, j);
-            self.rates[j] = r;
-            self.user_rates[self.links[j].user] += r;
-        }
-    }
-
-    /// The worth the cell of link `l` delivers with `l` at `power_w`, every other link held:
-    /// the users on the cell, each with its other links' rates unchanged.
-    fn cell_value(&mut self, k: &RadioConstants, l: usize, power_w: f64) -> f64 {
-        let saved = self.links[l].power_w;
-        self.links[l].power_w = power_w;
-        self.cell_rates.clear();
-        for i in 0..self.cell.len() {
-            let j = self.cell[i];
-            let r = if self.structure.moves(l, j) {
-                self.rate_of(k, j)
-            } else {
-                self.rates[j]
-            };
-            self.cell_rates.push(r);
-        }
-        self.links[l].power_w = saved;
-        let mut value = 0.0;
-        for (i, &j) in self.cell.iter().enumerate() {
-            let u = self.links[j].user;
-            let rate = self.user_rates[u] - self.rates[j] + self.cell_rates[i];
-            let user = &self.users[u];
-            value += user.value(rate * k.slot_s);
-        }
-        value
-    }
-
-    /// The power at which link `l`, its interference held, brings its user's delivered bits
-    /// exactly to what it has left; `None` when its other links deliver that already.
-    fn finishing_power_w(&self, k: &RadioConstants, l: usize) -> Option<f64> {
-        let link = &self.links[l];
-        let user = &self.users[link.user];
-        let others = self.user_rates[link.user] - self.rates[l];
-        let needed_bps = user.useful_bits / k.slot_s - others;
-        if needed_bps <= 0.0 {
-            return None;
-        }
-        let sinr = (needed_bps / k.bandwidth_hz).exp2() - 1.0;
-        let later: f64 = self.structure.interferers[l]
-            .iter()
-            .map(|&j| self.links[j].gain_est * self.links[j].power_w)
-            .sum();
-        let gain = k.robust_factor * link.gain_est;
-        (gain > 0.0).then(|| sinr * (later + self.interference[link.subchannel] + 1.0) / gain)
-    }
-
-    /// Sets link `l`'s power and refreshes the rates of its cell.
-    fn set_power(&mut self, k: &RadioConstants, l: usize, power_w: f64) {
-        let user = self.links[l].user;
-        self.user_powers[user] += power_w - self.links[l].power_w;
-        self.links[l].power_w = power_w;
-        for i in 0..self.cell.len() {
-            let j = self.cell[i];
-            if !self.structure.moves(l, j) {
-                continue;
-            }
-            let r = self.rate_of(k, j);
-            self.user_rates[self.links[j].user] += r - self.rates[j];
-            self.rates[j] = r;
         }
     }
 }
