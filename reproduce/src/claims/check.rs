@@ -1,6 +1,6 @@
 //! How a claim is checked: the worlds it compares ([`Point`]: settings over a setup's world,
 //! a user count, a policy) and what it tests on their paired runs ([`Test`]), turned into an
-//! [`Outcome`] by the report's written rules ([`Verdict::of`], [`magnitude_agrees`]).
+//! [`Outcome`] by the report's written rules ([`Verdict::of`], [`super::magnitude_agrees`]).
 
 use serde_json::Value;
 

@@ -1,6 +1,6 @@
-//! A claim made by every training run of a method ([`Test::OverRuns`]): the same test played
-//! with each run's policy on the same paired seeds, so the training seeds' spread is in its
-//! interval and not only the evaluation seeds'.
+//! A claim made by every training run of a method (`Test::OverRuns` in [`super::check`]):
+//! the same test played with each run's policy on the same paired seeds, so the training
+//! seeds' spread is in its interval and not only the evaluation seeds'.
 //!
 //! Each test it holds is linear in the AoIs seed by seed: run `k`'s statistic on seed `r` is
 //! its paired change `z_kr = 100 (b_kr − a_kr) / ā_k` in percent of the run's first point's
