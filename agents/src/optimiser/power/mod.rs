@@ -127,6 +127,8 @@ pub(crate) struct PowerProblem {
     cell_rates: Vec<f64>,
     /// Per user, its rate sum recomputed (a refresh's scratch).
     sums: Vec<f64>,
+    /// A joint move's one-power rates per grid step (`moves::fill_line_rates`).
+    line_rates: Vec<f64>,
     /// The links' interference structure, fixed for a solve.
     structure: Structure,
     /// When the state last changed, and when each move last found nothing.

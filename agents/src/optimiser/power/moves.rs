@@ -115,13 +115,11 @@ impl PowerProblem {
             };
             let (rl, rm) = (room(self, l), room(self, m));
             let mut best = (self.trial_value(k, [(l, pl), (m, pm)]), pl, pm);
+            self.fill_line_rates(k, [(l, rl), (m, rm)]);
             for i in 0..=PAIR_LEVELS {
                 for j in 0..=PAIR_LEVELS {
-                    let (x, y) = (
-                        rl * i as f64 / PAIR_LEVELS as f64,
-                        rm * j as f64 / PAIR_LEVELS as f64,
-                    );
-                    let value = self.trial_value(k, [(l, x), (m, y)]);
+                    let (x, y) = (pair_step(rl, i), pair_step(rm, j));
+                    let value = self.trial_value_at(k, [(l, x), (m, y)], Some((i, j)));
                     if value > best.0 + MIN_GAIN * best.0.abs().max(f64::MIN_POSITIVE) {
                         best = (value, x, y);
                     }
@@ -144,6 +142,43 @@ impl PowerProblem {
     /// The worth the users on the subchannels of the two `changes` deliver with those links
     /// at those powers, every other link held. A link neither change moves keeps its rate.
     fn trial_value(&mut self, k: &RadioConstants, changes: [(usize, f64); 2]) -> f64 {
+        self.trial_value_at(k, changes, None)
+    }
+
+    /// For a joint move of two links of one subchannel over the pair grid (`(link, room)`
+    /// each): every link of the subchannel whose rate reads one of the two powers and not
+    /// the other, its rate at each of that power's grid steps — nine rates where the grid
+    /// would compute eighty-one, the same numbers.
+    fn fill_line_rates(&mut self, k: &RadioConstants, pair: [(usize, f64); 2]) {
+        let n = self.links[pair[0].0].subchannel;
+        let (len, steps) = (self.structure.cells[n].len(), PAIR_LEVELS + 1);
+        self.line_rates.clear();
+        self.line_rates.resize(2 * len * steps, f64::NAN);
+        for (side, &(c, room)) in pair.iter().enumerate() {
+            let other = pair[1 - side].0;
+            let saved = self.links[c].power_w;
+            for pos in 0..len {
+                let j = self.structure.cells[n][pos];
+                if !self.structure.moves(c, j) || self.structure.moves(other, j) {
+                    continue;
+                }
+                for s in 0..steps {
+                    self.links[c].power_w = pair_step(room, s);
+                    self.line_rates[(side * len + pos) * steps + s] = self.rate_of(k, j);
+                }
+            }
+            self.links[c].power_w = saved;
+        }
+    }
+
+    /// [`Self::trial_value`]; at `grid`, the steps of a joint move on one subchannel whose
+    /// one-power rates [`Self::fill_line_rates`] holds, those taken from it.
+    fn trial_value_at(
+        &mut self,
+        k: &RadioConstants,
+        changes: [(usize, f64); 2],
+        grid: Option<(usize, usize)>,
+    ) -> f64 {
         let saved = changes.map(|(l, _)| self.links[l].power_w);
         for &(l, p) in &changes {
             self.links[l].power_w = p;
@@ -153,11 +188,17 @@ impl PowerProblem {
         // Per user on the touched subchannels, its rate with the trial's changes.
         let mut trial = std::mem::take(&mut self.trial_rates);
         trial.clear();
-        for i in 0..self.structure.merged.len() {
+        let (len, steps) = (self.structure.merged.len(), PAIR_LEVELS + 1);
+        for i in 0..len {
             let j = self.structure.merged[i];
-            let moved = changes.iter().any(|&(c, _)| self.structure.moves(c, j));
-            let d = if moved {
-                self.rate_of(k, j) - self.rates[j]
+            let by = changes.map(|(c, _)| self.structure.moves(c, j));
+            let d = if by[0] || by[1] {
+                let rate = match grid {
+                    Some((a, _)) if !by[1] => self.line_rates[i * steps + a],
+                    Some((_, b)) if !by[0] => self.line_rates[(len + i) * steps + b],
+                    _ => self.rate_of(k, j),
+                };
+                rate - self.rates[j]
             } else {
                 0.0
             };
@@ -271,4 +312,9 @@ impl PowerProblem {
             self.rates[j] = r;
         }
     }
+}
+
+/// Step `i` of [`PAIR_LEVELS`] of a joint move's grid over `room` W.
+fn pair_step(room: f64, i: usize) -> f64 {
+    room * i as f64 / PAIR_LEVELS as f64
 }
