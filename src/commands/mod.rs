@@ -117,7 +117,7 @@ pub(crate) enum Command {
     ///
     /// Examples:
     ///   ntnsim reproduce --calibrate --report docs/calibration   (about 2 minutes on 2 cores)
-    ///   ntnsim reproduce --report docs/reproduction       (the committed report; about 100 minutes on 2 cores)
+    ///   ntnsim reproduce --report docs/reproduction       (the committed report; about 50 minutes on 2 cores)
     ///   ntnsim reproduce --quick --out /tmp/repro         (seconds: the whole path, tiny)
     #[command(verbatim_doc_comment)]
     Reproduce(reproduce::ReproduceArgs),
