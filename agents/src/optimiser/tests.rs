@@ -219,23 +219,31 @@ fn random_cell_problem(rng: &mut impl rand::Rng) -> PowerProblem {
 #[test]
 fn skipping_the_moves_known_idle_changes_no_bit_of_the_solve() {
     // The reference makes every move of every pass; the solver skips a move whose inputs have
-    // not changed since it last found nothing. 200 random problems of up to 24 links: the same
-    // powers to the bit, the same end.
+    // not changed since it last found nothing. 200 random problems of up to 24 links, both SIC
+    // orders: the same powers to the bit, the same end. (Leaving out the users' stamps of a
+    // single link's move fails it.)
     let mut rng = RandomStreams::new(41).stream("optimiser-stamps");
     let mut solves_skipping = 0;
-    for _ in 0..200 {
+    for case in 0..200 {
         let p = random_cell_problem(&mut rng);
+        let k = RadioConstants {
+            order: if case % 2 == 0 {
+                SicOrder::AscendingGain
+            } else {
+                SicOrder::DescendingGain
+            },
+            ..UNIT
+        };
         let (mut fast, mut every) = (p.clone(), p);
         every.stamps.never_skip = true;
-        let (end_fast, end_every) = (fast.solve(&UNIT), every.solve(&UNIT));
-        assert_eq!(end_fast, end_every);
+        assert_eq!(fast.solve(&k), every.solve(&k), "case {case}");
         let bits = |q: &PowerProblem| {
             q.links
                 .iter()
                 .map(|l| l.power_w.to_bits())
                 .collect::<Vec<_>>()
         };
-        assert_eq!(bits(&fast), bits(&every));
+        assert_eq!(bits(&fast), bits(&every), "case {case}");
         solves_skipping += usize::from(fast.stamps.skipped() > 0);
     }
     // The skipping is exercised: most solves skip some move.

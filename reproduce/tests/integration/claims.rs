@@ -4,7 +4,8 @@ use ntnsim_reproduce::claims::check::{Point, Test, evaluate};
 use ntnsim_reproduce::claims::{Verdict, magnitude_agrees};
 use ntnsim_reproduce::results::RunStats;
 
-fn runs(aoi: &[f64]) -> Vec<RunStats> {
+/// Hand-made runs of these AoIs, every task completed.
+pub(crate) fn runs(aoi: &[f64]) -> Vec<RunStats> {
     aoi.iter()
         .map(|&aoi| RunStats {
             aoi,
@@ -14,7 +15,8 @@ fn runs(aoi: &[f64]) -> Vec<RunStats> {
         .collect()
 }
 
-fn p() -> Point {
+/// A point of 40 users.
+pub(crate) fn p() -> Point {
     Point::at(40, &[])
 }
 

@@ -5,15 +5,19 @@ use ntnsim_reproduce::claims::Verdict;
 use ntnsim_reproduce::claims::findings::{FINDINGS, FindingVerdict};
 use ntnsim_reproduce::claims::methods::{Methods, report_claims};
 
-fn every_claim() -> Vec<ntnsim_reproduce::claims::Claim> {
+/// Both methods with two training runs each (seed 1's on the figures).
+pub(crate) fn two_runs_each() -> Methods {
     let at = |d: &str| PolicySpec::Checkpoint(d.into());
-    let methods = Methods {
+    Methods {
         maddpg: Some(at("maddpg-s1-last")),
         vfrl: Some(at("vfrl-s1-last")),
         maddpg_runs: vec![at("maddpg-s1-last"), at("maddpg-s2-last")],
         vfrl_runs: vec![at("vfrl-s1-last"), at("vfrl-s2-last")],
-    };
-    report_claims(&methods)
+    }
+}
+
+fn every_claim() -> Vec<ntnsim_reproduce::claims::Claim> {
+    report_claims(&two_runs_each())
 }
 
 #[test]

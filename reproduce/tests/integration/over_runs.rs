@@ -4,24 +4,13 @@
 
 use ntnsim_experiment::scenario::PolicySpec;
 use ntnsim_reproduce::claims::Verdict;
-use ntnsim_reproduce::claims::check::{Point, Test, evaluate};
+use ntnsim_reproduce::claims::check::{Test, evaluate};
 use ntnsim_reproduce::claims::methods::{Methods, report_claims};
 use ntnsim_reproduce::results::RunStats;
 use proptest::prelude::*;
 
-fn runs(aoi: &[f64]) -> Vec<RunStats> {
-    aoi.iter()
-        .map(|&aoi| RunStats {
-            aoi,
-            completed: 10,
-            generated: 10,
-        })
-        .collect()
-}
-
-fn p() -> Point {
-    Point::at(40, &[])
-}
+use crate::claims::{p, runs};
+use crate::findings::two_runs_each;
 
 fn change(paper: Option<f64>) -> Test {
     Test::Change {
@@ -158,12 +147,7 @@ proptest! {
 #[test]
 fn a_methods_rows_are_made_by_every_run_found() {
     let at = |d: &str| PolicySpec::Checkpoint(d.into());
-    let two = Methods {
-        maddpg: Some(at("maddpg-s1-last")),
-        vfrl: Some(at("vfrl-s1-last")),
-        maddpg_runs: vec![at("maddpg-s1-last"), at("maddpg-s2-last")],
-        vfrl_runs: vec![at("vfrl-s1-last"), at("vfrl-s2-last")],
-    };
+    let two = two_runs_each();
     let one = Methods {
         maddpg_runs: vec![at("maddpg-s1-last")],
         vfrl_runs: vec![at("vfrl-s1-last")],
