@@ -188,52 +188,23 @@ fn the_solver_is_within_a_hair_of_brute_force_and_never_below_full_power() {
     assert!(mean <= 0.0, "mean gap {mean}");
 }
 
-/// A random larger problem: 6–12 users on 2–4 subchannels, about a third of them on two.
-fn random_cell_problem(rng: &mut impl rand::Rng) -> PowerProblem {
-    let users: Vec<RadioUser> = (0..rng.random_range(6..=12usize))
-        .map(|i| {
-            user(
-                i,
-                rng.random_range(0.0..3.0),
-                10f64.powf(rng.random_range(-0.5..1.0)),
-            )
-        })
-        .collect();
-    let subchannels = rng.random_range(2..=4usize);
-    let mut links = Vec::new();
-    for i in 0..users.len() {
-        let first = rng.random_range(0..subchannels);
-        links.push(link(i, first, 10f64.powf(rng.random_range(-1.0..3.0))));
-        if rng.random_range(0..3) == 0 {
-            let second = (first + 1) % subchannels;
-            links.push(link(i, second, 10f64.powf(rng.random_range(-1.0..3.0))));
-        }
-    }
-    let mut p = problem(users, links, subchannels);
-    p.interference = (0..subchannels)
-        .map(|_| rng.random_range(0.0..2.0))
-        .collect();
-    p
-}
-
 #[test]
 fn skipping_the_moves_known_idle_changes_no_bit_of_the_solve() {
     // The reference makes every move of every pass; the solver skips a move whose inputs have
-    // not changed since it last found nothing. 200 random problems of up to 24 links, both SIC
+    // not changed since it last found nothing. 500 random problems of up to 24 links, both SIC
     // orders: the same powers to the bit, the same end. (Leaving out the users' stamps of a
     // single link's move fails it.)
     let mut rng = RandomStreams::new(41).stream("optimiser-stamps");
     let mut solves_skipping = 0;
-    for case in 0..200 {
-        let p = random_cell_problem(&mut rng);
-        let k = RadioConstants {
-            order: if case % 2 == 0 {
-                SicOrder::AscendingGain
-            } else {
-                SicOrder::DescendingGain
-            },
-            ..UNIT
-        };
+    // 6–12 users on 2–4 subchannels, a third of them on two.
+    let shape = CellShape {
+        users: 6..=12,
+        subchannels: 2..=4,
+        second_link: 1.0 / 3.0,
+    };
+    for case in 0..500 {
+        let p = random_cell(&mut rng, &shape);
+        let k = constants_of(case);
         let (mut fast, mut every) = (p.clone(), p);
         every.stamps.never_skip = true;
         assert_eq!(fast.solve(&k), every.solve(&k), "case {case}");
@@ -248,8 +219,8 @@ fn skipping_the_moves_known_idle_changes_no_bit_of_the_solve() {
     }
     // The skipping is exercised: most solves skip some move.
     assert!(
-        solves_skipping > 100,
-        "{solves_skipping} of 200 solves skipped a move"
+        solves_skipping > 250,
+        "{solves_skipping} of 500 solves skipped a move"
     );
 }
 
@@ -350,10 +321,25 @@ fn the_grid_brute_force_finds_the_hand_worked_optimum() {
     assert!((brute_force(&mut p, &UNIT, 10) - 12f64.log2()).abs() < 1e-12);
 }
 
-/// A random larger cell: 3–8 users on 1–3 subchannels, each user on one or two of them.
-fn random_cell(rng: &mut impl rand::Rng) -> PowerProblem {
-    let subchannels = rng.random_range(1..=3usize);
-    let users: Vec<RadioUser> = (0..rng.random_range(3..=8usize))
+/// The shape of a random cell: its users and subchannels, and the chance a user has a second
+/// link (on the next subchannel).
+struct CellShape {
+    users: std::ops::RangeInclusive<usize>,
+    subchannels: std::ops::RangeInclusive<usize>,
+    second_link: f64,
+}
+
+/// 3–8 users on 1–3 subchannels, half of them on two.
+const SMALL_CELLS: CellShape = CellShape {
+    users: 3..=8,
+    subchannels: 1..=3,
+    second_link: 0.5,
+};
+
+/// A random cell of `shape`.
+fn random_cell(rng: &mut impl rand::Rng, shape: &CellShape) -> PowerProblem {
+    let subchannels = rng.random_range(shape.subchannels.clone());
+    let users: Vec<RadioUser> = (0..rng.random_range(shape.users.clone()))
         .map(|i| {
             user(
                 i,
@@ -366,7 +352,7 @@ fn random_cell(rng: &mut impl rand::Rng) -> PowerProblem {
     for i in 0..users.len() {
         let first = rng.random_range(0..subchannels);
         links.push(link(i, first, 10f64.powf(rng.random_range(-1.0..3.0))));
-        if subchannels > 1 && rng.random_bool(0.5) {
+        if subchannels > 1 && rng.random_bool(shape.second_link) {
             let second = (first + 1) % subchannels;
             links.push(link(i, second, 10f64.powf(rng.random_range(-1.0..3.0))));
         }
@@ -378,6 +364,18 @@ fn random_cell(rng: &mut impl rand::Rng) -> PowerProblem {
     p
 }
 
+/// Case `case`'s constants: the SIC orders in turn.
+fn constants_of(case: usize) -> RadioConstants {
+    RadioConstants {
+        order: if case % 2 == 0 {
+            SicOrder::AscendingGain
+        } else {
+            SicOrder::DescendingGain
+        },
+        ..UNIT
+    }
+}
+
 #[test]
 fn the_rates_the_solver_keeps_are_the_formulas_to_the_bit() {
     // The solver keeps each link's rate and recomputes only those a move changes (the links
@@ -386,15 +384,8 @@ fn the_rates_the_solver_keeps_are_the_formulas_to_the_bit() {
     // bit for bit, since the optimiser's decisions, and so a run's bytes, are made from them.
     let mut rng = RandomStreams::new(41).stream("optimiser-rates");
     for case in 0..200 {
-        let mut p = random_cell(&mut rng);
-        let k = RadioConstants {
-            order: if case % 2 == 0 {
-                SicOrder::AscendingGain
-            } else {
-                SicOrder::DescendingGain
-            },
-            ..UNIT
-        };
+        let mut p = random_cell(&mut rng, &SMALL_CELLS);
+        let k = constants_of(case);
         p.solve(&k);
         for l in 0..p.links.len() {
             let general = p.link_rate_bps(&k, l);

@@ -66,35 +66,27 @@ fn per_seed_change(from: &[RunStats], to: &[RunStats]) -> Vec<f64> {
         .collect()
 }
 
-/// `z[k][r]` over runs and seeds as (the mean, its two-way standard error).
-fn two_way(z: &[Vec<f64>]) -> (f64, f64) {
-    let seeds = z.iter().map(Vec::len).min().unwrap_or(0);
-    let by_seed: Vec<f64> = (0..seeds)
-        .map(|r| z.iter().map(|run| run[r]).sum::<f64>() / z.len() as f64)
-        .collect();
-    let by_run: Vec<f64> = z.iter().map(|run| mean_se(&run[..seeds]).0).collect();
-    let (d, se_seeds) = mean_se(&by_seed);
-    let se_runs = mean_se(&by_run).1;
-    (d, se_seeds.hypot(se_runs))
-}
-
-/// One line's estimate over the runs: `(d, se)` and each run's mean change.
+/// One line's changes over the runs: `z[k][r]`, run `k`'s on seed `r`; their mean, its
+/// two-way standard error, and each run's mean.
 struct Line {
+    z: Vec<Vec<f64>>,
     d: f64,
     se: f64,
     per_run: Vec<f64>,
 }
 
-fn line(z: &[Vec<f64>]) -> Line {
-    let (d, se) = two_way(z);
-    Line {
-        d,
-        se,
-        per_run: z.iter().map(|run| mean_se(run).0).collect(),
-    }
-}
-
 impl Line {
+    fn of(z: Vec<Vec<f64>>) -> Line {
+        let seeds = z.iter().map(Vec::len).min().unwrap_or(0);
+        let by_seed: Vec<f64> = (0..seeds)
+            .map(|r| z.iter().map(|run| run[r]).sum::<f64>() / z.len() as f64)
+            .collect();
+        let per_run: Vec<f64> = z.iter().map(|run| mean_se(&run[..seeds]).0).collect();
+        let (d, se_seeds) = mean_se(&by_seed);
+        let se = se_seeds.hypot(mean_se(&per_run).1);
+        Line { z, d, se, per_run }
+    }
+
     fn text(&self, runs: usize) -> String {
         let each: Vec<String> = self.per_run.iter().map(|&v| signed(v, 2)).collect();
         let plural = if runs == 1 { "run" } else { "runs" };
@@ -133,15 +125,18 @@ pub fn evaluate(kind: Pooled, k: usize, runs: &[&[RunStats]]) -> Outcome {
     let all_same = |pair: usize| (per_run.iter()).all(|r| identical(r[2 * pair], r[2 * pair + 1]));
     let lines: Vec<Line> = (0..w / 2)
         .map(|pair| {
-            let z: Vec<Vec<f64>> = (per_run.iter())
-                .map(|r| per_seed_change(r[2 * pair], r[2 * pair + 1]))
-                .collect();
-            line(&z)
+            Line::of(
+                (per_run.iter())
+                    .map(|r| per_seed_change(r[2 * pair], r[2 * pair + 1]))
+                    .collect(),
+            )
         })
         .collect();
-    let from: Vec<&[RunStats]> = per_run.iter().map(|r| r[w - 2]).collect();
-    let to: Vec<&[RunStats]> = per_run.iter().map(|r| r[w - 1]).collect();
-    let tail = aggregates(&from, &to);
+    let tail = || {
+        let from: Vec<&[RunStats]> = per_run.iter().map(|r| r[w - 2]).collect();
+        let to: Vec<&[RunStats]> = per_run.iter().map(|r| r[w - 1]).collect();
+        aggregates(&from, &to)
+    };
     let (d, se) = (lines[0].d, lines[0].se);
     let (mut outcome, band) = match kind {
         Pooled::Change { falls, paper } => (change_outcome(d, se, falls, paper), None),
@@ -163,25 +158,21 @@ pub fn evaluate(kind: Pooled, k: usize, runs: &[&[RunStats]]) -> Outcome {
         Pooled::GainGrows { full_power: true } if all_same(0) && all_same(1) => {
             return same_at_full_power();
         }
-        Pooled::GainGrows { .. } => return two_lines(&lines, k, &per_run, &tail),
+        Pooled::GainGrows { .. } => return two_lines(&lines, k, &tail()),
     };
     let band = band.map(|b| format!(" (band ± {b} %)")).unwrap_or_default();
-    outcome.text = format!("{}{band}; {tail}", lines[0].text(k));
+    outcome.text = format!("{}{band}; {}", lines[0].text(k), tail());
     outcome
 }
 
 /// A two-line test (a gain that grows): the second line's change less the first's, run by
 /// run and seed by seed, must fall.
-fn two_lines(lines: &[Line], k: usize, per_run: &[&[&[RunStats]]], tail: &str) -> Outcome {
-    let z: Vec<Vec<f64>> = per_run
-        .iter()
-        .map(|r| {
-            let small = per_seed_change(r[0], r[1]);
-            let large = per_seed_change(r[2], r[3]);
-            large.iter().zip(&small).map(|(l, s)| l - s).collect()
-        })
+fn two_lines(lines: &[Line], k: usize, tail: &str) -> Outcome {
+    let (small, large) = (&lines[0].z, &lines[1].z);
+    let z = (large.iter().zip(small))
+        .map(|(l, s)| l.iter().zip(s).map(|(l, s)| l - s).collect())
         .collect();
-    let (d, se) = two_way(&z);
+    let Line { d, se, .. } = Line::of(z);
     Outcome {
         text: format!(
             "{} vs {}; the difference {}; {tail}",
