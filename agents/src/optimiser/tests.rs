@@ -367,7 +367,7 @@ fn random_cell(rng: &mut impl rand::Rng, shape: &CellShape) -> PowerProblem {
 /// Case `case`'s constants: the SIC orders in turn.
 fn constants_of(case: usize) -> RadioConstants {
     RadioConstants {
-        order: if case % 2 == 0 {
+        order: if case.is_multiple_of(2) {
             SicOrder::AscendingGain
         } else {
             SicOrder::DescendingGain
